@@ -1,0 +1,46 @@
+#include "common.h"
+
+#include <chrono>
+#include <ctime>
+
+namespace biotrack::app {
+
+std::vector<Override> CommonOptions::Overrides() const {
+  std::vector<Override> result;
+  for (const auto& s : sets) result.push_back(ParseOverride(s));
+  if (seed) {
+    Override o;
+    o.key = "seed";
+    o.value = YAML::Node(std::to_string(*seed));
+    o.origin = "--seed " + std::to_string(*seed);
+    result.push_back(o);
+  }
+  return result;
+}
+
+std::string CommonOptions::OutDir(const std::string& name) const {
+  if (!out.empty()) return out;
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return "runs/" + name + "-" + buf;
+}
+
+void AddCommonOptions(CLI::App* sub, CommonOptions* o) {
+  sub->add_option("--out", o->out,
+                  "Output folder, created if missing (default: runs/<subcommand>-<timestamp>)");
+  sub->add_option("--set", o->sets,
+                  "Override a config key after the file is read: dotted.key=value, the value "
+                  "parsed as YAML (e.g. --set controller.dynamic.k4=2 --set "
+                  "robot.torque_limit=.inf); repeatable")
+      ->take_all();
+  sub->add_option("--seed", o->seed, "Random seed (overrides the config's `seed`)");
+  sub->add_flag_callback("-q,--quiet", [o] { o->verbosity = -1; }, "Print only errors");
+  sub->add_flag_callback("-v,--verbose", [o] { o->verbosity = 1; }, "Print more detail");
+}
+
+SimConfig LoadConfigWithOptions(const std::string& path, const CommonOptions& o) {
+  return LoadSimConfig(path, o.Overrides());
+}
+
+}  // namespace biotrack::app

@@ -1,0 +1,45 @@
+#pragma once
+// What every subcommand shares: --out, --set, --seed, -q/-v, and the exit codes of
+// interfaces section 1.
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "biotrack/config/config_io.h"
+
+namespace biotrack::app {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitBadInput = 1;
+inline constexpr int kExitVerificationFailed = 2;
+inline constexpr int kExitNumericalFailure = 3;
+
+struct CommonOptions {
+  std::string out;
+  std::vector<std::string> sets;
+  std::optional<std::uint64_t> seed;
+  int verbosity = 0;  ///< -1 quiet, 0 normal, 1 verbose
+  std::vector<Override> Overrides() const;
+  /// --out, or runs/<name>-<timestamp> when absent.
+  std::string OutDir(const std::string& name) const;
+  bool quiet() const { return verbosity < 0; }
+};
+
+/// Adds --out, --set, --seed, -q, -v to a subcommand.
+void AddCommonOptions(CLI::App* sub, CommonOptions* o);
+
+/// Loads a simulation config with the --set overrides and --seed applied.
+SimConfig LoadConfigWithOptions(const std::string& path, const CommonOptions& o);
+
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;
+};
+
+void RegisterSimulate(CLI::App& root, std::vector<Command>* commands);
+
+}  // namespace biotrack::app

@@ -1,0 +1,154 @@
+#pragma once
+// The simulation config of interfaces section 2: plain structs with the paper's defaults.
+// config/config_io.h reads and writes them as YAML through the Visit functions in
+// config/visit.h, so the file format and these structs cannot drift apart.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "biotrack/control/laws.h"
+#include "biotrack/model/robot.h"
+#include "biotrack/sim/disturbance.h"
+
+namespace biotrack {
+
+struct ReferenceConfig {
+  enum class Type { kLine, kCircle, kStepPath, kFigureEight, kWaypoints, kCsv };
+  enum class StepVariant { kA, kB, kC };
+  Type type = Type::kCircle;
+  std::array<double, 2> start{0.0, 0.0};     // line
+  std::array<double, 2> velocity{1.0, 0.0};  // line
+  std::array<double, 2> center{3.0, 3.0};    // circle, figure_eight
+  double radius = 3.0;                       // circle
+  double angular_rate = 1.0;                 // circle, figure_eight [rad/s]
+  double phase = -kPi / 2;                   // circle, figure_eight [rad]
+  std::array<double, 2> size{3.0, 2.0};      // figure_eight
+  StepVariant variant = StepVariant::kA;     // step_path
+  std::vector<std::array<double, 2>> points;  // waypoints
+  double speed = 1.0;                        // waypoints [m/s]
+  std::string file;                          // csv: t,x,y
+};
+
+struct InitialStateConfig {
+  double x = 0.0, y = 0.0, theta = 0.0, v = 0.0, omega = 0.0;
+};
+
+struct NeuronConfig {
+  double A = 4.0, B = 2.0, D = 2.0;
+};
+
+struct KinematicConfig {
+  KinematicLawType law = KinematicLawType::kBioinspired;
+  double k1 = 1.0, k2 = 1.0, k3 = 2.0;
+  NeuronConfig neuron1{4.0, 2.0, 2.0};
+  NeuronConfig neuron2{4.0, 2.0, 2.0};
+  Neuron2Input neuron2_input = Neuron2Input::kE3;
+  /// [s]; 0 = no ramp. NaN until resolved: then 0.5 for BB and 0 for CB (spec decisions).
+  double ramp_time_constant = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct DynamicConfig {
+  DynamicLawType law = DynamicLawType::kBioinspiredSmc;
+  double k4 = 1.0, k5 = 1.0;
+  NeuronConfig neuron4{8.0, 4.0, 4.0};
+  NeuronConfig neuron5{8.0, 4.0, 4.0};
+  double C4 = 2.0, C5 = 2.0, phi4 = 1.0, phi5 = 1.0;
+};
+
+struct ControllerConfig {
+  KinematicConfig kinematic;
+  DynamicConfig dynamic;
+};
+
+struct SimulationConfig {
+  enum class Mode { kContinuous, kSampled };
+  enum class ReferenceDerivative { kAnalytic, kBackwardDifference };
+  enum class Method { kAdams, kBdf };
+  Mode mode = Mode::kContinuous;
+  double duration = 20.0;     ///< [s]
+  double sample_time = 0.01;  ///< [s] control period (sampled) and output grid (both)
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  ReferenceDerivative reference_derivative = ReferenceDerivative::kAnalytic;
+  Method method = Method::kAdams;
+  /// A run whose |state| exceeds this in any component has diverged.
+  double divergence_threshold = 1e6;
+};
+
+/// A covariance: written as the list of its diagonal or as a list of rows.
+using Covariance = Eigen::MatrixXd;
+
+struct NoiseModelConfig {
+  Covariance process_cov;
+  Covariance meas_cov;
+};
+
+struct NoiseConfig {
+  NoiseModelConfig velocity;
+  NoiseModelConfig pose;
+  NoiseConfig();
+};
+
+struct FilterConfig {
+  enum class Type { kNone, kKf, kSif, kAsif, kEkf, kUkf, kEsif, kAesif };
+  Type type = Type::kNone;
+  Covariance process_cov;  ///< empty = the truth in `noise`
+  Covariance meas_cov;     ///< empty = the truth in `noise`
+  double initial_cov_scale = 10.0;  ///< P0 = scale * process_cov (paper: P0 = 10 R)
+  double switch_c = 5.0;            ///< ASIF/AESIF fixed boundary: c sqrt(N_ii) / K_ss (spec 5.3)
+  std::vector<double> fixed_boundary;  ///< delta_fix per channel; empty = from switch_c
+  double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
+};
+
+struct EstimationConfig {
+  bool enabled = false;  ///< true when the config has an `estimation` block
+  FilterConfig velocity_filter;
+  FilterConfig pose_filter;
+};
+
+struct FaultConfig {
+  enum class Model { kPose, kVelocity };
+  enum class Kind { kStateScale, kIncrementScale };
+  double at = 0.0;
+  Model model = Model::kPose;
+  Kind kind = Kind::kStateScale;
+  std::vector<double> factors;
+};
+
+/// A whole simulation config (interfaces section 2).
+struct SimConfig {
+  RobotParams robot;
+  ReferenceConfig reference;
+  InitialStateConfig initial_state;
+  ControllerConfig controller;
+  DisturbanceParams disturbance;
+  SimulationConfig simulation;
+  NoiseConfig noise;
+  EstimationConfig estimation;
+  std::vector<FaultConfig> faults;
+  std::uint64_t seed = 1;
+  /// Free-form blocks carried through unchanged: `provenance` (tuned configs) and `campaign`.
+  std::string provenance_yaml;
+  std::string campaign_yaml;
+  /// The folder relative paths in the config (reference.file) resolve against.
+  std::string base_dir = ".";
+};
+
+/// The ramp time constant after the law's default is applied.
+double ResolvedRampTimeConstant(const KinematicConfig& k);
+
+/// Controller gains and structure as the laws take them.
+ControllerGains<double> GainsFromConfig(const ControllerConfig& c);
+ControllerStructure StructureFromConfig(const ControllerConfig& c);
+
+/// Largest number of output samples a run may ask for (duration / sample_time); a larger run is
+/// refused before it starts rather than left to exhaust memory.
+inline constexpr double kMaxOutputSamples = 2.0e7;
+
+}  // namespace biotrack

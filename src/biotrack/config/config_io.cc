@@ -1,0 +1,580 @@
+#include "biotrack/config/config_io.h"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+
+#include "biotrack/config/visit.h"
+#include "biotrack/core/error.h"
+
+namespace biotrack {
+
+namespace {
+
+struct Context {
+  std::string file;
+  std::vector<Override> overrides;
+  // The override whose key is a prefix of (or equal to) `path`, if any.
+  const Override* OverrideFor(const std::string& path) const {
+    const Override* best = nullptr;
+    for (const auto& o : overrides)
+      if (path == o.key || path.rfind(o.key + ".", 0) == 0 || o.key.rfind(path + ".", 0) == 0)
+        best = &o;
+    return best;
+  }
+  std::string Where(const std::string& path, const YAML::Node& node) const {
+    if (const Override* o = OverrideFor(path)) return o->origin + ": " + path;
+    if (node && !node.Mark().is_null())
+      return file + ":" + std::to_string(node.Mark().line + 1) + ": " + path;
+    return file + ": " + path;
+  }
+};
+
+std::string Describe(const YAML::Node& n) {
+  if (!n || n.IsNull()) return "nothing";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list of " + std::to_string(n.size());
+  if (n.IsMap()) return "a map";
+  return "an unreadable value";
+}
+
+bool ParseDouble(const std::string& s, double* out) {
+  static const std::vector<std::pair<const char*, double>> specials = {
+      {".inf", kInf}, {".Inf", kInf}, {".INF", kInf}, {"+.inf", kInf}, {"+.Inf", kInf},
+      {"-.inf", -kInf}, {"-.Inf", -kInf}, {"-.INF", -kInf}, {"inf", kInf}, {"-inf", -kInf},
+      {".nan", NAN}, {".NaN", NAN}, {".NAN", NAN}, {"nan", NAN}};
+  for (const auto& [text, value] : specials)
+    if (s == text) {
+      *out = value;
+      return true;
+    }
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  if (b != e && *b == '+') ++b;
+  if (b == e) return false;
+  auto [ptr, ec] = std::from_chars(b, e, *out);
+  if (ec == std::errc::result_out_of_range) {
+    *out = (*b == '-') ? -kInf : kInf;
+    return ptr == e;
+  }
+  return ec == std::errc() && ptr == e;
+}
+
+class Reader {
+ public:
+  Reader(const YAML::Node& node, std::string path, const Context& ctx)
+      : node_(node), path_(std::move(path)), ctx_(ctx) {}
+
+  std::string Key(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  [[noreturn]] void Fail(const std::string& key_path, const YAML::Node& at,
+                         const std::string& what) const {
+    throw InputError(ctx_.Where(key_path, at) + ": " + what);
+  }
+
+  YAML::Node Get(const char* key) {
+    known_.push_back(key);
+    if (!node_ || !node_.IsMap()) return YAML::Node();
+    const YAML::Node& cnode = node_;
+    YAML::Node child = cnode[key];
+    return child;
+  }
+
+  double ReadNumber(const std::string& kp, const YAML::Node& n, const Rule& rule) const {
+    if (!n.IsScalar()) Fail(kp, n, "expected " + std::string(rule.text) + ", found " + Describe(n));
+    double x;
+    if (!ParseDouble(n.Scalar(), &x))
+      Fail(kp, n, "expected " + std::string(rule.text) + ", found " + Describe(n));
+    if (!rule.Holds(x))
+      Fail(kp, n, "must be " + std::string(rule.text) + ", found " + Describe(n));
+    return x;
+  }
+
+  void Number(const char* key, double& field, const Rule& rule) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    field = ReadNumber(Key(key), n, rule);
+  }
+
+  void Integer(const char* key, std::uint64_t& field) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    const std::string kp = Key(key);
+    if (!n.IsScalar()) Fail(kp, n, "expected a whole number >= 0, found " + Describe(n));
+    const std::string& s = n.Scalar();
+    std::uint64_t v = 0;
+    auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc() || ptr != s.data() + s.size())
+      Fail(kp, n, "expected a whole number >= 0, found " + Describe(n));
+    field = v;
+  }
+
+  void Pair(const char* key, std::array<double, 2>& field, const Rule& rule) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    const std::string kp = Key(key);
+    if (!n.IsSequence() || n.size() != 2)
+      Fail(kp, n, "expected a list of two numbers [a, b], found " + Describe(n));
+    for (int i = 0; i < 2; ++i)
+      field[i] = ReadNumber(kp + "[" + std::to_string(i) + "]", n[i], rule);
+  }
+
+  void Vector(const char* key, std::vector<double>& field, const Rule& rule) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    const std::string kp = Key(key);
+    if (!n.IsSequence()) Fail(kp, n, "expected a list of numbers, found " + Describe(n));
+    field.clear();
+    for (size_t i = 0; i < n.size(); ++i)
+      field.push_back(ReadNumber(kp + "[" + std::to_string(i) + "]", n[i], rule));
+  }
+
+  void Points(const char* key, std::vector<std::array<double, 2>>& field) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    const std::string kp = Key(key);
+    if (!n.IsSequence()) Fail(kp, n, "expected a list of [x, y] points, found " + Describe(n));
+    field.clear();
+    for (size_t i = 0; i < n.size(); ++i) {
+      const std::string ip = kp + "[" + std::to_string(i) + "]";
+      if (!n[i].IsSequence() || n[i].size() != 2)
+        Fail(ip, n[i], "expected a point [x, y], found " + Describe(n[i]));
+      field.push_back({ReadNumber(ip, n[i][0], AnyFinite()), ReadNumber(ip, n[i][1], AnyFinite())});
+    }
+  }
+
+  void String(const char* key, std::string& field) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    if (!n.IsScalar()) Fail(Key(key), n, "expected a string, found " + Describe(n));
+    field = n.Scalar();
+  }
+
+  template <typename E>
+  void Enum(const char* key, E& field, const EnumNames<E>& names) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    std::string options;
+    for (const auto& [text, value] : names) options += (options.empty() ? "" : " | ") + std::string(text);
+    if (n.IsScalar())
+      for (const auto& [text, value] : names)
+        if (n.Scalar() == text) {
+          field = value;
+          return;
+        }
+    std::string hint;
+    if (n.IsScalar()) {
+      int best = 3;
+      for (const auto& [text, value] : names) {
+        const int d = EditDistance(n.Scalar(), text);
+        if (d < best) {
+          best = d;
+          hint = std::string(" (did you mean '") + text + "'?)";
+        }
+      }
+    }
+    Fail(Key(key), n, "expected one of " + options + ", found " + Describe(n) + hint);
+  }
+
+  void Covariance(const char* key, biotrack::Covariance& field, int dim, bool optional) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    (void)optional;
+    const std::string kp = Key(key);
+    const std::string expect = "a list of " + std::to_string(dim) +
+                               " variances (the diagonal) or " + std::to_string(dim) +
+                               " rows of " + std::to_string(dim);
+    if (!n.IsSequence() || static_cast<int>(n.size()) != dim)
+      Fail(kp, n, "expected " + expect + ", found " + Describe(n));
+    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(dim, dim);
+    const bool rows = n[0].IsSequence();
+    for (int i = 0; i < dim; ++i) {
+      const std::string ip = kp + "[" + std::to_string(i) + "]";
+      if (rows) {
+        if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != dim)
+          Fail(ip, n[i], "expected a row of " + std::to_string(dim) + " numbers, found " + Describe(n[i]));
+        for (int j = 0; j < dim; ++j) m(i, j) = ReadNumber(ip, n[i][j], AnyFinite());
+      } else {
+        m(i, i) = ReadNumber(ip, n[i], Positive());
+      }
+    }
+    if (rows) {
+      if (!m.isApprox(m.transpose(), 1e-12))
+        Fail(kp, n, "a covariance must be symmetric, found an asymmetric matrix");
+      Eigen::LLT<Eigen::MatrixXd> llt(m);
+      if (llt.info() != Eigen::Success)
+        Fail(kp, n, "a covariance must be positive definite, found a matrix that is not");
+    }
+    field = m;
+  }
+
+  template <typename Fn>
+  void Group(const char* key, Fn&& fn) {
+    const YAML::Node n = Get(key);
+    const std::string kp = Key(key);
+    if (n && !n.IsNull() && !n.IsMap()) Fail(kp, n, "expected a map of keys, found " + Describe(n));
+    Reader sub(n, kp, ctx_);
+    fn(sub);
+    sub.Finish();
+  }
+
+  template <typename Fn>
+  void OptionalGroup(const char* key, bool& present, Fn&& fn) {
+    const YAML::Node n = Get(key);
+    present = n && !n.IsNull();
+    if (present) Group(key, fn);
+  }
+
+  template <typename X, typename Fn>
+  void List(const char* key, std::vector<X>& field, Fn&& fn) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    const std::string kp = Key(key);
+    if (!n.IsSequence()) Fail(kp, n, "expected a list, found " + Describe(n));
+    field.clear();
+    for (size_t i = 0; i < n.size(); ++i) {
+      const std::string ip = kp + "[" + std::to_string(i) + "]";
+      if (!n[i].IsMap()) Fail(ip, n[i], "expected a map of keys, found " + Describe(n[i]));
+      Reader sub(n[i], ip, ctx_);
+      X item;
+      fn(sub, item);
+      sub.Finish();
+      field.push_back(item);
+    }
+  }
+
+  void Raw(const char* key, std::string& field) {
+    const YAML::Node n = Get(key);
+    if (!n || n.IsNull()) return;
+    YAML::Emitter out;
+    out << n;
+    field = out.c_str();
+  }
+
+  void Finish() const {
+    if (!node_ || !node_.IsMap()) return;
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const std::string k = it->first.IsScalar() ? it->first.Scalar() : "?";
+      bool found = false;
+      for (const auto& known : known_) found = found || k == known;
+      if (found) continue;
+      std::string hint;
+      int best = 3;
+      for (const auto& known : known_) {
+        const int d = EditDistance(k, known);
+        if (d < best) {
+          best = d;
+          hint = " (did you mean '" + known + "'?)";
+        }
+      }
+      std::string keys;
+      for (const auto& known : known_) keys += (keys.empty() ? "" : ", ") + known;
+      Fail(Key(k.c_str()), it->first,
+           "unknown key" + hint + "; the keys here are: " + keys);
+    }
+  }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  const Context& ctx_;
+  std::vector<std::string> known_;
+};
+
+class Writer {
+ public:
+  explicit Writer(YAML::Emitter& out) : out_(out) {}
+  void Number(const char* key, double& field, const Rule&) {
+    out_ << YAML::Key << key << YAML::Value << FormatNumber(field);
+  }
+  void Integer(const char* key, std::uint64_t& field) {
+    out_ << YAML::Key << key << YAML::Value << std::to_string(field);
+  }
+  void Pair(const char* key, std::array<double, 2>& field, const Rule&) {
+    out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq
+         << FormatNumber(field[0]) << FormatNumber(field[1]) << YAML::EndSeq;
+  }
+  void Vector(const char* key, std::vector<double>& field, const Rule&) {
+    if (field.empty()) return;
+    out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (double x : field) out_ << FormatNumber(x);
+    out_ << YAML::EndSeq;
+  }
+  void Points(const char* key, std::vector<std::array<double, 2>>& field) {
+    out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& p : field)
+      out_ << YAML::Flow << YAML::BeginSeq << FormatNumber(p[0]) << FormatNumber(p[1])
+           << YAML::EndSeq;
+    out_ << YAML::EndSeq;
+  }
+  void String(const char* key, std::string& field) {
+    out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << field;
+  }
+  template <typename E>
+  void Enum(const char* key, E& field, const EnumNames<E>& names) {
+    for (const auto& [text, value] : names)
+      if (value == field) out_ << YAML::Key << key << YAML::Value << text;
+  }
+  void Covariance(const char* key, biotrack::Covariance& m, int, bool) {
+    if (m.size() == 0) return;
+    out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    const bool diagonal = m.isApprox(Eigen::MatrixXd(m.diagonal().asDiagonal()), 0.0);
+    for (int i = 0; i < m.rows(); ++i) {
+      if (diagonal) {
+        out_ << FormatNumber(m(i, i));
+      } else {
+        out_ << YAML::Flow << YAML::BeginSeq;
+        for (int j = 0; j < m.cols(); ++j) out_ << FormatNumber(m(i, j));
+        out_ << YAML::EndSeq;
+      }
+    }
+    out_ << YAML::EndSeq;
+  }
+  template <typename Fn>
+  void Group(const char* key, Fn&& fn) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    fn(*this);
+    out_ << YAML::EndMap;
+  }
+  template <typename Fn>
+  void OptionalGroup(const char* key, bool& present, Fn&& fn) {
+    if (present) Group(key, fn);
+  }
+  template <typename X, typename Fn>
+  void List(const char* key, std::vector<X>& field, Fn&& fn) {
+    out_ << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+    for (auto& item : field) {
+      out_ << YAML::Flow << YAML::BeginMap;
+      fn(*this, item);
+      out_ << YAML::EndMap;
+    }
+    out_ << YAML::EndSeq;
+  }
+  void Raw(const char* key, std::string& field) {
+    if (field.empty()) return;
+    out_ << YAML::Key << key << YAML::Value << YAML::Load(field);
+  }
+
+ private:
+  YAML::Emitter& out_;
+};
+
+}  // namespace
+
+std::string FormatNumber(double x) {
+  if (std::isnan(x)) return ".nan";
+  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  std::string s(buf, ptr);
+  // Keep a float look, so that YAML and ROS readers take it as a float, not an int.
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+int EditDistance(const std::string& a, const std::string& b) {
+  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = static_cast<int>(i);
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+Override ParseOverride(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set " + text + ": expected dotted.key=value, found no '='");
+  Override o;
+  o.key = text.substr(0, eq);
+  o.origin = "--set " + text;
+  try {
+    o.value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw InputError("--set " + text + ": the value is not valid YAML: " + e.msg);
+  }
+  return o;
+}
+
+namespace {
+void SetPath(YAML::Node node, const std::vector<std::string>& keys, size_t i,
+             const YAML::Node& value) {
+  if (i + 1 == keys.size()) {
+    node[keys[i]] = value;
+    return;
+  }
+  if (!node[keys[i]].IsMap()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
+  SetPath(node[keys[i]], keys, i + 1, value);
+}
+}  // namespace
+
+void ApplyOverride(YAML::Node& root, const Override& o) {
+  std::vector<std::string> keys;
+  std::stringstream ss(o.key);
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (k.empty()) throw InputError(o.origin + ": the key has an empty part");
+    keys.push_back(k);
+  }
+  if (keys.empty()) throw InputError(o.origin + ": the key is empty");
+  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  SetPath(root, keys, 0, YAML::Clone(o.value));
+}
+
+YAML::Node LoadYamlFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path + ": no such file (or not a regular file)");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > (64u << 20))
+    throw InputError(path + ": " + std::to_string(size) + " bytes is too large for a config (limit 64 MiB)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot be read");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string text = buf.str();
+  if (text.find('\0') != std::string::npos)
+    throw InputError(path + ": binary data (a NUL byte); expected a YAML text file");
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (!root || root.IsNull()) return YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap())
+    throw InputError(path + ": expected a map of keys at the top level, found " + Describe(root));
+  return root;
+}
+
+SimConfig ParseSimConfig(const YAML::Node& root, const std::string& file,
+                         const std::string& base_dir, const std::vector<Override>& overrides) {
+  Context ctx{file, overrides};
+  SimConfig c;
+  c.base_dir = base_dir;
+  try {
+    Reader r(root, "", ctx);
+    Visit(r, c);
+    r.Finish();
+  } catch (const YAML::Exception& e) {
+    throw InputError(file + ": unreadable YAML value: " + e.msg);
+  }
+  ValidateSimConfig(&c, file);
+  return c;
+}
+
+SimConfig LoadSimConfig(const std::string& path, const std::vector<Override>& overrides) {
+  YAML::Node root = LoadYamlFile(path);
+  for (const auto& o : overrides) ApplyOverride(root, o);
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return ParseSimConfig(root, path, dir.empty() ? "." : dir, overrides);
+}
+
+void ValidateSimConfig(SimConfig* c, const std::string& file) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw InputError(file + ": " + key + ": " + what);
+  };
+  KinematicConfig& k = c->controller.kinematic;
+  if (std::isnan(k.ramp_time_constant)) k.ramp_time_constant = ResolvedRampTimeConstant(k);
+
+  const SimulationConfig& s = c->simulation;
+  if (s.sample_time > s.duration)
+    fail("simulation.sample_time", "must not exceed simulation.duration (" +
+                                       FormatNumber(s.duration) + "), found " +
+                                       FormatNumber(s.sample_time));
+  const double samples = s.duration / s.sample_time;
+  if (samples > kMaxOutputSamples)
+    fail("simulation.duration",
+         "asks for " + FormatNumber(std::round(samples)) + " output samples (duration / "
+         "sample_time); the limit is " + FormatNumber(kMaxOutputSamples) +
+         ": shorten the run or lengthen simulation.sample_time");
+  if (std::abs(samples - std::round(samples)) > 1e-9 * samples)
+    fail("simulation.duration", "must be a whole number of sample_time (" +
+                                    FormatNumber(s.duration) + " / " + FormatNumber(s.sample_time) +
+                                    " = " + FormatNumber(samples) + ")");
+  if (s.rtol < 1e-14) fail("simulation.rtol", "must be >= 1e-14, found " + FormatNumber(s.rtol));
+  if (s.mode == SimulationConfig::Mode::kContinuous) {
+    if (s.reference_derivative == SimulationConfig::ReferenceDerivative::kBackwardDifference)
+      fail("simulation.reference_derivative",
+           "backward_difference needs simulation.mode: sampled (the continuous loop is analytic)");
+    if (c->estimation.enabled)
+      fail("estimation", "filters run on samples: set simulation.mode: sampled");
+  }
+
+  const ReferenceConfig& r = c->reference;
+  switch (r.type) {
+    case ReferenceConfig::Type::kLine:
+      if (std::hypot(r.velocity[0], r.velocity[1]) < 1e-9)
+        fail("reference.velocity", "must be nonzero (the heading of a standing reference is undefined)");
+      break;
+    case ReferenceConfig::Type::kCircle:
+      if (std::abs(r.angular_rate) < 1e-12)
+        fail("reference.angular_rate", "must be nonzero (the circle would stand still)");
+      break;
+    case ReferenceConfig::Type::kFigureEight:
+      if (std::abs(r.angular_rate) < 1e-12)
+        fail("reference.angular_rate", "must be nonzero (the figure eight would stand still)");
+      if (std::abs(r.size[0]) < 1e-12)
+        fail("reference.size", "the x amplitude must be nonzero (the speed would vanish)");
+      break;
+    case ReferenceConfig::Type::kWaypoints:
+      if (r.points.size() < 2)
+        fail("reference.points", "expected at least two points, found " + std::to_string(r.points.size()));
+      for (size_t i = 1; i < r.points.size(); ++i)
+        if (std::hypot(r.points[i][0] - r.points[i - 1][0], r.points[i][1] - r.points[i - 1][1]) < 1e-9)
+          fail("reference.points[" + std::to_string(i) + "]", "repeats the point before it");
+      break;
+    case ReferenceConfig::Type::kCsv:
+      if (r.file.empty()) fail("reference.file", "expected the path of a CSV with columns t,x,y");
+      break;
+    case ReferenceConfig::Type::kStepPath:
+      break;
+  }
+
+  auto check_cov = [&](const Covariance& m, int dim, const std::string& key) {
+    if (m.size() == 0) return;
+    if (m.rows() != dim || m.cols() != dim)
+      fail(key, "expected " + std::to_string(dim) + " entries");
+  };
+  check_cov(c->noise.velocity.process_cov, 2, "noise.velocity.process_cov");
+  check_cov(c->noise.velocity.meas_cov, 2, "noise.velocity.meas_cov");
+  check_cov(c->noise.pose.process_cov, 3, "noise.pose.process_cov");
+  check_cov(c->noise.pose.meas_cov, 3, "noise.pose.meas_cov");
+  const auto& vf = c->estimation.velocity_filter;
+  const auto& pf = c->estimation.pose_filter;
+  if (!vf.fixed_boundary.empty() && vf.fixed_boundary.size() != 2)
+    fail("estimation.velocity_filter.fixed_boundary", "expected 2 entries (v, omega), found " +
+                                                          std::to_string(vf.fixed_boundary.size()));
+  if (!pf.fixed_boundary.empty() && pf.fixed_boundary.size() != 3)
+    fail("estimation.pose_filter.fixed_boundary", "expected 3 entries (x, y, theta), found " +
+                                                      std::to_string(pf.fixed_boundary.size()));
+  for (size_t i = 0; i < c->faults.size(); ++i) {
+    const FaultConfig& f = c->faults[i];
+    const size_t dim = f.model == FaultConfig::Model::kPose ? 3 : 2;
+    if (f.factors.size() != dim)
+      fail("faults[" + std::to_string(i) + "].factors",
+           "expected " + std::to_string(dim) + " factors for the " +
+               (dim == 3 ? "pose" : "velocity") + " model, found " + std::to_string(f.factors.size()));
+  }
+}
+
+YAML::Node SimConfigToNode(const SimConfig& config) { return YAML::Load(SimConfigToYaml(config)); }
+
+std::string SimConfigToYaml(const SimConfig& config) {
+  SimConfig c = config;
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  Writer w(out);
+  Visit(w, c);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace biotrack

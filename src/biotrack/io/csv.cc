@@ -1,0 +1,120 @@
+#include "biotrack/io/csv.h"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "biotrack/core/error.h"
+
+namespace biotrack {
+
+int CsvTable::Find(const std::string& name) const {
+  for (size_t j = 0; j < header.size(); ++j)
+    if (header[j] == name) return static_cast<int>(j);
+  return -1;
+}
+
+const std::vector<double>& CsvTable::Column(const std::string& name,
+                                            const std::string& file) const {
+  const int j = Find(name);
+  if (j < 0) throw InputError(file + ":1: missing column '" + name + "'");
+  return columns[j];
+}
+
+namespace {
+std::vector<std::string> SplitLine(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::stringstream ss(line);
+  while (std::getline(ss, cell, ',')) {
+    const auto b = cell.find_first_not_of(" \t\r");
+    const auto e = cell.find_last_not_of(" \t\r");
+    cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+  }
+  if (!line.empty() && line.back() == ',') cells.push_back("");
+  return cells;
+}
+}  // namespace
+
+CsvTable ParseCsv(const std::string& text, const std::string& file,
+                  const std::vector<std::string>& required) {
+  if (text.find('\0') != std::string::npos)
+    throw InputError(file + ": binary data (a NUL byte); expected a CSV text file");
+  CsvTable t;
+  std::stringstream in(text);
+  std::string line;
+  int lineno = 0;
+  bool have_header = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    if (line[0] == '#') continue;
+    std::vector<std::string> cells = SplitLine(line);
+    if (!have_header) {
+      t.header = cells;
+      t.columns.assign(cells.size(), {});
+      for (const auto& r : required)
+        if (t.Find(r) < 0) {
+          std::string have;
+          for (const auto& h : t.header) have += (have.empty() ? "" : ",") + h;
+          throw InputError(file + ":" + std::to_string(lineno) + ": missing column '" + r +
+                           "'; the header has: " + have);
+        }
+      have_header = true;
+      continue;
+    }
+    if (cells.size() != t.header.size())
+      throw InputError(file + ":" + std::to_string(lineno) + ": expected " +
+                       std::to_string(t.header.size()) + " cells (as in the header), found " +
+                       std::to_string(cells.size()));
+    for (size_t j = 0; j < cells.size(); ++j) {
+      double x = NAN;
+      const std::string& c = cells[j];
+      const char* b = c.data();
+      const char* e = c.data() + c.size();
+      if (b != e && *b == '+') ++b;
+      auto [ptr, ec] = std::from_chars(b, e, x);
+      const bool ok = !c.empty() && ec == std::errc() && ptr == e && std::isfinite(x);
+      bool is_required = false;
+      for (const auto& r : required) is_required = is_required || r == t.header[j];
+      if (!ok && is_required)
+        throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
+                         "': expected a finite number, found '" + c + "'");
+      t.columns[j].push_back(ok ? x : NAN);
+    }
+    t.lines.push_back(lineno);
+  }
+  if (!have_header) throw InputError(file + ": empty; expected a header row and data rows");
+  return t;
+}
+
+CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& required) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path + ": no such file (or not a regular file)");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > (1u << 30))
+    throw InputError(path + ": " + std::to_string(size) + " bytes is too large (limit 1 GiB)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot be read");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return ParseCsv(buf.str(), path, required);
+}
+
+double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file) {
+  if (t.size() < 2) throw InputError(file + ": expected at least two rows, found " + std::to_string(t.size()));
+  const double h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  if (!(h > 0)) throw InputError(file + ": column 't' must increase");
+  for (size_t i = 1; i < t.size(); ++i)
+    if (std::abs((t[i] - t[i - 1]) - h) > 1e-6 * h)
+      throw InputError(file + ":" + std::to_string(table.lines[i]) +
+                       ": column 't': expected a uniform sample time of " + std::to_string(h) +
+                       " s, found a step of " + std::to_string(t[i] - t[i - 1]) + " s");
+  return h;
+}
+
+}  // namespace biotrack

@@ -1,0 +1,33 @@
+#pragma once
+// A strict reader for numeric CSV files with a header row (reference paths, noise logs).
+// Errors are InputErrors naming the file, the line and the column.
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace biotrack {
+
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> columns;  ///< columns[j][i]: row i of column j
+  std::vector<int> lines;                    ///< the file line of each row (1-based)
+  size_t rows() const { return lines.size(); }
+  /// Index of a column by name, or -1.
+  int Find(const std::string& name) const;
+  /// The column named `name`; InputError naming the file and the missing column otherwise.
+  const std::vector<double>& Column(const std::string& name, const std::string& file) const;
+};
+
+/// Reads a CSV whose header contains every name in `required` (extra columns are kept).
+/// Every cell of a required column must be a finite number.
+CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& required);
+
+/// The same from text already in memory; `file` names it in messages.
+CsvTable ParseCsv(const std::string& text, const std::string& file,
+                  const std::vector<std::string>& required);
+
+/// Checks that `t` is uniformly spaced (relative 1e-6) and returns the step.
+double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file);
+
+}  // namespace biotrack

@@ -1,0 +1,82 @@
+#include "biotrack/sim/disturbance.h"
+
+#include <cmath>
+
+#include "biotrack/core/random.h"
+
+namespace biotrack {
+
+Disturbance::Disturbance(const DisturbanceParams& p, const RobotParams& robot,
+                         std::uint64_t seed)
+    : type_(p.type), at_(p.at) {
+  // Acceleration per unit of the given quantity, channel by channel.
+  auto to_accel = [&](std::array<double, 2> q) -> std::array<double, 2> {
+    if (p.level == DisturbanceParams::Level::kAcceleration) return q;
+    const BodyAccel<double> a = TorqueToAccel(robot, WheelTorques<double>{q[0], q[1]});
+    return {a.v, a.omega};
+  };
+  value_ = to_accel(p.value);
+  if (type_ == DisturbanceParams::Type::kSinusoid) {
+    // A wheel-torque sinusoid maps to a sum of the two wheels' sinusoids in each channel.
+    if (p.level == DisturbanceParams::Level::kAcceleration) {
+      for (int c = 0; c < 2; ++c) {
+        amp_[c] = {p.amplitude[c]};
+        freq_[c] = {p.frequency[c]};
+        phase_[c] = {p.phase[c]};
+      }
+    } else {
+      const std::array<double, 2> left = to_accel({p.amplitude[0], 0.0});
+      const std::array<double, 2> right = to_accel({0.0, p.amplitude[1]});
+      for (int c = 0; c < 2; ++c) {
+        amp_[c] = {left[c], right[c]};
+        freq_[c] = {p.frequency[0], p.frequency[1]};
+        phase_[c] = {p.phase[0], p.phase[1]};
+      }
+    }
+  } else if (type_ == DisturbanceParams::Type::kNoise) {
+    SplitMix64 rng(seed ^ 0x6a09e667f3bcc909ULL);
+    std::array<std::vector<double>, 2> wheel_amp;
+    for (int c = 0; c < 2; ++c) {
+      // Each component has power a^2/2; K of them sum to the requested variance.
+      const double a = p.std_dev[c] * std::sqrt(2.0 / kNoiseComponents);
+      for (int j = 0; j < kNoiseComponents; ++j) {
+        amp_[c].push_back(a);
+        freq_[c].push_back(p.bandwidth * rng.Uniform());
+        phase_[c].push_back(2.0 * kPi * rng.Uniform());
+      }
+    }
+    if (p.level == DisturbanceParams::Level::kWheelTorque) {
+      // Channel c of the torque noise feeds both acceleration channels; keep all components.
+      std::array<std::vector<double>, 2> amp, freq, phase;
+      for (int wheel = 0; wheel < 2; ++wheel) {
+        std::array<double, 2> unit{0.0, 0.0};
+        unit[wheel] = 1.0;
+        const std::array<double, 2> gain = to_accel(unit);
+        for (int c = 0; c < 2; ++c)
+          for (int j = 0; j < kNoiseComponents; ++j) {
+            amp[c].push_back(gain[c] * amp_[wheel][j]);
+            freq[c].push_back(freq_[wheel][j]);
+            phase[c].push_back(phase_[wheel][j]);
+          }
+      }
+      amp_ = amp;
+      freq_ = freq;
+      phase_ = phase;
+    }
+  }
+}
+
+std::array<double, 2> Disturbance::EvaluateSmooth(double t) const {
+  std::array<double, 2> out{0.0, 0.0};
+  for (int c = 0; c < 2; ++c)
+    for (size_t j = 0; j < amp_[c].size(); ++j)
+      out[c] += amp_[c][j] * std::sin(freq_[c][j] * t + phase_[c][j]);
+  return out;
+}
+
+std::vector<double> Disturbance::Breakpoints(double t_end) const {
+  if (type_ == DisturbanceParams::Type::kStep && at_ > 0.0 && at_ < t_end) return {at_};
+  return {};
+}
+
+}  // namespace biotrack

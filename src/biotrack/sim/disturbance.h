@@ -1,0 +1,62 @@
+#pragma once
+// Matched disturbances added to the plant's accelerations (spec project decisions, 6.3):
+//   v' += delta_v(t),  omega' += delta_omega(t)
+// Forms: none; constant; sinusoid a sin(f t + phase); a step to `value` at time `at`; seeded
+// band-limited noise (a sum of sinusoids with random frequencies in [0, bandwidth] and random
+// phases, scaled to the requested standard deviation: smooth, so the integrator keeps its
+// accuracy). Level `wheel_torque` takes the values as wheel torques (left, right) [N m] and
+// converts them through Mbar^-1 Bbar.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "biotrack/model/robot.h"
+
+namespace biotrack {
+
+struct DisturbanceParams {
+  enum class Type { kNone, kConstant, kSinusoid, kStep, kNoise };
+  enum class Level { kAcceleration, kWheelTorque };
+  Type type = Type::kNone;
+  Level level = Level::kAcceleration;
+  std::array<double, 2> value{0.0, 0.0};      ///< constant and step
+  std::array<double, 2> amplitude{0.0, 0.0};  ///< sinusoid
+  std::array<double, 2> frequency{1.0, 1.0};  ///< sinusoid [rad/s]
+  std::array<double, 2> phase{0.0, 0.0};      ///< sinusoid [rad]
+  double at = 0.0;                            ///< step time [s]
+  std::array<double, 2> std_dev{0.0, 0.0};    ///< noise
+  double bandwidth = 5.0;                     ///< noise [rad/s]
+};
+
+class Disturbance {
+ public:
+  static constexpr int kNoiseComponents = 32;
+  Disturbance() = default;
+  Disturbance(const DisturbanceParams& p, const RobotParams& robot, std::uint64_t seed);
+  /// (delta_v [m/s^2], delta_omega [rad/s^2]) at time t.
+  std::array<double, 2> Evaluate(double t) const {
+    switch (type_) {
+      case DisturbanceParams::Type::kNone:
+        return {0.0, 0.0};
+      case DisturbanceParams::Type::kConstant:
+        return value_;
+      case DisturbanceParams::Type::kStep:
+        return t >= at_ ? value_ : std::array<double, 2>{0.0, 0.0};
+      default:
+        return EvaluateSmooth(t);
+    }
+  }
+  std::vector<double> Breakpoints(double t_end) const;
+  bool active() const { return type_ != DisturbanceParams::Type::kNone; }
+
+ private:
+  std::array<double, 2> EvaluateSmooth(double t) const;
+  DisturbanceParams::Type type_ = DisturbanceParams::Type::kNone;
+  std::array<double, 2> value_{0.0, 0.0};
+  double at_ = 0.0;
+  // Sum of sinusoids per channel: amp_[c][j] sin(freq_[c][j] t + phase_[c][j]).
+  std::array<std::vector<double>, 2> amp_, freq_, phase_;
+};
+
+}  // namespace biotrack

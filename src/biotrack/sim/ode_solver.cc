@@ -1,0 +1,150 @@
+#include "biotrack/sim/ode_solver.h"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.hpp>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "biotrack/core/error.h"
+
+namespace biotrack {
+
+struct OdeSolver::Impl {
+  // Declared first so it is destroyed last: every SUNDIALS object below refers to it.
+  sundials::Context context;
+  int n = 0;
+  RhsFn f = nullptr;
+  void* user = nullptr;
+  Options options;
+  N_Vector y = nullptr;
+  void* cvode = nullptr;
+  SUNNonlinearSolver nls = nullptr;
+  SUNMatrix matrix = nullptr;
+  SUNLinearSolver ls = nullptr;
+  bool initialised = false;
+  std::exception_ptr pending;
+  std::string error;
+
+  static int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    try {
+      return self->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), self->user);
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+  static void ErrorHandler(int, const char*, const char* function, char* msg, void* data) {
+    static_cast<Impl*>(data)->error = std::string(function) + ": " + msg;
+  }
+  ~Impl() {
+    if (cvode) CVodeFree(&cvode);
+    if (nls) SUNNonlinSolFree(nls);
+    if (ls) SUNLinSolFree(ls);
+    if (matrix) SUNMatDestroy(matrix);
+    if (y) N_VDestroy(y);
+  }
+};
+
+namespace {
+void Require(int flag, const char* what) {
+  if (flag < 0) throw NumericalError(std::string("CVODES: ") + what + " failed (flag " +
+                                     std::to_string(flag) + ")");
+}
+}  // namespace
+
+OdeSolver::OdeSolver(int n, RhsFn f, void* user, const Options& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.n = n;
+  s.f = f;
+  s.user = user;
+  s.options = options;
+  s.y = N_VNew_Serial(n, s.context);
+  if (!s.y) throw NumericalError("CVODES: cannot allocate a vector");
+  N_VConst(0.0, s.y);
+  // Fused vector operations cut the per-step cost of the short vectors this project uses.
+  N_VEnableFusedOps_Serial(s.y, SUNTRUE);
+  s.cvode = CVodeCreate(options.bdf ? CV_BDF : CV_ADAMS, s.context);
+  if (!s.cvode) throw NumericalError("CVODES: CVodeCreate failed");
+}
+
+OdeSolver::~OdeSolver() = default;
+
+void OdeSolver::Start(double t0, const double* y0) {
+  Impl& s = *impl_;
+  double* yd = N_VGetArrayPointer(s.y);
+  for (int i = 0; i < s.n; ++i) yd[i] = y0[i];
+  if (s.initialised) {
+    total_steps_ += steps();
+    total_rhs_ += rhs_evaluations();
+    Require(CVodeReInit(s.cvode, t0, s.y), "CVodeReInit");
+    return;
+  }
+  Require(CVodeInit(s.cvode, &Impl::Rhs, t0, s.y), "CVodeInit");
+  Require(CVodeSetUserData(s.cvode, &s), "CVodeSetUserData");
+  Require(CVodeSetErrHandlerFn(s.cvode, &Impl::ErrorHandler, &s), "CVodeSetErrHandlerFn");
+  Require(CVodeSStolerances(s.cvode, s.options.rtol, s.options.atol), "CVodeSStolerances");
+  Require(CVodeSetMaxNumSteps(s.cvode, s.options.max_steps), "CVodeSetMaxNumSteps");
+  if (s.options.bdf) {
+    s.matrix = SUNDenseMatrix(s.n, s.n, s.context);
+    s.ls = SUNLinSol_Dense(s.y, s.matrix, s.context);
+    Require(CVodeSetLinearSolver(s.cvode, s.ls, s.matrix), "CVodeSetLinearSolver");
+  } else {
+    s.nls = SUNNonlinSol_FixedPoint(s.y, 0, s.context);
+    Require(CVodeSetNonlinearSolver(s.cvode, s.nls), "CVodeSetNonlinearSolver");
+  }
+  s.initialised = true;
+}
+
+void OdeSolver::SetStopTime(double t_stop) {
+  Require(CVodeSetStopTime(impl_->cvode, t_stop), "CVodeSetStopTime");
+}
+
+OdeSolver::Status OdeSolver::Advance(double t_out, double* y) {
+  Impl& s = *impl_;
+  sunrealtype t_reached = 0;
+  s.error.clear();
+  const int flag = CVode(s.cvode, t_out, s.y, &t_reached, CV_NORMAL);
+  if (s.pending) {
+    std::exception_ptr e = s.pending;
+    s.pending = nullptr;
+    std::rethrow_exception(e);
+  }
+  const double* yd = N_VGetArrayPointer(s.y);
+  for (int i = 0; i < s.n; ++i) y[i] = yd[i];
+  if (flag >= 0) return Status::kOk;
+  if (flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR || flag == CV_UNREC_RHSFUNC_ERR)
+    return Status::kStoppedByRhs;
+  if (s.error.empty()) s.error = "CVode failed with flag " + std::to_string(flag);
+  return Status::kFailed;
+}
+
+double OdeSolver::time() const {
+  sunrealtype t = 0;
+  CVodeGetCurrentTime(impl_->cvode, &t);
+  return t;
+}
+
+long OdeSolver::steps() const {
+  long v = 0;
+  if (impl_->initialised) CVodeGetNumSteps(impl_->cvode, &v);
+  return v;
+}
+
+long OdeSolver::rhs_evaluations() const {
+  long v = 0;
+  if (impl_->initialised) CVodeGetNumRhsEvals(impl_->cvode, &v);
+  return v;
+}
+
+void OdeSolver::ResetCounters() {
+  total_steps_ = -steps();
+  total_rhs_ = -rhs_evaluations();
+}
+
+const std::string& OdeSolver::last_error() const { return impl_->error; }
+
+}  // namespace biotrack

@@ -1,0 +1,66 @@
+#include "biotrack/sim/output.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace biotrack {
+
+const std::array<const char*, kNumColumns>& ColumnNames() {
+  static const std::array<const char*, kNumColumns> names = {
+      "t",     "x",     "y",      "theta",  "v",         "omega",     "xd",    "yd",
+      "thetad", "e1",   "e2",     "e3",     "e4",        "e5",        "vr",    "wr",
+      "tau_l", "tau_r", "s1",     "s2",     "s4",        "s5",        "v_hat", "omega_hat",
+      "x_hat", "y_hat", "theta_hat", "v_meas", "omega_meas", "x_meas", "y_meas", "theta_meas"};
+  return names;
+}
+
+std::vector<int> Trajectory::Columns() const {
+  std::vector<int> cols;
+  for (int c = kColT; c <= kColTauR; ++c) cols.push_back(c);
+  if (bioinspired_kinematic) {
+    cols.push_back(kColS1);
+    cols.push_back(kColS2);
+  }
+  if (bioinspired_dynamic) {
+    cols.push_back(kColS4);
+    cols.push_back(kColS5);
+  }
+  if (estimation)
+    for (int c = kColVHat; c < kNumColumns; ++c) cols.push_back(c);
+  return cols;
+}
+
+void MetricsAccumulator::Add(const OutputRow& r) {
+  auto upd = [](double& m, double x) { m = std::max(m, std::abs(x)); };
+  upd(m_.max_abs.vr, r[kColVr]);
+  upd(m_.max_abs.wr, r[kColWr]);
+  upd(m_.max_abs.v, r[kColV]);
+  upd(m_.max_abs.omega, r[kColOmega]);
+  upd(m_.max_abs.tau_l, r[kColTauL]);
+  upd(m_.max_abs.tau_r, r[kColTauR]);
+  if (has_prev_) {
+    const OutputRow& p = prev_;
+    const double h = r[kColT] - p[kColT];
+    auto trap = [h](double a, double b) { return 0.5 * h * (a + b); };
+    m_.ise.e1 += trap(p[kColE1] * p[kColE1], r[kColE1] * r[kColE1]);
+    m_.ise.e2 += trap(p[kColE2] * p[kColE2], r[kColE2] * r[kColE2]);
+    m_.ise.e3 += trap(p[kColE3] * p[kColE3], r[kColE3] * r[kColE3]);
+    m_.iae.e1 += trap(std::abs(p[kColE1]), std::abs(r[kColE1]));
+    m_.iae.e2 += trap(std::abs(p[kColE2]), std::abs(r[kColE2]));
+    m_.iae.e3 += trap(std::abs(p[kColE3]), std::abs(r[kColE3]));
+    m_.control_energy += trap(p[kColTauL] * p[kColTauL] + p[kColTauR] * p[kColTauR],
+                              r[kColTauL] * r[kColTauL] + r[kColTauR] * r[kColTauR]);
+    upd(m_.max_step.vr, r[kColVr] - p[kColVr]);
+    upd(m_.max_step.wr, r[kColWr] - p[kColWr]);
+    upd(m_.max_step.tau_l, r[kColTauL] - p[kColTauL]);
+    upd(m_.max_step.tau_r, r[kColTauR] - p[kColTauR]);
+    m_.torque_total_variation +=
+        std::abs(r[kColTauL] - p[kColTauL]) + std::abs(r[kColTauR] - p[kColTauR]);
+  }
+  m_.final_error = {r[kColE1], r[kColE2], r[kColE3]};
+  ++m_.samples;
+  prev_ = r;
+  has_prev_ = true;
+}
+
+}  // namespace biotrack

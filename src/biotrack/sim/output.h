@@ -1,0 +1,68 @@
+#pragma once
+// The per-sample output table (trajectory.csv, interfaces section 3) and the metrics of
+// summary.json, accumulated sample by sample so a search can skip keeping the table.
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace biotrack {
+
+enum Column : int {
+  kColT, kColX, kColY, kColTheta, kColV, kColOmega, kColXd, kColYd, kColThetad,
+  kColE1, kColE2, kColE3, kColE4, kColE5, kColVr, kColWr, kColTauL, kColTauR,
+  kColS1, kColS2, kColS4, kColS5,
+  kColVHat, kColOmegaHat, kColXHat, kColYHat, kColThetaHat,
+  kColVMeas, kColOmegaMeas, kColXMeas, kColYMeas, kColThetaMeas,
+  kNumColumns
+};
+using OutputRow = std::array<double, kNumColumns>;
+
+/// The CSV header names, in Column order.
+const std::array<const char*, kNumColumns>& ColumnNames();
+
+struct Trajectory {
+  bool bioinspired_kinematic = true;  ///< writes s1, s2
+  bool bioinspired_dynamic = true;    ///< writes s4, s5
+  bool estimation = false;            ///< writes estimates and measurements
+  std::vector<OutputRow> rows;
+  /// The columns this run writes, in order.
+  std::vector<int> Columns() const;
+};
+
+struct ErrorTriple {
+  double e1 = 0, e2 = 0, e3 = 0;
+};
+
+struct Metrics {
+  ErrorTriple ise, iae, final_error;
+  struct {
+    double vr = 0, wr = 0, v = 0, omega = 0, tau_l = 0, tau_r = 0;
+  } max_abs;
+  struct {
+    double vr = 0, wr = 0, tau_l = 0, tau_r = 0;
+  } max_step;
+  double torque_total_variation = 0;  ///< sum |tau_l[k+1]-tau_l[k]| + |tau_r[k+1]-tau_r[k]| [N m]
+  double control_energy = 0;          ///< integral of tau_l^2 + tau_r^2 [N^2 m^2 s]
+  long samples = 0;
+};
+
+/// Feeds rows in time order; integrals by the trapezoid rule on the output grid.
+class MetricsAccumulator {
+ public:
+  void Add(const OutputRow& row);
+  const Metrics& metrics() const { return m_; }
+
+ private:
+  Metrics m_;
+  OutputRow prev_{};
+  bool has_prev_ = false;
+};
+
+/// RMSE per estimated state (spec eq. 78), from the estimate and truth columns.
+struct EstimationRmse {
+  double v = 0, omega = 0, x = 0, y = 0, theta = 0;
+  long samples = 0;
+};
+
+}  // namespace biotrack

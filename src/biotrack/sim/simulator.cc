@@ -1,0 +1,394 @@
+#include "biotrack/sim/simulator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <Eigen/Cholesky>
+
+#include "biotrack/core/error.h"
+#include "biotrack/core/random.h"
+#include "biotrack/estimation/estimator.h"
+#include "biotrack/sim/build.h"
+#include "biotrack/sim/closed_loop.h"
+#include "biotrack/sim/ode_solver.h"
+
+namespace biotrack {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// What the C callbacks see: the model, the gains and scratch for the signals.
+struct ContinuousData {
+  LoopModel model;
+  ControllerGains<double> gains;
+  LoopSignals<double> signals;
+};
+
+int ContinuousRhs(double t, const double* y, double* ydot, void* user) {
+  auto* d = static_cast<ContinuousData*>(user);
+  ContinuousLoopRhs(d->model, d->gains, t, y, ydot, &d->signals);
+  for (int i = 0; i < kLoopStates; ++i)
+    if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODES retries with a smaller step
+  return 0;
+}
+
+// The sampled plant between samples: torque held, disturbance acting continuously.
+struct PlantData {
+  const RobotParams* robot = nullptr;
+  const Disturbance* disturbance = nullptr;
+  BodyAccel<double> held{};
+};
+inline constexpr int kPlantStates = 5;
+
+int PlantRhs(double t, const double* y, double* ydot, void* user) {
+  auto* d = static_cast<PlantData*>(user);
+  const std::array<double, 2> dist = d->disturbance->Evaluate(t);
+  ydot[0] = y[3] * std::cos(y[2]);
+  ydot[1] = y[3] * std::sin(y[2]);
+  ydot[2] = y[4];
+  ydot[3] = d->held.v + dist[0];
+  ydot[4] = d->held.omega + dist[1];
+  for (int i = 0; i < kPlantStates; ++i)
+    if (!std::isfinite(ydot[i])) return 1;
+  return 0;
+}
+
+void FillRow(double t, const double* x, double s1, double s2, double s4, double s5,
+             const LoopSignals<double>& s, OutputRow* r) {
+  OutputRow& row = *r;
+  row.fill(0.0);
+  row[kColT] = t;
+  row[kColX] = x[0];
+  row[kColY] = x[1];
+  row[kColTheta] = x[2];
+  row[kColV] = x[3];
+  row[kColOmega] = x[4];
+  row[kColXd] = s.desired.x;
+  row[kColYd] = s.desired.y;
+  row[kColThetad] = s.desired.theta;
+  row[kColE1] = s.e.e1;
+  row[kColE2] = s.e.e2;
+  row[kColE3] = s.e.e3;
+  row[kColE4] = s.e4;
+  row[kColE5] = s.e5;
+  row[kColVr] = s.kin.v_r;
+  row[kColWr] = s.kin.omega_r;
+  row[kColTauL] = s.tau.left;
+  row[kColTauR] = s.tau.right;
+  row[kColS1] = s1;
+  row[kColS2] = s2;
+  row[kColS4] = s4;
+  row[kColS5] = s5;
+}
+
+bool Diverged(const double* x, int n, double threshold) {
+  for (int i = 0; i < n; ++i)
+    if (!(std::abs(x[i]) <= threshold)) return true;
+  return false;
+}
+
+// Sorted breakpoints of reference and disturbance inside (0, t_end).
+std::vector<double> MergedBreakpoints(const Reference& ref, const Disturbance& dist, double t_end) {
+  std::vector<double> b = ref.Breakpoints(t_end);
+  const std::vector<double> d = dist.Breakpoints(t_end);
+  b.insert(b.end(), d.begin(), d.end());
+  std::sort(b.begin(), b.end());
+  std::vector<double> out;
+  for (double x : b)
+    if (x > 0.0 && x < t_end && (out.empty() || x - out.back() > 1e-12 * t_end)) out.push_back(x);
+  return out;
+}
+
+// Correlated Gaussian noise with covariance L L^T.
+struct GaussianSource {
+  Eigen::MatrixXd chol;
+  void Init(const Covariance& cov) { chol = Eigen::MatrixXd(cov.llt().matrixL()); }
+  Eigen::VectorXd Draw(SplitMix64* rng) const {
+    Eigen::VectorXd u(chol.rows());
+    for (int i = 0; i < u.size(); ++i) u[i] = rng->Normal();
+    return chol * u;
+  }
+};
+
+}  // namespace
+
+struct Simulator::Impl {
+  ContinuousData continuous;
+  PlantData plant;
+  std::unique_ptr<OdeSolver> loop_solver, plant_solver;
+  OdeSolver::Options loop_options, plant_options;
+
+  OdeSolver& LoopSolver(const OdeSolver::Options& o) {
+    if (!loop_solver || o.rtol != loop_options.rtol || o.atol != loop_options.atol ||
+        o.bdf != loop_options.bdf) {
+      loop_solver = std::make_unique<OdeSolver>(kLoopStates, &ContinuousRhs, &continuous, o);
+      loop_options = o;
+    }
+    return *loop_solver;
+  }
+  OdeSolver& PlantSolver(const OdeSolver::Options& o) {
+    if (!plant_solver || o.rtol != plant_options.rtol || o.atol != plant_options.atol ||
+        o.bdf != plant_options.bdf) {
+      plant_solver = std::make_unique<OdeSolver>(kPlantStates, &PlantRhs, &plant, o);
+      plant_options = o;
+    }
+    return *plant_solver;
+  }
+
+  void RunContinuous(const SimConfig& c, const RunOptions& opt, SimulationResult* res);
+  void RunSampled(const SimConfig& c, const RunOptions& opt, SimulationResult* res);
+};
+
+Simulator::Simulator() : impl_(std::make_unique<Impl>()) {}
+Simulator::~Simulator() = default;
+
+SimulationResult Simulator::Run(const SimConfig& config, const RunOptions& options) {
+  SimulationResult res;
+  res.trajectory.bioinspired_kinematic =
+      config.controller.kinematic.law == KinematicLawType::kBioinspired;
+  res.trajectory.bioinspired_dynamic =
+      config.controller.dynamic.law == DynamicLawType::kBioinspiredSmc;
+  res.trajectory.estimation = config.estimation.enabled;
+  if (config.simulation.mode == SimulationConfig::Mode::kContinuous)
+    impl_->RunContinuous(config, options, &res);
+  else
+    impl_->RunSampled(config, options, &res);
+  return res;
+}
+
+SimulationResult Simulate(const SimConfig& config, const RunOptions& options) {
+  Simulator sim;
+  return sim.Run(config, options);
+}
+
+namespace {
+long OutputCount(const SimulationConfig& s) {
+  return static_cast<long>(std::llround(s.duration / s.sample_time));
+}
+double OutputTime(const SimulationConfig& s, long k, long n) {
+  return k == n ? s.duration : static_cast<double>(k) * s.sample_time;
+}
+}  // namespace
+
+void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
+                                    SimulationResult* res) {
+  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const Disturbance disturbance = BuildDisturbance(c);
+  ContinuousData& d = continuous;
+  d.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
+  d.gains = GainsFromConfig(c.controller);
+  const SimulationConfig& sc = c.simulation;
+  OdeSolver::Options o;
+  o.rtol = sc.rtol;
+  o.atol = sc.atol;
+  o.bdf = sc.method == SimulationConfig::Method::kBdf;
+  o.max_steps = 100000;
+  OdeSolver& solver = LoopSolver(o);
+  solver.ResetCounters();
+
+  const long n = OutputCount(sc);
+  const std::vector<double> breaks = MergedBreakpoints(*reference, disturbance, sc.duration);
+  size_t next_break = 0;
+  double y[kLoopStates] = {c.initial_state.x, c.initial_state.y, c.initial_state.theta,
+                           c.initial_state.v, c.initial_state.omega, 0, 0, 0, 0};
+  double ydot[kLoopStates];
+  MetricsAccumulator metrics;
+  if (opt.record_trajectory) res->trajectory.rows.reserve(static_cast<size_t>(n) + 1);
+
+  auto record = [&](double t) {
+    ContinuousLoopRhs(d.model, d.gains, t, y, ydot, &d.signals);
+    OutputRow row;
+    FillRow(t, y, y[kStS1], y[kStS2], y[kStS4], y[kStS5], d.signals, &row);
+    metrics.Add(row);
+    if (opt.record_trajectory) res->trajectory.rows.push_back(row);
+    res->end_time = t;
+  };
+
+  const auto start = Clock::now();
+  double t_now = 0.0;
+  solver.Start(0.0, y);
+  double seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
+  solver.SetStopTime(seg_end);
+  record(0.0);
+  const double eps = 1e-9 * sc.sample_time;
+  for (long k = 1; k <= n; ++k) {
+    double tk = OutputTime(sc, k, n);
+    OdeSolver::Status st = OdeSolver::Status::kOk;
+    while (tk > seg_end + eps) {  // cross a breakpoint: stop there, restart with fresh history
+      if (seg_end > t_now) st = solver.Advance(seg_end, y);
+      if (st != OdeSolver::Status::kOk) break;
+      t_now = seg_end;
+      solver.Start(t_now, y);
+      ++next_break;
+      seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
+      solver.SetStopTime(seg_end);
+    }
+    if (std::abs(tk - seg_end) <= eps) tk = seg_end;
+    if (st == OdeSolver::Status::kOk) st = solver.Advance(tk, y);
+    if (st != OdeSolver::Status::kOk) {
+      const bool blown = Diverged(y, kLoopStates, sc.divergence_threshold);
+      res->status = blown || st == OdeSolver::Status::kStoppedByRhs ? "diverged" : "integrator_failed";
+      res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
+      break;
+    }
+    t_now = tk;
+    record(tk);
+    if (Diverged(y, kLoopStates, sc.divergence_threshold)) {
+      res->status = "diverged";
+      res->message = "at t = " + std::to_string(tk) + " s a state exceeded " +
+                     std::to_string(sc.divergence_threshold) +
+                     " (simulation.divergence_threshold)";
+      break;
+    }
+  }
+  res->solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  res->solver.steps = solver.total_steps();
+  res->solver.rhs_evaluations = solver.total_rhs_evaluations();
+  res->metrics = metrics.metrics();
+}
+
+void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, SimulationResult* res) {
+  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const Disturbance disturbance = BuildDisturbance(c);
+  const LoopModel model{c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
+  const ControllerGains<double> gains = GainsFromConfig(c.controller);
+  const SimulationConfig& sc = c.simulation;
+  const double dt = sc.sample_time;
+  plant.robot = &c.robot;
+  plant.disturbance = &disturbance;
+  OdeSolver::Options o;
+  o.rtol = sc.rtol;
+  o.atol = sc.atol;
+  o.bdf = sc.method == SimulationConfig::Method::kBdf;
+  o.max_steps = 100000;
+  OdeSolver& solver = PlantSolver(o);
+  solver.ResetCounters();
+
+  const bool estimating = c.estimation.enabled;
+  const bool bb = model.structure.kinematic == KinematicLawType::kBioinspired;
+  const bool bsmc = model.structure.dynamic == DynamicLawType::kBioinspiredSmc;
+  const bool backward =
+      sc.reference_derivative == SimulationConfig::ReferenceDerivative::kBackwardDifference;
+  SplitMix64 rng(DeriveSeed(c.seed, 0x5a3e));
+  GaussianSource w_vel, w_pose, n_vel, n_pose;
+  std::unique_ptr<StateEstimator> estimator;
+  double y[kPlantStates] = {c.initial_state.x, c.initial_state.y, c.initial_state.theta,
+                            c.initial_state.v, c.initial_state.omega};
+  if (estimating) {
+    w_vel.Init(c.noise.velocity.process_cov);
+    n_vel.Init(c.noise.velocity.meas_cov);
+    w_pose.Init(c.noise.pose.process_cov);
+    n_pose.Init(c.noise.pose.meas_cov);
+    estimator = MakeStateEstimator(
+        c, StateVector{c.initial_state.v, c.initial_state.omega, c.initial_state.x,
+                       c.initial_state.y, c.initial_state.theta});
+  }
+  double s1 = 0, s2 = 0, s4 = 0, s5 = 0;
+  double vr_prev = 0, wr_prev = 0;
+  WheelTorques<double> tau_prev{0.0, 0.0};
+  LoopSignals<double> sig;
+  MetricsAccumulator metrics;
+  double sq[5] = {0, 0, 0, 0, 0};
+  const long n = OutputCount(sc);
+  if (opt.record_trajectory) res->trajectory.rows.reserve(static_cast<size_t>(n) + 1);
+  const auto start = Clock::now();
+
+  for (long k = 0; k <= n; ++k) {
+    const double t = OutputTime(sc, k, n);
+    StateVector seen{y[3], y[4], y[0], y[1], y[2]};
+    StateVector z = seen;
+    if (estimating) {
+      const Eigen::VectorXd nv = n_vel.Draw(&rng), np = n_pose.Draw(&rng);
+      z = {y[3] + nv[0], y[4] + nv[1], y[0] + np[0], y[1] + np[1], y[2] + np[2]};
+      EstimatorStatus status;
+      seen = estimator->Update(t, z, tau_prev, &status);
+      res->velocity_switches += status.velocity_switched;
+      res->pose_switches += status.pose_switched;
+      const double err[5] = {seen.v - y[3], seen.omega - y[4], seen.x - y[0], seen.y - y[1],
+                             WrapAngle(seen.theta - y[2])};
+      for (int i = 0; i < 5; ++i) sq[i] += err[i] * err[i];
+    }
+    EvaluateKinematicStage(model, gains, t, seen.x, seen.y, seen.theta, seen.v, seen.omega, s1, s2,
+                           &sig);
+    if (backward) {
+      sig.kin.v_r_dot = k == 0 ? 0.0 : (sig.kin.v_r - vr_prev) / dt;
+      sig.kin.omega_r_dot = k == 0 ? 0.0 : (sig.kin.omega_r - wr_prev) / dt;
+    }
+    EvaluateDynamicStage(model, gains, seen.v, seen.omega, s4, s5, &sig);
+    OutputRow row;
+    FillRow(t, y, s1, s2, s4, s5, sig, &row);
+    if (estimating) {
+      row[kColVHat] = seen.v;
+      row[kColOmegaHat] = seen.omega;
+      row[kColXHat] = seen.x;
+      row[kColYHat] = seen.y;
+      row[kColThetaHat] = seen.theta;
+      row[kColVMeas] = z.v;
+      row[kColOmegaMeas] = z.omega;
+      row[kColXMeas] = z.x;
+      row[kColYMeas] = z.y;
+      row[kColThetaMeas] = z.theta;
+    }
+    metrics.Add(row);
+    if (opt.record_trajectory) res->trajectory.rows.push_back(row);
+    res->end_time = t;
+    if (Diverged(y, kPlantStates, sc.divergence_threshold) ||
+        Diverged(&sig.tau.left, 1, kInf) || Diverged(&sig.tau.right, 1, kInf)) {
+      res->status = "diverged";
+      res->message = "at t = " + std::to_string(t) + " s a state exceeded " +
+                     std::to_string(sc.divergence_threshold) +
+                     " (simulation.divergence_threshold) or a torque became non-finite";
+      break;
+    }
+    if (k == n) break;
+
+    // Hold the torque over [t, t + dt] and integrate the plant.
+    plant.held = TorqueToAccel(c.robot, sig.tau);
+    const double t_next = OutputTime(sc, k + 1, n);
+    solver.Start(t, y);
+    solver.SetStopTime(t_next);
+    const OdeSolver::Status st = solver.Advance(t_next, y);
+    if (st != OdeSolver::Status::kOk) {
+      res->status = Diverged(y, kPlantStates, sc.divergence_threshold) ||
+                            st == OdeSolver::Status::kStoppedByRhs
+                        ? "diverged"
+                        : "integrator_failed";
+      res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
+      break;
+    }
+    // Neurons: the exact update with their input held over the sample (spec 3.1).
+    if (bb) {
+      const double u2 =
+          model.structure.neuron2_input == Neuron2Input::kE3 ? sig.e.e3 : sig.e.e2;
+      s1 = ShuntingHoldUpdate(gains.kinematic.neuron1, s1, sig.e.e1, dt);
+      s2 = ShuntingHoldUpdate(gains.kinematic.neuron2, s2, u2, dt);
+    }
+    if (bsmc) {
+      s4 = ShuntingHoldUpdate(gains.dynamic.neuron4, s4, sig.e4, dt);
+      s5 = ShuntingHoldUpdate(gains.dynamic.neuron5, s5, sig.e5, dt);
+    }
+    if (estimating) {  // process noise, once per sample (spec 5.8)
+      const Eigen::VectorXd wv = w_vel.Draw(&rng), wp = w_pose.Draw(&rng);
+      y[3] += wv[0];
+      y[4] += wv[1];
+      y[0] += wp[0];
+      y[1] += wp[1];
+      y[2] += wp[2];
+    }
+    vr_prev = sig.kin.v_r;
+    wr_prev = sig.kin.omega_r;
+    tau_prev = sig.tau;
+  }
+  res->solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  res->solver.steps = solver.total_steps();
+  res->solver.rhs_evaluations = solver.total_rhs_evaluations();
+  res->metrics = metrics.metrics();
+  if (estimating && metrics.metrics().samples > 0) {
+    const double m = static_cast<double>(metrics.metrics().samples);
+    res->rmse = {std::sqrt(sq[0] / m), std::sqrt(sq[1] / m), std::sqrt(sq[2] / m),
+                 std::sqrt(sq[3] / m), std::sqrt(sq[4] / m), metrics.metrics().samples};
+  }
+}
+
+}  // namespace biotrack
