@@ -1,1 +1,29 @@
-file(GLOB_RECURSE T CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+# One test executable per folder of tests/ (tests/<area>/*_test.cc -> biotrack_<area>_tests),
+# each test case registered with CTest by gtest_discover_tests.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(BIOTRACK_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+file(GLOB BIOTRACK_TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(area ${BIOTRACK_TEST_AREAS})
+  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area})
+    continue()
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cc)
+  if(NOT sources)
+    continue()
+  endif()
+  set(target biotrack_${area}_tests)
+  add_executable(${target} ${sources})
+  target_compile_options(${target} PRIVATE ${BIOTRACK_WARNINGS})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE
+    BIOTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    BIOTRACK_BINARY="$<TARGET_FILE:biotrack>"
+    BIOTRACK_TEST_DATA_DIR="${BIOTRACK_TEST_DATA_DIR}")
+  target_link_libraries(${target} PRIVATE biotrack_analysis biotrack_tuning biotrack_core
+                        GTest::gtest GTest::gtest_main)
+  add_dependencies(${target} biotrack)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endforeach()

@@ -1,0 +1,44 @@
+#pragma once
+// Helpers shared by the tests: paths of the source tree and the built command, and running
+// the command as a user would.
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace biotrack::testing {
+
+inline std::string SourcePath(const std::string& rel) {
+  return std::string(BIOTRACK_SOURCE_DIR) + "/" + rel;
+}
+
+/// A fresh empty folder under the system temp dir, unique per test name.
+inline std::string TempDir(const std::string& name) {
+  const auto p = std::filesystem::temp_directory_path() / ("biotrack-test-" + name);
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr together
+};
+
+/// Runs `biotrack ARGS` through the shell; returns its exit code and output.
+inline CommandResult RunBiotrack(const std::string& args) {
+  CommandResult r;
+  const std::string cmd = std::string(BIOTRACK_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+}  // namespace biotrack::testing
