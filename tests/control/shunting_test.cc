@@ -47,9 +47,10 @@ TEST(Shunting, HoldUpdateKeepsTheInvariantIntervalUnderHugeInputs) {
       EXPECT_GE(s, -kUnequal.D);
     }
   }
-  // And the Euler step does leave it at the spec's example: dt = 0.01, A = 8, |e| = 100.
-  const double euler = 0.0 + 0.01 * ShuntingRate(kPaperNeuron4, 0.0, 100.0);
-  const double exact = ShuntingHoldUpdate(kPaperNeuron4, 0.0, 100.0, 0.01);
+  // One explicit Euler step from s = 0 gives dt B e, outside [-D, B] once dt e > 1: with the
+  // paper's dt = 0.01 and neuron 4, e = 150 (a conventional-command spike) lands at 6 > B = 4.
+  const double euler = 0.0 + 0.01 * ShuntingRate(kPaperNeuron4, 0.0, 150.0);
+  const double exact = ShuntingHoldUpdate(kPaperNeuron4, 0.0, 150.0, 0.01);
   EXPECT_LT(exact, 4.0);
   EXPECT_GT(euler, 4.0);
 }
