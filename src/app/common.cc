@@ -35,8 +35,10 @@ void AddCommonOptions(CLI::App* sub, CommonOptions* o) {
                   "robot.torque_limit=.inf); repeatable")
       ->take_all();
   sub->add_option("--seed", o->seed, "Random seed (overrides the config's `seed`)");
-  sub->add_flag_callback("-q,--quiet", [o] { o->verbosity = -1; }, "Print only errors");
-  sub->add_flag_callback("-v,--verbose", [o] { o->verbosity = 1; }, "Print more detail");
+  sub->add_flag_callback(
+      "-q,--quiet", [o] { o->verbosity = -1; }, "Print only errors");
+  sub->add_flag_callback(
+      "-v,--verbose", [o] { o->verbosity = 1; }, "Print more detail");
 }
 
 SimConfig LoadConfigWithOptions(const std::string& path, const CommonOptions& o) {

@@ -19,10 +19,19 @@ ControllerGains<double> GainsFromConfig(const ControllerConfig& c) {
   ControllerGains<double> g;
   const KinematicConfig& k = c.kinematic;
   const DynamicConfig& d = c.dynamic;
-  g.kinematic = {k.k1, k.k2, k.k3, {k.neuron1.A, k.neuron1.B, k.neuron1.D},
+  g.kinematic = {k.k1,
+                 k.k2,
+                 k.k3,
+                 {k.neuron1.A, k.neuron1.B, k.neuron1.D},
                  {k.neuron2.A, k.neuron2.B, k.neuron2.D}};
-  g.dynamic = {d.k4, d.k5, {d.neuron4.A, d.neuron4.B, d.neuron4.D},
-               {d.neuron5.A, d.neuron5.B, d.neuron5.D}, d.C4, d.C5, d.phi4, d.phi5};
+  g.dynamic = {d.k4,
+               d.k5,
+               {d.neuron4.A, d.neuron4.B, d.neuron4.D},
+               {d.neuron5.A, d.neuron5.B, d.neuron5.D},
+               d.C4,
+               d.C5,
+               d.phi4,
+               d.phi5};
   return g;
 }
 

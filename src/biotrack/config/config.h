@@ -22,17 +22,17 @@ struct ReferenceConfig {
   enum class Type { kLine, kCircle, kStepPath, kFigureEight, kWaypoints, kCsv };
   enum class StepVariant { kA, kB, kC };
   Type type = Type::kCircle;
-  std::array<double, 2> start{0.0, 0.0};     // line
-  std::array<double, 2> velocity{1.0, 0.0};  // line
-  std::array<double, 2> center{3.0, 3.0};    // circle, figure_eight
-  double radius = 3.0;                       // circle
-  double angular_rate = 1.0;                 // circle, figure_eight [rad/s]
-  double phase = -kPi / 2;                   // circle, figure_eight [rad]
-  std::array<double, 2> size{3.0, 2.0};      // figure_eight
-  StepVariant variant = StepVariant::kA;     // step_path
+  std::array<double, 2> start{0.0, 0.0};      // line
+  std::array<double, 2> velocity{1.0, 0.0};   // line
+  std::array<double, 2> center{3.0, 3.0};     // circle, figure_eight
+  double radius = 3.0;                        // circle
+  double angular_rate = 1.0;                  // circle, figure_eight [rad/s]
+  double phase = -kPi / 2;                    // circle, figure_eight [rad]
+  std::array<double, 2> size{3.0, 2.0};       // figure_eight
+  StepVariant variant = StepVariant::kA;      // step_path
   std::vector<std::array<double, 2>> points;  // waypoints
-  double speed = 1.0;                        // waypoints [m/s]
-  std::string file;                          // csv: t,x,y
+  double speed = 1.0;                         // waypoints [m/s]
+  std::string file;                           // csv: t,x,y
 };
 
 struct InitialStateConfig {
@@ -70,6 +70,7 @@ struct SimulationConfig {
   enum class Mode { kContinuous, kSampled };
   enum class ReferenceDerivative { kAnalytic, kBackwardDifference };
   enum class Method { kAdams, kBdf };
+  enum class PlantIntegrator { kExact, kCvodes };
   Mode mode = Mode::kContinuous;
   double duration = 20.0;     ///< [s]
   double sample_time = 0.01;  ///< [s] control period (sampled) and output grid (both)
@@ -77,6 +78,9 @@ struct SimulationConfig {
   double atol = 1e-10;
   ReferenceDerivative reference_derivative = ReferenceDerivative::kAnalytic;
   Method method = Method::kAdams;
+  /// Sampled mode: the plant over a held sample in closed form + Gauss-Legendre quadrature
+  /// (sim/plant_hold.h), or by CVODES restarted at every sample.
+  PlantIntegrator plant_integrator = PlantIntegrator::kExact;
   /// A run whose |state| exceeds this in any component has diverged.
   double divergence_threshold = 1e6;
 };
@@ -98,8 +102,8 @@ struct NoiseConfig {
 struct FilterConfig {
   enum class Type { kNone, kKf, kSif, kAsif, kEkf, kUkf, kEsif, kAesif };
   Type type = Type::kNone;
-  Covariance process_cov;  ///< empty = the truth in `noise`
-  Covariance meas_cov;     ///< empty = the truth in `noise`
+  Covariance process_cov;           ///< empty = the truth in `noise`
+  Covariance meas_cov;              ///< empty = the truth in `noise`
   double initial_cov_scale = 10.0;  ///< P0 = scale * process_cov (paper: P0 = 10 R)
   double switch_c = 5.0;            ///< ASIF/AESIF fixed boundary: c sqrt(N_ii) / K_ss (spec 5.3)
   std::vector<double> fixed_boundary;  ///< delta_fix per channel; empty = from switch_c

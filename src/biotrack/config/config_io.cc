@@ -45,9 +45,9 @@ std::string Describe(const YAML::Node& n) {
 
 bool ParseDouble(const std::string& s, double* out) {
   static const std::vector<std::pair<const char*, double>> specials = {
-      {".inf", kInf}, {".Inf", kInf}, {".INF", kInf}, {"+.inf", kInf}, {"+.Inf", kInf},
-      {"-.inf", -kInf}, {"-.Inf", -kInf}, {"-.INF", -kInf}, {"inf", kInf}, {"-inf", -kInf},
-      {".nan", NAN}, {".NaN", NAN}, {".NAN", NAN}, {"nan", NAN}};
+      {".inf", kInf},   {".Inf", kInf},   {".INF", kInf},   {"+.inf", kInf}, {"+.Inf", kInf},
+      {"-.inf", -kInf}, {"-.Inf", -kInf}, {"-.INF", -kInf}, {"inf", kInf},   {"-inf", -kInf},
+      {".nan", NAN},    {".NaN", NAN},    {".NAN", NAN},    {"nan", NAN}};
   for (const auto& [text, value] : specials)
     if (s == text) {
       *out = value;
@@ -90,8 +90,7 @@ class Reader {
     double x;
     if (!ParseDouble(n.Scalar(), &x))
       Fail(kp, n, "expected " + std::string(rule.text) + ", found " + Describe(n));
-    if (!rule.Holds(x))
-      Fail(kp, n, "must be " + std::string(rule.text) + ", found " + Describe(n));
+    if (!rule.Holds(x)) Fail(kp, n, "must be " + std::string(rule.text) + ", found " + Describe(n));
     return x;
   }
 
@@ -160,7 +159,8 @@ class Reader {
     const YAML::Node n = Get(key);
     if (!n || n.IsNull()) return;
     std::string options;
-    for (const auto& [text, value] : names) options += (options.empty() ? "" : " | ") + std::string(text);
+    for (const auto& [text, value] : names)
+      options += (options.empty() ? "" : " | ") + std::string(text);
     if (n.IsScalar())
       for (const auto& [text, value] : names)
         if (n.Scalar() == text) {
@@ -187,8 +187,8 @@ class Reader {
     (void)optional;
     const std::string kp = Key(key);
     const std::string expect = "a list of " + std::to_string(dim) +
-                               " variances (the diagonal) or " + std::to_string(dim) +
-                               " rows of " + std::to_string(dim);
+                               " variances (the diagonal) or " + std::to_string(dim) + " rows of " +
+                               std::to_string(dim);
     if (!n.IsSequence() || static_cast<int>(n.size()) != dim)
       Fail(kp, n, "expected " + expect + ", found " + Describe(n));
     Eigen::MatrixXd m = Eigen::MatrixXd::Zero(dim, dim);
@@ -197,7 +197,8 @@ class Reader {
       const std::string ip = kp + "[" + std::to_string(i) + "]";
       if (rows) {
         if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != dim)
-          Fail(ip, n[i], "expected a row of " + std::to_string(dim) + " numbers, found " + Describe(n[i]));
+          Fail(ip, n[i],
+               "expected a row of " + std::to_string(dim) + " numbers, found " + Describe(n[i]));
         for (int j = 0; j < dim; ++j) m(i, j) = ReadNumber(ip, n[i][j], AnyFinite());
       } else {
         m(i, i) = ReadNumber(ip, n[i], Positive());
@@ -274,8 +275,7 @@ class Reader {
       }
       std::string keys;
       for (const auto& known : known_) keys += (keys.empty() ? "" : ", ") + known;
-      Fail(Key(k.c_str()), it->first,
-           "unknown key" + hint + "; the keys here are: " + keys);
+      Fail(Key(k.c_str()), it->first, "unknown key" + hint + "; the keys here are: " + keys);
     }
   }
 
@@ -434,7 +434,8 @@ YAML::Node LoadYamlFile(const std::string& path) {
     throw InputError(path + ": no such file (or not a regular file)");
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > (64u << 20))
-    throw InputError(path + ": " + std::to_string(size) + " bytes is too large for a config (limit 64 MiB)");
+    throw InputError(path + ": " + std::to_string(size) +
+                     " bytes is too large for a config (limit 64 MiB)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot be read");
   std::stringstream buf;
@@ -491,10 +492,11 @@ void ValidateSimConfig(SimConfig* c, const std::string& file) {
                                        FormatNumber(s.sample_time));
   const double samples = s.duration / s.sample_time;
   if (samples > kMaxOutputSamples)
-    fail("simulation.duration",
-         "asks for " + FormatNumber(std::round(samples)) + " output samples (duration / "
-         "sample_time); the limit is " + FormatNumber(kMaxOutputSamples) +
-         ": shorten the run or lengthen simulation.sample_time");
+    fail("simulation.duration", "asks for " + FormatNumber(std::round(samples)) +
+                                    " output samples (duration / "
+                                    "sample_time); the limit is " +
+                                    FormatNumber(kMaxOutputSamples) +
+                                    ": shorten the run or lengthen simulation.sample_time");
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples)
     fail("simulation.duration", "must be a whole number of sample_time (" +
                                     FormatNumber(s.duration) + " / " + FormatNumber(s.sample_time) +
@@ -512,7 +514,8 @@ void ValidateSimConfig(SimConfig* c, const std::string& file) {
   switch (r.type) {
     case ReferenceConfig::Type::kLine:
       if (std::hypot(r.velocity[0], r.velocity[1]) < 1e-9)
-        fail("reference.velocity", "must be nonzero (the heading of a standing reference is undefined)");
+        fail("reference.velocity",
+             "must be nonzero (the heading of a standing reference is undefined)");
       break;
     case ReferenceConfig::Type::kCircle:
       if (std::abs(r.angular_rate) < 1e-12)
@@ -526,9 +529,11 @@ void ValidateSimConfig(SimConfig* c, const std::string& file) {
       break;
     case ReferenceConfig::Type::kWaypoints:
       if (r.points.size() < 2)
-        fail("reference.points", "expected at least two points, found " + std::to_string(r.points.size()));
+        fail("reference.points",
+             "expected at least two points, found " + std::to_string(r.points.size()));
       for (size_t i = 1; i < r.points.size(); ++i)
-        if (std::hypot(r.points[i][0] - r.points[i - 1][0], r.points[i][1] - r.points[i - 1][1]) < 1e-9)
+        if (std::hypot(r.points[i][0] - r.points[i - 1][0], r.points[i][1] - r.points[i - 1][1]) <
+            1e-9)
           fail("reference.points[" + std::to_string(i) + "]", "repeats the point before it");
       break;
     case ReferenceConfig::Type::kCsv:
@@ -550,18 +555,19 @@ void ValidateSimConfig(SimConfig* c, const std::string& file) {
   const auto& vf = c->estimation.velocity_filter;
   const auto& pf = c->estimation.pose_filter;
   if (!vf.fixed_boundary.empty() && vf.fixed_boundary.size() != 2)
-    fail("estimation.velocity_filter.fixed_boundary", "expected 2 entries (v, omega), found " +
-                                                          std::to_string(vf.fixed_boundary.size()));
+    fail("estimation.velocity_filter.fixed_boundary",
+         "expected 2 entries (v, omega), found " + std::to_string(vf.fixed_boundary.size()));
   if (!pf.fixed_boundary.empty() && pf.fixed_boundary.size() != 3)
-    fail("estimation.pose_filter.fixed_boundary", "expected 3 entries (x, y, theta), found " +
-                                                      std::to_string(pf.fixed_boundary.size()));
+    fail("estimation.pose_filter.fixed_boundary",
+         "expected 3 entries (x, y, theta), found " + std::to_string(pf.fixed_boundary.size()));
   for (size_t i = 0; i < c->faults.size(); ++i) {
     const FaultConfig& f = c->faults[i];
     const size_t dim = f.model == FaultConfig::Model::kPose ? 3 : 2;
     if (f.factors.size() != dim)
       fail("faults[" + std::to_string(i) + "].factors",
            "expected " + std::to_string(dim) + " factors for the " +
-               (dim == 3 ? "pose" : "velocity") + " model, found " + std::to_string(f.factors.size()));
+               (dim == 3 ? "pose" : "velocity") + " model, found " +
+               std::to_string(f.factors.size()));
   }
 }
 

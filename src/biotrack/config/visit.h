@@ -191,6 +191,10 @@ void Visit(V& v, SimulationConfig& s) {
   v.Enum("reference_derivative", s.reference_derivative,
          EnumNames<R>{{"analytic", R::kAnalytic}, {"backward_difference", R::kBackwardDifference}});
   v.Enum("method", s.method, EnumNames<Me>{{"adams", Me::kAdams}, {"bdf", Me::kBdf}});
+  v.Enum("plant_integrator", s.plant_integrator,
+         EnumNames<SimulationConfig::PlantIntegrator>{
+             {"exact", SimulationConfig::PlantIntegrator::kExact},
+             {"cvodes", SimulationConfig::PlantIntegrator::kCvodes}});
   v.Number("divergence_threshold", s.divergence_threshold, Positive());
 }
 

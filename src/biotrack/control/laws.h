@@ -80,8 +80,8 @@ TrackingErrors<T> ComputeTrackingErrors(const DesiredMotion& d, const T& x, cons
 }
 
 template <typename T>
-TrackingErrors<T> TrackingErrorRates(const DesiredMotion& d, const TrackingErrors<T>& e,
-                                     const T& v, const T& omega) {
+TrackingErrors<T> TrackingErrorRates(const DesiredMotion& d, const TrackingErrors<T>& e, const T& v,
+                                     const T& omega) {
   using std::cos;
   using std::sin;
   return {omega * e.e2 - v + d.v * cos(e.e3), -omega * e.e1 + d.v * sin(e.e3), d.omega - omega};
@@ -111,8 +111,8 @@ struct KinematicOutput {
 };
 
 template <typename T>
-KinematicOutput<T> EvaluateKinematicLaw(const ControllerStructure& law,
-                                        const KinematicGains<T>& g, const KinematicInput<T>& in) {
+KinematicOutput<T> EvaluateKinematicLaw(const ControllerStructure& law, const KinematicGains<T>& g,
+                                        const KinematicInput<T>& in) {
   using std::cos;
   using std::sin;
   const T& e1 = in.e.e1;

@@ -106,7 +106,8 @@ CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& requir
 }
 
 double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file) {
-  if (t.size() < 2) throw InputError(file + ": expected at least two rows, found " + std::to_string(t.size()));
+  if (t.size() < 2)
+    throw InputError(file + ": expected at least two rows, found " + std::to_string(t.size()));
   const double h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
   if (!(h > 0)) throw InputError(file + ": column 't' must increase");
   for (size_t i = 1; i < t.size(); ++i)

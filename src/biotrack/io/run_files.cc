@@ -109,8 +109,11 @@ nlohmann::json SummaryJson(const SimulationResult& r) {
            {"wall_seconds", r.solver.wall_seconds}}}};
   if (!r.message.empty()) j["message"] = r.message;
   if (r.trajectory.estimation) {
-    j["rmse"] = {{"v", r.rmse.v}, {"omega", r.rmse.omega}, {"x", r.rmse.x},
-                 {"y", r.rmse.y}, {"theta", r.rmse.theta}};
+    j["rmse"] = {{"v", r.rmse.v},
+                 {"omega", r.rmse.omega},
+                 {"x", r.rmse.x},
+                 {"y", r.rmse.y},
+                 {"theta", r.rmse.theta}};
     j["filter_switches"] = {{"velocity", r.velocity_switches}, {"pose", r.pose_switches}};
   }
   return j;

@@ -20,10 +20,10 @@ namespace biotrack {
 
 /// Physical parameters of the robot [SI]. torque_limit is per wheel, +inf for none.
 struct RobotParams {
-  double mass = 5.0;          ///< m [kg]
-  double inertia = 0.1;       ///< I [kg m^2] about the vertical axis
-  double half_track = 1.0;    ///< l [m]; the wheels are 2 l apart
-  double wheel_radius = 0.5;  ///< r [m]
+  double mass = 5.0;           ///< m [kg]
+  double inertia = 0.1;        ///< I [kg m^2] about the vertical axis
+  double half_track = 1.0;     ///< l [m]; the wheels are 2 l apart
+  double wheel_radius = 0.5;   ///< r [m]
   double torque_limit = kInf;  ///< per-wheel saturation [N m]
 };
 

@@ -84,8 +84,8 @@ std::vector<double> StepPathReference::Breakpoints(double t_end) const {
   return {};
 }
 
-FigureEightReference::FigureEightReference(double cx, double cy, double ax, double ay,
-                                           double rate, double phase)
+FigureEightReference::FigureEightReference(double cx, double cy, double ax, double ay, double rate,
+                                           double phase)
     : cx_(cx), cy_(cy), ax_(ax), ay_(ay), w_(rate), phi_(phase) {}
 
 ReferenceSample FigureEightReference::Evaluate(double t) const {
@@ -124,8 +124,8 @@ std::unique_ptr<SplineReference> SplineReference::ThroughWaypoints(
     xs.push_back(points[i][0]);
     ys.push_back(points[i][1]);
     if (i > 0) {
-      const double chord = std::hypot(points[i][0] - points[i - 1][0],
-                                      points[i][1] - points[i - 1][1]);
+      const double chord =
+          std::hypot(points[i][0] - points[i - 1][0], points[i][1] - points[i - 1][1]);
       t.push_back(t.back() + chord / speed);
     }
   }
@@ -182,16 +182,15 @@ void SplineReference::EvalAxis(const Axis& a, double t, double* p, double* d1, d
     *d2 = *d3 = 0.0;
     return;
   }
-  const size_t i =
-      static_cast<size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1;
+  const size_t i = static_cast<size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1;
   const double h = t_[i + 1] - t_[i];
   const double u = t - t_[i], w = t_[i + 1] - t;
   const double m0 = a.second[i], m1 = a.second[i + 1];
   const double y0 = a.value[i], y1 = a.value[i + 1];
   *p = m0 * w * w * w / (6 * h) + m1 * u * u * u / (6 * h) + (y0 / h - m0 * h / 6) * w +
        (y1 / h - m1 * h / 6) * u;
-  *d1 = -m0 * w * w / (2 * h) + m1 * u * u / (2 * h) - (y0 / h - m0 * h / 6) +
-        (y1 / h - m1 * h / 6);
+  *d1 =
+      -m0 * w * w / (2 * h) + m1 * u * u / (2 * h) - (y0 / h - m0 * h / 6) + (y1 / h - m1 * h / 6);
   *d2 = m0 * w / h + m1 * u / h;
   *d3 = (m1 - m0) / h;
 }

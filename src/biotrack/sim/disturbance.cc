@@ -1,13 +1,13 @@
 #include "biotrack/sim/disturbance.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "biotrack/core/random.h"
 
 namespace biotrack {
 
-Disturbance::Disturbance(const DisturbanceParams& p, const RobotParams& robot,
-                         std::uint64_t seed)
+Disturbance::Disturbance(const DisturbanceParams& p, const RobotParams& robot, std::uint64_t seed)
     : type_(p.type), at_(p.at) {
   // Acceleration per unit of the given quantity, channel by channel.
   auto to_accel = [&](std::array<double, 2> q) -> std::array<double, 2> {
@@ -72,6 +72,59 @@ std::array<double, 2> Disturbance::EvaluateSmooth(double t) const {
     for (size_t j = 0; j < amp_[c].size(); ++j)
       out[c] += amp_[c][j] * std::sin(freq_[c][j] * t + phase_[c][j]);
   return out;
+}
+
+Disturbance::Integrals Disturbance::Integrate(double t0, double s) const {
+  Integrals out;
+  switch (type_) {
+    case DisturbanceParams::Type::kNone:
+      return out;
+    case DisturbanceParams::Type::kConstant:
+      for (int c = 0; c < 2; ++c) {
+        out.first[c] = value_[c] * s;
+        out.second[c] = 0.5 * value_[c] * s * s;
+      }
+      return out;
+    case DisturbanceParams::Type::kStep: {
+      const double on = std::max(0.0, at_ - t0);  // time into the span when the step acts
+      const double r = std::max(0.0, s - on);
+      for (int c = 0; c < 2; ++c) {
+        out.first[c] = value_[c] * r;
+        out.second[c] = 0.5 * value_[c] * r * r;
+      }
+      return out;
+    }
+    default:
+      break;
+  }
+  for (int c = 0; c < 2; ++c)
+    for (size_t j = 0; j < amp_[c].size(); ++j) {
+      const double a = amp_[c][j], f = freq_[c][j];
+      const double psi = f * t0 + phase_[c][j];
+      const double sp = std::sin(psi), cp = std::cos(psi);
+      const double fs = f * s;
+      if (std::abs(fs) < 1e-3) {
+        // Taylor series in f s: the direct forms cancel; the first omitted terms are
+        // (f s)^4 / 120 relative, below 1e-14.
+        const double s2 = s * s, s3 = s2 * s, s4 = s3 * s;
+        out.first[c] +=
+            a * (s * sp + f * s2 / 2 * cp - f * f * s3 / 6 * sp - f * f * f * s4 / 24 * cp);
+        out.second[c] += a * (s2 / 2 * sp + f * s3 / 6 * cp - f * f * s4 / 24 * sp -
+                              f * f * f * s4 * s / 120 * cp);
+      } else {
+        const double se = std::sin(psi + fs), ce = std::cos(psi + fs);
+        out.first[c] += a / f * (cp - ce);
+        out.second[c] += a / f * (s * cp - (se - sp) / f);
+      }
+    }
+  return out;
+}
+
+double Disturbance::MaxFrequency() const {
+  double m = 0.0;
+  for (int c = 0; c < 2; ++c)
+    for (double f : freq_[c]) m = std::max(m, std::abs(f));
+  return m;
 }
 
 std::vector<double> Disturbance::Breakpoints(double t_end) const {

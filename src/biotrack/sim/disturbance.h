@@ -48,6 +48,17 @@ class Disturbance {
     }
   }
   std::vector<double> Breakpoints(double t_end) const;
+
+  /// First and second integrals from t0 over a span s, per channel c:
+  ///   first[c] = int_0^s delta_c(t0 + u) du,  second[c] = int_0^s int_0^u delta_c(t0 + r) dr du.
+  /// Closed forms for every type (sums of sinusoids included), so the sampled plant with the
+  /// torque held integrates without an ODE solver (sim/plant_hold.h).
+  struct Integrals {
+    std::array<double, 2> first{0.0, 0.0}, second{0.0, 0.0};
+  };
+  Integrals Integrate(double t0, double s) const;
+  /// The largest angular frequency [rad/s] in the disturbance (0 for non-oscillating types).
+  double MaxFrequency() const;
   bool active() const { return type_ != DisturbanceParams::Type::kNone; }
 
  private:

@@ -2,10 +2,10 @@
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.hpp>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include <sundials/sundials_context.hpp>
 
 #include "biotrack/core/error.h"
 
@@ -50,8 +50,9 @@ struct OdeSolver::Impl {
 
 namespace {
 void Require(int flag, const char* what) {
-  if (flag < 0) throw NumericalError(std::string("CVODES: ") + what + " failed (flag " +
-                                     std::to_string(flag) + ")");
+  if (flag < 0)
+    throw NumericalError(std::string("CVODES: ") + what + " failed (flag " + std::to_string(flag) +
+                         ")");
 }
 }  // namespace
 

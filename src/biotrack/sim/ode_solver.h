@@ -17,7 +17,7 @@ class OdeSolver {
   struct Options {
     double rtol = 1e-8;
     double atol = 1e-10;
-    bool bdf = false;        ///< BDF + dense Newton; else Adams + fixed-point iteration
+    bool bdf = false;          ///< BDF + dense Newton; else Adams + fixed-point iteration
     long max_steps = 1000000;  ///< per Advance call
   };
   enum class Status { kOk, kStoppedByRhs, kFailed };

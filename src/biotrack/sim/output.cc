@@ -7,10 +7,10 @@ namespace biotrack {
 
 const std::array<const char*, kNumColumns>& ColumnNames() {
   static const std::array<const char*, kNumColumns> names = {
-      "t",     "x",     "y",      "theta",  "v",         "omega",     "xd",    "yd",
-      "thetad", "e1",   "e2",     "e3",     "e4",        "e5",        "vr",    "wr",
-      "tau_l", "tau_r", "s1",     "s2",     "s4",        "s5",        "v_hat", "omega_hat",
-      "x_hat", "y_hat", "theta_hat", "v_meas", "omega_meas", "x_meas", "y_meas", "theta_meas"};
+      "t",      "x",     "y",         "theta",  "v",          "omega",  "xd",     "yd",
+      "thetad", "e1",    "e2",        "e3",     "e4",         "e5",     "vr",     "wr",
+      "tau_l",  "tau_r", "s1",        "s2",     "s4",         "s5",     "v_hat",  "omega_hat",
+      "x_hat",  "y_hat", "theta_hat", "v_meas", "omega_meas", "x_meas", "y_meas", "theta_meas"};
   return names;
 }
 

@@ -1,9 +1,9 @@
 #include "biotrack/sim/simulator.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <Eigen/Cholesky>
 
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
@@ -11,6 +11,7 @@
 #include "biotrack/sim/build.h"
 #include "biotrack/sim/closed_loop.h"
 #include "biotrack/sim/ode_solver.h"
+#include "biotrack/sim/plant_hold.h"
 
 namespace biotrack {
 
@@ -190,8 +191,15 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
   const long n = OutputCount(sc);
   const std::vector<double> breaks = MergedBreakpoints(*reference, disturbance, sc.duration);
   size_t next_break = 0;
-  double y[kLoopStates] = {c.initial_state.x, c.initial_state.y, c.initial_state.theta,
-                           c.initial_state.v, c.initial_state.omega, 0, 0, 0, 0};
+  double y[kLoopStates] = {c.initial_state.x,
+                           c.initial_state.y,
+                           c.initial_state.theta,
+                           c.initial_state.v,
+                           c.initial_state.omega,
+                           0,
+                           0,
+                           0,
+                           0};
   double ydot[kLoopStates];
   MetricsAccumulator metrics;
   if (opt.record_trajectory) res->trajectory.rows.reserve(static_cast<size_t>(n) + 1);
@@ -228,7 +236,8 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     if (st == OdeSolver::Status::kOk) st = solver.Advance(tk, y);
     if (st != OdeSolver::Status::kOk) {
       const bool blown = Diverged(y, kLoopStates, sc.divergence_threshold);
-      res->status = blown || st == OdeSolver::Status::kStoppedByRhs ? "diverged" : "integrator_failed";
+      res->status =
+          blown || st == OdeSolver::Status::kStoppedByRhs ? "diverged" : "integrator_failed";
       res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
       break;
     }
@@ -237,8 +246,7 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     if (Diverged(y, kLoopStates, sc.divergence_threshold)) {
       res->status = "diverged";
       res->message = "at t = " + std::to_string(tk) + " s a state exceeded " +
-                     std::to_string(sc.divergence_threshold) +
-                     " (simulation.divergence_threshold)";
+                     std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
       break;
     }
   }
@@ -266,6 +274,8 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
   solver.ResetCounters();
 
   const bool estimating = c.estimation.enabled;
+  const bool exact_plant = sc.plant_integrator == SimulationConfig::PlantIntegrator::kExact;
+  long quadrature_pieces = 0;
   const bool bb = model.structure.kinematic == KinematicLawType::kBioinspired;
   const bool bsmc = model.structure.dynamic == DynamicLawType::kBioinspiredSmc;
   const bool backward =
@@ -333,8 +343,8 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     metrics.Add(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
-    if (Diverged(y, kPlantStates, sc.divergence_threshold) ||
-        Diverged(&sig.tau.left, 1, kInf) || Diverged(&sig.tau.right, 1, kInf)) {
+    if (Diverged(y, kPlantStates, sc.divergence_threshold) || Diverged(&sig.tau.left, 1, kInf) ||
+        Diverged(&sig.tau.right, 1, kInf)) {
       res->status = "diverged";
       res->message = "at t = " + std::to_string(t) + " s a state exceeded " +
                      std::to_string(sc.divergence_threshold) +
@@ -346,9 +356,21 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     // Hold the torque over [t, t + dt] and integrate the plant.
     plant.held = TorqueToAccel(c.robot, sig.tau);
     const double t_next = OutputTime(sc, k + 1, n);
-    solver.Start(t, y);
-    solver.SetStopTime(t_next);
-    const OdeSolver::Status st = solver.Advance(t_next, y);
+    OdeSolver::Status st = OdeSolver::Status::kOk;
+    if (exact_plant) {
+      PlantState ps{y[0], y[1], y[2], y[3], y[4]};
+      quadrature_pieces += AdvancePlantHeld(disturbance, plant.held, t, t_next - t, &ps);
+      y[0] = ps.x;
+      y[1] = ps.y;
+      y[2] = ps.theta;
+      y[3] = ps.v;
+      y[4] = ps.omega;
+      if (Diverged(y, kPlantStates, kInf)) st = OdeSolver::Status::kStoppedByRhs;
+    } else {
+      solver.Start(t, y);
+      solver.SetStopTime(t_next);
+      st = solver.Advance(t_next, y);
+    }
     if (st != OdeSolver::Status::kOk) {
       res->status = Diverged(y, kPlantStates, sc.divergence_threshold) ||
                             st == OdeSolver::Status::kStoppedByRhs
@@ -359,8 +381,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     }
     // Neurons: the exact update with their input held over the sample (spec 3.1).
     if (bb) {
-      const double u2 =
-          model.structure.neuron2_input == Neuron2Input::kE3 ? sig.e.e3 : sig.e.e2;
+      const double u2 = model.structure.neuron2_input == Neuron2Input::kE3 ? sig.e.e3 : sig.e.e2;
       s1 = ShuntingHoldUpdate(gains.kinematic.neuron1, s1, sig.e.e1, dt);
       s2 = ShuntingHoldUpdate(gains.kinematic.neuron2, s2, u2, dt);
     }
@@ -381,8 +402,11 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     tau_prev = sig.tau;
   }
   res->solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  res->solver.steps = solver.total_steps();
-  res->solver.rhs_evaluations = solver.total_rhs_evaluations();
+  // With the exact plant, "steps" counts quadrature sub-intervals and "rhs_evaluations" the
+  // Gauss-Legendre nodes evaluated (6 per sub-interval).
+  res->solver.steps = exact_plant ? quadrature_pieces : solver.total_steps();
+  res->solver.rhs_evaluations =
+      exact_plant ? 6 * quadrature_pieces : solver.total_rhs_evaluations();
   res->metrics = metrics.metrics();
   if (estimating && metrics.metrics().samples > 0) {
     const double m = static_cast<double>(metrics.metrics().samples);

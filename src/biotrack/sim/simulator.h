@@ -32,7 +32,7 @@ struct SimulationResult {
   double end_time = 0;  ///< last output time reached
   Trajectory trajectory;
   Metrics metrics;
-  EstimationRmse rmse;      ///< when estimation is on
+  EstimationRmse rmse;         ///< when estimation is on
   long velocity_switches = 0;  ///< samples on which the velocity filter used its fixed boundary
   long pose_switches = 0;
   SolverStats solver;

@@ -1,0 +1,67 @@
+#include "biotrack/sim/plant_hold.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace biotrack {
+
+namespace {
+
+// 6-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr std::array<double, 6> kNodes = {-0.9324695142031521, -0.6612093864662645,
+                                          -0.2386191860831969, 0.2386191860831969,
+                                          0.6612093864662645,  0.9324695142031521};
+constexpr std::array<double, 6> kWeights = {0.1713244923791704, 0.3607615730855885,
+                                            0.4679139345726910, 0.4679139345726910,
+                                            0.3607615730855885, 0.1713244923791704};
+
+// One smooth span [t0, t0 + h] (no breakpoint inside).
+int AdvanceSmooth(const Disturbance& d, const BodyAccel<double>& a, double t0, double h,
+                  PlantState* st) {
+  const PlantState s0 = *st;
+  // Bound on the heading rate and the disturbance's oscillation over the span.
+  const Disturbance::Integrals whole = d.Integrate(t0, h);
+  const double rate =
+      std::max(std::abs(s0.omega), std::abs(s0.omega + a.omega * h + whole.first[1])) +
+      std::abs(a.omega) * h + std::abs(whole.first[1]);
+  const double turn = (rate + d.MaxFrequency()) * h;
+  const int m = std::max(1, static_cast<int>(std::ceil(turn / 0.5)));
+  const double hs = h / m;
+  double ix = 0.0, iy = 0.0;
+  for (int j = 0; j < m; ++j) {
+    const double base = j * hs;
+    for (size_t i = 0; i < kNodes.size(); ++i) {
+      const double u = base + 0.5 * hs * (kNodes[i] + 1.0);
+      const Disturbance::Integrals in = d.Integrate(t0, u);
+      const double v = s0.v + a.v * u + in.first[0];
+      const double th = s0.theta + s0.omega * u + 0.5 * a.omega * u * u + in.second[1];
+      const double w = 0.5 * hs * kWeights[i];
+      ix += w * v * std::cos(th);
+      iy += w * v * std::sin(th);
+    }
+  }
+  st->x = s0.x + ix;
+  st->y = s0.y + iy;
+  st->v = s0.v + a.v * h + whole.first[0];
+  st->omega = s0.omega + a.omega * h + whole.first[1];
+  st->theta = s0.theta + s0.omega * h + 0.5 * a.omega * h * h + whole.second[1];
+  return m;
+}
+
+}  // namespace
+
+int AdvancePlantHeld(const Disturbance& d, const BodyAccel<double>& held, double t0, double h,
+                     PlantState* state) {
+  int pieces = 0;
+  double t = t0;
+  const double t_end = t0 + h;
+  for (double b : d.Breakpoints(kInf)) {
+    if (b <= t || b >= t_end) continue;
+    pieces += AdvanceSmooth(d, held, t, b - t, state);
+    t = b;
+  }
+  pieces += AdvanceSmooth(d, held, t, t_end - t, state);
+  return pieces;
+}
+
+}  // namespace biotrack
