@@ -8,12 +8,12 @@ namespace biotrack {
 namespace {
 
 // 6-point Gauss-Legendre nodes and weights on [-1, 1].
-constexpr std::array<double, 6> kNodes = {-0.9324695142031521, -0.6612093864662645,
-                                          -0.2386191860831969, 0.2386191860831969,
-                                          0.6612093864662645,  0.9324695142031521};
-constexpr std::array<double, 6> kWeights = {0.1713244923791704, 0.3607615730855885,
-                                            0.4679139345726910, 0.4679139345726910,
-                                            0.3607615730855885, 0.1713244923791704};
+constexpr std::array<double, 6> kNodes = {-0.932469514203152,  -0.6612093864662645,
+                                          -0.23861918608319693, 0.23861918608319693,
+                                          0.6612093864662645,  0.932469514203152};
+constexpr std::array<double, 6> kWeights = {0.17132449237916975, 0.36076157304813894,
+                                            0.46791393457269137, 0.46791393457269137,
+                                            0.36076157304813894, 0.17132449237916975};
 
 // One smooth span [t0, t0 + h] (no breakpoint inside).
 int AdvanceSmooth(const Disturbance& d, const BodyAccel<double>& a, double t0, double h,

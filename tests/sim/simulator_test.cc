@@ -1,0 +1,188 @@
+// The closed-loop simulator against closed forms, the paper's identities and itself.
+#include "biotrack/sim/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/sim/ode_solver.h"
+#include "test_util.h"
+
+namespace biotrack {
+namespace {
+
+using testing::SourcePath;
+
+SimConfig Paper(const std::string& name) {
+  return LoadSimConfig(SourcePath("configs/paper/" + name));
+}
+
+int Decay(double, const double* y, double* ydot, void*) {
+  ydot[0] = -2.0 * y[0];
+  ydot[1] = y[0] - y[1];
+  return 0;
+}
+
+TEST(OdeSolver, ExponentialDecayToTolerance) {
+  // y0' = -2 y0, y1' = y0 - y1 from (1, 0): y0 = e^-2t, y1 = e^-t - e^-2t. Global error of a
+  // controlled run stays within a small multiple of rtol (100x here, over 3 time constants).
+  for (bool bdf : {false, true}) {
+    OdeSolver::Options o;
+    o.rtol = 1e-10;
+    o.atol = 1e-14;
+    o.bdf = bdf;
+    OdeSolver s(2, &Decay, nullptr, o);
+    const double y0[2] = {1.0, 0.0};
+    double y[2];
+    for (int run = 0; run < 2; ++run) {  // the second run reuses the memory (CVodeReInit)
+      s.Start(0.0, y0);
+      for (double t : {0.5, 1.0, 3.0}) {
+        ASSERT_EQ(s.Advance(t, y), OdeSolver::Status::kOk);
+        EXPECT_NEAR(y[0], std::exp(-2 * t), 1e-8 * std::exp(-2 * t));
+        EXPECT_NEAR(y[1], std::exp(-t) - std::exp(-2 * t), 1e-8 * std::exp(-t));
+      }
+    }
+  }
+}
+
+TEST(Simulator, ZeroErrorStaysZero) {
+  // Starting on the reference with its velocities and no ramp, every error is an equilibrium:
+  // the loop must stay there to the integrator's accuracy: rtol 1e-8 on states of size ~6 over
+  // 20 s of accumulation gives errors of a few 1e-8, so 1e-7.
+  SimConfig c = Paper("circle_bb_bsmc.yaml");
+  c.controller.kinematic.ramp_time_constant = 0.0;
+  c.initial_state = {3.0, 0.0, 0.0, 3.0, 1.0};  // x_d(0) = (3, 0), heading 0, v_d = 3, w_d = 1
+  const SimulationResult r = Simulate(c);
+  ASSERT_TRUE(r.ok()) << r.message;
+  for (const OutputRow& row : r.trajectory.rows)
+    for (int col : {kColE1, kColE2, kColE3, kColE4, kColE5}) ASSERT_NEAR(row[col], 0.0, 1e-7);
+}
+
+TEST(Simulator, BioinspiredCommandsAreBounded) {
+  // Claim C7 / Remark 1: |v_r| <= k1 max(B1, D1) + v_d, for the circle (v_d = 3) and the step
+  // path (v_d = 1). Holds exactly (the neuron stays inside [-D, B]).
+  for (const char* name : {"circle_bb_bsmc.yaml", "step_path_bb_bsmc.yaml"}) {
+    const SimConfig c = Paper(name);
+    const SimulationResult r = Simulate(c);
+    ASSERT_TRUE(r.ok());
+    const double vd = c.reference.type == ReferenceConfig::Type::kCircle ? 3.0 : 1.0;
+    EXPECT_LE(r.metrics.max_abs.vr, c.controller.kinematic.k1 * 2.0 + vd) << name;
+    for (const OutputRow& row : r.trajectory.rows) {
+      ASSERT_LE(row[kColS1], 2.0);
+      ASSERT_GE(row[kColS1], -2.0);
+    }
+  }
+}
+
+TEST(Simulator, ConventionalSpeedJumps) {
+  // Claim C6: CB's v_r(0) = k1 e1 + v_d = 2*3 + 3 = 9 on the circle, and on the step path
+  // (variant A) v_r jumps by k1 * 9 = 18 at t = 8 s (e1 jumps by 9 there).
+  const SimulationResult circle = Simulate(Paper("circle_cb_smc.yaml"));
+  EXPECT_NEAR(circle.trajectory.rows.front()[kColVr], 9.0, 1e-12);
+  SimConfig step = Paper("step_path_cb_smc.yaml");
+  step.simulation.mode = SimulationConfig::Mode::kContinuous;
+  step.simulation.reference_derivative = SimulationConfig::ReferenceDerivative::kAnalytic;
+  const SimulationResult r = Simulate(step);
+  ASSERT_TRUE(r.ok());
+  const auto& rows = r.trajectory.rows;
+  // Row 800 is t = 8 (the new branch); the state is continuous, so the jump is k1 * 9 plus the
+  // one-sample drift of v_r (|v_r'| * 0.01, well below 0.5).
+  EXPECT_NEAR(rows[800][kColT], 8.0, 1e-12);
+  EXPECT_NEAR(rows[800][kColVr] - rows[799][kColVr], 18.0, 0.5);
+}
+
+TEST(Simulator, SampledLoopApproachesTheContinuousOne) {
+  // Noise-free sampled BB+BSMC circle against the continuous loop: the zero-order hold is a
+  // first-order approximation, so halving the sample time should halve the deviation (ratio
+  // between 1.6 and 2.5 allows for the second-order terms at these sample times).
+  SimConfig c = Paper("circle_bb_bsmc.yaml");
+  c.simulation.duration = 10.0;
+  const SimulationResult cont = Simulate(c);
+  double prev = 0;
+  for (double dt : {0.004, 0.002, 0.001}) {
+    SimConfig s = c;
+    s.simulation.mode = SimulationConfig::Mode::kSampled;
+    s.simulation.sample_time = dt;
+    ValidateSimConfig(&s);
+    const SimulationResult r = Simulate(s);
+    ASSERT_TRUE(r.ok());
+    const OutputRow& a = r.trajectory.rows.back();
+    const OutputRow& b = cont.trajectory.rows.back();
+    const double dev = std::hypot(a[kColX] - b[kColX], a[kColY] - b[kColY]);
+    if (prev > 0) {
+      EXPECT_GT(prev / dev, 1.6) << dt;
+      EXPECT_LT(prev / dev, 2.5) << dt;
+    }
+    prev = dev;
+  }
+  EXPECT_LT(prev, 1e-2);
+}
+
+TEST(Simulator, ExactHoldAgreesWithCvodes) {
+  // The two sampled plant integrators on the same run: CVODES at rtol 1e-12 is within 1e-9 of
+  // the closed form (measured 6e-10 on the step path), so they must agree to 1e-8.
+  for (const char* name : {"step_path_cb_smc.yaml", "circle_bb_bsmc.yaml"}) {
+    SimConfig a = Paper(name);
+    a.simulation.mode = SimulationConfig::Mode::kSampled;
+    a.disturbance.type = DisturbanceParams::Type::kSinusoid;
+    a.disturbance.amplitude = {0.5, 0.3};
+    SimConfig b = a;
+    b.simulation.plant_integrator = SimulationConfig::PlantIntegrator::kCvodes;
+    b.simulation.rtol = 1e-12;
+    b.simulation.atol = 1e-14;
+    const SimulationResult ra = Simulate(a), rb = Simulate(b);
+    ASSERT_EQ(ra.trajectory.rows.size(), rb.trajectory.rows.size());
+    for (size_t k = 0; k < ra.trajectory.rows.size(); ++k)
+      for (int col = kColX; col <= kColOmega; ++col)
+        ASSERT_NEAR(ra.trajectory.rows[k][col], rb.trajectory.rows[k][col],
+                    1e-8 * (1 + std::abs(rb.trajectory.rows[k][col])))
+            << name << " row " << k;
+  }
+}
+
+TEST(Simulator, ReusedSimulatorAndMetricsOnlyRunsAreIdentical) {
+  Simulator sim;
+  const SimConfig c = Paper("step_path_bb_bsmc.yaml");
+  const SimulationResult a = sim.Run(c);
+  const SimulationResult b = sim.Run(Paper("circle_cb_smc.yaml"));
+  const SimulationResult again = sim.Run(c, RunOptions{false});
+  EXPECT_EQ(a.metrics.ise.e1, again.metrics.ise.e1);
+  EXPECT_EQ(a.metrics.torque_total_variation, again.metrics.torque_total_variation);
+  EXPECT_TRUE(again.trajectory.rows.empty());
+  EXPECT_NE(a.metrics.ise.e1, b.metrics.ise.e1);
+}
+
+TEST(Simulator, MetricsAreTheTrapezoidRuleOfTheTable) {
+  const SimulationResult r = Simulate(Paper("circle_bb_bsmc.yaml"));
+  double ise = 0, tv = 0;
+  const auto& rows = r.trajectory.rows;
+  for (size_t k = 1; k < rows.size(); ++k) {
+    const double h = rows[k][kColT] - rows[k - 1][kColT];
+    ise +=
+        0.5 * h * (rows[k][kColE2] * rows[k][kColE2] + rows[k - 1][kColE2] * rows[k - 1][kColE2]);
+    tv += std::abs(rows[k][kColTauL] - rows[k - 1][kColTauL]) +
+          std::abs(rows[k][kColTauR] - rows[k - 1][kColTauR]);
+  }
+  EXPECT_NEAR(r.metrics.ise.e2, ise, 1e-12 * ise);
+  EXPECT_NEAR(r.metrics.torque_total_variation, tv, 1e-12 * tv);
+}
+
+TEST(Simulator, BlowUpEndsWithADivergedStatus) {
+  // A constant disturbance above the BSMC margin k4 B4 = 4 (spec 4.3) makes e4 grow without
+  // bound; with a low divergence threshold the run must stop with status "diverged".
+  for (auto mode : {SimulationConfig::Mode::kContinuous, SimulationConfig::Mode::kSampled}) {
+    SimConfig c = Paper("circle_bb_bsmc.yaml");
+    c.simulation.mode = mode;
+    c.disturbance.type = DisturbanceParams::Type::kConstant;
+    c.disturbance.value = {6.0, 0.0};
+    c.simulation.divergence_threshold = 50.0;
+    const SimulationResult r = Simulate(c);
+    EXPECT_EQ(r.status, "diverged");
+    EXPECT_LT(r.end_time, c.simulation.duration);
+    EXPECT_FALSE(r.message.empty());
+  }
+}
+
+}  // namespace
+}  // namespace biotrack
