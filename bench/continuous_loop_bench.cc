@@ -2,8 +2,9 @@
 // the same right-hand side on Boost.Odeint's controlled Dormand-Prince stepper with dense
 // output (benchmark only; Boost is not a dependency of the library). Both produce the same
 // outputs: the state and every signal on the 10 ms grid, fed to the same metrics.
-// Counters: `err` is the largest relative deviation of the output-grid states from a
-// tight-tolerance reference run (CVODES rtol 1e-12), `rhs` the right-hand-side calls per run.
+// biotrack's vectors use the tight operations of sim/ode_solver.cc. Counters: `err` is the largest
+// relative deviation of the output-grid states from a tight-tolerance reference run (CVODES rtol
+// 1e-12), `rhs` the right-hand-side calls per run.
 
 #include <benchmark/benchmark.h>
 
@@ -42,9 +43,11 @@ double MaxRelativeError(const std::vector<OutputRow>& rows) {
   return worst;
 }
 
+// Arg: -log10(rtol) * 2; second arg: atol = rtol * 10^-arg1.
 void BM_BiotrackCvodes(benchmark::State& state) {
-  const double rtol = std::pow(10.0, -static_cast<double>(state.range(0)));
-  const SimConfig c = PaperCircle(rtol, rtol * 1e-2);
+  const double rtol = std::pow(10.0, -static_cast<double>(state.range(0)) / 2.0);
+  const SimConfig c =
+      PaperCircle(rtol, rtol * std::pow(10.0, -static_cast<double>(state.range(1))));
   Simulator sim;
   SimulationResult r;
   for (auto _ : state) {
@@ -55,7 +58,10 @@ void BM_BiotrackCvodes(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(r.solver.steps);
   state.counters["err"] = MaxRelativeError(r.trajectory.rows);
 }
-BENCHMARK(BM_BiotrackCvodes)->Arg(6)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BiotrackCvodes)
+    ->ArgsProduct({{12, 14, 16, 17, 18, 20}, {0}})
+    ->Args({16, 2})  // the config defaults: rtol 1e-8, atol 1e-10
+    ->Unit(benchmark::kMicrosecond);
 
 // The plain loop: the same templated RHS, odeint's dopri5 with dense output, integrate_times
 // over the output grid, the same signal evaluation and metrics per output.
@@ -108,7 +114,7 @@ void BM_OdeintDopri5(benchmark::State& state) {
   state.counters["rhs"] = static_cast<double>(rhs_calls);
   state.counters["err"] = MaxRelativeError(rows);
 }
-BENCHMARK(BM_OdeintDopri5)->Arg(6)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OdeintDopri5)->Arg(5)->Arg(6)->Arg(7)->Arg(8)->Arg(10)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

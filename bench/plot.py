@@ -1,0 +1,48 @@
+"""Draws the benchmark figures of the README from bench/results/*.json."""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)["benchmarks"]
+
+
+def continuous(results, out):
+    path = os.path.join(results, "continuous_loop_bench.json")
+    if not os.path.exists(path):
+        return
+    rows = load(path)
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for prefix, label, style in [("BM_BiotrackCvodes", "biotrack (CVODES Adams)", "o-"),
+                                 ("BM_OdeintDopri5", "Boost.Odeint dopri5", "s--")]:
+        pts = sorted((r["err"], r["cpu_time"] / 1e3) for r in rows if r["name"].startswith(prefix))
+        if pts:
+            ax.loglog([p[0] for p in pts], [p[1] for p in pts], style, label=label)
+    ax.set_xlabel("max relative error of the output-grid states vs rtol 1e-12 run")
+    ax.set_ylabel("CPU time per 20 s run [ms]")
+    ax.set_title("Paper circle, BB + BSMC, continuous loop (work-precision)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "bench_continuous.png"), dpi=110)
+    plt.close(fig)
+
+
+def main():
+    results, out = sys.argv[1], sys.argv[2]
+    os.makedirs(out, exist_ok=True)
+    continuous(results, out)
+    # Other benchmarks add their figures here (one function each).
+    for name in sorted(os.listdir(results)):
+        print("  results:", name)
+
+
+if __name__ == "__main__":
+    main()
