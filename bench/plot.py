@@ -20,11 +20,17 @@ def continuous(results, out):
         return
     rows = load(path)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for prefix, label, style in [("BM_BiotrackCvodes", "biotrack (CVODES Adams)", "o-"),
-                                 ("BM_OdeintDopri5", "Boost.Odeint dopri5", "s--")]:
-        pts = sorted((r["err"], r["cpu_time"] / 1e3) for r in rows if r["name"].startswith(prefix))
+    families = [("BM_BiotrackCvodes/", "/0", "biotrack, CVODES Adams, atol = rtol", "o-"),
+                ("BM_OdeintDopri5/", "", "Boost.Odeint dopri5, atol = rtol/100", "s--")]
+    for prefix, suffix, label, style in families:
+        pts = sorted((r["err"], r["cpu_time"] / 1e3) for r in rows
+                     if r["name"].startswith(prefix) and r["name"].endswith(suffix))
         if pts:
             ax.loglog([p[0] for p in pts], [p[1] for p in pts], style, label=label)
+    for r in rows:
+        if r["name"] == "BM_BiotrackCvodes/16/2":
+            ax.loglog([r["err"]], [r["cpu_time"] / 1e3], "k*", markersize=12,
+                      label="biotrack defaults (rtol 1e-8, atol 1e-10)")
     ax.set_xlabel("max relative error of the output-grid states vs rtol 1e-12 run")
     ax.set_ylabel("CPU time per 20 s run [ms]")
     ax.set_title("Paper circle, BB + BSMC, continuous loop (work-precision)")
