@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/ode_solver.h"
@@ -44,6 +45,74 @@ TEST(OdeSolver, ExponentialDecayToTolerance) {
       }
     }
   }
+}
+
+struct HeldInput {
+  double u = 0;
+};
+int FirstOrderWithHeldInput(double, const double* y, double* ydot, void* user) {
+  ydot[0] = -3.0 * y[0] + static_cast<HeldInput*>(user)->u;
+  ydot[1] = 0.0;
+  return 0;
+}
+
+TEST(OdeSolver, ZeroOrderHoldRecursion) {
+  // x' = -a x + u with u held over each sample and the solver restarted at every sample (as the
+  // sampled loop does) must follow the exact discretisation
+  //   x[k+1] = exp(-a dt) x[k] + (1 - exp(-a dt)) / a * u[k]
+  // to the integrator's tolerance (rtol 1e-10: 1e-9 over 50 restarts).
+  HeldInput in;
+  OdeSolver::Options o;
+  o.rtol = 1e-10;
+  o.atol = 1e-14;
+  OdeSolver s(2, &FirstOrderWithHeldInput, &in, o);
+  const double a = 3.0, dt = 0.1;
+  double y[2] = {1.0, 0.0}, exact = 1.0;
+  for (int k = 0; k < 50; ++k) {
+    in.u = std::sin(0.7 * k) * 4.0;
+    s.Start(k * dt, y);
+    s.SetStopTime((k + 1) * dt);
+    ASSERT_EQ(s.Advance((k + 1) * dt, y), OdeSolver::Status::kOk);
+    exact = std::exp(-a * dt) * exact + (1 - std::exp(-a * dt)) / a * in.u;
+    ASSERT_NEAR(y[0], exact, 1e-9) << k;
+  }
+}
+
+TEST(Simulator, CsvReferenceFollowsItsPoints) {
+  // A CSV of timed points on the paper circle: the spline reference matches the circle to its
+  // interpolation error (h = 0.05 s on a radius-3 circle: h^4/384 * 3 ~ 5e-8; 1e-6 margin), so
+  // the tracking errors of the two runs agree closely.
+  const std::string dir = testing::TempDir("csv-reference");
+  {
+    std::ofstream f(dir + "/path.csv");
+    f.precision(17);
+    f << "t,x,y\n";
+    for (int k = 0; k <= 500; ++k) {
+      const double t = 0.05 * k;
+      f << t << "," << 3 + 3 * std::sin(t) << "," << 3 - 3 * std::cos(t) << "\n";
+    }
+  }
+  SimConfig circle = Paper("circle_bb_bsmc.yaml");
+  circle.simulation.duration = 10.0;
+  SimConfig csv = circle;
+  csv.reference.type = ReferenceConfig::Type::kCsv;
+  csv.reference.file = "path.csv";
+  csv.base_dir = dir;
+  const SimulationResult a = Simulate(circle), b = Simulate(csv);
+  ASSERT_TRUE(b.ok()) << b.message;
+  // The natural spline's free ends differ from the circle near t = 0 (zero curvature there),
+  // so compare the references after 1 s, and require both loops to converge (the transients
+  // differ: the spline's omega_d starts near 0 instead of 1).
+  for (size_t k = 100; k < a.trajectory.rows.size(); ++k) {
+    ASSERT_NEAR(a.trajectory.rows[k][kColXd], b.trajectory.rows[k][kColXd], 1e-6) << k;
+    ASSERT_NEAR(a.trajectory.rows[k][kColYd], b.trajectory.rows[k][kColYd], 1e-6) << k;
+    ASSERT_NEAR(WrapAngle(a.trajectory.rows[k][kColThetad] - b.trajectory.rows[k][kColThetad]), 0.0,
+                1e-5)
+        << k;
+  }
+  const OutputRow& end = b.trajectory.rows.back();
+  const OutputRow& start = b.trajectory.rows.front();
+  EXPECT_LT(std::hypot(end[kColE1], end[kColE2]), 0.05 * std::hypot(start[kColE1], start[kColE2]));
 }
 
 TEST(Simulator, ZeroErrorStaysZero) {
