@@ -186,6 +186,9 @@ void OdeSolver::Start(double t0, const double* y0) {
     total_steps_ += steps();
     total_rhs_ += rhs_evaluations();
     Require(CVodeReInit(s.cvode, t0, s.y), "CVodeReInit");
+    // SUNDIALS 6.4 keeps a stop time across CVodeReInit (and has no CVodeClearStopTime):
+    // move it out of reach so that Start really starts without one.
+    Require(CVodeSetStopTime(s.cvode, t0 + 1e300), "CVodeSetStopTime");
     return;
   }
   Require(CVodeInit(s.cvode, &Impl::Rhs, t0, s.y), "CVodeInit");

@@ -1,0 +1,15 @@
+# Paper scenario S4 (Fig. 8-9): the line x = t, y = 2 from (0, 0, 0) under the process and
+# measurement noise of spec 5.8, sampled every 10 ms, BB + BSMC; the controller sees the
+# filters' estimates (ASIF for velocity, AESIF for pose).
+reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}
+controller:
+  kinematic: {law: bioinspired, k1: 1.0, k2: 1.0, k3: 2.0, ramp_time_constant: 0.5}
+  dynamic: {law: bioinspired_smc, k4: 1.0, k5: 1.0}
+simulation: {mode: sampled, duration: 20.0, sample_time: 0.01}
+noise:
+  velocity: {process_cov: [1.5e-4, 1.0e-4], meas_cov: [1.5e-4, 1.0e-4]}
+  pose: {process_cov: [2.0e-8, 2.0e-8, 1.0e-8], meas_cov: [2.0e-8, 2.0e-8, 1.0e-8]}
+estimation:
+  velocity_filter: {type: asif}
+  pose_filter: {type: aesif}
+seed: 1

@@ -1,0 +1,14 @@
+# Paper scenario S1 with the conventional pair, sampled as the authors' MATLAB probably ran it:
+# v_r' and w_r' by backward difference (spec 3.7 a), which turns the speed jumps at t = 0 and
+# t = 8 s into the torque spikes the paper calls impractical.
+robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
+reference: {type: step_path, variant: A}
+initial_state: {x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0}
+controller:
+  kinematic: {law: backstepping, k1: 2.0, k2: 2.0, k3: 2.0, ramp_time_constant: 0.0}
+  dynamic: {law: smc, C4: 2.0, C5: 2.0, phi4: 1.0, phi5: 1.0}
+simulation:
+  mode: sampled
+  duration: 20.0
+  sample_time: 0.01
+  reference_derivative: backward_difference
