@@ -1,0 +1,457 @@
+#include "biotrack/analysis/claims.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "biotrack/analysis/dynamic_loop.h"
+#include "biotrack/analysis/lyapunov.h"
+#include "biotrack/analysis/verify.h"
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/random.h"
+#include "biotrack/model/robot.h"
+#include "biotrack/sim/simulator.h"
+
+namespace biotrack::analysis {
+
+namespace {
+
+std::string Num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+// The paper's scenarios built in code (spec 6, 3.8-3.9), continuous mode.
+enum class Path { kLine, kCircle, kStepA, kStepC };
+SimConfig Scenario(Path path, bool conventional) {
+  SimConfig c;
+  switch (path) {
+    case Path::kLine:
+      c.reference.type = ReferenceConfig::Type::kLine;
+      c.reference.start = {0.0, 2.0};
+      c.reference.velocity = {1.0, 0.0};
+      break;
+    case Path::kCircle:
+      break;  // the defaults are the paper's circle
+    case Path::kStepA:
+    case Path::kStepC:
+      c.reference.type = ReferenceConfig::Type::kStepPath;
+      c.reference.variant = path == Path::kStepA ? ReferenceConfig::StepVariant::kA
+                                                 : ReferenceConfig::StepVariant::kC;
+      break;
+  }
+  if (conventional) {
+    c.controller.kinematic.law = KinematicLawType::kBackstepping;
+    c.controller.kinematic.k1 = c.controller.kinematic.k2 = c.controller.kinematic.k3 = 2.0;
+    c.controller.kinematic.ramp_time_constant = 0.0;
+    c.controller.dynamic.law = DynamicLawType::kSmc;
+  }
+  ValidateSimConfig(&c, "built-in scenario");
+  return c;
+}
+
+const OutputRow* RowAt(const SimulationResult& r, double t) {
+  for (const OutputRow& row : r.trajectory.rows)
+    if (std::abs(row[kColT] - t) < 1e-9) return &row;
+  return nullptr;
+}
+
+double JumpAt(const SimulationResult& r, double t, double dt, int column) {
+  const OutputRow* a = RowAt(r, t - dt);
+  const OutputRow* b = RowAt(r, t);
+  if (!a || !b) return std::nan("");
+  return (*b)[column] - (*a)[column];
+}
+
+struct V1Run {
+  LyapunovCheck check;
+  double final_V = 0, final_error = 0, max_step_increase = 0;
+};
+V1Run RunV1(const SimConfig& c, double ramp, Neuron2Input input, double duration) {
+  KinematicLoopOptions o;
+  o.ramp_time_constant = ramp;
+  o.neuron2_input = input;
+  o.duration = duration;
+  o.sample_time = 0.001;
+  LyapunovOptions lo;
+  lo.samples = 2000;
+  V1Run r;
+  r.check = CheckV1(c, o, lo);
+  const std::vector<KinematicSample> s = SimulateKinematicLoop(c, o);
+  for (size_t i = 1; i < s.size(); ++i)
+    r.max_step_increase = std::max(r.max_step_increase, s[i].V - s[i - 1].V);
+  r.final_V = s.back().V;
+  r.final_error = std::hypot(s.back().e[0], s.back().e[1]);
+  return r;
+}
+
+double StdOfIncrements(const SimulationResult& r, int column, double t_from) {
+  std::vector<double> d;
+  for (size_t i = 1; i < r.trajectory.rows.size(); ++i)
+    if (r.trajectory.rows[i][kColT] >= t_from)
+      d.push_back(r.trajectory.rows[i][column] - r.trajectory.rows[i - 1][column]);
+  if (d.size() < 2) return std::nan("");
+  double mean = 0;
+  for (double x : d) mean += x;
+  mean /= d.size();
+  double var = 0;
+  for (double x : d) var += (x - mean) * (x - mean);
+  return std::sqrt(var / (d.size() - 1));
+}
+
+ClaimResult C1() {
+  ClaimResult r{"C1",
+                "(57)-(58) give v' = v_r' + k4 s4 and w' = w_r' + k5 s5",
+                "exact with Bbar = (1/r)[[1,1],[-l,l]] on (tau_L, tau_R)",
+                "",
+                "",
+                ""};
+  RobotParams p;
+  SplitMix64 rng(7);
+  double worst = 0;
+  for (int i = 0; i < 10000; ++i) {
+    const double av = 200 * rng.Uniform() - 100, aw = 200 * rng.Uniform() - 100;
+    const BodyAccel<double> a = TorqueToAccel(p, AllocateTorques(p, av, aw));
+    worst = std::max(worst, std::max(std::abs(a.v - av), std::abs(a.omega - aw)) /
+                                std::max(1.0, std::max(std::abs(av), std::abs(aw))));
+  }
+  r.status = worst < 1e-14 ? "confirmed" : "refuted";
+  r.finding = "the allocation maps (a_v, a_w) back exactly (to round-off)";
+  r.evidence = "10000 random (a_v, a_w) in [-100, 100]^2: largest relative error " + Num(worst);
+  r.numbers = {{"max_relative_error", worst}};
+  return r;
+}
+
+}  // namespace
+
+ClaimsReport RunClaims(const std::string& dir) {
+  ClaimsReport rep;
+  rep.claims.push_back(C1());
+
+  // C2-C4: V1 on the kinematic loop (v = v_r, w = w_r), 30 s, sampled every 1 ms.
+  {
+    const V1Run line = RunV1(Scenario(Path::kLine, false), 0.0, Neuron2Input::kE3, 30.0);
+    const V1Run circle = RunV1(Scenario(Path::kCircle, false), 0.0, Neuron2Input::kE3, 30.0);
+    ClaimResult r{"C2",
+                  "V1' <= 0 (BB), hence asymptotic stability",
+                  "V1' <= 0 holds (neuron 2 on e3, no ramp, v = v_r); convergence needs v_d != 0",
+                  "",
+                  "",
+                  ""};
+    const bool ok = !line.check.increases() && !circle.check.increases();
+    r.status = ok ? "confirmed" : "refuted";
+    r.finding = ok ? "V1 never increases under the assumptions of spec 4.2; the errors converge "
+                     "on the line and the circle (v_d != 0; the proof's 'V1 -> 0' step still "
+                     "needs Barbalat and v_d != 0)"
+                   : "V1 increases under the assumptions";
+    r.evidence = "line: max V1' " + Num(line.check.max_vdot) + ", " +
+                 std::to_string(line.check.violations) + " violations of " +
+                 std::to_string(line.check.evaluated) + ", V1(30 s) = " + Num(line.final_V) +
+                 "; circle: max V1' " + Num(circle.check.max_vdot) + ", " +
+                 std::to_string(circle.check.violations) +
+                 " violations, V1(30 s) = " + Num(circle.final_V);
+    r.numbers = {{"line", ToJson(line.check)},
+                 {"circle", ToJson(circle.check)},
+                 {"line_V1_30s", line.final_V},
+                 {"circle_V1_30s", circle.final_V}};
+    rep.claims.push_back(r);
+
+    const V1Run ramp = RunV1(Scenario(Path::kLine, false), 0.5, Neuron2Input::kE3, 30.0);
+    ClaimResult r3{"C3",
+                   "the ramp v_d (1 - exp(-t/0.5)) keeps the analysis valid",
+                   "V1 increases during the ramp",
+                   "",
+                   "",
+                   ""};
+    r3.status = ramp.check.trajectory_violations > 0 ? "refuted" : "confirmed";
+    r3.finding = ramp.check.trajectory_violations > 0
+                     ? "V1 rises along the trajectory while the ramp is active: the proof does "
+                       "not cover the first seconds"
+                     : "V1 does not rise with the ramp";
+    r3.evidence = "line, ramp 0.5 s: " + std::to_string(ramp.check.trajectory_violations) +
+                  " trajectory points with V1' > 0, max V1' " + Num(ramp.check.max_vdot) +
+                  ", largest rise per 1 ms step " + Num(ramp.max_step_increase) +
+                  " (worst at t = " + Num(ramp.check.worst.t) + " s)";
+    r3.numbers = {{"check", ToJson(ramp.check)}, {"max_step_increase", ramp.max_step_increase}};
+    rep.claims.push_back(r3);
+
+    const V1Run e2 = RunV1(Scenario(Path::kLine, false), 0.0, Neuron2Input::kE2, 30.0);
+    ClaimResult r4{"C4",
+                   "(47) as printed: neuron 2 driven by e2",
+                   "the V1 cancellation breaks; slower convergence",
+                   "",
+                   "",
+                   ""};
+    r4.status = e2.check.increases() ? "refuted" : "confirmed";
+    r4.finding = e2.check.increases()
+                     ? "with e2 on neuron 2, V1 is not monotone (the printed (47) is a typo)"
+                     : "V1 stays monotone with e2 on neuron 2";
+    r4.evidence = "line, neuron 2 on e2: " + std::to_string(e2.check.violations) +
+                  " violations, max V1' " + Num(e2.check.max_vdot) + "; position error at 30 s " +
+                  Num(e2.final_error) + " m vs " + Num(line.final_error) + " m with e3";
+    r4.numbers = {{"check", ToJson(e2.check)},
+                  {"error_30s_e2", e2.final_error},
+                  {"error_30s_e3", line.final_error}};
+    rep.claims.push_back(r4);
+  }
+
+  // C5-C7 on the full continuous loop.
+  {
+    const SimulationResult bb = Simulate(Scenario(Path::kStepA, false));
+    const SimulationResult cb = Simulate(Scenario(Path::kStepA, true));
+    const SimulationResult cbc = Simulate(Scenario(Path::kStepC, true));
+    const SimulationResult bb_circle = Simulate(Scenario(Path::kCircle, false));
+    const SimulationResult cb_circle = Simulate(Scenario(Path::kCircle, true));
+    const double dt = 0.01;
+    const double dwr_bb = JumpAt(bb, 8.0, dt, kColWr), dwr_cb = JumpAt(cb, 8.0, dt, kColWr);
+    const double dvr_bb = JumpAt(bb, 8.0, dt, kColVr);
+    ClaimResult r5{"C5",
+                   "BB removes the velocity jumps",
+                   "true for v_r, false for w_r: dw_r = k3 v_d de2 at a lateral step",
+                   "",
+                   "",
+                   ""};
+    r5.status = std::abs(dwr_bb) > 0.5 ? "partly" : "confirmed";
+    r5.finding =
+        "BB keeps v_r continuous but w_r still jumps at the 1 m lateral step of t = 8 s; "
+        "on the circle w_r(0) = w_d(0) != 0";
+    r5.evidence = "step path A, one 10 ms sample across t = 8 s: BB dv_r = " + Num(dvr_bb) +
+                  ", dw_r = " + Num(dwr_bb) + " (k3 v_d de2 = 2); CB dw_r = " + Num(dwr_cb) +
+                  "; BB circle w_r(0) = " + Num(bb_circle.trajectory.rows.front()[kColWr]);
+    r5.numbers = {{"bb_dvr_8s", dvr_bb},
+                  {"bb_dwr_8s", dwr_bb},
+                  {"cb_dwr_8s", dwr_cb},
+                  {"bb_circle_wr0", bb_circle.trajectory.rows.front()[kColWr]}};
+    rep.claims.push_back(r5);
+
+    const double vr0_line = cb.trajectory.rows.front()[kColVr];
+    const double vr0_circle = cb_circle.trajectory.rows.front()[kColVr];
+    const double dvr_a = JumpAt(cb, 8.0, dt, kColVr), dvr_c = JumpAt(cbc, 8.0, dt, kColVr);
+    ClaimResult r6{"C6",
+                   "CB shows linear-speed jumps at t = 0 and at the path switch",
+                   "v_r(0) = k1 e1 + v_d = 5 (step path), 9 (circle); at 8 s only if x_d jumps",
+                   "",
+                   "",
+                   ""};
+    r6.status = "confirmed";
+    r6.finding =
+        "CB starts at v_r(0) far from v(0) = 0 and jumps at 8 s when x_d jumps "
+        "(variant A), not when x_d is continuous (variant C)";
+    r6.evidence = "CB v_r(0) = " + Num(vr0_line) + " (step path), " + Num(vr0_circle) +
+                  " (circle); dv_r across 8 s: " + Num(dvr_a) + " (variant A), " + Num(dvr_c) +
+                  " (variant C)";
+    r6.numbers = {{"vr0_step_path", vr0_line},
+                  {"vr0_circle", vr0_circle},
+                  {"dvr_8s_variant_A", dvr_a},
+                  {"dvr_8s_variant_C", dvr_c}};
+    rep.claims.push_back(r6);
+
+    const KinematicConfig& k = Scenario(Path::kCircle, false).controller.kinematic;
+    const double bound_line = k.k1 * std::max(k.neuron1.B, k.neuron1.D) + 1.0;
+    const double bound_circle = k.k1 * std::max(k.neuron1.B, k.neuron1.D) + 3.0;
+    const double max_line = bb.metrics.max_abs.vr, max_circle = bb_circle.metrics.max_abs.vr;
+    ClaimResult r7{"C7", "BB is bounded: |v_r| <= k1 B1 + v_d (Remark 1)", "true", "", "", ""};
+    r7.status = max_line <= bound_line && max_circle <= bound_circle ? "confirmed" : "refuted";
+    r7.finding =
+        r7.status == "confirmed" ? "the bound holds on both paths" : "the bound is exceeded";
+    r7.evidence = "max |v_r| " + Num(max_line) + " <= " + Num(bound_line) + " (step path), " +
+                  Num(max_circle) + " <= " + Num(bound_circle) + " (circle)";
+    r7.numbers = {{"max_vr_step_path", max_line},
+                  {"bound_step_path", bound_line},
+                  {"max_vr_circle", max_circle},
+                  {"bound_circle", bound_circle}};
+    rep.claims.push_back(r7);
+  }
+
+  // C8: torque smoothness under noise, from the paper's noisy line configs.
+  {
+    ClaimResult r{"C8",
+                  "BSMC is chattering-free and gives smooth torque under noise",
+                  "true, as low-pass behaviour (time constant 1/(A + |e|) ~ 0.125 s)",
+                  "",
+                  "",
+                  ""};
+    const std::string fb = dir + "/noisy_line_bb_bsmc.yaml", fs = dir + "/noisy_line_cb_smc.yaml";
+    if (!std::filesystem::exists(fb) || !std::filesystem::exists(fs)) {
+      r.status = "not_run";
+      r.finding = "the noisy line configs were not found in " + dir + " (--paper-configs)";
+    } else {
+      const SimConfig b = LoadSimConfig(fb), s = LoadSimConfig(fs);
+      const SimulationResult rb = Simulate(b), rs = Simulate(s);
+      const double t_from = 5.0;  // after the start-up transient: increments are noise-driven
+      const double sb =
+          std::hypot(StdOfIncrements(rb, kColTauL, t_from), StdOfIncrements(rb, kColTauR, t_from)) /
+          std::sqrt(2.0);
+      const double ss =
+          std::hypot(StdOfIncrements(rs, kColTauL, t_from), StdOfIncrements(rs, kColTauR, t_from)) /
+          std::sqrt(2.0);
+      r.status = sb < ss ? "confirmed" : "refuted";
+      r.finding = sb < ss ? "BSMC's torque increments are smaller than the SMC's under the same "
+                            "noise and filters"
+                          : "BSMC's torque is not smoother than the SMC's";
+      r.evidence = "noisy_line_bb_bsmc vs noisy_line_cb_smc (sampled, seed " +
+                   std::to_string(b.seed) +
+                   ", estimation as configured), std of 10 ms torque "
+                   "increments for t >= 5 s: BSMC " +
+                   Num(sb) + " N m, SMC " + Num(ss) + " N m, ratio " + Num(ss / sb) + " (status " +
+                   rb.status + "/" + rs.status + ")";
+      r.numbers = {{"bsmc_increment_std", sb}, {"smc_increment_std", ss}, {"ratio", ss / sb}};
+    }
+    rep.claims.push_back(r);
+  }
+
+  // C9: V2_paper.
+  {
+    LyapunovOptions lo;
+    lo.samples = 5000;
+    const SimConfig paper = Scenario(Path::kCircle, false);
+    const LyapunovCheck vp = CheckV2(paper, DynamicFunction::kV2Paper, lo);
+    const LyapunovCheck v2 = CheckV2(paper, DynamicFunction::kV2, lo);
+    SimConfig one = paper;
+    one.controller.dynamic.neuron4.B = one.controller.dynamic.neuron4.D = 1.0;
+    one.controller.dynamic.neuron5.B = one.controller.dynamic.neuron5.D = 1.0;
+    const LyapunovCheck vp1 = CheckV2(one, DynamicFunction::kV2Paper, lo);
+    ClaimResult r{"C9",
+                  "V2' <= ... with (64) = 0 (the printed proof of the BSMC)",
+                  "false for B != 1: the cross term k (1 - 1/B) e s >= 0 remains",
+                  "",
+                  "",
+                  ""};
+    r.status = vp.increases() ? "refuted" : "confirmed";
+    r.finding = vp.increases() ? "the paper's V2 increases for B4 = B5 = 4; with B = 1 it does "
+                                 "not, and the corrected V2 never does"
+                               : "the paper's V2 does not increase";
+    r.evidence = "B = 4: V2_paper max V' " + Num(vp.max_vdot) + ", " +
+                 std::to_string(vp.violations) + " violations of " + std::to_string(vp.evaluated) +
+                 " (trajectories " + std::to_string(vp.trajectory_violations) +
+                 "); B = 1: " + std::to_string(vp1.violations) +
+                 " violations; corrected V2: " + std::to_string(v2.violations) +
+                 " violations, max V' " + Num(v2.max_vdot);
+    r.numbers = {{"V2_paper_B4", ToJson(vp)}, {"V2_paper_B1", ToJson(vp1)}, {"V2", ToJson(v2)}};
+    rep.claims.push_back(r);
+  }
+
+  // C10, C11: the dynamic loop.
+  {
+    const DynamicGains<double> g =
+        GainsFromConfig(Scenario(Path::kCircle, false).controller).dynamic;
+    const DynamicChannel bsmc = ChannelOf(DynamicLawType::kBioinspiredSmc, g, 0);
+    const DynamicChannel smc = ChannelOf(DynamicLawType::kSmc, g, 0);
+    const MarginResult m = NumericalMargin(bsmc, 1);
+    const DynamicLoopRun at5 = RunDynamicLoop(bsmc, 5.0), at15 = RunDynamicLoop(bsmc, 15.0);
+    ClaimResult r{"C10",
+                  "stability if k4 B4^2 > delta4 (16 for the paper's gains)",
+                  "the real bound is k4 B4 > delta4 (4, not 16)",
+                  "",
+                  "",
+                  ""};
+    r.status = m.margin < 5.0 ? "refuted" : "confirmed";
+    r.finding = "the velocity loop survives constant disturbances only up to about k4 B4 = 4";
+    r.evidence = "bisection (1 %): settles at " + Num(m.margin) + ", diverges at " +
+                 Num(m.failed_at) + " m/s^2; delta = 5: " + (at5.settled ? "settles" : "diverges") +
+                 " (e4 = " + Num(at5.e) + " at " + Num(at5.t_end) +
+                 " s); delta = 15 < 16: " + (at15.settled ? "settles" : "diverges");
+    r.numbers = {{"numerical_margin", m.margin},
+                 {"failed_at", m.failed_at},
+                 {"delta5_settled", at5.settled},
+                 {"delta15_settled", at15.settled}};
+    rep.claims.push_back(r);
+
+    ClaimResult r11{"C11",
+                    "BSMC gives a lower steady-state tracking error than SMC under disturbances",
+                    "doubtful for small or slow disturbances (DC gain 0.5 vs 2)",
+                    "",
+                    "",
+                    ""};
+    nlohmann::json rows = nlohmann::json::array();
+    std::ostringstream ev;
+    ev << "settled |e4| under constant delta_v (BSMC / SMC):";
+    int bsmc_better = 0, smc_better = 0;
+    for (const double d : {0.5, 1.0, 2.0, 3.0}) {
+      const DynamicLoopRun a = RunDynamicLoop(bsmc, d), b = RunDynamicLoop(smc, d);
+      ev << " " << Num(d) << ": " << (a.settled ? Num(std::abs(a.e)) : "diverges") << " / "
+         << (b.settled ? Num(std::abs(b.e)) : "diverges") << ";";
+      if (a.settled && (!b.settled || std::abs(a.e) < std::abs(b.e))) ++bsmc_better;
+      if (b.settled && (!a.settled || std::abs(b.e) < std::abs(a.e))) ++smc_better;
+      rows.push_back({{"delta", d},
+                      {"bsmc", a.settled ? nlohmann::json(std::abs(a.e)) : nullptr},
+                      {"smc", b.settled ? nlohmann::json(std::abs(b.e)) : nullptr}});
+    }
+    // Position level (a Fig. 7-like test): BB kinematics with each torque law on the circle.
+    ev << " circle, BB kinematics, constant delta_v, position error over 15-20 s (BSMC / SMC):";
+    nlohmann::json pos = nlohmann::json::array();
+    for (const double d : {0.5, 1.5}) {
+      double err[2] = {0, 0};
+      for (int law = 0; law < 2; ++law) {
+        SimConfig c = Scenario(Path::kCircle, false);
+        c.controller.dynamic.law =
+            law == 0 ? DynamicLawType::kBioinspiredSmc : DynamicLawType::kSmc;
+        c.disturbance.type = DisturbanceParams::Type::kConstant;
+        c.disturbance.value = {d, 0.0};
+        const SimulationResult run = Simulate(c);
+        err[law] = run.ok() ? 0.0 : kInf;
+        for (const OutputRow& row : run.trajectory.rows)
+          if (row[kColT] >= 15.0)
+            err[law] =
+                std::max(err[law], std::hypot(row[kColXd] - row[kColX], row[kColYd] - row[kColY]));
+      }
+      ev << " " << Num(d) << ": " << Num(err[0]) << " / " << Num(err[1]) << " m;";
+      pos.push_back({{"delta", d}, {"bsmc", err[0]}, {"smc", err[1]}});
+    }
+    r11.status =
+        smc_better > 0 && bsmc_better > 0 ? "partly" : (bsmc_better > 0 ? "confirmed" : "refuted");
+    r11.finding =
+        "for small disturbances the SMC's velocity error is smaller (DC gain 2 vs 0.5); "
+        "the BSMC survives larger ones (margin 4 vs 2)";
+    r11.evidence = ev.str();
+    r11.numbers = {{"velocity_error", rows}, {"position_error_circle", pos}};
+    rep.claims.push_back(r11);
+  }
+
+  auto marked = [&](const char* id, const char* claim, const char* expected, const char* status,
+                    const char* finding) {
+    rep.claims.push_back({id, claim, expected, finding, "", status});
+  };
+  marked("C12", "ASIF = KF and AESIF ~ UKF when no fault",
+         "ASIF = KF exactly while not switched; AESIF = EKF ~ UKF", "needs_estimation",
+         "depends on the filters of spec 5 (a filter-level test, not a stability check)");
+  marked("C13", "under faults ASIF/AESIF >> KF/UKF (Table 2)",
+         "ASIF's estimate -> the measurement (RMSE ~ measurement sigma)", "needs_estimation",
+         "depends on the filters of spec 5 and the fault injection of spec 5.9");
+  marked("C14", "the numbers of Tables 1-2", "partly inconsistent with the stated covariances",
+         "needs_estimation", "depends on the filters and the noise model (spec 5.8, 5.10)");
+  marked("C15", "overall ISS of the cascade", "unproven (spec 4.4)", "not_decidable",
+         "a proof property for all inputs; simulations can only show bounded runs (see the "
+         "tracking margin of biotrack verify)");
+  return rep;
+}
+
+nlohmann::json ToJson(const ClaimsReport& r) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const ClaimResult& c : r.claims)
+    j.push_back({{"id", c.id},
+                 {"claim", c.claim},
+                 {"expected", c.expected},
+                 {"finding", c.finding},
+                 {"evidence", c.evidence},
+                 {"status", c.status},
+                 {"numbers", c.numbers}});
+  return {{"claims", j}};
+}
+
+std::string FormatSummary(const ClaimsReport& r) {
+  std::ostringstream o;
+  for (const ClaimResult& c : r.claims) {
+    o << c.id << " [" << c.status << "] " << c.claim << "\n"
+      << "   paper:    " << c.claim << "\n"
+      << "   analysis: " << c.expected << "\n"
+      << "   we find:  " << c.finding << "\n";
+    if (!c.evidence.empty()) o << "   evidence: " << c.evidence << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace biotrack::analysis

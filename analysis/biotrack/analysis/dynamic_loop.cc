@@ -1,0 +1,133 @@
+#include "biotrack/analysis/dynamic_loop.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "biotrack/core/error.h"
+#include "biotrack/sim/ode_solver.h"
+
+namespace biotrack::analysis {
+
+DynamicChannel ChannelOf(DynamicLawType law, const DynamicGains<double>& g, int channel) {
+  DynamicChannel c;
+  c.law = law;
+  c.k = channel == 0 ? g.k4 : g.k5;
+  c.neuron = channel == 0 ? g.neuron4 : g.neuron5;
+  c.C = channel == 0 ? g.C4 : g.C5;
+  c.phi = channel == 0 ? g.phi4 : g.phi5;
+  return c;
+}
+
+namespace {
+
+struct LoopData {
+  DynamicChannel c;
+  double delta = 0;
+};
+
+void Rates(const LoopData& d, const double* y, double* ydot) {
+  if (d.c.law == DynamicLawType::kBioinspiredSmc) {
+    ydot[0] = -d.c.k * y[1] - d.delta;
+    ydot[1] = ShuntingRate(d.c.neuron, y[1], y[0]);
+  } else {
+    ydot[0] = -d.c.C * Sat(y[0] / d.c.phi) - d.delta;
+    ydot[1] = 0.0;
+  }
+}
+
+int Rhs(double, const double* y, double* ydot, void* user) {
+  Rates(*static_cast<const LoopData*>(user), y, ydot);
+  return 0;
+}
+
+}  // namespace
+
+DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta, const DynamicLoopOptions& o) {
+  LoopData data{c, delta};
+  OdeSolver::Options so;
+  so.rtol = 1e-10;
+  so.atol = 1e-12;
+  so.bdf = true;
+  OdeSolver solver(2, &Rhs, &data, so);
+  double y[2] = {o.e0, c.law == DynamicLawType::kBioinspiredSmc ? o.s0 : 0.0};
+  solver.Start(0.0, y);
+  DynamicLoopRun run;
+  const double rate_limit = o.eta * std::max(std::abs(delta), 1e-12);
+  int passed = 0;
+  double t = 0.01;
+  while (true) {
+    const double t_out = std::min(t, o.horizon);
+    const OdeSolver::Status st = solver.Advance(t_out, y);
+    double ydot[2];
+    Rates(data, y, ydot);
+    run.t_end = t_out;
+    run.e = y[0];
+    run.s = y[1];
+    run.e_rate = ydot[0];
+    run.steps = solver.total_steps();
+    if (st != OdeSolver::Status::kOk || !std::isfinite(y[0]) || !std::isfinite(y[1]) ||
+        std::abs(y[0]) > o.divergence_bound) {
+      run.diverged = true;
+      return run;
+    }
+    const bool slow = std::abs(ydot[0]) <= rate_limit && c.k * std::abs(ydot[1]) <= rate_limit;
+    passed = slow ? passed + 1 : 0;
+    if (passed >= o.window) {
+      run.settled = true;
+      return run;
+    }
+    if (t_out >= o.horizon) {
+      run.diverged = true;
+      return run;
+    }
+    t *= 1.05;
+  }
+}
+
+double AnalyticMargin(const DynamicChannel& c, int sign) {
+  if (c.law == DynamicLawType::kSmc) return c.C;
+  // delta > 0 drives e and s negative, towards -D; delta < 0 towards B.
+  if (sign > 0) return c.k * c.neuron.D;
+  if (sign < 0) return c.k * c.neuron.B;
+  return c.k * std::min(c.neuron.B, c.neuron.D);
+}
+
+std::optional<double> PredictedSettledError(const DynamicChannel& c, double delta) {
+  const double d = std::abs(delta);
+  const double margin = AnalyticMargin(c, delta >= 0 ? 1 : -1);
+  if (d >= margin) return std::nullopt;
+  if (c.law == DynamicLawType::kSmc) return c.phi * d / c.C;
+  return c.neuron.A * d / (margin - d);
+}
+
+MarginResult NumericalMargin(const DynamicChannel& c, int sign, const MarginSearch& o) {
+  BIOTRACK_CHECK(sign == 1 || sign == -1);
+  MarginResult r;
+  auto survives = [&](double delta) {
+    ++r.runs;
+    return RunDynamicLoop(c, sign * delta, o.loop).settled;
+  };
+  double lo = 0.0, hi = o.upper_start;
+  while (survives(hi)) {
+    lo = hi;
+    hi *= 2.0;
+    if (hi > o.upper_cap) {
+      r.bounded = false;
+      r.margin = lo;
+      r.failed_at = kInf;
+      return r;
+    }
+  }
+  while (hi - lo > o.relative_tolerance * std::max(lo, 1e-9 * hi)) {
+    const double mid = 0.5 * (lo + hi);
+    if (survives(mid))
+      lo = mid;
+    else
+      hi = mid;
+  }
+  r.margin = lo;
+  r.failed_at = hi;
+  return r;
+}
+
+}  // namespace biotrack::analysis

@@ -1,0 +1,369 @@
+#include "biotrack/analysis/verify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/error.h"
+#include "biotrack/sim/simulator.h"
+
+namespace biotrack::analysis {
+
+void VerifyOptions::Validate() const {
+  auto require = [](bool ok, const std::string& field, double value, const std::string& rule) {
+    if (!ok) throw InputError(field + " = " + FormatNumber(value) + ": " + rule);
+  };
+  require(std::isfinite(dv) && dv >= 0, "--disturbance-bound dv", dv, "must be finite and >= 0");
+  require(std::isfinite(dw) && dw >= 0, "--disturbance-bound dw", dw, "must be finite and >= 0");
+  if (tracking_tolerance)
+    require(std::isfinite(*tracking_tolerance) && *tracking_tolerance > 0, "--tracking-tolerance",
+            *tracking_tolerance, "must be finite and > 0");
+  require(default_tracking_tolerance > 0, "default_tracking_tolerance", default_tracking_tolerance,
+          "must be > 0");
+  require(margin_search.relative_tolerance > 0 && margin_search.relative_tolerance < 1,
+          "margin_search.relative_tolerance", margin_search.relative_tolerance,
+          "must be in (0, 1)");
+  require(lyapunov.samples >= 0, "lyapunov.samples", lyapunov.samples, "must be >= 0");
+}
+
+namespace {
+
+std::string Num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+// The dynamic loop at +bound and -bound; empty string when both settle, else the
+// counterexample.
+std::string SurvivesBound(const DynamicChannel& c, double bound, const DynamicLoopOptions& o,
+                          const char* delta_name, const char* e_name) {
+  if (bound <= 0) return "";
+  for (const int sign : {1, -1}) {
+    const DynamicLoopRun r = RunDynamicLoop(c, sign * bound, o);
+    if (!r.settled)
+      return "constant " + std::string(delta_name) + " = " + Num(sign * bound) + ": the loop " +
+             "does not settle (" + e_name + " = " + Num(r.e) + ", " + e_name +
+             "' = " + Num(r.e_rate) + " at t = " + Num(r.t_end) + " s)";
+  }
+  return "";
+}
+
+LoopMargin ComputeMargin(const DynamicChannel& c, const MarginSearch& search) {
+  LoopMargin m;
+  m.analytic = AnalyticMargin(c, 0);
+  m.numerical = kInf;
+  m.failed_at = kInf;
+  for (const int sign : {1, -1}) {
+    const MarginResult r = NumericalMargin(c, sign, search);
+    m.runs += r.runs;
+    m.numerical = std::min(m.numerical, r.margin);
+    m.failed_at = std::min(m.failed_at, r.failed_at);
+  }
+  return m;
+}
+
+// Largest position error over the last quarter of a run; +inf if the run failed.
+double SettledPositionError(Simulator* sim, const SimConfig& base, int channel, double delta) {
+  SimConfig c = base;
+  c.disturbance = DisturbanceParams{};
+  c.disturbance.type = DisturbanceParams::Type::kConstant;
+  c.disturbance.value = {channel == 0 ? delta : 0.0, channel == 1 ? delta : 0.0};
+  const SimulationResult r = sim->Run(c);
+  if (!r.ok() || r.trajectory.rows.empty()) return kInf;
+  const double t_from = 0.75 * c.simulation.duration;
+  double worst = 0;
+  for (const OutputRow& row : r.trajectory.rows) {
+    if (row[kColT] < t_from) continue;
+    worst = std::max(worst, std::hypot(row[kColXd] - row[kColX], row[kColYd] - row[kColY]));
+  }
+  return std::isfinite(worst) ? worst : kInf;
+}
+
+double TrackingBisection(Simulator* sim, const SimConfig& base, int channel, double upper,
+                         double tol, double rel, int* runs) {
+  double best = kInf;
+  for (const int sign : {1, -1}) {
+    auto ok = [&](double d) {
+      ++*runs;
+      return SettledPositionError(sim, base, channel, sign * d) <= tol;
+    };
+    double lo = 0.0, hi = upper;
+    if (!ok(0.0)) return 0.0;
+    if (std::isfinite(hi) && ok(hi)) {
+      best = std::min(best, hi);
+      continue;
+    }
+    while (hi - lo > rel * std::max(lo, 1e-6 * upper)) {
+      const double mid = 0.5 * (lo + hi);
+      (ok(mid) ? lo : hi) = mid;
+    }
+    best = std::min(best, lo);
+  }
+  return best;
+}
+
+nlohmann::json PointJson(const LyapunovPoint& p) {
+  if (!p.valid) return nullptr;
+  nlohmann::json state = nlohmann::json::object();
+  for (const auto& [k, v] : p.state) state[k] = v;
+  return {{"t", p.t}, {"state", state}, {"source", p.source}};
+}
+
+nlohmann::json OptionalNumber(const std::optional<double>& x) {
+  if (!x || !std::isfinite(*x)) return nullptr;
+  return *x;
+}
+
+nlohmann::json Finite(double x) {
+  if (!std::isfinite(x)) return nullptr;
+  return x;
+}
+
+}  // namespace
+
+VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
+  options.Validate();
+  VerifyReport rep;
+  rep.dv = options.dv;
+  rep.dw = options.dw;
+  const DynamicConfig& dc = config.controller.dynamic;
+  const DynamicGains<double> g = GainsFromConfig(config.controller).dynamic;
+  const bool bio = dc.law == DynamicLawType::kBioinspiredSmc;
+  const DynamicChannel cv = ChannelOf(dc.law, g, 0), cw = ChannelOf(dc.law, g, 1);
+  const DynamicLoopOptions& lo = options.margin_search.loop;
+
+  rep.notes.push_back(
+      "dynamic loop with analytic v_r', omega_r' and unsaturated torque: e4' = -k4 s4 - delta_v "
+      "(claim C1)");
+  if (std::isfinite(config.robot.torque_limit))
+    rep.notes.push_back("robot.torque_limit = " + FormatNumber(config.robot.torque_limit) +
+                        " is ignored by the margins and conditions (they assume no saturation)");
+  if (config.simulation.mode == SimulationConfig::Mode::kSampled)
+    rep.notes.push_back(
+        "sampled config: margins and Lyapunov checks use the continuous loop (no filters)");
+
+  // Conditions.
+  auto add = [&](const std::string& id, const std::string& expr, const std::string& source,
+                 double lhs, double rhs, bool hard, const DynamicChannel& c, const char* dname,
+                 const char* ename) {
+    ConditionResult r;
+    r.id = id;
+    r.expression = expr;
+    r.source = source;
+    r.lhs = lhs;
+    r.rhs = rhs;
+    r.holds = lhs > rhs;
+    r.hard = hard;
+    if (r.holds) {
+      const std::string counter = SurvivesBound(c, rhs, lo, dname, ename);
+      r.sufficient = counter.empty();
+      r.note = counter.empty() ? "holds; the dynamic loop settles at +/-" + Num(rhs)
+                               : "holds but is not sufficient: " + counter;
+    } else {
+      r.note = "does not hold";
+    }
+    rep.conditions.push_back(r);
+  };
+  if (bio) {
+    add("paper_velocity", "k4*B4^2 > delta4", "paper", g.k4 * g.neuron4.B * g.neuron4.B, options.dv,
+        false, cv, "delta_v", "e4");
+    add("paper_angular", "k5*B5^2 > delta5", "paper", g.k5 * g.neuron5.B * g.neuron5.B, options.dw,
+        false, cw, "delta_omega", "e5");
+    add("derived_velocity", "k4*min(B4,D4) > delta4", "derived",
+        g.k4 * std::min(g.neuron4.B, g.neuron4.D), options.dv, true, cv, "delta_v", "e4");
+    add("derived_angular", "k5*min(B5,D5) > delta5", "derived",
+        g.k5 * std::min(g.neuron5.B, g.neuron5.D), options.dw, true, cw, "delta_omega", "e5");
+  } else {
+    add("derived_velocity", "C4 > delta4", "derived", g.C4, options.dv, true, cv, "delta_v", "e4");
+    add("derived_angular", "C5 > delta5", "derived", g.C5, options.dw, true, cw, "delta_omega",
+        "e5");
+  }
+
+  // Margins of the dynamic loop.
+  rep.velocity = ComputeMargin(cv, options.margin_search);
+  rep.angular = ComputeMargin(cw, options.margin_search);
+
+  // Ultimate bounds at +bound.
+  auto ultimate = [&](const DynamicChannel& c, double bound) {
+    UltimateBound u;
+    u.delta = bound;
+    u.predicted = PredictedSettledError(c, bound);
+    const DynamicLoopRun r = RunDynamicLoop(c, bound, lo);
+    if (r.settled) u.measured = std::abs(r.e);
+    u.settle_time = r.t_end;
+    return u;
+  };
+  rep.ultimate_velocity = ultimate(cv, options.dv);
+  rep.ultimate_angular = ultimate(cw, options.dw);
+
+  // Tracking margin of the whole loop.
+  if (options.compute_tracking_margin) {
+    SimConfig clean = config;
+    clean.simulation.mode = SimulationConfig::Mode::kContinuous;
+    clean.estimation = EstimationConfig{};
+    clean.faults.clear();
+    Simulator sim;
+    TrackingMargin& tm = rep.tracking;
+    tm.computed = true;
+    tm.in_verdict = options.tracking_tolerance.has_value();
+    tm.tolerance = options.tracking_tolerance.value_or(options.default_tracking_tolerance);
+    const double rel = options.margin_search.relative_tolerance;
+    tm.velocity =
+        TrackingBisection(&sim, clean, 0, rep.velocity.numerical, tm.tolerance, rel, &tm.runs);
+    tm.angular =
+        TrackingBisection(&sim, clean, 1, rep.angular.numerical, tm.tolerance, rel, &tm.runs);
+  }
+
+  // Lyapunov.
+  if (options.check_lyapunov) {
+    KinematicLoopOptions ko;
+    ko.ramp_time_constant = 0.0;
+    ko.neuron2_input = config.controller.kinematic.neuron2_input;
+    ko.duration = config.simulation.duration;
+    ko.sample_time = config.simulation.sample_time;
+    rep.lyapunov.push_back(CheckV1(config, ko, options.lyapunov));
+    rep.lyapunov.push_back(CheckV2(config, DynamicFunction::kV2Paper, options.lyapunov));
+    rep.lyapunov.push_back(CheckV2(config, DynamicFunction::kV2, options.lyapunov));
+  }
+
+  // Verdict.
+  if (options.dv >= rep.velocity.numerical)
+    rep.reasons.push_back("delta_v bound " + Num(options.dv) +
+                          " reaches the velocity-loop margin " + Num(rep.velocity.numerical));
+  if (options.dw >= rep.angular.numerical)
+    rep.reasons.push_back("delta_omega bound " + Num(options.dw) +
+                          " reaches the angular-loop margin " + Num(rep.angular.numerical));
+  for (const ConditionResult& c : rep.conditions)
+    if (c.hard && !c.holds)
+      rep.reasons.push_back("hard condition " + c.id + " (" + c.expression +
+                            ") fails: " + Num(c.lhs) + " <= " + Num(c.rhs));
+  for (const LyapunovCheck& l : rep.lyapunov)
+    if (l.id != "V2_paper" && l.applicable && l.increases())
+      rep.reasons.push_back(l.id + " increases (max V-dot " + Num(l.max_vdot) + ", " +
+                            std::to_string(l.violations) + " violations)");
+  if (rep.tracking.computed && rep.tracking.in_verdict) {
+    if (options.dv >= rep.tracking.velocity)
+      rep.reasons.push_back("delta_v bound " + Num(options.dv) + " reaches the tracking margin " +
+                            Num(rep.tracking.velocity) + " for tolerance " +
+                            Num(rep.tracking.tolerance) + " m");
+    if (options.dw >= rep.tracking.angular)
+      rep.reasons.push_back("delta_omega bound " + Num(options.dw) +
+                            " reaches the tracking margin " + Num(rep.tracking.angular) +
+                            " for tolerance " + Num(rep.tracking.tolerance) + " m");
+  }
+  rep.pass = rep.reasons.empty();
+  return rep;
+}
+
+nlohmann::json ToJson(const LyapunovCheck& l) {
+  nlohmann::json j = {{"id", l.id},
+                      {"function", l.function},
+                      {"applicable", l.applicable},
+                      {"max_vdot", Finite(l.max_vdot)},
+                      {"violations", l.violations + (l.nlopt_violation ? 1 : 0)},
+                      {"evaluated", l.evaluated},
+                      {"trajectory_violations", l.trajectory_violations},
+                      {"sample_violations", l.sample_violations},
+                      {"nlopt_max_vdot", Finite(l.nlopt_max_vdot)},
+                      {"increases", l.applicable && l.increases()},
+                      {"worst", PointJson(l.worst)}};
+  if (!l.note.empty()) j["note"] = l.note;
+  return j;
+}
+
+nlohmann::json ToJson(const VerifyReport& r) {
+  nlohmann::json j;
+  j["verdict"] = r.pass ? "pass" : "fail";
+  j["reasons"] = r.reasons;
+  j["notes"] = r.notes;
+  j["disturbance_bound"] = {{"velocity", r.dv}, {"angular", r.dw}};
+  j["conditions"] = nlohmann::json::array();
+  for (const ConditionResult& c : r.conditions) {
+    nlohmann::json cj = {
+        {"id", c.id},   {"expression", c.expression}, {"source", c.source}, {"lhs", c.lhs},
+        {"rhs", c.rhs}, {"holds", c.holds},           {"hard", c.hard},     {"note", c.note}};
+    cj["sufficient"] = c.sufficient ? nlohmann::json(*c.sufficient) : nlohmann::json(nullptr);
+    j["conditions"].push_back(cj);
+  }
+  auto margin = [](const LoopMargin& m) {
+    return nlohmann::json{{"analytic", Finite(m.analytic)},
+                          {"numerical", Finite(m.numerical)},
+                          {"failed_at", Finite(m.failed_at)},
+                          {"runs", m.runs}};
+  };
+  j["margins"] = {{"velocity", margin(r.velocity)}, {"angular", margin(r.angular)}};
+  if (r.tracking.computed)
+    j["tracking_margin"] = {{"velocity", r.tracking.velocity},
+                            {"angular", r.tracking.angular},
+                            {"tolerance", r.tracking.tolerance},
+                            {"in_verdict", r.tracking.in_verdict},
+                            {"runs", r.tracking.runs}};
+  else
+    j["tracking_margin"] = nullptr;
+  auto ub = [](const UltimateBound& u) {
+    return nlohmann::json{{"delta", u.delta},
+                          {"predicted", OptionalNumber(u.predicted)},
+                          {"measured", OptionalNumber(u.measured)},
+                          {"settle_time", u.settle_time}};
+  };
+  j["ultimate_bound"] = {{"velocity", ub(r.ultimate_velocity)},
+                         {"angular", ub(r.ultimate_angular)}};
+  j["lyapunov"] = nlohmann::json::array();
+  for (const LyapunovCheck& l : r.lyapunov) j["lyapunov"].push_back(ToJson(l));
+  return j;
+}
+
+std::string FormatSummary(const VerifyReport& r) {
+  std::ostringstream o;
+  o << "verdict: " << (r.pass ? "PASS" : "FAIL") << "   (bound delta_v = " << Num(r.dv)
+    << " m/s^2, delta_omega = " << Num(r.dw) << " rad/s^2)\n";
+  for (const std::string& s : r.reasons) o << "  fail: " << s << "\n";
+  o << "conditions:\n";
+  for (const ConditionResult& c : r.conditions) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-17s %-24s %-7s %8.4g > %-8.4g holds %-3s sufficient %-3s",
+                  c.id.c_str(), c.expression.c_str(), c.source.c_str(), c.lhs, c.rhs,
+                  c.holds ? "yes" : "no", c.sufficient ? (*c.sufficient ? "yes" : "no") : "-");
+    o << line << "\n";
+    if (c.sufficient && !*c.sufficient) o << "      " << c.note << "\n";
+  }
+  o << "dynamic-loop margins (analytic / numerical):\n"
+    << "  velocity " << Num(r.velocity.analytic) << " / " << Num(r.velocity.numerical)
+    << " m/s^2   angular " << Num(r.angular.analytic) << " / " << Num(r.angular.numerical)
+    << " rad/s^2\n";
+  if (r.tracking.computed)
+    o << "tracking margin (position error <= " << Num(r.tracking.tolerance) << " m"
+      << (r.tracking.in_verdict ? "" : ", not in the verdict") << "): velocity "
+      << Num(r.tracking.velocity) << " m/s^2, angular " << Num(r.tracking.angular) << " rad/s^2\n";
+  auto ub = [&](const char* name, const UltimateBound& u) {
+    o << "  " << name << " at " << Num(u.delta) << ": predicted "
+      << (u.predicted ? Num(*u.predicted) : std::string("unbounded")) << ", measured "
+      << (u.measured ? Num(*u.measured) : std::string("does not settle")) << "\n";
+  };
+  o << "ultimate bound of the settled |e| (A delta / (k B - delta)):\n";
+  ub("|e4|", r.ultimate_velocity);
+  ub("|e5|", r.ultimate_angular);
+  o << "Lyapunov (V-dot from the state; trajectories, box samples, NLopt):\n";
+  for (const LyapunovCheck& l : r.lyapunov) {
+    if (!l.applicable) {
+      o << "  " << l.id << ": not applicable (" << l.note << ")\n";
+      continue;
+    }
+    o << "  " << l.id << ": max V-dot " << Num(l.max_vdot) << ", "
+      << l.violations + (l.nlopt_violation ? 1 : 0) << " violations of " << l.evaluated << " points"
+      << (l.increases() ? "  -> INCREASES" : "  -> decreases");
+    if (l.id == "V2_paper") o << " (reported only)";
+    o << "\n";
+    if (l.increases() && l.worst.valid) {
+      o << "      worst (" << l.worst.source << ", t = " << Num(l.worst.t) << "):";
+      for (const auto& [k, v] : l.worst.state) o << " " << k << " = " << Num(v);
+      o << "\n";
+    }
+  }
+  return o.str();
+}
+
+}  // namespace biotrack::analysis

@@ -1,0 +1,103 @@
+// biotrack verify CONFIG --disturbance-bound dv,dw [--tracking-tolerance M]: stability
+// conditions, margins, ultimate bounds and Lyapunov checks (interfaces section 6), and
+// biotrack verify --claims: the numerical checks behind the paper's claims (spec 4.5).
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include "biotrack/analysis/claims.h"
+#include "biotrack/analysis/verify.h"
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+#include "common.h"
+
+namespace biotrack::app {
+
+namespace {
+struct VerifyArgs {
+  std::string config;
+  std::string bound;
+  std::optional<double> tracking_tolerance;
+  bool claims = false;
+  std::string paper_configs = "configs/paper";
+  CommonOptions common;
+};
+
+double ParseBoundPart(const std::string& text, const std::string& whole, const char* which) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(x) || x < 0)
+    throw InputError("--disturbance-bound " + whole + ": expected two finite numbers >= 0 as " +
+                     "dv,dw; found '" + text + "' for " + which);
+  return x;
+}
+}  // namespace
+
+void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
+  auto args = std::make_shared<VerifyArgs>();
+  CLI::App* sub = root.add_subcommand(
+      "verify",
+      "Check the stability conditions (the paper's and the derived ones), the disturbance "
+      "margins of the velocity and angular loops (analytic and by simulation), the tracking "
+      "margin, the ultimate bound and the Lyapunov decrease of V1, V2_paper and V2 for CONFIG; "
+      "write verify.json into --out. With --claims, run the checks behind the paper's claims "
+      "C1-C15 instead and write claims.json.");
+  sub->add_option("config", args->config, "Simulation config (YAML) whose gains are verified");
+  sub->add_option("--disturbance-bound", args->bound,
+                  "Bound on the constant disturbance: dv,dw in m/s^2 and rad/s^2 (required "
+                  "with CONFIG)");
+  sub->add_option("--tracking-tolerance", args->tracking_tolerance,
+                  "Position tolerance [m]; the tracking margin then enters the verdict");
+  sub->add_flag("--claims", args->claims, "Run the checks of the paper's claims (spec 4.5)");
+  sub->add_option("--paper-configs", args->paper_configs,
+                  "Folder of the paper configs used by --claims (default configs/paper)");
+  AddCommonOptions(sub, &args->common);
+  sub->footer(
+      "Examples:\n"
+      "  biotrack verify configs/paper/circle_bb_bsmc.yaml --disturbance-bound 0.5,0.5 --out "
+      "runs/verify\n"
+      "  biotrack verify --claims --out runs/claims\n"
+      "Exit codes: 0 pass, 1 bad input, 2 verification failed, 3 a numerical library failed.");
+  commands->push_back(
+      {sub, [args]() {
+         if (args->claims) {
+           if (!args->config.empty() || !args->bound.empty())
+             throw InputError("verify --claims takes no CONFIG and no --disturbance-bound");
+           const analysis::ClaimsReport rep = analysis::RunClaims(args->paper_configs);
+           const std::string dir = args->common.OutDir("claims");
+           WriteFileAtomically(dir + "/claims.json", analysis::ToJson(rep).dump(2) + "\n");
+           if (!args->common.quiet())
+             std::cout << analysis::FormatSummary(rep) << "wrote " << dir << "/claims.json\n";
+           return kExitOk;
+         }
+         if (args->config.empty()) throw InputError("verify: CONFIG is required (or --claims)");
+         if (args->bound.empty())
+           throw InputError("verify " + args->config + ": --disturbance-bound dv,dw is required");
+         const std::size_t comma = args->bound.find(',');
+         if (comma == std::string::npos)
+           throw InputError("--disturbance-bound " + args->bound +
+                            ": expected two numbers dv,dw separated by a comma");
+         analysis::VerifyOptions o;
+         o.dv = ParseBoundPart(args->bound.substr(0, comma), args->bound, "dv");
+         o.dw = ParseBoundPart(args->bound.substr(comma + 1), args->bound, "dw");
+         o.tracking_tolerance = args->tracking_tolerance;
+         if (args->common.seed) o.lyapunov.seed = *args->common.seed;
+         const SimConfig config = LoadConfigWithOptions(args->config, args->common);
+         o.Validate();
+         const analysis::VerifyReport rep = analysis::Verify(config, o);
+         const std::string dir = args->common.OutDir("verify");
+         WriteFileAtomically(dir + "/verify.json", analysis::ToJson(rep).dump(2) + "\n");
+         if (!args->common.quiet())
+           std::cout << analysis::FormatSummary(rep) << "wrote " << dir << "/verify.json\n";
+         return rep.pass ? kExitOk : kExitVerificationFailed;
+       }});
+}
+
+}  // namespace biotrack::app
