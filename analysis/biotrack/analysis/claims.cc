@@ -26,8 +26,9 @@ std::string Num(double x) {
 
 // The paper's scenarios built in code (spec 6, 3.8-3.9), continuous mode.
 enum class Path { kLine, kCircle, kStepA, kStepC };
-SimConfig Scenario(Path path, bool conventional) {
+SimConfig Scenario(Path path, bool conventional, double sample_time = 0.01) {
   SimConfig c;
+  c.simulation.sample_time = sample_time;
   switch (path) {
     case Path::kLine:
       c.reference.type = ReferenceConfig::Type::kLine;
@@ -200,12 +201,13 @@ ClaimsReport RunClaims(const std::string& dir) {
 
   // C5-C7 on the full continuous loop.
   {
-    const SimulationResult bb = Simulate(Scenario(Path::kStepA, false));
-    const SimulationResult cb = Simulate(Scenario(Path::kStepA, true));
-    const SimulationResult cbc = Simulate(Scenario(Path::kStepC, true));
+    // A 1 ms output grid, so a jump across t = 8 s is not blurred by 10 ms of smooth motion.
+    const double dt = 0.001;
+    const SimulationResult bb = Simulate(Scenario(Path::kStepA, false, dt));
+    const SimulationResult cb = Simulate(Scenario(Path::kStepA, true, dt));
+    const SimulationResult cbc = Simulate(Scenario(Path::kStepC, true, dt));
     const SimulationResult bb_circle = Simulate(Scenario(Path::kCircle, false));
     const SimulationResult cb_circle = Simulate(Scenario(Path::kCircle, true));
-    const double dt = 0.01;
     const double dwr_bb = JumpAt(bb, 8.0, dt, kColWr), dwr_cb = JumpAt(cb, 8.0, dt, kColWr);
     const double dvr_bb = JumpAt(bb, 8.0, dt, kColVr);
     ClaimResult r5{"C5",
@@ -218,7 +220,7 @@ ClaimsReport RunClaims(const std::string& dir) {
     r5.finding =
         "BB keeps v_r continuous but w_r still jumps at the 1 m lateral step of t = 8 s; "
         "on the circle w_r(0) = w_d(0) != 0";
-    r5.evidence = "step path A, one 10 ms sample across t = 8 s: BB dv_r = " + Num(dvr_bb) +
+    r5.evidence = "step path A, one 1 ms sample across t = 8 s: BB dv_r = " + Num(dvr_bb) +
                   ", dw_r = " + Num(dwr_bb) + " (k3 v_d de2 = 2); CB dw_r = " + Num(dwr_cb) +
                   "; BB circle w_r(0) = " + Num(bb_circle.trajectory.rows.front()[kColWr]);
     r5.numbers = {{"bb_dvr_8s", dvr_bb},
@@ -445,7 +447,7 @@ nlohmann::json ToJson(const ClaimsReport& r) {
 std::string FormatSummary(const ClaimsReport& r) {
   std::ostringstream o;
   for (const ClaimResult& c : r.claims) {
-    o << c.id << " [" << c.status << "] " << c.claim << "\n"
+    o << c.id << " [" << c.status << "]\n"
       << "   paper:    " << c.claim << "\n"
       << "   analysis: " << c.expected << "\n"
       << "   we find:  " << c.finding << "\n";

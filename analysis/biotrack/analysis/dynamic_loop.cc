@@ -65,6 +65,7 @@ DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta, const Dynam
     run.s = y[1];
     run.e_rate = ydot[0];
     run.steps = solver.total_steps();
+    if (run.t_exceed < 0 && std::abs(y[0]) > o.report_level) run.t_exceed = t_out;
     if (st != OdeSolver::Status::kOk || !std::isfinite(y[0]) || !std::isfinite(y[1]) ||
         std::abs(y[0]) > o.divergence_bound) {
       run.diverged = true;

@@ -53,6 +53,7 @@ struct DynamicLoopOptions {
   int window = 10;                ///< consecutive output times that must pass the rate test
   double divergence_bound = 1e8;  ///< |e| above this has diverged
   double e0 = 0.0, s0 = 0.0;      ///< initial state
+  double report_level = 100.0;    ///< records when |e| first exceeds this (for messages)
 };
 
 struct DynamicLoopRun {
@@ -61,6 +62,7 @@ struct DynamicLoopRun {
   double t_end = 0;       ///< time of the decision
   double e = 0, s = 0;    ///< state at t_end
   double e_rate = 0;      ///< e' at t_end
+  double t_exceed = -1;   ///< first output time with |e| > report_level; -1 if never
   long steps = 0;
 };
 

@@ -100,12 +100,14 @@ struct LyapunovCheck {
   std::string note;
   double max_vdot = -kInf;
   long violations = 0;
-  long evaluated = 0;
+  long evaluated = 0;  ///< trajectory and sampled points (the NLopt point not included)
   long trajectory_violations = 0, sample_violations = 0;
   double nlopt_max_vdot = -kInf;
   bool nlopt_violation = false;
   LyapunovPoint worst;
-  bool increases() const { return violations > 0 || nlopt_violation; }
+  /// Violating points, the NLopt maximiser included.
+  long total_violations() const { return violations + (nlopt_violation ? 1 : 0); }
+  bool increases() const { return total_violations() > 0; }
 };
 
 /// V1 along kinematic-loop runs (the config's reference, and options `o`) and over the box.

@@ -243,7 +243,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   for (const LyapunovCheck& l : rep.lyapunov)
     if (l.id != "V2_paper" && l.applicable && l.increases())
       rep.reasons.push_back(l.id + " increases (max V-dot " + Num(l.max_vdot) + ", " +
-                            std::to_string(l.violations) + " violations)");
+                            std::to_string(l.total_violations()) + " violations)");
   if (rep.tracking.computed && rep.tracking.in_verdict) {
     if (options.dv >= rep.tracking.velocity)
       rep.reasons.push_back("delta_v bound " + Num(options.dv) + " reaches the tracking margin " +
@@ -263,7 +263,7 @@ nlohmann::json ToJson(const LyapunovCheck& l) {
                       {"function", l.function},
                       {"applicable", l.applicable},
                       {"max_vdot", Finite(l.max_vdot)},
-                      {"violations", l.violations + (l.nlopt_violation ? 1 : 0)},
+                      {"violations", l.total_violations()},
                       {"evaluated", l.evaluated},
                       {"trajectory_violations", l.trajectory_violations},
                       {"sample_violations", l.sample_violations},
@@ -352,8 +352,8 @@ std::string FormatSummary(const VerifyReport& r) {
       o << "  " << l.id << ": not applicable (" << l.note << ")\n";
       continue;
     }
-    o << "  " << l.id << ": max V-dot " << Num(l.max_vdot) << ", "
-      << l.violations + (l.nlopt_violation ? 1 : 0) << " violations of " << l.evaluated << " points"
+    o << "  " << l.id << ": max V-dot " << Num(l.max_vdot) << ", " << l.total_violations()
+      << " violations of " << l.evaluated << " points"
       << (l.increases() ? "  -> INCREASES" : "  -> decreases");
     if (l.id == "V2_paper") o << " (reported only)";
     o << "\n";

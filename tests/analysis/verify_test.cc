@@ -1,0 +1,210 @@
+// Lyapunov checks (spec 4.2-4.3), conditions and verdict of biotrack verify (interfaces 6).
+
+#include "biotrack/analysis/verify.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "biotrack/config/config_io.h"
+#include "test_util.h"
+
+namespace biotrack::analysis {
+namespace {
+
+SimConfig PaperCircle() {
+  return LoadSimConfig(testing::SourcePath("configs/paper/circle_bb_bsmc.yaml"));
+}
+
+SimConfig PaperLine() {
+  SimConfig c = PaperCircle();
+  c.reference.type = ReferenceConfig::Type::kLine;
+  c.reference.start = {0.0, 2.0};
+  c.reference.velocity = {1.0, 0.0};
+  ValidateSimConfig(&c);
+  return c;
+}
+
+LyapunovOptions FastLyapunov() {
+  LyapunovOptions o;
+  o.samples = 3000;
+  o.nlopt_evaluations = 500;
+  return o;
+}
+
+KinematicLoopOptions Assumptions(double ramp = 0.0, Neuron2Input input = Neuron2Input::kE3) {
+  KinematicLoopOptions o;
+  o.ramp_time_constant = ramp;
+  o.neuron2_input = input;
+  return o;
+}
+
+TEST(Lyapunov, V1DecreasesUnderItsAssumptions) {
+  for (const SimConfig& c : {PaperLine(), PaperCircle()}) {
+    const LyapunovCheck v = CheckV1(c, Assumptions(), FastLyapunov());
+    EXPECT_FALSE(v.increases()) << v.max_vdot;
+    // V-dot is -(k1/B1)(A1 + |e1|) s1^2 - ...: zero only at s = 0, so the maximum is 0 up to
+    // the round-off tolerance of lyapunov.h.
+    EXPECT_LE(v.max_vdot, 1e-12);
+  }
+  // And the errors converge along the trajectory (v_d != 0): V1 falls by many decades.
+  KinematicLoopOptions o = Assumptions();
+  o.duration = 30.0;
+  const std::vector<KinematicSample> s = SimulateKinematicLoop(PaperLine(), o);
+  EXPECT_LT(s.back().V, 1e-6 * s.front().V);
+}
+
+TEST(Lyapunov, V1IncreasesWithTheRamp) {
+  const LyapunovCheck v = CheckV1(PaperLine(), Assumptions(0.5), FastLyapunov());
+  EXPECT_TRUE(v.increases());
+  EXPECT_GT(v.trajectory_violations, 0);  // on the actual trajectory, not only in the box
+}
+
+TEST(Lyapunov, V1IncreasesWithNeuron2OnE2) {
+  const LyapunovCheck v = CheckV1(PaperLine(), Assumptions(0.0, Neuron2Input::kE2), FastLyapunov());
+  EXPECT_TRUE(v.increases());
+  EXPECT_GT(v.trajectory_violations, 0);
+}
+
+TEST(Lyapunov, V1DotClosedFormAtAPoint) {
+  // Spec 4.2: V1-dot = -(k1/B1)(A1 + |e1|) s1^2 - (k2/(k3 B2))(A2 + |e3|) s2^2 at any state.
+  const SimConfig c = PaperCircle();
+  const VdotValue v = KinematicVdot(c, Assumptions(), 1.3, {0.4, -0.7, 0.3}, 0.5, -0.2);
+  const double exact = -(1.0 / 2.0) * (4 + 0.4) * 0.25 - (1.0 / (2.0 * 2.0)) * (4 + 0.3) * 0.04;
+  EXPECT_NEAR(v.vdot, exact, 1e-14);
+}
+
+SimConfig WithDynamicGains(double k4, double B4, double k5, double B5) {
+  SimConfig c = PaperCircle();
+  c.controller.dynamic.k4 = k4;
+  c.controller.dynamic.neuron4.B = c.controller.dynamic.neuron4.D = B4;
+  c.controller.dynamic.k5 = k5;
+  c.controller.dynamic.neuron5.B = c.controller.dynamic.neuron5.D = B5;
+  ValidateSimConfig(&c);
+  return c;
+}
+
+TEST(Lyapunov, V2DecreasesAndV2PaperIncreasesForBNotOne) {
+  for (const SimConfig& c : {PaperCircle(), WithDynamicGains(0.5, 3.0, 0.8, 2.5)}) {
+    const LyapunovCheck v2 = CheckV2(c, DynamicFunction::kV2, FastLyapunov());
+    EXPECT_FALSE(v2.increases()) << v2.max_vdot;
+    const LyapunovCheck vp = CheckV2(c, DynamicFunction::kV2Paper, FastLyapunov());
+    EXPECT_TRUE(vp.increases());
+    EXPECT_GT(vp.trajectory_violations, 0);
+  }
+}
+
+TEST(Lyapunov, V2PaperDecreasesForBOne) {
+  const LyapunovCheck vp =
+      CheckV2(WithDynamicGains(1.0, 1.0, 2.0, 1.0), DynamicFunction::kV2Paper, FastLyapunov());
+  EXPECT_FALSE(vp.increases()) << vp.max_vdot;
+}
+
+TEST(Lyapunov, V2PaperDotHasTheCrossTerm) {
+  // Spec 4.3: V2_paper-dot = -(k/B)(A + |e|) s^2 + k (1 - 1/B) e s per channel (B = D).
+  const SimConfig c = PaperCircle();
+  const VdotValue v = DynamicVdot(c, DynamicFunction::kV2Paper, {2.0, 0.0, 0.5, 0.0});
+  const double exact = -(1.0 / 4.0) * (8 + 2) * 0.25 + (1 - 0.25) * 2.0 * 0.5;
+  EXPECT_NEAR(v.vdot, exact, 1e-14);
+  EXPECT_GT(v.vdot, 0.0);
+}
+
+VerifyOptions Quick(double dv, double dw) {
+  VerifyOptions o;
+  o.dv = dv;
+  o.dw = dw;
+  o.compute_tracking_margin = false;
+  o.lyapunov = FastLyapunov();
+  return o;
+}
+
+const ConditionResult& Find(const VerifyReport& r, const std::string& id) {
+  for (const ConditionResult& c : r.conditions)
+    if (c.id == id) return c;
+  throw std::runtime_error("no condition " + id);
+}
+
+TEST(Verify, BoundBetweenKBAndKB2FailsAndThePaperConditionIsNotSufficient) {
+  // k4 B4 = 1.5, k4 B4^2 = 4.5; k5 B5 = 2, k5 B5^2 = 5.
+  const SimConfig c = WithDynamicGains(0.5, 3.0, 0.8, 2.5);
+  const VerifyReport r = Verify(c, Quick(2.5, 3.0));
+  EXPECT_FALSE(r.pass);
+  EXPECT_TRUE(Find(r, "paper_velocity").holds);
+  EXPECT_EQ(Find(r, "paper_velocity").sufficient, std::optional<bool>(false));
+  EXPECT_TRUE(Find(r, "paper_angular").holds);
+  EXPECT_EQ(Find(r, "paper_angular").sufficient, std::optional<bool>(false));
+  EXPECT_FALSE(Find(r, "derived_velocity").holds);
+  EXPECT_FALSE(Find(r, "derived_angular").holds);
+  // The numerical margins are the bisection's lower ends: within 1 % below k B.
+  EXPECT_NEAR(r.velocity.numerical, 1.5, 0.01 * 1.5);
+  EXPECT_NEAR(r.angular.numerical, 2.0, 0.01 * 2.0);
+  EXPECT_LE(r.velocity.numerical, 1.5);
+  const nlohmann::json j = ToJson(r);
+  EXPECT_EQ(j["verdict"], "fail");
+  EXPECT_EQ(j["conditions"][0]["sufficient"], false);
+  EXPECT_TRUE(j["ultimate_bound"]["velocity"]["predicted"].is_null());
+}
+
+TEST(Verify, SmallBoundPassesWithTheSettledErrorPredicted) {
+  const SimConfig c = WithDynamicGains(0.5, 3.0, 0.8, 2.5);
+  const VerifyReport r = Verify(c, Quick(0.3, 0.4));
+  EXPECT_TRUE(r.pass) << (r.reasons.empty() ? "" : r.reasons[0]);
+  EXPECT_EQ(Find(r, "derived_velocity").sufficient, std::optional<bool>(true));
+  ASSERT_TRUE(r.ultimate_velocity.measured && r.ultimate_velocity.predicted);
+  // 8 * 0.3 / (1.5 - 0.3) = 2; tolerance as in dynamic_loop_test (2 eta delta (A + e*)/(kB - d)).
+  EXPECT_NEAR(*r.ultimate_velocity.predicted, 2.0, 1e-12);
+  EXPECT_NEAR(*r.ultimate_velocity.measured, 2.0, 2 * 1e-4 * 0.3 * 10 / 1.2);
+}
+
+TEST(Verify, TrackingMarginEntersTheVerdictOnlyWithATolerance) {
+  VerifyOptions o = Quick(0.5, 0.0);
+  o.check_lyapunov = false;
+  o.compute_tracking_margin = true;
+  const VerifyReport without = Verify(PaperCircle(), o);
+  EXPECT_TRUE(without.pass);
+  EXPECT_FALSE(without.tracking.in_verdict);
+  // The circle's position error under delta_v = 0.5 settles near 0.8 m (far from 1e-3).
+  o.tracking_tolerance = 1e-3;
+  const VerifyReport with = Verify(PaperCircle(), o);
+  EXPECT_FALSE(with.pass);
+  EXPECT_LT(with.tracking.velocity, 0.5);
+}
+
+// End to end: exit codes 2, 0 and 1 of interfaces section 1.
+const std::string kGains =
+    " --set controller.dynamic.k4=0.5 --set controller.dynamic.neuron4.B=3"
+    " --set controller.dynamic.neuron4.D=3 --set controller.dynamic.k5=0.8"
+    " --set controller.dynamic.neuron5.B=2.5 --set controller.dynamic.neuron5.D=2.5";
+
+TEST(VerifyCommand, ExitCodes) {
+  const std::string config = testing::SourcePath("configs/paper/circle_bb_bsmc.yaml");
+  const std::string dir = testing::TempDir("verify-cmd");
+  const auto fail = testing::RunBiotrack("verify " + config + kGains +
+                                         " --disturbance-bound 2.5,3 --out " + dir + "/fail");
+  EXPECT_EQ(fail.exit_code, 2) << fail.output;
+  std::ifstream in(dir + "/fail/verify.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["verdict"], "fail");
+  EXPECT_NEAR(j["margins"]["velocity"]["numerical"].get<double>(), 1.5, 0.015);
+  EXPECT_NEAR(j["margins"]["angular"]["numerical"].get<double>(), 2.0, 0.02);
+  EXPECT_EQ(j["conditions"][0]["expression"], "k4*B4^2 > delta4");
+  EXPECT_EQ(j["conditions"][0]["holds"], true);
+  EXPECT_EQ(j["conditions"][0]["sufficient"], false);
+  for (const auto& l : j["lyapunov"]) {
+    if (l["id"] == "V2_paper")
+      EXPECT_TRUE(l["increases"].get<bool>());
+    else
+      EXPECT_FALSE(l["increases"].get<bool>()) << l["id"];
+  }
+  const auto pass = testing::RunBiotrack("verify " + config + kGains +
+                                         " --disturbance-bound 0.2,0.2 --out " + dir + "/pass");
+  EXPECT_EQ(pass.exit_code, 0) << pass.output;
+  EXPECT_EQ(
+      testing::RunBiotrack("verify " + config + " --disturbance-bound 1,x --out " + dir).exit_code,
+      1);
+  EXPECT_EQ(testing::RunBiotrack("verify " + config + " --out " + dir).exit_code, 1);
+}
+
+}  // namespace
+}  // namespace biotrack::analysis
