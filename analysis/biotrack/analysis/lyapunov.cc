@@ -290,8 +290,16 @@ std::vector<KinematicSample> SimulateKinematicLoop(const SimConfig& config,
   std::vector<KinematicSample> out;
   const long n = static_cast<long>(std::floor(o.duration / o.sample_time + 1e-9));
   out.reserve(static_cast<size_t>(n + 1));
-  solver.Start(0.0, y.data());
+  // Every segment gets its own stop time (the next breakpoint, or the end): CVodeReInit in
+  // SUNDIALS 6.4 keeps an earlier stop time, so it is always set anew after Start.
   size_t next_bp = 0;
+  auto stop_after = [&](double t) {
+    while (next_bp < c.breakpoints.size() && c.breakpoints[next_bp] <= t) ++next_bp;
+    return next_bp < c.breakpoints.size() ? c.breakpoints[next_bp] : o.duration + o.sample_time;
+  };
+  solver.Start(0.0, y.data());
+  double stop = stop_after(0.0);
+  solver.SetStopTime(stop);
   auto record = [&](double t) {
     KinematicSample s;
     s.t = t;
@@ -303,22 +311,22 @@ std::vector<KinematicSample> SimulateKinematicLoop(const SimConfig& config,
     out.push_back(s);
   };
   record(0.0);
-  double t_now = 0.0;
+  double t_y = 0.0;  // the time y belongs to
   for (long k = 1; k <= n; ++k) {
     const double t_out = k * o.sample_time;
-    while (next_bp < c.breakpoints.size() && c.breakpoints[next_bp] <= t_out) {
-      const double bp = c.breakpoints[next_bp++];
-      if (bp > t_now) {
-        solver.SetStopTime(bp);
-        if (solver.Advance(bp, y.data()) != OdeSolver::Status::kOk)
-          throw NumericalError("kinematic loop: CVODES failed: " + solver.last_error());
-        t_now = bp;
-      }
-      solver.Start(bp, y.data());
+    while (stop <= t_out && stop <= o.duration) {
+      if (solver.Advance(stop, y.data()) != OdeSolver::Status::kOk)
+        throw NumericalError("kinematic loop: CVODES failed: " + solver.last_error());
+      t_y = stop;
+      solver.Start(stop, y.data());
+      stop = stop_after(stop);
+      solver.SetStopTime(stop);
     }
-    if (solver.Advance(t_out, y.data()) != OdeSolver::Status::kOk)
-      throw NumericalError("kinematic loop: CVODES failed: " + solver.last_error());
-    t_now = t_out;
+    if (t_out > t_y) {
+      t_y = t_out;
+      if (solver.Advance(t_out, y.data()) != OdeSolver::Status::kOk)
+        throw NumericalError("kinematic loop: CVODES failed: " + solver.last_error());
+    }
     record(t_out);
   }
   return out;

@@ -211,6 +211,8 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
     tm.in_verdict = options.tracking_tolerance.has_value();
     tm.tolerance = options.tracking_tolerance.value_or(options.default_tracking_tolerance);
     const double rel = options.margin_search.relative_tolerance;
+    tm.undisturbed_within_tolerance = SettledPositionError(&sim, clean, 0, 0.0) <= tm.tolerance;
+    ++tm.runs;
     tm.velocity =
         TrackingBisection(&sim, clean, 0, rep.velocity.numerical, tm.tolerance, rel, &tm.runs);
     tm.angular =
@@ -296,11 +298,13 @@ nlohmann::json ToJson(const VerifyReport& r) {
   };
   j["margins"] = {{"velocity", margin(r.velocity)}, {"angular", margin(r.angular)}};
   if (r.tracking.computed)
-    j["tracking_margin"] = {{"velocity", r.tracking.velocity},
-                            {"angular", r.tracking.angular},
-                            {"tolerance", r.tracking.tolerance},
-                            {"in_verdict", r.tracking.in_verdict},
-                            {"runs", r.tracking.runs}};
+    j["tracking_margin"] = {
+        {"velocity", r.tracking.velocity},
+        {"angular", r.tracking.angular},
+        {"tolerance", r.tracking.tolerance},
+        {"in_verdict", r.tracking.in_verdict},
+        {"undisturbed_within_tolerance", r.tracking.undisturbed_within_tolerance},
+        {"runs", r.tracking.runs}};
   else
     j["tracking_margin"] = nullptr;
   auto ub = [](const UltimateBound& u) {
@@ -337,7 +341,11 @@ std::string FormatSummary(const VerifyReport& r) {
   if (r.tracking.computed)
     o << "tracking margin (position error <= " << Num(r.tracking.tolerance) << " m"
       << (r.tracking.in_verdict ? "" : ", not in the verdict") << "): velocity "
-      << Num(r.tracking.velocity) << " m/s^2, angular " << Num(r.tracking.angular) << " rad/s^2\n";
+      << Num(r.tracking.velocity) << " m/s^2, angular " << Num(r.tracking.angular) << " rad/s^2"
+      << (r.tracking.undisturbed_within_tolerance
+              ? ""
+              : " (the undisturbed run already misses the tolerance over the last quarter)")
+      << "\n";
   auto ub = [&](const char* name, const UltimateBound& u) {
     o << "  " << name << " at " << Num(u.delta) << ": predicted "
       << (u.predicted ? Num(*u.predicted) : std::string("unbounded")) << ", measured "

@@ -79,6 +79,7 @@ struct TrackingMargin {
   bool computed = false;
   double velocity = 0, angular = 0, tolerance = 0;
   bool in_verdict = false;
+  bool undisturbed_within_tolerance = true;  ///< false: even delta = 0 misses the tolerance
   int runs = 0;
 };
 
