@@ -95,6 +95,21 @@ TEST(Lyapunov, V2DecreasesAndV2PaperIncreasesForBNotOne) {
   }
 }
 
+TEST(Lyapunov, V2WithUnequalBoundsUsesTheShuntingWeightedFunction) {
+  // B != D: spec 4.3's V2 has the sign-indefinite cross term k s e (D/B - 1); the
+  // shunting-weighted V2 of lyapunov.h decreases. A wrong weight would show up in the box.
+  SimConfig c = PaperCircle();
+  c.controller.dynamic.neuron4 = {8.0, 3.0, 4.0};
+  c.controller.dynamic.neuron5 = {6.0, 2.0, 1.2};
+  ValidateSimConfig(&c);
+  const LyapunovCheck v2 = CheckV2(c, DynamicFunction::kV2, FastLyapunov());
+  EXPECT_FALSE(v2.increases()) << v2.max_vdot;
+  // Its closed form at a point with e < 0 (spec's V2 would give a positive cross term here).
+  const VdotValue v = DynamicVdot(c, DynamicFunction::kV2, {-1.0, 0.0, -0.5, 0.0});
+  const double exact = -1.0 * 8 * 0.25 / (3.5 * 3.5) - 1.0 * 0.25 * 1.0 / (3.0 * 3.5);
+  EXPECT_NEAR(v.vdot, exact, 1e-14);
+}
+
 TEST(Lyapunov, V2PaperDecreasesForBOne) {
   const LyapunovCheck vp =
       CheckV2(WithDynamicGains(1.0, 1.0, 2.0, 1.0), DynamicFunction::kV2Paper, FastLyapunov());

@@ -128,6 +128,17 @@ struct DynamicContext {
         v += 0.5 * e * e;
         continue;
       }
+      if (f == DynamicFunction::kV2 && n.B != n.D) {
+        // B != D: V2 = P(e) + Q(s) with P' = e/D (e >= 0), e/B (e < 0) and
+        // Q' = k s / ((B - s)(D + s)); see lyapunov.h.
+        const double pe = e / (e >= 0 ? n.D : n.B);
+        const double qs = k * s / ((n.B - s) * (n.D + s));
+        r.vdot += pe * (-k * s) + qs * ShuntingRate(n, s, e);
+        r.scale += std::abs(pe * k * s) + k / ((n.B - s) * (n.D + s)) * NeuronScale(n, s, e);
+        v += 0.5 * pe * e -
+             k * (n.B * std::log1p(-s / n.B) + n.D * std::log1p(s / n.D)) / (n.B + n.D);
+        continue;
+      }
       const double we = f == DynamicFunction::kV2Paper ? 1.0 / n.B : 1.0;
       const double ws = k / n.B;
       r.vdot += we * e * (-k * s) + ws * s * ShuntingRate(n, s, e);
@@ -410,8 +421,16 @@ LyapunovCheck CheckV2(const SimConfig& config, DynamicFunction f, const Lyapunov
     check.function = f == DynamicFunction::kV2Paper
                          ? "e4^2/(2 B4) + e5^2/(2 B5) + k4 s4^2/(2 B4) + k5 s5^2/(2 B5) (eq. 62)"
                          : "e4^2/2 + e5^2/2 + k4 s4^2/(2 B4) + k5 s5^2/(2 B5) (spec 4.3)";
-    if (c.g.neuron4.B != c.g.neuron4.D || c.g.neuron5.B != c.g.neuron5.D)
-      check.note = "B4 != D4 or B5 != D5: outside the assumptions of spec 4.3";
+    if (c.g.neuron4.B != c.g.neuron4.D || c.g.neuron5.B != c.g.neuron5.D) {
+      if (f == DynamicFunction::kV2) {
+        check.function =
+            "per channel with B != D: P(e) + Q(s), P = e^2/(2D) (e >= 0), e^2/(2B) (e < 0), "
+            "Q = -k (B ln(1 - s/B) + D ln(1 + s/D))/(B + D) (spec 4.3's V2 needs B = D)";
+        check.note = "B4 != D4 or B5 != D5: the channel with B != D uses the shunting-weighted V2";
+      } else {
+        check.note = "B4 != D4 or B5 != D5: outside the assumptions of spec 4.3";
+      }
+    }
   }
   Tally tally{&check};
   std::vector<std::pair<double, std::vector<double>>> candidates;

@@ -11,6 +11,12 @@
 //   V2 (corrected, 4.3):          e4^2/2 + e5^2/2 + k4 s4^2/(2 B4) + k5 s5^2/(2 B5)
 //      (SMC: V2 = e4^2/2 + e5^2/2; V2_paper does not apply), with e4' = -k4 s4 (no
 //      disturbance, unsaturated torque: the dynamic loop is decoupled, see dynamic_loop.h).
+//      That V2 needs B = D (for B != D its cross term k s e (D/B - 1) has no sign). A channel
+//      with B != D uses instead V = P(e) + Q(s) with
+//        P'(e) = e/D (e >= 0), e/B (e < 0),   Q'(s) = k s / ((B - s)(D + s)),
+//        Q(s) = -k (B ln(1 - s/B) + D ln(1 + s/D)) / (B + D)   (positive on (-D, B)),
+//      whose derivative is -k A s^2/((B - s)(D + s)) - k s^2 |e| / (D (D + s)) for e >= 0 and
+//      -k A s^2/((B - s)(D + s)) - k s^2 |e| / (B (B - s)) for e < 0: never positive.
 //
 // V-dot is evaluated analytically from the state by the chain rule (never by differencing V),
 // at three sets of points: states along simulated trajectories, states sampled uniformly in a
