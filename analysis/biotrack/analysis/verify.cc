@@ -41,14 +41,18 @@ std::string Num(double x) {
 std::string SurvivesBound(const DynamicChannel& c, double bound, const DynamicLoopOptions& o,
                           const char* delta_name, const char* e_name) {
   if (bound <= 0) return "";
+  std::string counter;
   for (const int sign : {1, -1}) {
     const DynamicLoopRun r = RunDynamicLoop(c, sign * bound, o);
-    if (!r.settled)
-      return "constant " + std::string(delta_name) + " = " + Num(sign * bound) + ": the loop " +
-             "does not settle (" + e_name + " = " + Num(r.e) + ", " + e_name +
-             "' = " + Num(r.e_rate) + " at t = " + Num(r.t_end) + " s)";
+    if (r.settled) continue;
+    if (!counter.empty()) counter += "; ";
+    counter += "constant " + std::string(delta_name) + " = " + Num(sign * bound) +
+               ": the loop does not settle (|" + e_name + "| > " + Num(o.report_level) +
+               (r.t_exceed >= 0 ? " from t = " + Num(r.t_exceed) + " s" : std::string(" never")) +
+               ", " + e_name + " = " + Num(r.e) + " and " + e_name + "' = " + Num(r.e_rate) +
+               " at t = " + Num(r.t_end) + " s)";
   }
-  return "";
+  return counter;
 }
 
 LoopMargin ComputeMargin(const DynamicChannel& c, const MarginSearch& search) {
@@ -198,6 +202,20 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   };
   rep.ultimate_velocity = ultimate(cv, options.dv);
   rep.ultimate_angular = ultimate(cw, options.dw);
+  {
+    SimConfig c = config;
+    c.simulation.mode = SimulationConfig::Mode::kContinuous;
+    c.estimation = EstimationConfig{};
+    c.faults.clear();
+    c.disturbance = DisturbanceParams{};
+    c.disturbance.type = DisturbanceParams::Type::kConstant;
+    c.disturbance.value = {options.dv, options.dw};
+    const SimulationResult run = Simulate(c);
+    if (run.ok() && !run.trajectory.rows.empty()) {
+      rep.ultimate_velocity.closed_loop_final = std::abs(run.trajectory.rows.back()[kColE4]);
+      rep.ultimate_angular.closed_loop_final = std::abs(run.trajectory.rows.back()[kColE5]);
+    }
+  }
 
   // Tracking margin of the whole loop.
   if (options.compute_tracking_margin) {
@@ -311,7 +329,8 @@ nlohmann::json ToJson(const VerifyReport& r) {
     return nlohmann::json{{"delta", u.delta},
                           {"predicted", OptionalNumber(u.predicted)},
                           {"measured", OptionalNumber(u.measured)},
-                          {"settle_time", u.settle_time}};
+                          {"settle_time", u.settle_time},
+                          {"closed_loop_final", OptionalNumber(u.closed_loop_final)}};
   };
   j["ultimate_bound"] = {{"velocity", ub(r.ultimate_velocity)},
                          {"angular", ub(r.ultimate_angular)}};
@@ -349,7 +368,8 @@ std::string FormatSummary(const VerifyReport& r) {
   auto ub = [&](const char* name, const UltimateBound& u) {
     o << "  " << name << " at " << Num(u.delta) << ": predicted "
       << (u.predicted ? Num(*u.predicted) : std::string("unbounded")) << ", measured "
-      << (u.measured ? Num(*u.measured) : std::string("does not settle")) << "\n";
+      << (u.measured ? Num(*u.measured) : std::string("does not settle")) << "; full loop at t_end "
+      << (u.closed_loop_final ? Num(*u.closed_loop_final) : std::string("failed")) << "\n";
   };
   o << "ultimate bound of the settled |e| (A delta / (k B - delta)):\n";
   ub("|e4|", r.ultimate_velocity);

@@ -88,6 +88,9 @@ struct UltimateBound {
   std::optional<double> predicted;  ///< nullopt: the bound reaches the margin
   std::optional<double> measured;   ///< nullopt: the loop did not settle
   double settle_time = 0;
+  /// |e| at the end of the config's own continuous run under constant (dv, dw) (the full loop;
+  /// equal to the dynamic loop's e(t) there when torques do not saturate); nullopt if it failed.
+  std::optional<double> closed_loop_final;
 };
 
 struct VerifyReport {
