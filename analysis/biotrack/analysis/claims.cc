@@ -70,6 +70,7 @@ double JumpAt(const SimulationResult& r, double t, double dt, int column) {
 struct V1Run {
   LyapunovCheck check;
   double final_V = 0, final_error = 0, max_step_increase = 0;
+  double trajectory_max_vdot = -kInf, last_increase_time = -1;
 };
 V1Run RunV1(const SimConfig& c, double ramp, Neuron2Input input, double duration) {
   KinematicLoopOptions o;
@@ -84,6 +85,10 @@ V1Run RunV1(const SimConfig& c, double ramp, Neuron2Input input, double duration
   const std::vector<KinematicSample> s = SimulateKinematicLoop(c, o);
   for (size_t i = 1; i < s.size(); ++i)
     r.max_step_increase = std::max(r.max_step_increase, s[i].V - s[i - 1].V);
+  for (const KinematicSample& k : s) {
+    r.trajectory_max_vdot = std::max(r.trajectory_max_vdot, k.vdot.vdot);
+    if (k.vdot.violates()) r.last_increase_time = k.t;
+  }
   r.final_V = s.back().V;
   r.final_error = std::hypot(s.back().e[0], s.back().e[1]);
   return r;
@@ -172,11 +177,16 @@ ClaimsReport RunClaims(const std::string& dir) {
                      ? "V1 rises along the trajectory while the ramp is active: the proof does "
                        "not cover the first seconds"
                      : "V1 does not rise with the ramp";
-    r3.evidence = "line, ramp 0.5 s: " + std::to_string(ramp.check.trajectory_violations) +
-                  " trajectory points with V1' > 0, max V1' " + Num(ramp.check.max_vdot) +
-                  ", largest rise per 1 ms step " + Num(ramp.max_step_increase) +
-                  " (worst at t = " + Num(ramp.check.worst.t) + " s)";
-    r3.numbers = {{"check", ToJson(ramp.check)}, {"max_step_increase", ramp.max_step_increase}};
+    r3.evidence =
+        "line, ramp 0.5 s, 1 ms grid: " + std::to_string(ramp.check.trajectory_violations) +
+        " trajectory points with V1' > 0 (the last at t = " + Num(ramp.last_increase_time) +
+        " s), largest V1' on the trajectory " + Num(ramp.trajectory_max_vdot) +
+        ", largest rise per 1 ms step " + Num(ramp.max_step_increase) +
+        "; over the box and NLopt max V1' " + Num(ramp.check.max_vdot);
+    r3.numbers = {{"check", ToJson(ramp.check)},
+                  {"max_step_increase", ramp.max_step_increase},
+                  {"trajectory_max_vdot", ramp.trajectory_max_vdot},
+                  {"last_increase_time", ramp.last_increase_time}};
     rep.claims.push_back(r3);
 
     const V1Run e2 = RunV1(Scenario(Path::kLine, false), 0.0, Neuron2Input::kE2, 30.0);
@@ -296,7 +306,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                           : "BSMC's torque is not smoother than the SMC's";
       r.evidence = "noisy_line_bb_bsmc vs noisy_line_cb_smc (sampled, seed " +
                    std::to_string(b.seed) +
-                   ", estimation as configured), std of 10 ms torque "
+                   ", the filters this build provides for the configured estimation; BB vs CB "
+                   "kinematics as in the configs), std of 10 ms torque "
                    "increments for t >= 5 s: BSMC " +
                    Num(sb) + " N m, SMC " + Num(ss) + " N m, ratio " + Num(ss / sb) + " (status " +
                    rb.status + "/" + rs.status + ")";
