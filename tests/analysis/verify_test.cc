@@ -116,6 +116,14 @@ TEST(Lyapunov, V2PaperDecreasesForBOne) {
   EXPECT_FALSE(vp.increases()) << vp.max_vdot;
 }
 
+TEST(Lyapunov, V2PaperIncreaseIsFoundEvenForBCloseToOne) {
+  // B = 1.05: the cross term k (1 - 1/B) e s is ~5 % of k e s, far above the round-off
+  // tolerance (32 eps times the terms), so the check must still see it.
+  const LyapunovCheck vp =
+      CheckV2(WithDynamicGains(1.0, 1.05, 1.0, 1.05), DynamicFunction::kV2Paper, FastLyapunov());
+  EXPECT_TRUE(vp.increases());
+}
+
 TEST(Lyapunov, V2PaperDotHasTheCrossTerm) {
   // Spec 4.3: V2_paper-dot = -(k/B)(A + |e|) s^2 + k (1 - 1/B) e s per channel (B = D).
   const SimConfig c = PaperCircle();
@@ -207,10 +215,8 @@ TEST(VerifyCommand, ExitCodes) {
   EXPECT_EQ(j["conditions"][0]["holds"], true);
   EXPECT_EQ(j["conditions"][0]["sufficient"], false);
   for (const auto& l : j["lyapunov"]) {
-    if (l["id"] == "V2_paper")
-      EXPECT_TRUE(l["increases"].get<bool>());
-    else
-      EXPECT_FALSE(l["increases"].get<bool>()) << l["id"];
+    const bool expected = l["id"] == "V2_paper";  // only the paper's function increases
+    EXPECT_EQ(l["increases"].get<bool>(), expected) << l["id"];
   }
   const auto pass = testing::RunBiotrack("verify " + config + kGains +
                                          " --disturbance-bound 0.2,0.2 --out " + dir + "/pass");
@@ -219,6 +225,26 @@ TEST(VerifyCommand, ExitCodes) {
       testing::RunBiotrack("verify " + config + " --disturbance-bound 1,x --out " + dir).exit_code,
       1);
   EXPECT_EQ(testing::RunBiotrack("verify " + config + " --out " + dir).exit_code, 1);
+}
+
+TEST(VerifyCommand, ClaimsWritesEveryClaim) {
+  const std::string dir = testing::TempDir("verify-claims");
+  const auto r = testing::RunBiotrack("verify --claims --paper-configs " +
+                                      testing::SourcePath("configs/paper") + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir + "/claims.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["claims"].size(), 15u);
+  for (const auto& c : j["claims"]) {
+    if (c["id"] == "C10") {
+      // The numerical margin of the paper's gains is k4 B4 = 4 (1 % bisection), not 16.
+      EXPECT_NEAR(c["numbers"]["numerical_margin"].get<double>(), 4.0, 0.04);
+      EXPECT_EQ(c["status"], "refuted");
+    }
+    if (c["id"] == "C1") {
+      EXPECT_EQ(c["status"], "confirmed");
+    }
+  }
 }
 
 }  // namespace
