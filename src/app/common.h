@@ -41,5 +41,7 @@ struct Command {
 };
 
 void RegisterSimulate(CLI::App& root, std::vector<Command>* commands);
+void RegisterExport(CLI::App& root, std::vector<Command>* commands);
+void RegisterReport(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace biotrack::app

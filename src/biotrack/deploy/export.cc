@@ -1,0 +1,950 @@
+#include "biotrack/deploy/export.h"
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/error.h"
+#include "biotrack/core/version.h"
+#include "biotrack/io/atomic_file.h"
+
+namespace biotrack {
+
+using Type = ParamValue::Type;
+
+const ParamValue* ParamValue::Find(const std::string& key) const {
+  for (const Entry& e : children)
+    if (e.key == key) return &e.value;
+  return nullptr;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Scalars
+
+// FormatNumber with a float look for every reader: YAML 1.1 (PyYAML, used by ros2 param load)
+// reads "1e-08" as a string, so the mantissa always gets a dot ("1.0e-08"). Round-trips.
+std::string FloatText(double x) {
+  std::string s = FormatNumber(x);
+  const auto e = s.find_first_of("eE");
+  if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
+  return s;
+}
+
+bool ParseFloat(const std::string& s, double* out) {
+  static const std::map<std::string, double> specials = {
+      {".inf", kInf},   {".Inf", kInf},   {".INF", kInf}, {"+.inf", kInf}, {"-.inf", -kInf},
+      {"-.Inf", -kInf}, {"-.INF", -kInf}, {".nan", NAN},  {".NaN", NAN},   {".NAN", NAN}};
+  if (auto it = specials.find(s); it != specials.end()) {
+    *out = it->second;
+    return true;
+  }
+  const char* b = s.data();
+  const char* e = b + s.size();
+  if (b != e && *b == '+') ++b;
+  if (b == e) return false;
+  auto [ptr, ec] = std::from_chars(b, e, *out);
+  return ec == std::errc() && ptr == e;
+}
+
+bool ParseInteger(const std::string& s, std::int64_t* out) {
+  const char* b = s.data();
+  const char* e = b + s.size();
+  if (b != e && *b == '+') ++b;
+  if (b == e) return false;
+  auto [ptr, ec] = std::from_chars(b, e, *out);
+  return ec == std::errc() && ptr == e;
+}
+
+ParamValue Scalar(Type t) {
+  ParamValue v;
+  v.type = t;
+  return v;
+}
+ParamValue Double(double x) {
+  ParamValue v = Scalar(Type::kDouble);
+  v.d = x;
+  return v;
+}
+ParamValue String(std::string s) {
+  ParamValue v = Scalar(Type::kString);
+  v.s = std::move(s);
+  return v;
+}
+ParamValue Group() { return Scalar(Type::kGroup); }
+void Add(ParamValue* group, std::string key, ParamValue value) {
+  group->children.push_back({std::move(key), std::move(value)});
+}
+
+// A plain (unquoted) scalar typed as rcl types it: bool, integer, float, else string.
+ParamValue TypedScalar(const std::string& text, bool quoted) {
+  if (!quoted) {
+    if (text == "true" || text == "True" || text == "TRUE" || text == "false" || text == "False" ||
+        text == "FALSE") {
+      ParamValue v = Scalar(Type::kBool);
+      v.b = text[0] == 't' || text[0] == 'T';
+      return v;
+    }
+    std::int64_t i;
+    if (ParseInteger(text, &i)) {
+      ParamValue v = Scalar(Type::kInteger);
+      v.i = i;
+      return v;
+    }
+    double d;
+    if (ParseFloat(text, &d)) return Double(d);
+  }
+  return String(text);
+}
+
+// A list of scalars of one type (integers and floats mixed become floats); false if the items
+// are not such a list.
+bool MakeList(const std::vector<ParamValue>& items, ParamValue* out) {
+  if (items.empty()) return false;
+  bool all_numbers = true;
+  Type t = items[0].type;
+  bool same = true;
+  for (const ParamValue& v : items) {
+    if (v.type == Type::kGroup || static_cast<int>(v.type) > static_cast<int>(Type::kString))
+      return false;
+    same = same && v.type == t;
+    all_numbers = all_numbers && (v.type == Type::kInteger || v.type == Type::kDouble);
+  }
+  if (!same && !all_numbers) return false;
+  if (!same) t = Type::kDouble;
+  switch (t) {
+    case Type::kBool:
+      *out = Scalar(Type::kBoolList);
+      for (const auto& v : items) out->bools.push_back(v.b);
+      return true;
+    case Type::kInteger:
+      *out = Scalar(Type::kIntegerList);
+      for (const auto& v : items) out->integers.push_back(v.i);
+      return true;
+    case Type::kDouble:
+      *out = Scalar(Type::kDoubleList);
+      for (const auto& v : items)
+        out->doubles.push_back(v.type == Type::kInteger ? static_cast<double>(v.i) : v.d);
+      return true;
+    case Type::kString:
+      *out = Scalar(Type::kStringList);
+      for (const auto& v : items) out->strings.push_back(v.s);
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::string FlowYaml(const YAML::Node& n) {
+  YAML::Emitter out;
+  out << YAML::Flow << n;
+  return out.c_str();
+}
+
+// A YAML subtree as parameters. What rcl cannot hold (lists of maps, nested or mixed lists,
+// empty lists, nulls) is kept as its YAML text in a string.
+ParamValue FromYaml(const YAML::Node& n) {
+  if (n.IsMap()) {
+    ParamValue g = Group();
+    for (auto it = n.begin(); it != n.end(); ++it)
+      Add(&g, it->first.as<std::string>(), FromYaml(it->second));
+    return g;
+  }
+  if (n.IsScalar()) return TypedScalar(n.Scalar(), n.Tag() == "!");
+  if (n.IsSequence()) {
+    std::vector<ParamValue> items;
+    bool scalars = true;
+    for (const auto& item : n) {
+      if (!item.IsScalar()) {
+        scalars = false;
+        break;
+      }
+      items.push_back(TypedScalar(item.Scalar(), item.Tag() == "!"));
+    }
+    ParamValue list;
+    if (scalars && MakeList(items, &list)) return list;
+  }
+  return String(n.IsNull() ? "" : FlowYaml(n));
+}
+
+// ---------------------------------------------------------------------------------------------
+// ROS 2 YAML
+
+void EmitRos(YAML::Emitter& out, const ParamValue& v) {
+  auto emit_string = [&](const std::string& s) { out << YAML::DoubleQuoted << s; };
+  switch (v.type) {
+    case Type::kBool:
+      out << (v.b ? "true" : "false");
+      break;
+    case Type::kInteger:
+      out << std::to_string(v.i);
+      break;
+    case Type::kDouble:
+      out << FloatText(v.d);
+      break;
+    case Type::kString:
+      emit_string(v.s);
+      break;
+    case Type::kBoolList:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (bool b : v.bools) out << (b ? "true" : "false");
+      out << YAML::EndSeq;
+      break;
+    case Type::kIntegerList:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (auto i : v.integers) out << std::to_string(i);
+      out << YAML::EndSeq;
+      break;
+    case Type::kDoubleList:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (double d : v.doubles) out << FloatText(d);
+      out << YAML::EndSeq;
+      break;
+    case Type::kStringList:
+      out << YAML::Flow << YAML::BeginSeq;
+      for (const auto& s : v.strings) emit_string(s);
+      out << YAML::EndSeq;
+      break;
+    case Type::kGroup:
+      out << YAML::BeginMap;
+      for (const auto& e : v.children) {
+        out << YAML::Key << e.key << YAML::Value;
+        EmitRos(out, e.value);
+      }
+      out << YAML::EndMap;
+      break;
+  }
+}
+
+std::string Header(const ExportOptions& o, const char* prefix) {
+  std::string h;
+  h += std::string(prefix) +
+       " biotrack deployment parameters (interfaces section 7), written by biotrack " + kVersion +
+       " (" + kGitRevision + ")";
+  if (!o.source.empty()) h += std::string("\n") + prefix + " from " + o.source;
+  h += std::string("\n") + prefix +
+       " Check with: biotrack export --check FILE --disturbance-bound dv,dw\n";
+  return h;
+}
+
+std::string WriteRos2(const ParamValue& params, const ExportOptions& o) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  if (!o.ros_namespace.empty())
+    out << YAML::Key << o.ros_namespace << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << (o.nav2 && o.node.empty() ? "controller_server" : o.node) << YAML::Value
+      << YAML::BeginMap << YAML::Key << "ros__parameters" << YAML::Value;
+  if (o.nav2) {
+    // Nav2's controller_server: the loop rate and the plugin list at the top, the plugin's own
+    // parameters under its mapped name.
+    ParamValue server = Group();
+    const ParamValue* dt = params.Find("sample_time");
+    Add(&server, "controller_frequency", Double(1.0 / dt->d));
+    ParamValue plugins = Scalar(Type::kStringList);
+    plugins.strings = {o.nav2_plugin};
+    Add(&server, "controller_plugins", plugins);
+    ParamValue plugin = Group();
+    Add(&plugin, "plugin", String(kNav2PluginType));
+    for (const auto& e : params.children) plugin.children.push_back(e);
+    Add(&server, o.nav2_plugin, plugin);
+    EmitRos(out, server);
+  } else {
+    EmitRos(out, params);
+  }
+  out << YAML::EndMap;
+  if (!o.ros_namespace.empty()) out << YAML::EndMap;
+  out << YAML::EndMap;
+  return Header(o, "#") + out.c_str() + "\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON
+
+nlohmann::json JsonNumber(double x) {
+  if (std::isfinite(x)) return x;
+  return FormatNumber(x);  // JSON has no infinity: ".inf", "-.inf", ".nan"
+}
+
+nlohmann::json ToJson(const ParamValue& v) {
+  using nlohmann::json;
+  switch (v.type) {
+    case Type::kBool:
+      return v.b;
+    case Type::kInteger:
+      return v.i;
+    case Type::kDouble:
+      return JsonNumber(v.d);
+    case Type::kString:
+      return v.s;
+    case Type::kBoolList: {
+      json a = json::array();
+      for (bool b : v.bools) a.push_back(b);
+      return a;
+    }
+    case Type::kIntegerList:
+      return v.integers;
+    case Type::kDoubleList: {
+      json a = json::array();
+      for (double d : v.doubles) a.push_back(JsonNumber(d));
+      return a;
+    }
+    case Type::kStringList:
+      return v.strings;
+    case Type::kGroup: {
+      json o = json::object();
+      for (const auto& e : v.children) o[e.key] = ToJson(e.value);
+      return o;
+    }
+  }
+  return nullptr;
+}
+
+std::string WriteJson(const ParamValue& params, const ExportOptions& o) {
+  nlohmann::ordered_json j;
+  j["biotrack_deployment"] = 1;
+  j["node"] = o.node;
+  j["namespace"] = o.ros_namespace;
+  // nlohmann::json sorts keys; the ordered variant keeps the tree's order.
+  std::function<nlohmann::ordered_json(const ParamValue&)> ordered =
+      [&](const ParamValue& v) -> nlohmann::ordered_json {
+    if (v.type != Type::kGroup) return nlohmann::ordered_json::parse(ToJson(v).dump());
+    nlohmann::ordered_json obj = nlohmann::ordered_json::object();
+    for (const auto& e : v.children) obj[e.key] = ordered(e.value);
+    return obj;
+  };
+  j["parameters"] = ordered(params);
+  return j.dump(2) + "\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// C++ header
+
+const std::set<std::string>& CppKeywords() {
+  static const std::set<std::string> k = {
+      "alignas",  "alignof",  "and",      "asm",      "auto",     "bool",      "break",
+      "case",     "catch",    "char",     "class",    "const",    "constexpr", "continue",
+      "default",  "delete",   "do",       "double",   "else",     "enum",      "explicit",
+      "export",   "extern",   "false",    "float",    "for",      "friend",    "goto",
+      "if",       "inline",   "int",      "long",     "mutable",  "namespace", "new",
+      "noexcept", "not",      "nullptr",  "operator", "or",       "private",   "protected",
+      "public",   "register", "return",   "short",    "signed",   "sizeof",    "static",
+      "struct",   "switch",   "template", "this",     "throw",    "true",      "try",
+      "typedef",  "typeid",   "typename", "union",    "unsigned", "using",     "virtual",
+      "void",     "volatile", "while",    "xor"};
+  return k;
+}
+
+std::string Identifier(const std::string& key) {
+  std::string s;
+  for (char c : key) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) s = "_" + s;
+  if (CppKeywords().count(s)) s += "_";
+  return s;
+}
+
+std::string CppString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string CppDouble(double x) {
+  if (std::isnan(x)) return "std::numeric_limits<double>::quiet_NaN()";
+  if (std::isinf(x))
+    return x > 0 ? "std::numeric_limits<double>::infinity()"
+                 : "-std::numeric_limits<double>::infinity()";
+  return FloatText(x);
+}
+
+// Units of the exported keys, for the header's comments (interfaces section 2, spec 3).
+std::string UnitOf(const std::string& path) {
+  static const std::map<std::string, std::string> units = {
+      {"robot.mass", "m [kg]"},
+      {"robot.inertia", "I about the vertical axis [kg m^2]"},
+      {"robot.half_track", "l, half the wheel track [m]"},
+      {"robot.wheel_radius", "r [m]"},
+      {"robot.torque_limit", "per-wheel saturation [N m]; inf = none"},
+      {"controller.kinematic.law", "bioinspired | backstepping"},
+      {"controller.kinematic.k1", "gain on e1 (CB) or s1 (BB) [1/s]"},
+      {"controller.kinematic.k2", "gain on e3 (CB) or s2 (BB) [1/s]"},
+      {"controller.kinematic.k3", "gain on v_c e2 sinc(e3) [rad/m^2]"},
+      {"controller.kinematic.neuron2_input", "e3 | e2"},
+      {"controller.kinematic.ramp_time_constant", "desired-speed ramp [s]; 0 = none"},
+      {"controller.dynamic.law", "bioinspired_smc | smc"},
+      {"controller.dynamic.k4", "BSMC gain on s4 [1/s]; k4 min(B4, D4) is the margin [m/s^2]"},
+      {"controller.dynamic.k5", "BSMC gain on s5 [1/s]; k5 min(B5, D5) is the margin [rad/s^2]"},
+      {"controller.dynamic.C4", "SMC switching gain [m/s^2]"},
+      {"controller.dynamic.C5", "SMC switching gain [rad/s^2]"},
+      {"controller.dynamic.phi4", "SMC boundary layer on e4 [m/s]"},
+      {"controller.dynamic.phi5", "SMC boundary layer on e5 [rad/s]"},
+      {"sample_time", "control period [s]"},
+  };
+  if (auto it = units.find(path); it != units.end()) return it->second;
+  const auto dot = path.rfind('.');
+  const std::string leaf = dot == std::string::npos ? path : path.substr(dot + 1);
+  if (path.rfind("controller.", 0) == 0 && path.find(".neuron") != std::string::npos) {
+    if (leaf == "A") return "neuron decay rate [1/s]";
+    if (leaf == "B") return "neuron upper bound (of the input's units)";
+    if (leaf == "D") return "neuron lower bound (of the input's units)";
+  }
+  if (path.rfind("estimation.velocity_filter.", 0) == 0 &&
+      (leaf == "process_cov" || leaf == "meas_cov"))
+    return "(v, omega) [m^2/s^2, rad^2/s^2]; diagonal, or row-major 2x2";
+  if (path.rfind("estimation.pose_filter.", 0) == 0 &&
+      (leaf == "process_cov" || leaf == "meas_cov"))
+    return "(x, y, theta) [m^2, m^2, rad^2]; diagonal, or row-major 3x3";
+  return "";
+}
+
+std::string GroupTypeName(const std::string& key) {
+  std::string s = Identifier(key);
+  std::string out;
+  bool up = true;
+  for (char c : s) {
+    if (c == '_') {
+      up = true;
+      continue;
+    }
+    out += up ? static_cast<char>(std::toupper(static_cast<unsigned char>(c))) : c;
+    up = false;
+  }
+  return (out.empty() ? "Unnamed" : out) + "Group";
+}
+
+void EmitCpp(std::string* out, const ParamValue& g, const std::string& path, int depth) {
+  const std::string ind(2 * depth, ' ');
+  for (const auto& e : g.children) {
+    const std::string name = Identifier(e.key);
+    const std::string p = path.empty() ? e.key : path + "." + e.key;
+    const ParamValue& v = e.value;
+    std::string line;
+    auto list = [&](const char* type, size_t n, const std::vector<std::string>& items) {
+      line = ind + "std::array<" + type + ", " + std::to_string(n) + "> " + name + "{{";
+      for (size_t i = 0; i < items.size(); ++i) line += (i ? ", " : "") + items[i];
+      line += "}};";
+    };
+    std::vector<std::string> items;
+    switch (v.type) {
+      case Type::kGroup:
+        *out += ind + "struct " + GroupTypeName(e.key) + " {\n";
+        EmitCpp(out, v, p, depth + 1);
+        *out += ind + "} " + name + ";\n";
+        continue;
+      case Type::kBool:
+        line = ind + "bool " + name + " = " + (v.b ? "true" : "false") + ";";
+        break;
+      case Type::kInteger:
+        line = ind + "std::int64_t " + name + " = " + std::to_string(v.i) + ";";
+        break;
+      case Type::kDouble:
+        line = ind + "double " + name + " = " + CppDouble(v.d) + ";";
+        break;
+      case Type::kString:
+        line = ind + "const char* " + name + " = " + CppString(v.s) + ";";
+        break;
+      case Type::kBoolList:
+        for (bool b : v.bools) items.push_back(b ? "true" : "false");
+        list("bool", items.size(), items);
+        break;
+      case Type::kIntegerList:
+        for (auto i : v.integers) items.push_back(std::to_string(i));
+        list("std::int64_t", items.size(), items);
+        break;
+      case Type::kDoubleList:
+        for (double d : v.doubles) items.push_back(CppDouble(d));
+        list("double", items.size(), items);
+        break;
+      case Type::kStringList:
+        for (const auto& s : v.strings) items.push_back(CppString(s));
+        list("const char*", items.size(), items);
+        break;
+    }
+    const std::string unit = UnitOf(p);
+    if (!unit.empty()) line += "  // " + unit;
+    *out += line + "\n";
+  }
+}
+
+std::string WriteHeader(const ParamValue& params, const ExportOptions& o) {
+  std::string out = Header(o, "//");
+  out += "// node: " + o.node + (o.ros_namespace.empty() ? "" : ", namespace: " + o.ros_namespace) +
+         "\n";
+  out += "#pragma once\n\n#include <array>\n#include <cstdint>\n#include <limits>\n\n";
+  out += "namespace " + Identifier(o.node) + " {\n\n";
+  out += "struct Parameters {\n";
+  EmitCpp(&out, params, "", 1);
+  out += "};\n\n";
+  out += "inline constexpr Parameters kParameters{};\n\n";
+  out += "}  // namespace " + Identifier(o.node) + "\n";
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading back
+
+[[noreturn]] void Fail(const std::string& file, int line, const std::string& what) {
+  throw InputError(file + (line > 0 ? ":" + std::to_string(line) : "") + ": " + what);
+}
+
+DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    Fail(file, e.mark.line + 1, "not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap())
+    Fail(file, 0, "expected a ROS 2 parameter file (NODE: ros__parameters: ...), found no map");
+  DeploymentFile d;
+  d.format = ExportFormat::kRos2;
+  // Read through const nodes only: yaml-cpp's non-const operator[] inserts missing keys.
+  const YAML::Node& croot = root;
+  YAML::Node params;
+  bool found = false;
+  auto find_node = [&](const YAML::Node& level, std::string* name) {
+    for (auto it = level.begin(); it != level.end(); ++it) {
+      const YAML::Node value = it->second;
+      if (value.IsMap() && value["ros__parameters"]) {
+        *name = it->first.as<std::string>();
+        params = value["ros__parameters"];
+        return true;
+      }
+    }
+    return false;
+  };
+  found = find_node(croot, &d.node);
+  for (auto it = croot.begin(); it != croot.end() && !found; ++it)
+    if (it->second.IsMap() && find_node(it->second, &d.node))
+      d.ros_namespace = it->first.as<std::string>(), found = true;
+  if (!found || !params.IsMap())
+    Fail(file, 0,
+         "expected NODE: ros__parameters: (optionally under a namespace), found no "
+         "ros__parameters map");
+  ParamValue tree = FromYaml(params);
+  if (const ParamValue* plugins = tree.Find("controller_plugins")) {
+    // A Nav2 controller_server: the gains sit in the first plugin's block.
+    d.nav2 = true;
+    if (plugins->type != Type::kStringList || plugins->strings.empty())
+      Fail(file, 0, "ros__parameters.controller_plugins: expected a list of plugin names");
+    const ParamValue* plugin = tree.Find(plugins->strings[0]);
+    if (!plugin || plugin->type != Type::kGroup)
+      Fail(file, 0,
+           "ros__parameters." + plugins->strings[0] +
+               ": expected the plugin's parameter block named in controller_plugins");
+    d.parameters = *plugin;
+    auto& ch = d.parameters.children;
+    ch.erase(std::remove_if(ch.begin(), ch.end(), [](const auto& e) { return e.key == "plugin"; }),
+             ch.end());
+  } else {
+    d.parameters = tree;
+  }
+  return d;
+}
+
+ParamValue FromJson(const nlohmann::json& j) {
+  if (j.is_object()) {
+    ParamValue g = Group();
+    for (auto it = j.begin(); it != j.end(); ++it) Add(&g, it.key(), FromJson(it.value()));
+    return g;
+  }
+  if (j.is_boolean()) {
+    ParamValue v = Scalar(Type::kBool);
+    v.b = j.get<bool>();
+    return v;
+  }
+  if (j.is_number_integer()) {
+    ParamValue v = Scalar(Type::kInteger);
+    v.i = j.get<std::int64_t>();
+    return v;
+  }
+  if (j.is_number()) return Double(j.get<double>());
+  if (j.is_string()) {
+    const std::string s = j.get<std::string>();
+    double d;
+    if ((s == ".inf" || s == "-.inf" || s == ".nan") && ParseFloat(s, &d)) return Double(d);
+    return String(s);
+  }
+  if (j.is_array()) {
+    std::vector<ParamValue> items;
+    for (const auto& item : j) items.push_back(FromJson(item));
+    ParamValue list;
+    if (MakeList(items, &list)) return list;
+  }
+  return String(j.dump());
+}
+
+DeploymentFile ParseJsonDeployment(const std::string& text, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    Fail(file, 0, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("parameters") || !j["parameters"].is_object())
+    Fail(file, 0, "expected a biotrack deployment JSON with a \"parameters\" object");
+  DeploymentFile d;
+  d.format = ExportFormat::kJson;
+  if (j.contains("node") && j["node"].is_string()) d.node = j["node"];
+  if (j.contains("namespace") && j["namespace"].is_string()) d.ros_namespace = j["namespace"];
+  d.parameters = FromJson(j["parameters"]);
+  return d;
+}
+
+// Splits "a, "b, c", d" at top-level commas, respecting quoted strings.
+std::vector<std::string> SplitItems(const std::string& s) {
+  std::vector<std::string> items;
+  std::string cur;
+  bool quoted = false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (quoted && c == '\\' && i + 1 < s.size()) {
+      cur += c;
+      cur += s[++i];
+      continue;
+    }
+    if (c == '"') quoted = !quoted;
+    if (c == ',' && !quoted) {
+      items.push_back(cur);
+      cur.clear();
+      continue;
+    }
+    cur += c;
+  }
+  if (!cur.empty() || !items.empty()) items.push_back(cur);
+  for (auto& item : items) {
+    const auto b = item.find_first_not_of(' ');
+    const auto e = item.find_last_not_of(' ');
+    item = b == std::string::npos ? "" : item.substr(b, e - b + 1);
+  }
+  return items;
+}
+
+ParamValue HeaderValue(const std::string& type, const std::string& text, const std::string& file,
+                       int line) {
+  auto bad = [&]() -> ParamValue {
+    Fail(file, line, "expected a " + type + " value, found '" + text + "'");
+  };
+  if (type == "bool") {
+    if (text != "true" && text != "false") bad();
+    ParamValue v = Scalar(Type::kBool);
+    v.b = text == "true";
+    return v;
+  }
+  if (type == "std::int64_t") {
+    ParamValue v = Scalar(Type::kInteger);
+    if (!ParseInteger(text, &v.i)) bad();
+    return v;
+  }
+  if (type == "double") {
+    if (text == "std::numeric_limits<double>::infinity()") return Double(kInf);
+    if (text == "-std::numeric_limits<double>::infinity()") return Double(-kInf);
+    if (text == "std::numeric_limits<double>::quiet_NaN()") return Double(NAN);
+    double d;
+    if (!ParseFloat(text, &d)) bad();
+    return Double(d);
+  }
+  // const char*
+  if (text.size() < 2 || text.front() != '"' || text.back() != '"') bad();
+  std::string s;
+  for (size_t i = 1; i + 1 < text.size(); ++i) {
+    if (text[i] == '\\' && i + 2 < text.size()) {
+      const char n = text[++i];
+      s += n == 'n' ? '\n' : n == 't' ? '\t' : n;
+    } else {
+      s += text[i];
+    }
+  }
+  return String(s);
+}
+
+DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
+  static const std::regex open(R"(^\s*struct (\w+) \{\s*$)");
+  static const std::regex close(R"(^\s*\} (\w+);.*$)");
+  static const std::regex scalar(
+      R"(^\s*(double|bool|std::int64_t|const char\*) (\w+) = (.*);(\s*//.*)?$)");
+  static const std::regex list(
+      R"(^\s*std::array<(double|bool|std::int64_t|const char\*), (\d+)> (\w+)\{\{(.*)\}\};(\s*//.*)?$)");
+  static const std::regex node_line(R"(^// node: ([^,]*)(, namespace: (.*))?$)");
+  DeploymentFile d;
+  d.format = ExportFormat::kHeader;
+  std::vector<ParamValue> stack;
+  bool done = false;
+  std::istringstream in(text);
+  std::string l;
+  int line = 0;
+  std::smatch m;
+  while (std::getline(in, l)) {
+    ++line;
+    if (std::regex_match(l, m, node_line)) {
+      d.node = m[1];
+      d.ros_namespace = m[3];
+      continue;
+    }
+    if (done) continue;
+    if (std::regex_match(l, m, open)) {
+      stack.push_back(Group());
+      continue;
+    }
+    if (stack.empty()) continue;
+    if (stack.size() == 1 && l == "};") {
+      d.parameters = stack.back();
+      done = true;
+      continue;
+    }
+    if (std::regex_match(l, m, close)) {
+      if (stack.size() < 2) Fail(file, line, "unbalanced '}'");
+      ParamValue g = stack.back();
+      stack.pop_back();
+      Add(&stack.back(), m[1], g);
+    } else if (std::regex_match(l, m, scalar)) {
+      Add(&stack.back(), m[2], HeaderValue(m[1], m[3], file, line));
+    } else if (std::regex_match(l, m, list)) {
+      std::vector<ParamValue> items;
+      for (const auto& item : SplitItems(m[4]))
+        items.push_back(HeaderValue(m[1], item, file, line));
+      if (items.size() != std::stoul(m[2]))
+        Fail(file, line,
+             "std::array of " + std::string(m[2]) + " holds " + std::to_string(items.size()) +
+                 " values");
+      ParamValue v;
+      if (!MakeList(items, &v)) Fail(file, line, "expected a list of one type");
+      Add(&stack.back(), m[3], v);
+    } else if (l.find_first_not_of(" ") != std::string::npos) {
+      Fail(file, line, "expected a field of a biotrack deployment header, found '" + l + "'");
+    }
+  }
+  if (!done)
+    Fail(file, 0, "expected a biotrack deployment header (struct Parameters { ... };), found none");
+  return d;
+}
+
+// Parameters back to the config's YAML shape.
+YAML::Node ToYaml(const ParamValue& v) {
+  YAML::Node n;
+  switch (v.type) {
+    case Type::kBool:
+      return YAML::Node(v.b ? "true" : "false");
+    case Type::kInteger:
+      return YAML::Node(std::to_string(v.i));
+    case Type::kDouble:
+      return YAML::Node(FormatNumber(v.d));
+    case Type::kString:
+      return YAML::Node(v.s);
+    case Type::kBoolList:
+      for (bool b : v.bools) n.push_back(b ? "true" : "false");
+      return n;
+    case Type::kIntegerList:
+      for (auto i : v.integers) n.push_back(std::to_string(i));
+      return n;
+    case Type::kDoubleList:
+      for (double d : v.doubles) n.push_back(FormatNumber(d));
+      return n;
+    case Type::kStringList:
+      for (const auto& s : v.strings) n.push_back(s);
+      return n;
+    case Type::kGroup:
+      n = YAML::Node(YAML::NodeType::Map);
+      for (const auto& e : v.children) n[e.key] = ToYaml(e.value);
+      return n;
+  }
+  return n;
+}
+
+// A row-major list of dim*dim numbers back to the config's list of rows.
+void UnflattenCovariances(YAML::Node filter, int dim) {
+  for (const char* key : {"process_cov", "meas_cov"}) {
+    YAML::Node c = filter[key];
+    if (!c || !c.IsSequence() || static_cast<int>(c.size()) != dim * dim) continue;
+    YAML::Node rows;
+    for (int i = 0; i < dim; ++i) {
+      YAML::Node row;
+      for (int j = 0; j < dim; ++j) row.push_back(c[i * dim + j]);
+      rows.push_back(row);
+    }
+    filter[key] = rows;
+  }
+}
+
+ParamValue CovarianceParam(const Covariance& m) {
+  ParamValue v = Scalar(Type::kDoubleList);
+  const bool diagonal = m.isApprox(Eigen::MatrixXd(m.diagonal().asDiagonal()), 0.0);
+  if (diagonal) {
+    for (int i = 0; i < m.rows(); ++i) v.doubles.push_back(m(i, i));
+  } else {
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j < m.cols(); ++j) v.doubles.push_back(m(i, j));
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string ExportOptions::Validate() const {
+  static const std::regex name(R"([A-Za-z][A-Za-z0-9_]*)");
+  if (!std::regex_match(node, name))
+    return "--node '" + node + "': must be a ROS name (a letter, then letters, digits or _)";
+  if (!ros_namespace.empty() && !std::regex_match(ros_namespace, name))
+    return "--namespace '" + ros_namespace +
+           "': must be a ROS name (a letter, then letters, digits or _)";
+  if (nav2 && format != ExportFormat::kRos2)
+    return "--template nav2: applies to --format ros2 only";
+  if (nav2 && !std::regex_match(nav2_plugin, name))
+    return "nav2 plugin name '" + nav2_plugin + "': must be a ROS name";
+  return "";
+}
+
+ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& options) {
+  SimConfig c = config;
+  // A filter without its own covariances assumes the truth in `noise`: on a robot there is no
+  // such truth, so the deployment states the numbers the filter would use.
+  auto fill = [](FilterConfig* f, const NoiseModelConfig& truth) {
+    if (f->type == FilterConfig::Type::kNone) return;
+    if (f->process_cov.size() == 0) f->process_cov = truth.process_cov;
+    if (f->meas_cov.size() == 0) f->meas_cov = truth.meas_cov;
+  };
+  fill(&c.estimation.velocity_filter, c.noise.velocity);
+  fill(&c.estimation.pose_filter, c.noise.pose);
+  const YAML::Node node = SimConfigToNode(c);
+
+  ParamValue p = Group();
+  Add(&p, "robot", FromYaml(node["robot"]));
+  Add(&p, "controller", FromYaml(node["controller"]));
+  Add(&p, "sample_time", Double(c.simulation.sample_time));
+  if (c.estimation.enabled) {
+    ParamValue est = FromYaml(node["estimation"]);
+    // Covariances as flat lists (rcl has no nested lists).
+    for (auto& f : est.children) {
+      FilterConfig* fc =
+          f.key == "velocity_filter" ? &c.estimation.velocity_filter : &c.estimation.pose_filter;
+      for (auto& e : f.value.children) {
+        if (e.key == "process_cov") e.value = CovarianceParam(fc->process_cov);
+        if (e.key == "meas_cov") e.value = CovarianceParam(fc->meas_cov);
+      }
+    }
+    Add(&p, "estimation", est);
+  }
+  ParamValue prov = Group();
+  ParamValue exp = Group();
+  Add(&exp, "tool_version", String(kVersion));
+  Add(&exp, "git_revision", String(kGitRevision));
+  if (!options.source.empty()) Add(&exp, "source", String(options.source));
+  Add(&prov, "biotrack_export", exp);
+  if (!c.provenance_yaml.empty()) {
+    const YAML::Node tuned = YAML::Load(c.provenance_yaml);
+    if (tuned.IsMap()) {
+      for (const auto& e : FromYaml(tuned).children)
+        if (e.key != "biotrack_export") prov.children.push_back(e);
+    } else {
+      Add(&prov, "text", String(c.provenance_yaml));
+    }
+  }
+  Add(&p, "provenance", prov);
+  return p;
+}
+
+std::string ExportConfig(const SimConfig& config, const ExportOptions& options) {
+  const std::string problem = options.Validate();
+  if (!problem.empty()) throw InputError(problem);
+  const ParamValue params = DeploymentParameters(config, options);
+  switch (options.format) {
+    case ExportFormat::kRos2:
+      return WriteRos2(params, options);
+    case ExportFormat::kJson:
+      return WriteJson(params, options);
+    case ExportFormat::kHeader:
+      return WriteHeader(params, options);
+  }
+  return "";
+}
+
+std::string ExportExtension(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::kRos2:
+      return ".yaml";
+    case ExportFormat::kJson:
+      return ".json";
+    case ExportFormat::kHeader:
+      return ".h";
+  }
+  return "";
+}
+
+DeploymentFile ParseDeployment(const std::string& text, const std::string& file) {
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) Fail(file, 0, "empty file; expected a deployment file");
+  if (text[first] == '{') return ParseJsonDeployment(text, file);
+  if (text.find("#pragma once") != std::string::npos ||
+      text.find("struct Parameters {") != std::string::npos)
+    return ParseHeader(text, file);
+  return ParseRos2(text, file);
+}
+
+DeploymentFile ReadDeploymentFile(const std::string& path) {
+  const std::string text = ReadFile(path);
+  if (text.find('\0') != std::string::npos)
+    Fail(path, 0,
+         "binary data (a NUL byte); expected a deployment file (YAML, JSON or C++ header)");
+  return ParseDeployment(text, path);
+}
+
+SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& d) {
+  static const std::set<std::string> known = {"robot", "controller", "sample_time", "estimation",
+                                              "provenance"};
+  const std::string where = d.node.empty() ? "parameters" : d.node + ".ros__parameters";
+  for (const auto& e : d.parameters.children)
+    if (!known.count(e.key))
+      throw InputError("deployment " + where + "." + e.key +
+                       ": unknown parameter; expected robot, controller, sample_time, "
+                       "estimation, provenance");
+  for (const char* key : {"robot", "controller", "sample_time"})
+    if (!d.parameters.Find(key))
+      throw InputError("deployment " + where + ": missing '" + key + "'");
+  YAML::Node root = SimConfigToNode(base);
+  root["robot"] = ToYaml(*d.parameters.Find("robot"));
+  root["controller"] = ToYaml(*d.parameters.Find("controller"));
+  root["simulation"]["sample_time"] = ToYaml(*d.parameters.Find("sample_time"));
+  // The base's duration must stay a whole number of control periods: round it up if the
+  // deployment's period does not divide it (only the parts a deployment lacks come from base).
+  if (const ParamValue* dt = d.parameters.Find("sample_time");
+      dt->type == Type::kDouble && dt->d > 0 && std::isfinite(dt->d)) {
+    const double n = base.simulation.duration / dt->d;
+    if (std::abs(n - std::round(n)) > 1e-9 * n)
+      root["simulation"]["duration"] = FormatNumber(std::ceil(n) * dt->d);
+  }
+  if (const ParamValue* est = d.parameters.Find("estimation")) {
+    YAML::Node e = ToYaml(*est);
+    if (e["velocity_filter"]) UnflattenCovariances(e["velocity_filter"], 2);
+    if (e["pose_filter"]) UnflattenCovariances(e["pose_filter"], 3);
+    root["estimation"] = e;
+    root["simulation"]["mode"] = "sampled";
+  } else {
+    root.remove("estimation");
+  }
+  root.remove("provenance");
+  if (const ParamValue* prov = d.parameters.Find("provenance")) root["provenance"] = ToYaml(*prov);
+  return ParseSimConfig(root, "deployment " + where, base.base_dir, {});
+}
+
+}  // namespace biotrack

@@ -1,0 +1,105 @@
+#pragma once
+// Deployment export (interfaces section 7): the parts of a simulation config a robot needs
+// (robot, controller gains and switches, the control period, the estimation block) written as
+// a ROS 2 parameter file, a JSON document or a C++17 header of constexpr structs, and read
+// back from any of the three.
+//
+// All three formats carry one parameter tree:
+//   robot.{mass, inertia, half_track, wheel_radius, torque_limit}
+//   controller.kinematic.{law, k1, k2, k3, neuron1.{A,B,D}, neuron2.{A,B,D}, neuron2_input,
+//                         ramp_time_constant}
+//   controller.dynamic.{law, k4, k5, neuron4.{A,B,D}, neuron5.{A,B,D}, C4, C5, phi4, phi5}
+//   sample_time
+//   estimation.{velocity_filter, pose_filter}.{type, process_cov, meas_cov, ...}  (if present)
+//   provenance.{export.{tool_version, git_revision, source}, <a tuned config's provenance>}
+// Values are only bool, 64-bit int, double, string or a list of one of those (what rcl's
+// parameter parser accepts); a full covariance matrix is a row-major list of dim*dim numbers,
+// a diagonal one the list of its dim diagonal entries. Doubles are always written with a float
+// look ("5.0", "1.0e-08") and round-trip exactly.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "biotrack/config/config.h"
+
+namespace biotrack {
+
+/// One node of the parameter tree.
+struct ParamValue {
+  enum class Type {
+    kBool,
+    kInteger,
+    kDouble,
+    kString,
+    kBoolList,
+    kIntegerList,
+    kDoubleList,
+    kStringList,
+    kGroup
+  };
+  Type type = Type::kGroup;
+  bool b = false;
+  std::int64_t i = 0;
+  double d = 0.0;
+  std::string s;
+  std::vector<bool> bools;
+  std::vector<std::int64_t> integers;
+  std::vector<double> doubles;
+  std::vector<std::string> strings;
+  struct Entry;
+  std::vector<Entry> children;  ///< kGroup, in writing order
+
+  /// The child named `key`, or nullptr.
+  const ParamValue* Find(const std::string& key) const;
+};
+struct ParamValue::Entry {
+  std::string key;
+  ParamValue value;
+};
+
+enum class ExportFormat { kRos2, kJson, kHeader };
+
+struct ExportOptions {
+  ExportFormat format = ExportFormat::kRos2;
+  std::string node = "biotrack_controller";  ///< ROS node name; the header's namespace
+  std::string ros_namespace;                 ///< optional level above the node (ros2)
+  bool nav2 = false;  ///< ros2 only: a Nav2 controller_server with the gains in a plugin block
+  std::string nav2_plugin = "FollowPath";  ///< the plugin's mapped name (controller_plugins)
+  std::string source;                      ///< the config's path, for provenance
+  /// Empty when valid; otherwise a message naming the field, the value and the rule.
+  std::string Validate() const;
+};
+
+/// The Nav2 plugin type a biotrack controller plugin registers as.
+inline constexpr const char* kNav2PluginType = "biotrack_nav2::BioinspiredController";
+
+/// The parameter tree of a config (see the file comment).
+ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& options);
+
+/// The deployment file's text.
+std::string ExportConfig(const SimConfig& config, const ExportOptions& options);
+
+/// ".yaml", ".json" or ".h".
+std::string ExportExtension(ExportFormat format);
+
+/// What a deployment file holds, and which format it was in.
+struct DeploymentFile {
+  ExportFormat format = ExportFormat::kRos2;
+  std::string node;
+  std::string ros_namespace;
+  bool nav2 = false;
+  ParamValue parameters;  ///< the tree of the file comment
+};
+
+/// Reads a deployment file of any of the three formats (detected from its content).
+/// InputError naming the file, the key and what was expected on anything else.
+DeploymentFile ReadDeploymentFile(const std::string& path);
+DeploymentFile ParseDeployment(const std::string& text, const std::string& file);
+
+/// `base` with the deployment's robot, controller, sample_time, estimation and provenance put
+/// in place, validated like a config file. The parts a deployment does not carry (reference,
+/// initial state, duration, noise, faults) come from `base`.
+SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& deployment);
+
+}  // namespace biotrack
