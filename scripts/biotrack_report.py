@@ -499,7 +499,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dir", help="run directory")
     ap.add_argument("--out", help="output folder (default DIR/report)")
-    ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("-q", "--quiet", action="store_true")
     args = ap.parse_args()
     run_dir = args.dir
     if not os.path.isdir(run_dir):

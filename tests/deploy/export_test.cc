@@ -1,0 +1,383 @@
+// Deployment export (interfaces section 7): the three formats carry the config's numbers with
+// legal ROS 2 types, read back to a config that simulates identically, and --check exits 2
+// beyond the dynamic-loop margin and 0 within it.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/deploy/check.h"
+#include "biotrack/deploy/export.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/sim/simulator.h"
+#include "test_util.h"
+
+namespace biotrack {
+namespace {
+
+using testing::RunBiotrack;
+using testing::TempDir;
+
+// Gains no other test uses, a finite torque limit, a non-default control period, a full
+// velocity covariance (exported row-major) and a tuned-style provenance block with a list of
+// maps (which rcl cannot hold and must become a string).
+constexpr const char* kConfig = R"(
+robot: {mass: 4.3, inertia: 0.137, half_track: 0.61, wheel_radius: 0.21, torque_limit: 12.5}
+reference: {type: line, start: [0.0, 1.5], velocity: [0.8, 0.1]}
+controller:
+  kinematic:
+    law: bioinspired
+    k1: 1.37
+    k2: 3.1
+    k3: 2.45
+    neuron1: {A: 5.5, B: 1.75, D: 1.9}
+    neuron2: {A: 3.25, B: 2.2, D: 2.05}
+    neuron2_input: e3
+    ramp_time_constant: 0.35
+  dynamic:
+    law: bioinspired_smc
+    k4: 0.85
+    k5: 1.15
+    neuron4: {A: 7.5, B: 3.3, D: 3.6}
+    neuron5: {A: 6.5, B: 2.9, D: 2.7}
+    C4: 2.75
+    C5: 1.85
+    phi4: 0.6
+    phi5: 0.45
+simulation: {mode: sampled, duration: 4.0, sample_time: 0.02}
+estimation:
+  velocity_filter: {type: asif, meas_cov: [[1.6e-4, 2.0e-5], [2.0e-5, 1.1e-4]], switch_c: 4.5}
+  pose_filter: {type: aesif}
+seed: 7
+provenance:
+  tool_version: 0.0.9
+  seed: 3
+  cost_before: 12.5
+  constraints: [{name: max_torque, value: 11.2}]
+  bounds: [1, 2.5]
+)";
+
+// The config's numbers that every format must carry, by parameter path.
+const std::map<std::string, double>& ExpectedNumbers() {
+  static const std::map<std::string, double> m = {
+      {"robot.mass", 4.3},
+      {"robot.inertia", 0.137},
+      {"robot.half_track", 0.61},
+      {"robot.wheel_radius", 0.21},
+      {"robot.torque_limit", 12.5},
+      {"controller.kinematic.k1", 1.37},
+      {"controller.kinematic.k2", 3.1},
+      {"controller.kinematic.k3", 2.45},
+      {"controller.kinematic.neuron1.A", 5.5},
+      {"controller.kinematic.neuron1.D", 1.9},
+      {"controller.kinematic.neuron2.B", 2.2},
+      {"controller.kinematic.ramp_time_constant", 0.35},
+      {"controller.dynamic.k4", 0.85},
+      {"controller.dynamic.k5", 1.15},
+      {"controller.dynamic.neuron4.B", 3.3},
+      {"controller.dynamic.neuron5.D", 2.7},
+      {"controller.dynamic.C4", 2.75},
+      {"controller.dynamic.C5", 1.85},
+      {"controller.dynamic.phi4", 0.6},
+      {"controller.dynamic.phi5", 0.45},
+      {"sample_time", 0.02},
+      {"estimation.velocity_filter.switch_c", 4.5},
+  };
+  return m;
+}
+
+std::string WriteConfig(const std::string& dir) {
+  const std::string path = dir + "/gains.yaml";
+  WriteFileAtomically(path, kConfig);
+  return path;
+}
+
+// Read through const nodes and copies only: assigning one YAML::Node to another rebinds the
+// tree it came from.
+YAML::Node At(const YAML::Node& n, const std::string& dotted) {
+  const auto dot = dotted.find('.');
+  const YAML::Node child = n[dotted.substr(0, dot)];
+  return dot == std::string::npos ? child : At(child, dotted.substr(dot + 1));
+}
+
+// rcl's types for a plain YAML scalar: bool, int, float, else string; quoted = string.
+enum class RclType { kBool, kInt, kFloat, kString };
+RclType Classify(const YAML::Node& n) {
+  if (n.Tag() == "!") return RclType::kString;
+  const std::string& s = n.Scalar();
+  if (s == "true" || s == "false") return RclType::kBool;
+  if (std::regex_match(s, std::regex(R"([-+]?[0-9]+)"))) return RclType::kInt;
+  // A float both rcl (strtod) and YAML 1.1 readers (PyYAML: a dot in the mantissa) accept.
+  if (std::regex_match(s, std::regex(R"([-+]?[0-9]+\.[0-9]*([eE][-+][0-9]+)?)")) || s == ".inf" ||
+      s == "-.inf" || s == ".nan")
+    return RclType::kFloat;
+  return RclType::kString;
+}
+
+// Walks ros__parameters: every leaf is a scalar or a non-empty list of scalars of one type.
+void ExpectLegalTypes(const YAML::Node& n, const std::string& path) {
+  if (n.IsMap()) {
+    for (auto it = n.begin(); it != n.end(); ++it)
+      ExpectLegalTypes(it->second, path + "." + it->first.as<std::string>());
+    return;
+  }
+  if (n.IsScalar()) return;  // any of the four
+  ASSERT_TRUE(n.IsSequence()) << path << " is neither a map, a scalar nor a list";
+  ASSERT_GT(n.size(), 0u) << path << ": rcl cannot type an empty list";
+  const RclType first = Classify(n[0]);
+  for (const auto& item : n) {
+    ASSERT_TRUE(item.IsScalar()) << path << ": a list of non-scalars";
+    EXPECT_EQ(static_cast<int>(Classify(item)), static_cast<int>(first))
+        << path << ": a list of mixed types";
+  }
+}
+
+TEST(Export, RosFileIsNodeRosParametersWithLegalTypesAndTheConfigsNumbers) {
+  const std::string dir = TempDir("export-ros");
+  const std::string config = WriteConfig(dir);
+  const auto r =
+      RunBiotrack("export " + config + " --format ros2 --node my_tracker --namespace ns1 --out " +
+                  dir + "/p.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node root = YAML::LoadFile(dir + "/p.yaml");
+  ASSERT_TRUE(root.IsMap());
+  ASSERT_EQ(root.size(), 1u);
+  const YAML::Node params = root["ns1"]["my_tracker"]["ros__parameters"];
+  ASSERT_TRUE(params.IsMap()) << "expected ns1: my_tracker: ros__parameters:";
+  ExpectLegalTypes(params, "ros__parameters");
+  for (const auto& [path, value] : ExpectedNumbers()) {
+    const YAML::Node n = At(params, path);
+    ASSERT_TRUE(n.IsScalar()) << path;
+    EXPECT_EQ(static_cast<int>(Classify(n)), static_cast<int>(RclType::kFloat))
+        << path << " = " << n.Scalar() << " must look like a float";
+    EXPECT_EQ(n.as<double>(), value) << path;  // exact: FormatNumber round-trips
+  }
+  EXPECT_EQ(At(params, "controller.kinematic.law").Scalar(), "bioinspired");
+  EXPECT_EQ(At(params, "controller.dynamic.law").Scalar(), "bioinspired_smc");
+  // The full covariance, row-major; the pose filter's, taken from the noise truth, diagonal.
+  const YAML::Node meas = At(params, "estimation.velocity_filter.meas_cov");
+  ASSERT_EQ(meas.size(), 4u);
+  EXPECT_EQ(meas[1].as<double>(), 2.0e-5);
+  EXPECT_EQ(meas[3].as<double>(), 1.1e-4);
+  EXPECT_EQ(At(params, "estimation.pose_filter.process_cov").size(), 3u);
+  // Provenance: the export's own, and the tuned block with the list of maps as a string.
+  EXPECT_EQ(At(params, "provenance.biotrack_export.tool_version").Tag(), "!");
+  EXPECT_EQ(static_cast<int>(Classify(At(params, "provenance.seed"))),
+            static_cast<int>(RclType::kInt));
+  EXPECT_EQ(static_cast<int>(Classify(At(params, "provenance.constraints"))),
+            static_cast<int>(RclType::kString));
+  EXPECT_EQ(At(params, "provenance.bounds")[0].Scalar(), "1.0");  // int + float -> floats
+}
+
+TEST(Export, Nav2TemplatePutsTheGainsInAControllerServerPluginBlock) {
+  const std::string dir = TempDir("export-nav2");
+  const std::string config = WriteConfig(dir);
+  const auto r =
+      RunBiotrack("export " + config + " --format ros2 --template nav2 --out " + dir + "/n.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node params = YAML::LoadFile(dir + "/n.yaml")["controller_server"]["ros__parameters"];
+  ASSERT_TRUE(params.IsMap());
+  ExpectLegalTypes(params, "ros__parameters");
+  EXPECT_EQ(params["controller_plugins"][0].Scalar(), "FollowPath");
+  EXPECT_DOUBLE_EQ(params["controller_frequency"].as<double>(), 50.0);  // 1 / 0.02 s
+  EXPECT_EQ(params["FollowPath"]["plugin"].Scalar(), kNav2PluginType);
+  EXPECT_EQ(At(params["FollowPath"], "controller.dynamic.k4").as<double>(), 0.85);
+}
+
+TEST(Export, JsonCarriesTheSameNumbers) {
+  const std::string dir = TempDir("export-json");
+  const std::string config = WriteConfig(dir);
+  const auto r =
+      RunBiotrack("export " + config + " --format json --node my_tracker --out " + dir + "/p.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/p.json"));
+  EXPECT_EQ(j["node"], "my_tracker");
+  for (const auto& [path, value] : ExpectedNumbers()) {
+    const nlohmann::json& n =
+        j["parameters"]
+         [nlohmann::json::json_pointer("/" + std::regex_replace(path, std::regex("\\."), "/"))];
+    ASSERT_TRUE(n.is_number_float()) << path;
+    EXPECT_EQ(n.get<double>(), value) << path;
+  }
+}
+
+TEST(Export, HeaderCompilesAndHoldsTheNumbers) {
+  const std::string dir = TempDir("export-header");
+  const std::string config = WriteConfig(dir);
+  const auto r = RunBiotrack("export " + config + " --format header --node my_tracker --out " +
+                             dir + "/gains.h");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // static_asserts prove the values are constexpr; the program prints others to compare.
+  WriteFileAtomically(dir + "/main.cc", R"(#include "gains.h"
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+constexpr auto& p = my_tracker::kParameters;
+static_assert(p.controller.dynamic.k4 == 0.85, "k4");
+static_assert(p.controller.dynamic.neuron4.B == 3.3, "B4");
+static_assert(p.robot.torque_limit == 12.5, "torque limit");
+static_assert(p.estimation.velocity_filter.meas_cov.size() == 4, "full covariance");
+int main() {
+  std::printf("%.17g %.17g %.17g %s %s\n", p.controller.kinematic.k1, p.sample_time,
+              p.estimation.velocity_filter.meas_cov[1], p.controller.kinematic.law,
+              p.provenance.biotrack_export.tool_version);
+  return 0;
+}
+)");
+  const std::string exe = dir + "/prog";
+  const std::string cmd = "c++ -std=c++17 -Wall -Werror -o " + exe + " " + dir + "/main.cc 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "the header does not compile: " << cmd;
+  FILE* pipe = popen(exe.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  char buf[512] = {};
+  ASSERT_NE(fgets(buf, sizeof buf, pipe), nullptr);
+  pclose(pipe);
+  std::istringstream out(buf);
+  double k1, dt, cov;
+  std::string law, version;
+  out >> k1 >> dt >> cov >> law >> version;
+  EXPECT_EQ(k1, 1.37);
+  EXPECT_EQ(dt, 0.02);
+  EXPECT_EQ(cov, 2.0e-5);
+  EXPECT_EQ(law, "bioinspired");
+  EXPECT_FALSE(version.empty());
+}
+
+// Read back, each format gives the same config: the same YAML and bit-identical metrics.
+TEST(Export, EveryFormatReadsBackToAConfigThatSimulatesIdentically) {
+  const std::string dir = TempDir("export-roundtrip");
+  const SimConfig original = LoadSimConfig(WriteConfig(dir));
+  const SimulationResult expected = Simulate(original, {false});
+  ASSERT_TRUE(expected.ok()) << expected.message;
+  struct Case {
+    ExportFormat format;
+    bool nav2;
+  };
+  for (const Case c : {Case{ExportFormat::kRos2, false}, Case{ExportFormat::kRos2, true},
+                       Case{ExportFormat::kJson, false}, Case{ExportFormat::kHeader, false}}) {
+    ExportOptions o;
+    o.format = c.format;
+    o.nav2 = c.nav2;
+    o.node = "rt";
+    const DeploymentFile d = ParseDeployment(ExportConfig(original, o), "roundtrip");
+    EXPECT_EQ(static_cast<int>(d.format), static_cast<int>(c.format));
+    EXPECT_EQ(d.nav2, c.nav2);
+    const SimConfig back = ApplyDeployment(original, d);
+    // Everything but the provenance block (which gains the export's own entries) is the same;
+    // the filter covariances the original took from `noise` are now explicit, with the same
+    // values, so compare the controller-facing parts and the simulation.
+    auto deployed_part = [](const SimConfig& x) {
+      SimConfig part;
+      part.robot = x.robot;
+      part.controller = x.controller;
+      part.simulation = x.simulation;
+      return SimConfigToYaml(part);
+    };
+    EXPECT_EQ(deployed_part(back), deployed_part(original));
+    const SimulationResult got = Simulate(back, {false});
+    ASSERT_TRUE(got.ok()) << got.message;
+    // Exact equality: the same doubles in, the same deterministic run out.
+    EXPECT_EQ(got.metrics.ise.e1, expected.metrics.ise.e1);
+    EXPECT_EQ(got.metrics.ise.e2, expected.metrics.ise.e2);
+    EXPECT_EQ(got.metrics.ise.e3, expected.metrics.ise.e3);
+    EXPECT_EQ(got.metrics.max_abs.tau_l, expected.metrics.max_abs.tau_l);
+    EXPECT_EQ(got.metrics.torque_total_variation, expected.metrics.torque_total_variation);
+    EXPECT_EQ(got.rmse.v, expected.rmse.v);
+    EXPECT_EQ(got.metrics.samples, expected.metrics.samples);
+  }
+}
+
+// k4 min(B4, D4) = 0.85 * 3.3 = 2.805 m/s^2, k5 min(B5, D5) = 1.15 * 2.7 = 3.105 rad/s^2: a bound
+// 0.005 on either side of each margin decides the exit code.
+TEST(ExportCheck, ExitsTwoBeyondTheBsmcMarginAndZeroWithin) {
+  const std::string dir = TempDir("export-check");
+  const std::string config = WriteConfig(dir);
+  for (const char* fmt : {"ros2", "json", "header"}) {
+    const std::string file = dir + "/p." + fmt;
+    ASSERT_EQ(RunBiotrack("export " + config + " --format " + fmt + " --out " + file).exit_code, 0);
+    EXPECT_EQ(RunBiotrack("export --check " + file + " --disturbance-bound 2.8,3.1").exit_code, 0)
+        << fmt;
+    EXPECT_EQ(RunBiotrack("export --check " + file + " --disturbance-bound 2.81,3.1").exit_code, 2)
+        << fmt;
+    EXPECT_EQ(RunBiotrack("export --check " + file + " --disturbance-bound 2.8,3.11").exit_code, 2)
+        << fmt;
+  }
+}
+
+TEST(ExportCheck, SmcMarginIsTheSwitchingGain) {
+  const std::string dir = TempDir("export-check-smc");
+  const std::string config = WriteConfig(dir);
+  ASSERT_EQ(RunBiotrack("export " + config +
+                        " --set controller.dynamic.law=smc --format json --out " + dir + "/s.json")
+                .exit_code,
+            0);
+  // C4 = 2.75 m/s^2, C5 = 1.85 rad/s^2.
+  EXPECT_EQ(
+      RunBiotrack("export --check " + dir + "/s.json --disturbance-bound 2.74,1.84").exit_code, 0);
+  EXPECT_EQ(
+      RunBiotrack("export --check " + dir + "/s.json --disturbance-bound 2.76,1.84").exit_code, 2);
+  EXPECT_EQ(
+      RunBiotrack("export --check " + dir + "/s.json --disturbance-bound 2.74,1.86").exit_code, 2);
+}
+
+TEST(ExportCheck, UnreadableInputExitsOne) {
+  const std::string dir = TempDir("export-check-bad");
+  WriteFileAtomically(dir + "/junk.yaml", "a: [1, 2\n");
+  WriteFileAtomically(dir + "/other.yaml", "node: {not_params: 1}\n");
+  ASSERT_EQ(RunBiotrack("export " + WriteConfig(dir) + " --format json --out " + dir + "/ok.json")
+                .exit_code,
+            0);
+  nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/ok.json"));
+  j["parameters"]["robot"]["mass"] = -1.0;
+  WriteFileAtomically(dir + "/bad.json", j.dump());
+  EXPECT_EQ(RunBiotrack("export --check " + dir + "/missing.yaml").exit_code, 1);
+  EXPECT_EQ(RunBiotrack("export --check " + dir + "/junk.yaml").exit_code, 1);
+  EXPECT_EQ(RunBiotrack("export --check " + dir + "/other.yaml").exit_code, 1);
+  const auto bad = RunBiotrack("export --check " + dir + "/bad.json");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("robot.mass"), std::string::npos) << bad.output;
+  EXPECT_EQ(RunBiotrack("export --check " + dir + "/bad.json --disturbance-bound 1").exit_code, 1);
+}
+
+TEST(ExportCheck, ConditionsCoverEveryGain) {
+  SimConfig c;
+  const DeploymentCheck r = CheckDeployment(c, {0.5, 0.5});
+  EXPECT_TRUE(r.pass());
+  EXPECT_DOUBLE_EQ(r.velocity_margin, 4.0);  // paper: k4 = 1, B4 = D4 = 4 (spec 4.3)
+  c.controller.dynamic.k5 = -1.0;            // only code can set this: the loader refuses it
+  EXPECT_FALSE(CheckDeployment(c, {0.0, 0.0}).pass());
+}
+
+TEST(Report, DrawsFiguresAndAnHtmlPageThatShowsThem) {
+  const std::string dir = TempDir("report");
+  const std::string config = WriteConfig(dir);
+  ASSERT_EQ(RunBiotrack("simulate " + config + " --out " + dir + "/run -q").exit_code, 0);
+  const auto r = RunBiotrack("report " + dir + "/run --out " + dir + "/rep");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string page = ReadFile(dir + "/rep/report.html");
+  int pngs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/rep")) {
+    if (e.path().extension() != ".png") continue;
+    const std::string png = ReadFile(e.path().string());
+    EXPECT_EQ(png.substr(1, 3), "PNG") << e.path();
+    EXPECT_GT(png.size(), 10000u) << e.path() << " is too small to be a drawn figure";
+    EXPECT_NE(page.find(e.path().filename().string()), std::string::npos) << e.path();
+    ++pngs;
+  }
+  EXPECT_GE(pngs, 4);  // path, velocities, torques, errors (+ estimates here)
+  EXPECT_TRUE(std::filesystem::exists(dir + "/rep/estimates.png"));
+  EXPECT_NE(page.find("data:image/png;base64,"), std::string::npos);
+  EXPECT_NE(page.find("ise.e1"), std::string::npos);  // the run's numbers
+  EXPECT_EQ(RunBiotrack("report " + dir + "/nothing-here").exit_code, 1);
+}
+
+}  // namespace
+}  // namespace biotrack
