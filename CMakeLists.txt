@@ -62,6 +62,40 @@ add_subdirectory(tuning)
 add_subdirectory(analysis)
 add_subdirectory(src/app)
 
+# Install: the libraries, their headers (with the generated version.h), the command, the report
+# script beside it, and a CMake package exporting biotrack::biotrack (all libraries),
+# biotrack::core, biotrack::tuning and biotrack::analysis.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+add_library(biotrack_sdk INTERFACE)
+target_link_libraries(biotrack_sdk INTERFACE biotrack_analysis biotrack_tuning biotrack_core)
+set_target_properties(biotrack_sdk PROPERTIES EXPORT_NAME biotrack)
+set_target_properties(biotrack_core PROPERTIES EXPORT_NAME core)
+set_target_properties(biotrack_tuning PROPERTIES EXPORT_NAME tuning)
+set_target_properties(biotrack_analysis PROPERTIES EXPORT_NAME analysis)
+install(TARGETS biotrack_core biotrack_tuning biotrack_analysis biotrack_sdk EXPORT biotrackTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS biotrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS scripts/biotrack_report.py DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(root src tuning analysis)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${root}/biotrack)
+    install(DIRECTORY ${root}/biotrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+            FILES_MATCHING PATTERN "*.h")
+  endif()
+endforeach()
+install(FILES ${CMAKE_BINARY_DIR}/generated/biotrack/core/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/biotrack/core)
+set(BIOTRACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/biotrack)
+install(EXPORT biotrackTargets NAMESPACE biotrack:: DESTINATION ${BIOTRACK_CMAKE_DIR})
+configure_package_config_file(cmake/biotrackConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/biotrackConfig.cmake INSTALL_DESTINATION ${BIOTRACK_CMAKE_DIR}
+  PATH_VARS CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/biotrackConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/biotrackConfig.cmake ${CMAKE_BINARY_DIR}/biotrackConfigVersion.cmake
+        DESTINATION ${BIOTRACK_CMAKE_DIR})
+
 if(BIOTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -21,7 +21,8 @@ foreach(area ${BIOTRACK_TEST_AREAS})
   target_compile_definitions(${target} PRIVATE
     BIOTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     BIOTRACK_BINARY="$<TARGET_FILE:biotrack>"
-    BIOTRACK_TEST_DATA_DIR="${BIOTRACK_TEST_DATA_DIR}")
+    BIOTRACK_TEST_DATA_DIR="${BIOTRACK_TEST_DATA_DIR}"
+    BIOTRACK_BUILD_DIR="${CMAKE_BINARY_DIR}" BIOTRACK_CMAKE_COMMAND="${CMAKE_COMMAND}")
   target_link_libraries(${target} PRIVATE biotrack_analysis biotrack_tuning biotrack_core
                         GTest::gtest GTest::gtest_main)
   add_dependencies(${target} biotrack)
