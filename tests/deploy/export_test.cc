@@ -190,6 +190,28 @@ TEST(Export, Nav2TemplatePutsTheGainsInAControllerServerPluginBlock) {
   EXPECT_DOUBLE_EQ(params["controller_frequency"].as<double>(), 50.0);  // 1 / 0.02 s
   EXPECT_EQ(params["FollowPath"]["plugin"].Scalar(), kNav2PluginType);
   EXPECT_EQ(At(params["FollowPath"], "controller.dynamic.k4").as<double>(), 0.85);
+
+  // Inside a whole Nav2 parameter file (other nodes first, another controller plugin listed
+  // first), --check still finds biotrack's block: k4 min(B4, D4) = 2.805 decides.
+  YAML::Node file = YAML::LoadFile(dir + "/n.yaml");
+  YAML::Node other_node;
+  other_node["ros__parameters"]["use_sim_time"] = true;
+  YAML::Node multi;
+  multi["bt_navigator"] = other_node;
+  YAML::Node server = file["controller_server"]["ros__parameters"];
+  server["controller_plugins"] = std::vector<std::string>{"Other", "FollowPath"};
+  server["Other"]["plugin"] = "dwb_core::DWBLocalPlanner";
+  server["Other"]["max_vel_x"] = 0.5;
+  multi["controller_server"] = file["controller_server"];
+  YAML::Emitter out;
+  out << multi;
+  WriteFileAtomically(dir + "/nav2_full.yaml", out.c_str());
+  EXPECT_EQ(
+      RunBiotrack("export --check " + dir + "/nav2_full.yaml --disturbance-bound 2.8,0").exit_code,
+      0);
+  EXPECT_EQ(
+      RunBiotrack("export --check " + dir + "/nav2_full.yaml --disturbance-bound 2.81,0").exit_code,
+      2);
 }
 
 TEST(Export, JsonCarriesTheSameNumbers) {

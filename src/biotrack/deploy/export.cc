@@ -519,39 +519,71 @@ DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
     Fail(file, 0, "expected a ROS 2 parameter file (NODE: ros__parameters: ...), found no map");
   DeploymentFile d;
   d.format = ExportFormat::kRos2;
+  // Every NODE: ros__parameters: at the top or one namespace down. A file with several nodes
+  // (a whole Nav2 parameter file) is searched for the one that holds a biotrack controller:
+  // `controller` directly, or a Nav2 plugin block of biotrack's type; else the first node.
   // Read through const nodes only: yaml-cpp's non-const operator[] inserts missing keys.
+  struct Candidate {
+    std::string ns, node;
+    YAML::Node params;
+  };
+  std::vector<Candidate> candidates;
   const YAML::Node& croot = root;
-  YAML::Node params;
-  bool found = false;
-  auto find_node = [&](const YAML::Node& level, std::string* name) {
+  auto collect = [&](const YAML::Node& level, const std::string& ns) {
     for (auto it = level.begin(); it != level.end(); ++it) {
       const YAML::Node value = it->second;
-      if (value.IsMap() && value["ros__parameters"]) {
-        *name = it->first.as<std::string>();
-        params = value["ros__parameters"];
-        return true;
-      }
+      if (!value.IsMap()) continue;
+      const YAML::Node p = value["ros__parameters"];
+      if (p && p.IsMap()) candidates.push_back({ns, it->first.as<std::string>(), p});
     }
-    return false;
   };
-  found = find_node(croot, &d.node);
-  for (auto it = croot.begin(); it != croot.end() && !found; ++it)
-    if (it->second.IsMap() && find_node(it->second, &d.node))
-      d.ros_namespace = it->first.as<std::string>(), found = true;
-  if (!found || !params.IsMap())
+  collect(croot, "");
+  for (auto it = croot.begin(); it != croot.end(); ++it)
+    if (it->second.IsMap()) collect(it->second, it->first.as<std::string>());
+  if (candidates.empty())
     Fail(file, 0,
          "expected NODE: ros__parameters: (optionally under a namespace), found no "
          "ros__parameters map");
+  auto holds_biotrack = [](const YAML::Node& p) {
+    if (p["controller"]) return true;
+    for (auto it = p.begin(); it != p.end(); ++it) {
+      const YAML::Node v = it->second;
+      if (v.IsMap() && v["plugin"] && v["plugin"].IsScalar() &&
+          v["plugin"].Scalar() == kNav2PluginType)
+        return true;
+    }
+    return false;
+  };
+  const Candidate* chosen = &candidates.front();
+  for (const auto& c : candidates)
+    if (holds_biotrack(c.params)) {
+      chosen = &c;
+      break;
+    }
+  d.node = chosen->node;
+  d.ros_namespace = chosen->ns;
+  const YAML::Node params = chosen->params;
   ParamValue tree = FromYaml(params);
   if (const ParamValue* plugins = tree.Find("controller_plugins")) {
-    // A Nav2 controller_server: the gains sit in the first plugin's block.
+    // A Nav2 controller_server: the gains sit in the block of the plugin of biotrack's type
+    // (else the first plugin named in controller_plugins).
     d.nav2 = true;
+    const std::string where = d.node + ".ros__parameters.";
     if (plugins->type != Type::kStringList || plugins->strings.empty())
-      Fail(file, 0, "ros__parameters.controller_plugins: expected a list of plugin names");
-    const ParamValue* plugin = tree.Find(plugins->strings[0]);
+      Fail(file, 0, where + "controller_plugins: expected a list of plugin names");
+    const ParamValue* plugin = nullptr;
+    for (const auto& name : plugins->strings) {
+      const ParamValue* p = tree.Find(name);
+      const ParamValue* type = p ? p->Find("plugin") : nullptr;
+      if (type && type->type == Type::kString && type->s == kNav2PluginType) {
+        plugin = p;
+        break;
+      }
+    }
+    if (!plugin) plugin = tree.Find(plugins->strings[0]);
     if (!plugin || plugin->type != Type::kGroup)
       Fail(file, 0,
-           "ros__parameters." + plugins->strings[0] +
+           where + plugins->strings[0] +
                ": expected the plugin's parameter block named in controller_plugins");
     d.parameters = *plugin;
     auto& ch = d.parameters.children;
