@@ -530,6 +530,19 @@ def main():
             rows.append(("message", summary["message"]))
         rows += flatten("", {k: summary[k] for k in ("metrics", "rmse", "filter_switches", "solver") if k in summary}, [])
         rep.tables.append(("Run summary (summary.json)", rows))
+    for name in ("config.resolved.yaml", "tuned.yaml"):
+        if f(name):
+            try:
+                import yaml  # python3-yaml; the table is skipped without it
+
+                with open(f(name)) as fh:
+                    config = yaml.safe_load(fh) or {}
+                rows = flatten("", {k: config[k] for k in ("robot", "controller", "disturbance", "simulation",
+                                                            "estimation") if k in config}, [])
+                rep.tables.append(("Config (%s)" % name, rows))
+            except Exception as e:  # a figure report without the config table is still useful
+                rep.notes.append("%s not shown: %s" % (name, e))
+            break
     tuning = read_json(f("tuning.json")) if f("tuning.json") else None
     if f("history.csv"):
         kinds.append("tune")
