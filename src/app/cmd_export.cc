@@ -141,18 +141,21 @@ void RegisterExport(CLI::App& root, std::vector<Command>* commands) {
       "  biotrack export --check tracker.yaml --disturbance-bound 0.5,0.5\n"
       "--out is the file to write (default runs/export-<timestamp>/<node>.<ext>).\n"
       "Exit codes: 0 ok, 1 bad input or unreadable file, 2 a condition failed (--check).");
-  commands->push_back({sub, [args, sub]() {
-                         if (!args->check.empty()) {
-                           if (!args->config.empty() || !args->format.empty())
-                             throw InputError("export --check FILE takes no CONFIG or --format");
-                           return RunCheck(*args);
-                         }
-                         if (sub->count("--disturbance-bound"))
-                           throw InputError("--disturbance-bound: applies to --check only");
-                         if (args->format.empty())
-                           throw InputError("export: expected --format ros2 | json | header");
-                         return RunExport(*args);
-                       }});
+  commands->push_back(
+      {sub, [args, sub]() {
+         if (!args->check.empty()) {
+           if (!args->config.empty() || !args->format.empty())
+             throw InputError("export --check FILE takes no CONFIG or --format");
+           return RunCheck(*args);
+         }
+         if (sub->count("--disturbance-bound"))
+           throw InputError("--disturbance-bound: applies to --check only");
+         if (args->config.empty())
+           throw InputError("export: expected CONFIG --format ros2|json|header, or --check FILE");
+         if (args->format.empty())
+           throw InputError("export: expected --format ros2 | json | header");
+         return RunExport(*args);
+       }});
 }
 
 }  // namespace biotrack::app

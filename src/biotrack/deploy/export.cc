@@ -542,8 +542,11 @@ DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
     if (it->second.IsMap()) collect(it->second, it->first.as<std::string>());
   if (candidates.empty())
     Fail(file, 0,
-         "expected NODE: ros__parameters: (optionally under a namespace), found no "
-         "ros__parameters map");
+         std::string("expected NODE: ros__parameters: (optionally under a namespace), found no "
+                     "ros__parameters map") +
+             (croot["controller"] ? " (this looks like a simulation config: export it first, "
+                                    "or use biotrack verify)"
+                                  : ""));
   auto holds_biotrack = [](const YAML::Node& p) {
     if (p["controller"]) return true;
     for (auto it = p.begin(); it != p.end(); ++it) {
