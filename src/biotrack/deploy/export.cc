@@ -3,10 +3,12 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <regex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
@@ -732,6 +734,9 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
   std::smatch m;
   while (std::getline(in, l)) {
     ++line;
+    // libstdc++'s regex recurses per character: refuse lines no export writes.
+    if (l.size() > 20000)
+      Fail(file, line, "a line of " + std::to_string(l.size()) + " characters; expected a field");
     if (std::regex_match(l, m, node_line)) {
       d.node = m[1];
       d.ros_namespace = m[3];
@@ -929,14 +934,25 @@ std::string ExportExtension(ExportFormat format) {
 DeploymentFile ParseDeployment(const std::string& text, const std::string& file) {
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos) Fail(file, 0, "empty file; expected a deployment file");
-  if (text[first] == '{') return ParseJsonDeployment(text, file);
-  if (text.find("#pragma once") != std::string::npos ||
-      text.find("struct Parameters {") != std::string::npos)
-    return ParseHeader(text, file);
-  return ParseRos2(text, file);
+  try {
+    if (text[first] == '{') return ParseJsonDeployment(text, file);
+    if (text.find("#pragma once") != std::string::npos ||
+        text.find("struct Parameters {") != std::string::npos)
+      return ParseHeader(text, file);
+    return ParseRos2(text, file);
+  } catch (const YAML::Exception& e) {
+    Fail(file, e.mark.is_null() ? 0 : e.mark.line + 1, "unreadable value: " + e.msg);
+  } catch (const std::logic_error& e) {  // out_of_range, invalid_argument from conversions
+    Fail(file, 0, std::string("unreadable value: ") + e.what());
+  }
 }
 
 DeploymentFile ReadDeploymentFile(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > (64u << 20))
+    Fail(path, 0,
+         std::to_string(size) + " bytes is too large for a deployment file (limit 64 MiB)");
   const std::string text = ReadFile(path);
   if (text.find('\0') != std::string::npos)
     Fail(path, 0,
