@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   std::vector<Command> commands;
   RegisterSimulate(root, &commands);
   RegisterVerify(root, &commands);
+  RegisterExport(root, &commands);
+  RegisterReport(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -355,8 +355,14 @@ LyapunovCheck CheckV1(const SimConfig& config, const KinematicLoopOptions& o,
   check.note = "v = v_r, omega = omega_r; ramp time constant " +
                FormatNumber(o.ramp_time_constant) + " s; neuron 2 input " +
                (o.neuron2_input == Neuron2Input::kE3 ? "e3" : "e2");
-  if (bio && (g.neuron1.B != g.neuron1.D || g.neuron2.B != g.neuron2.D))
-    check.note += "; B1 != D1 or B2 != D2: outside the assumptions of spec 4.2";
+  // With B != D no quadratic weighting of s1 cancels the -k1 s1 e1 cross term for both signs of
+  // e1 (the neuron's gain is B - s for e > 0 and D + s for e < 0), so V1 is not a Lyapunov
+  // function there: it is evaluated and reported, but it cannot fail a verdict.
+  const bool unequal_bounds = bio && (g.neuron1.B != g.neuron1.D || g.neuron2.B != g.neuron2.D);
+  if (unequal_bounds)
+    check.note +=
+        "; B1 != D1 or B2 != D2: outside the assumptions of spec 4.2, where V1 is not a "
+        "Lyapunov function (evaluated, not in the verdict)";
   Tally tally{&check};
   std::vector<std::pair<double, std::vector<double>>> candidates;
   for (const KinematicSample& s : SimulateKinematicLoop(config, o)) {
@@ -400,6 +406,7 @@ LyapunovCheck CheckV1(const SimConfig& config, const KinematicLoopOptions& o,
           KinematicPoint(best.x[0], e, bio ? best.x[4] : 0.0, bio ? best.x[5] : 0.0, bio, "nlopt");
     check.max_vdot = std::max(check.max_vdot, best.value.vdot);
   }
+  if (unequal_bounds) check.applicable = false;
   return check;
 }
 
