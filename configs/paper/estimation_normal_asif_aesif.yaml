@@ -1,0 +1,18 @@
+# Paper scenario S5 (Tables 1-2, spec 6.5), normal case, ASIF (velocity) + AESIF (pose): the line x = t, y = 2
+# from (0, 0, 0) (spec 6.4), sampled every 10 ms, BB + BSMC, the noise of spec 5.8 (the
+# filters assume the same covariances), the filters in the loop.
+# biotrack paper-tables runs this file over many seeds.
+reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}
+initial_state: {x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0}
+controller:
+  kinematic: {law: bioinspired, k1: 1.0, k2: 1.0, k3: 2.0, ramp_time_constant: 0.5}
+  dynamic: {law: bioinspired_smc, k4: 1.0, k5: 1.0}
+simulation: {mode: sampled, duration: 20.0, sample_time: 0.01}
+noise:
+  velocity: {process_cov: [1.5e-4, 1.0e-4], meas_cov: [1.5e-4, 1.0e-4]}
+  pose: {process_cov: [2.0e-8, 2.0e-8, 1.0e-8], meas_cov: [2.0e-8, 2.0e-8, 1.0e-8]}
+estimation:
+  velocity_filter: {type: asif}
+  pose_filter: {type: aesif}
+faults: []
+seed: 1
