@@ -1,0 +1,269 @@
+// biotrack paper-tables: the paper's Tables 1 and 2 (spec 5.10, scenario S5 of spec 6.5).
+//
+// Runs configs/paper/estimation_{normal,faulty}_{kf_ukf,asif_aesif}.yaml over N seeds (seed
+// s, s+1, ..., s+N-1 with s the configs' seed or --seed; the same seeds for all four, so
+// `biotrack simulate CONFIG --seed K` replays any one run), and prints the RMSE per state
+// (mean, standard deviation, range over the seeds) beside the paper's values, with the reason
+// spec 5.8-5.9 gives where a row cannot match. Nothing here is tuned to the paper's numbers.
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/sim/simulator.h"
+#include "common.h"
+
+namespace biotrack::app {
+
+namespace {
+
+struct PaperTablesArgs {
+  int seeds = 20;
+  int threads = 0;
+  std::string configs = "configs/paper";
+  CommonOptions common;
+};
+
+constexpr const char* kStates[5] = {"v", "omega", "x", "y", "theta"};
+
+struct Column {
+  const char* key;  ///< kf_ukf | asif_aesif
+  const char* label;
+  double paper[5];       ///< spec 5.10, in kStates order
+  const char* notes[5];  ///< why a row can or cannot match (spec 5.8-5.9)
+};
+
+struct Table {
+  const char* key;  ///< table1_normal | table2_faulty
+  const char* title;
+  const char* file_case;  ///< normal | faulty
+  Column columns[2];
+};
+
+// The paper's values (spec 5.10) and what spec 5.8-5.9 says about each row.
+const Table kTables[2] = {
+    {"table1_normal",
+     "Table 1 (normal case)",
+     "normal",
+     {{"kf_ukf",
+       "KF + UKF",
+       {9.7e-3, 2.5e-3, 1.3e-4, 1.3e-4, 8.5e-4},
+       {"N_v = 1.5e-4 gives sqrt(P) = 9.6e-3 (5.8)", "needs N_w ~ 1e-5; OCR reads 1e-4 (5.8)", "",
+        "", "needs N_theta ~ 1e-6; OCR reads 1e-8 (5.8)"}},
+      {"asif_aesif",
+       "ASIF + AESIF",
+       {9.7e-3, 2.5e-3, 1.3e-4, 1.3e-4, 8.5e-4},
+       {"= KF when unswitched (5.3)", "needs N_w ~ 1e-5; OCR reads 1e-4 (5.8)", "", "",
+        "needs N_theta ~ 1e-6; OCR reads 1e-8 (5.8)"}}}},
+    {"table2_faulty",
+     "Table 2 (faults: pose model at 4 s, velocity model at 12 s)",
+     "faulty",
+     {{"kf_ukf",
+       "KF + UKF",
+       {1.1e-1, 1.6e-2, 1.1e-2, 6.0e-3, 2.1e-4},
+       {"F = 1.5 reading reproduces it (5.9, C13)", "", "neither fault reading fits (5.9)",
+        "neither fault reading fits (5.9)", "fits no theta variance (5.8)"}},
+      {"asif_aesif",
+       "ASIF + AESIF",
+       {1.1e-2, 1.1e-2, 1.4e-4, 1.2e-4, 2.0e-4},
+       {"~ measurement sigma 1.2e-2 (5.10)", "~ measurement sigma 1e-2 (5.10)",
+        "~ measurement sigma 1.4e-4 (5.10)", "~ measurement sigma 1.4e-4 (5.10)",
+        "fits no theta variance (5.8)"}}}},
+};
+
+struct RunOutcome {
+  bool ok = false;
+  std::string status, message;
+  double rmse[5] = {0, 0, 0, 0, 0};
+  long velocity_switches = 0, pose_switches = 0;
+};
+
+struct Stats {
+  double mean = 0, sd = 0, min = 0, max = 0;
+  long n = 0;
+};
+
+Stats Summarize(const std::vector<double>& x) {
+  Stats s;
+  s.n = static_cast<long>(x.size());
+  if (x.empty()) return s;
+  s.min = *std::min_element(x.begin(), x.end());
+  s.max = *std::max_element(x.begin(), x.end());
+  for (double v : x) s.mean += v;
+  s.mean /= static_cast<double>(x.size());
+  if (x.size() > 1) {
+    double ss = 0;
+    for (double v : x) ss += (v - s.mean) * (v - s.mean);
+    s.sd = std::sqrt(ss / static_cast<double>(x.size() - 1));
+  }
+  return s;
+}
+
+int Run(const PaperTablesArgs& args) {
+  if (args.seeds < 1) throw InputError("--seeds " + std::to_string(args.seeds) + ": must be >= 1");
+  // The four configs, loaded with the --set overrides and --seed.
+  std::vector<std::string> paths;
+  std::vector<SimConfig> configs;
+  for (const Table& t : kTables)
+    for (const Column& c : t.columns) {
+      const std::string path = args.configs + "/estimation_" + t.file_case + "_" + c.key + ".yaml";
+      if (!std::filesystem::exists(path))
+        throw InputError(path +
+                         ": not found (expected the paper's estimation configs in --configs " +
+                         args.configs + "; run from the source tree or pass --configs)");
+      paths.push_back(path);
+      configs.push_back(LoadConfigWithOptions(path, args.common));
+    }
+  const std::uint64_t base_seed = configs.front().seed;
+  std::vector<std::uint64_t> seeds;
+  for (int i = 0; i < args.seeds; ++i) seeds.push_back(base_seed + static_cast<std::uint64_t>(i));
+
+  // Jobs (config, seed) on a few threads, one Simulator each.
+  const size_t jobs = configs.size() * seeds.size();
+  std::vector<RunOutcome> outcomes(jobs);
+  std::atomic<size_t> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned threads = static_cast<unsigned>(
+      std::min<size_t>(args.threads > 0 ? args.threads : std::min(hw, 2u), jobs));
+  auto worker = [&] {
+    Simulator sim;
+    for (size_t j = next++; j < jobs; j = next++) {
+      try {
+        SimConfig c = configs[j / seeds.size()];
+        c.seed = seeds[j % seeds.size()];
+        const SimulationResult r = sim.Run(c, RunOptions{false});
+        RunOutcome& o = outcomes[j];
+        o.ok = r.ok();
+        o.status = r.status;
+        o.message = r.message;
+        const double v[5] = {r.rmse.v, r.rmse.omega, r.rmse.x, r.rmse.y, r.rmse.theta};
+        std::copy(v, v + 5, o.rmse);
+        o.velocity_switches = r.velocity_switches;
+        o.pose_switches = r.pose_switches;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = jobs;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned i = 0; i < threads; ++i) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+
+  using nlohmann::json;
+  json out;
+  out["seeds"] = seeds;
+  out["spread"] = "sd is the sample standard deviation over the seeds; min and max their range";
+  long failed_total = 0;
+  size_t config_index = 0;
+  for (const Table& t : kTables) {
+    const bool quiet = args.common.quiet();
+    if (!quiet) {
+      std::printf("\n%s: RMSE (eq. 78) over %d seeds, mean +- sd [min, max]\n", t.title,
+                  args.seeds);
+      std::printf("%-6s | %-40s %-8s %-6s | %-40s %-8s %-6s\n", "state", t.columns[0].label,
+                  "paper", "ratio", t.columns[1].label, "paper", "ratio");
+    }
+    Stats stats[2][5];
+    for (int ci = 0; ci < 2; ++ci, ++config_index) {
+      const Column& col = t.columns[ci];
+      json& jc = out[t.key][col.key];
+      jc["config"] = paths[config_index];
+      std::vector<double> values[5];
+      std::vector<double> vs, ps;
+      long failed = 0;
+      for (size_t s = 0; s < seeds.size(); ++s) {
+        const RunOutcome& o = outcomes[config_index * seeds.size() + s];
+        if (!o.ok) {
+          ++failed;
+          jc["failures"].push_back(
+              {{"seed", seeds[s]}, {"status", o.status}, {"message", o.message}});
+          continue;
+        }
+        for (int i = 0; i < 5; ++i) values[i].push_back(o.rmse[i]);
+        vs.push_back(static_cast<double>(o.velocity_switches));
+        ps.push_back(static_cast<double>(o.pose_switches));
+      }
+      failed_total += failed;
+      jc["failed"] = failed;
+      for (int i = 0; i < 5; ++i) {
+        stats[ci][i] = Summarize(values[i]);
+        const Stats& st = stats[ci][i];
+        jc["rmse"][kStates[i]] = {
+            {"mean", st.mean},       {"sd", st.sd},
+            {"min", st.min},         {"max", st.max},
+            {"paper", col.paper[i]}, {"ratio_to_paper", st.mean / col.paper[i]},
+            {"note", col.notes[i]},  {"values", values[i]}};
+      }
+      const Stats sv = Summarize(vs), sp = Summarize(ps);
+      jc["switches_per_run"] = {{"velocity", {{"mean", sv.mean}, {"sd", sv.sd}}},
+                                {"pose", {{"mean", sp.mean}, {"sd", sp.sd}}}};
+    }
+    if (quiet) continue;
+    for (int i = 0; i < 5; ++i) {
+      char cell[2][64];
+      for (int ci = 0; ci < 2; ++ci) {
+        const Stats& st = stats[ci][i];
+        std::snprintf(cell[ci], sizeof cell[ci], "%.3g +- %.2g [%.3g, %.3g]", st.mean, st.sd,
+                      st.min, st.max);
+      }
+      std::printf("%-6s | %-40s %-8.2g %-6.2f | %-40s %-8.2g %-6.2f\n", kStates[i], cell[0],
+                  t.columns[0].paper[i], stats[0][i].mean / t.columns[0].paper[i], cell[1],
+                  t.columns[1].paper[i], stats[1][i].mean / t.columns[1].paper[i]);
+    }
+    std::printf("notes (spec section):\n");
+    for (int ci = 0; ci < 2; ++ci)
+      for (int i = 0; i < 5; ++i)
+        if (*t.columns[ci].notes[i])
+          std::printf("  %-12s %-6s %s\n", t.columns[ci].label, kStates[i], t.columns[ci].notes[i]);
+  }
+  const std::string dir = args.common.OutDir("paper-tables");
+  WriteFileAtomically(dir + "/tables.json", out.dump(2) + "\n");
+  if (!args.common.quiet()) {
+    if (failed_total)
+      std::printf("%ld runs failed (see tables.json \"failures\"); they are left out\n",
+                  failed_total);
+    std::printf("wrote %s/tables.json\n", dir.c_str());
+  }
+  return failed_total ? kExitNumericalFailure : kExitOk;
+}
+
+}  // namespace
+
+void RegisterPaperTables(CLI::App& root, std::vector<Command>* commands) {
+  auto args = std::make_shared<PaperTablesArgs>();
+  CLI::App* sub = root.add_subcommand(
+      "paper-tables",
+      "Reproduce the paper's Tables 1 and 2 (estimation RMSE, normal and faulty, KF+UKF vs "
+      "ASIF+AESIF): runs the four configs/paper/estimation_*.yaml over --seeds seeds and prints "
+      "mean and spread beside the paper's values; writes tables.json into --out.");
+  sub->add_option("--seeds", args->seeds, "Number of Monte Carlo seeds per config (default 20)");
+  sub->add_option("--threads", args->threads, "Worker threads (default: min(2, cores))");
+  sub->add_option("--configs", args->configs,
+                  "Folder holding estimation_{normal,faulty}_{kf_ukf,asif_aesif}.yaml "
+                  "(default configs/paper)");
+  AddCommonOptions(sub, &args->common);
+  sub->footer(
+      "Example:\n  biotrack paper-tables --seeds 20 --out runs/tables\n"
+      "  biotrack paper-tables --seeds 100 --set simulation.duration=40\n"
+      "--set and --seed apply to all four configs; run k uses seed (config seed or --seed) + k.\n"
+      "Exit codes: 0 ok, 1 bad input, 3 a run diverged or its integrator failed.");
+  commands->push_back({sub, [args]() { return Run(*args); }});
+}
+
+}  // namespace biotrack::app
