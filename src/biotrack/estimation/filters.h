@@ -26,8 +26,8 @@
 //        is the KF bit for bit.
 //
 // Every covariance update is the Joseph form P = (I - K) P^- (I - K)^T + K N K^T, valid for
-// any gain, then symmetrised; gains come from Cholesky solves, never inverses. Fixed-size
-// Eigen types: nothing is allocated per step.
+// any gain, then symmetrised; gains come from Cholesky solves (small unrolled loops), never
+// inverses. Fixed-size Eigen types: nothing is allocated per step.
 //
 // delta_fix (spec 5.3 [A]): delta_fix,i = c sqrt(N_ii) / K_ss,i, where K_ss,i = P_i / (P_i + N_ii)
 // is the steady-state gain of the scalar random-walk KF with W_ii, N_ii and
@@ -37,10 +37,10 @@
 #include <cmath>
 #include <memory>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "biotrack/core/error.h"
 #include "biotrack/core/math.h"
 
 namespace biotrack {
@@ -75,6 +75,48 @@ Eigen::Matrix<double, N, 1> DefaultFixedBoundary(const Eigen::Matrix<double, N, 
     d[i] = k > 0 ? c * std::sqrt(Nm(i, i)) / k : kInf;
   }
   return d;
+}
+
+/// Cholesky factor L (A = L L^T, lower) of a small symmetric matrix; false if A is not
+/// positive definite. Plain loops: for 2x2 and 3x3 Eigen's blocked solvers cost more than the
+/// arithmetic.
+template <int N>
+bool SmallCholesky(const Eigen::Matrix<double, N, N>& A, Eigen::Matrix<double, N, N>* L) {
+  L->setZero();
+  for (int j = 0; j < N; ++j) {
+    double d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= (*L)(j, k) * (*L)(j, k);
+    if (!(d > 0.0)) return false;
+    const double ljj = std::sqrt(d);
+    (*L)(j, j) = ljj;
+    for (int i = j + 1; i < N; ++i) {
+      double v = A(i, j);
+      for (int k = 0; k < j; ++k) v -= (*L)(i, k) * (*L)(j, k);
+      (*L)(i, j) = v / ljj;
+    }
+  }
+  return true;
+}
+
+/// X = A^-1 B from the Cholesky factor L of A (forward, then back substitution per column).
+template <int N>
+Eigen::Matrix<double, N, N> CholeskySolve(const Eigen::Matrix<double, N, N>& L,
+                                          const Eigen::Matrix<double, N, N>& B) {
+  Eigen::Matrix<double, N, N> X;
+  for (int c = 0; c < N; ++c) {
+    double y[N];
+    for (int i = 0; i < N; ++i) {
+      double v = B(i, c);
+      for (int k = 0; k < i; ++k) v -= L(i, k) * y[k];
+      y[i] = v / L(i, i);
+    }
+    for (int i = N - 1; i >= 0; --i) {
+      double v = y[i];
+      for (int k = i + 1; k < N; ++k) v -= L(k, i) * X(k, c);
+      X(i, c) = v / L(i, i);
+    }
+  }
+  return X;
 }
 
 /// The interface every filter implements.
@@ -132,8 +174,12 @@ class FilterBase : public Filter<Model::kDim> {
     return r;
   }
   /// K = P^- S^-1 from S K^T = P^- (S and P^- symmetric), S = P^- + N.
+  /// S is positive definite whenever N is (P^- is PSD), which the config loader checks.
   static Matrix KalmanGain(const Matrix& P_prior, const Matrix& S) {
-    return S.llt().solve(P_prior).transpose();
+    Matrix L;
+    const bool ok = SmallCholesky<kN>(S, &L);
+    BIOTRACK_CHECK(ok);
+    return CholeskySolve<kN>(L, P_prior).transpose();
   }
   /// K = diag(min(|z~| / delta, 1)) (spec 5.2).
   static Matrix SlidingGain(const Vector& innovation, const Vector& delta) {
@@ -196,10 +242,10 @@ class AdaptiveSlidingInnovationFilter final : public FilterBase<Model> {
     const Matrix S = P_prior + this->params_.meas_cov;
     // delta_tv,i = [S (S - N)^-1]_ii |z~_i| = [P^-^-1 S]_ii |z~_i| (S, P^- symmetric). A P^- that
     // is not positive definite means a zero KF gain, for which any innovation is a fault.
-    const Eigen::LLT<Matrix> llt_prior(P_prior);
-    bool fault = llt_prior.info() != Eigen::Success;
+    Matrix L;
+    bool fault = !SmallCholesky<Base::kN>(P_prior, &L);
     if (!fault) {
-      const Matrix A = llt_prior.solve(S);
+      const Matrix A = CholeskySolve<Base::kN>(L, S);
       for (int i = 0; i < Base::kN; ++i)
         if (A(i, i) * std::abs(r[i]) > this->params_.fixed_boundary[i]) fault = true;
     }
@@ -263,8 +309,8 @@ class UnscentedKalmanFilter final : public FilterBase<Model> {
   /// Lower Cholesky factor; for a matrix rounding has made indefinite, the symmetric square
   /// root with negative eigenvalues clipped to zero.
   static Matrix SquareRoot(const Matrix& M) {
-    const Eigen::LLT<Matrix> llt(M);
-    if (llt.info() == Eigen::Success) return llt.matrixL();
+    Matrix L;
+    if (SmallCholesky<kN>(M, &L)) return L;
     const Eigen::SelfAdjointEigenSolver<Matrix> es(M);
     return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
            es.eigenvectors().transpose();
