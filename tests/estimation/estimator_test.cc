@@ -1,0 +1,97 @@
+// MakeStateEstimator: the order of spec 6 (velocity filter with tau_{k-1}, then the pose filter
+// with the velocity estimate of sample k-1), the covariances a filter assumes, and the checks
+// the factory makes.
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "biotrack/config/config.h"
+#include "biotrack/core/error.h"
+#include "biotrack/estimation/estimator.h"
+
+namespace biotrack {
+namespace {
+
+TEST(StateEstimator, PosePredictionUsesTheVelocityEstimateOfThePreviousSample) {
+  // The pose filter trusts its model almost completely (W = 1e-14, N = 1): its gain is about
+  // P / N ~ 1e-13, so the estimate is the prediction to ~1e-13 m. The velocity filter is off,
+  // so v_hat_k is the measurement z_v,k: 2 at k = 0 and 5 at k = 1.
+  SimConfig c;
+  c.simulation.mode = SimulationConfig::Mode::kSampled;
+  c.estimation.enabled = true;
+  c.estimation.velocity_filter.type = FilterConfig::Type::kNone;
+  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
+  c.estimation.pose_filter.process_cov = Eigen::Matrix3d::Identity() * 1e-14;
+  c.estimation.pose_filter.meas_cov = Eigen::Matrix3d::Identity();
+  const auto est = MakeStateEstimator(c, StateVector{});
+  const WheelTorques<double> tau{0.0, 0.0};
+  const StateVector s0 = est->Update(0.0, StateVector{2.0, 0.0, 0.0, 0.0, 0.0}, tau, nullptr);
+  // k = 0 predicts with zero inputs (estimator.h): the pose stays at the initial state.
+  EXPECT_NEAR(s0.x, 0.0, 1e-12);
+  EXPECT_EQ(s0.v, 2.0);  // type none passes the measurement through
+  const StateVector s1 = est->Update(0.01, StateVector{5.0, 0.0, 0.0, 0.0, 0.0}, tau, nullptr);
+  // x_1 = x_0 + v_hat_0 dt = 2 * 0.01 (the current estimate, 5, would give 0.05).
+  EXPECT_NEAR(s1.x, 0.02, 1e-12);
+}
+
+TEST(StateEstimator, AFilterAssumesItsOwnCovariancesWhenGiven) {
+  // A KF that assumes N' = 4 N (mis-specified) reaches the Riccati steady state of what it
+  // assumes, not of the truth: P = P- N' / (P- + N') with P- = (W + sqrt(W^2 + 4 W N')) / 2.
+  NoiseModelConfig truth;
+  truth.process_cov = Eigen::Vector2d(1e-4, 1e-4).asDiagonal();
+  truth.meas_cov = Eigen::Vector2d(1e-4, 1e-4).asDiagonal();
+  FilterConfig f;
+  f.type = FilterConfig::Type::kKf;
+  f.meas_cov = Eigen::Vector2d(4e-4, 4e-4).asDiagonal();
+  const auto kf = MakeVelocityFilter(f, truth, RobotParams{}, 0.01, {}, Eigen::Vector2d::Zero());
+  for (int k = 0; k < 2000; ++k) {
+    kf->Predict(Eigen::Vector2d::Zero(), 0.01 * k);
+    kf->Update(Eigen::Vector2d::Zero());
+  }
+  const double w = 1e-4, n = 4e-4;
+  const double prior = 0.5 * (w + std::sqrt(w * w + 4 * w * n));
+  const double expected = prior * n / (prior + n);
+  // Converged to rounding after 2000 steps (geometric rate (1 - K)^2).
+  EXPECT_NEAR(kf->covariance()(0, 0), expected, 1e-12 * expected);
+  EXPECT_NEAR(kf->covariance()(1, 1), expected, 1e-12 * expected);
+}
+
+TEST(StateEstimator, FaultsReachOnlyTheirModel) {
+  // A velocity fault changes the velocity filter's prediction and leaves the pose filter's.
+  std::vector<FaultConfig> faults(1);
+  faults[0].at = 0.0;
+  faults[0].model = FaultConfig::Model::kVelocity;
+  faults[0].factors = {1.5, 1.5};
+  NoiseConfig noise;
+  FilterConfig vf, pf;
+  vf.type = FilterConfig::Type::kKf;
+  pf.type = FilterConfig::Type::kEkf;
+  const Eigen::Vector2d q0(1.0, 0.5);
+  const Eigen::Vector3d p0(1.0, 2.0, 0.3);
+  auto v_ok = MakeVelocityFilter(vf, noise.velocity, RobotParams{}, 0.01, {}, q0);
+  auto v_bad = MakeVelocityFilter(vf, noise.velocity, RobotParams{}, 0.01, faults, q0);
+  auto p_ok = MakePoseFilter(pf, noise.pose, 0.01, {}, p0);
+  auto p_bad = MakePoseFilter(pf, noise.pose, 0.01, faults, p0);
+  for (auto* f : {v_ok.get(), v_bad.get()}) f->Predict(Eigen::Vector2d::Zero(), 0.0);
+  for (auto* f : {p_ok.get(), p_bad.get()}) f->Predict(Eigen::Vector2d(1.0, 0.1), 0.0);
+  EXPECT_TRUE(v_bad->state().isApprox(1.5 * q0, 1e-15));
+  EXPECT_TRUE(v_ok->state() == q0);
+  EXPECT_TRUE(p_bad->state() == p_ok->state());
+}
+
+TEST(StateEstimator, RejectsAUkfWithoutSpread) {
+  // alpha^2 (n + kappa) must be > 0: kappa = -3 with n = 3 collapses every sigma point.
+  NoiseConfig noise;
+  FilterConfig pf;
+  pf.type = FilterConfig::Type::kUkf;
+  pf.ukf_kappa = -3.0;
+  EXPECT_THROW(MakePoseFilter(pf, noise.pose, 0.01, {}, Eigen::Vector3d::Zero()), InputError);
+  pf.ukf_kappa = 0.0;
+  EXPECT_NE(MakePoseFilter(pf, noise.pose, 0.01, {}, Eigen::Vector3d::Zero()), nullptr);
+  pf.type = FilterConfig::Type::kNone;
+  EXPECT_EQ(MakePoseFilter(pf, noise.pose, 0.01, {}, Eigen::Vector3d::Zero()), nullptr);
+}
+
+}  // namespace
+}  // namespace biotrack
