@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   std::vector<Command> commands;
   RegisterSimulate(root, &commands);
   RegisterPaperTables(root, &commands);
+  RegisterVerify(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
