@@ -41,6 +41,7 @@ struct Command {
 };
 
 void RegisterSimulate(CLI::App& root, std::vector<Command>* commands);
+void RegisterPaperTables(CLI::App& root, std::vector<Command>* commands);
 void RegisterVerify(CLI::App& root, std::vector<Command>* commands);
 void RegisterExport(CLI::App& root, std::vector<Command>* commands);
 void RegisterReport(CLI::App& root, std::vector<Command>* commands);
