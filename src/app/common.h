@@ -41,5 +41,6 @@ struct Command {
 };
 
 void RegisterSimulate(CLI::App& root, std::vector<Command>* commands);
+void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace biotrack::app

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   root.footer("Run 'biotrack <subcommand> --help' for a subcommand's options.");
   std::vector<Command> commands;
   RegisterSimulate(root, &commands);
+  RegisterFitNoise(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,144 @@
+#pragma once
+// Internal to the noise fitting (noise_fit.cc, noise_als.cc): the KF/EKF recursion of spec 5.1
+// and 5.4 written once, templated on the scalar so ceres::Jet differentiates it, and on the
+// state dimension D (2: velocity model, 3: pose model; see noise_fit.h for the models).
+//
+// Per sample k = 1..n-1, from the posterior (x, P) at k-1:
+//   predict   x- = f(x, u_k),  P- = F P F' + W          (velocity: f = x + Gamma tau_k, F = I)
+//   innovate  e = z_k - x- (theta wrapped),  S = P- + N = L L'
+//   update    B = L^-1 P-,  a = L^-1 e,  x = x- + B' a,  P = P- - B' B     (K = P- S^-1 = B' L^-T)
+//   -log L   += (2 sum log L_ii + a'a + D log 2 pi) / 2
+// started at x = z_0, P = N. No allocation inside the loop.
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "biotrack/core/math.h"
+
+namespace biotrack::noise_internal {
+
+/// The log in the form the recursion reads: row-major arrays.
+struct FilterData {
+  bool pose = false;
+  int n = 0;
+  double dt = 0.0;
+  std::vector<double> z;  ///< n x D measurements
+  std::vector<double>
+      u;  ///< n x 2: velocity Gamma tau_k (the increments), pose (v_k dt, omega_k dt)
+};
+
+template <typename T, int D>
+using Mat = Eigen::Matrix<T, D, D>;
+template <typename T, int D>
+using Vec = Eigen::Matrix<T, D, 1>;
+
+/// Lower Cholesky factor of a small SPD matrix; false when not positive definite.
+template <typename T, int D>
+bool SmallCholesky(const Mat<T, D>& s, Mat<T, D>* l) {
+  l->setZero();
+  for (int j = 0; j < D; ++j) {
+    T d = s(j, j);
+    for (int k = 0; k < j; ++k) d -= (*l)(j, k) * (*l)(j, k);
+    if (!(Value(d) > 0.0)) return false;
+    using std::sqrt;
+    (*l)(j, j) = sqrt(d);
+    for (int i = j + 1; i < D; ++i) {
+      T x = s(i, j);
+      for (int k = 0; k < j; ++k) x -= (*l)(i, k) * (*l)(j, k);
+      (*l)(i, j) = x / (*l)(j, j);
+    }
+  }
+  return true;
+}
+
+/// Solves L y = b in place for every column of b (L lower triangular).
+template <typename T, int D, int C>
+void ForwardSolve(const Mat<T, D>& l, Eigen::Matrix<T, D, C>* b) {
+  for (int c = 0; c < b->cols(); ++c)
+    for (int i = 0; i < D; ++i) {
+      T x = (*b)(i, c);
+      for (int k = 0; k < i; ++k) x -= l(i, k) * (*b)(k, c);
+      (*b)(i, c) = x / l(i, i);
+    }
+}
+
+/// Runs the filter; calls visit(k, e, S, P-) after each innovation (doubles or Jets). Returns
+/// -log L, or NaN when a covariance stops being positive definite.
+template <typename T, int D, typename Visitor>
+T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm, Visitor&& visit) {
+  constexpr double kLog2Pi = 1.8378770664093454836;
+  Vec<T, D> x;
+  for (int i = 0; i < D; ++i) x[i] = T(data.z[i]);
+  Mat<T, D> p = nm;
+  Mat<T, D> pm, s, l, b;
+  Vec<T, D> e, a;
+  T nll(0.0);
+  for (int k = 1; k < data.n; ++k) {
+    const double* u = &data.u[2 * k];
+    const double* z = &data.z[D * k];
+    if constexpr (D == 2) {
+      x[0] += T(u[0]);
+      x[1] += T(u[1]);
+      pm = p + w;
+    } else {
+      using std::cos;
+      using std::sin;
+      const T c = cos(x[2]), sn = sin(x[2]);
+      // F = I + g e3' with g = (-v dt sin(theta), v dt cos(theta), 0):
+      // F P F' = P + g p3' + p3 g' + P33 g g', p3 = P e3.
+      const T g0 = -u[0] * sn, g1 = u[0] * c;
+      x[0] += u[0] * c;
+      x[1] += u[0] * sn;
+      x[2] += T(u[1]);
+      const T p02 = p(0, 2), p12 = p(1, 2), p22 = p(2, 2);
+      pm = p;
+      pm(0, 0) += T(2.0) * g0 * p02 + p22 * g0 * g0;
+      pm(1, 1) += T(2.0) * g1 * p12 + p22 * g1 * g1;
+      pm(0, 1) += g0 * p12 + g1 * p02 + p22 * g0 * g1;
+      pm(1, 0) = pm(0, 1);
+      pm(0, 2) += g0 * p22;
+      pm(2, 0) = pm(0, 2);
+      pm(1, 2) += g1 * p22;
+      pm(2, 1) = pm(1, 2);
+      pm += w;
+    }
+    for (int i = 0; i < D; ++i) e[i] = T(z[i]) - x[i];
+    if constexpr (D == 3) e[2] = WrapAngle(e[2]);
+    s = pm + nm;
+    if (!SmallCholesky<T, D>(s, &l)) return T(std::numeric_limits<double>::quiet_NaN());
+    visit(k, e, s, pm);
+    b = pm;
+    ForwardSolve<T, D, D>(l, &b);
+    a = e;
+    ForwardSolve<T, D, 1>(l, &a);
+    x.noalias() += b.transpose() * a;
+    p = pm;
+    p.noalias() -= b.transpose() * b;
+    using std::log;
+    T logdet(0.0);
+    for (int i = 0; i < D; ++i) logdet += log(l(i, i));
+    nll += logdet + T(0.5) * a.squaredNorm() + T(0.5 * D * kLog2Pi);
+  }
+  return nll;
+}
+
+struct NoVisit {
+  template <typename... A>
+  void operator()(A&&...) const {}
+};
+
+}  // namespace biotrack::noise_internal
+
+namespace biotrack {
+struct NoiseFitResult;
+}
+
+namespace biotrack::noise_internal {
+/// Autocovariance least squares (noise_als.cc): fills W, N, their standard errors, converged,
+/// iterations and message of `r`. w0, n0: the initial guess that sets the suboptimal gain.
+void FitAls(const FilterData& data, int dim, bool full, const Eigen::MatrixXd& w0,
+            const Eigen::MatrixXd& n0, NoiseFitResult* r);
+}  // namespace biotrack::noise_internal

@@ -1,0 +1,461 @@
+// Maximum-likelihood noise fitting through the KF/EKF recursion, standard errors, the ASIF
+// switch threshold and noise.yaml (see noise_fit.h for the models and the method).
+
+#include "biotrack/tuning/noise_fit.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include <ceres/autodiff_first_order_function.h>
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/error.h"
+#include "biotrack/tuning/noise_filter.h"
+
+namespace biotrack {
+
+using noise_internal::FilterData;
+using noise_internal::Mat;
+using noise_internal::NoVisit;
+using noise_internal::RunFilter;
+
+std::string NoiseFitOptions::Validate() const {
+  auto num = [](double x) { return FormatNumber(x); };
+  if (!(false_switch_rate > 0.0 && false_switch_rate < 0.5))
+    return "false_switch_rate = " + num(false_switch_rate) + ": must be in (0, 0.5)";
+  if (max_iterations < 1)
+    return "max_iterations = " + std::to_string(max_iterations) + ": must be >= 1";
+  const struct {
+    const char* name;
+    double value;
+  } positive[] = {{"robot.mass", robot.mass},
+                  {"robot.inertia", robot.inertia},
+                  {"robot.half_track", robot.half_track},
+                  {"robot.wheel_radius", robot.wheel_radius}};
+  for (const auto& p : positive)
+    if (!(p.value > 0.0 && std::isfinite(p.value)))
+      return std::string(p.name) + " = " + num(p.value) + ": must be finite and > 0";
+  return "";
+}
+
+namespace {
+
+FilterData MakeFilterData(const NoiseLog& log, const RobotParams& robot) {
+  FilterData d;
+  d.pose = log.model == NoiseModel::kPose;
+  d.n = log.samples();
+  d.dt = log.sample_time;
+  const int dim = log.dim();
+  d.z.resize(static_cast<size_t>(d.n) * dim);
+  d.u.resize(static_cast<size_t>(d.n) * 2);
+  const double mr = robot.mass * robot.wheel_radius;
+  const double lir = robot.half_track / (robot.inertia * robot.wheel_radius);
+  for (int k = 0; k < d.n; ++k) {
+    for (int i = 0; i < dim; ++i) d.z[dim * k + i] = log.measurements(k, i);
+    const double a = log.inputs(k, 0), b = log.inputs(k, 1);
+    if (d.pose) {
+      d.u[2 * k] = a * d.dt;
+      d.u[2 * k + 1] = b * d.dt;
+    } else {  // Gamma tau = dt [[1/(m r), 1/(m r)], [-l/(I r), l/(I r)]] (tau_l, tau_r)
+      d.u[2 * k] = d.dt * (a + b) / mr;
+      d.u[2 * k + 1] = d.dt * lir * (b - a);
+    }
+  }
+  return d;
+}
+
+// Moment estimates from the one-step differences y_k = z_k - f(z_{k-1}, u_k) = w + n_k - F n_{k-1}
+// with F ~ I: E[y y'] = W + 2N, E[y_{k+1} y_k'] = -N. Diagonal, floored to stay positive.
+void MomentGuess(const FilterData& d, int dim, Eigen::MatrixXd* w0, Eigen::MatrixXd* n0) {
+  Eigen::MatrixXd y(d.n - 1, dim);
+  for (int k = 1; k < d.n; ++k) {
+    const double* z = &d.z[dim * k];
+    const double* zp = &d.z[dim * (k - 1)];
+    const double* u = &d.u[2 * k];
+    if (!d.pose) {
+      y(k - 1, 0) = z[0] - zp[0] - u[0];
+      y(k - 1, 1) = z[1] - zp[1] - u[1];
+    } else {
+      y(k - 1, 0) = z[0] - zp[0] - u[0] * std::cos(zp[2]);
+      y(k - 1, 1) = z[1] - zp[1] - u[0] * std::sin(zp[2]);
+      y(k - 1, 2) = WrapAngle(z[2] - zp[2] - u[1]);
+    }
+  }
+  *w0 = Eigen::MatrixXd::Zero(dim, dim);
+  *n0 = Eigen::MatrixXd::Zero(dim, dim);
+  const int m = d.n - 1;
+  for (int i = 0; i < dim; ++i) {
+    const double mean = y.col(i).mean();
+    const Eigen::VectorXd c = y.col(i).array() - mean;
+    const double c0 = c.squaredNorm() / m;
+    const double c1 = c.head(m - 1).dot(c.tail(m - 1)) / (m - 1);
+    (*n0)(i, i) = std::max(-c1, 0.01 * c0);
+    (*w0)(i, i) = std::max(c0 - 2.0 * (*n0)(i, i), 0.01 * c0);
+  }
+}
+
+// Parameters: for each covariance, log variances (diagonal) or the Cholesky factor L with
+// log L_ii and L_ij / s_j below the diagonal (s_j = the initial sqrt of the variance, so every
+// parameter is dimensionless and the problem well scaled).
+template <int D, bool kFull>
+struct Param {
+  static constexpr int kPerCov = kFull ? D * (D + 1) / 2 : D;
+  static constexpr int kCount = 2 * kPerCov;
+  template <typename T>
+  static void Unpack(const T* th, const double* scale, Mat<T, D>* m) {
+    using std::exp;
+    if constexpr (!kFull) {
+      m->setZero();
+      for (int i = 0; i < D; ++i) (*m)(i, i) = exp(th[i]);
+    } else {
+      Mat<T, D> l = Mat<T, D>::Zero();
+      int idx = 0;
+      for (int i = 0; i < D; ++i)
+        for (int j = 0; j <= i; ++j, ++idx) l(i, j) = i == j ? exp(th[idx]) : th[idx] * scale[j];
+      *m = l * l.transpose();
+    }
+  }
+  static void Pack(const Eigen::MatrixXd& m, const double* scale, double* th) {
+    if constexpr (!kFull) {
+      for (int i = 0; i < D; ++i) th[i] = std::log(m(i, i));
+    } else {
+      const Eigen::MatrixXd l = m.llt().matrixL();
+      int idx = 0;
+      for (int i = 0; i < D; ++i)
+        for (int j = 0; j <= i; ++j, ++idx)
+          th[idx] = i == j ? std::log(l(i, i)) : l(i, j) / scale[j];
+    }
+  }
+};
+
+template <int D, bool kFull>
+struct NegLogLikelihood {
+  using P = Param<D, kFull>;
+  const FilterData* data = nullptr;
+  double scale_w[D] = {}, scale_n[D] = {};
+  double weight = 1.0;  ///< the cost is weight * (-log L); 1/n keeps it O(1) for the line search
+  template <typename T>
+  bool operator()(const T* th, T* cost) const {
+    Mat<T, D> w, nm;
+    P::Unpack(th, scale_w, &w);
+    P::Unpack(th + P::kPerCov, scale_n, &nm);
+    const T nll = RunFilter<T, D>(*data, w, nm, NoVisit{});
+    if (!std::isfinite(Value(nll))) return false;
+    *cost = nll * weight;
+    return true;
+  }
+};
+
+template <int D>
+Mat<double, D> Fixed(const Eigen::MatrixXd& m) {
+  return m;
+}
+
+template <int D, bool kFull>
+void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::MatrixXd& n0,
+            const NoiseFitOptions& o, NoiseFitResult* r) {
+  using P = Param<D, kFull>;
+  using F = NegLogLikelihood<D, kFull>;
+  constexpr int kP = P::kCount;
+  F f;
+  f.data = &data;
+  f.weight = 1.0 / (data.n - 1);
+  for (int i = 0; i < D; ++i) {
+    f.scale_w[i] = std::sqrt(w0(i, i));
+    f.scale_n[i] = std::sqrt(n0(i, i));
+  }
+  double th[kP];
+  P::Pack(w0, f.scale_w, th);
+  P::Pack(n0, f.scale_n, th + P::kPerCov);
+
+  ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<F, kP>(new F(f)));
+  ceres::GradientProblemSolver::Options so;
+  so.line_search_direction_type = ceres::BFGS;
+  so.max_num_iterations = o.max_iterations;
+  so.function_tolerance = 1e-13;
+  so.gradient_tolerance = 1e-11;
+  so.parameter_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(so, problem, th, &summary);
+  r->converged = summary.termination_type == ceres::CONVERGENCE;
+  r->iterations = static_cast<int>(summary.iterations.size());
+  r->message = summary.BriefReport();
+
+  Mat<double, D> w, nm;
+  P::Unpack(th, f.scale_w, &w);
+  P::Unpack(th + P::kPerCov, f.scale_n, &nm);
+  r->process_cov = w;
+  r->meas_cov = nm;
+  r->log_likelihood = -RunFilter<double, D>(data, w, nm, NoVisit{});
+  r->process_cov_stderr = Eigen::MatrixXd::Constant(D, D, std::nan(""));
+  r->meas_cov_stderr = Eigen::MatrixXd::Constant(D, D, std::nan(""));
+  if (!std::isfinite(r->log_likelihood)) {
+    r->converged = false;
+    return;
+  }
+
+  // Observed information: the Hessian of -log L by central differences of the exact gradient.
+  // The step 1e-4 (dimensionless parameters) leaves a truncation error of order 1e-8 relative.
+  F total = f;
+  total.weight = 1.0;
+  const ceres::AutoDiffFirstOrderFunction<F, kP> grad_fn(new F(total));
+  constexpr double kStep = 1e-4;
+  Eigen::Matrix<double, kP, kP> h;
+  bool ok = true;
+  for (int j = 0; j < kP && ok; ++j) {
+    double tp[kP], tm[kP], gp[kP], gm[kP], cost;
+    std::copy(th, th + kP, tp);
+    std::copy(th, th + kP, tm);
+    tp[j] += kStep;
+    tm[j] -= kStep;
+    ok = grad_fn.Evaluate(tp, &cost, gp) && grad_fn.Evaluate(tm, &cost, gm);
+    for (int i = 0; i < kP; ++i) h(i, j) = (gp[i] - gm[i]) / (2.0 * kStep);
+  }
+  if (!ok) {
+    r->message += "; no standard errors: the likelihood could not be evaluated near the optimum";
+    return;
+  }
+  h = (0.5 * (h + h.transpose())).eval();
+  const Eigen::LLT<Eigen::Matrix<double, kP, kP>> llt(h);
+  if (llt.info() != Eigen::Success) {
+    r->message += "; no standard errors: the observed information is not positive definite";
+    return;
+  }
+  const Eigen::Matrix<double, kP, kP> cov_th = llt.solve(Eigen::Matrix<double, kP, kP>::Identity());
+  // Delta method: J = d(entries of W, N) / d(theta), by forward-mode autodiff of the unpacking.
+  using Jet = ceres::Jet<double, kP>;
+  Jet tj[kP];
+  for (int i = 0; i < kP; ++i) tj[i] = Jet(th[i], i);
+  Mat<Jet, D> wj, nj;
+  P::Unpack(tj, f.scale_w, &wj);
+  P::Unpack(tj + P::kPerCov, f.scale_n, &nj);
+  for (int i = 0; i < D; ++i)
+    for (int j = 0; j < D; ++j) {
+      if (!kFull && i != j) {
+        r->process_cov_stderr(i, j) = r->meas_cov_stderr(i, j) = 0.0;
+        continue;
+      }
+      const Eigen::Matrix<double, kP, 1> jw = wj(i, j).v, jn = nj(i, j).v;
+      r->process_cov_stderr(i, j) = std::sqrt(jw.dot(cov_th * jw));
+      r->meas_cov_stderr(i, j) = std::sqrt(jn.dot(cov_th * jn));
+    }
+}
+
+// Steady-state gain of the per-channel random walk with W_ii, N_ii (spec 5.3's K_ss).
+double SteadyGain(double w, double n) {
+  const double pm = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
+  return pm / (pm + n);
+}
+
+template <int D>
+void SwitchThreshold(const FilterData& data, NoiseFitResult* r) {
+  const Mat<double, D> w = r->process_cov, nm = r->meas_cov;
+  double k_ss[D], sd[D];
+  for (int i = 0; i < D; ++i) {
+    k_ss[i] = SteadyGain(w(i, i), nm(i, i));
+    sd[i] = std::sqrt(nm(i, i));
+  }
+  std::vector<double> stat;
+  stat.reserve(data.n);
+  RunFilter<double, D>(data, w, nm, [&](int, const auto& e, const auto& s, const auto& pm) {
+    // delta_tv = S (S - N)^-1 |e| with S - N = P- (H = I).
+    const Eigen::Matrix<double, D, 1> delta = s * pm.inverse() * e.cwiseAbs();
+    double m = 0.0;
+    for (int i = 0; i < D; ++i) m = std::max(m, delta[i] * k_ss[i] / sd[i]);
+    stat.push_back(m);
+  });
+  if (stat.empty()) return;
+  std::sort(stat.begin(), stat.end());
+  const size_t count = stat.size();
+  // The switch fires when s_k > c: with c the order statistic of index count - 1 - m, at most
+  // m = floor(rate count) samples switch.
+  const size_t m = static_cast<size_t>(std::floor(r->false_switch_rate * count));
+  const size_t idx = count - 1 - std::min(m, count - 1);
+  r->switch_c = stat[idx];
+  size_t above = 0;
+  for (double s : stat) above += s > r->switch_c;
+  r->observed_switch_rate = static_cast<double>(above) / count;
+  r->fixed_boundary.resize(D);
+  for (int i = 0; i < D; ++i) r->fixed_boundary[i] = r->switch_c * sd[i] / k_ss[i];
+}
+
+template <int D>
+double LogLikelihoodD(const FilterData& data, const Eigen::MatrixXd& w, const Eigen::MatrixXd& n) {
+  return -RunFilter<double, D>(data, Fixed<D>(w), Fixed<D>(n), NoVisit{});
+}
+
+}  // namespace
+
+double NoiseLogLikelihood(const NoiseLog& log, const RobotParams& robot,
+                          const Eigen::MatrixXd& process_cov, const Eigen::MatrixXd& meas_cov) {
+  const int d = log.dim();
+  BIOTRACK_CHECK(process_cov.rows() == d && process_cov.cols() == d);
+  BIOTRACK_CHECK(meas_cov.rows() == d && meas_cov.cols() == d);
+  if (Eigen::LLT<Eigen::MatrixXd>(process_cov).info() != Eigen::Success ||
+      Eigen::LLT<Eigen::MatrixXd>(meas_cov).info() != Eigen::Success)
+    return std::nan("");
+  const FilterData data = MakeFilterData(log, robot);
+  return d == 2 ? LogLikelihoodD<2>(data, process_cov, meas_cov)
+                : LogLikelihoodD<3>(data, process_cov, meas_cov);
+}
+
+NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
+  const std::string invalid = options.Validate();
+  if (!invalid.empty()) throw InputError("fit-noise options: " + invalid);
+  const int d = log.dim();
+  BIOTRACK_CHECK(log.measurements.cols() == d && log.inputs.cols() == 2 &&
+                 log.inputs.rows() == log.measurements.rows());
+  if (log.samples() < MinimumNoiseLogSamples(log.model, options.full))
+    throw InputError("noise log: too few samples for the " +
+                     std::string(NoiseModelName(log.model)) + " model: expected at least " +
+                     std::to_string(MinimumNoiseLogSamples(log.model, options.full)) + ", found " +
+                     std::to_string(log.samples()));
+  const auto start = std::chrono::steady_clock::now();
+  NoiseFitResult r;
+  r.model = log.model;
+  r.method = options.method;
+  r.full = options.full;
+  r.samples = log.samples();
+  r.sample_time = log.sample_time;
+  r.false_switch_rate = options.false_switch_rate;
+  const FilterData data = MakeFilterData(log, options.robot);
+  Eigen::MatrixXd w0, n0;
+  MomentGuess(data, d, &w0, &n0);
+  if (options.method == NoiseFitMethod::kMle) {
+    if (d == 2)
+      options.full ? FitMle<2, true>(data, w0, n0, options, &r)
+                   : FitMle<2, false>(data, w0, n0, options, &r);
+    else
+      options.full ? FitMle<3, true>(data, w0, n0, options, &r)
+                   : FitMle<3, false>(data, w0, n0, options, &r);
+  } else {
+    noise_internal::FitAls(data, d, options.full, w0, n0, &r);
+    const bool pd = Eigen::LLT<Eigen::MatrixXd>(r.process_cov).info() == Eigen::Success &&
+                    Eigen::LLT<Eigen::MatrixXd>(r.meas_cov).info() == Eigen::Success;
+    r.log_likelihood = pd ? (d == 2 ? LogLikelihoodD<2>(data, r.process_cov, r.meas_cov)
+                                    : LogLikelihoodD<3>(data, r.process_cov, r.meas_cov))
+                          : std::nan("");
+    if (!pd) {
+      r.converged = false;
+      r.message += "; the estimate is not positive definite";
+    }
+  }
+  if (r.converged) d == 2 ? SwitchThreshold<2>(data, &r) : SwitchThreshold<3>(data, &r);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+namespace {
+std::string CovYaml(const Eigen::MatrixXd& m, bool full) {
+  std::string s = "[";
+  for (int i = 0; i < m.rows(); ++i) {
+    if (i) s += ", ";
+    if (!full) {
+      s += FormatNumber(m(i, i));
+    } else {
+      s += "[";
+      for (int j = 0; j < m.cols(); ++j) {
+        if (j) s += ", ";
+        // Written symmetric exactly (the config reader checks symmetry).
+        s += FormatNumber(i <= j ? m(i, j) : m(j, i));
+      }
+      s += "]";
+    }
+  }
+  return s + "]";
+}
+std::string ListYaml(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + FormatNumber(v[i]);
+  return s + "]";
+}
+}  // namespace
+
+std::string NoiseFitToYaml(const NoiseFitResult& r) {
+  const bool vel = r.model == NoiseModel::kVelocity;
+  std::ostringstream y;
+  y << "# biotrack fit-noise: " << (vel ? "velocity (KF)" : "pose (EKF)") << " model, method "
+    << NoiseFitMethodName(r.method) << (r.full ? ", full covariances" : ", diagonal covariances")
+    << "\n";
+  y << "model: " << NoiseModelName(r.model) << "\n";
+  y << "method: " << NoiseFitMethodName(r.method) << "\n";
+  y << "process_cov: " << CovYaml(r.process_cov, r.full) << "\n";
+  y << "meas_cov: " << CovYaml(r.meas_cov, r.full) << "\n";
+  y << "process_cov_stderr: " << CovYaml(r.process_cov_stderr, r.full) << "\n";
+  y << "meas_cov_stderr: " << CovYaml(r.meas_cov_stderr, r.full) << "\n";
+  y << "log_likelihood: " << FormatNumber(r.log_likelihood) << "\n";
+  y << "samples: " << r.samples << "\n";
+  y << "sample_time: " << FormatNumber(r.sample_time) << "\n";
+  y << "converged: " << (r.converged ? "true" : "false") << "\n";
+  y << "iterations: " << r.iterations << "\n";
+  if (!r.fixed_boundary.empty()) {
+    y << "switch:  # ASIF/AESIF fixed-boundary switch (spec 5.3) from this fault-free log\n";
+    y << "  target_false_switch_rate: " << FormatNumber(r.false_switch_rate) << "\n";
+    y << "  switch_c: " << FormatNumber(r.switch_c) << "\n";
+    y << "  fixed_boundary: " << ListYaml(r.fixed_boundary) << "\n";
+    y << "  observed_switch_rate: " << FormatNumber(r.observed_switch_rate) << "\n";
+  }
+  y << "# Paste into a simulation config:\n";
+  y << "estimation:\n";
+  y << "  " << (vel ? "velocity_filter" : "pose_filter") << ":\n";
+  y << "    type: " << (vel ? "asif" : "aesif") << "\n";
+  y << "    process_cov: " << CovYaml(r.process_cov, r.full) << "\n";
+  y << "    meas_cov: " << CovYaml(r.meas_cov, r.full) << "\n";
+  if (!r.fixed_boundary.empty()) {
+    y << "    switch_c: " << FormatNumber(r.switch_c) << "\n";
+    y << "    fixed_boundary: " << ListYaml(r.fixed_boundary) << "\n";
+  }
+  return y.str();
+}
+
+std::string NoiseFitSummary(const NoiseFitResult& r) {
+  const bool vel = r.model == NoiseModel::kVelocity;
+  static const char* const kVel[] = {"v", "omega"};
+  static const char* const kPose[] = {"x", "y", "theta"};
+  const char* const* names = vel ? kVel : kPose;
+  char buf[256];
+  std::string s;
+  std::snprintf(buf, sizeof buf,
+                "fit-noise: %s model, %d samples, dt %g s, method %s (%s), %s after %d "
+                "iterations, %.3f s\n",
+                NoiseModelName(r.model), r.samples, r.sample_time, NoiseFitMethodName(r.method),
+                r.full ? "full" : "diagonal", r.converged ? "converged" : "NOT converged",
+                r.iterations, r.seconds);
+  s += buf;
+  auto block = [&](const char* title, const Eigen::MatrixXd& m, const Eigen::MatrixXd& se) {
+    s += std::string("  ") + title + "\n";
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j <= i; ++j) {
+        if (!r.full && i != j) continue;
+        std::snprintf(buf, sizeof buf, "    %-14s %12.5g  +- %-10.3g (%.1f %%)\n",
+                      (std::string(names[i]) + (i == j ? "" : "," + std::string(names[j]))).c_str(),
+                      m(i, j), se(i, j), 100.0 * se(i, j) / std::abs(m(i, j)));
+        s += buf;
+      }
+  };
+  block("process_cov W (variance  +- standard error)", r.process_cov, r.process_cov_stderr);
+  block("meas_cov N", r.meas_cov, r.meas_cov_stderr);
+  std::snprintf(buf, sizeof buf, "  log_likelihood %.10g\n", r.log_likelihood);
+  s += buf;
+  if (!r.fixed_boundary.empty()) {
+    std::snprintf(buf, sizeof buf,
+                  "  switch threshold for a false-switch rate <= %g: switch_c = %.4g (observed "
+                  "rate %.4g), fixed_boundary = %s\n",
+                  r.false_switch_rate, r.switch_c, r.observed_switch_rate,
+                  ListYaml(r.fixed_boundary).c_str());
+    s += buf;
+  }
+  if (!r.converged) s += "  solver: " + r.message + "\n";
+  return s;
+}
+
+}  // namespace biotrack

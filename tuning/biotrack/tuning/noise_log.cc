@@ -1,0 +1,72 @@
+// Reading and validating noise logs (interfaces section 5).
+
+#include <cmath>
+#include <string>
+
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/io/csv.h"
+#include "biotrack/tuning/noise_fit.h"
+
+namespace biotrack {
+
+const char* NoiseModelName(NoiseModel m) {
+  return m == NoiseModel::kVelocity ? "velocity" : "pose";
+}
+const char* NoiseFitMethodName(NoiseFitMethod m) {
+  return m == NoiseFitMethod::kMle ? "mle" : "als";
+}
+
+std::vector<std::string> NoiseLogColumns(NoiseModel model) {
+  if (model == NoiseModel::kVelocity) return {"t", "tau_l", "tau_r", "v_meas", "omega_meas"};
+  return {"t", "v", "omega", "x_meas", "y_meas", "theta_meas"};
+}
+
+int MinimumNoiseLogSamples(NoiseModel model, bool full) {
+  const int d = model == NoiseModel::kVelocity ? 2 : 3;
+  const int fitted = full ? d * (d + 1) : 2 * d;
+  return std::max(100, 20 * fitted);
+}
+
+NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseModel model,
+                       bool full) {
+  const std::vector<std::string> cols = NoiseLogColumns(model);
+  // ParseCsv names the missing column and the line and column of a non-finite cell.
+  const CsvTable table = ParseCsv(text, file, cols);
+  const int n = static_cast<int>(table.rows());
+  const int need = MinimumNoiseLogSamples(model, full);
+  if (n < need)
+    throw InputError(file + ": too few samples for the " + std::string(NoiseModelName(model)) +
+                     " model: expected at least " + std::to_string(need) + " data rows" +
+                     (full ? " (full covariances)" : "") + ", found " + std::to_string(n));
+  NoiseLog log;
+  log.model = model;
+  log.sample_time = UniformStep(table, table.Column("t", file), file);
+  const int d = log.dim();
+  log.inputs.resize(n, 2);
+  log.measurements.resize(n, d);
+  for (int j = 0; j < 2; ++j) {
+    const std::vector<double>& c = table.Column(cols[1 + j], file);
+    for (int k = 0; k < n; ++k) log.inputs(k, j) = c[k];
+  }
+  for (int j = 0; j < d; ++j) {
+    const std::vector<double>& c = table.Column(cols[3 + j], file);
+    for (int k = 0; k < n; ++k) log.measurements(k, j) = c[k];
+  }
+  // A channel that never changes carries no noise to fit (and would make every variance 0).
+  for (int j = 0; j < d; ++j) {
+    bool varies = false;
+    for (int k = 1; k < n && !varies; ++k)
+      varies = log.measurements(k, j) != log.measurements(0, j);
+    if (!varies)
+      throw InputError(file + ": column '" + cols[3 + j] +
+                       "': expected noisy measurements, found the same value on every row");
+  }
+  return log;
+}
+
+NoiseLog ReadNoiseLog(const std::string& path, NoiseModel model, bool full) {
+  return ParseNoiseLog(ReadFile(path), path, model, full);
+}
+
+}  // namespace biotrack
