@@ -10,6 +10,7 @@
 //   -log L   += (2 sum log L_ii + a'a + D log 2 pi) / 2
 // started at x = z_0, P = N. No allocation inside the loop.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -35,9 +36,10 @@ using Mat = Eigen::Matrix<T, D, D>;
 template <typename T, int D>
 using Vec = Eigen::Matrix<T, D, 1>;
 
-/// Lower Cholesky factor of a small SPD matrix; false when not positive definite.
+/// Lower Cholesky factor of a small SPD matrix and the reciprocals of its diagonal; false when
+/// not positive definite.
 template <typename T, int D>
-bool SmallCholesky(const Mat<T, D>& s, Mat<T, D>* l) {
+bool SmallCholesky(const Mat<T, D>& s, Mat<T, D>* l, Vec<T, D>* inv_diag) {
   l->setZero();
   for (int j = 0; j < D; ++j) {
     T d = s(j, j);
@@ -45,23 +47,24 @@ bool SmallCholesky(const Mat<T, D>& s, Mat<T, D>* l) {
     if (!(Value(d) > 0.0)) return false;
     using std::sqrt;
     (*l)(j, j) = sqrt(d);
+    (*inv_diag)[j] = T(1.0) / (*l)(j, j);
     for (int i = j + 1; i < D; ++i) {
       T x = s(i, j);
       for (int k = 0; k < j; ++k) x -= (*l)(i, k) * (*l)(j, k);
-      (*l)(i, j) = x / (*l)(j, j);
+      (*l)(i, j) = x * (*inv_diag)[j];
     }
   }
   return true;
 }
 
-/// Solves L y = b in place for every column of b (L lower triangular).
+/// Solves L y = b in place for every column of b (L lower triangular, inv_diag = 1 / L_ii).
 template <typename T, int D, int C>
-void ForwardSolve(const Mat<T, D>& l, Eigen::Matrix<T, D, C>* b) {
+void ForwardSolve(const Mat<T, D>& l, const Vec<T, D>& inv_diag, Eigen::Matrix<T, D, C>* b) {
   for (int c = 0; c < b->cols(); ++c)
     for (int i = 0; i < D; ++i) {
       T x = (*b)(i, c);
       for (int k = 0; k < i; ++k) x -= l(i, k) * (*b)(k, c);
-      (*b)(i, c) = x / l(i, i);
+      (*b)(i, c) = x * inv_diag[i];
     }
 }
 
@@ -74,14 +77,26 @@ T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm, Vis
   for (int i = 0; i < D; ++i) x[i] = T(data.z[i]);
   Mat<T, D> p = nm;
   Mat<T, D> pm, s, l, b;
-  Vec<T, D> e, a;
-  T nll(0.0);
+  Vec<T, D> e, a, inv_diag;
+  T nll(0.0), logdet(0.0);
+  // The velocity model is time invariant: once P has converged (to rounding) S, L and B are
+  // constant and only the state recursion remains.
+  bool steady = false;
   for (int k = 1; k < data.n; ++k) {
     const double* u = &data.u[2 * k];
     const double* z = &data.z[D * k];
     if constexpr (D == 2) {
       x[0] += T(u[0]);
       x[1] += T(u[1]);
+      if (steady) {
+        for (int i = 0; i < D; ++i) e[i] = T(z[i]) - x[i];
+        visit(k, e, s, pm);
+        a = e;
+        ForwardSolve<T, D, 1>(l, inv_diag, &a);
+        x.noalias() += b.transpose() * a;
+        nll += logdet + T(0.5) * a.squaredNorm() + T(0.5 * D * kLog2Pi);
+        continue;
+      }
       pm = p + w;
     } else {
       using std::cos;
@@ -108,18 +123,33 @@ T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm, Vis
     for (int i = 0; i < D; ++i) e[i] = T(z[i]) - x[i];
     if constexpr (D == 3) e[2] = WrapAngle(e[2]);
     s = pm + nm;
-    if (!SmallCholesky<T, D>(s, &l)) return T(std::numeric_limits<double>::quiet_NaN());
+    if (!SmallCholesky<T, D>(s, &l, &inv_diag)) return T(std::numeric_limits<double>::quiet_NaN());
     visit(k, e, s, pm);
     b = pm;
-    ForwardSolve<T, D, D>(l, &b);
+    ForwardSolve<T, D, D>(l, inv_diag, &b);
     a = e;
-    ForwardSolve<T, D, 1>(l, &a);
+    ForwardSolve<T, D, 1>(l, inv_diag, &a);
     x.noalias() += b.transpose() * a;
-    p = pm;
-    p.noalias() -= b.transpose() * b;
+    const Mat<T, D> p_prev = p;
+    for (int i = 0; i < D; ++i)
+      for (int j = 0; j <= i; ++j) {
+        T acc = pm(i, j);
+        for (int q = 0; q < D; ++q) acc -= b(q, i) * b(q, j);
+        p(i, j) = acc;
+        p(j, i) = acc;
+      }
     using std::log;
-    T logdet(0.0);
-    for (int i = 0; i < D; ++i) logdet += log(l(i, i));
+    T det_l = l(0, 0);  // log det S / 2 = log prod L_ii
+    for (int i = 1; i < D; ++i) det_l *= l(i, i);
+    logdet = log(det_l);
+    if constexpr (D == 2) {
+      double change = 0.0, size = 0.0;
+      for (int i = 0; i < D * D; ++i) {
+        change = std::max(change, std::abs(Value(p(i)) - Value(p_prev(i))));
+        size = std::max(size, std::abs(Value(p(i))));
+      }
+      steady = k > 2 && change <= 1e-15 * size;
+    }
     nll += logdet + T(0.5) * a.squaredNorm() + T(0.5 * D * kLog2Pi);
   }
   return nll;

@@ -180,9 +180,11 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   ceres::GradientProblemSolver::Options so;
   so.line_search_direction_type = ceres::BFGS;
   so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = 1e-13;
-  so.gradient_tolerance = 1e-11;
-  so.parameter_tolerance = 1e-12;
+  // The cost is -log L / n. A relative change of 1e-11 is about 1e-10 |log L| nats in total,
+  // which moves the parameters by a tiny fraction of a standard error.
+  so.function_tolerance = 1e-11;
+  so.gradient_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
   so.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(so, problem, th, &summary);
@@ -203,22 +205,23 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
     return;
   }
 
-  // Observed information: the Hessian of -log L by central differences of the exact gradient.
-  // The step 1e-4 (dimensionless parameters) leaves a truncation error of order 1e-8 relative.
+  // Observed information: the Hessian of -log L by forward differences of the exact gradient.
+  // With dimensionless parameters the step 1e-5 leaves a relative truncation error of order
+  // 1e-5 (the third derivatives are of the size of the second), far below the sampling error
+  // of the standard errors themselves; rounding adds about 1e-16 n / 1e-5, negligible.
   F total = f;
   total.weight = 1.0;
   const ceres::AutoDiffFirstOrderFunction<F, kP> grad_fn(new F(total));
-  constexpr double kStep = 1e-4;
+  constexpr double kStep = 1e-5;
   Eigen::Matrix<double, kP, kP> h;
-  bool ok = true;
+  double g0[kP], cost;
+  bool ok = grad_fn.Evaluate(th, &cost, g0);
   for (int j = 0; j < kP && ok; ++j) {
-    double tp[kP], tm[kP], gp[kP], gm[kP], cost;
+    double tp[kP], gp[kP];
     std::copy(th, th + kP, tp);
-    std::copy(th, th + kP, tm);
     tp[j] += kStep;
-    tm[j] -= kStep;
-    ok = grad_fn.Evaluate(tp, &cost, gp) && grad_fn.Evaluate(tm, &cost, gm);
-    for (int i = 0; i < kP; ++i) h(i, j) = (gp[i] - gm[i]) / (2.0 * kStep);
+    ok = grad_fn.Evaluate(tp, &cost, gp);
+    for (int i = 0; i < kP; ++i) h(i, j) = (gp[i] - g0[i]) / kStep;
   }
   if (!ok) {
     r->message += "; no standard errors: the likelihood could not be evaluated near the optimum";
@@ -331,6 +334,15 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
   Eigen::MatrixXd w0, n0;
   MomentGuess(data, d, &w0, &n0);
   if (options.method == NoiseFitMethod::kMle) {
+    // Start from the ALS estimate (linear, milliseconds): it lies within a few standard errors
+    // of the optimum, so BFGS needs few iterations. The moment guess stays when ALS fails.
+    NoiseFitResult als;
+    noise_internal::FitAls(data, d, options.full, w0, n0, &als);
+    if (als.converged && Eigen::LLT<Eigen::MatrixXd>(als.process_cov).info() == Eigen::Success &&
+        Eigen::LLT<Eigen::MatrixXd>(als.meas_cov).info() == Eigen::Success) {
+      w0 = als.process_cov;
+      n0 = als.meas_cov;
+    }
     if (d == 2)
       options.full ? FitMle<2, true>(data, w0, n0, options, &r)
                    : FitMle<2, false>(data, w0, n0, options, &r);
