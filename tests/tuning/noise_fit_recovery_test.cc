@@ -109,3 +109,101 @@ TEST(NoiseFitRecovery, PoseFullMle) {
 
 }  // namespace
 }  // namespace biotrack
+
+namespace biotrack {
+namespace {
+
+// MLE and ALS estimate the same quantities; MLE is efficient, so var(ALS - MLE) is about
+// var(ALS) - var(MLE) <= se_ALS^2 and |ALS - MLE| <= 3 se_ALS fails with probability < 0.3 %
+// per entry when both are right. (ALS is exact for the velocity model; for the pose model its
+// F = I approximation is far below the tolerance here, v dt = 0.01.)
+void ExpectAgree(const NoiseLog& log) {
+  NoiseFitOptions o;
+  const NoiseFitResult mle = FitNoise(log, o);
+  o.method = NoiseFitMethod::kAls;
+  const NoiseFitResult als = FitNoise(log, o);
+  ASSERT_TRUE(mle.converged && als.converged);
+  for (int i = 0; i < log.dim(); ++i) {
+    EXPECT_LE(std::abs(mle.process_cov(i, i) - als.process_cov(i, i)),
+              3.0 * als.process_cov_stderr(i, i))
+        << i;
+    EXPECT_LE(std::abs(mle.meas_cov(i, i) - als.meas_cov(i, i)), 3.0 * als.meas_cov_stderr(i, i))
+        << i;
+  }
+  // The MLE is the maximum: ALS's estimate has no higher likelihood.
+  EXPECT_GE(mle.log_likelihood, als.log_likelihood);
+}
+
+TEST(NoiseFitAgreement, VelocityMleAndAls) {
+  ExpectAgree(testing::GenerateVelocityLog(RobotParams{}, testing::Diag({1e-4, 3e-4}),
+                                           testing::Diag({4e-4, 1e-4}), 3000, 21));
+}
+
+TEST(NoiseFitAgreement, PoseMleAndAls) {
+  ExpectAgree(testing::GeneratePoseLog(testing::Diag({4e-8, 2e-8, 1e-8}),
+                                       testing::Diag({2e-7, 1e-7, 1e-7}), 3000, 22));
+}
+
+// The optimum is a maximum of NoiseLogLikelihood: moving any variance by 2 % either way lowers
+// log L (2 % is well inside the curvature-dominated region, where the drop is about
+// (0.02 / relative se)^2 / 2 > 0.01 nats for these relative standard errors of a few %).
+TEST(NoiseFitAgreement, MleIsALocalMaximum) {
+  const RobotParams robot;
+  const NoiseLog log = testing::GenerateVelocityLog(robot, testing::Diag({2e-4, 5e-5}),
+                                                    testing::Diag({1e-4, 4e-4}), 3000, 23);
+  const NoiseFitResult r = FitNoise(log, NoiseFitOptions{});
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(NoiseLogLikelihood(log, robot, r.process_cov, r.meas_cov), r.log_likelihood,
+              1e-9 * std::abs(r.log_likelihood));
+  for (int which = 0; which < 2; ++which)
+    for (int i = 0; i < 2; ++i)
+      for (double f : {0.98, 1.02}) {
+        Eigen::MatrixXd w = r.process_cov, n = r.meas_cov;
+        (which ? n : w)(i, i) *= f;
+        EXPECT_LT(NoiseLogLikelihood(log, robot, w, n), r.log_likelihood) << which << i << f;
+      }
+}
+
+// The robot enters through Gamma: fitting with the wrong robot leaves the input's effect in the
+// innovations and inflates W (here by far more than its standard error).
+TEST(NoiseFitAgreement, VelocityModelUsesTheRobot) {
+  RobotParams robot;
+  robot.mass = 12.0;
+  robot.inertia = 0.4;
+  const Eigen::MatrixXd w = testing::Diag({2e-6, 5e-6}), n = testing::Diag({1e-4, 4e-4});
+  const NoiseLog log = testing::GenerateVelocityLog(robot, w, n, 3000, 24);
+  NoiseFitOptions o;
+  o.robot = robot;
+  const NoiseFitResult right = FitNoise(log, o);
+  o.robot = RobotParams{};
+  const NoiseFitResult wrong = FitNoise(log, o);
+  EXPECT_LE(std::abs(right.process_cov(0, 0) - w(0, 0)), 4 * right.process_cov_stderr(0, 0));
+  EXPECT_GT(wrong.process_cov(0, 0) - w(0, 0), 10 * right.process_cov_stderr(0, 0));
+}
+
+// The switch threshold keeps the false-switch rate at the target: at most the target on the
+// log it was fitted to, and near it on a fresh log of the same model (binomial(4000, 0.01) has
+// standard deviation 6.3 samples = 0.0016, so 0.01 +- 0.006 is about 4 of them, widened a
+// little for the estimated covariances).
+TEST(NoiseFitSwitch, ThresholdGivesTheTargetRate) {
+  const RobotParams robot;
+  const Eigen::MatrixXd w = testing::Diag({1.5e-4, 1e-4}), n = testing::Diag({1.5e-4, 1e-4});
+  const NoiseLog fit_log = testing::GenerateVelocityLog(robot, w, n, 4000, 31);
+  const NoiseFitResult r = FitNoise(fit_log, NoiseFitOptions{});
+  ASSERT_TRUE(r.converged);
+  EXPECT_LE(r.observed_switch_rate, 0.01);
+  EXPECT_GT(r.observed_switch_rate, 0.009);
+  ASSERT_EQ(r.fixed_boundary.size(), 2u);
+  // fixed_boundary_i = c sqrt(N_ii) / K_ss,i, with K_ss = 0.618 when W = N (spec 5.3).
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(r.fixed_boundary[i] / (r.switch_c * std::sqrt(n(i, i)) / 0.618), 1.0, 0.1);
+  // A fresh log: count samples whose statistic exceeds c, with the true covariances' filter.
+  const NoiseLog fresh = testing::GenerateVelocityLog(robot, w, n, 4000, 32);
+  NoiseFitResult check = FitNoise(fresh, NoiseFitOptions{});
+  ASSERT_TRUE(check.converged);
+  // check.switch_c is the (1 - 0.01) quantile on the fresh log; the fitted c must be close.
+  EXPECT_NEAR(r.switch_c / check.switch_c, 1.0, 0.1);
+}
+
+}  // namespace
+}  // namespace biotrack

@@ -1,0 +1,129 @@
+// biotrack fit-noise end to end: a good log gives noise.yaml whose estimation block pastes into
+// a simulation config; bad logs exit 1 with a message naming the column or the line.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "biotrack/config/config_io.h"
+#include "noise_log_generator.h"
+#include "test_util.h"
+
+namespace biotrack {
+namespace {
+
+using testing::Diag;
+using testing::RunBiotrack;
+
+std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string GoodVelocityCsv(int samples = 1000) {
+  return testing::NoiseLogToCsv(testing::GenerateVelocityLog(RobotParams{}, Diag({2e-4, 5e-5}),
+                                                             Diag({1e-4, 2e-4}), samples, 5));
+}
+
+// Replaces the text of data row `row` (0-based, after the header) by `text`.
+std::string ReplaceRow(const std::string& csv, int row, const std::string& text) {
+  size_t b = csv.find('\n') + 1;
+  for (int i = 0; i < row; ++i) b = csv.find('\n', b) + 1;
+  const size_t e = csv.find('\n', b);
+  return csv.substr(0, b) + text + csv.substr(e);
+}
+
+TEST(NoiseFitCli, WritesNoiseYamlWhoseEstimationBlockParses) {
+  const std::string dir = testing::TempDir("fit-noise-good");
+  const std::string log = Write(dir, "velocity_log.csv", GoodVelocityCsv());
+  const auto r = RunBiotrack("fit-noise " + log + " --model velocity --out " + dir + "/fit");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("switch_c"), std::string::npos) << r.output;
+  const YAML::Node y = YAML::LoadFile(dir + "/fit/noise.yaml");
+  for (const char* key : {"model", "process_cov", "meas_cov", "process_cov_stderr",
+                          "meas_cov_stderr", "log_likelihood", "samples", "estimation"})
+    EXPECT_TRUE(y[key]) << key;
+  EXPECT_EQ(y["model"].as<std::string>(), "velocity");
+  EXPECT_EQ(y["samples"].as<int>(), 1000);
+  EXPECT_EQ(y["process_cov"].size(), 2u);
+  // The estimation block is a valid part of a simulation config.
+  YAML::Node root(YAML::NodeType::Map);
+  root["simulation"]["mode"] = "sampled";  // filters need the sampled loop
+  root["estimation"] = y["estimation"];
+  const SimConfig c = ParseSimConfig(root, "noise.yaml", ".", {});
+  EXPECT_EQ(c.estimation.velocity_filter.type, FilterConfig::Type::kAsif);
+  EXPECT_DOUBLE_EQ(c.estimation.velocity_filter.process_cov(0, 0),
+                   y["process_cov"][0].as<double>());
+  EXPECT_DOUBLE_EQ(c.estimation.velocity_filter.switch_c, y["switch"]["switch_c"].as<double>());
+}
+
+TEST(NoiseFitCli, FullPoseAlsEstimationBlockParses) {
+  const std::string dir = testing::TempDir("fit-noise-pose-full");
+  const std::string csv = testing::NoiseLogToCsv(
+      testing::GeneratePoseLog(Diag({5e-8, 3e-8, 2e-8}), Diag({1e-7, 2e-7, 5e-8}), 1000, 6));
+  const std::string log = Write(dir, "pose_log.csv", csv);
+  const auto r = RunBiotrack("fit-noise " + log + " --model pose --full --method als -q --out " +
+                             dir + "/fit");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node y = YAML::LoadFile(dir + "/fit/noise.yaml");
+  EXPECT_EQ(y["process_cov"][0].size(), 3u);  // rows
+  YAML::Node root(YAML::NodeType::Map);
+  root["simulation"]["mode"] = "sampled";  // filters need the sampled loop
+  root["estimation"] = y["estimation"];
+  const SimConfig c = ParseSimConfig(root, "noise.yaml", ".", {});
+  EXPECT_EQ(c.estimation.pose_filter.type, FilterConfig::Type::kAesif);
+}
+
+struct BadLog {
+  const char* name;
+  std::string csv;
+  std::string expect;  // in the message
+};
+
+TEST(NoiseFitCli, BadLogsExitOneNamingColumnOrLine) {
+  const std::string good = GoodVelocityCsv(300);
+  std::string no_omega = good;
+  no_omega.replace(0, no_omega.find('\n'), "t,tau_l,tau_r,v_meas,w_meas");
+  // Row 10 is file line 12 (header on line 1).
+  const std::string nan_row = ReplaceRow(good, 10, "0.1,0.2,0.3,nan,0.1");
+  const std::string inf_row = ReplaceRow(good, 20, "0.2,inf,0.3,0.4,0.1");
+  const std::string jump = ReplaceRow(good, 30, "0.305,0.2,0.3,0.4,0.1");
+  std::string few = good.substr(0, good.find('\n') + 1);
+  for (int k = 0; k < 50; ++k)
+    few += FormatNumber(0.01 * k) + ",0,0," + std::to_string(k % 3) + ",1\n";
+  const BadLog cases[] = {
+      {"missing", no_omega, "missing column 'omega_meas'"},
+      {"nan", nan_row, ":12: column 'v_meas'"},
+      {"inf", inf_row, ":22: column 'tau_l'"},
+      {"jump", jump, ":32: column 't'"},
+      {"few", few, "too few samples"},
+  };
+  const std::string dir = testing::TempDir("fit-noise-bad");
+  for (const BadLog& c : cases) {
+    const std::string log = Write(dir, std::string(c.name) + ".csv", c.csv);
+    const auto r = RunBiotrack("fit-noise " + log + " --model velocity --out " + dir + "/out");
+    EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
+  }
+  // A pose log given to the velocity model names the first missing column.
+  const std::string pose = Write(dir, "pose.csv",
+                                 testing::NoiseLogToCsv(testing::GeneratePoseLog(
+                                     Diag({5e-8, 3e-8, 2e-8}), Diag({1e-7, 2e-7, 5e-8}), 200, 1)));
+  const auto r = RunBiotrack("fit-noise " + pose + " --model velocity --out " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("missing column 'tau_l'"), std::string::npos) << r.output;
+  // Bad options.
+  const auto rate = RunBiotrack("fit-noise " + pose + " --model pose --false-switch-rate 2 --out " +
+                                dir + "/out");
+  EXPECT_EQ(rate.exit_code, 1) << rate.output;
+  EXPECT_NE(rate.output.find("false_switch_rate"), std::string::npos) << rate.output;
+  const auto model = RunBiotrack("fit-noise " + pose + " --model speed --out " + dir + "/out");
+  EXPECT_EQ(model.exit_code, 1) << model.output;
+}
+
+}  // namespace
+}  // namespace biotrack
