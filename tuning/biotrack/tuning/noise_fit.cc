@@ -188,9 +188,16 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   so.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(so, problem, th, &summary);
-  r->converged = summary.termination_type == ceres::CONVERGENCE;
   r->iterations = static_cast<int>(summary.iterations.size());
   r->message = summary.BriefReport();
+  // A line search that stops for lack of progress at the optimum is not a failure: accept it
+  // when the gradient of -log L / n is below 1e-3 / sqrt(n), which moves the estimate by about
+  // 1e-3 of a standard error (the per-sample curvature is of order 1 in these parameters).
+  const double g_max =
+      summary.iterations.empty() ? INFINITY : summary.iterations.back().gradient_max_norm;
+  r->converged = summary.termination_type == ceres::CONVERGENCE ||
+                 (summary.termination_type != ceres::USER_FAILURE &&
+                  g_max * std::sqrt(static_cast<double>(data.n)) < 1e-3);
 
   Mat<double, D> w, nm;
   P::Unpack(th, f.scale_w, &w);

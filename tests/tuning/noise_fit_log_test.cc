@@ -1,0 +1,56 @@
+// Reading noise logs (interfaces section 5): columns by name in any order, extra columns
+// ignored, the sample time from t, and the errors that name what is wrong.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "biotrack/core/error.h"
+#include "biotrack/tuning/noise_fit.h"
+
+namespace biotrack {
+namespace {
+
+std::string PoseCsv(int rows, bool constant_theta = false) {
+  std::string s = "theta_meas,extra,t,omega,v,y_meas,x_meas\n";
+  for (int k = 0; k < rows; ++k) {
+    const double t = 0.02 * k;
+    s += std::to_string(constant_theta ? 0.5 : 0.001 * (k % 7)) + ",hello," + std::to_string(t) +
+         ",0.1,1.0," + std::to_string(0.01 * k) + "," + std::to_string(0.03 * (k % 5)) + "\n";
+  }
+  return s;
+}
+
+TEST(NoiseFitLog, ColumnsByNameExtraColumnsIgnored) {
+  const NoiseLog log = ParseNoiseLog(PoseCsv(200), "pose.csv", NoiseModel::kPose);
+  EXPECT_EQ(log.samples(), 200);
+  EXPECT_NEAR(log.sample_time, 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(log.inputs(3, 0), 1.0);          // v
+  EXPECT_DOUBLE_EQ(log.inputs(3, 1), 0.1);          // omega
+  EXPECT_DOUBLE_EQ(log.measurements(3, 0), 0.09);   // x_meas
+  EXPECT_DOUBLE_EQ(log.measurements(3, 1), 0.03);   // y_meas
+  EXPECT_DOUBLE_EQ(log.measurements(3, 2), 0.003);  // theta_meas
+}
+
+void ExpectInputError(const std::string& csv, NoiseModel model, bool full,
+                      const std::string& part) {
+  try {
+    ParseNoiseLog(csv, "log.csv", model, full);
+    ADD_FAILURE() << "no error, expected one containing " << part;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
+
+TEST(NoiseFitLog, Errors) {
+  // 20 rows per fitted number: the full pose model fits 12, so it needs 240 rows.
+  EXPECT_EQ(MinimumNoiseLogSamples(NoiseModel::kPose, true), 240);
+  EXPECT_EQ(MinimumNoiseLogSamples(NoiseModel::kVelocity, false), 100);
+  ExpectInputError(PoseCsv(200), NoiseModel::kPose, true, "expected at least 240 data rows");
+  ExpectInputError(PoseCsv(200, true), NoiseModel::kPose, false, "column 'theta_meas'");
+  ExpectInputError(PoseCsv(200), NoiseModel::kVelocity, false, "missing column 'tau_l'");
+  ExpectInputError("", NoiseModel::kVelocity, false, "empty");
+}
+
+}  // namespace
+}  // namespace biotrack
