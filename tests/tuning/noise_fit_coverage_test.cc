@@ -21,21 +21,23 @@ struct Coverage {
 };
 
 Coverage RunSeeds(const std::function<NoiseLog(std::uint64_t)>& make, const Eigen::MatrixXd& w,
-                  const Eigen::MatrixXd& n, NoiseFitMethod method) {
+                  const Eigen::MatrixXd& n, NoiseFitMethod method, bool full = false) {
   Coverage c;
   NoiseFitOptions o;
   o.method = method;
+  o.full = full;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const NoiseFitResult r = FitNoise(make(1000 + seed), o);
     EXPECT_TRUE(r.converged) << r.message;
     for (int i = 0; i < w.rows(); ++i)
-      for (int which = 0; which < 2; ++which) {
-        const double z = which ? (r.meas_cov(i, i) - n(i, i)) / r.meas_cov_stderr(i, i)
-                               : (r.process_cov(i, i) - w(i, i)) / r.process_cov_stderr(i, i);
-        ++c.values;
-        c.outside += std::abs(z) > 2.0;
-        c.sum_z2 += z * z;
-      }
+      for (int j = full ? 0 : i; j <= i; ++j)
+        for (int which = 0; which < 2; ++which) {
+          const double z = which ? (r.meas_cov(i, j) - n(i, j)) / r.meas_cov_stderr(i, j)
+                                 : (r.process_cov(i, j) - w(i, j)) / r.process_cov_stderr(i, j);
+          ++c.values;
+          c.outside += std::abs(z) > 2.0;
+          c.sum_z2 += z * z;
+        }
   }
   std::printf("%d of %d true values outside 2 standard errors; rms(error / stderr) = %.3f\n",
               c.outside, c.values, std::sqrt(c.sum_z2 / c.values));
@@ -65,6 +67,16 @@ TEST(NoiseFitCoverage, PoseMle) {
   const Eigen::MatrixXd w = Diag({5e-8, 3e-8, 2e-8}), n = Diag({1e-7, 2e-7, 5e-8});
   auto make = [&](std::uint64_t s) { return testing::GeneratePoseLog(w, n, 1500, s); };
   ExpectHonest(RunSeeds(make, w, n, NoiseFitMethod::kMle), 13);
+}
+
+// Full covariances: 3 entries per matrix, 120 values, the same limit as the pose model's.
+TEST(NoiseFitCoverage, VelocityFullMle) {
+  const RobotParams robot;
+  Eigen::MatrixXd w(2, 2), n(2, 2);
+  w << 2e-4, 5e-5, 5e-5, 8e-5;
+  n << 1e-4, -6e-5, -6e-5, 3e-4;
+  auto make = [&](std::uint64_t s) { return testing::GenerateVelocityLog(robot, w, n, 2000, s); };
+  ExpectHonest(RunSeeds(make, w, n, NoiseFitMethod::kMle, true), 13);
 }
 
 TEST(NoiseFitCoverage, VelocityAls) {
