@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <string>
 
@@ -76,6 +77,31 @@ TEST(NoiseFitCli, FullPoseAlsEstimationBlockParses) {
   root["estimation"] = y["estimation"];
   const SimConfig c = ParseSimConfig(root, "noise.yaml", ".", {});
   EXPECT_EQ(c.estimation.pose_filter.type, FilterConfig::Type::kAesif);
+}
+
+// The simulator's own velocity log (io/run_files.cc, VelocityLogCsv) follows the velocity model
+// exactly (held torque, d = 0, process noise once per sample), so the fit must give back the
+// config's W = N = diag[1.5e-4, 1e-4] within 4 standard errors (probability 6e-5 per entry of a
+// false failure). 40 s = 4000 samples: relative standard errors of about 5 %.
+TEST(NoiseFitCli, RecoversTheSimulatorsVelocityNoise) {
+  const std::string dir = testing::TempDir("fit-noise-sim");
+  const std::string config = testing::SourcePath("configs/paper/noisy_line_bb_bsmc.yaml");
+  const auto sim = RunBiotrack("simulate " + config +
+                               " --set simulation.duration=40 --seed 2 -q --out " + dir + "/run");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const auto r =
+      RunBiotrack("fit-noise " + dir + "/run/velocity_log.csv --model velocity --config " + config +
+                  " -q --out " + dir + "/fit");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node y = YAML::LoadFile(dir + "/fit/noise.yaml");
+  const double truth[2] = {1.5e-4, 1e-4};
+  for (const char* key : {"process_cov", "meas_cov"})
+    for (int i = 0; i < 2; ++i) {
+      const double est = y[key][i].as<double>();
+      const double se = y[std::string(key) + "_stderr"][i].as<double>();
+      EXPECT_LE(std::abs(est - truth[i]), 4.0 * se) << key << i << " est " << est;
+      EXPECT_LT(se, 0.1 * truth[i]) << key << i;
+    }
 }
 
 struct BadLog {
