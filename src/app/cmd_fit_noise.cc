@@ -81,6 +81,7 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
          WriteFileAtomically(dir + "/noise.yaml", NoiseFitToYaml(r));
          if (!args->common.quiet())
            std::printf("%swrote %s/noise.yaml\n", NoiseFitSummary(r).c_str(), dir.c_str());
+         if (args->common.verbosity > 0) std::printf("solver: %s\n", r.message.c_str());
          return kExitOk;
        }});
 }
