@@ -45,5 +45,6 @@ void RegisterPaperTables(CLI::App& root, std::vector<Command>* commands);
 void RegisterVerify(CLI::App& root, std::vector<Command>* commands);
 void RegisterExport(CLI::App& root, std::vector<Command>* commands);
 void RegisterReport(CLI::App& root, std::vector<Command>* commands);
+void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace biotrack::app

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   RegisterVerify(root, &commands);
   RegisterExport(root, &commands);
   RegisterReport(root, &commands);
+  RegisterFitNoise(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
