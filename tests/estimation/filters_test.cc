@@ -40,7 +40,7 @@ struct WalkSetup {
       : W(w), Nm(n), x0(start) {}
   Eigen::Matrix<double, N, N> W, Nm;  ///< truth and filter alike
   Eigen::Matrix<double, N, 1> x0;     ///< true and estimated initial state
-  double switch_c = 5.0;
+  double switch_c = 3.09;             // the default (estimation/filters.h)
 };
 
 template <class Model>
@@ -163,7 +163,7 @@ const std::vector<FilterCase>& AllFilters() {
 }
 
 /// The standard case for one filter: velocity or pose, W and N of this file.
-Trace RunCase(const FilterCase& c, long steps, std::uint64_t seed, double switch_c = 5.0) {
+Trace RunCase(const FilterCase& c, long steps, std::uint64_t seed, double switch_c = 3.09) {
   const bool sliding = c.kind == Kind::kSliding;
   if (!c.pose) {
     const VelocityModel model(RobotParams{}, kDt);
@@ -211,7 +211,7 @@ TEST(EveryFilter, KalmanLikeFiltersReachTheRiccatiSteadyStateAndItsRmse) {
   const long steps = 20000;
   for (const FilterCase& c : AllFilters()) {
     if (c.kind == Kind::kSliding) continue;
-    const double c_switch = c.kind == Kind::kAdaptive ? 1e12 : 5.0;  // never switches
+    const double c_switch = c.kind == Kind::kAdaptive ? 1e12 : 3.09;  // never switches
     const Trace tr = RunCase(c, steps, 23, c_switch);
     EXPECT_EQ(tr.switches, 0) << c.name;
     const std::vector<double> w =
@@ -261,13 +261,13 @@ void ExpectAdaptiveEqualsKalmanWhileUnswitched(const Model& model, const WalkSet
 }
 
 TEST(AdaptiveSlidingInnovationFilter, EqualsTheKalmanFilterExactlyWhileUnswitched) {
-  // With the default c = 5 until the first switch, and with a boundary no innovation reaches
+  // With the default c = 3.09 until the first switch, and with a boundary no innovation reaches
   // for the whole run.
   const VelocityModel vel(RobotParams{}, kDt);
   const PoseModel pose(kDt);
   WalkSetup<2> sv{kVelocityW, kVelocityN};
   WalkSetup<3> sp{kPoseW, kPoseN};
-  // With c = 5 the switch fires on 1-2 % of these steps (next test), so the first switch may
+  // With c = 3.09 the switch fires on 1-2 % of these steps (next test), so the first switch may
   // come early; the run with the unreachable boundary is the full comparison.
   ExpectAdaptiveEqualsKalmanWhileUnswitched(vel, sv, 3000, 1);
   ExpectAdaptiveEqualsKalmanWhileUnswitched(pose, sp, 3000, 1);

@@ -82,14 +82,11 @@ TEST(SampledEstimation, AsifMatchesKalmanWithoutFaults) {
   EXPECT_NEAR(asif.rmse.v / kf.rmse.v, 1.0, 0.03);
   EXPECT_NEAR(asif.rmse.omega / kf.rmse.omega, 1.0, 0.03);
   // The switch is alive and as rare as the rule predicts: in steady state channel i fires
-  // when |z~_i| > c sqrt(N_i) K_i / K_ss,i = c sqrt(N_i) innovation units of sqrt(S_i), with
-  // probability erfc(c sqrt(N_i / S_i) / sqrt(2)) (2.2 % for v here, 0.01 % for omega). The
-  // binomial spread over 20001 samples is about 5 % of the expected count; allow a factor 2.
-  double rate = 0;
-  for (auto [w, n] : {std::pair{kWv, kNv}, std::pair{kWw, kNw}}) {
-    const double prior = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
-    rate += std::erfc(5.0 * std::sqrt(n / (prior + n)) / std::sqrt(2.0));
-  }
+  // when |z~_i| > c sqrt(S_i) (estimation/filters.h), with probability erfc(c / sqrt(2)) per
+  // channel whatever W / N is (0.2 % at the default c = 3.09, so about 80 of 20001 samples for
+  // two channels). The binomial spread is about 11 % of that count; allow a factor 2.
+  const double c_default = FilterConfig().switch_c;
+  const double rate = 2.0 * std::erfc(c_default / std::sqrt(2.0));
   const double expected = rate * static_cast<double>(asif.rmse.samples);
   EXPECT_GT(asif.velocity_switches, 0.5 * expected);
   EXPECT_LT(asif.velocity_switches, 2.0 * expected);

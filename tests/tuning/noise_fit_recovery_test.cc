@@ -196,7 +196,8 @@ TEST(NoiseFitSwitch, ThresholdGivesTheTargetRate) {
   ASSERT_EQ(r.fixed_boundary.size(), 2u);
   // fixed_boundary_i = c sqrt(N_ii) / K_ss,i, with K_ss = 0.618 when W = N (spec 5.3).
   for (int i = 0; i < 2; ++i)
-    EXPECT_NEAR(r.fixed_boundary[i] / (r.switch_c * std::sqrt(n(i, i)) / 0.618), 1.0, 0.1);
+    // W = N: K_ss = 0.618 and the innovation sd sqrt(S) = sqrt(N / (1 - 0.618)) = 1.618 sqrt(N).
+    EXPECT_NEAR(r.fixed_boundary[i] / (r.switch_c * 1.618 * std::sqrt(n(i, i)) / 0.618), 1.0, 0.1);
   // A fresh log: count samples whose statistic exceeds c, with the true covariances' filter.
   const NoiseLog fresh = testing::GenerateVelocityLog(robot, w, n, 4000, 32);
   NoiseFitResult check = FitNoise(fresh, NoiseFitOptions{});

@@ -105,7 +105,9 @@ struct FilterConfig {
   Covariance process_cov;           ///< empty = the truth in `noise`
   Covariance meas_cov;              ///< empty = the truth in `noise`
   double initial_cov_scale = 10.0;  ///< P0 = scale * process_cov (paper: P0 = 10 R)
-  double switch_c = 5.0;            ///< ASIF/AESIF fixed boundary: c sqrt(N_ii) / K_ss (spec 5.3)
+  /// ASIF/AESIF switch: an innovation beyond switch_c of its standard deviations; fixed
+  /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; the spec's 5 sqrt(N) at W = N).
+  double switch_c = 3.09;
   std::vector<double> fixed_boundary;  ///< delta_fix per channel; empty = from switch_c
   double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
 };

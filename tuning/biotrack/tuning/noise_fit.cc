@@ -272,7 +272,7 @@ void SwitchThreshold(const FilterData& data, NoiseFitResult* r) {
   double k_ss[D], sd[D];
   for (int i = 0; i < D; ++i) {
     k_ss[i] = SteadyGain(w(i, i), nm(i, i));
-    sd[i] = std::sqrt(nm(i, i));
+    sd[i] = std::sqrt(nm(i, i) / (1.0 - k_ss[i]));  // steady innovation sd, as the filters use
   }
   std::vector<double> stat;
   stat.reserve(data.n);

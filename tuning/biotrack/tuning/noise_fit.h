@@ -28,10 +28,11 @@
 // The ASIF/AESIF switch threshold (spec 5.3): with the fitted covariances the filter is run
 // over the (fault-free) log; at each sample the statistic
 //     s_k = max_i  delta_tv,i K_ss,i / sqrt(N_ii),   delta_tv = S (S - N)^-1 |e|,
-// switches exactly when s_k > switch_c (fixed_boundary_i = switch_c sqrt(N_ii) / K_ss,i). The
-// reported switch_c is the smallest order statistic of s that keeps the fraction of switched
-// samples at or below the target rate. K_ss,i is the per-channel steady-state gain of the random
-// walk, (W + sqrt(W^2 + 4 W N)) / 2 / ((W + sqrt(W^2 + 4 W N)) / 2 + N) with the diagonal entries.
+// switches exactly when s_k > switch_c (fixed_boundary_i = switch_c sqrt(S_ii) / K_ss,i, S_ii the
+// steady innovation variance). The reported switch_c is the smallest order statistic of s that
+// keeps the fraction of switched samples at or below the target rate. K_ss,i is the per-channel
+// steady-state gain of the random walk, (W + sqrt(W^2 + 4 W N)) / 2 / ((W + sqrt(W^2 + 4 W N)) / 2
+// + N) with the diagonal entries.
 //
 // Ceres stays in the .cc files.
 
@@ -102,7 +103,7 @@ struct NoiseFitResult {
   // ASIF/AESIF switch threshold for the target false-switch rate.
   double false_switch_rate = 0.0;      ///< the target
   double switch_c = 0.0;               ///< spec 5.3's c
-  std::vector<double> fixed_boundary;  ///< delta_fix,i = switch_c sqrt(N_ii) / K_ss,i
+  std::vector<double> fixed_boundary;  ///< delta_fix,i = switch_c sqrt(S_ii) / K_ss,i
   double observed_switch_rate = 0.0;   ///< on this log with switch_c
   double seconds = 0.0;                ///< wall time of the fit
 };
