@@ -1,0 +1,89 @@
+#include "biotrack/tuning/conditions.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <muParser.h>
+
+#include "biotrack/core/error.h"
+#include "biotrack/tuning/gains.h"
+
+namespace biotrack::tuning {
+
+namespace {
+double Plus(double a, double b) { return a + b; }
+double Sub(double a, double b) { return a - b; }
+double Mul(double a, double b) { return a * b; }
+double Div(double a, double b) { return a / b; }
+double Pow(double a, double b) { return std::pow(a, b); }
+double Greater(double a, double b) { return a - b; }
+double Less(double a, double b) { return b - a; }
+double And(double a, double b) { return std::min(a, b); }
+double Or(double a, double b) { return std::max(a, b); }
+}  // namespace
+
+const std::vector<std::string>& ConditionVariables() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (int s = 0; s < kNumGainSlots; ++s) v.push_back(GainSymbol(s));
+    v.push_back("delta4");
+    v.push_back("delta5");
+    return v;
+  }();
+  return names;
+}
+
+struct ConditionSet::Impl {
+  struct Entry {
+    std::unique_ptr<mu::Parser> parser;
+  };
+  std::vector<Entry> entries;
+  mutable std::vector<double> values = std::vector<double>(ConditionVariables().size(), 1.0);
+};
+
+ConditionSet::ConditionSet() : impl_(std::make_unique<Impl>()) {}
+ConditionSet::~ConditionSet() = default;
+
+void ConditionSet::Add(const std::string& expression, const std::string& where) {
+  Impl::Entry e;
+  e.parser = std::make_unique<mu::Parser>();
+  mu::Parser& p = *e.parser;
+  try {
+    // Replace the built-in binary operators by the slack-valued set (see the header).
+    p.EnableBuiltInOprt(false);
+    p.DefineOprt("+", Plus, mu::prADD_SUB);
+    p.DefineOprt("-", Sub, mu::prADD_SUB);
+    p.DefineOprt("*", Mul, mu::prMUL_DIV);
+    p.DefineOprt("/", Div, mu::prMUL_DIV);
+    p.DefineOprt("^", Pow, mu::prPOW, mu::oaRIGHT);
+    p.DefineOprt(">=", Greater, mu::prCMP);
+    p.DefineOprt("<=", Less, mu::prCMP);
+    p.DefineOprt(">", Greater, mu::prCMP);
+    p.DefineOprt("<", Less, mu::prCMP);
+    p.DefineOprt("&&", And, mu::prLAND);
+    p.DefineOprt("||", Or, mu::prLOR);
+    const std::vector<std::string>& names = ConditionVariables();
+    for (size_t i = 0; i < names.size(); ++i) p.DefineVar(names[i], &impl_->values[i]);
+    p.SetExpr(expression);
+    p.Eval();  // parses now, so a bad expression fails at load time
+  } catch (const mu::Parser::exception_type& ex) {
+    std::string vars;
+    for (const auto& n : ConditionVariables()) vars += (vars.empty() ? "" : ", ") + n;
+    throw InputError(where + ": cannot read the condition '" + expression + "': " + ex.GetMsg() +
+                     " (the variables are " + vars + ")");
+  }
+  impl_->entries.push_back(std::move(e));
+}
+
+int ConditionSet::size() const { return static_cast<int>(impl_->entries.size()); }
+
+double ConditionSet::Slack(int i, const std::vector<double>& values) const {
+  std::copy(values.begin(), values.end(), impl_->values.begin());
+  try {
+    return impl_->entries[static_cast<size_t>(i)].parser->Eval();
+  } catch (const mu::Parser::exception_type&) {
+    return std::nan("");
+  }
+}
+
+}  // namespace biotrack::tuning

@@ -1,0 +1,327 @@
+#include "biotrack/tuning/evaluator.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <functional>
+#include <thread>
+
+#include "biotrack/core/error.h"
+#include "biotrack/sim/simulator.h"
+#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/sensitivity.h"
+#include "biotrack/tuning/smooth_max.h"
+
+namespace biotrack::tuning {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The cost terms, in the order of Objective: ise e1..e3, iae e1..e3, torque TV, control energy.
+inline constexpr int kNumTerms = 8;
+
+std::array<double, kNumTerms> Weights(const Objective& o) {
+  return {
+      o.ise[0],        o.ise[1], o.ise[2], o.iae[0], o.iae[1], o.iae[2], o.torque_total_variation,
+      o.control_energy};
+}
+std::array<double, kNumTerms> Terms(const Metrics& m) {
+  return {
+      m.ise.e1,        m.ise.e2, m.ise.e3, m.iae.e1, m.iae.e2, m.iae.e3, m.torque_total_variation,
+      m.control_energy};
+}
+
+struct ScenarioRun {
+  ScenarioOutcome outcome;
+  double duration = 1;
+  double end_time = 0;
+  std::array<double, kNumTerms> terms{};
+  std::array<std::vector<double>, kNumTerms> d_terms;
+  SmoothMax linear, angular, torque;
+};
+
+struct Worker {
+  Simulator simulator;
+  SensitivitySimulator sensitivity;
+};
+
+}  // namespace
+
+double ConstraintValue::violation() const {
+  if (upper) return std::max(0.0, value - limit);
+  return value > limit ? 0.0 : limit - value;
+}
+double ConstraintValue::ScaleFactor() const {
+  return upper ? 1.0 / limit : -1.0 / std::max(std::abs(limit), 1.0);
+}
+double ConstraintValue::Scaled() const {
+  // Margins and conditions are strict (>): keep a slack of 1e-6 of their scale.
+  return upper ? (smooth - limit) / limit
+               : (limit - smooth) / std::max(std::abs(limit), 1.0) + 1e-6;
+}
+
+struct Evaluator::Impl {
+  const TuningProblem* problem = nullptr;
+  std::vector<std::unique_ptr<Worker>> workers;
+  std::vector<std::vector<int>> slots;  // per parameter: its slot and the tied ones
+  // normalize: the terms at the base gains, per scenario (1 where a term is 0 there).
+  std::vector<std::array<double, kNumTerms>> norm;
+  double rho_linear = 1, rho_angular = 1, rho_torque = 1;
+
+  void RunScenario(Worker& w, size_t s, const std::vector<double>& x, bool gradient,
+                   ScenarioRun* out) const {
+    const TuningProblem& p = *problem;
+    const int n = static_cast<int>(x.size());
+    SimConfig c = p.scenarios[s].config;
+    ApplyParameters(p, x, &c.controller);
+    out->duration = c.simulation.duration;
+    out->linear.Reset(rho_linear, gradient ? n : 0);
+    out->angular.Reset(rho_angular, gradient ? n : 0);
+    out->torque.Reset(rho_torque, gradient ? n : 0);
+    if (gradient) {
+      SensitivityOptions so;
+      so.linear_rho = rho_linear;
+      so.angular_rho = rho_angular;
+      so.torque_rho = rho_torque;
+      const SensitivityResult r = w.sensitivity.Run(c, slots, so);
+      out->outcome.status = r.status;
+      out->outcome.message = r.message;
+      out->outcome.metrics = r.metrics;
+      out->end_time = r.end_time;
+      out->linear = r.linear;
+      out->angular = r.angular;
+      out->torque = r.torque;
+      for (int i = 0; i < 3; ++i) {
+        out->d_terms[static_cast<size_t>(i)] = r.d_ise[static_cast<size_t>(i)];
+        out->d_terms[static_cast<size_t>(3 + i)] = r.d_iae[static_cast<size_t>(i)];
+      }
+      out->d_terms[6] = r.d_torque_total_variation;
+      out->d_terms[7] = r.d_control_energy;
+    } else {
+      RunOptions ro;
+      ro.record_trajectory = true;
+      const SimulationResult r = w.simulator.Run(c, ro);
+      out->outcome.status = r.status;
+      out->outcome.message = r.message;
+      out->outcome.metrics = r.metrics;
+      out->end_time = r.end_time;
+      for (const OutputRow& row : r.trajectory.rows) {
+        out->linear.Add(std::abs(row[kColVr]), nullptr);
+        out->linear.Add(std::abs(row[kColV]), nullptr);
+        out->angular.Add(std::abs(row[kColWr]), nullptr);
+        out->angular.Add(std::abs(row[kColOmega]), nullptr);
+        out->torque.Add(std::abs(row[kColTauL]), nullptr);
+        out->torque.Add(std::abs(row[kColTauR]), nullptr);
+      }
+    }
+    out->terms = Terms(out->outcome.metrics);
+  }
+
+  std::vector<ScenarioRun> RunAll(const std::vector<double>& x, bool gradient) {
+    const size_t ns = problem->scenarios.size();
+    std::vector<ScenarioRun> runs(ns);
+    std::vector<std::exception_ptr> errors(ns);
+    std::atomic<size_t> next{0};
+    auto work = [&](size_t wi) {
+      for (size_t s = next++; s < ns; s = next++) {
+        try {
+          RunScenario(*workers[wi], s, x, gradient, &runs[s]);
+        } catch (const InputError&) {
+          errors[s] = std::current_exception();  // a user error (an unreadable CSV): report it
+        } catch (const std::exception& e) {
+          runs[s].outcome.status = "integrator_failed";
+          runs[s].outcome.message = e.what();
+        }
+      }
+    };
+    const size_t nt = std::min(workers.size(), ns);
+    std::vector<std::thread> threads;
+    for (size_t t = 1; t < nt; ++t) threads.emplace_back(work, t);
+    work(0);
+    for (auto& t : threads) t.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    return runs;
+  }
+};
+
+Evaluator::Evaluator(const TuningProblem& problem, int threads)
+    : problem_(problem), impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.problem = &problem_;
+  int nt = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+  nt = std::max(1, std::min(nt, static_cast<int>(problem.scenarios.size())));
+  for (int i = 0; i < nt; ++i) m.workers.push_back(std::make_unique<Worker>());
+  for (const Parameter& q : problem.parameters) {
+    std::vector<int> s{q.slot};
+    s.insert(s.end(), q.tied_slots.begin(), q.tied_slots.end());
+    m.slots.push_back(s);
+  }
+  const double k = problem.optimizer.smooth_max_sharpness;
+  const Constraints& c = problem.constraints;
+  if (std::isfinite(c.max_linear_velocity)) m.rho_linear = k / c.max_linear_velocity;
+  if (std::isfinite(c.max_angular_velocity)) m.rho_angular = k / c.max_angular_velocity;
+  if (std::isfinite(c.max_torque)) m.rho_torque = k / c.max_torque;
+  m.norm.assign(problem.scenarios.size(), {1, 1, 1, 1, 1, 1, 1, 1});
+  if (problem.objective.normalize) {
+    const std::vector<ScenarioRun> base = m.RunAll(BaseParameters(problem), false);
+    for (size_t s = 0; s < base.size(); ++s)
+      for (int t = 0; t < kNumTerms; ++t) {
+        const double v = base[s].terms[static_cast<size_t>(t)];
+        if (base[s].outcome.status == "ok" && v > 0 && std::isfinite(v))
+          m.norm[s][static_cast<size_t>(t)] = v;
+      }
+  }
+}
+
+Evaluator::~Evaluator() = default;
+
+int Evaluator::threads() const { return static_cast<int>(impl_->workers.size()); }
+
+Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
+  const TuningProblem& p = problem_;
+  Impl& m = *impl_;
+  BIOTRACK_CHECK(x.size() == p.parameters.size());
+  if (gradient && !p.continuous())
+    throw InputError(p.file +
+                     ": gradients need every scenario in simulation.mode: continuous (the "
+                     "sensitivities are of the continuous loop)");
+  const auto start = Clock::now();
+  const size_t n = x.size();
+  Evaluation ev;
+  ev.x = x;
+  ev.has_gradient = gradient;
+  if (gradient) ev.gradient.assign(n, 0.0);
+  const std::vector<ScenarioRun> runs = m.RunAll(x, gradient);
+  const std::array<double, kNumTerms> weights = Weights(p.objective);
+
+  SmoothMax linear, angular, torque;
+  linear.Reset(m.rho_linear, gradient ? static_cast<int>(n) : 0);
+  angular.Reset(m.rho_angular, gradient ? static_cast<int>(n) : 0);
+  torque.Reset(m.rho_torque, gradient ? static_cast<int>(n) : 0);
+  for (size_t s = 0; s < runs.size(); ++s) {
+    const ScenarioRun& r = runs[s];
+    ScenarioOutcome o = r.outcome;
+    if (o.status != "ok") {
+      ev.all_ok = false;
+      const double reached = std::max(0.0, std::min(1.0, r.end_time / r.duration));
+      o.cost = kFailurePenalty * (2.0 - reached);
+    } else {
+      for (int t = 0; t < kNumTerms; ++t) {
+        const size_t tt = static_cast<size_t>(t);
+        if (weights[tt] == 0) continue;
+        const double f = weights[tt] / m.norm[s][tt];
+        o.cost += f * r.terms[tt];
+        if (gradient)
+          for (size_t j = 0; j < n; ++j) ev.gradient[j] += f * r.d_terms[tt][j];
+      }
+      if (!std::isfinite(o.cost)) {
+        ev.all_ok = false;
+        o.cost = kFailurePenalty * 2.0;
+      }
+    }
+    ev.cost += o.cost;
+    linear.Merge(r.linear);
+    angular.Merge(r.angular);
+    torque.Merge(r.torque);
+    ev.scenarios.push_back(o);
+  }
+  if (gradient)
+    for (double& g : ev.gradient)
+      if (!std::isfinite(g) || !ev.all_ok) g = 0.0;
+
+  const Constraints& cs = p.constraints;
+  auto add_max = [&](const char* name, double limit, const SmoothMax& sm) {
+    if (!std::isfinite(limit)) return;
+    ConstraintValue c;
+    c.name = name;
+    c.limit = limit;
+    c.upper = true;
+    c.value = sm.empty() ? 0.0 : sm.peak();
+    c.smooth = sm.empty() ? 0.0 : sm.Value();
+    if (!ev.all_ok) c.smooth = std::max(c.smooth, 2.0 * limit);  // a failed run is infeasible
+    if (!std::isfinite(c.value)) c.value = kFailurePenalty;
+    if (!std::isfinite(c.smooth)) c.smooth = kFailurePenalty;
+    if (gradient) {
+      c.smooth_gradient = sm.Gradient();
+      for (double& g : c.smooth_gradient)
+        if (!std::isfinite(g) || !ev.all_ok) g = 0.0;
+    }
+    ev.constraints.push_back(c);
+  };
+  add_max("max_linear_velocity", cs.max_linear_velocity, linear);
+  add_max("max_angular_velocity", cs.max_angular_velocity, angular);
+  add_max("max_torque", cs.max_torque, torque);
+
+  // Algebraic constraints of the gains: margins (spec 4.3) and the user's conditions. Their
+  // gradients are central differences of these closed forms (step 1e-6 relative; they are
+  // products and minima of the gains, so the truncation error is zero or ~1e-12).
+  std::vector<std::function<double(const std::vector<double>&)>> fns;
+  std::vector<std::pair<std::string, double>> meta;  // name, limit
+  const bool bsmc = p.base.controller.dynamic.law == DynamicLawType::kBioinspiredSmc;
+  auto controller = [&p](const std::vector<double>& xx) {
+    ControllerConfig c = p.base.controller;
+    ApplyParameters(p, xx, &c);
+    return c;
+  };
+  if (cs.has_disturbance_bound) {
+    for (int ch = 0; ch < 2; ++ch) {
+      fns.push_back([&, ch](const std::vector<double>& xx) {
+        const DynamicConfig d = controller(xx).dynamic;
+        if (!bsmc) return ch == 0 ? d.C4 : d.C5;
+        const NeuronConfig& nn = ch == 0 ? d.neuron4 : d.neuron5;
+        return (ch == 0 ? d.k4 : d.k5) * std::min(nn.B, nn.D);
+      });
+      meta.emplace_back(ch == 0 ? "disturbance_margin4" : "disturbance_margin5",
+                        cs.disturbance_bound[static_cast<size_t>(ch)]);
+    }
+  }
+  for (int i = 0; i < p.conditions->size(); ++i) {
+    fns.push_back([&, i](const std::vector<double>& xx) {
+      const ControllerConfig c = controller(xx);
+      std::vector<double> vars;
+      for (int s = 0; s < kNumGainSlots; ++s) vars.push_back(GainField(c, s));
+      vars.push_back(cs.disturbance_bound[0]);
+      vars.push_back(cs.disturbance_bound[1]);
+      return p.conditions->Slack(i, vars);
+    });
+    meta.emplace_back(p.constraints.conditions[static_cast<size_t>(i)], 0.0);
+  }
+  for (size_t k = 0; k < fns.size(); ++k) {
+    ConstraintValue c;
+    c.name = meta[k].first;
+    c.limit = meta[k].second;
+    c.upper = false;
+    c.value = fns[k](x);
+    if (!std::isfinite(c.value)) c.value = -kFailurePenalty;
+    c.smooth = c.value;
+    if (gradient) {
+      c.smooth_gradient.assign(n, 0.0);
+      for (size_t j = 0; j < n; ++j) {
+        std::vector<double> xp = x, xm = x;
+        const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+        xp[j] += h;
+        xm[j] -= h;
+        const double g = (fns[k](xp) - fns[k](xm)) / (2 * h);
+        c.smooth_gradient[j] = std::isfinite(g) ? g : 0.0;
+      }
+    }
+    ev.constraints.push_back(c);
+  }
+
+  ev.feasible = ev.all_ok;
+  ev.smooth_feasible = ev.all_ok;
+  for (const ConstraintValue& c : ev.constraints) {
+    ev.feasible = ev.feasible && c.satisfied();
+    ev.smooth_feasible = ev.smooth_feasible && c.Scaled() <= 0;
+    ev.max_violation = std::max(ev.max_violation, c.Scaled());
+  }
+  if (!ev.all_ok) ev.max_violation = std::max(ev.max_violation, 1.0);
+  ev.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return ev;
+}
+
+}  // namespace biotrack::tuning

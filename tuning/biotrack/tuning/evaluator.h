@@ -1,0 +1,88 @@
+#pragma once
+// One evaluation of a tuning problem (interfaces section 4): the parameters are written into
+// every scenario, the scenarios run in parallel (one simulator per thread), and the cost and
+// the constraints come back, with their gradients when asked.
+//
+// Cost: the plain sum over scenarios and terms of weight x metric, the metrics being those of
+// summary.json (trapezoid on the output grid). With gradients the scenarios run with CVODES
+// forward sensitivities (tuning/sensitivity.h); otherwise the plain Simulator.
+// A scenario that fails or diverges costs kFailurePenalty x (2 - reached/duration) in place of
+// its terms: large, finite, and smaller the longer the run survived.
+//
+// Constraints, each as an exact value (checked after the solve) and a smooth value the
+// optimizer holds (smooth maxima bound the exact ones from above, tuning/smooth_max.h):
+//   max_linear_velocity   max over scenarios and samples of |v_r|, |v|    <= limit
+//   max_angular_velocity  ... |w_r|, |w|                                  <= limit
+//   max_torque            ... |tau_l|, |tau_r|                            <= limit
+//   disturbance_margin4/5 k4 min(B4, D4) (BSMC) or C4 (SMC)               >  delta4 (spec 4.3)
+//   each condition        its slack (tuning/conditions.h)                 >  0
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "biotrack/sim/output.h"
+#include "biotrack/tuning/problem.h"
+
+namespace biotrack::tuning {
+
+inline constexpr double kFailurePenalty = 1e6;
+
+struct ConstraintValue {
+  std::string name;
+  double value = 0;  ///< exact
+  double limit = 0;
+  bool upper = true;  ///< value <= limit; else value > limit
+  double smooth = 0;  ///< what the optimizer constrains (>= value for maxima)
+  std::vector<double> smooth_gradient;
+  bool satisfied() const { return upper ? value <= limit : value > limit; }
+  /// In the value's units; 0 when satisfied.
+  double violation() const;
+  /// The optimizer's form g <= 0, scaled by the limit: (smooth - limit)/limit for maxima.
+  double Scaled() const;
+  double ScaleFactor() const;
+};
+
+struct ScenarioOutcome {
+  std::string status = "ok";
+  std::string message;
+  Metrics metrics;
+  double cost = 0;
+};
+
+struct Evaluation {
+  std::vector<double> x;
+  bool has_gradient = false;
+  double cost = 0;
+  std::vector<double> gradient;  ///< dJ/dx_j when has_gradient
+  std::vector<ConstraintValue> constraints;
+  std::vector<ScenarioOutcome> scenarios;
+  bool all_ok = true;
+  /// Every exact constraint holds and every scenario ran to the end.
+  bool feasible = false;
+  /// Every smooth constraint holds (with the optimizer's margin) and every scenario ran.
+  bool smooth_feasible = false;
+  double max_violation = 0;  ///< largest scaled violation of the smooth constraints
+  double seconds = 0;
+};
+
+class Evaluator {
+ public:
+  /// threads <= 0: min(scenarios, hardware threads).
+  explicit Evaluator(const TuningProblem& problem, int threads = 0);
+  ~Evaluator();
+  Evaluator(const Evaluator&) = delete;
+  Evaluator& operator=(const Evaluator&) = delete;
+
+  /// InputError when a gradient is asked of a sampled-mode problem.
+  Evaluation Evaluate(const std::vector<double>& x, bool gradient);
+  const TuningProblem& problem() const { return problem_; }
+  int threads() const;
+
+ private:
+  struct Impl;
+  const TuningProblem& problem_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace biotrack::tuning

@@ -1,0 +1,462 @@
+#include "biotrack/tuning/problem.h"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <nlopt.hpp>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/tuning/gains.h"
+
+namespace biotrack::tuning {
+
+namespace {
+
+std::string Describe(const YAML::Node& n) {
+  if (!n || n.IsNull()) return "nothing";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list of " + std::to_string(n.size());
+  if (n.IsMap()) return "a map";
+  return "an unreadable value";
+}
+
+// Messages "FILE:LINE: KEY: what", as config/config_io.cc writes them.
+struct Where {
+  std::string file;
+  std::string At(const std::string& key, const YAML::Node& n) const {
+    if (n && !n.Mark().is_null())
+      return file + ":" + std::to_string(n.Mark().line + 1) + ": " + key;
+    return file + ": " + key;
+  }
+  [[noreturn]] void Fail(const std::string& key, const YAML::Node& n,
+                         const std::string& what) const {
+    throw InputError(At(key, n) + ": " + what);
+  }
+};
+
+bool ParseNumber(const std::string& s, double* out) {
+  if (s == ".inf" || s == ".Inf" || s == "inf" || s == "+.inf") {
+    *out = std::numeric_limits<double>::infinity();
+    return true;
+  }
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  if (b != e && *b == '+') ++b;
+  auto [ptr, ec] = std::from_chars(b, e, *out);
+  return b != e && ec == std::errc() && ptr == e;
+}
+
+double Number(const Where& w, const std::string& key, const YAML::Node& n, const char* rule,
+              bool (*ok)(double)) {
+  double x = 0;
+  if (!n.IsScalar() || !ParseNumber(n.Scalar(), &x))
+    w.Fail(key, n, std::string("expected ") + rule + ", found " + Describe(n));
+  if (!ok(x)) w.Fail(key, n, std::string("must be ") + rule + ", found " + Describe(n));
+  return x;
+}
+bool NonNegativeFinite(double x) { return std::isfinite(x) && x >= 0; }
+bool PositiveOrInf(double x) { return x > 0; }
+bool Finite(double x) { return std::isfinite(x); }
+bool PositiveFinite(double x) { return std::isfinite(x) && x > 0; }
+
+void CheckKeys(const Where& w, const std::string& path, const YAML::Node& map,
+               const std::vector<std::string>& known) {
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    const std::string k = it->first.IsScalar() ? it->first.Scalar() : "?";
+    bool found = false;
+    for (const auto& kk : known) found = found || kk == k;
+    if (found) continue;
+    std::string hint, keys;
+    int best = 3;
+    for (const auto& kk : known) {
+      const int d = EditDistance(k, kk);
+      if (d < best) {
+        best = d;
+        hint = " (did you mean '" + kk + "'?)";
+      }
+      keys += (keys.empty() ? "" : ", ") + kk;
+    }
+    w.Fail(path.empty() ? k : path + "." + k, it->first,
+           "unknown key" + hint + "; the keys here are: " + keys);
+  }
+}
+
+std::string GainKeyList() {
+  std::string s;
+  for (int i = 0; i < kNumGainSlots; ++i) s += (i ? ", " : "") + std::string(GainKey(i));
+  return s;
+}
+
+int GainSlot(const Where& w, const std::string& path, const YAML::Node& key_node) {
+  const std::string key = key_node.Scalar();
+  const int slot = GainSlotOfKey(key);
+  if (slot < 0) {
+    std::string hint;
+    int best = 4;
+    for (int i = 0; i < kNumGainSlots; ++i) {
+      const int d = EditDistance(key, GainKey(i));
+      if (d < best) {
+        best = d;
+        hint = std::string(" (did you mean '") + GainKey(i) + "'?)";
+      }
+    }
+    w.Fail(path + "." + key, key_node,
+           "not a tunable gain" + hint + "; expected one of " + GainKeyList());
+  }
+  return slot;
+}
+
+std::uint64_t Fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string DirOf(const std::string& path) {
+  const std::string d = std::filesystem::path(path).parent_path().string();
+  return d.empty() ? "." : d;
+}
+
+void ReadOptimizer(const Where& w, const YAML::Node& n, OptimizerSettings* o) {
+  if (!n || n.IsNull()) return;
+  if (!n.IsMap()) w.Fail("optimizer", n, "expected a map, found " + Describe(n));
+  CheckKeys(w, "optimizer", n,
+            {"algorithm", "max_evaluations", "max_time", "seed", "global_fraction",
+             "smooth_max_sharpness"});
+  if (const YAML::Node a = n["algorithm"]) {
+    if (!a.IsScalar()) w.Fail("optimizer.algorithm", a, "expected a name, found " + Describe(a));
+    std::string name = a.Scalar();
+    if (name.rfind("NLOPT_", 0) == 0) name = name.substr(6);
+    if (name != "auto") {
+      const nlopt_algorithm alg = nlopt_algorithm_from_string(name.c_str());
+      if (static_cast<int>(alg) < 0)
+        w.Fail("optimizer.algorithm", a,
+               "expected auto or an NLopt algorithm name (e.g. LD_SLSQP, LD_MMA, GN_ISRES, "
+               "LN_COBYLA), found " +
+                   Describe(a));
+    }
+    o->algorithm = name;
+  }
+  if (const YAML::Node m = n["max_evaluations"]) {
+    const double v = Number(w, "optimizer.max_evaluations", m, "a whole number >= 1",
+                            [](double x) { return x >= 1 && x <= 1e9 && x == std::floor(x); });
+    o->max_evaluations = static_cast<long>(v);
+  }
+  if (const YAML::Node m = n["max_time"])
+    o->max_time = Number(w, "optimizer.max_time", m, "a time > 0 [s] (or .inf)", PositiveOrInf);
+  if (const YAML::Node m = n["seed"])
+    o->seed = static_cast<std::uint64_t>(
+        Number(w, "optimizer.seed", m, "a whole number >= 0",
+               [](double x) { return x >= 0 && x <= 9e15 && x == std::floor(x); }));
+  if (const YAML::Node m = n["global_fraction"])
+    o->global_fraction = Number(w, "optimizer.global_fraction", m, "a number in [0, 1]",
+                                [](double x) { return x >= 0 && x <= 1; });
+  if (const YAML::Node m = n["smooth_max_sharpness"])
+    o->smooth_max_sharpness = Number(w, "optimizer.smooth_max_sharpness", m, "a number >= 10",
+                                     [](double x) { return std::isfinite(x) && x >= 10; });
+}
+
+}  // namespace
+
+bool TuningProblem::continuous() const {
+  for (const Scenario& s : scenarios)
+    if (s.config.simulation.mode != SimulationConfig::Mode::kContinuous) return false;
+  return true;
+}
+
+TuningProblem LoadTuningProblem(const std::string& path) {
+  const YAML::Node root = LoadYamlFile(path);
+  const Where w{path};
+  const std::string dir = DirOf(path);
+  TuningProblem p;
+  p.file = path;
+  CheckKeys(w, "", root,
+            {"base", "scenarios", "parameters", "tie", "objective", "constraints", "optimizer"});
+
+  // base
+  const YAML::Node base_node = root["base"];
+  if (!base_node || !base_node.IsScalar())
+    w.Fail("base", base_node ? base_node : root,
+           "expected the path of a simulation config (relative to the problem file), found " +
+               Describe(base_node));
+  const std::string base_path = (std::filesystem::path(dir) / base_node.Scalar()).string();
+  const YAML::Node base_yaml = [&] {
+    try {
+      return LoadYamlFile(base_path);
+    } catch (const InputError& e) {
+      throw InputError(w.At("base", base_node) + ": " + e.what());
+    }
+  }();
+  p.base = ParseSimConfig(base_yaml, base_path, DirOf(base_path), {});
+
+  // scenarios
+  const YAML::Node sc = root["scenarios"];
+  if (sc && !sc.IsNull() && !sc.IsSequence())
+    w.Fail("scenarios", sc, "expected a list of {name, config, set}, found " + Describe(sc));
+  if (!sc || sc.IsNull() || sc.size() == 0) {
+    p.scenarios.push_back({"base", p.base});
+  } else {
+    for (size_t i = 0; i < sc.size(); ++i) {
+      const YAML::Node s = sc[i];
+      const std::string key = "scenarios[" + std::to_string(i) + "]";
+      if (!s.IsMap()) w.Fail(key, s, "expected a map {name, config, set}, found " + Describe(s));
+      CheckKeys(w, key, s, {"name", "config", "set"});
+      Scenario out;
+      const YAML::Node name = s["name"];
+      if (!name || !name.IsScalar() || name.Scalar().empty())
+        w.Fail(key + ".name", name ? name : s, "expected a name, found " + Describe(name));
+      out.name = name.Scalar();
+      for (const Scenario& other : p.scenarios)
+        if (other.name == out.name)
+          w.Fail(key + ".name", name, "the name '" + out.name + "' is used twice");
+      std::string file = base_path;
+      YAML::Node tree = YAML::Clone(base_yaml);
+      if (const YAML::Node cfg = s["config"]) {
+        if (!cfg.IsScalar())
+          w.Fail(key + ".config", cfg, "expected a path, found " + Describe(cfg));
+        file = (std::filesystem::path(dir) / cfg.Scalar()).string();
+        try {
+          tree = LoadYamlFile(file);
+        } catch (const InputError& e) {
+          throw InputError(w.At(key + ".config", cfg) + ": " + e.what());
+        }
+      }
+      std::vector<Override> overrides;
+      if (const YAML::Node set = s["set"]) {
+        if (!set.IsMap())
+          w.Fail(key + ".set", set, "expected a map {dotted.key: value}, found " + Describe(set));
+        for (auto it = set.begin(); it != set.end(); ++it) {
+          Override o;
+          o.key = it->first.Scalar();
+          o.value = it->second;
+          o.origin = w.At(key + ".set." + o.key, it->first);
+          ApplyOverride(tree, o);
+          overrides.push_back(o);
+        }
+      }
+      out.config = ParseSimConfig(tree, file, DirOf(file), overrides);
+      p.scenarios.push_back(std::move(out));
+    }
+  }
+
+  // parameters
+  const YAML::Node params = root["parameters"];
+  if (!params || !params.IsMap() || params.size() == 0)
+    w.Fail("parameters", params ? params : root,
+           "expected a map {dotted.gain.key: [lower, upper]} with at least one gain, found " +
+               Describe(params));
+  for (auto it = params.begin(); it != params.end(); ++it) {
+    Parameter q;
+    q.key = it->first.Scalar();
+    const std::string kp = "parameters." + q.key;
+    q.slot = GainSlot(w, "parameters", it->first);
+    for (const Parameter& other : p.parameters)
+      if (other.slot == q.slot) w.Fail(kp, it->first, "given twice");
+    const YAML::Node b = it->second;
+    if (!b.IsSequence() || b.size() != 2)
+      w.Fail(kp, b, "expected [lower, upper], found " + Describe(b));
+    q.lower = Number(w, kp + "[0]", b[0], "a finite number > 0", PositiveFinite);
+    q.upper = Number(w, kp + "[1]", b[1], "a finite number > 0", PositiveFinite);
+    if (!(q.lower < q.upper))
+      w.Fail(kp, b,
+             "expected lower < upper, found [" + FormatNumber(q.lower) + ", " +
+                 FormatNumber(q.upper) + "]");
+    q.base = GainField(p.base.controller, q.slot);
+    p.parameters.push_back(q);
+  }
+  if (p.parameters.size() > 21) w.Fail("parameters", params, "at most 21 gains");
+
+  // ties
+  if (const YAML::Node tie = root["tie"]) {
+    if (!tie.IsNull() && !tie.IsMap())
+      w.Fail("tie", tie, "expected a map {gain key: gain key it equals}, found " + Describe(tie));
+    for (auto it = tie.begin(); it != tie.end(); ++it) {
+      const std::string kp = "tie." + it->first.Scalar();
+      const int slot = GainSlot(w, "tie", it->first);
+      if (!it->second.IsScalar())
+        w.Fail(kp, it->second, "expected the key of a parameter, found " + Describe(it->second));
+      const int target = GainSlotOfKey(it->second.Scalar());
+      Parameter* owner = nullptr;
+      for (Parameter& q : p.parameters)
+        if (q.slot == target) owner = &q;
+      if (!owner)
+        w.Fail(kp, it->second,
+               "expected the key of one of the parameters, found " + Describe(it->second));
+      for (const Parameter& q : p.parameters) {
+        if (q.slot == slot)
+          w.Fail(kp, it->first, "is a parameter itself; a tied gain cannot be searched");
+        for (int t : q.tied_slots)
+          if (t == slot) w.Fail(kp, it->first, "tied twice");
+      }
+      owner->tied_slots.push_back(slot);
+    }
+  }
+
+  // objective
+  const YAML::Node obj = root["objective"];
+  if (!obj || !obj.IsMap())
+    w.Fail("objective", obj ? obj : root,
+           "expected a map {ise: {e1, e2, e3}, iae: {...}, torque_total_variation, "
+           "control_energy, normalize}, found " +
+               Describe(obj));
+  CheckKeys(w, "objective", obj,
+            {"ise", "iae", "torque_total_variation", "control_energy", "normalize"});
+  auto triple = [&](const char* name, std::array<double, 3>* out) {
+    const YAML::Node n = obj[name];
+    if (!n || n.IsNull()) return;
+    const std::string kp = std::string("objective.") + name;
+    if (!n.IsMap()) w.Fail(kp, n, "expected a map {e1: w, e2: w, e3: w}, found " + Describe(n));
+    CheckKeys(w, kp, n, {"e1", "e2", "e3"});
+    const char* es[3] = {"e1", "e2", "e3"};
+    for (int i = 0; i < 3; ++i)
+      if (const YAML::Node v = n[es[i]])
+        (*out)[static_cast<size_t>(i)] =
+            Number(w, kp + "." + es[i], v, "a weight >= 0", NonNegativeFinite);
+  };
+  triple("ise", &p.objective.ise);
+  triple("iae", &p.objective.iae);
+  if (const YAML::Node v = obj["torque_total_variation"])
+    p.objective.torque_total_variation =
+        Number(w, "objective.torque_total_variation", v, "a weight >= 0", NonNegativeFinite);
+  if (const YAML::Node v = obj["control_energy"])
+    p.objective.control_energy =
+        Number(w, "objective.control_energy", v, "a weight >= 0", NonNegativeFinite);
+  if (const YAML::Node v = obj["normalize"]) {
+    if (!v.IsScalar() || (v.Scalar() != "true" && v.Scalar() != "false"))
+      w.Fail("objective.normalize", v, "expected true or false, found " + Describe(v));
+    p.objective.normalize = v.Scalar() == "true";
+  }
+  double total = p.objective.torque_total_variation + p.objective.control_energy;
+  for (int i = 0; i < 3; ++i)
+    total += p.objective.ise[static_cast<size_t>(i)] + p.objective.iae[static_cast<size_t>(i)];
+  if (!(total > 0)) w.Fail("objective", obj, "expected at least one weight > 0, found none");
+
+  // constraints
+  auto conditions = std::make_shared<ConditionSet>();
+  if (const YAML::Node c = root["constraints"]) {
+    if (!c.IsNull() && !c.IsMap()) w.Fail("constraints", c, "expected a map, found " + Describe(c));
+    CheckKeys(w, "constraints", c,
+              {"max_linear_velocity", "max_angular_velocity", "max_torque", "disturbance_bound",
+               "conditions"});
+    if (const YAML::Node v = c["max_linear_velocity"])
+      p.constraints.max_linear_velocity = Number(w, "constraints.max_linear_velocity", v,
+                                                 "a speed > 0 [m/s] (or .inf)", PositiveOrInf);
+    if (const YAML::Node v = c["max_angular_velocity"])
+      p.constraints.max_angular_velocity = Number(w, "constraints.max_angular_velocity", v,
+                                                  "a rate > 0 [rad/s] (or .inf)", PositiveOrInf);
+    if (const YAML::Node v = c["max_torque"])
+      p.constraints.max_torque =
+          Number(w, "constraints.max_torque", v, "a torque > 0 [N m] (or .inf)", PositiveOrInf);
+    if (const YAML::Node v = c["disturbance_bound"]) {
+      if (!v.IsSequence() || v.size() != 2)
+        w.Fail("constraints.disturbance_bound", v,
+               "expected [delta4, delta5] (m/s^2, rad/s^2), found " + Describe(v));
+      for (int i = 0; i < 2; ++i)
+        p.constraints.disturbance_bound[static_cast<size_t>(i)] =
+            Number(w, "constraints.disturbance_bound[" + std::to_string(i) + "]", v[i],
+                   "a bound >= 0", NonNegativeFinite);
+      p.constraints.has_disturbance_bound = true;
+    }
+    if (const YAML::Node v = c["conditions"]) {
+      if (!v.IsSequence())
+        w.Fail(
+            "constraints.conditions", v,
+            "expected a list of expressions such as \"k4*B4 > 1.2*delta4\", found " + Describe(v));
+      for (size_t i = 0; i < v.size(); ++i) {
+        const std::string kp = "constraints.conditions[" + std::to_string(i) + "]";
+        if (!v[i].IsScalar()) w.Fail(kp, v[i], "expected an expression, found " + Describe(v[i]));
+        conditions->Add(v[i].Scalar(), w.At(kp, v[i]));
+        p.constraints.conditions.push_back(v[i].Scalar());
+      }
+    }
+  }
+  p.conditions = conditions;
+  ReadOptimizer(w, root["optimizer"], &p.optimizer);
+
+  // Every corner of the box must give a valid config, so no evaluation can fail validation.
+  for (int corner = 0; corner < 2; ++corner) {
+    std::vector<double> x;
+    for (const Parameter& q : p.parameters) x.push_back(corner ? q.upper : q.lower);
+    for (const Scenario& s : p.scenarios) {
+      SimConfig c = s.config;
+      ApplyParameters(p, x, &c.controller);
+      try {
+        ValidateSimConfig(&c, path);
+      } catch (const InputError& e) {
+        w.Fail("parameters", params,
+               std::string("the ") + (corner ? "upper" : "lower") +
+                   " bounds give an invalid config for scenario '" + s.name + "': " + e.what());
+      }
+    }
+  }
+
+  std::uint64_t h = Fnv1a(ReadFile(path));
+  for (const Scenario& s : p.scenarios) h = Fnv1a(s.name + "\n" + SimConfigToYaml(s.config), h);
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  p.hash = buf;
+  return p;
+}
+
+std::vector<double> BaseParameters(const TuningProblem& p) {
+  std::vector<double> x;
+  for (const Parameter& q : p.parameters) x.push_back(std::min(q.upper, std::max(q.lower, q.base)));
+  return x;
+}
+
+void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, ControllerConfig* c) {
+  for (size_t j = 0; j < p.parameters.size(); ++j) {
+    const Parameter& q = p.parameters[j];
+    GainField(*c, q.slot) = x[j];
+    for (int t : q.tied_slots) GainField(*c, t) = x[j];
+  }
+}
+
+SimConfig TunedConfig(const TuningProblem& p, const std::vector<double>& x) {
+  SimConfig c = p.base;
+  ApplyParameters(p, x, &c.controller);
+  ValidateSimConfig(&c, p.file);
+  return c;
+}
+
+std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string& text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("--params: not valid JSON: ") + e.what());
+  }
+  if (!j.is_object())
+    throw InputError("--params: expected a JSON object {\"dotted.key\": value}, found " + j.dump());
+  std::vector<double> x = BaseParameters(p);
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    size_t idx = p.parameters.size();
+    for (size_t k = 0; k < p.parameters.size(); ++k)
+      if (p.parameters[k].key == it.key()) idx = k;
+    if (idx == p.parameters.size()) {
+      std::string keys;
+      for (const Parameter& q : p.parameters) keys += (keys.empty() ? "" : ", ") + q.key;
+      throw InputError("--params: " + it.key() + ": not a parameter of " + p.file +
+                       "; expected one of " + keys);
+    }
+    if (!it.value().is_number())
+      throw InputError("--params: " + it.key() + ": expected a number, found " + it.value().dump());
+    const double v = it.value().get<double>();
+    const Parameter& q = p.parameters[idx];
+    if (!(v >= q.lower && v <= q.upper))
+      throw InputError("--params: " + it.key() + ": must be in [" + FormatNumber(q.lower) + ", " +
+                       FormatNumber(q.upper) + "] (the problem's bounds), found " +
+                       FormatNumber(v));
+    x[idx] = v;
+  }
+  return x;
+}
+
+}  // namespace biotrack::tuning

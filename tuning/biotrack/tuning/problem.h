@@ -1,0 +1,86 @@
+#pragma once
+// The tuning problem of interfaces section 4: a base simulation config, scenarios, the gains to
+// search with their bounds, ties, the objective's weights, hard constraints and the optimizer's
+// budget. LoadTuningProblem checks everything before a single run starts; every error is an
+// InputError "FILE:LINE: KEY: expected ..., found ..." as for simulation configs.
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "biotrack/config/config.h"
+#include "biotrack/tuning/conditions.h"
+
+namespace biotrack::tuning {
+
+struct Scenario {
+  std::string name;
+  SimConfig config;  ///< validated; the parameters are written over its gains per evaluation
+};
+
+struct Parameter {
+  std::string key;  ///< dotted config key of a gain
+  int slot = -1;    ///< tuning/gains.h
+  double lower = 0, upper = 0;
+  double base = 0;              ///< its value in the base config
+  std::vector<int> tied_slots;  ///< gains set equal to it (`tie`)
+};
+
+/// Weights of the cost terms (interfaces section 4); every term is summed over scenarios.
+struct Objective {
+  std::array<double, 3> ise{0, 0, 0}, iae{0, 0, 0};
+  double torque_total_variation = 0;
+  double control_energy = 0;
+  bool normalize = false;  ///< divide each term by its value at the base gains
+};
+
+struct Constraints {
+  double max_linear_velocity = std::numeric_limits<double>::infinity();   ///< |v_r|, |v|
+  double max_angular_velocity = std::numeric_limits<double>::infinity();  ///< |w_r|, |w|
+  double max_torque = std::numeric_limits<double>::infinity();            ///< |tau_l|, |tau_r|
+  bool has_disturbance_bound = false;
+  std::array<double, 2> disturbance_bound{0, 0};  ///< delta4, delta5
+  std::vector<std::string> conditions;
+};
+
+struct OptimizerSettings {
+  std::string algorithm = "auto";  ///< auto, or an NLopt name such as LD_SLSQP, GN_ISRES
+  long max_evaluations = 3000;
+  double max_time = std::numeric_limits<double>::infinity();  ///< [s]
+  std::uint64_t seed = 1;
+  double global_fraction = 0.4;  ///< auto: share of the evaluations for the global phase
+  /// rho = sharpness / limit for the smooth maxima (tuning/smooth_max.h): the safety margin is
+  /// at most log(samples) / sharpness of the limit, about 1-2 % in practice.
+  double smooth_max_sharpness = 200.0;
+};
+
+struct TuningProblem {
+  std::string file;
+  std::string hash;  ///< FNV-1a of the problem text and the resolved scenario configs
+  SimConfig base;
+  std::vector<Scenario> scenarios;
+  std::vector<Parameter> parameters;
+  Objective objective;
+  Constraints constraints;
+  std::shared_ptr<const ConditionSet> conditions;
+  OptimizerSettings optimizer;
+  /// Whether every scenario runs the continuous loop (gradients are available).
+  bool continuous() const;
+};
+
+TuningProblem LoadTuningProblem(const std::string& path);
+
+/// The parameter values of the base config (clamped into their bounds).
+std::vector<double> BaseParameters(const TuningProblem& p);
+/// Writes parameters (and their ties) into a controller config.
+void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, ControllerConfig* c);
+/// The base config with the parameters applied, validated.
+SimConfig TunedConfig(const TuningProblem& p, const std::vector<double>& x);
+/// Parameters from a JSON object {key: value}; unnamed ones keep the base values. InputError
+/// names an unknown key or a value outside the bounds.
+std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string& json_text);
+
+}  // namespace biotrack::tuning

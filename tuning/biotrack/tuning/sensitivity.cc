@@ -1,0 +1,463 @@
+#include "biotrack/tuning/sensitivity.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <ceres/jet.h>
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include <sundials/sundials_context.hpp>
+
+#include "biotrack/core/error.h"
+#include "biotrack/sim/build.h"
+#include "biotrack/sim/closed_loop.h"
+#include "biotrack/tuning/gains.h"
+
+namespace biotrack::tuning {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The signals the metrics need, with their parameter derivatives.
+enum Signal : int { kSigE1, kSigE2, kSigE3, kSigV, kSigW, kSigVr, kSigWr, kSigTl, kSigTr, kNumSig };
+
+struct SampleSens {
+  double t = 0;
+  OutputRow row{};
+  double d[kNumSig][kMaxSensitivityParameters] = {};
+};
+
+// Forward-mode evaluation of the loop on ceres::Jet<double, N>, N >= the number of parameters
+// (the extra components stay zero).
+class JetEngine {
+ public:
+  virtual ~JetEngine() = default;
+  virtual void Setup(const LoopModel& model, const ControllerGains<double>& gains,
+                     const std::vector<std::vector<int>>& slots) = 0;
+  /// ySdot[k] = df/dx yS[k] + df/dp_k. Returns false on a non-finite result.
+  virtual bool SensRhs(double t, const double* y, N_Vector* yS, N_Vector* ySdot) = 0;
+  virtual void Outputs(double t, const double* y, N_Vector* yS, SampleSens* out) = 0;
+};
+
+template <int N>
+class JetEngineN final : public JetEngine {
+ public:
+  using J = ceres::Jet<double, N>;
+  void Setup(const LoopModel& model, const ControllerGains<double>& gains,
+             const std::vector<std::vector<int>>& slots) override {
+    model_ = model;
+    ns_ = static_cast<int>(slots.size());
+    for (int s = 0; s < kNumGainSlots; ++s) GainRef(gains_, s) = J(GainRef(gains, s));
+    for (int j = 0; j < ns_; ++j)
+      for (int s : slots[static_cast<size_t>(j)]) GainRef(gains_, s).v[j] = 1.0;
+  }
+  bool SensRhs(double t, const double* y, N_Vector* yS, N_Vector* ySdot) override {
+    Load(y, yS);
+    ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
+    bool finite = true;
+    for (int k = 0; k < ns_; ++k) {
+      double* out = N_VGetArrayPointer(ySdot[k]);
+      for (int i = 0; i < kLoopStates; ++i) {
+        out[i] = xdot_[i].v[k];
+        finite = finite && std::isfinite(out[i]);
+      }
+    }
+    return finite;
+  }
+  void Outputs(double t, const double* y, N_Vector* yS, SampleSens* o) override {
+    Load(y, yS);
+    ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
+    const LoopSignals<J>& s = signals_;
+    const J* sig[kNumSig] = {&s.e.e1,    &s.e.e2,        &s.e.e3,     &x_[kStV],   &x_[kStOmega],
+                             &s.kin.v_r, &s.kin.omega_r, &s.tau.left, &s.tau.right};
+    for (int q = 0; q < kNumSig; ++q)
+      for (int k = 0; k < ns_; ++k) o->d[q][k] = sig[q]->v[k];
+    OutputRow& r = o->row;
+    r.fill(0.0);
+    r[kColT] = t;
+    r[kColX] = y[kStX];
+    r[kColY] = y[kStY];
+    r[kColTheta] = y[kStTheta];
+    r[kColV] = y[kStV];
+    r[kColOmega] = y[kStOmega];
+    r[kColXd] = s.desired.x;
+    r[kColYd] = s.desired.y;
+    r[kColThetad] = s.desired.theta;
+    r[kColE1] = s.e.e1.a;
+    r[kColE2] = s.e.e2.a;
+    r[kColE3] = s.e.e3.a;
+    r[kColE4] = s.e4.a;
+    r[kColE5] = s.e5.a;
+    r[kColVr] = s.kin.v_r.a;
+    r[kColWr] = s.kin.omega_r.a;
+    r[kColTauL] = s.tau.left.a;
+    r[kColTauR] = s.tau.right.a;
+    r[kColS1] = y[kStS1];
+    r[kColS2] = y[kStS2];
+    r[kColS4] = y[kStS4];
+    r[kColS5] = y[kStS5];
+    o->t = t;
+  }
+
+ private:
+  void Load(const double* y, N_Vector* yS) {
+    for (int i = 0; i < kLoopStates; ++i) {
+      x_[i] = J(y[i]);
+      for (int k = 0; k < ns_; ++k) x_[i].v[k] = N_VGetArrayPointer(yS[k])[i];
+    }
+  }
+  LoopModel model_;
+  ControllerGains<J> gains_;
+  int ns_ = 0;
+  J x_[kLoopStates], xdot_[kLoopStates];
+  LoopSignals<J> signals_;
+};
+
+std::unique_ptr<JetEngine> MakeJetEngine(int ns) {
+  if (ns <= 1) return std::make_unique<JetEngineN<1>>();
+  if (ns <= 2) return std::make_unique<JetEngineN<2>>();
+  if (ns <= 4) return std::make_unique<JetEngineN<4>>();
+  if (ns <= 8) return std::make_unique<JetEngineN<8>>();
+  if (ns <= 13) return std::make_unique<JetEngineN<13>>();
+  if (ns <= 16) return std::make_unique<JetEngineN<16>>();
+  return std::make_unique<JetEngineN<kMaxSensitivityParameters>>();
+}
+
+// The same grid and breakpoint rules as Simulator::RunContinuous.
+long OutputCount(const SimulationConfig& s) {
+  return static_cast<long>(std::llround(s.duration / s.sample_time));
+}
+double OutputTime(const SimulationConfig& s, long k, long n) {
+  return k == n ? s.duration : static_cast<double>(k) * s.sample_time;
+}
+std::vector<double> MergedBreakpoints(const Reference& ref, const Disturbance& dist, double t_end) {
+  std::vector<double> b = ref.Breakpoints(t_end);
+  const std::vector<double> d = dist.Breakpoints(t_end);
+  b.insert(b.end(), d.begin(), d.end());
+  std::sort(b.begin(), b.end());
+  std::vector<double> out;
+  for (double x : b)
+    if (x > 0.0 && x < t_end && (out.empty() || x - out.back() > 1e-12 * t_end)) out.push_back(x);
+  return out;
+}
+bool Diverged(const double* x, int n, double threshold) {
+  for (int i = 0; i < n; ++i)
+    if (!(std::abs(x[i]) <= threshold)) return true;
+  return false;
+}
+double Sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+
+}  // namespace
+
+struct SensitivitySimulator::Impl {
+  // Declared first so it is destroyed last.
+  sundials::Context context;
+  int ns = -1;
+  double rtol = 0, atol = 0;
+  bool bdf = false, err_con = true;
+  N_Vector y = nullptr;
+  N_Vector* yS = nullptr;
+  void* cvode = nullptr;
+  SUNNonlinearSolver nls = nullptr, nls_sens = nullptr;
+  SUNMatrix matrix = nullptr;
+  SUNLinearSolver ls = nullptr;
+  bool initialised = false;
+  std::string error;
+
+  LoopModel model;
+  ControllerGains<double> gains;
+  LoopSignals<double> signals;
+  std::unique_ptr<JetEngine> engine;
+
+  ~Impl() { Free(); }
+  void Free() {
+    if (cvode) CVodeFree(&cvode);
+    if (nls) SUNNonlinSolFree(nls);
+    if (nls_sens) SUNNonlinSolFree(nls_sens);
+    if (ls) SUNLinSolFree(ls);
+    if (matrix) SUNMatDestroy(matrix);
+    if (yS) N_VDestroyVectorArray(yS, std::max(ns, 1));
+    if (y) N_VDestroy(y);
+    cvode = nullptr;
+    nls = nls_sens = nullptr;
+    ls = nullptr;
+    matrix = nullptr;
+    yS = nullptr;
+    y = nullptr;
+    initialised = false;
+  }
+
+  static int Rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const double* x = N_VGetArrayPointer(yv);
+    double* xd = N_VGetArrayPointer(ydot);
+    ContinuousLoopRhs(self->model, self->gains, t, x, xd, &self->signals);
+    for (int i = 0; i < kLoopStates; ++i)
+      if (!std::isfinite(xd[i])) return 1;
+    return 0;
+  }
+  static int SensRhs(int, sunrealtype t, N_Vector yv, N_Vector, N_Vector* ySv, N_Vector* ySdot,
+                     void* data, N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(data);
+    // Nothing here throws (plain arithmetic on Jets); a non-finite value asks for a smaller step.
+    return self->engine->SensRhs(t, N_VGetArrayPointer(yv), ySv, ySdot) ? 0 : 1;
+  }
+  static void ErrorHandler(int, const char*, const char* function, char* msg, void* data) {
+    static_cast<Impl*>(data)->error = std::string(function) + ": " + msg;
+  }
+  static void Require(int flag, const char* what) {
+    if (flag < 0)
+      throw NumericalError(std::string("CVODES (sensitivities): ") + what + " failed (flag " +
+                           std::to_string(flag) + ")");
+  }
+
+  // (Re)creates the CVODES memory when the problem's size or tolerances change.
+  void Prepare(int n_sens, const SimulationConfig& sc, bool error_control) {
+    const bool want_bdf = sc.method == SimulationConfig::Method::kBdf;
+    if (cvode && n_sens == ns && sc.rtol == rtol && sc.atol == atol && want_bdf == bdf &&
+        error_control == err_con)
+      return;
+    Free();
+    ns = n_sens;
+    rtol = sc.rtol;
+    atol = sc.atol;
+    bdf = want_bdf;
+    err_con = error_control;
+    y = N_VNew_Serial(kLoopStates, context);
+    if (!y) throw NumericalError("CVODES: cannot allocate a vector");
+    N_VConst(0.0, y);
+    N_VEnableFusedOps_Serial(y, SUNTRUE);
+    yS = N_VCloneVectorArray(std::max(ns, 1), y);
+    cvode = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, context);
+    if (!cvode || !yS) throw NumericalError("CVODES: CVodeCreate failed");
+  }
+
+  void Start(double t0, const double* y0, const std::vector<double>& pbar) {
+    double* yd = N_VGetArrayPointer(y);
+    for (int i = 0; i < kLoopStates; ++i) yd[i] = y0[i];
+    if (initialised) {
+      Require(CVodeReInit(cvode, t0, y), "CVodeReInit");
+      if (ns > 0) Require(CVodeSensReInit(cvode, CV_SIMULTANEOUS, yS), "CVodeSensReInit");
+      return;
+    }
+    Require(CVodeInit(cvode, &Impl::Rhs, t0, y), "CVodeInit");
+    Require(CVodeSetUserData(cvode, this), "CVodeSetUserData");
+    Require(CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this), "CVodeSetErrHandlerFn");
+    Require(CVodeSStolerances(cvode, rtol, atol), "CVodeSStolerances");
+    Require(CVodeSetMaxNumSteps(cvode, 100000), "CVodeSetMaxNumSteps");
+    if (bdf) {
+      matrix = SUNDenseMatrix(kLoopStates, kLoopStates, context);
+      ls = SUNLinSol_Dense(y, matrix, context);
+      Require(CVodeSetLinearSolver(cvode, ls, matrix), "CVodeSetLinearSolver");
+    } else {
+      nls = SUNNonlinSol_FixedPoint(y, 0, context);
+      Require(CVodeSetNonlinearSolver(cvode, nls), "CVodeSetNonlinearSolver");
+    }
+    if (ns > 0) {
+      Require(CVodeSensInit(cvode, ns, CV_SIMULTANEOUS, &Impl::SensRhs, yS), "CVodeSensInit");
+      if (!bdf) {
+        nls_sens = SUNNonlinSol_FixedPointSens(ns + 1, y, 0, context);
+        Require(CVodeSetNonlinearSolverSensSim(cvode, nls_sens), "CVodeSetNonlinearSolverSensSim");
+      }
+      // Sensitivity tolerances scaled by the parameters' magnitudes (CVODES's pbar): an
+      // absolute tolerance atol / |p_j| on dx/dp_j.
+      Require(CVodeSetSensParams(cvode, nullptr, const_cast<double*>(pbar.data()), nullptr),
+              "CVodeSetSensParams");
+      Require(CVodeSensEEtolerances(cvode), "CVodeSensEEtolerances");
+      Require(CVodeSetSensErrCon(cvode, err_con ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon");
+    }
+    initialised = true;
+  }
+
+  long Steps() const {
+    long v = 0;
+    if (initialised) CVodeGetNumSteps(cvode, &v);
+    return v;
+  }
+  long RhsEvals() const {
+    long v = 0;
+    if (initialised) CVodeGetNumRhsEvals(cvode, &v);
+    return v;
+  }
+};
+
+SensitivitySimulator::SensitivitySimulator() : impl_(std::make_unique<Impl>()) {}
+SensitivitySimulator::~SensitivitySimulator() = default;
+
+SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
+                                            const std::vector<std::vector<int>>& slots,
+                                            const SensitivityOptions& opt) {
+  if (c.simulation.mode != SimulationConfig::Mode::kContinuous)
+    throw InputError(
+        "simulation.mode: gradients need the continuous loop (simulation.mode: continuous), "
+        "found sampled");
+  const int ns = static_cast<int>(slots.size());
+  BIOTRACK_CHECK(ns <= kMaxSensitivityParameters);
+  Impl& m = *impl_;
+  SensitivityResult res;
+  res.num_parameters = ns;
+  const size_t nsz = static_cast<size_t>(ns);
+  for (auto& v : res.d_ise) v.assign(nsz, 0.0);
+  for (auto& v : res.d_iae) v.assign(nsz, 0.0);
+  res.d_control_energy.assign(nsz, 0.0);
+  res.d_torque_total_variation.assign(nsz, 0.0);
+  res.linear.Reset(opt.linear_rho > 0 ? opt.linear_rho : 1.0, ns);
+  res.angular.Reset(opt.angular_rho > 0 ? opt.angular_rho : 1.0, ns);
+  res.torque.Reset(opt.torque_rho > 0 ? opt.torque_rho : 1.0, ns);
+
+  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const Disturbance disturbance = BuildDisturbance(c);
+  m.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
+  m.gains = GainsFromConfig(c.controller);
+  if (!m.engine || m.ns != ns) m.engine = MakeJetEngine(ns);
+  m.engine->Setup(m.model, m.gains, slots);
+  const SimulationConfig& sc = c.simulation;
+  m.Prepare(ns, sc, opt.sensitivity_error_control);
+  std::vector<double> pbar(std::max<size_t>(nsz, 1), 1.0);
+  for (int j = 0; j < ns; ++j) {
+    const double p = std::abs(GainRef(m.gains, slots[static_cast<size_t>(j)].front()));
+    pbar[static_cast<size_t>(j)] = p > 1e-3 ? p : 1.0;
+  }
+  long steps0 = 0, rhs0 = 0;
+  long steps_total = 0, rhs_total = 0;
+  auto bank = [&] {  // counters are reset by every ReInit
+    steps_total += m.Steps() - steps0;
+    rhs_total += m.RhsEvals() - rhs0;
+  };
+
+  const long n = OutputCount(sc);
+  const std::vector<double> breaks = MergedBreakpoints(*reference, disturbance, sc.duration);
+  size_t next_break = 0;
+  double y[kLoopStates] = {c.initial_state.x,
+                           c.initial_state.y,
+                           c.initial_state.theta,
+                           c.initial_state.v,
+                           c.initial_state.omega,
+                           0,
+                           0,
+                           0,
+                           0};
+  for (int k = 0; k < std::max(ns, 1); ++k) N_VConst(0.0, m.yS[k]);
+  MetricsAccumulator metrics;
+  SampleSens prev, cur;
+  bool has_prev = false;
+
+  auto record = [&](double t) {
+    m.engine->Outputs(t, y, m.yS, &cur);
+    metrics.Add(cur.row);
+    const OutputRow& r = cur.row;
+    const int cols[kNumSig] = {kColE1, kColE2, kColE3,   kColV,   kColOmega,
+                               kColVr, kColWr, kColTauL, kColTauR};
+    double dz[kMaxSensitivityParameters];
+    auto add_peak = [&](SmoothMax* sm, int q) {
+      const double z = r[cols[q]], sg = Sign(z);
+      for (int j = 0; j < ns; ++j) dz[j] = sg * cur.d[q][j];
+      sm->Add(std::abs(z), dz);
+    };
+    add_peak(&res.linear, kSigVr);
+    add_peak(&res.linear, kSigV);
+    add_peak(&res.angular, kSigWr);
+    add_peak(&res.angular, kSigW);
+    add_peak(&res.torque, kSigTl);
+    add_peak(&res.torque, kSigTr);
+    if (has_prev) {
+      const OutputRow& p = prev.row;
+      const double h = r[kColT] - p[kColT];
+      for (int i = 0; i < 3; ++i) {
+        const int col = kColE1 + i, q = kSigE1 + i;
+        const double ep = p[col], er = r[col];
+        const double sp = Sign(ep), sr = Sign(er);
+        for (int j = 0; j < ns; ++j) {
+          const size_t jj = static_cast<size_t>(j);
+          res.d_ise[static_cast<size_t>(i)][jj] += h * (ep * prev.d[q][j] + er * cur.d[q][j]);
+          res.d_iae[static_cast<size_t>(i)][jj] += 0.5 * h * (sp * prev.d[q][j] + sr * cur.d[q][j]);
+        }
+      }
+      const double sl = Sign(r[kColTauL] - p[kColTauL]), sr = Sign(r[kColTauR] - p[kColTauR]);
+      for (int j = 0; j < ns; ++j) {
+        const size_t jj = static_cast<size_t>(j);
+        res.d_control_energy[jj] +=
+            h * (p[kColTauL] * prev.d[kSigTl][j] + p[kColTauR] * prev.d[kSigTr][j] +
+                 r[kColTauL] * cur.d[kSigTl][j] + r[kColTauR] * cur.d[kSigTr][j]);
+        res.d_torque_total_variation[jj] += sl * (cur.d[kSigTl][j] - prev.d[kSigTl][j]) +
+                                            sr * (cur.d[kSigTr][j] - prev.d[kSigTr][j]);
+      }
+    }
+    std::swap(prev, cur);
+    has_prev = true;
+    res.end_time = t;
+  };
+
+  const auto start = Clock::now();
+  m.error.clear();
+  auto advance = [&](double t_out) -> int {
+    sunrealtype t_reached = 0;
+    const int flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
+    const double* yd = N_VGetArrayPointer(m.y);
+    for (int i = 0; i < kLoopStates; ++i) y[i] = yd[i];
+    if (flag >= 0 && ns > 0) Impl::Require(CVodeGetSens(m.cvode, &t_reached, m.yS), "CVodeGetSens");
+    return flag;
+  };
+  auto restart = [&](double t0) {
+    bank();
+    m.Start(t0, y, pbar);
+    steps0 = m.Steps();
+    rhs0 = m.RhsEvals();
+  };
+  double t_now = 0.0;
+  restart(0.0);
+  double seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
+  Impl::Require(CVodeSetStopTime(m.cvode, seg_end), "CVodeSetStopTime");
+  record(0.0);
+  const double eps = 1e-9 * sc.sample_time;
+  for (long k = 1; k <= n; ++k) {
+    double tk = OutputTime(sc, k, n);
+    int flag = 0;
+    while (tk > seg_end + eps) {
+      if (seg_end > t_now) flag = advance(seg_end);
+      if (flag < 0) break;
+      t_now = seg_end;
+      restart(t_now);
+      ++next_break;
+      seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
+      Impl::Require(CVodeSetStopTime(m.cvode, seg_end), "CVodeSetStopTime");
+    }
+    if (std::abs(tk - seg_end) <= eps) tk = seg_end;
+    if (flag >= 0) flag = advance(tk);
+    if (flag < 0) {
+      const bool by_rhs = flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
+                          flag == CV_UNREC_RHSFUNC_ERR || flag == CV_SRHSFUNC_FAIL ||
+                          flag == CV_FIRST_SRHSFUNC_ERR || flag == CV_UNREC_SRHSFUNC_ERR;
+      const bool blown = Diverged(y, kLoopStates, sc.divergence_threshold);
+      sunrealtype tcur = 0;
+      CVodeGetCurrentTime(m.cvode, &tcur);
+      res.status = blown || by_rhs ? "diverged" : "integrator_failed";
+      res.message = "at t = " + std::to_string(tcur) +
+                    " s: " + (m.error.empty() ? "CVode flag " + std::to_string(flag) : m.error);
+      break;
+    }
+    t_now = tk;
+    record(tk);
+    if (Diverged(y, kLoopStates, sc.divergence_threshold)) {
+      res.status = "diverged";
+      res.message = "at t = " + std::to_string(tk) + " s a state exceeded " +
+                    std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
+      break;
+    }
+  }
+  bank();
+  steps0 = m.Steps();
+  rhs0 = m.RhsEvals();
+  res.solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  res.solver.steps = steps_total;
+  res.solver.rhs_evaluations = rhs_total;
+  res.metrics = metrics.metrics();
+  return res;
+}
+
+}  // namespace biotrack::tuning
