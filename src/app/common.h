@@ -41,5 +41,7 @@ struct Command {
 };
 
 void RegisterSimulate(CLI::App& root, std::vector<Command>* commands);
+void RegisterTune(CLI::App& root, std::vector<Command>* commands);
+void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace biotrack::app

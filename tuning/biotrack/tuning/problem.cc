@@ -61,7 +61,6 @@ double Number(const Where& w, const std::string& key, const YAML::Node& n, const
 }
 bool NonNegativeFinite(double x) { return std::isfinite(x) && x >= 0; }
 bool PositiveOrInf(double x) { return x > 0; }
-bool Finite(double x) { return std::isfinite(x); }
 bool PositiveFinite(double x) { return std::isfinite(x) && x > 0; }
 
 void CheckKeys(const Where& w, const std::string& path, const YAML::Node& map,
@@ -171,7 +170,7 @@ bool TuningProblem::continuous() const {
   return true;
 }
 
-TuningProblem LoadTuningProblem(const std::string& path) {
+TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Override>& cli) {
   const YAML::Node root = LoadYamlFile(path);
   const Where w{path};
   const std::string dir = DirOf(path);
@@ -194,7 +193,11 @@ TuningProblem LoadTuningProblem(const std::string& path) {
       throw InputError(w.At("base", base_node) + ": " + e.what());
     }
   }();
-  p.base = ParseSimConfig(base_yaml, base_path, DirOf(base_path), {});
+  {
+    YAML::Node tree = YAML::Clone(base_yaml);
+    for (const Override& o : cli) ApplyOverride(tree, o);
+    p.base = ParseSimConfig(tree, base_path, DirOf(base_path), cli);
+  }
 
   // scenarios
   const YAML::Node sc = root["scenarios"];
@@ -240,6 +243,10 @@ TuningProblem LoadTuningProblem(const std::string& path) {
           ApplyOverride(tree, o);
           overrides.push_back(o);
         }
+      }
+      for (const Override& o : cli) {
+        ApplyOverride(tree, o);
+        overrides.push_back(o);
       }
       out.config = ParseSimConfig(tree, file, DirOf(file), overrides);
       p.scenarios.push_back(std::move(out));

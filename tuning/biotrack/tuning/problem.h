@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "biotrack/config/config.h"
+#include "biotrack/config/config_io.h"
 #include "biotrack/tuning/conditions.h"
 
 namespace biotrack::tuning {
@@ -71,7 +72,9 @@ struct TuningProblem {
   bool continuous() const;
 };
 
-TuningProblem LoadTuningProblem(const std::string& path);
+/// `overrides` (the command's --set) apply to every scenario's config after its own `set`.
+TuningProblem LoadTuningProblem(const std::string& path,
+                                const std::vector<Override>& overrides = {});
 
 /// The parameter values of the base config (clamped into their bounds).
 std::vector<double> BaseParameters(const TuningProblem& p);

@@ -1,0 +1,124 @@
+// biotrack tune PROBLEM --out DIR [--resume]: the gain search of interfaces section 4. Writes
+// DIR/tuned.yaml, DIR/tuning.json, DIR/history.csv and DIR/checkpoint.json (as it goes), every
+// one through WriteFileAtomically; prints progress and a final table.
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/tuning/evaluator.h"
+#include "biotrack/tuning/problem.h"
+#include "biotrack/tuning/report.h"
+#include "biotrack/tuning/tuner.h"
+#include "common.h"
+
+namespace biotrack::app {
+
+namespace {
+struct TuneArgs {
+  std::string problem;
+  bool resume = false;
+  long stop_after = -1;
+  int threads = 0;
+  CommonOptions common;
+};
+
+void PrintProgress(const tuning::TuneProgress& pr, bool terminal) {
+  if (terminal) {
+    std::fprintf(stderr,
+                 "\r  %-34.34s eval %5ld/%-5ld  best %-11.5g %s viol %-9.3g  %5.1f s  ~%5.1f s "
+                 "left ",
+                 pr.phase.c_str(), pr.evaluations, pr.max_evaluations, pr.best_cost,
+                 pr.feasible ? "feasible  " : "infeasible", pr.violation, pr.elapsed, pr.remaining);
+    std::fflush(stderr);
+  } else {
+    const nlohmann::json j = {
+        {"evaluations", pr.evaluations}, {"max_evaluations", pr.max_evaluations},
+        {"best_cost", pr.best_cost},     {"feasible", pr.feasible},
+        {"violation", pr.violation},     {"elapsed", pr.elapsed},
+        {"remaining", pr.remaining},     {"phase", pr.phase}};
+    std::printf("%s\n", j.dump().c_str());
+    std::fflush(stdout);
+  }
+}
+}  // namespace
+
+void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
+  auto args = std::make_shared<TuneArgs>();
+  CLI::App* sub = root.add_subcommand(
+      "tune",
+      "Search the controller gains of a tuning problem with NLopt (global phase, then "
+      "gradient-based local phases on CVODES sensitivities) under hard constraints; writes "
+      "tuned.yaml, tuning.json, history.csv and checkpoint.json into --out.");
+  sub->add_option("problem", args->problem, "Tuning problem (YAML); see configs/tune/")->required();
+  sub->add_flag("--resume", args->resume,
+                "Continue a killed run from --out's checkpoint.json; ends where an "
+                "uninterrupted run with the same seed would");
+  sub->add_option("--threads", args->threads,
+                  "Scenarios run in parallel on this many threads (default: one per core)");
+  sub->add_option("--stop-after", args->stop_after,
+                  "Testing aid: stop after this many new evaluations as if killed (the "
+                  "checkpoint stays; continue with --resume)");
+  AddCommonOptions(sub, &args->common);
+  sub->footer(
+      "Example:\n  biotrack tune configs/tune/paper.yaml --out runs/tune\n"
+      "  biotrack simulate runs/tune/tuned.yaml --out runs/tuned\n"
+      "Progress goes to stderr on a terminal, as JSON lines on stdout otherwise.\n"
+      "Exit codes: 0 ok, 1 bad problem, 2 the tuned gains violate a hard constraint, 3 the "
+      "search stopped without a result.");
+  commands->push_back(
+      {sub, [args]() {
+         std::vector<Override> ov;
+         for (const auto& s : args->common.sets) ov.push_back(ParseOverride(s));
+         tuning::TuningProblem p = tuning::LoadTuningProblem(args->problem, ov);
+         if (args->common.seed) p.optimizer.seed = *args->common.seed;
+         const std::string dir = args->common.OutDir("tune");
+         const std::string checkpoint = dir + "/checkpoint.json";
+         if (args->resume && !std::filesystem::exists(checkpoint))
+           throw InputError(checkpoint + ": no checkpoint to resume from (run without --resume)");
+         std::filesystem::create_directories(dir);
+         tuning::Evaluator evaluator(p, args->threads);
+         tuning::TuneOptions o;
+         o.checkpoint_path = checkpoint;
+         o.resume = args->resume;
+         o.stop_after = args->stop_after;
+         const bool terminal = isatty(STDERR_FILENO) && isatty(STDOUT_FILENO);
+         if (!args->common.quiet())
+           o.on_progress = [terminal](const tuning::TuneProgress& pr) {
+             PrintProgress(pr, terminal);
+           };
+         const tuning::TuneResult r = tuning::Tune(evaluator, o);
+         if (terminal && !args->common.quiet()) std::fprintf(stderr, "\n");
+         if (r.interrupted) {
+           std::fprintf(
+               stderr,
+               "stopped after %ld evaluations (--stop-after); %s holds them: continue with "
+               "--resume\n",
+               r.evaluations, checkpoint.c_str());
+           return kExitNumericalFailure;
+         }
+         if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
+         WriteFileAtomically(dir + "/tuned.yaml", tuning::TunedYaml(p, r));
+         WriteFileAtomically(dir + "/tuning.json", tuning::TuningJson(p, r));
+         WriteFileAtomically(dir + "/history.csv", tuning::HistoryCsv(p, r));
+         if (!args->common.quiet()) {
+           std::printf("%s", tuning::SummaryTable(p, r).c_str());
+           std::printf(
+               "%ld evaluations (%ld with gradients, %ld from the checkpoint) in %.1f s; "
+               "stop: %s\n",
+               r.evaluations, r.gradient_evaluations, r.cached_evaluations, r.seconds,
+               r.stop_reason.c_str());
+           for (const std::string& ph : r.phases) std::printf("  %s\n", ph.c_str());
+           std::printf("wrote %s/{tuned.yaml,tuning.json,history.csv,checkpoint.json}\n",
+                       dir.c_str());
+         }
+         return r.final.feasible ? kExitOk : kExitVerificationFailed;
+       }});
+}
+
+}  // namespace biotrack::app

@@ -1,0 +1,226 @@
+#include "biotrack/tuning/report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <ceres/version.h>
+#include <muParserDef.h>
+#include <sundials/sundials_config.h>
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+#include <nlopt.hpp>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/version.h"
+#include "biotrack/tuning/gains.h"
+
+namespace biotrack::tuning {
+
+namespace {
+using nlohmann::json;
+
+// Non-finite numbers (a failed run's penalty is finite, but be safe) as null in JSON.
+json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json ConstraintsJson(const Evaluation& e) {
+  json j = json::object();
+  for (const ConstraintValue& c : e.constraints) j[c.name] = Num(c.value);
+  return j;
+}
+
+std::string Fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+}  // namespace
+
+std::map<std::string, std::string> LibraryVersions() {
+  int a = 0, b = 0, c = 0;
+  nlopt::version(a, b, c);
+  std::string mu = mu::ParserVersion;
+  mu = mu.substr(0, mu.find(' '));
+  return {
+      {"nlopt", std::to_string(a) + "." + std::to_string(b) + "." + std::to_string(c)},
+      {"sundials", SUNDIALS_VERSION},
+      {"ceres", CERES_VERSION_STRING},
+      {"muparser", mu},
+      {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                    "." + std::to_string(EIGEN_MINOR_VERSION)}};
+}
+
+std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
+  SimConfig c = TunedConfig(p, r.x_best);
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "tool" << YAML::Value << "biotrack tune";
+  out << YAML::Key << "version" << YAML::Value << kVersion;
+  out << YAML::Key << "git_revision" << YAML::Value << kGitRevision;
+  out << YAML::Key << "problem" << YAML::Value << p.file;
+  out << YAML::Key << "problem_hash" << YAML::Value << p.hash;
+  out << YAML::Key << "seed" << YAML::Value << p.optimizer.seed;
+  out << YAML::Key << "algorithm" << YAML::Value << p.optimizer.algorithm;
+  out << YAML::Key << "libraries" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : LibraryVersions()) out << YAML::Key << k << YAML::Value << v;
+  out << YAML::EndMap;
+  out << YAML::Key << "initial_cost" << YAML::Value << FormatNumber(r.initial.cost);
+  out << YAML::Key << "final_cost" << YAML::Value << FormatNumber(r.final.cost);
+  out << YAML::Key << "evaluations" << YAML::Value << r.evaluations;
+  out << YAML::Key << "feasible" << YAML::Value << r.final.feasible;
+  out << YAML::Key << "constraints" << YAML::Value << YAML::BeginMap;
+  for (const ConstraintValue& cv : r.final.constraints) {
+    out << YAML::Key << cv.name << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "value" << YAML::Value << FormatNumber(cv.value);
+    out << YAML::Key << "limit" << YAML::Value << FormatNumber(cv.limit);
+    out << YAML::Key << "rule" << YAML::Value << (cv.upper ? "value <= limit" : "value > limit");
+    out << YAML::Key << "satisfied" << YAML::Value << cv.satisfied();
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "scenarios" << YAML::Value << YAML::BeginSeq;
+  for (size_t s = 0; s < p.scenarios.size() && s < r.final.scenarios.size(); ++s) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << p.scenarios[s].name;
+    out << YAML::Key << "status" << YAML::Value << r.final.scenarios[s].status;
+    out << YAML::Key << "cost" << YAML::Value << FormatNumber(r.final.scenarios[s].cost);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::EndMap;
+  c.provenance_yaml = out.c_str();
+  return "# Tuned by `biotrack tune " + p.file + "`; `biotrack simulate` runs it.\n" +
+         SimConfigToYaml(c);
+}
+
+std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
+  json j;
+  j["problem"] = p.file;
+  j["problem_hash"] = p.hash;
+  j["seed"] = p.optimizer.seed;
+  j["algorithm"] = p.optimizer.algorithm;
+  j["initial_cost"] = Num(r.initial.cost);
+  j["final_cost"] = Num(r.final.cost);
+  j["evaluations"] = r.evaluations;
+  j["gradient_evaluations"] = r.gradient_evaluations;
+  j["cached_evaluations"] = r.cached_evaluations;
+  j["elapsed_seconds"] = r.seconds;
+  j["stop_reason"] = r.stop_reason;
+  j["phases"] = r.phases;
+  j["feasible"] = r.final.feasible;
+  j["initial_feasible"] = r.initial.feasible;
+  json cs = json::object();
+  for (size_t i = 0; i < r.final.constraints.size(); ++i) {
+    const ConstraintValue& c = r.final.constraints[i];
+    json e = {{"value", Num(c.value)},
+              {"limit", Num(c.limit)},
+              {"rule", c.upper ? "value <= limit" : "value > limit"},
+              {"satisfied", c.satisfied()},
+              {"smooth_value", Num(c.smooth)}};
+    if (i < r.initial.constraints.size()) e["initial"] = Num(r.initial.constraints[i].value);
+    cs[c.name] = e;
+  }
+  j["constraints"] = cs;
+  json ps = json::object();
+  for (size_t k = 0; k < p.parameters.size(); ++k) {
+    const Parameter& q = p.parameters[k];
+    json tied = json::array();
+    for (int t : q.tied_slots) tied.push_back(GainKey(t));
+    ps[q.key] = {{"initial", r.x_initial[k]},
+                 {"final", r.x_best.empty() ? json(nullptr) : json(r.x_best[k])},
+                 {"lower", q.lower},
+                 {"upper", q.upper},
+                 {"tied", tied}};
+  }
+  j["parameters"] = ps;
+  json sc = json::array();
+  for (size_t s = 0; s < p.scenarios.size(); ++s) {
+    json e = {{"name", p.scenarios[s].name}};
+    if (s < r.initial.scenarios.size())
+      e["initial"] = {{"status", r.initial.scenarios[s].status},
+                      {"cost", Num(r.initial.scenarios[s].cost)}};
+    if (s < r.final.scenarios.size())
+      e["final"] = {{"status", r.final.scenarios[s].status},
+                    {"cost", Num(r.final.scenarios[s].cost)},
+                    {"message", r.final.scenarios[s].message}};
+    sc.push_back(e);
+  }
+  j["scenarios"] = sc;
+  j["libraries"] = LibraryVersions();
+  return j.dump(2) + "\n";
+}
+
+std::string HistoryCsv(const TuningProblem& p, const TuneResult& r) {
+  std::ostringstream o;
+  o << "evaluation,phase,gradient,cached,cost,feasible,smooth_feasible,max_violation";
+  for (const Parameter& q : p.parameters) o << "," << q.key;
+  if (!r.history.empty())
+    for (const ConstraintValue& c : r.history.front().evaluation.constraints)
+      o << ",\"" << c.name << "\"";
+  o << "\n";
+  long i = 0;
+  for (const HistoryEntry& h : r.history) {
+    const Evaluation& e = h.evaluation;
+    o << i++ << "," << h.phase << "," << (e.has_gradient ? 1 : 0) << "," << (h.cached ? 1 : 0)
+      << "," << FormatNumber(e.cost) << "," << (e.feasible ? 1 : 0) << ","
+      << (e.smooth_feasible ? 1 : 0) << "," << FormatNumber(e.max_violation);
+    for (double x : e.x) o << "," << FormatNumber(x);
+    for (const ConstraintValue& c : e.constraints) o << "," << FormatNumber(c.value);
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string SummaryTable(const TuningProblem& p, const TuneResult& r) {
+  std::ostringstream o;
+  char line[256];
+  auto row = [&](const std::string& name, const std::string& a, const std::string& b) {
+    std::snprintf(line, sizeof line, "  %-44s %14s %14s\n", name.c_str(), a.c_str(), b.c_str());
+    o << line;
+  };
+  row("", "paper (base)", "tuned");
+  for (size_t k = 0; k < p.parameters.size(); ++k) {
+    std::string name = p.parameters[k].key;
+    if (!p.parameters[k].tied_slots.empty()) name += " (=D)";
+    row(name, Fmt(r.x_initial[k]), r.x_best.empty() ? "-" : Fmt(r.x_best[k]));
+  }
+  row("cost", Fmt(r.initial.cost), Fmt(r.final.cost));
+  for (size_t i = 0; i < r.final.constraints.size(); ++i) {
+    const ConstraintValue& c = r.final.constraints[i];
+    std::string name = c.name + (c.upper ? " <= " : " > ") + Fmt(c.limit);
+    if (name.size() > 44) name = name.substr(0, 41) + "...";
+    const ConstraintValue* ci =
+        i < r.initial.constraints.size() ? &r.initial.constraints[i] : nullptr;
+    auto cell = [](const ConstraintValue& v) {
+      return Fmt(v.value) + (v.satisfied() ? "  " : " !");
+    };
+    row(name, ci ? cell(*ci) : "-", cell(c));
+  }
+  row("verdict", r.initial.feasible ? "feasible" : "infeasible",
+      r.final.feasible ? "feasible" : "infeasible");
+  return o.str();
+}
+
+std::string EvaluationJson(const TuningProblem& p, const Evaluation& e) {
+  json j;
+  j["cost"] = Num(e.cost);
+  j["constraints"] = ConstraintsJson(e);
+  j["feasible"] = e.feasible;
+  json lim = json::object();
+  for (const ConstraintValue& c : e.constraints) lim[c.name] = Num(c.limit);
+  j["limits"] = lim;
+  if (e.has_gradient) {
+    json g = json::object();
+    for (size_t k = 0; k < p.parameters.size(); ++k) g[p.parameters[k].key] = Num(e.gradient[k]);
+    j["gradient"] = g;
+  }
+  json sc = json::array();
+  for (size_t s = 0; s < p.scenarios.size() && s < e.scenarios.size(); ++s)
+    sc.push_back({{"name", p.scenarios[s].name},
+                  {"status", e.scenarios[s].status},
+                  {"cost", Num(e.scenarios[s].cost)}});
+  j["scenarios"] = sc;
+  return j.dump();
+}
+
+}  // namespace biotrack::tuning

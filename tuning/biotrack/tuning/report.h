@@ -1,0 +1,25 @@
+#pragma once
+// The files `biotrack tune --out DIR` writes (interfaces section 4) and its final table.
+
+#include <map>
+#include <string>
+
+#include "biotrack/tuning/tuner.h"
+
+namespace biotrack::tuning {
+
+/// Versions of the numerical libraries, e.g. {"nlopt": "2.7.1", "sundials": "6.4.1", ...}.
+std::map<std::string, std::string> LibraryVersions();
+
+/// tuned.yaml: the base config with the tuned gains and a `provenance:` block.
+std::string TunedYaml(const TuningProblem& p, const TuneResult& r);
+/// tuning.json: "initial_cost", "final_cost", "evaluations", "constraints", parameters, ...
+std::string TuningJson(const TuningProblem& p, const TuneResult& r);
+/// history.csv: one row per evaluation.
+std::string HistoryCsv(const TuningProblem& p, const TuneResult& r);
+/// Paper (base) gains against tuned gains: cost, maxima, margins, verdict.
+std::string SummaryTable(const TuningProblem& p, const TuneResult& r);
+/// The JSON object of `biotrack evaluate`.
+std::string EvaluationJson(const TuningProblem& p, const Evaluation& e);
+
+}  // namespace biotrack::tuning

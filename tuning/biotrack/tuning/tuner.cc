@@ -1,0 +1,454 @@
+#include "biotrack/tuning/tuner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <map>
+
+#include <nlohmann/json.hpp>
+#include <nlopt.hpp>
+
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+
+namespace biotrack::tuning {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+std::string Key(const std::vector<double>& x, bool gradient) {
+  std::string k(1, gradient ? 'g' : 'f');
+  k.append(reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double));
+  return k;
+}
+
+json EvaluationToJson(const Evaluation& e) {
+  json j;
+  j["x"] = e.x;
+  j["gradient"] = e.has_gradient;
+  j["cost"] = e.cost;
+  if (e.has_gradient) j["cost_gradient"] = e.gradient;
+  j["all_ok"] = e.all_ok;
+  j["feasible"] = e.feasible;
+  j["smooth_feasible"] = e.smooth_feasible;
+  j["max_violation"] = e.max_violation;
+  j["seconds"] = e.seconds;
+  json cs = json::array();
+  for (const ConstraintValue& c : e.constraints) {
+    json jc = {{"name", c.name},
+               {"value", c.value},
+               {"limit", c.limit},
+               {"upper", c.upper},
+               {"smooth", c.smooth}};
+    if (e.has_gradient) jc["smooth_gradient"] = c.smooth_gradient;
+    cs.push_back(jc);
+  }
+  j["constraints"] = cs;
+  json ss = json::array();
+  for (const ScenarioOutcome& s : e.scenarios)
+    ss.push_back({{"status", s.status}, {"message", s.message}, {"cost", s.cost}});
+  j["scenarios"] = ss;
+  return j;
+}
+
+Evaluation EvaluationFromJson(const json& j) {
+  Evaluation e;
+  e.x = j.at("x").get<std::vector<double>>();
+  e.has_gradient = j.at("gradient").get<bool>();
+  e.cost = j.at("cost").get<double>();
+  if (e.has_gradient) e.gradient = j.at("cost_gradient").get<std::vector<double>>();
+  e.all_ok = j.at("all_ok").get<bool>();
+  e.feasible = j.at("feasible").get<bool>();
+  e.smooth_feasible = j.at("smooth_feasible").get<bool>();
+  e.max_violation = j.at("max_violation").get<double>();
+  e.seconds = j.at("seconds").get<double>();
+  for (const json& jc : j.at("constraints")) {
+    ConstraintValue c;
+    c.name = jc.at("name").get<std::string>();
+    c.value = jc.at("value").get<double>();
+    c.limit = jc.at("limit").get<double>();
+    c.upper = jc.at("upper").get<bool>();
+    c.smooth = jc.at("smooth").get<double>();
+    if (e.has_gradient) c.smooth_gradient = jc.at("smooth_gradient").get<std::vector<double>>();
+    e.constraints.push_back(c);
+  }
+  for (const json& js : j.at("scenarios")) {
+    ScenarioOutcome s;
+    s.status = js.at("status").get<std::string>();
+    s.message = js.at("message").get<std::string>();
+    s.cost = js.at("cost").get<double>();
+    e.scenarios.push_back(s);
+  }
+  return e;
+}
+
+// a better than b: feasible (with the optimizer's margin) first, then lower cost; among
+// infeasible points the smaller violation.
+bool Better(const Evaluation& a, const Evaluation& b) {
+  if (a.smooth_feasible != b.smooth_feasible) return a.smooth_feasible;
+  if (!a.smooth_feasible && a.max_violation != b.max_violation)
+    return a.max_violation < b.max_violation;
+  return a.cost < b.cost;
+}
+
+struct StopSearch {};
+
+bool UsesGradient(const std::string& name) {
+  return name.rfind("LD_", 0) == 0 || name.rfind("GD_", 0) == 0;
+}  // thrown only outside NLopt callbacks
+
+class Search {
+ public:
+  Search(Evaluator& ev, const TuneOptions& o) : ev_(ev), p_(ev.problem()), o_(o) {
+    start_ = Clock::now();
+    for (const Parameter& q : p_.parameters) {
+      lo_.push_back(q.lower);
+      width_.push_back(q.upper - q.lower);
+    }
+  }
+
+  void LoadRecord() {
+    const json j = json::parse(ReadFile(o_.checkpoint_path), nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("evaluations"))
+      throw InputError(o_.checkpoint_path +
+                       ": not a tuning checkpoint (expected JSON with "
+                       "\"evaluations\")");
+    if (j.value("problem_hash", "") != p_.hash)
+      throw InputError(o_.checkpoint_path + ": written for another problem (problem_hash " +
+                       j.value("problem_hash", "?") + ", this problem's is " + p_.hash +
+                       "); start afresh without --resume");
+    try {
+      for (const json& e : j.at("evaluations")) {
+        Evaluation ev = EvaluationFromJson(e);
+        record_[Key(ev.x, ev.has_gradient)] = ev;
+      }
+    } catch (const json::exception& e) {
+      throw InputError(o_.checkpoint_path + ": unreadable evaluation record: " + e.what());
+    }
+  }
+
+  // One evaluation (or a recorded answer). Throws StopSearch when the budget is spent; the
+  // NLopt callbacks below catch it.
+  const Evaluation& Eval(const std::vector<double>& x, bool gradient) {
+    if (Exhausted()) throw StopSearch{};
+    HistoryEntry h;
+    h.phase = phase_;
+    auto it = record_.find(Key(x, gradient));
+    if (it != record_.end()) {
+      h.evaluation = it->second;
+      h.cached = true;
+      ++cached_;
+    } else {
+      if (o_.stop_after >= 0 && fresh_ >= o_.stop_after) {
+        interrupted_ = true;
+        throw StopSearch{};
+      }
+      h.evaluation = ev_.Evaluate(x, gradient);
+      ++fresh_;
+    }
+    if (gradient) ++gradient_evals_;
+    history_.push_back(std::move(h));
+    const Evaluation& e = history_.back().evaluation;
+    if (best_ < 0 || Better(e, history_[static_cast<size_t>(best_)].evaluation))
+      best_ = static_cast<long>(history_.size()) - 1;
+    Report(false);
+    return e;
+  }
+
+  bool Exhausted() {
+    if (static_cast<long>(history_.size()) >= p_.optimizer.max_evaluations) {
+      stop_reason_ = "max_evaluations";
+      return true;
+    }
+    if (Elapsed() >= p_.optimizer.max_time) {
+      stop_reason_ = "max_time";
+      return true;
+    }
+    return false;
+  }
+
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  void Report(bool force) {
+    const double t = Elapsed();
+    if (!o_.checkpoint_path.empty() && (force || t - last_checkpoint_ >= o_.checkpoint_interval)) {
+      WriteFileAtomically(o_.checkpoint_path, CheckpointJson(p_, history_));
+      last_checkpoint_ = t;
+    }
+    if (o_.on_progress && (force || t - last_progress_ >= o_.progress_interval)) {
+      last_progress_ = t;
+      TuneProgress pr;
+      pr.evaluations = static_cast<long>(history_.size());
+      pr.max_evaluations = p_.optimizer.max_evaluations;
+      if (best_ >= 0) {
+        const Evaluation& b = history_[static_cast<size_t>(best_)].evaluation;
+        pr.best_cost = b.cost;
+        pr.violation = b.max_violation;
+        pr.feasible = b.smooth_feasible;
+      }
+      pr.elapsed = t;
+      const double per = pr.evaluations > 0 ? t / static_cast<double>(pr.evaluations) : 0.0;
+      pr.remaining = std::min(per * static_cast<double>(pr.max_evaluations - pr.evaluations),
+                              std::max(0.0, p_.optimizer.max_time - t));
+      pr.phase = phase_;
+      o_.on_progress(pr);
+    }
+  }
+
+  std::vector<double> ToX(const double* u) const {
+    std::vector<double> x(lo_.size());
+    for (size_t j = 0; j < x.size(); ++j)
+      x[j] = std::min(lo_[j] + width_[j], std::max(lo_[j], lo_[j] + u[j] * width_[j]));
+    return x;
+  }
+  std::vector<double> ToU(const std::vector<double>& x) const {
+    std::vector<double> u(x.size());
+    for (size_t j = 0; j < x.size(); ++j) u[j] = (x[j] - lo_[j]) / width_[j];
+    return u;
+  }
+
+  // NLopt callbacks: no exception leaves them (style.md habit 5).
+  struct Callback {
+    Search* self;
+    nlopt::opt* opt;
+  };
+  static double Objective(unsigned n, const double* u, double* grad, void* data) {
+    auto* cb = static_cast<Callback*>(data);
+    try {
+      const Evaluation& e = cb->self->EvalAt(u, grad != nullptr);
+      if (grad)
+        for (unsigned j = 0; j < n; ++j) grad[j] = e.gradient[j] * cb->self->width_[j];
+      return e.cost;
+    } catch (const StopSearch&) {
+    } catch (...) {
+      cb->self->pending_ = std::current_exception();
+    }
+    cb->opt->force_stop();
+    if (grad)
+      for (unsigned j = 0; j < n; ++j) grad[j] = 0.0;
+    return kFailurePenalty * 10;
+  }
+  static void Constraints(unsigned m, double* result, unsigned n, const double* u, double* grad,
+                          void* data) {
+    auto* cb = static_cast<Callback*>(data);
+    try {
+      const Evaluation& e = cb->self->EvalAt(u, grad != nullptr);
+      for (unsigned i = 0; i < m; ++i) {
+        const ConstraintValue& c = e.constraints[i];
+        result[i] = c.Scaled();
+        if (grad)
+          for (unsigned j = 0; j < n; ++j)
+            grad[i * n + j] = c.ScaleFactor() * c.smooth_gradient[j] * cb->self->width_[j];
+      }
+      return;
+    } catch (const StopSearch&) {
+    } catch (...) {
+      cb->self->pending_ = std::current_exception();
+    }
+    cb->opt->force_stop();
+    for (unsigned i = 0; i < m; ++i) result[i] = 1.0;
+    if (grad)
+      for (unsigned k = 0; k < m * n; ++k) grad[k] = 0.0;
+  }
+  // NLopt asks for the objective and the constraints at the same point: evaluate once.
+  const Evaluation& EvalAt(const double* u, bool gradient) {
+    const std::vector<double> x = ToX(u);
+    if (!history_.empty()) {
+      const Evaluation& last = history_.back().evaluation;
+      if (last.x == x && (last.has_gradient || !gradient)) return last;
+    }
+    return Eval(x, gradient);
+  }
+
+  // One NLopt run from x0 (physical units); returns NLopt's stop reason.
+  std::string RunOpt(nlopt::opt& opt, const std::string& name, const std::vector<double>& x0,
+                     long budget) {
+    phase_ = name;
+    const unsigned n = static_cast<unsigned>(lo_.size());
+    opt.set_lower_bounds(std::vector<double>(n, 0.0));
+    opt.set_upper_bounds(std::vector<double>(n, 1.0));
+    Callback cb{this, &opt};
+    opt.set_min_objective(&Search::Objective, &cb);
+    if (num_constraints_ > 0) {
+      try {
+        opt.add_inequality_mconstraint(&Search::Constraints, &cb,
+                                       std::vector<double>(num_constraints_, 1e-8));
+      } catch (const std::invalid_argument&) {
+        // The algorithm takes no constraints: wrap it in an augmented Lagrangian.
+        const bool grad = UsesGradient(
+            nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(opt.get_algorithm())));
+        nlopt::opt outer(grad ? nlopt::LD_AUGLAG : nlopt::LN_AUGLAG, n);
+        nlopt::opt inner = opt;
+        inner.set_xtol_rel(1e-6);
+        inner.set_ftol_rel(1e-8);
+        outer.set_local_optimizer(inner);
+        return RunOpt(outer, name + " (in AUGLAG)", x0, budget);
+      }
+    }
+    const long remaining = p_.optimizer.max_evaluations - static_cast<long>(history_.size());
+    opt.set_maxeval(static_cast<int>(std::max<long>(1, std::min(budget, remaining))));
+    if (std::isfinite(p_.optimizer.max_time))
+      opt.set_maxtime(std::max(1e-3, p_.optimizer.max_time - Elapsed()));
+    opt.set_xtol_rel(1e-6);
+    opt.set_ftol_rel(1e-9);
+    nlopt::srand(static_cast<unsigned long>(p_.optimizer.seed));
+    std::vector<double> u = ToU(x0);
+    for (double& v : u) v = std::min(1.0, std::max(0.0, v));
+    double f = 0;
+    const long before = static_cast<long>(history_.size());
+    std::string why;
+    try {
+      const nlopt::result r = opt.optimize(u, f);
+      switch (r) {
+        case nlopt::MAXEVAL_REACHED:
+          why = "maxeval";
+          break;
+        case nlopt::MAXTIME_REACHED:
+          why = "maxtime";
+          break;
+        case nlopt::FTOL_REACHED:
+          why = "ftol";
+          break;
+        case nlopt::XTOL_REACHED:
+          why = "xtol";
+          break;
+        case nlopt::STOPVAL_REACHED:
+          why = "stopval";
+          break;
+        default:
+          why = "converged";
+          break;
+      }
+    } catch (const nlopt::roundoff_limited&) {
+      why = "roundoff_limited";
+    } catch (const nlopt::forced_stop&) {
+      why = interrupted_ ? "interrupted" : (stop_reason_.empty() ? "forced_stop" : stop_reason_);
+    } catch (const std::exception& e) {
+      if (pending_) std::rethrow_exception(pending_);
+      why = std::string("failure: ") + e.what();
+    }
+    if (pending_) std::rethrow_exception(pending_);
+    phases_.push_back(name + ": " + std::to_string(static_cast<long>(history_.size()) - before) +
+                      " evaluations, stop: " + why);
+    return why;
+  }
+
+  Evaluator& ev_;
+  const TuningProblem& p_;
+  const TuneOptions& o_;
+  Clock::time_point start_;
+  std::vector<double> lo_, width_;
+  std::map<std::string, Evaluation> record_;
+  std::vector<HistoryEntry> history_;
+  long best_ = -1;
+  long fresh_ = 0, cached_ = 0, gradient_evals_ = 0;
+  bool interrupted_ = false;
+  std::string stop_reason_;
+  std::string phase_ = "initial";
+  std::vector<std::string> phases_;
+  std::exception_ptr pending_;
+  size_t num_constraints_ = 0;
+  double last_checkpoint_ = 0, last_progress_ = -1e9;
+};
+
+}  // namespace
+
+std::string CheckpointJson(const TuningProblem& p, const std::vector<HistoryEntry>& history) {
+  json j;
+  j["problem"] = p.file;
+  j["problem_hash"] = p.hash;
+  j["seed"] = p.optimizer.seed;
+  j["algorithm"] = p.optimizer.algorithm;
+  json ev = json::array();
+  for (const HistoryEntry& h : history) {
+    json e = EvaluationToJson(h.evaluation);
+    e["phase"] = h.phase;
+    ev.push_back(e);
+  }
+  j["evaluations"] = ev;
+  return j.dump() + "\n";
+}
+
+TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
+  const TuningProblem& p = evaluator.problem();
+  Search s(evaluator, options);
+  if (options.resume) s.LoadRecord();
+  TuneResult res;
+  res.x_initial = BaseParameters(p);
+  const bool continuous = p.continuous();
+  try {
+    const Evaluation& init = s.Eval(res.x_initial, false);
+    res.initial = init;
+    s.num_constraints_ = init.constraints.size();
+    const long budget = p.optimizer.max_evaluations;
+    if (p.optimizer.algorithm == "auto") {
+      const long global = static_cast<long>(
+          std::llround(p.optimizer.global_fraction * static_cast<double>(budget)));
+      if (global > 0) {
+        const unsigned n = static_cast<unsigned>(p.parameters.size());
+        nlopt::opt g(nlopt::GN_ISRES, n);
+        // A population that leaves the budget ~10 generations (NLopt's default, 20 (n + 1), is
+        // meant for budgets of tens of thousands).
+        g.set_population(
+            static_cast<unsigned>(std::max<long>(10, std::min<long>(20 * (n + 1), global / 10))));
+        s.RunOpt(g, "global GN_ISRES", res.x_initial, global);
+      }
+      // Local phases: from the best point so far, then from the base gains.
+      std::vector<std::vector<double>> starts;
+      if (s.best_ >= 0) starts.push_back(s.history_[static_cast<size_t>(s.best_)].evaluation.x);
+      starts.push_back(res.x_initial);
+      const nlopt::algorithm local = continuous ? nlopt::LD_SLSQP : nlopt::LN_COBYLA;
+      for (size_t k = 0; k < starts.size() && !s.Exhausted(); ++k) {
+        if (k > 0 && starts[k] == starts[0]) continue;
+        nlopt::opt l(local, static_cast<unsigned>(p.parameters.size()));
+        s.RunOpt(l,
+                 std::string("local ") + (continuous ? "LD_SLSQP" : "LN_COBYLA") + " from " +
+                     (k == 0 ? "the best point" : "the base gains"),
+                 starts[k], budget);
+        if (s.interrupted_) break;
+      }
+      // Polish the best point found if evaluations remain.
+      if (!s.Exhausted() && !s.interrupted_ && s.best_ >= 0) {
+        nlopt::opt l(local, static_cast<unsigned>(p.parameters.size()));
+        s.RunOpt(l, "local polish", s.history_[static_cast<size_t>(s.best_)].evaluation.x, budget);
+      }
+    } else {
+      if (UsesGradient(p.optimizer.algorithm) && !continuous)
+        throw InputError(p.file + ": optimizer.algorithm " + p.optimizer.algorithm +
+                         " needs gradients, which need every scenario in continuous mode");
+      const nlopt_algorithm a = nlopt_algorithm_from_string(p.optimizer.algorithm.c_str());
+      nlopt::opt o(static_cast<nlopt::algorithm>(a), static_cast<unsigned>(p.parameters.size()));
+      if (p.optimizer.algorithm.find("MLSL") != std::string::npos ||
+          p.optimizer.algorithm.find("AUGLAG") != std::string::npos) {
+        nlopt::opt inner(UsesGradient(p.optimizer.algorithm) ? nlopt::LD_SLSQP : nlopt::LN_COBYLA,
+                         static_cast<unsigned>(p.parameters.size()));
+        inner.set_xtol_rel(1e-6);
+        o.set_local_optimizer(inner);
+      }
+      s.RunOpt(o, p.optimizer.algorithm, res.x_initial, budget);
+    }
+  } catch (const StopSearch&) {
+  }
+  res.interrupted = s.interrupted_;
+  res.stop_reason =
+      s.interrupted_ ? "interrupted" : (s.stop_reason_.empty() ? "converged" : s.stop_reason_);
+  s.Report(true);
+  res.history = std::move(s.history_);
+  res.phases = s.phases_;
+  res.cached_evaluations = s.cached_;
+  res.gradient_evaluations = s.gradient_evals_;
+  res.evaluations = static_cast<long>(res.history.size());
+  if (s.best_ >= 0) {
+    res.x_best = res.history[static_cast<size_t>(s.best_)].evaluation.x;
+    // The reported result is the plain simulator's, as `biotrack simulate` would compute it.
+    if (!res.interrupted) res.final = evaluator.Evaluate(res.x_best, false);
+  }
+  res.seconds = s.Elapsed();
+  return res;
+}
+
+}  // namespace biotrack::tuning

@@ -1,0 +1,68 @@
+#pragma once
+// The gain search of interfaces section 4 on NLopt (kept out of this header).
+//
+// `algorithm: auto`: a global phase, GN_ISRES (stochastic ranking evolution, which handles the
+// inequality constraints itself) on global_fraction of the evaluations, seeded by
+// optimizer.seed; then gradient-based local phases, LD_SLSQP on the CVODES sensitivities, from
+// the global phase's best point and then from the base gains while evaluations remain. Any NLopt
+// algorithm may be named instead; one without constraint support is wrapped in AUGLAG.
+// The search runs in the unit box (each gain scaled by its bounds).
+//
+// Deterministic for a seed: the same problem and seed give the same sequence of evaluations.
+// Every evaluation is kept (parameters -> results) in the checkpoint; `resume` reruns the search
+// from the start answering from that record until it runs out, so a resumed run ends exactly
+// where an uninterrupted one would (when the budget is the evaluation count; a max_time cut
+// depends on the machine's speed and is not reproducible).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "biotrack/tuning/evaluator.h"
+
+namespace biotrack::tuning {
+
+struct TuneProgress {
+  long evaluations = 0;
+  long max_evaluations = 0;
+  double best_cost = 0;
+  double violation = 0;  ///< the best point's largest scaled constraint violation
+  bool feasible = false;
+  double elapsed = 0, remaining = 0;  ///< [s]
+  std::string phase;
+};
+
+struct TuneOptions {
+  std::string checkpoint_path;  ///< empty: no checkpoint
+  bool resume = false;          ///< answer from checkpoint_path's record first
+  /// Testing aid: stop (as if killed) after this many evaluations not answered from the record.
+  long stop_after = -1;
+  std::function<void(const TuneProgress&)> on_progress;
+  double progress_interval = 0.5;    ///< [s]
+  double checkpoint_interval = 2.0;  ///< [s]
+};
+
+struct HistoryEntry {
+  std::string phase;
+  bool cached = false;  ///< answered from the checkpoint
+  Evaluation evaluation;
+};
+
+struct TuneResult {
+  std::vector<double> x_initial, x_best;
+  Evaluation initial;  ///< at the base gains
+  Evaluation final;    ///< the best point, re-simulated by the plain simulator
+  std::vector<HistoryEntry> history;
+  long evaluations = 0, gradient_evaluations = 0, cached_evaluations = 0;
+  double seconds = 0;
+  std::vector<std::string> phases;  ///< e.g. "global GN_ISRES: 480 evaluations, stop: maxeval"
+  std::string stop_reason;
+  bool interrupted = false;  ///< stopped by stop_after
+};
+
+TuneResult Tune(Evaluator& evaluator, const TuneOptions& options);
+
+/// The checkpoint's record of evaluations, as JSON text (for tests and tools).
+std::string CheckpointJson(const TuningProblem& p, const std::vector<HistoryEntry>& history);
+
+}  // namespace biotrack::tuning
