@@ -23,6 +23,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Staggered corrector: the states' iteration converges first, exactly as in the plain
+// simulator (the same 905 steps on the paper circle), then the sensitivities' (linear) one.
+// Measured against CV_SIMULTANEOUS on the paper circle with 13 gains: the same time within
+// noise; most of it goes to CVODES's vector operations on the 13 sensitivity histories.
+constexpr int kSensMethod = CV_STAGGERED;
+
 // The signals the metrics need, with their parameter derivatives.
 enum Signal : int { kSigE1, kSigE2, kSigE3, kSigV, kSigW, kSigVr, kSigWr, kSigTl, kSigTr, kNumSig };
 
@@ -242,7 +248,7 @@ struct SensitivitySimulator::Impl {
     for (int i = 0; i < kLoopStates; ++i) yd[i] = y0[i];
     if (initialised) {
       Require(CVodeReInit(cvode, t0, y), "CVodeReInit");
-      if (ns > 0) Require(CVodeSensReInit(cvode, CV_SIMULTANEOUS, yS), "CVodeSensReInit");
+      if (ns > 0) Require(CVodeSensReInit(cvode, kSensMethod, yS), "CVodeSensReInit");
       return;
     }
     Require(CVodeInit(cvode, &Impl::Rhs, t0, y), "CVodeInit");
@@ -259,10 +265,17 @@ struct SensitivitySimulator::Impl {
       Require(CVodeSetNonlinearSolver(cvode, nls), "CVodeSetNonlinearSolver");
     }
     if (ns > 0) {
-      Require(CVodeSensInit(cvode, ns, CV_SIMULTANEOUS, &Impl::SensRhs, yS), "CVodeSensInit");
+      Require(CVodeSensInit(cvode, ns, kSensMethod, &Impl::SensRhs, yS), "CVodeSensInit");
       if (!bdf) {
-        nls_sens = SUNNonlinSol_FixedPointSens(ns + 1, y, 0, context);
-        Require(CVodeSetNonlinearSolverSensSim(cvode, nls_sens), "CVodeSetNonlinearSolverSensSim");
+        if (kSensMethod == CV_SIMULTANEOUS) {
+          nls_sens = SUNNonlinSol_FixedPointSens(ns + 1, y, 0, context);
+          Require(CVodeSetNonlinearSolverSensSim(cvode, nls_sens),
+                  "CVodeSetNonlinearSolverSensSim");
+        } else {
+          nls_sens = SUNNonlinSol_FixedPointSens(ns, y, 0, context);
+          Require(CVodeSetNonlinearSolverSensStg(cvode, nls_sens),
+                  "CVodeSetNonlinearSolverSensStg");
+        }
       }
       // Sensitivity tolerances scaled by the parameters' magnitudes (CVODES's pbar): an
       // absolute tolerance atol / |p_j| on dx/dp_j.
@@ -323,7 +336,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     const double p = std::abs(GainRef(m.gains, slots[static_cast<size_t>(j)].front()));
     pbar[static_cast<size_t>(j)] = p > 1e-3 ? p : 1.0;
   }
-  long steps0 = 0, rhs0 = 0;
+  long steps0 = m.Steps(), rhs0 = m.RhsEvals();
   long steps_total = 0, rhs_total = 0;
   auto bank = [&] {  // counters are reset by every ReInit
     steps_total += m.Steps() - steps0;
@@ -451,8 +464,6 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     }
   }
   bank();
-  steps0 = m.Steps();
-  rhs0 = m.RhsEvals();
   res.solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   res.solver.steps = steps_total;
   res.solver.rhs_evaluations = rhs_total;

@@ -1,0 +1,88 @@
+// Speed of the tuner's inner loop (issue 4):
+//  - evaluations per second of the paper problem (configs/tune/paper.yaml, three 20 s
+//    scenarios), plain and with gradients, on one thread and on the default thread count;
+//  - the cost of a gradient (CVODES forward sensitivities, 13 gains) relative to one plain
+//    simulation, on the paper circle. Finite differences would cost 27 simulations (central)
+//    or 14 (forward).
+// Run: build/bench/tuning_bench --benchmark_counters_tabular=true
+
+#include <benchmark/benchmark.h>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/sim/simulator.h"
+#include "biotrack/tuning/evaluator.h"
+#include "biotrack/tuning/problem.h"
+#include "biotrack/tuning/sensitivity.h"
+
+namespace {
+
+using namespace biotrack;
+using namespace biotrack::tuning;
+
+const TuningProblem& Paper() {
+  static const TuningProblem p =
+      LoadTuningProblem(std::string(BIOTRACK_SOURCE_DIR) + "/configs/tune/paper.yaml");
+  return p;
+}
+
+void BM_PaperEvaluation(benchmark::State& state) {
+  const bool gradient = state.range(0) != 0;
+  const int threads = static_cast<int>(state.range(1));
+  Evaluator ev(Paper(), threads);
+  const std::vector<double> x = BaseParameters(Paper());
+  for (auto _ : state) benchmark::DoNotOptimize(ev.Evaluate(x, gradient).cost);
+  state.counters["evals_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PaperEvaluation)
+    ->ArgNames({"gradient", "threads"})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({0, 2})
+    ->Args({1, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+SimConfig Circle() {
+  return LoadSimConfig(std::string(BIOTRACK_SOURCE_DIR) + "/configs/paper/circle_bb_bsmc.yaml");
+}
+
+void BM_CircleSimulation(benchmark::State& state) {
+  const SimConfig c = Circle();
+  Simulator sim;
+  RunOptions ro;
+  ro.record_trajectory = false;
+  for (auto _ : state) benchmark::DoNotOptimize(sim.Run(c, ro).metrics.ise.e1);
+}
+BENCHMARK(BM_CircleSimulation)->Unit(benchmark::kMillisecond);
+
+void BM_CircleSensitivities(benchmark::State& state) {
+  const SimConfig c = Circle();
+  std::vector<std::vector<int>> slots;
+  for (const Parameter& q : Paper().parameters) {
+    std::vector<int> s{q.slot};
+    s.insert(s.end(), q.tied_slots.begin(), q.tied_slots.end());
+    slots.push_back(s);
+  }
+  slots.resize(static_cast<size_t>(state.range(0)));
+  SensitivitySimulator sim;
+  SensitivityOptions o;
+  o.linear_rho = o.angular_rho = o.torque_rho = 50;
+  long steps = 0;
+  for (auto _ : state) {
+    const SensitivityResult r = sim.Run(c, slots, o);
+    steps = r.solver.steps;
+    benchmark::DoNotOptimize(r.d_ise[0].data());
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+}
+BENCHMARK(BM_CircleSensitivities)
+    ->ArgName("gains")
+    ->Arg(1)
+    ->Arg(4)
+    ->Arg(13)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,184 @@
+// The search (tuning/tuner.h) on small problems: a constrained optimum with a closed form is
+// found; constraints active at the solution still hold when the tuned config is re-simulated;
+// ties hold; a resumed run ends exactly where an uninterrupted one does; failed runs are large
+// finite penalties.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/sim/simulator.h"
+#include "biotrack/tuning/evaluator.h"
+#include "biotrack/tuning/problem.h"
+#include "biotrack/tuning/tuner.h"
+#include "test_util.h"
+
+namespace biotrack::tuning {
+namespace {
+
+std::string WriteProblem(const std::string& name, const std::string& body) {
+  const std::string dir = testing::TempDir(name);
+  const std::string path = dir + "/problem.yaml";
+  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml")
+                      << "\n"
+                      << body;
+  return path;
+}
+
+// One gain, k4, against the BSMC margin k4 min(B4, D4) > delta4 (spec 4.3) with B4 = D4 = 4
+// fixed: the margin bounds k4 from below by delta4 / B4 = 0.5. The cost (ISE of e1 on a short
+// circle under a constant 1 m/s^2 disturbance) grows with k4, as checked below, so the
+// constrained optimum is that bound.
+TEST(TuningSearch, FindsTheMarginBoundWhenTheCostGrowsWithTheGain) {
+  const std::string path = WriteProblem("tuning_search_margin", R"(scenarios:
+  - name: circle
+    set: {simulation.duration: 3.0, disturbance: {type: constant, value: [1.0, 0.0]}}
+parameters:
+  controller.dynamic.k4: [0.1, 5.0]
+objective: {ise: {e1: 1.0}}
+constraints:
+  disturbance_bound: [2.0, 0.5]
+optimizer: {algorithm: auto, max_evaluations: 60, seed: 1}
+)");
+  const TuningProblem p = LoadTuningProblem(path);
+  Evaluator ev(p, 1);
+  double prev = -1;
+  for (double k4 : {0.5, 1.0, 2.0, 4.0}) {  // the premise: cost increasing in k4
+    const double c = ev.Evaluate({k4}, false).cost;
+    EXPECT_GT(c, prev) << "k4 = " << k4;
+    prev = c;
+  }
+  const TuneResult r = Tune(ev, {});
+  ASSERT_EQ(r.x_best.size(), 1u);
+  const double bound = 2.0 / 4.0;
+  // The margin is kept strict with a slack of 1e-6 (evaluator.cc), and SLSQP stops at
+  // xtol_rel 1e-6 of the unit box (width 4.9): the optimum lies within ~1e-5 above the bound.
+  EXPECT_GT(r.x_best[0], bound);
+  EXPECT_NEAR(r.x_best[0], bound, 1e-4);
+  EXPECT_TRUE(r.final.feasible);
+  EXPECT_LT(r.final.cost, r.initial.cost);
+}
+
+const char* kTorqueProblem = R"(scenarios:
+  - {name: circle, set: {simulation.duration: 4.0}}
+  - name: line
+    set:
+      simulation.duration: 4.0
+      reference: {type: line, start: [0.0, 1.0], velocity: [1.0, 0.0]}
+parameters:
+  controller.kinematic.k1: [0.2, 5.0]
+  controller.kinematic.neuron1.B: [0.5, 6.0]
+  controller.dynamic.k4: [0.2, 6.0]
+tie: {controller.kinematic.neuron1.D: controller.kinematic.neuron1.B}
+objective: {ise: {e1: 1.0, e2: 1.0, e3: 1.0}}
+constraints:
+  max_torque: 9.0
+  disturbance_bound: [0.5, 0.5]
+optimizer: {algorithm: auto, max_evaluations: 80, seed: 7}
+)";
+
+TEST(TuningSearch, ActiveConstraintsHoldAfterResimulationAndTiesHold) {
+  const std::string path = WriteProblem("tuning_search_torque", kTorqueProblem);
+  const TuningProblem p = LoadTuningProblem(path);
+  Evaluator ev(p);
+  const TuneResult r = Tune(ev, {});
+  EXPECT_FALSE(r.initial.feasible);  // the base gains break the torque bound
+  ASSERT_TRUE(r.final.feasible);
+  // Re-simulate each scenario from the tuned config as `biotrack simulate` would.
+  double peak = 0;
+  for (const Scenario& s : p.scenarios) {
+    SimConfig c = s.config;
+    ApplyParameters(p, r.x_best, &c.controller);
+    EXPECT_EQ(c.controller.kinematic.neuron1.D, c.controller.kinematic.neuron1.B);  // the tie
+    const SimulationResult sim = Simulate(c);
+    ASSERT_TRUE(sim.ok());
+    peak = std::max({peak, sim.metrics.max_abs.tau_l, sim.metrics.max_abs.tau_r});
+  }
+  EXPECT_LE(peak, 9.0);
+  // Active: tracking better needs more torque, so the optimum presses against the bound, within
+  // the smooth maximum's safety margin (at most log(samples)/200 of the limit, about 4.5 %).
+  EXPECT_GT(peak, 9.0 * (1 - 0.05));
+  const SimConfig tuned = TunedConfig(p, r.x_best);
+  EXPECT_EQ(tuned.controller.kinematic.neuron1.D, tuned.controller.kinematic.neuron1.B);
+}
+
+TEST(TuningSearch, ResumeEndsWhereAnUninterruptedRunEnds) {
+  const std::string path = WriteProblem("tuning_search_resume", kTorqueProblem);
+  const TuningProblem p = LoadTuningProblem(path);
+  Evaluator ev(p);
+  const TuneResult full = Tune(ev, {});
+
+  TuneOptions killed;
+  killed.checkpoint_path = testing::TempDir("tuning_search_resume_ck") + "/checkpoint.json";
+  killed.stop_after = 23;  // inside the local phase of this budget
+  const TuneResult part = Tune(ev, killed);
+  EXPECT_TRUE(part.interrupted);
+  EXPECT_EQ(part.evaluations, 23);
+
+  TuneOptions resume;
+  resume.checkpoint_path = killed.checkpoint_path;
+  resume.resume = true;
+  const TuneResult rest = Tune(ev, resume);
+  EXPECT_EQ(rest.cached_evaluations, 23);
+  EXPECT_EQ(rest.evaluations, full.evaluations);
+  ASSERT_EQ(rest.x_best.size(), full.x_best.size());
+  for (size_t j = 0; j < full.x_best.size(); ++j) EXPECT_EQ(rest.x_best[j], full.x_best[j]);
+  EXPECT_EQ(rest.final.cost, full.final.cost);
+}
+
+TEST(TuningSearch, ResumeThroughTheCommandMatchesAnUninterruptedCommand) {
+  const std::string path = WriteProblem("tuning_search_cli", kTorqueProblem);
+  const std::string dir = testing::TempDir("tuning_search_cli_out");
+  const testing::CommandResult a = testing::RunBiotrack("tune " + path + " -q --out " + dir + "/a");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const testing::CommandResult b =
+      testing::RunBiotrack("tune " + path + " -q --stop-after 30 --out " + dir + "/b");
+  EXPECT_EQ(b.exit_code, 3) << b.output;
+  const testing::CommandResult c =
+      testing::RunBiotrack("tune " + path + " -q --resume --out " + dir + "/b");
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  // The tuned configs agree in every gain and cost (the provenance block is the same too).
+  EXPECT_EQ(ReadFile(dir + "/a/tuned.yaml"), ReadFile(dir + "/b/tuned.yaml"));
+  // And the tuned config reproduces the tuned cost through `simulate`.
+  const testing::CommandResult s =
+      testing::RunBiotrack("simulate " + dir + "/a/tuned.yaml -q --out " + dir + "/sim");
+  EXPECT_EQ(s.exit_code, 0) << s.output;
+}
+
+TEST(TuningSearch, FailedRunsAreLargeFinitePenalties) {
+  // A divergence threshold the loop crosses at once: every run "diverges".
+  const std::string path = WriteProblem("tuning_search_penalty", R"(scenarios:
+  - {name: circle, set: {simulation.duration: 2.0, simulation.divergence_threshold: 0.5}}
+parameters:
+  controller.dynamic.k4: [0.5, 2.0]
+objective: {ise: {e1: 1.0}}
+constraints: {max_torque: 50.0}
+optimizer: {algorithm: auto, max_evaluations: 12, seed: 1}
+)");
+  const TuningProblem p = LoadTuningProblem(path);
+  Evaluator ev(p, 1);
+  for (bool gradient : {false, true}) {
+    const Evaluation e = ev.Evaluate({1.0}, gradient);
+    EXPECT_FALSE(e.all_ok);
+    EXPECT_FALSE(e.feasible);
+    EXPECT_TRUE(std::isfinite(e.cost));
+    EXPECT_GE(e.cost, kFailurePenalty);
+    for (const ConstraintValue& c : e.constraints) {
+      EXPECT_TRUE(std::isfinite(c.Scaled()));
+      EXPECT_GT(c.Scaled(), 0.0);  // infeasible for the optimizer
+    }
+    for (double g : e.gradient) EXPECT_TRUE(std::isfinite(g));
+  }
+  const TuneResult r = Tune(ev, {});
+  EXPECT_FALSE(r.final.feasible);
+  EXPECT_TRUE(std::isfinite(r.final.cost));
+  const testing::CommandResult t = testing::RunBiotrack(
+      "tune " + path + " -q --out " + testing::TempDir("tuning_search_penalty_out"));
+  EXPECT_EQ(t.exit_code, 2) << t.output;  // a tuned result that violates the constraints
+}
+
+}  // namespace
+}  // namespace biotrack::tuning
