@@ -1,7 +1,6 @@
 #include "biotrack/tuning/evaluator.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -124,9 +123,10 @@ struct Evaluator::Impl {
     const size_t ns = problem->scenarios.size();
     std::vector<ScenarioRun> runs(ns);
     std::vector<std::exception_ptr> errors(ns);
-    std::atomic<size_t> next{0};
+    const size_t nt = std::min(workers.size(), ns);
+    // A fixed scenario -> worker map, so every scenario always runs on the same solver memory.
     auto work = [&](size_t wi) {
-      for (size_t s = next++; s < ns; s = next++) {
+      for (size_t s = wi; s < ns; s += nt) {
         try {
           RunScenario(*workers[wi], s, x, gradient, &runs[s]);
         } catch (const InputError&) {
@@ -137,7 +137,6 @@ struct Evaluator::Impl {
         }
       }
     };
-    const size_t nt = std::min(workers.size(), ns);
     std::vector<std::thread> threads;
     for (size_t t = 1; t < nt; ++t) threads.emplace_back(work, t);
     work(0);

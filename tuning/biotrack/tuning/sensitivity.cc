@@ -248,7 +248,12 @@ struct SensitivitySimulator::Impl {
     for (int i = 0; i < kLoopStates; ++i) yd[i] = y0[i];
     if (initialised) {
       Require(CVodeReInit(cvode, t0, y), "CVodeReInit");
-      if (ns > 0) Require(CVodeSensReInit(cvode, kSensMethod, yS), "CVodeSensReInit");
+      if (ns > 0) {
+        Require(CVodeSensReInit(cvode, kSensMethod, yS), "CVodeSensReInit");
+        // This run's scales: the result must not depend on what ran before on this memory.
+        Require(CVodeSetSensParams(cvode, nullptr, const_cast<double*>(pbar.data()), nullptr),
+                "CVodeSetSensParams");
+      }
       return;
     }
     Require(CVodeInit(cvode, &Impl::Rhs, t0, y), "CVodeInit");
