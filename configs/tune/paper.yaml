@@ -33,7 +33,7 @@ objective: {ise: {e1: 1.0, e2: 1.0, e3: 1.0}, torque_total_variation: 0.0, norma
 constraints:
   max_linear_velocity: 3.5
   max_angular_velocity: 3.0
-  max_torque: 10.0
+  max_torque: 20.0
   disturbance_bound: [1.0, 1.0]
   conditions: ["k5*B5 > 1.2*delta5"]
 optimizer: {algorithm: auto, max_evaluations: 600, max_time: 45, seed: 1}

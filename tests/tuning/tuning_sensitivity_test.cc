@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/simulator.h"
+#include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/problem.h"
 #include "biotrack/tuning/sensitivity.h"
 #include "test_util.h"
 
@@ -102,6 +105,81 @@ TEST_P(SensitivityTest, MetricsAndGradientsMatchThePlainSimulator) {
 INSTANTIATE_TEST_SUITE_P(PaperConfigs, SensitivityTest,
                          ::testing::Values("configs/paper/circle_bb_bsmc.yaml",
                                            "configs/paper/step_path_bb_bsmc.yaml"));
+
+}  // namespace
+}  // namespace biotrack::tuning
+
+namespace biotrack::tuning {
+namespace {
+
+// The evaluator's gradients (what `biotrack evaluate --gradient` prints and the local phase
+// uses) against central differences of its plain evaluations, on a two-scenario problem over
+// the paper problem's 13 gains with ties, at tight integrator tolerances.
+TEST(TuningEvaluatorGradient, CostAndSmoothConstraintsMatchCentralDifferences) {
+  const std::string dir = testing::TempDir("tuning_evaluator_gradient");
+  const std::string path = dir + "/problem.yaml";
+  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml")
+                      << R"(
+scenarios:
+  - {name: circle, set: {simulation: {duration: 4.0, rtol: 1.0e-12, atol: 1.0e-14}}}
+  - name: line
+    set:
+      simulation: {duration: 4.0, rtol: 1.0e-12, atol: 1.0e-14}
+      reference: {type: line, start: [0.0, 1.0], velocity: [1.0, 0.0]}
+      disturbance: {type: sinusoid, amplitude: [0.5, 0.3], frequency: [1.0, 2.0]}
+parameters:
+  controller.kinematic.k1: [0.2, 5.0]
+  controller.kinematic.k2: [0.2, 10.0]
+  controller.kinematic.k3: [0.2, 10.0]
+  controller.kinematic.neuron1.A: [0.5, 20.0]
+  controller.kinematic.neuron1.B: [0.5, 10.0]
+  controller.kinematic.neuron2.A: [0.5, 20.0]
+  controller.kinematic.neuron2.B: [0.5, 10.0]
+  controller.dynamic.k4: [0.2, 10.0]
+  controller.dynamic.k5: [0.2, 10.0]
+  controller.dynamic.neuron4.A: [0.5, 30.0]
+  controller.dynamic.neuron4.B: [0.5, 10.0]
+  controller.dynamic.neuron5.A: [0.5, 30.0]
+  controller.dynamic.neuron5.B: [0.5, 10.0]
+tie:
+  controller.kinematic.neuron1.D: controller.kinematic.neuron1.B
+  controller.kinematic.neuron2.D: controller.kinematic.neuron2.B
+  controller.dynamic.neuron4.D: controller.dynamic.neuron4.B
+  controller.dynamic.neuron5.D: controller.dynamic.neuron5.B
+objective: {ise: {e1: 1.0, e2: 1.0, e3: 1.0}, iae: {e3: 0.5}, control_energy: 0.01}
+constraints: {max_linear_velocity: 3.5, max_torque: 20.0, disturbance_bound: [1.0, 1.0]}
+)";
+  const TuningProblem p = LoadTuningProblem(path);
+  Evaluator ev(p, 1);
+  // A point away from the base gains, inside the box.
+  const std::vector<double> x = {1.3, 1.7, 2.5, 3.0, 1.5, 5.0, 2.5, 2.0, 1.5, 6.0, 3.0, 7.0, 2.5};
+  const Evaluation g = ev.Evaluate(x, true);
+  const Evaluation f = ev.Evaluate(x, false);
+  ASSERT_TRUE(g.all_ok && f.all_ok);
+  // Same ODE, same error test, rtol 1e-12: the sensitivity run's cost is the plain one's to
+  // ~1e-11 relative.
+  EXPECT_NEAR(g.cost, f.cost, 1e-9 * f.cost);
+  for (size_t j = 0; j < x.size(); ++j) {
+    // h = 1e-5 relative; error budget as in SensitivityTest (kinks of |e| in the IAE O(h),
+    // integrator noise ~1e-11 f amplified by 1/2h): tolerance 2e-5 relative plus 5e-6 f/x.
+    const double h = 1e-5 * x[j];
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    const Evaluation ep = ev.Evaluate(xp, false), em = ev.Evaluate(xm, false);
+    const double fd = (ep.cost - em.cost) / (2 * h);
+    EXPECT_NEAR(g.gradient[j], fd, 2e-5 * std::abs(fd) + 5e-6 * f.cost / x[j])
+        << p.parameters[j].key;
+    for (size_t i = 0; i < g.constraints.size(); ++i) {
+      const double cfd = (ep.constraints[i].smooth - em.constraints[i].smooth) / (2 * h);
+      // The smooth maxima are smooth (log-sum-exp) but dominated by a few samples near the
+      // peak; same budget, scaled by the constraint's value.
+      EXPECT_NEAR(g.constraints[i].smooth_gradient[j], cfd,
+                  2e-5 * std::abs(cfd) + 5e-6 * std::abs(f.constraints[i].smooth) / x[j])
+          << g.constraints[i].name << " / " << p.parameters[j].key;
+    }
+  }
+}
 
 }  // namespace
 }  // namespace biotrack::tuning
