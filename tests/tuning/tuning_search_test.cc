@@ -8,6 +8,8 @@
 #include <cmath>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "biotrack/config/config_io.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/sim/simulator.h"
@@ -142,10 +144,25 @@ TEST(TuningSearch, ResumeThroughTheCommandMatchesAnUninterruptedCommand) {
   ASSERT_EQ(c.exit_code, 0) << c.output;
   // The tuned configs agree in every gain and cost (the provenance block is the same too).
   EXPECT_EQ(ReadFile(dir + "/a/tuned.yaml"), ReadFile(dir + "/b/tuned.yaml"));
-  // And the tuned config reproduces the tuned cost through `simulate`.
+  // tuned.yaml runs; each scenario's tuned config reproduces its tuned cost through `simulate`
+  // (the ISE weights are 1: the cost is the sum of summary.json's three ISE values).
   const testing::CommandResult s =
       testing::RunBiotrack("simulate " + dir + "/a/tuned.yaml -q --out " + dir + "/sim");
   EXPECT_EQ(s.exit_code, 0) << s.output;
+  const nlohmann::json tuning = nlohmann::json::parse(ReadFile(dir + "/a/tuning.json"));
+  for (const auto& sc : tuning.at("scenarios")) {
+    const std::string name = sc.at("name").get<std::string>();
+    const std::string run = dir + "/sim_" + name;
+    const testing::CommandResult r =
+        testing::RunBiotrack("simulate " + dir + "/a/scenarios/" + name + ".yaml -q --out " + run);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json sum = nlohmann::json::parse(ReadFile(run + "/summary.json"));
+    const auto& ise = sum.at("metrics").at("ise");
+    const double cost =
+        ise.at("e1").get<double>() + ise.at("e2").get<double>() + ise.at("e3").get<double>();
+    // summary.json prints its numbers to round-trip precision: the same run, the same number.
+    EXPECT_NEAR(cost, sc.at("final").at("cost").get<double>(), 1e-12 * cost) << name;
+  }
 }
 
 TEST(TuningSearch, FailedRunsAreLargeFinitePenalties) {

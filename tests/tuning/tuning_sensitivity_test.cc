@@ -118,8 +118,7 @@ namespace {
 TEST(TuningEvaluatorGradient, CostAndSmoothConstraintsMatchCentralDifferences) {
   const std::string dir = testing::TempDir("tuning_evaluator_gradient");
   const std::string path = dir + "/problem.yaml";
-  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml")
-                      << R"(
+  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml") << R"(
 scenarios:
   - {name: circle, set: {simulation: {duration: 4.0, rtol: 1.0e-12, atol: 1.0e-14}}}
   - name: line

@@ -442,7 +442,8 @@ std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string
   }
   if (!j.is_object())
     throw InputError("--params: expected a JSON object {\"dotted.key\": value}, found " + j.dump());
-  std::vector<double> x = BaseParameters(p);
+  std::vector<double> x;  // unnamed parameters keep the base config's values, even out of bounds
+  for (const Parameter& q : p.parameters) x.push_back(q.base);
   for (auto it = j.begin(); it != j.end(); ++it) {
     size_t idx = p.parameters.size();
     for (size_t k = 0; k < p.parameters.size(); ++k)
@@ -456,11 +457,11 @@ std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string
     if (!it.value().is_number())
       throw InputError("--params: " + it.key() + ": expected a number, found " + it.value().dump());
     const double v = it.value().get<double>();
-    const Parameter& q = p.parameters[idx];
-    if (!(v >= q.lower && v <= q.upper))
-      throw InputError("--params: " + it.key() + ": must be in [" + FormatNumber(q.lower) + ", " +
-                       FormatNumber(q.upper) + "] (the problem's bounds), found " +
-                       FormatNumber(v));
+    // Values outside the search box are accepted (central differences at a bound step over
+    // it); every gain must stay a finite number > 0, as the config reader requires.
+    if (!(std::isfinite(v) && v > 0))
+      throw InputError("--params: " + it.key() + ": must be a finite number > 0, found " +
+                       it.value().dump());
     x[idx] = v;
   }
   return x;

@@ -83,7 +83,8 @@ void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, Contr
 /// The base config with the parameters applied, validated.
 SimConfig TunedConfig(const TuningProblem& p, const std::vector<double>& x);
 /// Parameters from a JSON object {key: value}; unnamed ones keep the base values. InputError
-/// names an unknown key or a value outside the bounds.
+/// names an unknown key or a gain that is not a finite number > 0 (values outside the search
+/// bounds are accepted).
 std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string& json_text);
 
 }  // namespace biotrack::tuning

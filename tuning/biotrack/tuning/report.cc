@@ -93,6 +93,14 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
          SimConfigToYaml(c);
 }
 
+std::string ScenarioYaml(const TuningProblem& p, const TuneResult& r, size_t s) {
+  SimConfig c = p.scenarios[s].config;
+  ApplyParameters(p, r.x_best, &c.controller);
+  ValidateSimConfig(&c, p.file);
+  return "# Scenario '" + p.scenarios[s].name + "' of " + p.file + " with the tuned gains.\n" +
+         SimConfigToYaml(c);
+}
+
 std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
   json j;
   j["problem"] = p.file;

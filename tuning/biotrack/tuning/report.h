@@ -13,6 +13,9 @@ std::map<std::string, std::string> LibraryVersions();
 
 /// tuned.yaml: the base config with the tuned gains and a `provenance:` block.
 std::string TunedYaml(const TuningProblem& p, const TuneResult& r);
+/// The tuned config of scenario s (its own config and `set`, the tuned gains), which
+/// `biotrack simulate` runs to that scenario's tuned metrics.
+std::string ScenarioYaml(const TuningProblem& p, const TuneResult& r, size_t s);
 /// tuning.json: "initial_cost", "final_cost", "evaluations", "constraints", parameters, ...
 std::string TuningJson(const TuningProblem& p, const TuneResult& r);
 /// history.csv: one row per evaluation.

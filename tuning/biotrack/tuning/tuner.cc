@@ -397,18 +397,22 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
             static_cast<unsigned>(std::max<long>(10, std::min<long>(20 * (n + 1), global / 10))));
         s.RunOpt(g, "global GN_ISRES", res.x_initial, global);
       }
-      // Local phases: from the best point so far, then from the base gains.
+      // Local phases from the global phase's best point and from the base gains (a
+      // hand-tuned design often sits in a good basin), each on an equal share of what remains,
+      // then a polish of the best point on the rest. Measured on configs/tune/paper.yaml
+      // (bench/tuning_strategy.md): either start alone wins on some seeds and budgets.
       std::vector<std::vector<double>> starts;
       if (s.best_ >= 0) starts.push_back(s.history_[static_cast<size_t>(s.best_)].evaluation.x);
-      starts.push_back(res.x_initial);
+      if (starts.empty() || starts[0] != res.x_initial) starts.push_back(res.x_initial);
       const nlopt::algorithm local = continuous ? nlopt::LD_SLSQP : nlopt::LN_COBYLA;
       for (size_t k = 0; k < starts.size() && !s.Exhausted(); ++k) {
-        if (k > 0 && starts[k] == starts[0]) continue;
+        const long left = budget - static_cast<long>(s.history_.size());
+        const long share = std::max<long>(1, left / static_cast<long>(starts.size() - k));
         nlopt::opt l(local, static_cast<unsigned>(p.parameters.size()));
         s.RunOpt(l,
                  std::string("local ") + (continuous ? "LD_SLSQP" : "LN_COBYLA") + " from " +
-                     (k == 0 ? "the best point" : "the base gains"),
-                 starts[k], budget);
+                     (k == 0 && starts.size() == 2 ? "the global best" : "the base gains"),
+                 starts[k], share);
         if (s.interrupted_) break;
       }
       // Polish the best point found if evaluations remain.

@@ -4,7 +4,8 @@
 // `algorithm: auto`: a global phase, GN_ISRES (stochastic ranking evolution, which handles the
 // inequality constraints itself) on global_fraction of the evaluations, seeded by
 // optimizer.seed; then gradient-based local phases, LD_SLSQP on the CVODES sensitivities, from
-// the global phase's best point and then from the base gains while evaluations remain. Any NLopt
+// the global phase's best point and from the base gains (an equal share of the remaining
+// evaluations each), and a final polish of the best point. Any NLopt
 // algorithm may be named instead; one without constraint support is wrapped in AUGLAG.
 // The search runs in the unit box (each gain scaled by its bounds).
 //
