@@ -121,6 +121,10 @@ class Search {
       throw InputError(o_.checkpoint_path + ": written for another problem (problem_hash " +
                        j.value("problem_hash", "?") + ", this problem's is " + p_.hash +
                        "); start afresh without --resume");
+    if (j.value("seed", std::uint64_t{0}) != p_.optimizer.seed)
+      throw InputError(o_.checkpoint_path + ": written with seed " +
+                       std::to_string(j.value("seed", std::uint64_t{0})) + ", this run has " +
+                       std::to_string(p_.optimizer.seed) + "; resume with the same --seed");
     try {
       for (const json& e : j.at("evaluations")) {
         Evaluation ev = EvaluationFromJson(e);
