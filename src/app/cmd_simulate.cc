@@ -30,26 +30,25 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
       "  biotrack simulate configs/paper/circle_bb_bsmc.yaml --set disturbance.type=constant "
       "--set disturbance.value=[1,0]\n"
       "Exit codes: 0 ok, 1 bad config, 3 the loop diverged or the integrator failed.");
-  commands->push_back(
-      {sub, [args]() {
-         const SimConfig config = LoadConfigWithOptions(args->config, args->common);
-         const std::string dir = args->common.OutDir("simulate");
-         const SimulationResult r = Simulate(config);
-         WriteRunDirectory(dir, config, r);
-         if (!args->common.quiet()) {
-           const Metrics& m = r.metrics;
-           std::printf(
-               "status %s  t_end %.3f s  ISE e1 %.4g e2 %.4g e3 %.4g  "
-               "max |vr| %.4g |wr| %.4g |tau| %.4g  (%ld steps, %.3g ms)\n",
-               r.status.c_str(), r.end_time, m.ise.e1, m.ise.e2, m.ise.e3, m.max_abs.vr,
-               m.max_abs.wr, std::max(m.max_abs.tau_l, m.max_abs.tau_r), r.solver.steps,
-               1e3 * r.solver.wall_seconds);
-           if (!r.message.empty()) std::printf("%s\n", r.message.c_str());
-           std::printf("wrote %s/{trajectory.csv,summary.json,config.resolved.yaml}\n",
-                       dir.c_str());
-         }
-         return r.ok() ? kExitOk : kExitNumericalFailure;
-       }});
+  commands->push_back({sub, [args]() {
+                         const SimConfig config = LoadConfigWithOptions(args->config, args->common);
+                         const std::string dir = args->common.OutDir("simulate");
+                         const SimulationResult r = Simulate(config);
+                         WriteRunDirectory(dir, config, r);
+                         if (!args->common.quiet()) {
+                           const Metrics& m = r.metrics;
+                           std::printf(
+                               "status %s  t_end %.3f s  ISE e1 %.4g e2 %.4g e3 %.4g  "
+                               "max |vr| %.4g |wr| %.4g |tau| %.4g  (%ld steps, %.3g ms)\n",
+                               r.status.c_str(), r.end_time, m.ise.e1, m.ise.e2, m.ise.e3,
+                               m.max_abs.vr, m.max_abs.wr, std::max(m.max_abs.tau_l, m.max_abs.tau_r),
+                               r.solver.steps, 1e3 * r.solver.wall_seconds);
+                           if (!r.message.empty()) std::printf("%s\n", r.message.c_str());
+                           std::printf("wrote %s/{trajectory.csv,summary.json,config.resolved.yaml}\n",
+                                       dir.c_str());
+                         }
+                         return r.ok() ? kExitOk : kExitNumericalFailure;
+                       }});
 }
 
 }  // namespace biotrack::app
