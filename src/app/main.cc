@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   RegisterExport(root, &commands);
   RegisterReport(root, &commands);
   RegisterFitNoise(root, &commands);
+  RegisterTune(root, &commands);
+  RegisterEvaluate(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

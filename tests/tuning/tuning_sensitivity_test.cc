@@ -1,0 +1,184 @@
+// Sensitivities of the continuous loop (tuning/sensitivity.h): the run reproduces the plain
+// Simulator's metrics, and the gradients of the trapezoid metrics match central differences of
+// the plain Simulator.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/sim/simulator.h"
+#include "biotrack/tuning/evaluator.h"
+#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/problem.h"
+#include "biotrack/tuning/sensitivity.h"
+#include "test_util.h"
+
+namespace biotrack::tuning {
+namespace {
+
+// The 13 gains of the paper problem, on the circle and the step path (which has a reference
+// jump, so a breakpoint restart with sensitivities carried across it).
+const char* kKeys[] = {"controller.kinematic.k1",        "controller.kinematic.k2",
+                       "controller.kinematic.k3",        "controller.kinematic.neuron1.A",
+                       "controller.kinematic.neuron1.B", "controller.kinematic.neuron2.A",
+                       "controller.kinematic.neuron2.B", "controller.dynamic.k4",
+                       "controller.dynamic.k5",          "controller.dynamic.neuron4.A",
+                       "controller.dynamic.neuron4.B",   "controller.dynamic.neuron5.A",
+                       "controller.dynamic.neuron5.B"};
+
+std::vector<std::vector<int>> Slots() {
+  std::vector<std::vector<int>> slots;
+  for (const char* k : kKeys) {
+    std::vector<int> s{GainSlotOfKey(k)};
+    // B drives D too (the tie of the paper problem): B = D is kept under differentiation.
+    const std::string key = k;
+    if (key.back() == 'B') s.push_back(GainSlotOfKey(key.substr(0, key.size() - 1) + "D"));
+    slots.push_back(s);
+  }
+  return slots;
+}
+
+void SetGain(SimConfig* c, const std::vector<int>& slots, double v) {
+  for (int s : slots) GainField(c->controller, s) = v;
+}
+
+std::vector<double> MetricVector(const Metrics& m) {
+  return {m.ise.e1, m.ise.e2, m.ise.e3,         m.iae.e1,
+          m.iae.e2, m.iae.e3, m.control_energy, m.torque_total_variation};
+}
+std::vector<double> GradientVector(const SensitivityResult& r, size_t j) {
+  return {r.d_ise[0][j], r.d_ise[1][j], r.d_ise[2][j],         r.d_iae[0][j],
+          r.d_iae[1][j], r.d_iae[2][j], r.d_control_energy[j], r.d_torque_total_variation[j]};
+}
+
+class SensitivityTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SensitivityTest, MetricsAndGradientsMatchThePlainSimulator) {
+  SimConfig c =
+      LoadSimConfig(testing::SourcePath(GetParam()),
+                    {ParseOverride("simulation.duration=10"),
+                     ParseOverride("simulation.rtol=1e-12"), ParseOverride("simulation.atol=1e-14"),
+                     ParseOverride("disturbance={type: sinusoid, amplitude: [0.3, 0.2], "
+                                   "frequency: [1.3, 0.7]}")});
+  const std::vector<std::vector<int>> slots = Slots();
+  SensitivitySimulator sens;
+  const SensitivityResult r = sens.Run(c, slots, {});
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const SimulationResult plain = Simulate(c);
+  ASSERT_TRUE(plain.ok());
+  // The two runs integrate the same ODE to rtol 1e-12 under the same error test (on the states;
+  // the sensitivities do not enter it by default): the metrics agree to ~1e-11 relative;
+  // 1e-9 leaves room for error accumulation over 1000 samples.
+  const std::vector<double> mv = MetricVector(r.metrics), pv = MetricVector(plain.metrics);
+  for (size_t i = 0; i < mv.size(); ++i)
+    EXPECT_NEAR(mv[i], pv[i], 1e-9 * std::abs(pv[i]) + 1e-14) << i;
+
+  for (size_t j = 0; j < slots.size(); ++j) {
+    const double p0 = GainField(c.controller, slots[j][0]);
+    // Step 1e-5 relative. Error budget of the central difference: truncation h^2/6 f''' ~ 1e-10
+    // relative for the smooth metrics; the IAE and the total variation are only piecewise
+    // smooth (|e| at zero crossings), which adds an O(h) error, ~1e-6 relative here (measured:
+    // it shrinks in proportion to h); the integrator's error (rtol 1e-12) amplified by 1/h is
+    // ~1e-7 of f/p. The sensitivities themselves are accurate to ~1e-7 relative here.
+    const double h = 1e-5 * p0;
+    SimConfig cp = c, cm = c;
+    SetGain(&cp, slots[j], p0 + h);
+    SetGain(&cm, slots[j], p0 - h);
+    const std::vector<double> fp = MetricVector(Simulate(cp).metrics),
+                              fm = MetricVector(Simulate(cm).metrics);
+    const std::vector<double> g = GradientVector(r, j);
+    for (size_t i = 0; i < g.size(); ++i) {
+      const double fd = (fp[i] - fm[i]) / (2 * h);
+      // Scale: the metric's own size over the parameter's (a relative sensitivity of 1). The
+      // plain run's own error is ~1e-11 of f after the step path's jump at 8 s (the torque
+      // spike; measured: the differences drift as 1/h below h = 1e-4), 5e-7 of f/p once divided
+      // by 2h. Tolerance: 1e-5 relative plus 5e-6 of the scale, about 10x that budget.
+      const double scale = std::abs(pv[i]) / p0;
+      EXPECT_NEAR(g[i], fd, 5e-6 * scale + 1e-5 * std::abs(fd))
+          << kKeys[j] << " metric " << i << " fd " << fd;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperConfigs, SensitivityTest,
+                         ::testing::Values("configs/paper/circle_bb_bsmc.yaml",
+                                           "configs/paper/step_path_bb_bsmc.yaml"));
+
+}  // namespace
+}  // namespace biotrack::tuning
+
+namespace biotrack::tuning {
+namespace {
+
+// The evaluator's gradients (what `biotrack evaluate --gradient` prints and the local phase
+// uses) against central differences of its plain evaluations, on a two-scenario problem over
+// the paper problem's 13 gains with ties, at tight integrator tolerances.
+TEST(TuningEvaluatorGradient, CostAndSmoothConstraintsMatchCentralDifferences) {
+  const std::string dir = testing::TempDir("tuning_evaluator_gradient");
+  const std::string path = dir + "/problem.yaml";
+  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml") << R"(
+scenarios:
+  - {name: circle, set: {simulation: {duration: 4.0, rtol: 1.0e-12, atol: 1.0e-14}}}
+  - name: line
+    set:
+      simulation: {duration: 4.0, rtol: 1.0e-12, atol: 1.0e-14}
+      reference: {type: line, start: [0.0, 1.0], velocity: [1.0, 0.0]}
+      disturbance: {type: sinusoid, amplitude: [0.5, 0.3], frequency: [1.0, 2.0]}
+parameters:
+  controller.kinematic.k1: [0.2, 5.0]
+  controller.kinematic.k2: [0.2, 10.0]
+  controller.kinematic.k3: [0.2, 10.0]
+  controller.kinematic.neuron1.A: [0.5, 20.0]
+  controller.kinematic.neuron1.B: [0.5, 10.0]
+  controller.kinematic.neuron2.A: [0.5, 20.0]
+  controller.kinematic.neuron2.B: [0.5, 10.0]
+  controller.dynamic.k4: [0.2, 10.0]
+  controller.dynamic.k5: [0.2, 10.0]
+  controller.dynamic.neuron4.A: [0.5, 30.0]
+  controller.dynamic.neuron4.B: [0.5, 10.0]
+  controller.dynamic.neuron5.A: [0.5, 30.0]
+  controller.dynamic.neuron5.B: [0.5, 10.0]
+tie:
+  controller.kinematic.neuron1.D: controller.kinematic.neuron1.B
+  controller.kinematic.neuron2.D: controller.kinematic.neuron2.B
+  controller.dynamic.neuron4.D: controller.dynamic.neuron4.B
+  controller.dynamic.neuron5.D: controller.dynamic.neuron5.B
+objective: {ise: {e1: 1.0, e2: 1.0, e3: 1.0}, iae: {e3: 0.5}, control_energy: 0.01}
+constraints: {max_linear_velocity: 3.5, max_torque: 20.0, disturbance_bound: [1.0, 1.0]}
+)";
+  const TuningProblem p = LoadTuningProblem(path);
+  Evaluator ev(p, 1);
+  // A point away from the base gains, inside the box.
+  const std::vector<double> x = {1.3, 1.7, 2.5, 3.0, 1.5, 5.0, 2.5, 2.0, 1.5, 6.0, 3.0, 7.0, 2.5};
+  const Evaluation g = ev.Evaluate(x, true);
+  const Evaluation f = ev.Evaluate(x, false);
+  ASSERT_TRUE(g.all_ok && f.all_ok);
+  // Same ODE, same error test, rtol 1e-12: the sensitivity run's cost is the plain one's to
+  // ~1e-11 relative.
+  EXPECT_NEAR(g.cost, f.cost, 1e-9 * f.cost);
+  for (size_t j = 0; j < x.size(); ++j) {
+    // h = 1e-5 relative; error budget as in SensitivityTest (kinks of |e| in the IAE O(h),
+    // integrator noise ~1e-11 f amplified by 1/2h): tolerance 2e-5 relative plus 5e-6 f/x.
+    const double h = 1e-5 * x[j];
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    const Evaluation ep = ev.Evaluate(xp, false), em = ev.Evaluate(xm, false);
+    const double fd = (ep.cost - em.cost) / (2 * h);
+    EXPECT_NEAR(g.gradient[j], fd, 2e-5 * std::abs(fd) + 5e-6 * f.cost / x[j])
+        << p.parameters[j].key;
+    for (size_t i = 0; i < g.constraints.size(); ++i) {
+      const double cfd = (ep.constraints[i].smooth - em.constraints[i].smooth) / (2 * h);
+      // The smooth maxima are smooth (log-sum-exp) but dominated by a few samples near the
+      // peak; same budget, scaled by the constraint's value.
+      EXPECT_NEAR(g.constraints[i].smooth_gradient[j], cfd,
+                  2e-5 * std::abs(cfd) + 5e-6 * std::abs(f.constraints[i].smooth) / x[j])
+          << g.constraints[i].name << " / " << p.parameters[j].key;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace biotrack::tuning
