@@ -10,109 +10,9 @@
 #include <cmath>
 
 #include "biotrack/core/error.h"
+#include "biotrack/sim/fast_nvector.h"
 
 namespace biotrack {
-
-namespace {
-// Tight loops for the vector operations CVODES calls most on our short vectors (9 states).
-// SUNDIALS lets a user replace an N_Vector's operations, and clones inherit them. Each loop
-// reads every operand element before writing the result element, so in-place calls (z aliasing
-// x or an X[i]) stay correct. Semantics as in nvector_serial.
-inline sunrealtype* Data(N_Vector v) { return NV_DATA_S(v); }
-inline sunindextype Length(N_Vector v) { return NV_LENGTH_S(v); }
-
-void FastLinearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  const sunrealtype* yd = Data(y);
-  sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
-}
-int FastLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
-  const sunindextype n = Length(z);
-  sunrealtype* zd = Data(z);
-  sunrealtype* xs[32];
-  if (nvec > 32) return -1;
-  for (int k = 0; k < nvec; ++k) xs[k] = Data(X[k]);
-  for (sunindextype i = 0; i < n; ++i) {
-    sunrealtype acc = 0;
-    for (int k = 0; k < nvec; ++k) acc += c[k] * xs[k][i];
-    zd[i] = acc;
-  }
-  return 0;
-}
-int FastScaleAddMulti(int nvec, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  for (int k = 0; k < nvec; ++k) {
-    const sunrealtype* yd = Data(Y[k]);
-    sunrealtype* zd = Data(Z[k]);
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a[k] * xd[i] + yd[i];
-  }
-  return 0;
-}
-sunrealtype FastWSqrSumLocal(N_Vector x, N_Vector w) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  const sunrealtype* wd = Data(w);
-  sunrealtype sum = 0;
-  for (sunindextype i = 0; i < n; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
-  return sum;
-}
-sunrealtype FastWrmsNorm(N_Vector x, N_Vector w) {
-  return std::sqrt(FastWSqrSumLocal(x, w) / static_cast<sunrealtype>(Length(x)));
-}
-void FastScale(sunrealtype c, N_Vector x, N_Vector z) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
-}
-void FastAbs(N_Vector x, N_Vector z) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]);
-}
-void FastInv(N_Vector x, N_Vector z) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
-}
-void FastAddConst(N_Vector x, sunrealtype b, N_Vector z) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + b;
-}
-void FastProd(N_Vector x, N_Vector y, N_Vector z) {
-  const sunindextype n = Length(x);
-  const sunrealtype* xd = Data(x);
-  const sunrealtype* yd = Data(y);
-  sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
-}
-void FastConst(sunrealtype c, N_Vector z) {
-  const sunindextype n = Length(z);
-  sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = c;
-}
-
-void InstallFastOps(N_Vector v) {
-  v->ops->nvlinearsum = FastLinearSum;
-  v->ops->nvlinearcombination = FastLinearCombination;
-  v->ops->nvscaleaddmulti = FastScaleAddMulti;
-  v->ops->nvwsqrsumlocal = FastWSqrSumLocal;
-  v->ops->nvwrmsnorm = FastWrmsNorm;
-  v->ops->nvscale = FastScale;
-  v->ops->nvabs = FastAbs;
-  v->ops->nvinv = FastInv;
-  v->ops->nvaddconst = FastAddConst;
-  v->ops->nvprod = FastProd;
-  v->ops->nvconst = FastConst;
-}
-}  // namespace
 
 struct OdeSolver::Impl {
   // Declared first so it is destroyed last: every SUNDIALS object below refers to it.
@@ -171,7 +71,7 @@ OdeSolver::OdeSolver(int n, RhsFn f, void* user, const Options& options)
   N_VConst(0.0, s.y);
   // Fused vector operations cut the per-step cost of the short vectors this project uses.
   N_VEnableFusedOps_Serial(s.y, SUNTRUE);
-  InstallFastOps(s.y);
+  InstallFastVectorOps(s.y);
   s.cvode = CVodeCreate(options.bdf ? CV_BDF : CV_ADAMS, s.context);
   if (!s.cvode) throw NumericalError("CVODES: CVodeCreate failed");
 }

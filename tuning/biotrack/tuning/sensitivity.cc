@@ -1,5 +1,7 @@
 #include "biotrack/tuning/sensitivity.h"
 
+#include "biotrack/sim/fast_nvector.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -238,6 +240,7 @@ struct SensitivitySimulator::Impl {
     if (!y) throw NumericalError("CVODES: cannot allocate a vector");
     N_VConst(0.0, y);
     N_VEnableFusedOps_Serial(y, SUNTRUE);  // measured: 13 % faster than unfused here
+    InstallFastVectorOps(y);               // and the tight loops of sim/fast_nvector.h
     yS = N_VCloneVectorArray(std::max(ns, 1), y);
     cvode = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, context);
     if (!cvode || !yS) throw NumericalError("CVODES: CVodeCreate failed");
