@@ -1,6 +1,7 @@
 #include "biotrack/analysis/claims.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -428,14 +429,109 @@ ClaimsReport RunClaims(const std::string& dir) {
                     const char* finding) {
     rep.claims.push_back({id, claim, expected, finding, "", status});
   };
-  marked("C12", "ASIF = KF and AESIF ~ UKF when no fault",
-         "ASIF = KF exactly while not switched; AESIF = EKF ~ UKF", "needs_estimation",
-         "depends on the filters of spec 5 (a filter-level test, not a stability check)");
-  marked("C13", "under faults ASIF/AESIF >> KF/UKF (Table 2)",
-         "ASIF's estimate -> the measurement (RMSE ~ measurement sigma)", "needs_estimation",
-         "depends on the filters of spec 5 and the fault injection of spec 5.9");
-  marked("C14", "the numbers of Tables 1-2", "partly inconsistent with the stated covariances",
-         "needs_estimation", "depends on the filters and the noise model (spec 5.8, 5.10)");
+  // C12-C14: the four estimation configs of the paper's tables (configs/paper/estimation_*),
+  // RMSE (eq. 78) averaged over 5 seeds.
+  {
+    const char* states[5] = {"v", "omega", "x", "y", "theta"};
+    // Spec 5.10: Table 1 (normal; both columns equal) and Table 2 (faulty: KF+UKF, ASIF+AESIF).
+    const double table1[5] = {9.7e-3, 2.5e-3, 1.3e-4, 1.3e-4, 8.5e-4};
+    const double table2_kf[5] = {1.1e-1, 1.6e-2, 1.1e-2, 6.0e-3, 2.1e-4};
+    const double table2_asif[5] = {1.1e-2, 1.1e-2, 1.4e-4, 1.2e-4, 2.0e-4};
+    auto mean_rmse = [&](const std::string& name, std::array<double, 5>* out) {
+      const std::string f = dir + "/" + name + ".yaml";
+      if (!std::filesystem::exists(f)) return false;
+      SimConfig c = LoadSimConfig(f);
+      out->fill(0.0);
+      const int seeds = 5;
+      for (int k = 0; k < seeds; ++k) {
+        c.seed = 1 + k;
+        const SimulationResult r = Simulate(c, RunOptions{false});
+        const double v[5] = {r.rmse.v, r.rmse.omega, r.rmse.x, r.rmse.y, r.rmse.theta};
+        for (int i = 0; i < 5; ++i) (*out)[i] += v[i] / seeds;
+      }
+      return true;
+    };
+    std::array<double, 5> nk, na, fk, fa;
+    const bool have = mean_rmse("estimation_normal_kf_ukf", &nk) &&
+                      mean_rmse("estimation_normal_asif_aesif", &na) &&
+                      mean_rmse("estimation_faulty_kf_ukf", &fk) &&
+                      mean_rmse("estimation_faulty_asif_aesif", &fa);
+    ClaimResult r12{"C12",
+                    "ASIF = KF and AESIF ~ UKF when no fault",
+                    "ASIF = KF exactly while not switched; AESIF = EKF ~ UKF",
+                    "",
+                    "",
+                    ""};
+    ClaimResult r13{"C13",
+                    "under faults ASIF/AESIF >> KF/UKF (Table 2)",
+                    "ASIF's estimate -> the measurement (RMSE ~ measurement sigma)",
+                    "",
+                    "",
+                    ""};
+    ClaimResult r14{"C14",
+                    "the numbers of Tables 1-2",
+                    "partly inconsistent with the stated covariances",
+                    "",
+                    "",
+                    ""};
+    if (!have) {
+      for (ClaimResult* r : {&r12, &r13, &r14}) {
+        r->status = "not_run";
+        r->finding = "the estimation_* configs were not found in " + dir + " (--paper-configs)";
+      }
+    } else {
+      std::ostringstream e12, e13, e14;
+      double worst12 = 0;
+      bool all_better = true;
+      int match = 0;
+      std::vector<std::string> off;
+      nlohmann::json n12, n13, n14;
+      for (int i = 0; i < 5; ++i) {
+        const double ratio = na[i] / nk[i];
+        worst12 = std::max(worst12, std::abs(ratio - 1.0));
+        e12 << (i ? ", " : "") << states[i] << " " << Num(na[i]) << " / " << Num(nk[i]);
+        n12[states[i]] = {{"asif_aesif", na[i]}, {"kf_ukf", nk[i]}};
+        all_better = all_better && fa[i] < fk[i];
+        e13 << (i ? ", " : "") << states[i] << " " << Num(fk[i] / fa[i]) << "x";
+        n13[states[i]] = {{"kf_ukf", fk[i]}, {"asif_aesif", fa[i]}};
+        const std::pair<double, double> cells[3] = {
+            {nk[i], table1[i]}, {fk[i], table2_kf[i]}, {fa[i], table2_asif[i]}};
+        const char* names[3] = {"T1", "T2 KF", "T2 ASIF"};
+        for (int j = 0; j < 3; ++j) {
+          const double q = cells[j].first / cells[j].second;
+          if (q > 0.7 && q < 1.43) {
+            ++match;
+          } else {
+            off.push_back(std::string(names[j]) + " " + states[i] + " x" + Num(q));
+          }
+          n14[std::string(names[j]) + " " + states[i]] = {{"ours", cells[j].first},
+                                                          {"paper", cells[j].second}};
+        }
+      }
+      r12.status = worst12 < 0.03 ? "confirmed" : "partly";
+      r12.finding = "fault-free RMSE of ASIF+AESIF against KF+UKF differs by at most " +
+                    Num(100 * worst12) + " %";
+      r12.evidence =
+          "estimation_normal_{asif_aesif,kf_ukf}, 5 seeds, RMSE ASIF+AESIF / KF+UKF: " + e12.str();
+      r12.numbers = n12;
+      r13.status = all_better && fk[0] / fa[0] >= 5 ? "confirmed" : "partly";
+      r13.finding = all_better ? "the adaptive pair is better on every state under the faults"
+                               : "the adaptive pair is not better on every state";
+      r13.evidence = "estimation_faulty_*, 5 seeds, RMSE KF+UKF / ASIF+AESIF: " + e13.str();
+      r13.numbers = n13;
+      r14.status = off.empty() ? "confirmed" : "partly";
+      r14.finding = std::to_string(match) + " of 15 table cells within a factor 1.43 of ours";
+      std::string o;
+      for (const auto& x : off) o += (o.empty() ? "" : ", ") + x;
+      r14.evidence = "ours / paper off by more: " + o +
+                     " (spec 5.8-5.10: omega and theta fit no stated covariance; the faulty "
+                     "KF pose rows fit neither reading of eq. 79)";
+      r14.numbers = n14;
+    }
+    rep.claims.push_back(r12);
+    rep.claims.push_back(r13);
+    rep.claims.push_back(r14);
+  }
   marked("C15", "overall ISS of the cascade", "unproven (spec 4.4)", "not_decidable",
          "a proof property for all inputs; simulations can only show bounded runs (see the "
          "tracking margin of biotrack verify)");
