@@ -41,11 +41,41 @@ def continuous(results, out):
     plt.close(fig)
 
 
+def bars(results, out, name, title):
+    """One horizontal bar per benchmark case: CPU time, with its unit."""
+    path = os.path.join(results, name + ".json")
+    if not os.path.exists(path):
+        return
+    rows = [r for r in load(path) if r.get("run_type", "iteration") == "iteration"]
+    if not rows:
+        return
+    scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
+    labels = [r["name"].replace("BM_", "") for r in rows]
+    values = [r["cpu_time"] * scale.get(r.get("time_unit", "ns"), 1e-6) for r in rows]
+    fig, ax = plt.subplots(figsize=(7.5, 0.45 * len(rows) + 1.4))
+    ax.barh(range(len(rows)), values, color="#1f77b4")
+    ax.set_yticks(range(len(rows)))
+    ax.set_yticklabels(labels, fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.set_xlabel("CPU time per iteration [ms] (log scale)")
+    for i, v in enumerate(values):
+        ax.text(v, i, " %.3g ms" % v, va="center", fontsize=8)
+    ax.set_title(title)
+    ax.grid(True, axis="x", which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "bench_" + name.replace("_bench", "") + ".png"), dpi=110)
+    plt.close(fig)
+
+
 def main():
     results, out = sys.argv[1], sys.argv[2]
     os.makedirs(out, exist_ok=True)
     continuous(results, out)
-    # Other benchmarks add their figures here (one function each).
+    bars(results, out, "sampled_estimation_bench", "20 s sampled runs with filters in the loop")
+    bars(results, out, "tuning_bench", "Tuning: evaluations and sensitivities")
+    bars(results, out, "noise_fit_bench", "Noise fitting, 20 000 samples")
+    bars(results, out, "campaign_bench", "Monte Carlo campaign")
     for name in sorted(os.listdir(results)):
         print("  results:", name)
 

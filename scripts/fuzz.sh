@@ -1,16 +1,13 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang-14 (+ AddressSanitizer and UBSan) and runs each for a
 # bounded time on a corpus seeded from configs/ and fuzz/corpus/. Findings (crash-*, leak-*,
-# timeout-*) land in build-fuzz/findings/<target>/ and make this script fail.
+# timeout-*) land in build-san/findings/<target>/ and make this script fail.
 # usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 20)]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
-build=build-fuzz
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-        -DBIOTRACK_FUZZ=ON -DBIOTRACK_BUILD_TESTS=OFF -DBIOTRACK_BUILD_BENCHMARKS=OFF > /dev/null
-fi
+source scripts/san_build.sh
+build=$SAN_BUILD
 cmake --build "$build" -j "$(nproc)" --target $(cd fuzz && ls *_fuzz.cc | sed 's/\.cc$//') > /dev/null
 status=0
 for exe in "$build"/fuzz/*_fuzz; do

@@ -35,13 +35,7 @@ struct Context {
   }
 };
 
-std::string Describe(const YAML::Node& n) {
-  if (!n || n.IsNull()) return "nothing";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
-  if (n.IsSequence()) return "a list of " + std::to_string(n.size());
-  if (n.IsMap()) return "a map";
-  return "an unreadable value";
-}
+std::string Describe(const YAML::Node& n) { return DescribeYamlNode(n); }
 
 bool ParseDouble(const std::string& s, double* out) {
   static const std::vector<std::pair<const char*, double>> specials = {
@@ -365,6 +359,14 @@ class Writer {
 };
 
 }  // namespace
+
+std::string DescribeYamlNode(const YAML::Node& n) {
+  if (!n || n.IsNull()) return "nothing";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list of " + std::to_string(n.size());
+  if (n.IsMap()) return "a map";
+  return "an unreadable value";
+}
 
 std::string FormatNumber(double x) {
   if (std::isnan(x)) return ".nan";

@@ -51,6 +51,9 @@ YAML::Node SimConfigToNode(const SimConfig& config);
 /// Shortest decimal text that reads back to the same double ("1e-08", "0.1", ".inf").
 std::string FormatNumber(double x);
 
+/// How an error message names a YAML value: 'text', "a list of 3", "a map", "nothing".
+std::string DescribeYamlNode(const YAML::Node& node);
+
 /// Levenshtein distance, for "did you mean".
 int EditDistance(const std::string& a, const std::string& b);
 

@@ -12,6 +12,7 @@
 #include "biotrack/sim/closed_loop.h"
 #include "biotrack/sim/ode_solver.h"
 #include "biotrack/sim/plant_hold.h"
+#include "biotrack/sim/time_grid.h"
 
 namespace biotrack {
 
@@ -89,18 +90,6 @@ bool Diverged(const double* x, int n, double threshold) {
   return false;
 }
 
-// Sorted breakpoints of reference and disturbance inside (0, t_end).
-std::vector<double> MergedBreakpoints(const Reference& ref, const Disturbance& dist, double t_end) {
-  std::vector<double> b = ref.Breakpoints(t_end);
-  const std::vector<double> d = dist.Breakpoints(t_end);
-  b.insert(b.end(), d.begin(), d.end());
-  std::sort(b.begin(), b.end());
-  std::vector<double> out;
-  for (double x : b)
-    if (x > 0.0 && x < t_end && (out.empty() || x - out.back() > 1e-12 * t_end)) out.push_back(x);
-  return out;
-}
-
 // Correlated Gaussian noise with covariance L L^T.
 struct GaussianSource {
   Eigen::MatrixXd chol;
@@ -163,14 +152,7 @@ SimulationResult Simulate(const SimConfig& config, const RunOptions& options) {
   return sim.Run(config, options);
 }
 
-namespace {
-long OutputCount(const SimulationConfig& s) {
-  return static_cast<long>(std::llround(s.duration / s.sample_time));
-}
-double OutputTime(const SimulationConfig& s, long k, long n) {
-  return k == n ? s.duration : static_cast<double>(k) * s.sample_time;
-}
-}  // namespace
+namespace {}  // namespace
 
 void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
                                     SimulationResult* res) {

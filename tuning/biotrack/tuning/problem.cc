@@ -17,13 +17,7 @@ namespace biotrack::tuning {
 
 namespace {
 
-std::string Describe(const YAML::Node& n) {
-  if (!n || n.IsNull()) return "nothing";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
-  if (n.IsSequence()) return "a list of " + std::to_string(n.size());
-  if (n.IsMap()) return "a map";
-  return "an unreadable value";
-}
+std::string Describe(const YAML::Node& n) { return DescribeYamlNode(n); }
 
 // Messages "FILE:LINE: KEY: what", as config/config_io.cc writes them.
 struct Where {

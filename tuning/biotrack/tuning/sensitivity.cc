@@ -1,6 +1,7 @@
 #include "biotrack/tuning/sensitivity.h"
 
 #include "biotrack/sim/fast_nvector.h"
+#include "biotrack/sim/time_grid.h"
 
 #include <algorithm>
 #include <chrono>
@@ -136,23 +137,6 @@ std::unique_ptr<JetEngine> MakeJetEngine(int ns) {
   return std::make_unique<JetEngineN<kMaxSensitivityParameters>>();
 }
 
-// The same grid and breakpoint rules as Simulator::RunContinuous.
-long OutputCount(const SimulationConfig& s) {
-  return static_cast<long>(std::llround(s.duration / s.sample_time));
-}
-double OutputTime(const SimulationConfig& s, long k, long n) {
-  return k == n ? s.duration : static_cast<double>(k) * s.sample_time;
-}
-std::vector<double> MergedBreakpoints(const Reference& ref, const Disturbance& dist, double t_end) {
-  std::vector<double> b = ref.Breakpoints(t_end);
-  const std::vector<double> d = dist.Breakpoints(t_end);
-  b.insert(b.end(), d.begin(), d.end());
-  std::sort(b.begin(), b.end());
-  std::vector<double> out;
-  for (double x : b)
-    if (x > 0.0 && x < t_end && (out.empty() || x - out.back() > 1e-12 * t_end)) out.push_back(x);
-  return out;
-}
 bool Diverged(const double* x, int n, double threshold) {
   for (int i = 0; i < n; ++i)
     if (!(std::abs(x[i]) <= threshold)) return true;

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer (clang-14), in the
+# build the fuzz targets share (build-san). Any sanitizer report fails the test that caused it.
+# usage: scripts/sanitize.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/san_build.sh
+cmake --build "$SAN_BUILD" -j "$(nproc)"
+cd "$SAN_BUILD"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# The package test installs and builds a consumer without sanitizers: it runs in the plain build.
+ctest -j "$(nproc)" --output-on-failure -E 'Package\.'
