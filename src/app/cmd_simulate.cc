@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "biotrack/campaign/campaign.h"
 #include "biotrack/io/run_files.h"
 #include "biotrack/sim/simulator.h"
 #include "common.h"
@@ -13,6 +14,7 @@ namespace {
 struct SimulateArgs {
   std::string config;
   CommonOptions common;
+  std::optional<std::uint64_t> sample;  ///< replay sample k of the config's campaign
 };
 }  // namespace
 
@@ -24,6 +26,8 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
       "config.resolved.yaml (which reproduces the run) into --out.");
   sub->add_option("config", args->config, "Simulation config (YAML); see configs/paper/")
       ->required();
+  sub->add_option("--sample", args->sample,
+                  "Replay sample k of the config's campaign block (as `campaign` ran it)");
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Example:\n  biotrack simulate configs/paper/circle_bb_bsmc.yaml --out runs/circle\n"
@@ -31,7 +35,10 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
       "--set disturbance.value=[1,0]\n"
       "Exit codes: 0 ok, 1 bad config, 3 the loop diverged or the integrator failed.");
   commands->push_back({sub, [args]() {
-                         const SimConfig config = LoadConfigWithOptions(args->config, args->common);
+                         SimConfig config = LoadConfigWithOptions(args->config, args->common);
+                         if (args->sample)
+                           config = SampleConfig(config, CampaignSpecFromConfig(config, args->config),
+                                                 *args->sample);
                          const std::string dir = args->common.OutDir("simulate");
                          const SimulationResult r = Simulate(config);
                          WriteRunDirectory(dir, config, r);

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   root.footer("Run 'biotrack <subcommand> --help' for a subcommand's options.");
   std::vector<Command> commands;
   RegisterSimulate(root, &commands);
+  RegisterCampaign(root, &commands);
+  RegisterMerge(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
