@@ -22,7 +22,15 @@ namespace biotrack::app {
 namespace {
 
 std::atomic<int> g_signal{0};
-extern "C" void OnSignal(int sig) { g_signal.store(sig); }
+// The first SIGINT/SIGTERM asks for a clean stop; a second one kills as usual.
+extern "C" void OnSignal(int sig) {
+  g_signal.store(sig);
+  std::signal(sig, SIG_DFL);
+}
+
+constexpr std::uint64_t kMaxSamples = 1000000000;        // sample indices stay readable
+constexpr std::uint64_t kMaxSamplesPerShard = 10000000;  // a part table stays a few GB at most
+constexpr int kMaxThreads = 256;
 
 struct CampaignArgs {
   std::string config;
@@ -100,8 +108,12 @@ int RunCampaign(const CampaignArgs& a) {
                          ? "--samples: must be >= 1, found 0"
                          : "--samples: expected the number of samples (or campaign.samples in " +
                                a.config + "), found none");
-  if (a.threads < 1)
-    throw InputError("--threads: must be >= 1, found " + std::to_string(a.threads));
+  if (samples > kMaxSamples)
+    throw InputError("--samples: must be <= " + std::to_string(kMaxSamples) + ", found " +
+                     std::to_string(samples));
+  if (a.threads < 1 || a.threads > kMaxThreads)
+    throw InputError("--threads: must be in 1.." + std::to_string(kMaxThreads) + ", found " +
+                     std::to_string(a.threads));
   if (a.batch < 1) throw InputError("--batch: must be >= 1, found 0");
   const Shard shard =
       ResolveShard(a.shard_index, a.shard_count, [](const char* n) { return std::getenv(n); });
@@ -110,6 +122,10 @@ int RunCampaign(const CampaignArgs& a) {
   const std::string manifest_path = dir + "/" + shard.Name() + ".json";
   const bool estimation = base.estimation.enabled;
   const std::vector<std::string> header = CampaignColumns(spec, estimation);
+  if (samples / shard.count > kMaxSamplesPerShard)
+    throw InputError("--samples " + std::to_string(samples) + " in " + std::to_string(shard.count) +
+                     " shard(s) is more than " + std::to_string(kMaxSamplesPerShard) +
+                     " samples per shard: use more shards");
   const std::vector<std::uint64_t> mine = ShardSamples(samples, shard);
 
   PartManifest manifest;
@@ -189,7 +205,12 @@ int RunCampaign(const CampaignArgs& a) {
     }
     progress.Update(rows.size(), failures, false);
   };
-  RunSamples(base, spec, todo, opt);
+  try {
+    RunSamples(base, spec, todo, opt);
+  } catch (...) {
+    flush();  // keep what finished before the error
+    throw;
+  }
   flush();
   progress.Update(rows.size(), failures, true);
   if (!a.common.quiet())

@@ -164,6 +164,27 @@ TEST(CampaignCli, AStoppedShardResumesToTheSameTable) {
   EXPECT_NE(other.output.find("belongs to another campaign"), std::string::npos) << other.output;
 }
 
+TEST(CampaignCli, AShardKilledWithSigkillResumes) {
+  // A real kill -9 once the part file holds two rows (--batch 1 writes it after every sample),
+  // then a re-run with another thread count: the table equals an uninterrupted run's. Full 20 s
+  // runs, so 120 samples take far longer than the 10 ms polling step: the kill lands mid-run.
+  const std::string dir = TempDir("campaign-sigkill");
+  const std::string cmd =
+      std::string(BIOTRACK_BINARY) + " campaign " + kConfig + " --samples 120 -q ";
+  const std::string killed = "( " + cmd + "--batch 1 --out " + dir +
+                             "/k & p=$!; for i in $(seq 1000); do " + "[ \"$(wc -l < " + dir +
+                             "/k/part-0-of-1.csv 2>/dev/null || echo 0)\" -ge 3 ] && break; " +
+                             "sleep 0.01; done; kill -9 $p; wait $p; echo $? > " + dir + "/rc )";
+  ASSERT_EQ(std::system(killed.c_str()), 0);
+  EXPECT_EQ(Read(dir + "/rc"), "137\n");
+  const size_t kept = ReadPartTable(dir + "/k/part-0-of-1.csv").rows.size();
+  EXPECT_GE(kept, 2u);
+  EXPECT_LT(kept, 120u);
+  ASSERT_EQ(std::system((cmd + "--threads 2 --out " + dir + "/k").c_str()), 0);
+  ASSERT_EQ(std::system((cmd + "--threads 2 --out " + dir + "/full").c_str()), 0);
+  EXPECT_EQ(Read(dir + "/k/part-0-of-1.csv"), Read(dir + "/full/part-0-of-1.csv"));
+}
+
 TEST(CampaignCli, MergeRefusesMixedCampaignsAndMissingOrDuplicatedSamples) {
   const std::string dir = TempDir("campaign-merge-errors");
   const std::string base = "campaign " + kConfig + kShort + "--samples 12 -q --shard-count 3 ";
