@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
@@ -61,6 +62,20 @@ TEST(CampaignSpec, ReadsEachDistributionAndShape) {
                                       "reference.center[1]"}));
 }
 
+TEST(CampaignSpec, NestedKeysAreDottedKeys) {
+  // --set campaign.vary.robot.mass={uniform: [4, 6]} builds nested maps; they mean robot.mass.
+  const CampaignSpec s = Spec(
+      "{vary: {robot: {mass: {uniform: [4, 6]}, inertia: {normal: [1, 0.1]}}, seed2: {choice: "
+      "[1]}}}");
+  ASSERT_EQ(s.vary.size(), 3u);
+  EXPECT_EQ(s.vary[0].key, "robot.mass");
+  EXPECT_EQ(s.vary[1].key, "robot.inertia");
+  YAML::Node root = YAML::Load("{campaign: {vary: {robot.mass: {uniform: [4, 6]}}}}");
+  ApplyOverride(root, ParseOverride("campaign.vary.robot.inertia={normal: [0.1, 0.01]}"));
+  EXPECT_EQ(VariedColumns(ParseCampaignSpec(root["campaign"], "x")),
+            (std::vector<std::string>{"robot.mass", "robot.inertia"}));
+}
+
 TEST(CampaignSpec, RefusesBadBlocksNamingTheKey) {
   struct Case {
     const char* yaml;
@@ -77,6 +92,10 @@ TEST(CampaignSpec, RefusesBadBlocksNamingTheKey) {
            {"{vary: {robot.mass: {uniform: [4, 6], normal: [5, 1]}}}", "one distribution"},
            {"{vary: {seed: {uniform: [1, 2]}}}", "not seed"},
            {"{vary: {}}", "campaign.vary"},
+           {"{vary: {robot: {mass: {unifrom: [4, 6]}}}}",
+            "campaign.vary.robot.mass (line 1): unknown distribution 'unifrom'"},
+           {"{vary: {robot.mass: {uniform: [4, 6]}, robot: {mass: {normal: [5, 1]}}}}",
+            "appears twice"},
            {"{vary: {robot.mass: {uniform: [4, 6]}}, sample: 3}", "did you mean 'samples'"},
            {"{vary: {robot.mass: {uniform: [4, 6]}}, samples: 0}", "whole number >= 1"},
        }) {
@@ -229,6 +248,22 @@ TEST(CampaignRun, SerialThreadedAndAnyOrderGiveTheSameRows) {
     distinct.insert(CampaignRow(a[i], false).substr(CampaignRow(a[i], false).find(',')));
   }
   EXPECT_EQ(distinct.size(), 24u);  // the samples really differ
+  // Each metric cell is the value of the same name in summary.json (no swapped accessors).
+  const nlohmann::json summary = SummaryJson(a[3].result);
+  const std::vector<std::string> header = CampaignColumns(spec, false);
+  std::vector<std::string> cells;
+  std::stringstream row(CampaignRow(a[3], false));
+  for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
+  ASSERT_EQ(cells.size(), header.size());
+  for (const std::string& name : MetricColumns(false)) {
+    const size_t j = std::find(header.begin(), header.end(), name) - header.begin();
+    const size_t dot = name.find('.');
+    const double expected =
+        dot == std::string::npos
+            ? summary["metrics"][name].get<double>()
+            : summary["metrics"][name.substr(0, dot)][name.substr(dot + 1)].get<double>();
+    EXPECT_EQ(Cell(cells[j]), expected) << name;
+  }
   // A fresh single run of the sample's config gives the same row (what simulate --sample does).
   SampleOutcome fresh;
   fresh.draw = DrawSample(spec, base.seed, 9);
@@ -264,6 +299,15 @@ TEST(CampaignFiles, MetricColumnsAreSummaryJsonsMetricsFlattened) {
   const auto cols = MetricColumns(true);
   EXPECT_EQ(std::set<std::string>(cols.begin(), cols.end()), expected);
   EXPECT_EQ(MetricColumns(false).size(), cols.size() - 5);
+  // Each column reads its own field: set distinct values and read them back by name.
+  r.metrics.ise.e2 = 2.5;
+  r.metrics.max_step.tau_r = 7.25;
+  r.rmse.theta = 0.125;
+  EXPECT_EQ(*MetricByName(r, "ise.e2"), 2.5);
+  EXPECT_EQ(*MetricByName(r, "max_step.tau_r"), 7.25);
+  EXPECT_EQ(*MetricByName(r, "rmse.theta"), 0.125);
+  EXPECT_EQ(*MetricByName(r, "ise.e1"), 0.0);
+  EXPECT_FALSE(MetricByName(r, "ise.e4").has_value());
 }
 
 TEST(CampaignFiles, QuantileInterpolatesOrderStatistics) {

@@ -180,6 +180,40 @@ VariedKey ParseVaried(const std::string& key, const YAML::Node& dist, const std:
                    "; expected " + forms);
 }
 
+// A distribution is a map naming one (or a map of plain values: a misspelt name, reported by
+// ParseVaried); any other map nests keys, so `vary: {robot: {mass: {uniform: ...}}}` (what
+// --set campaign.vary.robot.mass=... builds) is `robot.mass`.
+bool IsDistribution(const YAML::Node& n) {
+  if (!n.IsMap()) return true;
+  bool all_plain = true;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    const std::string k = it->first.IsScalar() ? it->first.Scalar() : "";
+    if (k == "uniform" || k == "normal" || k == "choice") return true;
+    all_plain = all_plain && !it->second.IsMap();
+  }
+  return all_plain;
+}
+
+void CollectVaried(const YAML::Node& map, const std::string& prefix, const std::string& where,
+                   CampaignSpec* spec) {
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    const std::string part = it->first.IsScalar() ? it->first.Scalar() : "";
+    const std::string key = prefix.empty() ? part : prefix + "." + part;
+    if (part.empty() || key == "seed" || key == "campaign" || key.rfind("campaign.", 0) == 0 ||
+        part.front() == '.' || part.back() == '.' || part.find("..") != std::string::npos)
+      throw InputError(where + Line(it->first) +
+                       ": expected a dotted config key (not seed or campaign), found " +
+                       Describe(it->first));
+    if (!IsDistribution(it->second)) {
+      CollectVaried(it->second, key, where, spec);
+      continue;
+    }
+    for (const VariedKey& seen : spec->vary)
+      if (seen.key == key) throw InputError(where + "." + key + ": the key appears twice");
+    spec->vary.push_back(ParseVaried(key, it->second, where + "." + key));
+  }
+}
+
 // The node at a dotted key of a tree, or an empty node.
 YAML::Node Lookup(const YAML::Node& root, const std::string& key) {
   YAML::Node n = YAML::Clone(root);
@@ -259,17 +293,7 @@ CampaignSpec ParseCampaignSpec(const YAML::Node& block, const std::string& where
                      ": expected a map of dotted keys to distributions (e.g. robot.mass: {uniform: "
                      "[4.0, 6.0]}), found " +
                      Describe(vary));
-  for (auto it = vary.begin(); it != vary.end(); ++it) {
-    const std::string key = it->first.IsScalar() ? it->first.Scalar() : "";
-    if (key.empty() || key == "seed" || key.rfind("campaign", 0) == 0 || key.front() == '.' ||
-        key.back() == '.' || key.find("..") != std::string::npos)
-      throw InputError(where + ".vary" + Line(it->first) +
-                       ": expected a dotted config key (not seed or campaign), found " +
-                       Describe(it->first));
-    for (const VariedKey& seen : spec.vary)
-      if (seen.key == key) throw InputError(where + ".vary." + key + ": the key appears twice");
-    spec.vary.push_back(ParseVaried(key, it->second, where + ".vary." + key));
-  }
+  CollectVaried(vary, "", where + ".vary", &spec);
   return spec;
 }
 

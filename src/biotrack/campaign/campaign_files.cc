@@ -123,6 +123,12 @@ std::vector<std::string> MetricColumns(bool estimation) {
   return cols;
 }
 
+std::optional<double> MetricByName(const SimulationResult& result, const std::string& column) {
+  for (const auto& m : MetricTable())
+    if (column == m.name) return m.get(result);
+  return std::nullopt;
+}
+
 std::vector<std::string> CampaignColumns(const CampaignSpec& spec, bool estimation) {
   std::vector<std::string> cols = {"sample", "seed"};
   for (const auto& c : VariedColumns(spec)) cols.push_back(c);

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ namespace biotrack {
 /// tau_r}, max_step.{vr,wr,tau_l,tau_r}, torque_total_variation, control_energy, and
 /// rmse.{v,omega,x,y,theta} when `estimation` (summary.json's metrics, flattened).
 std::vector<std::string> MetricColumns(bool estimation);
+
+/// A metric of a result by its column name ("ise.e1", "rmse.theta", ...); nullopt for an unknown
+/// name. For objectives over samples (robust tuning): e.g. the 95 % quantile of "ise.e1".
+std::optional<double> MetricByName(const SimulationResult& result, const std::string& column);
 
 /// sample, seed, the varied columns, the metric columns, status.
 std::vector<std::string> CampaignColumns(const CampaignSpec& spec, bool estimation);
