@@ -5,7 +5,8 @@
 # minimum of each is the least disturbed run. Also prints the CPU time (user + sys) of each run:
 # equal CPU for 1 and 2 threads means the pool adds no work, whatever the wall clock shows on a
 # loaded machine. Prints the load average before and after: on a shared machine the speedup is
-# only as good as the cores that were free.
+# only as good as the cores that were free (with kernel.sched_autogroup_enabled = 1, as here, a
+# busy session elsewhere takes its share whatever our thread count, so a loaded machine shows ~1x).
 #   bash bench/campaign_speedup.sh [BUILD_DIR] [ROUNDS]
 set -euo pipefail
 BUILD=${1:-build}

@@ -454,37 +454,8 @@ std::vector<SampleOutcome> RunSamples(const SimConfig& base, const CampaignSpec&
                                   out.draw.seed, "campaign sample " + std::to_string(samples[i]));
         } catch (const InputError& e) {
           valid = false;
-          out.result.status = "invalid_sample";
+          out.result.status = kInvalidSample;
           out.result.message = e.what();
-          const double nan = std::numeric_limits<double>::quiet_NaN();
-          Metrics& m = out.result.metrics;
-          for (double* x : {&m.ise.e1,
-                            &m.ise.e2,
-                            &m.ise.e3,
-                            &m.iae.e1,
-                            &m.iae.e2,
-                            &m.iae.e3,
-                            &m.final_error.e1,
-                            &m.final_error.e2,
-                            &m.final_error.e3,
-                            &m.max_abs.vr,
-                            &m.max_abs.wr,
-                            &m.max_abs.v,
-                            &m.max_abs.omega,
-                            &m.max_abs.tau_l,
-                            &m.max_abs.tau_r,
-                            &m.max_step.vr,
-                            &m.max_step.wr,
-                            &m.max_step.tau_l,
-                            &m.max_step.tau_r,
-                            &m.torque_total_variation,
-                            &m.control_energy,
-                            &out.result.rmse.v,
-                            &out.result.rmse.omega,
-                            &out.result.rmse.x,
-                            &out.result.rmse.y,
-                            &out.result.rmse.theta})
-            *x = nan;
         }
         if (valid) out.result = simulator.Run(config, options.run);
         out.result.trajectory.rows.clear();

@@ -141,9 +141,14 @@ std::string CampaignRow(const SampleOutcome& o, bool estimation) {
   std::string row = std::to_string(o.draw.sample) + "," + std::to_string(o.draw.seed);
   for (const auto& c : o.draw.cells) row += "," + c;
   const auto& t = MetricTable();
+  // A sample whose config was refused never ran: its metrics are not numbers.
+  const bool ran = o.result.status != kInvalidSample;
   for (size_t i = 0; i < t.size() - (estimation ? 0 : kRmseColumns); ++i) {
     row += ',';
-    AppendNumber(&row, t[i].get(o.result));
+    if (ran)
+      AppendNumber(&row, t[i].get(o.result));
+    else
+      row += "nan";
   }
   // A status is a word ("ok", "diverged", ...); keep the cell CSV-safe whatever it says.
   std::string status = o.result.status;
