@@ -158,6 +158,11 @@ int RunCampaign(const CampaignArgs& a) {
                        old.config_hash + ", this one is " + manifest.config_hash +
                        "); use another --out, or delete " + shard.Name() +
                        ".csv/.json to start over");
+    if (old.tool_version != manifest.tool_version)
+      std::fprintf(stderr,
+                   "warning: %s was written by %s, this is %s: the rows kept and the rows run now "
+                   "may differ in the last digits if the simulator changed\n",
+                   manifest_path.c_str(), old.tool_version.c_str(), manifest.tool_version.c_str());
     PartTable t = ReadPartTable(table_path);
     if (t.header != header)
       throw InputError(table_path + ":1: the header differs from this campaign's columns");
@@ -231,6 +236,9 @@ int RunMerge(const MergeArgs& a) {
         "merge: --set and --seed do not apply: the parts carry their campaign's config");
   const std::vector<std::string> tables = FindPartTables(a.inputs);
   const MergedCampaign m = MergeParts(tables);
+  if (m.summary["tool_versions"].size() > 1)
+    std::fprintf(stderr, "warning: the parts were run by different builds: %s\n",
+                 m.summary["tool_versions"].dump().c_str());
   const std::string dir = a.common.OutDir("merge");
   WriteFileAtomically(dir + "/campaign.csv", m.csv);
   WriteFileAtomically(dir + "/summary.json", m.summary.dump(2) + "\n");

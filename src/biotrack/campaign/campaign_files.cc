@@ -439,6 +439,9 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
   nlohmann::ordered_json s;
   s["config_hash"] = first.config_hash;
   s["tool_version"] = first.tool_version;
+  std::set<std::string> versions;
+  for (const auto& m : manifests) versions.insert(m.tool_version);
+  s["tool_versions"] = versions;  // more than one: the parts were run by different builds
   s["samples"] = n;
   s["ok"] = n - failed.size();
   s["failures"] = failed.size();
