@@ -41,7 +41,7 @@ struct Command {
 };
 
 void RegisterSimulate(CLI::App& root, std::vector<Command>* commands);
-void RegisterCampaign(CLI::App& root, std::vector<Command>* commands);  // and merge
+void RegisterCampaign(CLI::App& root, std::vector<Command>* commands);
 void RegisterMerge(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace biotrack::app

@@ -15,6 +15,7 @@
 // Every file is written through WriteFileAtomically (a temporary file and a rename).
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -107,13 +108,6 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
 /// Quantile q in [0, 1] of sorted values by linear interpolation between order statistics
 /// (Hyndman-Fan type 7, as numpy's default).
 double Quantile(const std::vector<double>& sorted, double q);
-
-}  // namespace biotrack
-
-#include <functional>
-#include <optional>
-
-namespace biotrack {
 
 /// Which shard this process runs. From the flags when given (--shard-index needs --shard-count);
 /// otherwise from the scheduler's environment, read through `getenv`:
