@@ -5,11 +5,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
+#include <thread>
 
 #include "biotrack/campaign/campaign.h"
 #include "biotrack/campaign/campaign_files.h"
@@ -99,6 +102,104 @@ bool RowFailed(const std::string& row) {
   return row.compare(row.rfind(',') + 1, std::string::npos, "ok") != 0;
 }
 
+// Writes a shard's part table and manifest on a thread of its own, so that the workers never
+// wait for the disk (WriteFileAtomically syncs each file). Requests coalesce: rows that finish
+// while a write is under way go into the next one. Only one write runs at a time.
+class PartWriter {
+ public:
+  PartWriter(std::string table_path, std::string manifest_path, std::vector<std::string> header,
+             PartManifest manifest, std::map<std::uint64_t, std::string> rows)
+      : table_path_(std::move(table_path)),
+        manifest_path_(std::move(manifest_path)),
+        header_(std::move(header)),
+        manifest_(std::move(manifest)),
+        rows_(std::move(rows)) {
+    for (const auto& [k, row] : rows_) failures_ += RowFailed(row);
+    std::unique_lock<std::mutex> lock(mutex_);
+    WriteLocked(lock);  // the manifest exists from the start, so a resume can check it
+    if (error_) std::rethrow_exception(error_);
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~PartWriter() { StopThread(); }
+
+  /// Adds a finished row; returns (rows done, failures).
+  std::pair<std::uint64_t, std::uint64_t> Add(std::uint64_t k, std::string row) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    failures_ += RowFailed(row);
+    rows_[k] = std::move(row);
+    return {rows_.size(), failures_};
+  }
+  void RequestWrite() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dirty_ = true;
+    wake_.notify_one();
+  }
+  bool failed() const { return failed_.load(); }
+  /// (rows done, failures)
+  std::pair<std::uint64_t, std::uint64_t> Counts() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {rows_.size(), failures_};
+  }
+  /// Stops the thread, writes the final state and rethrows a write error.
+  void Finish() {
+    StopThread();
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!error_) WriteLocked(lock);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void StopThread() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+      wake_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+  }
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      wake_.wait(lock, [this] { return dirty_ || stop_; });
+      if (stop_ || error_) return;
+      dirty_ = false;
+      WriteLocked(lock);
+    }
+  }
+  // Builds the texts under the lock, writes them without it.
+  void WriteLocked(std::unique_lock<std::mutex>& lock) {
+    manifest_.samples_done = rows_.size();
+    manifest_.failures = failures_;
+    const std::string table = PartTableText(header_, rows_);
+    const std::string manifest = ManifestJson(manifest_).dump(2) + "\n";
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      WriteFileAtomically(table_path_, table);
+      WriteFileAtomically(manifest_path_, manifest);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    lock.lock();
+    if (error && !error_) {
+      error_ = error;
+      failed_ = true;
+    }
+  }
+
+  const std::string table_path_, manifest_path_;
+  const std::vector<std::string> header_;
+  PartManifest manifest_;
+  std::map<std::uint64_t, std::string> rows_;
+  std::uint64_t failures_ = 0;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool dirty_ = false, stop_ = false;
+  std::atomic<bool> failed_{false};
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
 int RunCampaign(const CampaignArgs& a) {
   const SimConfig base = LoadConfigWithOptions(a.config, a.common);
   const CampaignSpec spec = CampaignSpecFromConfig(base, a.config);
@@ -175,52 +276,46 @@ int RunCampaign(const CampaignArgs& a) {
   std::vector<std::uint64_t> todo;
   for (std::uint64_t k : mine)
     if (!rows.count(k)) todo.push_back(k);
-  std::uint64_t failures = 0;
-  for (const auto& [k, row] : rows) failures += RowFailed(row);
-
-  auto flush = [&]() {
-    manifest.samples_done = rows.size();
-    manifest.failures = failures;
-    WriteFileAtomically(table_path, PartTableText(header, rows));
-    WriteFileAtomically(manifest_path, ManifestJson(manifest).dump(2) + "\n");
-  };
-  flush();
+  const size_t already = rows.size();
+  PartWriter writer(table_path, manifest_path, header, manifest, std::move(rows));
   if (!a.common.quiet())
     std::fprintf(stderr, "%s: %zu of %zu samples to run (%zu already done), %d thread%s\n",
-                 shard.Name().c_str(), todo.size(), mine.size(), rows.size(), a.threads,
+                 shard.Name().c_str(), todo.size(), mine.size(), already, a.threads,
                  a.threads == 1 ? "" : "s");
 
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  Progress progress(shard.Name(), mine.size(), rows.size(), a.common.quiet());
-  std::uint64_t fresh = 0, since_flush = 0;
+  Progress progress(shard.Name(), mine.size(), already, a.common.quiet());
+  std::uint64_t fresh = 0, since_write = 0;
   RunSamplesOptions opt;
   opt.threads = a.threads;
   opt.should_stop = [&]() {
-    return g_signal.load() != 0 || (a.stop_after && fresh >= *a.stop_after);
+    return g_signal.load() != 0 || writer.failed() || (a.stop_after && fresh >= *a.stop_after);
   };
   opt.on_done = [&](const SampleOutcome& o) {
-    const std::string row = CampaignRow(o, estimation);
-    failures += RowFailed(row);
-    rows[o.draw.sample] = row;
+    const auto [done, failures] = writer.Add(o.draw.sample, CampaignRow(o, estimation));
     ++fresh;
-    if (++since_flush >= a.batch) {
-      flush();
-      since_flush = 0;
+    if (++since_write >= a.batch) {
+      writer.RequestWrite();
+      since_write = 0;
     }
-    progress.Update(rows.size(), failures, false);
+    progress.Update(done, failures, false);
   };
   try {
     RunSamples(base, spec, todo, opt);
   } catch (...) {
-    flush();  // keep what finished before the error
+    try {
+      writer.Finish();  // keep what finished before the error
+    } catch (...) {
+    }
     throw;
   }
-  flush();
-  progress.Update(rows.size(), failures, true);
+  writer.Finish();
+  const auto [done, failures] = writer.Counts();
+  progress.Update(done, failures, true);
   if (!a.common.quiet())
     std::printf("%s: %zu/%zu samples done (%llu failed); wrote %s/%s.{csv,json}\n",
-                shard.Name().c_str(), rows.size(), mine.size(),
+                shard.Name().c_str(), static_cast<size_t>(done), mine.size(),
                 static_cast<unsigned long long>(failures), dir.c_str(), shard.Name().c_str());
   if (const int sig = g_signal.load()) {
     std::fprintf(stderr, "stopped by signal %d; re-run the same command to finish the shard\n",
