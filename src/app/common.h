@@ -48,5 +48,7 @@ void RegisterReport(CLI::App& root, std::vector<Command>* commands);
 void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands);
 void RegisterTune(CLI::App& root, std::vector<Command>* commands);
 void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands);
+void RegisterCampaign(CLI::App& root, std::vector<Command>* commands);
+void RegisterMerge(CLI::App& root, std::vector<Command>* commands);
 
 }  // namespace biotrack::app

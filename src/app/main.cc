@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   RegisterFitNoise(root, &commands);
   RegisterTune(root, &commands);
   RegisterEvaluate(root, &commands);
+  RegisterCampaign(root, &commands);
+  RegisterMerge(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
