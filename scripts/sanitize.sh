@@ -9,5 +9,6 @@ cmake --build "$SAN_BUILD" -j "$(nproc)"
 cd "$SAN_BUILD"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# The package test installs and builds a consumer without sanitizers: it runs in the plain build.
-ctest -j "$(nproc)" --output-on-failure -E 'Package\.'
+# The package test (it installs and builds a consumer without sanitizers) and the README examples
+# (an integration check) run in the plain build only.
+ctest -j "$(nproc)" --output-on-failure -E 'Package\.|ReadmeExamples'

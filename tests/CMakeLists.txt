@@ -28,3 +28,8 @@ foreach(area ${BIOTRACK_TEST_AREAS})
   add_dependencies(${target} biotrack)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# Every command of the README's examples, run as written against the built binary.
+add_test(NAME ReadmeExamples
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/readme_examples.sh $<TARGET_FILE:biotrack>)
+set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
