@@ -8,15 +8,19 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 namespace biotrack::testing {
 
 inline std::string SourcePath(const std::string& rel) {
   return std::string(BIOTRACK_SOURCE_DIR) + "/" + rel;
 }
 
-/// A fresh empty folder under the system temp dir, unique per test name.
+/// A fresh empty folder under the system temp dir, unique per test name and process (so two test
+/// runs at once, e.g. the plain and the sanitizer suites, never share one).
 inline std::string TempDir(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("biotrack-test-" + name);
+  const auto p = std::filesystem::temp_directory_path() /
+                 ("biotrack-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();

@@ -128,8 +128,12 @@ void ReadOptimizer(const Where& w, const YAML::Node& n, OptimizerSettings* o) {
     std::string name = a.Scalar();
     if (name.rfind("NLOPT_", 0) == 0) name = name.substr(6);
     if (name != "auto") {
-      const nlopt_algorithm alg = nlopt_algorithm_from_string(name.c_str());
-      if (static_cast<int>(alg) < 0)
+      // Look the name up among the valid algorithms: nlopt_algorithm_from_string returns -1 for
+      // an unknown name, which is not a value of the enum it is declared to return (UBSan).
+      bool known = false;
+      for (int k = 0; k < NLOPT_NUM_ALGORITHMS && !known; ++k)
+        known = name == nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(k));
+      if (!known)
         w.Fail("optimizer.algorithm", a,
                "expected auto or an NLopt algorithm name (e.g. LD_SLSQP, LD_MMA, GN_ISRES, "
                "LN_COBYLA), found " +
