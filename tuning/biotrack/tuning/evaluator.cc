@@ -7,6 +7,7 @@
 #include <functional>
 #include <thread>
 
+#include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/gains.h"
@@ -70,11 +71,11 @@ struct Evaluator::Impl {
   std::vector<std::array<double, kNumTerms>> norm;
   double rho_linear = 1, rho_angular = 1, rho_torque = 1;
 
-  void RunScenario(Worker& w, size_t s, const std::vector<double>& x, bool gradient,
+  void RunScenario(Worker& w, const SimConfig& config, const std::vector<double>& x, bool gradient,
                    ScenarioRun* out) const {
     const TuningProblem& p = *problem;
     const int n = static_cast<int>(x.size());
-    SimConfig c = p.scenarios[s].config;
+    SimConfig c = config;
     ApplyParameters(p, x, &c.controller);
     out->duration = c.simulation.duration;
     out->linear.Reset(rho_linear, gradient ? n : 0);
@@ -119,21 +120,29 @@ struct Evaluator::Impl {
     out->terms = Terms(out->outcome.metrics);
   }
 
+  // Every (scenario, sample) run, scenario-major: run u = offset[s] + k.
+  std::vector<size_t> offset;
+  size_t num_runs = 0;
+
   std::vector<ScenarioRun> RunAll(const std::vector<double>& x, bool gradient) {
-    const size_t ns = problem->scenarios.size();
-    std::vector<ScenarioRun> runs(ns);
-    std::vector<std::exception_ptr> errors(ns);
-    const size_t nt = std::min(workers.size(), ns);
-    // A fixed scenario -> worker map, so every scenario always runs on the same solver memory.
+    const size_t nu = num_runs;
+    std::vector<ScenarioRun> runs(nu);
+    std::vector<std::exception_ptr> errors(nu);
+    const size_t nt = std::min(workers.size(), nu);
+    std::vector<const SimConfig*> configs;
+    for (size_t s = 0; s < problem->scenarios.size(); ++s)
+      for (size_t k = 0; k < NumRuns(problem->scenarios[s]); ++k)
+        configs.push_back(&RunConfig(problem->scenarios[s], k));
+    // A fixed run -> worker map, so every run always uses the same solver memory.
     auto work = [&](size_t wi) {
-      for (size_t s = wi; s < ns; s += nt) {
+      for (size_t u = wi; u < nu; u += nt) {
         try {
-          RunScenario(*workers[wi], s, x, gradient, &runs[s]);
+          RunScenario(*workers[wi], *configs[u], x, gradient, &runs[u]);
         } catch (const InputError&) {
-          errors[s] = std::current_exception();  // a user error (an unreadable CSV): report it
+          errors[u] = std::current_exception();  // a user error (an unreadable CSV): report it
         } catch (const std::exception& e) {
-          runs[s].outcome.status = "integrator_failed";
-          runs[s].outcome.message = e.what();
+          runs[u].outcome.status = "integrator_failed";
+          runs[u].outcome.message = e.what();
         }
       }
     };
@@ -152,7 +161,11 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
   Impl& m = *impl_;
   m.problem = &problem_;
   int nt = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  nt = std::max(1, std::min(nt, static_cast<int>(problem.scenarios.size())));
+  for (const Scenario& s : problem.scenarios) {
+    m.offset.push_back(m.num_runs);
+    m.num_runs += NumRuns(s);
+  }
+  nt = std::max(1, std::min(nt, static_cast<int>(m.num_runs)));
   for (int i = 0; i < nt; ++i) m.workers.push_back(std::make_unique<Worker>());
   for (const Parameter& q : problem.parameters) {
     std::vector<int> s{q.slot};
@@ -164,7 +177,7 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
   if (std::isfinite(c.max_linear_velocity)) m.rho_linear = k / c.max_linear_velocity;
   if (std::isfinite(c.max_angular_velocity)) m.rho_angular = k / c.max_angular_velocity;
   if (std::isfinite(c.max_torque)) m.rho_torque = k / c.max_torque;
-  m.norm.assign(problem.scenarios.size(), {1, 1, 1, 1, 1, 1, 1, 1});
+  m.norm.assign(m.num_runs, {1, 1, 1, 1, 1, 1, 1, 1});
   if (problem.objective.normalize) {
     const std::vector<ScenarioRun> base = m.RunAll(BaseParameters(problem), false);
     for (size_t s = 0; s < base.size(); ++s)
@@ -201,31 +214,85 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   linear.Reset(m.rho_linear, gradient ? static_cast<int>(n) : 0);
   angular.Reset(m.rho_angular, gradient ? static_cast<int>(n) : 0);
   torque.Reset(m.rho_torque, gradient ? static_cast<int>(n) : 0);
-  for (size_t s = 0; s < runs.size(); ++s) {
-    const ScenarioRun& r = runs[s];
-    ScenarioOutcome o = r.outcome;
-    if (o.status != "ok") {
-      ev.all_ok = false;
-      const double reached = std::max(0.0, std::min(1.0, r.end_time / r.duration));
-      o.cost = kFailurePenalty * (2.0 - reached);
-    } else {
-      for (int t = 0; t < kNumTerms; ++t) {
-        const size_t tt = static_cast<size_t>(t);
-        if (weights[tt] == 0) continue;
-        const double f = weights[tt] / m.norm[s][tt];
-        o.cost += f * r.terms[tt];
-        if (gradient)
-          for (size_t j = 0; j < n; ++j) ev.gradient[j] += f * r.d_terms[tt][j];
-      }
-      if (!std::isfinite(o.cost)) {
+  const bool robust = p.robust.enabled;
+  for (size_t s = 0; s < p.scenarios.size(); ++s) {
+    const size_t nk = NumRuns(p.scenarios[s]);
+    // Each sample's usual weighted cost and its gradient.
+    std::vector<ScenarioOutcome> outs(nk);
+    std::vector<std::vector<double>> grads(nk, std::vector<double>(gradient ? n : 0, 0.0));
+    for (size_t k = 0; k < nk; ++k) {
+      const size_t u = m.offset[s] + k;
+      const ScenarioRun& r = runs[u];
+      ScenarioOutcome& o = outs[k];
+      o = r.outcome;
+      if (o.status != "ok") {
         ev.all_ok = false;
-        o.cost = kFailurePenalty * 2.0;
+        const double reached = std::max(0.0, std::min(1.0, r.end_time / r.duration));
+        o.cost = kFailurePenalty * (2.0 - reached);
+      } else {
+        for (int t = 0; t < kNumTerms; ++t) {
+          const size_t tt = static_cast<size_t>(t);
+          if (weights[tt] == 0) continue;
+          const double f = weights[tt] / m.norm[u][tt];
+          o.cost += f * r.terms[tt];
+          if (gradient)
+            for (size_t j = 0; j < n; ++j) grads[k][j] += f * r.d_terms[tt][j];
+        }
+        if (!std::isfinite(o.cost)) {
+          ev.all_ok = false;
+          o.cost = kFailurePenalty * 2.0;
+        }
       }
+      linear.Merge(r.linear);
+      angular.Merge(r.angular);
+      torque.Merge(r.torque);
     }
+    if (!robust) {
+      ev.cost += outs[0].cost;
+      if (gradient)
+        for (size_t j = 0; j < n; ++j) ev.gradient[j] += grads[0][j];
+      ev.scenarios.push_back(outs[0]);
+      continue;
+    }
+    // The statistic over the samples and its weights on the samples' gradients.
+    std::vector<double> costs(nk), weight(nk, 0.0);
+    for (size_t k = 0; k < nk; ++k) costs[k] = outs[k].cost;
+    double value = 0;
+    if (p.robust.statistic == RobustSettings::Statistic::kMean) {
+      for (size_t k = 0; k < nk; ++k) value += costs[k];
+      value /= static_cast<double>(nk);
+      weight.assign(nk, 1.0 / static_cast<double>(nk));
+    } else {
+      std::vector<size_t> order(nk);
+      for (size_t k = 0; k < nk; ++k) order[k] = k;
+      std::stable_sort(order.begin(), order.end(),
+                       [&](size_t i, size_t j) { return costs[i] < costs[j]; });
+      std::vector<double> sorted;
+      for (size_t k : order) sorted.push_back(costs[k]);
+      value = Quantile(sorted, p.robust.quantile);
+      const double h = p.robust.quantile * static_cast<double>(nk - 1);
+      const size_t lo = std::min(nk - 1, static_cast<size_t>(std::floor(h)));
+      const size_t hi = std::min(nk - 1, lo + 1);
+      const double f = h - static_cast<double>(lo);
+      weight[order[lo]] += 1.0 - f;
+      weight[order[hi]] += f;
+    }
+    ScenarioOutcome o;
+    size_t worst = 0;
+    for (size_t k = 0; k < nk; ++k) {
+      if (costs[k] > costs[worst]) worst = k;
+      if (o.status == "ok" && outs[k].status != "ok") {
+        o.status = outs[k].status;
+        o.message = "sample " + std::to_string(k) + ": " + outs[k].message;
+      }
+      if (!std::isfinite(outs[k].cost) || outs[k].status != "ok") continue;
+      if (gradient)
+        for (size_t j = 0; j < n; ++j) ev.gradient[j] += weight[k] * grads[k][j];
+    }
+    o.metrics = outs[worst].metrics;
+    o.cost = value;
+    o.sample_costs = costs;
     ev.cost += o.cost;
-    linear.Merge(r.linear);
-    angular.Merge(r.angular);
-    torque.Merge(r.torque);
     ev.scenarios.push_back(o);
   }
   if (gradient)

@@ -6,8 +6,17 @@
 // Cost: the plain sum over scenarios and terms of weight x metric, the metrics being those of
 // summary.json (trapezoid on the output grid). With gradients the scenarios run with CVODES
 // forward sensitivities (tuning/sensitivity.h); otherwise the plain Simulator.
-// A scenario that fails or diverges costs kFailurePenalty x (2 - reached/duration) in place of
-// its terms: large, finite, and smaller the longer the run survived.
+// With a `campaign:` block (RobustSettings) each scenario runs on its K sample configs (scenarios
+// x samples run in parallel): the scenario's cost is the mean, or the q-quantile (type 7, linear
+// between order statistics, as campaign Quantile), over the samples of the cost above, each
+// sample with `normalize` dividing by its own terms at the base gains. The gradient of the mean
+// is the mean of the per-sample gradients; that of the quantile is the gradient of the sample(s)
+// at the quantile: (1 - f) g_(i) + f g_(i+1) for the order statistics i, i + 1 it interpolates
+// with weight f (exact wherever the samples' order does not change; f = 0 when q (K - 1) is
+// whole, so the gradient of the one sample at the quantile). The maxima below are taken over
+// every sample, so a hard constraint holds on every sample. A failed sample is a failed run.
+// A scenario (or a sample) that fails or diverges costs kFailurePenalty x (2 - reached/duration) in
+// place of its terms: large, finite, and smaller the longer the run survived.
 //
 // Constraints, each as an exact value (checked after the solve) and a smooth value the
 // optimizer holds (smooth maxima bound the exact ones from above, tuning/smooth_max.h):
@@ -46,8 +55,9 @@ struct ConstraintValue {
 struct ScenarioOutcome {
   std::string status = "ok";
   std::string message;
-  Metrics metrics;
+  Metrics metrics;  ///< with a campaign: of the sample of largest cost
   double cost = 0;
+  std::vector<double> sample_costs;  ///< with a campaign: each sample's cost, by sample
 };
 
 struct Evaluation {

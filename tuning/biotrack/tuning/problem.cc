@@ -156,11 +156,66 @@ void ReadOptimizer(const Where& w, const YAML::Node& n, OptimizerSettings* o) {
                                      [](double x) { return std::isfinite(x) && x >= 10; });
 }
 
+// The problem's `campaign:` block (problem.h): `samples`, `statistic`, `quantile` are read here,
+// `vary` by ParseCampaignSpec; every scenario's K sample configs are drawn and checked.
+void ReadCampaign(const Where& w, const YAML::Node& n, TuningProblem* p) {
+  if (!n || n.IsNull()) return;
+  if (!n.IsMap())
+    w.Fail("campaign", n,
+           "expected a map {samples, statistic, quantile, vary}, found " + Describe(n));
+  CheckKeys(w, "campaign", n, {"samples", "statistic", "quantile", "vary"});
+  RobustSettings& r = p->robust;
+  const YAML::Node samples = n["samples"];
+  if (!samples)
+    w.Fail("campaign.samples", n,
+           "expected the number of samples K (a whole number >= 1), found none");
+  r.samples =
+      static_cast<int>(Number(w, "campaign.samples", samples, "a whole number in [1, 10000]",
+                              [](double x) { return x >= 1 && x <= 10000 && x == std::floor(x); }));
+  if (const YAML::Node st = n["statistic"]) {
+    if (!st.IsScalar() || (st.Scalar() != "mean" && st.Scalar() != "quantile"))
+      w.Fail("campaign.statistic", st, "expected mean or quantile, found " + Describe(st));
+    r.statistic = st.Scalar() == "mean" ? RobustSettings::Statistic::kMean
+                                        : RobustSettings::Statistic::kQuantile;
+  }
+  const YAML::Node q = n["quantile"];
+  if (r.statistic == RobustSettings::Statistic::kQuantile) {
+    if (!q)
+      w.Fail("campaign.quantile", n,
+             "expected a level q in [0, 1] with statistic: quantile, found none");
+    r.quantile = Number(w, "campaign.quantile", q, "a level in [0, 1]",
+                        [](double x) { return x >= 0 && x <= 1; });
+  } else if (q) {
+    w.Fail("campaign.quantile", q, "only with statistic: quantile (the statistic is mean)");
+  }
+  if (!n["vary"])
+    w.Fail("campaign.vary", n, "expected a map of dotted keys to distributions, found none");
+  YAML::Node block;
+  block["vary"] = n["vary"];
+  r.spec = ParseCampaignSpec(block, w.At("campaign", n));
+  r.spec.samples = static_cast<std::uint64_t>(r.samples);
+  r.enabled = true;
+  for (Scenario& s : p->scenarios) {
+    const std::string where = w.file + " (scenario '" + s.name + "')";
+    ValidateCampaignSpec(r.spec, s.config, where);
+    for (int k = 0; k < r.samples; ++k) {
+      try {
+        s.samples.push_back(SampleConfig(s.config, r.spec, static_cast<std::uint64_t>(k)));
+      } catch (const InputError& e) {
+        throw InputError(
+            where + ": campaign: sample " + std::to_string(k) +
+            " draws a value the config refuses (narrow the distribution): " + e.what());
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool TuningProblem::continuous() const {
   for (const Scenario& s : scenarios)
-    if (s.config.simulation.mode != SimulationConfig::Mode::kContinuous) return false;
+    for (size_t k = 0; k < NumRuns(s); ++k)
+      if (RunConfig(s, k).simulation.mode != SimulationConfig::Mode::kContinuous) return false;
   return true;
 }
 
@@ -171,7 +226,8 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   TuningProblem p;
   p.file = path;
   CheckKeys(w, "", root,
-            {"base", "scenarios", "parameters", "tie", "objective", "constraints", "optimizer"});
+            {"base", "scenarios", "parameters", "tie", "objective", "constraints", "optimizer",
+             "campaign"});
 
   // base
   const YAML::Node base_node = root["base"];
@@ -198,7 +254,7 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   if (sc && !sc.IsNull() && !sc.IsSequence())
     w.Fail("scenarios", sc, "expected a list of {name, config, set}, found " + Describe(sc));
   if (!sc || sc.IsNull() || sc.size() == 0) {
-    p.scenarios.push_back({"base", p.base});
+    p.scenarios.push_back({"base", p.base, {}});
   } else {
     for (size_t i = 0; i < sc.size(); ++i) {
       const YAML::Node s = sc[i];
@@ -380,26 +436,31 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   }
   p.conditions = conditions;
   ReadOptimizer(w, root["optimizer"], &p.optimizer);
+  ReadCampaign(w, root["campaign"], &p);
 
   // Every corner of the box must give a valid config, so no evaluation can fail validation.
   for (int corner = 0; corner < 2; ++corner) {
     std::vector<double> x;
     for (const Parameter& q : p.parameters) x.push_back(corner ? q.upper : q.lower);
-    for (const Scenario& s : p.scenarios) {
-      SimConfig c = s.config;
-      ApplyParameters(p, x, &c.controller);
-      try {
-        ValidateSimConfig(&c, path);
-      } catch (const InputError& e) {
-        w.Fail("parameters", params,
-               std::string("the ") + (corner ? "upper" : "lower") +
-                   " bounds give an invalid config for scenario '" + s.name + "': " + e.what());
+    for (const Scenario& s : p.scenarios)
+      for (size_t k = 0; k < NumRuns(s); ++k) {
+        SimConfig c = RunConfig(s, k);
+        ApplyParameters(p, x, &c.controller);
+        try {
+          ValidateSimConfig(&c, path);
+        } catch (const InputError& e) {
+          w.Fail("parameters", params,
+                 std::string("the ") + (corner ? "upper" : "lower") +
+                     " bounds give an invalid config for scenario '" + s.name + "'" +
+                     (s.samples.empty() ? "" : " sample " + std::to_string(k)) + ": " + e.what());
+        }
       }
-    }
   }
 
   std::uint64_t h = Fnv1a(ReadFile(path));
-  for (const Scenario& s : p.scenarios) h = Fnv1a(s.name + "\n" + SimConfigToYaml(s.config), h);
+  for (const Scenario& s : p.scenarios)
+    for (size_t k = 0; k < NumRuns(s); ++k)
+      h = Fnv1a(s.name + "\n" + SimConfigToYaml(RunConfig(s, k)), h);
   char buf[20];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   p.hash = buf;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "biotrack/campaign/campaign.h"
 #include "biotrack/config/config.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/tuning/conditions.h"
@@ -20,6 +21,9 @@ namespace biotrack::tuning {
 struct Scenario {
   std::string name;
   SimConfig config;  ///< validated; the parameters are written over its gains per evaluation
+  /// With a `campaign:` block: the K sample configs SampleConfig(config, spec, k), k = 0..K-1
+  /// (validated; the parameters are written over them as over `config`). Empty without one.
+  std::vector<SimConfig> samples;
 };
 
 struct Parameter {
@@ -58,6 +62,26 @@ struct OptimizerSettings {
   double smooth_max_sharpness = 200.0;
 };
 
+/// Robust tuning (interfaces section 9): the problem's top-level `campaign:` block
+///
+///   campaign:
+///     samples: 8             # K >= 1, required
+///     statistic: quantile    # mean (default) or quantile
+///     quantile: 0.9          # q in [0, 1]; only (and then required) with statistic: quantile
+///     vary: {robot.mass: {uniform: [4.0, 6.0]}}   # as a config's campaign block (campaign.h)
+///
+/// Each scenario then runs on its K sample configs; its cost is the mean or the q-quantile over
+/// the samples of its usual weighted cost, and every hard constraint holds on every sample.
+struct RobustSettings {
+  enum class Statistic { kMean, kQuantile };
+  bool enabled = false;
+  CampaignSpec spec;
+  int samples = 0;
+  Statistic statistic = Statistic::kMean;
+  double quantile = 0.5;
+  std::string StatisticName() const { return statistic == Statistic::kMean ? "mean" : "quantile"; }
+};
+
 struct TuningProblem {
   std::string file;
   std::string hash;  ///< FNV-1a of the problem text and the resolved scenario configs
@@ -68,9 +92,16 @@ struct TuningProblem {
   Constraints constraints;
   std::shared_ptr<const ConditionSet> conditions;
   OptimizerSettings optimizer;
+  RobustSettings robust;
   /// Whether every scenario runs the continuous loop (gradients are available).
   bool continuous() const;
 };
+
+/// The runs of one scenario: its K samples with a campaign, else 1 (its config).
+inline size_t NumRuns(const Scenario& s) { return s.samples.empty() ? 1 : s.samples.size(); }
+inline const SimConfig& RunConfig(const Scenario& s, size_t k) {
+  return s.samples.empty() ? s.config : s.samples[k];
+}
 
 /// `overrides` (the command's --set) apply to every scenario's config after its own `set`.
 TuningProblem LoadTuningProblem(const std::string& path,

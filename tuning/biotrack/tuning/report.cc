@@ -115,6 +115,14 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
   j["elapsed_seconds"] = r.seconds;
   j["stop_reason"] = r.stop_reason;
   j["phases"] = r.phases;
+  if (p.robust.enabled) {
+    // Robust tuning: the statistic over the K samples of each scenario (interfaces section 9).
+    json c = {{"samples", p.robust.samples}, {"statistic", p.robust.StatisticName()}};
+    if (p.robust.statistic == RobustSettings::Statistic::kQuantile)
+      c["quantile"] = p.robust.quantile;
+    c["vary"] = VariedColumns(p.robust.spec);
+    j["campaign"] = c;
+  }
   j["feasible"] = r.final.feasible;
   j["initial_feasible"] = r.initial.feasible;
   json cs = json::object();
@@ -147,10 +155,16 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
     if (s < r.initial.scenarios.size())
       e["initial"] = {{"status", r.initial.scenarios[s].status},
                       {"cost", Num(r.initial.scenarios[s].cost)}};
-    if (s < r.final.scenarios.size())
+    if (s < r.final.scenarios.size()) {
       e["final"] = {{"status", r.final.scenarios[s].status},
                     {"cost", Num(r.final.scenarios[s].cost)},
                     {"message", r.final.scenarios[s].message}};
+      if (!r.final.scenarios[s].sample_costs.empty()) {
+        json sc_k = json::array();
+        for (double v : r.final.scenarios[s].sample_costs) sc_k.push_back(Num(v));
+        e["final"]["sample_costs"] = sc_k;
+      }
+    }
     sc.push_back(e);
   }
   j["scenarios"] = sc;
