@@ -79,7 +79,7 @@ double Type7(std::vector<double> v, double q) {
 
 TEST(TuningRobust, CostIsTheStatisticOfPlainSimulateCostsOnTheSampleConfigs) {
   for (const std::string& extra : {std::string(""), std::string("  statistic: mean\n"),
-                                  std::string("  statistic: quantile\n  quantile: 0.9\n")}) {
+                                   std::string("  statistic: quantile\n  quantile: 0.9\n")}) {
     const TuningProblem p =
         LoadTuningProblem(WriteProblem("tuning_robust_cost", Problem(extra, "")));
     ASSERT_TRUE(p.robust.enabled);
@@ -112,7 +112,7 @@ TEST(TuningRobust, CostIsTheStatisticOfPlainSimulateCostsOnTheSampleConfigs) {
 TEST(TuningRobust, GradientMatchesCentralDifferences) {
   // 0.9 of 4 gaps is h = 3.6: the gradient interpolates two samples' gradients.
   for (const std::string& extra : {std::string("  statistic: mean\n"),
-                                  std::string("  statistic: quantile\n  quantile: 0.9\n")}) {
+                                   std::string("  statistic: quantile\n  quantile: 0.9\n")}) {
     const TuningProblem p = LoadTuningProblem(
         WriteProblem("tuning_robust_grad",
                      Problem(extra, "", ", simulation.rtol: 1.0e-12, simulation.atol: 1.0e-14")));
@@ -219,7 +219,6 @@ TEST(TuningRobust, RobustTuningBeatsNominalTuningOnTheWorstSample) {
   const double worst_n = *std::max_element(on_n.scenarios[0].sample_costs.begin(),
                                            on_n.scenarios[0].sample_costs.end());
   const double torque_r = on_r.constraints[0].value, torque_n = on_n.constraints[0].value;
-  std::printf("nominal: %s; robust: %s\n", n.stop_reason.c_str(), r.stop_reason.c_str());
   std::printf("nominal x = (%.6g, %.6g): worst-sample cost %.6g, worst-sample peak torque %.6g\n",
               n.x_best[0], n.x_best[1], worst_n, torque_n);
   std::printf("robust  x = (%.6g, %.6g): worst-sample cost %.6g, worst-sample peak torque %.6g\n",

@@ -382,7 +382,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   ev.smooth_feasible = ev.all_ok;
   for (const ConstraintValue& c : ev.constraints) {
     ev.feasible = ev.feasible && c.satisfied();
-    ev.smooth_feasible = ev.smooth_feasible && c.Scaled() <= 0;
+    ev.smooth_feasible = ev.smooth_feasible && c.Scaled() <= kConstraintTolerance;
     ev.max_violation = std::max(ev.max_violation, c.Scaled());
   }
   if (!ev.all_ok) ev.max_violation = std::max(ev.max_violation, 1.0);

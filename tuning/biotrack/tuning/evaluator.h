@@ -36,6 +36,10 @@
 namespace biotrack::tuning {
 
 inline constexpr double kFailurePenalty = 1e6;
+/// The optimizer's tolerance on the scaled smooth constraints (NLopt's constraint tolerance): a
+/// point with every Scaled() <= this is smooth-feasible. Exact feasibility is unaffected (the
+/// smooth maxima exceed the exact ones by far more, and margins keep their 1e-6 slack).
+inline constexpr double kConstraintTolerance = 1e-8;
 
 struct ConstraintValue {
   std::string name;
@@ -70,7 +74,8 @@ struct Evaluation {
   bool all_ok = true;
   /// Every exact constraint holds and every scenario ran to the end.
   bool feasible = false;
-  /// Every smooth constraint holds (with the optimizer's margin) and every scenario ran.
+  /// Every smooth constraint holds (with the optimizer's margin, to kConstraintTolerance) and
+  /// every scenario ran.
   bool smooth_feasible = false;
   double max_violation = 0;  ///< largest scaled violation of the smooth constraints
   double seconds = 0;

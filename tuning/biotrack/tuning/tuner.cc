@@ -280,7 +280,7 @@ class Search {
     if (num_constraints_ > 0) {
       try {
         opt.add_inequality_mconstraint(&Search::Constraints, &cb,
-                                       std::vector<double>(num_constraints_, 1e-8));
+                                       std::vector<double>(num_constraints_, kConstraintTolerance));
       } catch (const std::invalid_argument&) {
         // The algorithm takes no constraints: wrap it in an augmented Lagrangian.
         const bool grad = UsesGradient(
