@@ -237,11 +237,20 @@ std::string EvaluationJson(const TuningProblem& p, const Evaluation& e) {
     j["gradient"] = g;
   }
   json sc = json::array();
-  for (size_t s = 0; s < p.scenarios.size() && s < e.scenarios.size(); ++s)
-    sc.push_back({{"name", p.scenarios[s].name},
-                  {"status", e.scenarios[s].status},
-                  {"cost", Num(e.scenarios[s].cost)}});
+  for (size_t s = 0; s < p.scenarios.size() && s < e.scenarios.size(); ++s) {
+    json o = {{"name", p.scenarios[s].name},
+              {"status", e.scenarios[s].status},
+              {"cost", Num(e.scenarios[s].cost)}};
+    if (!e.scenarios[s].sample_costs.empty()) {  // robust tuning: each sample's cost
+      json k = json::array();
+      for (double v : e.scenarios[s].sample_costs) k.push_back(Num(v));
+      o["sample_costs"] = k;
+    }
+    sc.push_back(o);
+  }
   j["scenarios"] = sc;
+  if (p.robust.enabled)
+    j["campaign"] = {{"samples", p.robust.samples}, {"statistic", p.robust.StatisticName()}};
   return j.dump();
 }
 
