@@ -240,3 +240,27 @@ TEST(TuningRobust, RobustTuningBeatsNominalTuningOnTheWorstSample) {
 
 }  // namespace
 }  // namespace biotrack::tuning
+
+namespace biotrack::tuning {
+namespace {
+
+TEST(TuningRobust, RobustPaperProblemLoads) {
+  const TuningProblem p = LoadTuningProblem(testing::SourcePath("configs/tune/robust_paper.yaml"));
+  ASSERT_TRUE(p.robust.enabled);
+  EXPECT_EQ(p.robust.samples, 4);
+  EXPECT_EQ(p.robust.statistic, RobustSettings::Statistic::kMean);
+  ASSERT_EQ(p.scenarios.size(), 2u);
+  for (const Scenario& s : p.scenarios) {
+    ASSERT_EQ(s.samples.size(), 4u);
+    // The drawn masses lie in the stated range and differ from sample to sample.
+    for (const SimConfig& c : s.samples) {
+      EXPECT_GE(c.robot.mass, 4.0);
+      EXPECT_LT(c.robot.mass, 6.0);
+    }
+    EXPECT_NE(s.samples[0].robot.mass, s.samples[1].robot.mass);
+  }
+  EXPECT_TRUE(p.continuous());
+}
+
+}  // namespace
+}  // namespace biotrack::tuning
