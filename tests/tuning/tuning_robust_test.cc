@@ -111,6 +111,7 @@ TEST(TuningRobust, CostIsTheStatisticOfPlainSimulateCostsOnTheSampleConfigs) {
 
 TEST(TuningRobust, GradientMatchesCentralDifferences) {
   // 0.9 of 4 gaps is h = 3.6: the gradient interpolates two samples' gradients.
+  std::vector<std::vector<double>> gradients;
   for (const std::string& extra : {std::string("  statistic: mean\n"),
                                    std::string("  statistic: quantile\n  quantile: 0.9\n")}) {
     const TuningProblem p = LoadTuningProblem(
@@ -120,6 +121,7 @@ TEST(TuningRobust, GradientMatchesCentralDifferences) {
     const std::vector<double> x{1.3, 2.1};
     const Evaluation e = ev.Evaluate(x, true);
     ASSERT_TRUE(e.all_ok);
+    gradients.push_back(e.gradient);
     for (size_t j = 0; j < x.size(); ++j) {
       std::vector<double> xp = x, xm = x;
       const double h = 1e-5 * x[j];
@@ -129,10 +131,14 @@ TEST(TuningRobust, GradientMatchesCentralDifferences) {
       // Central difference error: truncation h^2 f'''/6 ~ 1e-10 relative, plus the solver's
       // noise rtol 1e-12 x cost / h ~ 1e-7 of the cost; the sensitivity gradient carries
       // rtol-level error. 1e-5 relative (+1e-7 absolute) covers both with a margin, and is far
-      // below a wrong statistic's gradient (the samples' gradients differ by >1 %).
+      // below a wrong statistic's gradient (checked below).
       EXPECT_NEAR(e.gradient[j], fd, 1e-5 * std::abs(fd) + 1e-7) << extra << " j = " << j;
     }
   }
+  // The two statistics' gradients differ by far more than the tolerance above, so the check
+  // tells a wrong statistic's gradient from the right one.
+  for (size_t j = 0; j < 2; ++j)
+    EXPECT_GT(std::abs(gradients[0][j] - gradients[1][j]), 1e-3 * std::abs(gradients[0][j])) << j;
 }
 
 TEST(TuningRobust, ConstraintBrokenOnOneSampleOnlyIsInfeasible) {
