@@ -156,5 +156,8 @@ ControllerStructure StructureFromConfig(const ControllerConfig& c);
 /// Largest number of output samples a run may ask for (duration / sample_time); a larger run is
 /// refused before it starts rather than left to exhaust memory.
 inline constexpr double kMaxOutputSamples = 2.0e7;
+/// Longest simulated time a run may ask for [s]: the continuous loop's integrator work grows
+/// with it even on a coarse output grid.
+inline constexpr double kMaxDuration = 1.0e6;
 
 }  // namespace biotrack

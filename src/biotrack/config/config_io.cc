@@ -4,10 +4,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 
 #include <Eigen/Cholesky>
+
+#include <yaml-cpp/depthguard.h>
 
 #include "biotrack/config/visit.h"
 #include "biotrack/core/error.h"
@@ -16,6 +19,8 @@ namespace biotrack {
 
 namespace {
 
+void ValidateWithContext(SimConfig* c, const std::function<std::string(const std::string&)>& where);
+
 struct Context {
   std::string file;
   std::vector<Override> overrides;
@@ -23,7 +28,8 @@ struct Context {
   const Override* OverrideFor(const std::string& path) const {
     const Override* best = nullptr;
     for (const auto& o : overrides)
-      if (path == o.key || path.rfind(o.key + ".", 0) == 0 || o.key.rfind(path + ".", 0) == 0)
+      if (path == o.key || path.rfind(o.key + ".", 0) == 0 || path.rfind(o.key + "[", 0) == 0 ||
+          o.key.rfind(path + ".", 0) == 0)
         best = &o;
     return best;
   }
@@ -259,8 +265,12 @@ class Reader {
 
   void Finish() const {
     if (!node_ || !node_.IsMap()) return;
+    std::set<std::string> seen;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string k = it->first.IsScalar() ? it->first.Scalar() : "?";
+      // yaml-cpp keeps both entries of a repeated key and lookups see only the first.
+      if (!seen.insert(k).second)
+        Fail(Key(k.c_str()), it->first, "given twice in the same map; expected each key once");
       bool found = false;
       for (const auto& known : known_) found = found || k == known;
       if (found) continue;
@@ -391,8 +401,11 @@ int EditDistance(const std::string& a, const std::string& b) {
 
 Override ParseOverride(const std::string& text) {
   const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0)
+  if (eq == std::string::npos)
     throw InputError("--set " + text + ": expected dotted.key=value, found no '='");
+  if (eq == 0) throw InputError("--set " + text + ": expected dotted.key=value, found no key");
+  if (eq + 1 == text.size())
+    throw InputError("--set " + text + ": expected a value after '=' (write ~ for none)");
   Override o;
   o.key = text.substr(0, eq);
   o.origin = "--set " + text;
@@ -423,6 +436,8 @@ void ApplyOverride(YAML::Node& root, const Override& o) {
     if (k.empty()) throw InputError(o.origin + ": the key has an empty part");
     keys.push_back(k);
   }
+  if (!o.key.empty() && o.key.back() == '.')
+    throw InputError(o.origin + ": the key has an empty part");
   if (keys.empty()) throw InputError(o.origin + ": the key is empty");
   if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
   SetPath(root, keys, 0, YAML::Clone(o.value));
@@ -446,10 +461,18 @@ YAML::Node LoadYamlFile(const std::string& path) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw InputError(path + ":" + std::to_string(e.mark.line + 1) +
+                     ": not valid YAML: nested more than " + std::to_string(e.depth()) +
+                     " levels deep");
   } catch (const YAML::Exception& e) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
   }
-  if (!root || root.IsNull()) return YAML::Node(YAML::NodeType::Map);
+  // An empty file is far more often a mistake (a failed write, the wrong path) than a request
+  // for every default, which `{}` states explicitly.
+  if (!root || root.IsNull())
+    throw InputError(path + ": empty (no YAML content); expected a map of keys (write {} for " +
+                     "every default)");
   if (!root.IsMap())
     throw InputError(path + ": expected a map of keys at the top level, found " + Describe(root));
   return root;
@@ -467,7 +490,8 @@ SimConfig ParseSimConfig(const YAML::Node& root, const std::string& file,
   } catch (const YAML::Exception& e) {
     throw InputError(file + ": unreadable YAML value: " + e.msg);
   }
-  ValidateSimConfig(&c, file);
+  // Cross-field errors name the --set (or scenario `set`) that gave the key, if one did.
+  ValidateWithContext(&c, [&](const std::string& key) { return ctx.Where(key, YAML::Node()); });
   return c;
 }
 
@@ -479,8 +503,14 @@ SimConfig LoadSimConfig(const std::string& path, const std::vector<Override>& ov
 }
 
 void ValidateSimConfig(SimConfig* c, const std::string& file) {
+  ValidateWithContext(c, [&](const std::string& key) { return file + ": " + key; });
+}
+
+namespace {
+void ValidateWithContext(SimConfig* c,
+                         const std::function<std::string(const std::string&)>& where) {
   auto fail = [&](const std::string& key, const std::string& what) {
-    throw InputError(file + ": " + key + ": " + what);
+    throw InputError(where(key) + ": " + what);
   };
   KinematicConfig& k = c->controller.kinematic;
   if (std::isnan(k.ramp_time_constant)) k.ramp_time_constant = ResolvedRampTimeConstant(k);
@@ -490,6 +520,13 @@ void ValidateSimConfig(SimConfig* c, const std::string& file) {
     fail("simulation.sample_time", "must not exceed simulation.duration (" +
                                        FormatNumber(s.duration) + "), found " +
                                        FormatNumber(s.sample_time));
+  // The continuous loop's integrator steps grow with the simulated time whatever the output
+  // grid: bound it too (1e6 s is about a minute of integration, 76e6 steps at 2 us).
+  if (s.duration > kMaxDuration)
+    fail("simulation.duration", "must be <= " + FormatNumber(kMaxDuration) +
+                                    " s (a run longer than that is refused before it starts), "
+                                    "found " +
+                                    FormatNumber(s.duration));
   const double samples = s.duration / s.sample_time;
   if (samples > kMaxOutputSamples)
     fail("simulation.duration", "asks for " + FormatNumber(std::round(samples)) +
@@ -570,6 +607,8 @@ void ValidateSimConfig(SimConfig* c, const std::string& file) {
                std::to_string(f.factors.size()));
   }
 }
+
+}  // namespace
 
 YAML::Node SimConfigToNode(const SimConfig& config) { return YAML::Load(SimConfigToYaml(config)); }
 

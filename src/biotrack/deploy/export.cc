@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <regex>
 #include <set>
@@ -600,10 +601,19 @@ DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
   return d;
 }
 
-ParamValue FromJson(const nlohmann::json& j) {
+// Deeper than any tree biotrack writes (4 levels under `parameters`), shallow enough that the
+// recursion below cannot exhaust the stack on a crafted file.
+constexpr int kMaxDepth = 32;
+
+ParamValue FromJson(const nlohmann::json& j, const std::string& file, int depth = 0) {
+  if (depth > kMaxDepth)
+    Fail(file, 0,
+         "nested more than " + std::to_string(kMaxDepth) + " levels; expected the " +
+             "parameter tree of a biotrack deployment");
   if (j.is_object()) {
     ParamValue g = Group();
-    for (auto it = j.begin(); it != j.end(); ++it) Add(&g, it.key(), FromJson(it.value()));
+    for (auto it = j.begin(); it != j.end(); ++it)
+      Add(&g, it.key(), FromJson(it.value(), file, depth + 1));
     return g;
   }
   if (j.is_boolean()) {
@@ -625,7 +635,7 @@ ParamValue FromJson(const nlohmann::json& j) {
   }
   if (j.is_array()) {
     std::vector<ParamValue> items;
-    for (const auto& item : j) items.push_back(FromJson(item));
+    for (const auto& item : j) items.push_back(FromJson(item, file, depth + 1));
     ParamValue list;
     if (MakeList(items, &list)) return list;
   }
@@ -645,7 +655,7 @@ DeploymentFile ParseJsonDeployment(const std::string& text, const std::string& f
   d.format = ExportFormat::kJson;
   if (j.contains("node") && j["node"].is_string()) d.node = j["node"];
   if (j.contains("namespace") && j["namespace"].is_string()) d.ros_namespace = j["namespace"];
-  d.parameters = FromJson(j["parameters"]);
+  d.parameters = FromJson(j["parameters"], file);
   return d;
 }
 
@@ -744,6 +754,8 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
     }
     if (done) continue;
     if (std::regex_match(l, m, open)) {
+      if (stack.size() > static_cast<size_t>(kMaxDepth))
+        Fail(file, line, "structs nested more than " + std::to_string(kMaxDepth) + " levels");
       stack.push_back(Group());
       continue;
     }
@@ -764,7 +776,10 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
       std::vector<ParamValue> items;
       for (const auto& item : SplitItems(m[4]))
         items.push_back(HeaderValue(m[1], item, file, line));
-      if (items.size() != std::stoul(m[2]))
+      const std::string count = m[2];
+      size_t n = 0;
+      const auto [end, ec] = std::from_chars(count.data(), count.data() + count.size(), n);
+      if (ec != std::errc() || end != count.data() + count.size() || items.size() != n)
         Fail(file, line,
              "std::array of " + std::string(m[2]) + " holds " + std::to_string(items.size()) +
                  " values");
@@ -935,11 +950,16 @@ DeploymentFile ParseDeployment(const std::string& text, const std::string& file)
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos) Fail(file, 0, "empty file; expected a deployment file");
   try {
-    if (text[first] == '{') return ParseJsonDeployment(text, file);
-    if (text.find("#pragma once") != std::string::npos ||
-        text.find("struct Parameters {") != std::string::npos)
-      return ParseHeader(text, file);
-    return ParseRos2(text, file);
+    DeploymentFile d;
+    if (text[first] == '{')
+      d = ParseJsonDeployment(text, file);
+    else if (text.find("#pragma once") != std::string::npos ||
+             text.find("struct Parameters {") != std::string::npos)
+      d = ParseHeader(text, file);
+    else
+      d = ParseRos2(text, file);
+    d.file = file;
+    return d;
   } catch (const YAML::Exception& e) {
     Fail(file, e.mark.is_null() ? 0 : e.mark.line + 1, "unreadable value: " + e.msg);
   } catch (const std::logic_error& e) {  // out_of_range, invalid_argument from conversions
@@ -963,15 +983,39 @@ DeploymentFile ReadDeploymentFile(const std::string& path) {
 SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& d) {
   static const std::set<std::string> known = {"robot", "controller", "sample_time", "estimation",
                                               "provenance"};
-  const std::string where = d.node.empty() ? "parameters" : d.node + ".ros__parameters";
+  const std::string where = d.format == ExportFormat::kRos2 && !d.node.empty()
+                                ? d.node + ".ros__parameters"
+                            : d.format == ExportFormat::kHeader ? "Parameters"
+                                                                : "parameters";
+  const std::string file = d.file.empty() ? "deployment" : d.file;
   for (const auto& e : d.parameters.children)
     if (!known.count(e.key))
-      throw InputError("deployment " + where + "." + e.key +
+      throw InputError(file + ": " + where + "." + e.key +
                        ": unknown parameter; expected robot, controller, sample_time, "
                        "estimation, provenance");
   for (const char* key : {"robot", "controller", "sample_time"})
-    if (!d.parameters.Find(key))
-      throw InputError("deployment " + where + ": missing '" + key + "'");
+    if (!d.parameters.Find(key)) throw InputError(file + ": " + where + ": missing '" + key + "'");
+  // A robot runs on what the file holds, so every robot and controller value biotrack writes
+  // must be there: a missing gain must not be checked at biotrack's default.
+  const ParamValue expected = DeploymentParameters(base, {});
+  std::function<void(const ParamValue&, const ParamValue&, const std::string&)> require =
+      [&](const ParamValue& want, const ParamValue& have, const std::string& path) {
+        for (const auto& e : want.children) {
+          const ParamValue* h = have.type == Type::kGroup ? have.Find(e.key) : nullptr;
+          if (!h)
+            throw InputError(file + ": " + where + "." + path + e.key +
+                             ": missing; a deployment file must carry every robot and "
+                             "controller parameter that biotrack export writes");
+          if (e.value.type == Type::kGroup) require(e.value, *h, path + e.key + ".");
+        }
+      };
+  for (const char* key : {"robot", "controller"})
+    require(*expected.Find(key), *d.parameters.Find(key), std::string(key) + ".");
+  if (const ParamValue* dt = d.parameters.Find("sample_time");
+      dt->type == Type::kDouble && dt->d > base.simulation.duration)
+    throw InputError(file + ": " + where + ".sample_time: expected a control period <= " +
+                     FormatNumber(base.simulation.duration) + " s (the checked run), found " +
+                     FormatNumber(dt->d));
   YAML::Node root = SimConfigToNode(base);
   root["robot"] = ToYaml(*d.parameters.Find("robot"));
   root["controller"] = ToYaml(*d.parameters.Find("controller"));
@@ -995,7 +1039,7 @@ SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& d) {
   }
   root.remove("provenance");
   if (const ParamValue* prov = d.parameters.Find("provenance")) root["provenance"] = ToYaml(*prov);
-  return ParseSimConfig(root, "deployment " + where, base.base_dir, {});
+  return ParseSimConfig(root, file + ": " + where, base.base_dir, {});
 }
 
 }  // namespace biotrack

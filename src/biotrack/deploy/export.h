@@ -90,6 +90,7 @@ struct DeploymentFile {
   std::string ros_namespace;
   bool nav2 = false;
   ParamValue parameters;  ///< the tree of the file comment
+  std::string file;       ///< the path (or name) it was read from, for messages
 };
 
 /// Reads a deployment file of any of the three formats (detected from its content).
