@@ -69,6 +69,8 @@ def read_csv(path):
             rows = list(csv.reader(f))
     except OSError as e:
         fail("%s: cannot be read: %s" % (path, e))
+    except (UnicodeDecodeError, csv.Error) as e:
+        fail("%s: binary data or not a CSV text file: %s" % (path, e))
     if not rows:
         fail("%s: empty; expected a header row" % path)
     header = [h.strip() for h in rows[0]]

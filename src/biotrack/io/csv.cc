@@ -1,7 +1,9 @@
 #include "biotrack/io/csv.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -42,8 +44,18 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
                   const std::vector<std::string>& required) {
   if (text.find('\0') != std::string::npos)
     throw InputError(file + ": binary data (a NUL byte); expected a CSV text file");
+  {
+    int line = 1;
+    for (unsigned char c : text) {
+      if (c == '\n') ++line;
+      if (c < 0x20 && c != '\n' && c != '\r' && c != '\t')
+        throw InputError(file + ":" + std::to_string(line) + ": binary data (control byte " +
+                         std::to_string(static_cast<int>(c)) + "); expected a CSV text file");
+    }
+  }
   CsvTable t;
-  std::stringstream in(text);
+  // A UTF-8 byte order mark (spreadsheet exports write one) is not part of the first column.
+  std::stringstream in(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);
   std::string line;
   int lineno = 0;
   bool have_header = false;
@@ -56,10 +68,17 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
     if (!have_header) {
       t.header = cells;
       t.columns.assign(cells.size(), {});
+      for (size_t j = 0; j < cells.size(); ++j)
+        if (!cells[j].empty() && t.Find(cells[j]) != static_cast<int>(j))
+          throw InputError(file + ":" + std::to_string(lineno) + ": column '" + cells[j] +
+                           "' appears twice in the header (columns " +
+                           std::to_string(t.Find(cells[j]) + 1) + " and " + std::to_string(j + 1) +
+                           "); expected each name once");
       for (const auto& r : required)
         if (t.Find(r) < 0) {
           std::string have;
           for (const auto& h : t.header) have += (have.empty() ? "" : ",") + h;
+          if (have.size() > 200) have = have.substr(0, 197) + "...";
           throw InputError(file + ":" + std::to_string(lineno) + ": missing column '" + r +
                            "'; the header has: " + have);
         }
@@ -109,12 +128,24 @@ double UniformStep(const CsvTable& table, const std::vector<double>& t, const st
   if (t.size() < 2)
     throw InputError(file + ": expected at least two rows, found " + std::to_string(t.size()));
   const double h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
-  if (!(h > 0)) throw InputError(file + ": column 't' must increase");
-  for (size_t i = 1; i < t.size(); ++i)
-    if (std::abs((t[i] - t[i - 1]) - h) > 1e-6 * h)
-      throw InputError(file + ":" + std::to_string(table.lines[i]) +
-                       ": column 't': expected a uniform sample time of " + std::to_string(h) +
-                       " s, found a step of " + std::to_string(t[i] - t[i - 1]) + " s");
+  if (!(h > 0) || !std::isfinite(h)) throw InputError(file + ": column 't' must increase");
+  // Compare each step with the median step, so that the message names the odd row rather than
+  // the first row that differs from a mean the odd row has shifted.
+  std::vector<double> steps(t.size() - 1);
+  for (size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  const double typical = steps[steps.size() / 2];
+  auto text = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", x);
+    return std::string(buf);
+  };
+  for (const double ref : {typical, h})  // the odd row first, then a drift off the mean
+    for (size_t i = 1; i < t.size(); ++i)
+      if (std::abs((t[i] - t[i - 1]) - ref) > 1e-6 * std::abs(ref))
+        throw InputError(file + ":" + std::to_string(table.lines[i]) +
+                         ": column 't': expected a uniform sample time of " + text(typical) +
+                         " s, found a step of " + text(t[i] - t[i - 1]) + " s");
   return h;
 }
 

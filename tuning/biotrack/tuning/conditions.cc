@@ -66,6 +66,14 @@ void ConditionSet::Add(const std::string& expression, const std::string& where) 
     for (size_t i = 0; i < names.size(); ++i) p.DefineVar(names[i], &impl_->values[i]);
     p.SetExpr(expression);
     p.Eval();  // parses now, so a bad expression fails at load time
+    // Without a comparison the value is not a slack and "holds" means nothing; a comma would
+    // make several results of which only the last counts.
+    if (p.GetNumResults() != 1)
+      throw InputError(where + ": the condition '" + expression +
+                       "' has several comma-separated parts; expected one comparison per entry");
+    if (expression.find_first_of("<>") == std::string::npos)
+      throw InputError(where + ": the condition '" + expression +
+                       "' has no comparison; expected one such as \"k4*B4 > 1.2*delta4\"");
   } catch (const mu::Parser::exception_type& ex) {
     std::string vars;
     for (const auto& n : ConditionVariables()) vars += (vars.empty() ? "" : ", ") + n;

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -65,8 +66,13 @@ bool PositiveFinite(double x) { return std::isfinite(x) && x > 0; }
 
 void CheckKeys(const Where& w, const std::string& path, const YAML::Node& map,
                const std::vector<std::string>& known) {
+  std::set<std::string> seen;
   for (auto it = map.begin(); it != map.end(); ++it) {
     const std::string k = it->first.IsScalar() ? it->first.Scalar() : "?";
+    // yaml-cpp keeps both entries of a repeated key and lookups see only the first.
+    if (!seen.insert(k).second)
+      w.Fail(path.empty() ? k : path + "." + k, it->first,
+             "given twice in the same map; expected each key once");
     bool found = false;
     for (const auto& kk : known) found = found || kk == k;
     if (found) continue;
@@ -144,8 +150,11 @@ void ReadOptimizer(const Where& w, const YAML::Node& n, OptimizerSettings* o) {
     o->algorithm = name;
   }
   if (const YAML::Node m = n["max_evaluations"]) {
-    const double v = Number(w, "optimizer.max_evaluations", m, "a whole number >= 1",
-                            [](double x) { return x >= 1 && x <= 1e9 && x == std::floor(x); });
+    // Every evaluation is kept in memory and in checkpoint.json: bound the count.
+    const double v = Number(w, "optimizer.max_evaluations", m,
+                            "a whole number in [1, 1000000] (every evaluation is kept in the "
+                            "checkpoint)",
+                            [](double x) { return x >= 1 && x <= 1e6 && x == std::floor(x); });
     o->max_evaluations = static_cast<long>(v);
   }
   if (const YAML::Node m = n["max_time"])
@@ -216,6 +225,16 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
       if (!name || !name.IsScalar() || name.Scalar().empty())
         w.Fail(key + ".name", name ? name : s, "expected a name, found " + Describe(name));
       out.name = name.Scalar();
+      // The name becomes a file name (DIR/scenarios/NAME.yaml): no folders, no "..".
+      const bool plain = out.name.size() <= 100 && out.name[0] != '.' &&
+                         out.name.find_first_not_of(
+                             "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                             "0123456789_-.") == std::string::npos;
+      if (!plain)
+        w.Fail(key + ".name", name,
+               "expected a plain name (letters, digits, _ - ., not starting with '.', at most "
+               "100 characters; it names the file scenarios/NAME.yaml), found " +
+                   Describe(name));
       for (const Scenario& other : p.scenarios)
         if (other.name == out.name)
           w.Fail(key + ".name", name, "the name '" + out.name + "' is used twice");
@@ -433,15 +452,33 @@ SimConfig TunedConfig(const TuningProblem& p, const std::vector<double>& x) {
   return c;
 }
 
+namespace {
+// A JSON value for a message: its text, cut short.
+std::string Shown(const nlohmann::json& j) {
+  const std::string s = j.dump();
+  return s.size() <= 80 ? s : s.substr(0, 77) + "...";
+}
+}  // namespace
+
 std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string& text) {
   nlohmann::json j;
+  std::string repeated;  // a key of the top-level object given twice (the parser keeps one)
+  std::set<std::string> seen_keys;
   try {
-    j = nlohmann::json::parse(text);
+    j = nlohmann::json::parse(
+        text, [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+          if (depth == 1 && event == nlohmann::json::parse_event_t::key && parsed.is_string() &&
+              !seen_keys.insert(parsed.get<std::string>()).second && repeated.empty())
+            repeated = parsed.get<std::string>();
+          return true;
+        });
   } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("--params: not valid JSON: ") + e.what());
   }
   if (!j.is_object())
-    throw InputError("--params: expected a JSON object {\"dotted.key\": value}, found " + j.dump());
+    throw InputError("--params: expected a JSON object {\"dotted.key\": value}, found " + Shown(j));
+  if (!repeated.empty())
+    throw InputError("--params: " + repeated + ": given twice; expected each key once");
   std::vector<double> x;  // unnamed parameters keep the base config's values, even out of bounds
   for (const Parameter& q : p.parameters) x.push_back(q.base);
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -455,7 +492,7 @@ std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string
                        "; expected one of " + keys);
     }
     if (!it.value().is_number())
-      throw InputError("--params: " + it.key() + ": expected a number, found " + it.value().dump());
+      throw InputError("--params: " + it.key() + ": expected a number, found " + Shown(it.value()));
     const double v = it.value().get<double>();
     // Values outside the search box are accepted (central differences at a bound step over
     // it); every gain must stay a finite number > 0, as the config reader requires.
