@@ -35,10 +35,11 @@ std::string LoadError(const std::string& text, std::vector<std::string> sets = {
   return "";
 }
 
-TEST(Config, EmptyFileGivesThePaperDefaults) {
-  EXPECT_EQ(LoadError(""), "");
+TEST(Config, EmptyMapGivesThePaperDefaultsAndAnEmptyFileIsRefused) {
+  EXPECT_NE(LoadError("").find("empty"), std::string::npos);  // a failed write, a wrong path
+  EXPECT_EQ(LoadError("{}"), "");
   const std::string dir = TempDir("config-defaults");
-  const SimConfig c = LoadSimConfig(Write(dir, "c.yaml", ""));
+  const SimConfig c = LoadSimConfig(Write(dir, "c.yaml", "{}"));
   EXPECT_EQ(c.robot.mass, 5.0);
   EXPECT_EQ(c.controller.dynamic.neuron4.A, 8.0);
   EXPECT_EQ(c.controller.kinematic.ramp_time_constant, 0.5);  // BB's default ramp
@@ -102,10 +103,10 @@ TEST(Config, BadInputIsRejectedWithAMessageNamingWhatIsWrong) {
        {},
        {"faults[0].factors", "3 factors"}},
       {"seed: -3\n", {}, {"seed", "whole number"}},
-      {"",
+      {"{}",
        {"controller.dynamic.k4=-2"},
        {"--set controller.dynamic.k4=-2", "controller.dynamic.k4"}},
-      {"", {"robot.wheel_radiu=1"}, {"--set robot.wheel_radiu=1", "did you mean 'wheel_radius'"}},
+      {"{}", {"robot.wheel_radiu=1"}, {"--set robot.wheel_radiu=1", "did you mean 'wheel_radius'"}},
       {"robot: {mass: 5\n", {}, {"not valid YAML"}},
       {"- 1\n- 2\n", {}, {"top level", "map"}},
   };
