@@ -524,8 +524,8 @@ void ValidateWithContext(SimConfig* c,
   // grid: bound it too (1e6 s is about a minute of integration, 76e6 steps at 2 us).
   if (s.duration > kMaxDuration)
     fail("simulation.duration", "must be <= " + FormatNumber(kMaxDuration) +
-                                    " s (a run longer than that is refused before it starts), "
-                                    "found " +
+                                    " s, the limit on simulated time (a longer run is refused "
+                                    "before it starts), found " +
                                     FormatNumber(s.duration));
   const double samples = s.duration / s.sample_time;
   if (samples > kMaxOutputSamples)

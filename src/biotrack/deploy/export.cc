@@ -829,6 +829,7 @@ YAML::Node ToYaml(const ParamValue& v) {
 
 // A row-major list of dim*dim numbers back to the config's list of rows.
 void UnflattenCovariances(YAML::Node filter, int dim) {
+  if (!filter.IsMap()) return;  // the config reader names the wrong type
   for (const char* key : {"process_cov", "meas_cov"}) {
     YAML::Node c = filter[key];
     if (!c || !c.IsSequence() || static_cast<int>(c.size()) != dim * dim) continue;
@@ -980,7 +981,21 @@ DeploymentFile ReadDeploymentFile(const std::string& path) {
   return ParseDeployment(text, path);
 }
 
+namespace {
+SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& d);
+}  // namespace
+
 SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& d) {
+  // yaml-cpp throws on a subscript of a scalar where a crafted file has one: bad input, exit 1.
+  try {
+    return ApplyDeploymentUnguarded(base, d);
+  } catch (const YAML::Exception& e) {
+    throw InputError((d.file.empty() ? "deployment" : d.file) + ": unreadable value: " + e.msg);
+  }
+}
+
+namespace {
+SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& d) {
   static const std::set<std::string> known = {"robot", "controller", "sample_time", "estimation",
                                               "provenance"};
   const std::string where = d.format == ExportFormat::kRos2 && !d.node.empty()
@@ -1030,8 +1045,8 @@ SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& d) {
   }
   if (const ParamValue* est = d.parameters.Find("estimation")) {
     YAML::Node e = ToYaml(*est);
-    if (e["velocity_filter"]) UnflattenCovariances(e["velocity_filter"], 2);
-    if (e["pose_filter"]) UnflattenCovariances(e["pose_filter"], 3);
+    if (e.IsMap() && e["velocity_filter"]) UnflattenCovariances(e["velocity_filter"], 2);
+    if (e.IsMap() && e["pose_filter"]) UnflattenCovariances(e["pose_filter"], 3);
     root["estimation"] = e;
     root["simulation"]["mode"] = "sampled";
   } else {
@@ -1041,5 +1056,7 @@ SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& d) {
   if (const ParamValue* prov = d.parameters.Find("provenance")) root["provenance"] = ToYaml(*prov);
   return ParseSimConfig(root, file + ": " + where, base.base_dir, {});
 }
+
+}  // namespace
 
 }  // namespace biotrack
