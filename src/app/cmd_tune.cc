@@ -81,7 +81,9 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
          const std::string checkpoint = dir + "/checkpoint.json";
          if (args->resume && !std::filesystem::exists(checkpoint))
            throw InputError(checkpoint + ": no checkpoint to resume from (run without --resume)");
-         std::filesystem::create_directories(dir);
+         std::error_code ec;
+         std::filesystem::create_directories(dir, ec);
+         if (ec) throw InputError("--out " + dir + ": cannot create the folder: " + ec.message());
          tuning::Evaluator evaluator(p, args->threads);
          tuning::TuneOptions o;
          o.checkpoint_path = checkpoint;

@@ -1,5 +1,6 @@
 #include "common.h"
 
+#include <charconv>
 #include <chrono>
 #include <ctime>
 
@@ -34,7 +35,16 @@ void AddCommonOptions(CLI::App* sub, CommonOptions* o) {
                   "parsed as YAML (e.g. --set controller.dynamic.k4=2 --set "
                   "robot.torque_limit=.inf); repeatable")
       ->take_all();
-  sub->add_option("--seed", o->seed, "Random seed (overrides the config's `seed`)");
+  sub->add_option("--seed", o->seed, "Random seed (overrides the config's `seed`)")
+      ->check(CLI::Validator(  // an unsigned read would wrap -1 around
+          [](std::string& s) {
+            std::uint64_t v = 0;
+            const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+            return ec == std::errc() && end == s.data() + s.size() && !s.empty()
+                       ? std::string()
+                       : "expected a whole number in [0, 2^64), found '" + s + "'";
+          },
+          "UINT"));
   sub->add_flag_callback(
       "-q,--quiet", [o] { o->verbosity = -1; }, "Print only errors");
   sub->add_flag_callback(

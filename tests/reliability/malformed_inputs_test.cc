@@ -78,7 +78,10 @@ struct Case {
 void RunCases(const std::string& suite, const std::vector<Case>& cases) {
   for (const Case& c : cases) {
     const std::string dir = TempDir("reliability-" + suite + "-" + c.name);
-    for (const auto& [name, text] : c.files) Write(dir + "/" + name, text);
+    for (const auto& [name, text] : c.files) {
+      fs::create_directories(fs::path(dir + "/" + name).parent_path());
+      Write(dir + "/" + name, text);
+    }
     const CommandResult r = RunBounded(ReplaceAll(c.args, "@", dir));
     EXPECT_EQ(r.exit_code, 1) << c.name << ": " << c.args << "\n" << r.output;
     for (const std::string& word : c.must_contain)
@@ -282,6 +285,15 @@ TEST(MalformedInputs, SetOverrides) {
        sim + "simulation.duration=1e12",
        {"--set simulation.duration=1e12", "simulation.duration"}},
       {"list_item", {}, sim + "'faults=[{at: 1}]'", {"--set faults=", "faults[0].factors"}},
+      {"seed_negative",
+       {},
+       "simulate " + kCircle + " -q --out @/out --seed -1",
+       {"--seed", "'-1'"}},
+      {"seed_overflow",
+       {},
+       "simulate " + kCircle + " -q --out @/out --seed 99999999999999999999999",
+       {"--seed"}},
+      {"out_is_a_file", {{"f", ""}}, "simulate " + kCircle + " -q --out @/f", {"@/f"}},
   };
   RunCases("set", cases);
 }
@@ -374,6 +386,18 @@ TEST(MalformedInputs, TuningProblems) {
        {{"p.yaml", Problem(kParams + kObjective + kObjective)}},
        tune,
        {"objective", "twice"}},
+      {"out_is_a_file",
+       {{"p.yaml", Problem(kParams + kObjective)}, {"f", ""}},
+       "tune @/p.yaml -q --out @/f",
+       {"--out", "@/f"}},
+      {"resume_without_checkpoint",
+       {{"p.yaml", Problem(kParams + kObjective)}},
+       "tune @/p.yaml -q --resume --out @/out",
+       {"checkpoint.json", "no checkpoint"}},
+      {"resume_from_garbage",
+       {{"p.yaml", Problem(kParams + kObjective)}, {"out/checkpoint.json", "{\"evaluations\": ["}},
+       "tune @/p.yaml -q --resume --out @/out",
+       {"checkpoint.json", "not a tuning checkpoint"}},
   };
   RunCases("problem", cases);
 }
