@@ -1,6 +1,7 @@
 // biotrack export CONFIG --format ros2|json|header: a deployment file; --check FILE re-validates
 // one (interfaces sections 1 and 7).
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -38,15 +39,12 @@ std::array<double, 2> ParseBound(const std::string& text) {
   };
   if (comma == std::string::npos) return fail();
   std::array<double, 2> b{};
-  try {
-    size_t used = 0;
-    const std::string a = text.substr(0, comma), c = text.substr(comma + 1);
-    b[0] = std::stod(a, &used);
-    if (used != a.size()) return fail();
-    b[1] = std::stod(c, &used);
-    if (used != c.size()) return fail();
-  } catch (const std::exception&) {
-    return fail();
+  // from_chars, not stod: no hex floats, no leading blanks, no locale.
+  const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+  for (int i = 0; i < 2; ++i) {
+    const std::string& p = parts[i];
+    const auto [end, ec] = std::from_chars(p.data(), p.data() + p.size(), b[i]);
+    if (p.empty() || ec != std::errc() || end != p.data() + p.size()) return fail();
   }
   if (!(b[0] >= 0) || !(b[1] >= 0) || !std::isfinite(b[0]) || !std::isfinite(b[1])) return fail();
   return b;

@@ -2,6 +2,7 @@
 // conditions, margins, ultimate bounds and Lyapunov checks (interfaces section 6), and
 // biotrack verify --claims: the numerical checks behind the paper's claims (spec 4.5).
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -26,14 +27,11 @@ struct VerifyArgs {
 };
 
 double ParseBoundPart(const std::string& text, const std::string& whole, const char* which) {
-  std::size_t used = 0;
+  // from_chars, not stod: no hex floats, no leading blanks, no locale.
   double x = 0;
-  try {
-    x = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(x) || x < 0)
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !std::isfinite(x) ||
+      x < 0)
     throw InputError("--disturbance-bound " + whole + ": expected two finite numbers >= 0 as " +
                      "dv,dw; found '" + text + "' for " + which);
   return x;

@@ -548,6 +548,12 @@ TEST(MalformedInputs, VerifyBoundsAndReportFolders) {
       {"inf", {}, verify + "1,inf", {"--disturbance-bound", "'inf'"}},
       {"three", {}, verify + "1,2,3", {"--disturbance-bound"}},
       {"missing", {}, "verify " + kCircle + " -q --out @/out", {"--disturbance-bound"}},
+      {"hex_float", {}, verify + "0x1p3,1", {"--disturbance-bound", "'0x1p3'"}},
+      {"check_bound_text",
+       {},
+       "export --check " + SourcePath("fuzz/corpus/deploy/circle_bb_bsmc_ros2.yaml") +
+           " -q --disturbance-bound 1;1",
+       {"--disturbance-bound", "1;1"}},
       {"report_missing", {}, "report @/nowhere -q", {"nowhere", "no such folder"}},
   };
   RunCases("verify", cases);
