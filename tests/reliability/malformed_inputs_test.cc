@@ -552,7 +552,7 @@ TEST(MalformedInputs, VerifyBoundsAndReportFolders) {
       {"check_bound_text",
        {},
        "export --check " + SourcePath("fuzz/corpus/deploy/circle_bb_bsmc_ros2.yaml") +
-           " -q --disturbance-bound 1;1",
+           " -q --disturbance-bound '1;1'",
        {"--disturbance-bound", "1;1"}},
       {"report_missing", {}, "report @/nowhere -q", {"nowhere", "no such folder"}},
   };
