@@ -35,10 +35,11 @@ std::string LoadError(const std::string& text, std::vector<std::string> sets = {
   return "";
 }
 
-TEST(Config, EmptyFileGivesThePaperDefaults) {
-  EXPECT_EQ(LoadError(""), "");
+TEST(Config, EmptyMapGivesThePaperDefaultsAndAnEmptyFileIsRefused) {
+  EXPECT_NE(LoadError("").find("empty"), std::string::npos);  // a failed write, a wrong path
+  EXPECT_EQ(LoadError("{}"), "");
   const std::string dir = TempDir("config-defaults");
-  const SimConfig c = LoadSimConfig(Write(dir, "c.yaml", ""));
+  const SimConfig c = LoadSimConfig(Write(dir, "c.yaml", "{}"));
   EXPECT_EQ(c.robot.mass, 5.0);
   EXPECT_EQ(c.controller.dynamic.neuron4.A, 8.0);
   EXPECT_EQ(c.controller.kinematic.ramp_time_constant, 0.5);  // BB's default ramp
@@ -91,7 +92,10 @@ TEST(Config, BadInputIsRejectedWithAMessageNamingWhatIsWrong) {
        {},
        {"reference.start", "unknown key"}},
       {"reference: {type: line, velocity: [0, 0]}\n", {}, {"reference.velocity", "nonzero"}},
-      {"simulation: {duration: 1.0e12}\n", {}, {"simulation.duration", "output samples", "limit"}},
+      {"simulation: {duration: 1.0e12}\n", {}, {"simulation.duration", "limit"}},
+      {"simulation: {duration: 1.0e5, sample_time: 1.0e-4}\n",
+       {},
+       {"simulation.duration", "output samples", "limit"}},
       {"simulation: {duration: 1.005}\n", {}, {"whole number of sample_time"}},
       {"simulation: {reference_derivative: backward_difference}\n", {}, {"sampled"}},
       {"noise: {velocity: {meas_cov: [1, 2, 3]}}\n",
@@ -102,10 +106,10 @@ TEST(Config, BadInputIsRejectedWithAMessageNamingWhatIsWrong) {
        {},
        {"faults[0].factors", "3 factors"}},
       {"seed: -3\n", {}, {"seed", "whole number"}},
-      {"",
+      {"{}",
        {"controller.dynamic.k4=-2"},
        {"--set controller.dynamic.k4=-2", "controller.dynamic.k4"}},
-      {"", {"robot.wheel_radiu=1"}, {"--set robot.wheel_radiu=1", "did you mean 'wheel_radius'"}},
+      {"{}", {"robot.wheel_radiu=1"}, {"--set robot.wheel_radiu=1", "did you mean 'wheel_radius'"}},
       {"robot: {mass: 5\n", {}, {"not valid YAML"}},
       {"- 1\n- 2\n", {}, {"top level", "map"}},
   };
