@@ -237,6 +237,23 @@ TEST(Simulator, MetricsAreTheTrapezoidRuleOfTheTable) {
   EXPECT_NEAR(r.metrics.torque_total_variation, tv, 1e-12 * tv);
 }
 
+TEST(Simulator, TheUnwrappedHeadingIsNotADivergence) {
+  // On a small circle at 10 rad/s the heading passes 40 rad within 10 s while the other states
+  // stay small (|v| <= k1 B1 + v_d = 7, |w| about 10): with a threshold of 20 that is a healthy
+  // run, not a divergence.
+  for (auto mode : {SimulationConfig::Mode::kContinuous, SimulationConfig::Mode::kSampled}) {
+    SimConfig c = Paper("circle_bb_bsmc.yaml");
+    c.simulation.mode = mode;
+    c.simulation.duration = 10.0;
+    c.reference.radius = 0.5;
+    c.reference.angular_rate = 10.0;
+    c.simulation.divergence_threshold = 20.0;
+    const SimulationResult r = Simulate(c);
+    EXPECT_EQ(r.status, "ok") << r.message;
+    EXPECT_GT(std::abs(r.trajectory.rows.back()[kColTheta]), 20.0);
+  }
+}
+
 TEST(Simulator, BlowUpEndsWithADivergedStatus) {
   // A constant disturbance above the BSMC margin k4 B4 = 4 (spec 4.3) makes e4 grow without
   // bound; with a low divergence threshold the run must stop with status "diverged".

@@ -84,9 +84,13 @@ void FillRow(double t, const double* x, double s1, double s2, double s4, double 
   row[kColS5] = s5;
 }
 
+// Every state beyond the threshold or non-finite, except the heading (index 2 in both the loop
+// and the plant state), which is unwrapped and grows without bound on a circle: it only has to
+// stay finite.
 bool Diverged(const double* x, int n, double threshold) {
-  for (int i = 0; i < n; ++i)
-    if (!(std::abs(x[i]) <= threshold)) return true;
+  for (int i = 0; i < n; ++i) {
+    if (i == kStTheta ? !std::isfinite(x[i]) : !(std::abs(x[i]) <= threshold)) return true;
+  }
   return false;
 }
 
