@@ -51,14 +51,17 @@ def bars(results, out, name, title):
         return
     scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
     labels = [r["name"].replace("BM_", "") for r in rows]
-    values = [r["cpu_time"] * scale.get(r.get("time_unit", "ns"), 1e-6) for r in rows]
+    # Benchmarks timed in wall time (".../real_time", e.g. thread pools) are plotted in wall
+    # time: their cpu_time is the main thread's only.
+    values = [(r["real_time"] if r["name"].endswith("real_time") else r["cpu_time"]) *
+              scale.get(r.get("time_unit", "ns"), 1e-6) for r in rows]
     fig, ax = plt.subplots(figsize=(7.5, 0.45 * len(rows) + 1.4))
     ax.barh(range(len(rows)), values, color="#1f77b4")
     ax.set_yticks(range(len(rows)))
     ax.set_yticklabels(labels, fontsize=8)
     ax.invert_yaxis()
     ax.set_xscale("log")
-    ax.set_xlabel("CPU time per iteration [ms] (log scale)")
+    ax.set_xlabel("time per iteration [ms], log scale (CPU; wall for */real_time)")
     for i, v in enumerate(values):
         ax.text(v, i, " %.3g ms" % v, va="center", fontsize=8)
     ax.set_title(title)
