@@ -94,13 +94,14 @@ bool Diverged(const double* x, int n, double threshold) {
   return false;
 }
 
-// Correlated Gaussian noise with covariance L L^T.
+// Correlated Gaussian noise with covariance L L^T; fixed size, so a draw allocates nothing.
+template <int N>
 struct GaussianSource {
-  Eigen::MatrixXd chol;
-  void Init(const Covariance& cov) { chol = Eigen::MatrixXd(cov.llt().matrixL()); }
-  Eigen::VectorXd Draw(SplitMix64* rng) const {
-    Eigen::VectorXd u(chol.rows());
-    for (int i = 0; i < u.size(); ++i) u[i] = rng->Normal();
+  Eigen::Matrix<double, N, N> chol = Eigen::Matrix<double, N, N>::Zero();
+  void Init(const Covariance& cov) { chol = Eigen::Matrix<double, N, N>(cov).llt().matrixL(); }
+  Eigen::Matrix<double, N, 1> Draw(SplitMix64* rng) const {
+    Eigen::Matrix<double, N, 1> u;
+    for (int i = 0; i < N; ++i) u[i] = rng->Normal();
     return chol * u;
   }
 };
@@ -267,7 +268,8 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
   const bool backward =
       sc.reference_derivative == SimulationConfig::ReferenceDerivative::kBackwardDifference;
   SplitMix64 rng(DeriveSeed(c.seed, 0x5a3e));
-  GaussianSource w_vel, w_pose, n_vel, n_pose;
+  GaussianSource<2> w_vel, n_vel;
+  GaussianSource<3> w_pose, n_pose;
   std::unique_ptr<StateEstimator> estimator;
   double y[kPlantStates] = {c.initial_state.x, c.initial_state.y, c.initial_state.theta,
                             c.initial_state.v, c.initial_state.omega};
@@ -295,7 +297,8 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     StateVector seen{y[3], y[4], y[0], y[1], y[2]};
     StateVector z = seen;
     if (estimating) {
-      const Eigen::VectorXd nv = n_vel.Draw(&rng), np = n_pose.Draw(&rng);
+      const Eigen::Vector2d nv = n_vel.Draw(&rng);
+      const Eigen::Vector3d np = n_pose.Draw(&rng);
       z = {y[3] + nv[0], y[4] + nv[1], y[0] + np[0], y[1] + np[1], y[2] + np[2]};
       EstimatorStatus status;
       seen = estimator->Update(t, z, tau_prev, &status);
@@ -376,7 +379,8 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       s5 = ShuntingHoldUpdate(gains.dynamic.neuron5, s5, sig.e5, dt);
     }
     if (estimating) {  // process noise, once per sample (spec 5.8)
-      const Eigen::VectorXd wv = w_vel.Draw(&rng), wp = w_pose.Draw(&rng);
+      const Eigen::Vector2d wv = w_vel.Draw(&rng);
+      const Eigen::Vector3d wp = w_pose.Draw(&rng);
       y[3] += wv[0];
       y[4] += wv[1];
       y[0] += wp[0];
