@@ -647,7 +647,9 @@ TEST(MalformedInputs, AKilledTuneLeavesCompleteFilesAndResumes) {
   // A stale temporary from the killed run is never read by the next one.
   Write(out + "/checkpoint.json.tmp.999999", "{\"evaluations\": [garbage");
 
-  const CommandResult r = RunBounded("tune " + dir + "/p.yaml --resume --out " + out);
+  // Not a hang check: the resumed search is real work (about 3 s in Release, over 20 s under
+  // AddressSanitizer), bounded by ctest's timeout rather than RunBounded's hang limit.
+  const CommandResult r = testing::RunBiotrack("tune " + dir + "/p.yaml --resume --out " + out);
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 2) << r.output;
   const std::regex cached(R"((\d+) from the checkpoint)");
   std::smatch m;
