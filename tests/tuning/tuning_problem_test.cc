@@ -11,17 +11,10 @@
 #include "biotrack/tuning/gains.h"
 #include "biotrack/tuning/problem.h"
 #include "test_util.h"
+#include "tuning/tuning_test_util.h"
 
 namespace biotrack::tuning {
 namespace {
-
-std::string WriteProblem(const std::string& dir, const std::string& body) {
-  const std::string path = dir + "/problem.yaml";
-  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml")
-                      << "\n"
-                      << body;
-  return path;
-}
 
 const char* kValid = R"(scenarios:
   - {name: circle, set: {simulation.duration: 2.0}}
@@ -43,7 +36,7 @@ optimizer: {algorithm: LD_MMA, max_evaluations: 10, seed: 3}
 
 TEST(TuningProblem, LoadsScenariosTiesAndConditions) {
   const std::string dir = testing::TempDir("tuning_problem_valid");
-  const TuningProblem p = LoadTuningProblem(WriteProblem(dir, kValid));
+  const TuningProblem p = LoadTuningProblem(testing::WriteProblemInDir(dir, kValid));
   ASSERT_EQ(p.scenarios.size(), 2u);
   EXPECT_EQ(p.scenarios[1].config.reference.type, ReferenceConfig::Type::kLine);  // subtree set
   EXPECT_EQ(p.scenarios[1].config.reference.start[1], 1.0);
@@ -80,7 +73,7 @@ class ProblemErrors : public ::testing::TestWithParam<BadCase> {};
 TEST_P(ProblemErrors, ExitOneNamingKeyAndLine) {
   const BadCase& c = GetParam();
   const std::string dir = testing::TempDir(std::string("tuning_problem_") + c.name);
-  const std::string path = WriteProblem(dir, c.body);
+  const std::string path = testing::WriteProblemInDir(dir, c.body);
   const testing::CommandResult r = testing::RunBiotrack("evaluate " + path);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find(c.key), std::string::npos) << r.output;

@@ -21,18 +21,12 @@
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
 #include "test_util.h"
+#include "tuning/tuning_test_util.h"
 
 namespace biotrack::tuning {
 namespace {
 
-std::string WriteProblem(const std::string& name, const std::string& body) {
-  const std::string dir = testing::TempDir(name);
-  const std::string path = dir + "/problem.yaml";
-  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml")
-                      << "\n"
-                      << body;
-  return path;
-}
+using testing::WriteProblem;
 
 // A 3 s circle under a constant disturbance, k1 and k4 searched, 5 samples of mass and
 // disturbance. `extra` adds to the campaign block, `constraints` is the constraints block.

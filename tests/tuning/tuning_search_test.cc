@@ -17,18 +17,12 @@
 #include "biotrack/tuning/problem.h"
 #include "biotrack/tuning/tuner.h"
 #include "test_util.h"
+#include "tuning/tuning_test_util.h"
 
 namespace biotrack::tuning {
 namespace {
 
-std::string WriteProblem(const std::string& name, const std::string& body) {
-  const std::string dir = testing::TempDir(name);
-  const std::string path = dir + "/problem.yaml";
-  std::ofstream(path) << "base: " << testing::SourcePath("configs/paper/circle_bb_bsmc.yaml")
-                      << "\n"
-                      << body;
-  return path;
-}
+using testing::WriteProblem;
 
 // One gain, k4, against the BSMC margin k4 min(B4, D4) > delta4 (spec 4.3) with B4 = D4 = 4
 // fixed: the margin bounds k4 from below by delta4 / B4 = 0.5. The cost (ISE of e1 on a short
