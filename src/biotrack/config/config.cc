@@ -10,6 +10,26 @@ NoiseConfig::NoiseConfig() {
   pose.meas_cov = pose.process_cov;
 }
 
+PlantParams ResolvedPlant(const SimConfig& c) {
+  auto pick = [](double plant, double robot) { return std::isnan(plant) ? robot : plant; };
+  PlantParams p;
+  p.body.mass = pick(c.plant.mass, c.robot.mass);
+  p.body.inertia = pick(c.plant.inertia, c.robot.inertia);
+  p.body.half_track = pick(c.plant.half_track, c.robot.half_track);
+  p.body.wheel_radius = pick(c.plant.wheel_radius, c.robot.wheel_radius);
+  p.body.torque_limit = pick(c.plant.torque_limit, c.robot.torque_limit);
+  p.b_v = c.plant.viscous_friction[0];
+  p.b_w = c.plant.viscous_friction[1];
+  return p;
+}
+
+bool PlantDiffers(const SimConfig& c) {
+  const PlantParams p = ResolvedPlant(c);
+  return p.body.mass != c.robot.mass || p.body.inertia != c.robot.inertia ||
+         p.body.half_track != c.robot.half_track || p.body.wheel_radius != c.robot.wheel_radius ||
+         p.body.torque_limit != c.robot.torque_limit || p.b_v != 0.0 || p.b_w != 0.0;
+}
+
 double ResolvedRampTimeConstant(const KinematicConfig& k) {
   if (!std::isnan(k.ramp_time_constant)) return k.ramp_time_constant;
   return k.law == KinematicLawType::kBioinspired ? 0.5 : 0.0;

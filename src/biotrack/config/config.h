@@ -127,9 +127,19 @@ struct FaultConfig {
   std::vector<double> factors;
 };
 
+/// The `plant:` block: the real robot, which `robot:` (the controller's model) only
+/// approximates. A key left out (NaN here) takes the value of `robot:`.
+struct PlantConfig {
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  double mass = kUnset, inertia = kUnset, half_track = kUnset, wheel_radius = kUnset,
+         torque_limit = kUnset;
+  std::array<double, 2> viscous_friction{0.0, 0.0};  ///< (b_v, b_w) [1/s]
+};
+
 /// A whole simulation config (interfaces section 2).
 struct SimConfig {
   RobotParams robot;
+  PlantConfig plant;
   ReferenceConfig reference;
   InitialStateConfig initial_state;
   ControllerConfig controller;
@@ -145,6 +155,11 @@ struct SimConfig {
   /// The folder relative paths in the config (reference.file) resolve against.
   std::string base_dir = ".";
 };
+
+/// The plant: every key of `plant:` that is set, `robot:` for the others.
+PlantParams ResolvedPlant(const SimConfig& c);
+/// True when the plant differs from the controller's model (any key, friction included).
+bool PlantDiffers(const SimConfig& c);
 
 /// The ramp time constant after the law's default is applied.
 double ResolvedRampTimeConstant(const KinematicConfig& k);

@@ -294,6 +294,7 @@ class Writer {
  public:
   explicit Writer(YAML::Emitter& out) : out_(out) {}
   void Number(const char* key, double& field, const Rule&) {
+    if (std::isnan(field)) return;  // an unset optional key (plant: falls back to robot:)
     out_ << YAML::Key << key << YAML::Value << FormatNumber(field);
   }
   void Integer(const char* key, std::uint64_t& field) {

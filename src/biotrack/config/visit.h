@@ -49,6 +49,18 @@ void Visit(V& v, RobotParams& r) {
   v.Number("torque_limit", r.torque_limit, PositiveOrInf());
 }
 
+// Every key but viscous_friction falls back to `robot:` when absent (PlantConfig::kUnset,
+// which the writer leaves out).
+template <class V>
+void Visit(V& v, PlantConfig& p) {
+  v.Number("mass", p.mass, Positive());
+  v.Number("inertia", p.inertia, Positive());
+  v.Number("half_track", p.half_track, Positive());
+  v.Number("wheel_radius", p.wheel_radius, Positive());
+  v.Number("torque_limit", p.torque_limit, PositiveOrInf());
+  v.Pair("viscous_friction", p.viscous_friction, NonNegative());
+}
+
 template <class V>
 void Visit(V& v, ReferenceConfig& r) {
   using T = ReferenceConfig::Type;
@@ -260,6 +272,7 @@ void Visit(V& v, FaultConfig& f) {
 template <class V>
 void Visit(V& v, SimConfig& c) {
   v.Group("robot", [&](V& g) { Visit(g, c.robot); });
+  v.Group("plant", [&](V& g) { Visit(g, c.plant); });
   v.Group("reference", [&](V& g) { Visit(g, c.reference); });
   v.Group("initial_state", [&](V& g) { Visit(g, c.initial_state); });
   v.Group("controller", [&](V& g) { Visit(g, c.controller); });

@@ -95,6 +95,8 @@ nlohmann::json MetricsJson(const Metrics& m) {
                 {"tau_r", m.max_step.tau_r}}},
               {"torque_total_variation", m.torque_total_variation},
               {"control_energy", m.control_energy},
+              {"max_torque_demand", m.max_torque_demand},
+              {"saturation_fraction", m.saturation_fraction},
               {"samples", m.samples}};
 }
 

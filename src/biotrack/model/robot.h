@@ -27,6 +27,16 @@ struct RobotParams {
   double torque_limit = kInf;  ///< per-wheel saturation [N m]
 };
 
+/// The robot as it really is (the plant), which the controller's RobotParams only model:
+///   v'     = (tau_l + tau_r) / (m r) - b_v v     + delta_v
+///   omega' = l (tau_r - tau_l) / (I r) - b_w omega + delta_omega
+/// with each wheel torque clipped at body.torque_limit and viscous friction (b_v, b_w) [1/s].
+struct PlantParams {
+  RobotParams body;
+  double b_v = 0.0;  ///< viscous friction of the forward speed [1/s]
+  double b_w = 0.0;  ///< viscous friction of the turn rate [1/s]
+};
+
 /// Wheel torques (left, right) [N m].
 template <typename T>
 struct WheelTorques {
@@ -61,6 +71,15 @@ BodyAccel<T> TorqueToAccel(const RobotParams& p, const WheelTorques<T>& tau) {
   const double mr = p.mass * p.wheel_radius;
   const double ir = p.inertia * p.wheel_radius;
   return {(tau.left + tau.right) / mr, p.half_track * (tau.right - tau.left) / ir};
+}
+
+/// The plant's accelerations for commanded torques `tau` at velocities (v, omega): the torques
+/// clipped at the plant's limit, Mbar^-1 Bbar tau of the plant, minus viscous friction.
+template <typename T>
+BodyAccel<T> PlantAccel(const PlantParams& p, const WheelTorques<T>& tau, const T& v,
+                        const T& omega) {
+  const BodyAccel<T> a = TorqueToAccel(p.body, SaturateTorques(p.body, tau));
+  return {a.v - p.b_v * v, a.omega - p.b_w * omega};
 }
 
 }  // namespace biotrack

@@ -46,7 +46,8 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
 }
 
 Disturbance BuildDisturbance(const SimConfig& c) {
-  return Disturbance(c.disturbance, c.robot, DeriveSeed(c.seed, 0xd157));
+  // A wheel-torque disturbance acts on the real robot: converted through the plant's Mbar^-1 Bbar.
+  return Disturbance(c.disturbance, ResolvedPlant(c).body, DeriveSeed(c.seed, 0xd157));
 }
 
 }  // namespace biotrack

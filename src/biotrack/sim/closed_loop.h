@@ -1,12 +1,15 @@
 #pragma once
 // The continuous closed loop of spec "two ways to run", as one ODE in nine states
 //   (x, y, theta, v, omega, s1, s2, s4, s5)
-// plant (model/robot.h) + kinematic law + dynamic law (control/laws.h) + neurons, with v_r' and
-// omega_r' analytic (spec 3.7 b). Written once, templated on the scalar type; every signal the
-// outputs need is computed by the same function the right-hand side calls.
+// plant (model/robot.h PlantAccel: its own mass, inertia, geometry, torque limit, friction) +
+// kinematic law + dynamic law (control/laws.h) + neurons, with v_r' and omega_r' analytic (spec 3.7
+// b). Written once, templated on the scalar type; every signal the outputs need is computed by the
+// same function the right-hand side calls.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "biotrack/control/laws.h"
 #include "biotrack/model/robot.h"
@@ -18,12 +21,17 @@ namespace biotrack {
 inline constexpr int kLoopStates = 9;
 enum LoopState : int { kStX, kStY, kStTheta, kStV, kStOmega, kStS1, kStS2, kStS4, kStS5 };
 
-/// Everything the loop needs besides the gains; immutable during a run.
+/// Everything the loop needs besides the gains; immutable during a run. `robot` is the
+/// controller's model (allocation, its own torque limit); `plant` the real robot, which clips
+/// the torques at its own limit and adds viscous friction (model/robot.h PlantParams). Without
+/// a plant the robot is its own plant (no mismatch, no friction).
 struct LoopModel {
   RobotParams robot;
   ControllerStructure structure;
   const Reference* reference = nullptr;
   const Disturbance* disturbance = nullptr;
+  std::optional<PlantParams> plant = std::nullopt;
+  PlantParams Plant() const { return plant ? *plant : PlantParams{robot, 0.0, 0.0}; }
 };
 
 /// Every intermediate signal at one time.
@@ -35,7 +43,8 @@ struct LoopSignals {
   KinematicOutput<T> kin;
   T e4{}, e5{};
   DynamicOutput<T> dyn;
-  WheelTorques<T> tau;
+  WheelTorques<T> tau;      ///< the controller's output (clipped at robot.torque_limit)
+  WheelTorques<T> tau_cmd;  ///< the torque law's demand before any saturation
   std::array<double, 2> disturbance{0.0, 0.0};
 };
 
@@ -69,7 +78,13 @@ void EvaluateDynamicStage(const LoopModel& m, const ControllerGains<T>& g, const
   s->e5 = s->kin.omega_r - omega_seen;
   DynamicInput<T> di{s->e4, s->e5, s->kin.v_r_dot, s->kin.omega_r_dot, s4, s5};
   s->dyn = EvaluateDynamicLaw(m.structure, g.dynamic, di);
-  s->tau = SaturateTorques(m.robot, AllocateTorques(m.robot, s->dyn.a_v, s->dyn.a_omega));
+  s->tau_cmd = AllocateTorques(m.robot, s->dyn.a_v, s->dyn.a_omega);
+  s->tau = SaturateTorques(m.robot, s->tau_cmd);
+}
+
+/// The torque limit the wheels really see: the controller's own clip, then the plant's.
+inline double AppliedTorqueLimit(const LoopModel& m) {
+  return std::min(m.robot.torque_limit, m.Plant().body.torque_limit);
 }
 
 /// Right-hand side of the continuous loop; fills `s` with every signal at (t, state).
@@ -82,7 +97,7 @@ void ContinuousLoopRhs(const LoopModel& m, const ControllerGains<T>& g, double t
                          x[kStS2], s);
   EvaluateDynamicStage(m, g, x[kStV], x[kStOmega], x[kStS4], x[kStS5], s);
   s->disturbance = m.disturbance->Evaluate(t);
-  const BodyAccel<T> a = TorqueToAccel(m.robot, s->tau);
+  const BodyAccel<T> a = PlantAccel(m.Plant(), s->tau, x[kStV], x[kStOmega]);
   xdot[kStX] = x[kStV] * cos(x[kStTheta]);
   xdot[kStY] = x[kStV] * sin(x[kStTheta]);
   xdot[kStTheta] = x[kStOmega];

@@ -2,10 +2,63 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 
 #include "biotrack/core/random.h"
 
 namespace biotrack {
+
+namespace {
+
+// Divided differences of exp, for the lag integrals below (x real <= 0, y imaginary):
+//   e[x, y]    = int_0^1 exp((1 - t) x + t y) dt           = sum_n h_n(x, y) / (n + 1)!
+//   e[0, x, y] = (Hermite-Genocchi over the 2-simplex)      = sum_n h_n(x, y) / (n + 2)!
+// with h_n(x, y) = sum_k x^k y^(n-k). The series for max(|x|, |y|) <= 1, where 25 terms leave
+// an error below (n + 1) / (n + 2)! ~ 1e-25; otherwise the recursions
+//   e[x, y] = (e^x - e^y) / (x - y),   e[0, x, y] = (e[x, y] - e[0, x]) / y  (or x for y)
+// dividing by the larger of |x|, |y| (> 1), so that no cancellation is amplified beyond 1.
+struct DividedDifferences {
+  std::complex<double> d1, d2;  // e[x, y], e[0, x, y]
+};
+DividedDifferences ExpDividedDifferences(std::complex<double> x, std::complex<double> y) {
+  using C = std::complex<double>;
+  if (std::max(std::abs(x), std::abs(y)) <= 1.0) {
+    C h = 1.0, ypow = 1.0, fact1 = 1.0, fact2 = 2.0;  // h_0 = 1; (n + 1)!, (n + 2)! at n = 0
+    C d1 = 0.0, d2 = 0.0;
+    for (int n = 0; n < 25; ++n) {
+      if (n > 0) {
+        ypow *= y;
+        h = x * h + ypow;
+        fact1 *= static_cast<double>(n + 1);
+        fact2 *= static_cast<double>(n + 2);
+      }
+      d1 += h / fact1;
+      d2 += h / fact2;
+    }
+    return {d1, d2};
+  }
+  // phi1(z) = e[0, z] = (e^z - 1) / z, by its series where |z| <= 1.
+  auto phi1 = [](C z) {
+    if (std::abs(z) > 1.0) return (std::exp(z) - 1.0) / z;
+    C term = 1.0, sum = 1.0;
+    for (int n = 1; n < 25; ++n) {
+      term *= z / static_cast<double>(n + 1);
+      sum += term;
+    }
+    return sum;
+  };
+  const C d1 = (std::exp(x) - std::exp(y)) / (x - y);
+  const C d2 = std::abs(y) >= std::abs(x) ? (d1 - phi1(x)) / y : (d1 - phi1(y)) / x;
+  return {d1, d2};
+}
+
+}  // namespace
+
+LagIntegrals LagOfExponential(double lambda, double f, double s) {
+  const DividedDifferences dd = ExpDividedDifferences(std::complex<double>(lambda * s, 0.0),
+                                                      std::complex<double>(0.0, f * s));
+  return {s * dd.d1, s * s * dd.d2};
+}
 
 Disturbance::Disturbance(const DisturbanceParams& p, const RobotParams& robot, std::uint64_t seed)
     : type_(p.type), at_(p.at) {
@@ -116,6 +169,41 @@ Disturbance::Integrals Disturbance::Integrate(double t0, double s) const {
         out.first[c] += a / f * (cp - ce);
         out.second[c] += a / f * (s * cp - (se - sp) / f);
       }
+    }
+  return out;
+}
+
+Disturbance::Integrals Disturbance::IntegrateDamped(double t0, double s,
+                                                    const std::array<double, 2>& b) const {
+  if (b[0] == 0.0 && b[1] == 0.0) return Integrate(t0, s);
+  Integrals out;
+  switch (type_) {
+    case DisturbanceParams::Type::kNone:
+      return out;
+    case DisturbanceParams::Type::kConstant:
+    case DisturbanceParams::Type::kStep: {
+      // The forcing acts over the last r of the span: first = value r phi1(-b r),
+      // second = value r^2 phi2(-b r).
+      const double on = type_ == DisturbanceParams::Type::kStep ? std::max(0.0, at_ - t0) : 0.0;
+      const double r = std::max(0.0, s - on);
+      for (int c = 0; c < 2; ++c) {
+        const LagIntegrals li = LagOfExponential(-b[c], 0.0, r);
+        out.first[c] = value_[c] * li.once.real();
+        out.second[c] = value_[c] * li.twice.real();
+      }
+      return out;
+    }
+    default:
+      break;
+  }
+  // a sin(f (t0 + u) + phase) = a Im(exp(i psi) exp(i f u)), psi = f t0 + phase.
+  for (int c = 0; c < 2; ++c)
+    for (size_t j = 0; j < amp_[c].size(); ++j) {
+      const double a = amp_[c][j], f = freq_[c][j];
+      const std::complex<double> rot = std::polar(1.0, f * t0 + phase_[c][j]);
+      const LagIntegrals li = LagOfExponential(-b[c], f, s);
+      out.first[c] += a * (rot * li.once).imag();
+      out.second[c] += a * (rot * li.twice).imag();
     }
   return out;
 }

@@ -8,6 +8,7 @@
 // converts them through Mbar^-1 Bbar.
 
 #include <array>
+#include <complex>
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +29,16 @@ struct DisturbanceParams {
   std::array<double, 2> std_dev{0.0, 0.0};    ///< noise
   double bandwidth = 5.0;                     ///< noise [rad/s]
 };
+
+/// For lambda <= 0 and the forcing exp(i f u) over [0, s]:
+///   once  = int_0^s exp(lambda (s - u)) exp(i f u) du     (= s e[lambda s, i f s])
+///   twice = int_0^s once(u) du                            (= s^2 e[0, lambda s, i f s])
+/// with e[...] the divided differences of exp, computed without cancellation (f = 0:
+/// s phi1(lambda s) and s^2 phi2(lambda s)).
+struct LagIntegrals {
+  std::complex<double> once, twice;
+};
+LagIntegrals LagOfExponential(double lambda, double f, double s);
 
 class Disturbance {
  public:
@@ -57,6 +68,12 @@ class Disturbance {
     std::array<double, 2> first{0.0, 0.0}, second{0.0, 0.0};
   };
   Integrals Integrate(double t0, double s) const;
+  /// The same through a first-order lag with viscous friction b[c] >= 0 [1/s]:
+  ///   first[c]  = int_0^s exp(-b (s - u)) delta_c(t0 + u) du   (what delta adds to v or omega)
+  ///   second[c] = int_0^s first[c](u) du                      (what it adds to theta)
+  /// Closed forms for every type (divided differences of exp, sim/plant_hold.h); b = 0 gives
+  /// Integrate().
+  Integrals IntegrateDamped(double t0, double s, const std::array<double, 2>& b) const;
   /// The largest angular frequency [rad/s] in the disturbance (0 for non-oscillating types).
   double MaxFrequency() const;
   bool active() const { return type_ != DisturbanceParams::Type::kNone; }

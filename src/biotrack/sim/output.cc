@@ -7,10 +7,11 @@ namespace biotrack {
 
 const std::array<const char*, kNumColumns>& ColumnNames() {
   static const std::array<const char*, kNumColumns> names = {
-      "t",      "x",     "y",         "theta",  "v",          "omega",  "xd",     "yd",
-      "thetad", "e1",    "e2",        "e3",     "e4",         "e5",     "vr",     "wr",
-      "tau_l",  "tau_r", "s1",        "s2",     "s4",         "s5",     "v_hat",  "omega_hat",
-      "x_hat",  "y_hat", "theta_hat", "v_meas", "omega_meas", "x_meas", "y_meas", "theta_meas"};
+      "t",     "x",         "y",         "theta",      "v",      "omega",     "xd",
+      "yd",    "thetad",    "e1",        "e2",         "e3",     "e4",        "e5",
+      "vr",    "wr",        "tau_l",     "tau_r",      "s1",     "s2",        "s4",
+      "s5",    "tau_l_cmd", "tau_r_cmd", "saturated",  "v_hat",  "omega_hat", "x_hat",
+      "y_hat", "theta_hat", "v_meas",    "omega_meas", "x_meas", "y_meas",    "theta_meas"};
   return names;
 }
 
@@ -25,6 +26,8 @@ std::vector<int> Trajectory::Columns() const {
     cols.push_back(kColS4);
     cols.push_back(kColS5);
   }
+  if (saturating)
+    for (int c : {kColTauLCmd, kColTauRCmd, kColSaturated}) cols.push_back(c);
   if (estimation)
     for (int c = kColVHat; c < kNumColumns; ++c) cols.push_back(c);
   return cols;
@@ -38,6 +41,9 @@ void MetricsAccumulator::Add(const OutputRow& r) {
   upd(m_.max_abs.omega, r[kColOmega]);
   upd(m_.max_abs.tau_l, r[kColTauL]);
   upd(m_.max_abs.tau_r, r[kColTauR]);
+  upd(m_.max_torque_demand, r[kColTauLCmd]);
+  upd(m_.max_torque_demand, r[kColTauRCmd]);
+  if (r[kColSaturated] > 0) ++saturated_;
   if (has_prev_) {
     const OutputRow& p = prev_;
     const double h = r[kColT] - p[kColT];
@@ -59,6 +65,7 @@ void MetricsAccumulator::Add(const OutputRow& r) {
   }
   m_.final_error = {r[kColE1], r[kColE2], r[kColE3]};
   ++m_.samples;
+  m_.saturation_fraction = static_cast<double>(saturated_) / static_cast<double>(m_.samples);
   prev_ = r;
   has_prev_ = true;
 }

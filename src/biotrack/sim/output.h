@@ -31,6 +31,9 @@ enum Column : int {
   kColS2,
   kColS4,
   kColS5,
+  kColTauLCmd,  ///< the torque law's demand before saturation (written with a finite limit)
+  kColTauRCmd,
+  kColSaturated,  ///< 1 where a wheel's demand reaches the applied torque limit, else 0
   kColVHat,
   kColOmegaHat,
   kColXHat,
@@ -52,6 +55,7 @@ struct Trajectory {
   bool bioinspired_kinematic = true;  ///< writes s1, s2
   bool bioinspired_dynamic = true;    ///< writes s4, s5
   bool estimation = false;            ///< writes estimates and measurements
+  bool saturating = false;            ///< a torque limit is finite: writes the demand columns
   std::vector<OutputRow> rows;
   /// The columns this run writes, in order.
   std::vector<int> Columns() const;
@@ -71,6 +75,10 @@ struct Metrics {
   } max_step;
   double torque_total_variation = 0;  ///< sum |tau_l[k+1]-tau_l[k]| + |tau_r[k+1]-tau_r[k]| [N m]
   double control_energy = 0;          ///< integral of tau_l^2 + tau_r^2 [N^2 m^2 s]
+  /// max |demanded torque| before saturation (the tuner's max_torque) [N m]
+  double max_torque_demand = 0;
+  /// share of the samples with a wheel's demand at or beyond the applied torque limit
+  double saturation_fraction = 0;
   long samples = 0;
 };
 
@@ -82,6 +90,7 @@ class MetricsAccumulator {
 
  private:
   Metrics m_;
+  long saturated_ = 0;
   OutputRow prev_{};
   bool has_prev_ = false;
 };

@@ -37,7 +37,7 @@ int ContinuousRhs(double t, const double* y, double* ydot, void* user) {
 
 // The sampled plant between samples: torque held, disturbance acting continuously.
 struct PlantData {
-  const RobotParams* robot = nullptr;
+  PlantParams plant;
   const Disturbance* disturbance = nullptr;
   BodyAccel<double> held{};
 };
@@ -49,8 +49,8 @@ int PlantRhs(double t, const double* y, double* ydot, void* user) {
   ydot[0] = y[3] * std::cos(y[2]);
   ydot[1] = y[3] * std::sin(y[2]);
   ydot[2] = y[4];
-  ydot[3] = d->held.v + dist[0];
-  ydot[4] = d->held.omega + dist[1];
+  ydot[3] = d->held.v - d->plant.b_v * y[3] + dist[0];
+  ydot[4] = d->held.omega - d->plant.b_w * y[4] + dist[1];
   for (int i = 0; i < kPlantStates; ++i)
     if (!std::isfinite(ydot[i])) return 1;
   return 0;
@@ -82,6 +82,14 @@ void FillRow(double t, const double* x, double s1, double s2, double s4, double 
   row[kColS2] = s2;
   row[kColS4] = s4;
   row[kColS5] = s5;
+  row[kColTauLCmd] = s.tau_cmd.left;
+  row[kColTauRCmd] = s.tau_cmd.right;
+}
+
+// Marks a sample where a wheel's demand reaches the torque limit the plant applies.
+void MarkSaturation(double limit, OutputRow* row) {
+  (*row)[kColSaturated] =
+      std::abs((*row)[kColTauLCmd]) >= limit || std::abs((*row)[kColTauRCmd]) >= limit ? 1.0 : 0.0;
 }
 
 // Every state beyond the threshold or non-finite, except the heading (index 2 in both the loop
@@ -145,6 +153,8 @@ SimulationResult Simulator::Run(const SimConfig& config, const RunOptions& optio
   res.trajectory.bioinspired_dynamic =
       config.controller.dynamic.law == DynamicLawType::kBioinspiredSmc;
   res.trajectory.estimation = config.estimation.enabled;
+  res.trajectory.saturating = std::isfinite(config.robot.torque_limit) ||
+                              std::isfinite(ResolvedPlant(config).body.torque_limit);
   if (config.simulation.mode == SimulationConfig::Mode::kContinuous)
     impl_->RunContinuous(config, options, &res);
   else
@@ -164,7 +174,8 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
   const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
   const Disturbance disturbance = BuildDisturbance(c);
   ContinuousData& d = continuous;
-  d.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
+  d.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance,
+             ResolvedPlant(c)};
   d.gains = GainsFromConfig(c.controller);
   const SimulationConfig& sc = c.simulation;
   OdeSolver::Options o;
@@ -190,11 +201,13 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
   double ydot[kLoopStates];
   MetricsAccumulator metrics;
   if (opt.record_trajectory) res->trajectory.rows.reserve(static_cast<size_t>(n) + 1);
+  const double torque_limit = AppliedTorqueLimit(d.model);
 
   auto record = [&](double t) {
     ContinuousLoopRhs(d.model, d.gains, t, y, ydot, &d.signals);
     OutputRow row;
     FillRow(t, y, y[kStS1], y[kStS2], y[kStS4], y[kStS5], d.signals, &row);
+    MarkSaturation(torque_limit, &row);
     metrics.Add(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
@@ -246,11 +259,12 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
 void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, SimulationResult* res) {
   const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
   const Disturbance disturbance = BuildDisturbance(c);
-  const LoopModel model{c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
+  const LoopModel model{c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance,
+                        ResolvedPlant(c)};
   const ControllerGains<double> gains = GainsFromConfig(c.controller);
   const SimulationConfig& sc = c.simulation;
   const double dt = sc.sample_time;
-  plant.robot = &c.robot;
+  plant.plant = ResolvedPlant(c);
   plant.disturbance = &disturbance;
   OdeSolver::Options o;
   o.rtol = sc.rtol;
@@ -317,6 +331,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     EvaluateDynamicStage(model, gains, seen.v, seen.omega, s4, s5, &sig);
     OutputRow row;
     FillRow(t, y, s1, s2, s4, s5, sig, &row);
+    MarkSaturation(std::min(c.robot.torque_limit, plant.plant.body.torque_limit), &row);
     if (estimating) {
       row[kColVHat] = seen.v;
       row[kColOmegaHat] = seen.omega;
@@ -343,12 +358,14 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     if (k == n) break;
 
     // Hold the torque over [t, t + dt] and integrate the plant.
-    plant.held = TorqueToAccel(c.robot, sig.tau);
+    // The plant: its own torque limit and Mbar^-1 Bbar; friction acts inside the hold.
+    plant.held = TorqueToAccel(plant.plant.body, SaturateTorques(plant.plant.body, sig.tau));
     const double t_next = OutputTime(sc, k + 1, n);
     OdeSolver::Status st = OdeSolver::Status::kOk;
     if (exact_plant) {
       PlantState ps{y[0], y[1], y[2], y[3], y[4]};
-      quadrature_pieces += AdvancePlantHeld(disturbance, plant.held, t, t_next - t, &ps);
+      quadrature_pieces += AdvancePlantHeld(disturbance, plant.held,
+                                            {plant.plant.b_v, plant.plant.b_w}, t, t_next - t, &ps);
       y[0] = ps.x;
       y[1] = ps.y;
       y[2] = ps.theta;

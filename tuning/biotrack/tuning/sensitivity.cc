@@ -33,7 +33,21 @@ using Clock = std::chrono::steady_clock;
 constexpr int kSensMethod = CV_STAGGERED;
 
 // The signals the metrics need, with their parameter derivatives.
-enum Signal : int { kSigE1, kSigE2, kSigE3, kSigV, kSigW, kSigVr, kSigWr, kSigTl, kSigTr, kNumSig };
+// kSigTcl/kSigTcr: the torque law's demand before saturation (the max_torque constraint).
+enum Signal : int {
+  kSigE1,
+  kSigE2,
+  kSigE3,
+  kSigV,
+  kSigW,
+  kSigVr,
+  kSigWr,
+  kSigTl,
+  kSigTr,
+  kSigTcl,
+  kSigTcr,
+  kNumSig
+};
 
 struct SampleSens {
   double t = 0;
@@ -82,8 +96,9 @@ class JetEngineN final : public JetEngine {
     Load(y, yS);
     ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
     const LoopSignals<J>& s = signals_;
-    const J* sig[kNumSig] = {&s.e.e1,    &s.e.e2,        &s.e.e3,     &x_[kStV],   &x_[kStOmega],
-                             &s.kin.v_r, &s.kin.omega_r, &s.tau.left, &s.tau.right};
+    const J* sig[kNumSig] = {&s.e.e1,       &s.e.e2,         &s.e.e3,         &x_[kStV],
+                             &x_[kStOmega], &s.kin.v_r,      &s.kin.omega_r,  &s.tau.left,
+                             &s.tau.right,  &s.tau_cmd.left, &s.tau_cmd.right};
     for (int q = 0; q < kNumSig; ++q)
       for (int k = 0; k < ns_; ++k) o->d[q][k] = sig[q]->v[k];
     OutputRow& r = o->row;
@@ -110,6 +125,10 @@ class JetEngineN final : public JetEngine {
     r[kColS2] = y[kStS2];
     r[kColS4] = y[kStS4];
     r[kColS5] = y[kStS5];
+    r[kColTauLCmd] = s.tau_cmd.left.a;
+    r[kColTauRCmd] = s.tau_cmd.right.a;
+    const double limit = AppliedTorqueLimit(model_);
+    r[kColSaturated] = std::abs(r[kColTauLCmd]) >= limit || std::abs(r[kColTauRCmd]) >= limit;
     o->t = t;
   }
 
@@ -317,7 +336,8 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
 
   const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
   const Disturbance disturbance = BuildDisturbance(c);
-  m.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
+  m.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance,
+             ResolvedPlant(c)};
   m.gains = GainsFromConfig(c.controller);
   if (!m.engine || m.ns != ns) m.engine = MakeJetEngine(ns);
   m.engine->Setup(m.model, m.gains, slots);
@@ -356,8 +376,8 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     m.engine->Outputs(t, y, m.yS, &cur);
     metrics.Add(cur.row);
     const OutputRow& r = cur.row;
-    const int cols[kNumSig] = {kColE1, kColE2, kColE3,   kColV,   kColOmega,
-                               kColVr, kColWr, kColTauL, kColTauR};
+    const int cols[kNumSig] = {kColE1, kColE2,   kColE3,   kColV,       kColOmega,  kColVr,
+                               kColWr, kColTauL, kColTauR, kColTauLCmd, kColTauRCmd};
     double dz[kMaxSensitivityParameters];
     auto add_peak = [&](SmoothMax* sm, int q) {
       const double z = r[cols[q]], sg = Sign(z);
@@ -368,8 +388,8 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     add_peak(&res.linear, kSigV);
     add_peak(&res.angular, kSigWr);
     add_peak(&res.angular, kSigW);
-    add_peak(&res.torque, kSigTl);
-    add_peak(&res.torque, kSigTr);
+    add_peak(&res.torque, kSigTcl);
+    add_peak(&res.torque, kSigTcr);
     if (has_prev) {
       const OutputRow& p = prev.row;
       const double h = r[kColT] - p[kColT];
