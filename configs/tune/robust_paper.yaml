@@ -1,7 +1,7 @@
 # Robust tuning of the paper problem (configs/tune/paper.yaml): the same 13 BB/BSMC gains, ties,
 # objective and hard constraints, over a spread of what the paper's robot does not know exactly.
-# Every scenario runs on K = 4 sample configs drawn by the `campaign:` block (mass uniform on
-# 4-6 kg, a constant acceleration disturbance of normal per-channel value); the objective is the
+# Every scenario runs on K = 4 sample configs drawn by the `campaign:` block (the real robot's
+# mass, `plant.mass`, uniform on 4-6 kg while the controller keeps its 5 kg model `robot:`; a constant acceleration disturbance of normal per-channel value); the objective is the
 # mean over the samples of each scenario's cost, and the torque and speed bounds hold on every
 # sample. The disturbance spread (3 std = 0.6, 0.45) stays inside the stated disturbance bound
 # [1, 1] the margins are checked against. The paper problem's disturbed-line scenario is replaced by this
@@ -45,5 +45,5 @@ campaign:
   samples: 4
   statistic: mean
   vary:
-    robot.mass: {uniform: [4.0, 6.0]}
+    plant.mass: {uniform: [4.0, 6.0]}
     disturbance.value: {normal: [[0.0, 0.0], [0.2, 0.15]]}

@@ -252,12 +252,14 @@ TEST(TuningRobust, RobustPaperProblemLoads) {
   ASSERT_EQ(p.scenarios.size(), 2u);
   for (const Scenario& s : p.scenarios) {
     ASSERT_EQ(s.samples.size(), 4u);
-    // The drawn masses lie in the stated range and differ from sample to sample.
+    // The drawn masses are the plant's: in the stated range and different from sample to
+    // sample, while the controller keeps its model (robot.mass of the paper config, 5 kg).
     for (const SimConfig& c : s.samples) {
-      EXPECT_GE(c.robot.mass, 4.0);
-      EXPECT_LT(c.robot.mass, 6.0);
+      EXPECT_GE(c.plant.mass, 4.0);
+      EXPECT_LT(c.plant.mass, 6.0);
+      EXPECT_EQ(c.robot.mass, 5.0);
     }
-    EXPECT_NE(s.samples[0].robot.mass, s.samples[1].robot.mass);
+    EXPECT_NE(s.samples[0].plant.mass, s.samples[1].plant.mass);
   }
   EXPECT_TRUE(p.continuous());
 }

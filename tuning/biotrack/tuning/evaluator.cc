@@ -20,18 +20,31 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The cost terms, in the order of Objective: ise e1..e3, iae e1..e3, torque TV, control energy.
-inline constexpr int kNumTerms = 8;
+// The cost terms, in the order of Objective: ise e1..e3, iae e1..e3, torque TV, control energy,
+// saturation fraction.
+inline constexpr int kNumTerms = 9;
 
 std::array<double, kNumTerms> Weights(const Objective& o) {
-  return {
-      o.ise[0],        o.ise[1], o.ise[2], o.iae[0], o.iae[1], o.iae[2], o.torque_total_variation,
-      o.control_energy};
+  return {o.ise[0],
+          o.ise[1],
+          o.ise[2],
+          o.iae[0],
+          o.iae[1],
+          o.iae[2],
+          o.torque_total_variation,
+          o.control_energy,
+          o.saturation_fraction};
 }
 std::array<double, kNumTerms> Terms(const Metrics& m) {
-  return {
-      m.ise.e1,        m.ise.e2, m.ise.e3, m.iae.e1, m.iae.e2, m.iae.e3, m.torque_total_variation,
-      m.control_energy};
+  return {m.ise.e1,
+          m.ise.e2,
+          m.ise.e3,
+          m.iae.e1,
+          m.iae.e2,
+          m.iae.e3,
+          m.torque_total_variation,
+          m.control_energy,
+          m.saturation_fraction};
 }
 
 struct ScenarioRun {
@@ -100,6 +113,7 @@ struct Evaluator::Impl {
       }
       out->d_terms[6] = r.d_torque_total_variation;
       out->d_terms[7] = r.d_control_energy;
+      out->d_terms[8].assign(static_cast<size_t>(n), 0.0);  // piecewise constant in the gains
     } else {
       RunOptions ro;
       ro.record_trajectory = true;
@@ -113,8 +127,8 @@ struct Evaluator::Impl {
         out->linear.Add(std::abs(row[kColV]), nullptr);
         out->angular.Add(std::abs(row[kColWr]), nullptr);
         out->angular.Add(std::abs(row[kColOmega]), nullptr);
-        out->torque.Add(std::abs(row[kColTauL]), nullptr);
-        out->torque.Add(std::abs(row[kColTauR]), nullptr);
+        out->torque.Add(std::abs(row[kColTauLCmd]), nullptr);
+        out->torque.Add(std::abs(row[kColTauRCmd]), nullptr);
       }
     }
     out->terms = Terms(out->outcome.metrics);
@@ -177,7 +191,7 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
   if (std::isfinite(c.max_linear_velocity)) m.rho_linear = k / c.max_linear_velocity;
   if (std::isfinite(c.max_angular_velocity)) m.rho_angular = k / c.max_angular_velocity;
   if (std::isfinite(c.max_torque)) m.rho_torque = k / c.max_torque;
-  m.norm.assign(m.num_runs, {1, 1, 1, 1, 1, 1, 1, 1});
+  m.norm.assign(m.num_runs, {1, 1, 1, 1, 1, 1, 1, 1, 1});
   if (problem.objective.normalize) {
     const std::vector<ScenarioRun> base = m.RunAll(BaseParameters(problem), false);
     for (size_t s = 0; s < base.size(); ++s)
@@ -210,6 +224,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   const std::vector<ScenarioRun> runs = m.RunAll(x, gradient);
   const std::array<double, kNumTerms> weights = Weights(p.objective);
 
+  double worst_saturation = 0;  // the largest saturation_fraction of any run
   SmoothMax linear, angular, torque;
   linear.Reset(m.rho_linear, gradient ? static_cast<int>(n) : 0);
   angular.Reset(m.rho_angular, gradient ? static_cast<int>(n) : 0);
@@ -246,6 +261,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
       linear.Merge(r.linear);
       angular.Merge(r.angular);
       torque.Merge(r.torque);
+      worst_saturation = std::max(worst_saturation, r.outcome.metrics.saturation_fraction);
     }
     if (!robust) {
       ev.cost += outs[0].cost;
@@ -321,6 +337,16 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   add_max("max_linear_velocity", cs.max_linear_velocity, linear);
   add_max("max_angular_velocity", cs.max_angular_velocity, angular);
   add_max("max_torque", cs.max_torque, torque);
+  if (std::isfinite(cs.max_saturation_fraction)) {
+    ConstraintValue c;
+    c.name = "max_saturation_fraction";
+    c.limit = cs.max_saturation_fraction;  // in (0, 1], checked by the problem reader
+    c.upper = true;
+    c.value = worst_saturation;
+    c.smooth = ev.all_ok ? worst_saturation : 1.0;
+    if (gradient) c.smooth_gradient.assign(n, 0.0);
+    ev.constraints.push_back(c);
+  }
 
   // Algebraic constraints of the gains: margins (spec 4.3) and the user's conditions. Their
   // gradients are central differences of these closed forms (step 1e-6 relative; they are

@@ -387,7 +387,8 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
            "control_energy, normalize}, found " +
                Describe(obj));
   CheckKeys(w, "objective", obj,
-            {"ise", "iae", "torque_total_variation", "control_energy", "normalize"});
+            {"ise", "iae", "torque_total_variation", "control_energy", "saturation_fraction",
+             "normalize"});
   auto triple = [&](const char* name, std::array<double, 3>* out) {
     const YAML::Node n = obj[name];
     if (!n || n.IsNull()) return;
@@ -408,12 +409,16 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   if (const YAML::Node v = obj["control_energy"])
     p.objective.control_energy =
         Number(w, "objective.control_energy", v, "a weight >= 0", NonNegativeFinite);
+  if (const YAML::Node v = obj["saturation_fraction"])
+    p.objective.saturation_fraction =
+        Number(w, "objective.saturation_fraction", v, "a weight >= 0", NonNegativeFinite);
   if (const YAML::Node v = obj["normalize"]) {
     if (!v.IsScalar() || (v.Scalar() != "true" && v.Scalar() != "false"))
       w.Fail("objective.normalize", v, "expected true or false, found " + Describe(v));
     p.objective.normalize = v.Scalar() == "true";
   }
-  double total = p.objective.torque_total_variation + p.objective.control_energy;
+  double total = p.objective.torque_total_variation + p.objective.control_energy +
+                 p.objective.saturation_fraction;
   for (int i = 0; i < 3; ++i)
     total += p.objective.ise[static_cast<size_t>(i)] + p.objective.iae[static_cast<size_t>(i)];
   if (!(total > 0)) w.Fail("objective", obj, "expected at least one weight > 0, found none");
@@ -423,8 +428,8 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   if (const YAML::Node c = root["constraints"]) {
     if (!c.IsNull() && !c.IsMap()) w.Fail("constraints", c, "expected a map, found " + Describe(c));
     CheckKeys(w, "constraints", c,
-              {"max_linear_velocity", "max_angular_velocity", "max_torque", "disturbance_bound",
-               "conditions"});
+              {"max_linear_velocity", "max_angular_velocity", "max_torque",
+               "max_saturation_fraction", "disturbance_bound", "conditions"});
     if (const YAML::Node v = c["max_linear_velocity"])
       p.constraints.max_linear_velocity = Number(w, "constraints.max_linear_velocity", v,
                                                  "a speed > 0 [m/s] (or .inf)", PositiveOrInf);
@@ -434,6 +439,14 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
     if (const YAML::Node v = c["max_torque"])
       p.constraints.max_torque =
           Number(w, "constraints.max_torque", v, "a torque > 0 [N m] (or .inf)", PositiveOrInf);
+    if (const YAML::Node v = c["max_saturation_fraction"]) {
+      p.constraints.max_saturation_fraction = Number(w, "constraints.max_saturation_fraction", v,
+                                                     "a share in (0, 1]", NonNegativeFinite);
+      if (!(p.constraints.max_saturation_fraction > 0) || p.constraints.max_saturation_fraction > 1)
+        w.Fail(
+            "constraints.max_saturation_fraction", v,
+            "expected a share in (0, 1] (the constraint is relative to it), found " + Describe(v));
+    }
     if (const YAML::Node v = c["disturbance_bound"]) {
       if (!v.IsSequence() || v.size() != 2)
         w.Fail("constraints.disturbance_bound", v,

@@ -39,13 +39,19 @@ struct Objective {
   std::array<double, 3> ise{0, 0, 0}, iae{0, 0, 0};
   double torque_total_variation = 0;
   double control_energy = 0;
+  /// weight of the share of the run with a wheel at its torque limit (no gradient: the share is
+  /// piecewise constant in the gains, so gradient searches see it only through its value)
+  double saturation_fraction = 0;
   bool normalize = false;  ///< divide each term by its value at the base gains
 };
 
 struct Constraints {
   double max_linear_velocity = std::numeric_limits<double>::infinity();   ///< |v_r|, |v|
   double max_angular_velocity = std::numeric_limits<double>::infinity();  ///< |w_r|, |w|
-  double max_torque = std::numeric_limits<double>::infinity();            ///< |tau_l|, |tau_r|
+  /// |tau_l|, |tau_r| as the torque law demands them, before saturation
+  double max_torque = std::numeric_limits<double>::infinity();
+  /// share of the samples with a wheel's demand at its torque limit, in [0, 1]
+  double max_saturation_fraction = std::numeric_limits<double>::infinity();
   bool has_disturbance_bound = false;
   std::array<double, 2> disturbance_bound{0, 0};  ///< delta4, delta5
   std::vector<std::string> conditions;
