@@ -69,7 +69,8 @@ add_subdirectory(src/app)
 
 # Install: the libraries, their headers (with the generated version.h), the command, the report
 # script beside it, and a CMake package exporting biotrack::biotrack (all libraries),
-# biotrack::core, biotrack::tuning and biotrack::analysis.
+# biotrack::core, biotrack::tuning, biotrack::analysis and biotrack::runtime (the C ABI of the
+# deployed controller, libbiotrack_runtime.so).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 add_library(biotrack_sdk INTERFACE)
@@ -78,7 +79,9 @@ set_target_properties(biotrack_sdk PROPERTIES EXPORT_NAME biotrack)
 set_target_properties(biotrack_core PROPERTIES EXPORT_NAME core)
 set_target_properties(biotrack_tuning PROPERTIES EXPORT_NAME tuning)
 set_target_properties(biotrack_analysis PROPERTIES EXPORT_NAME analysis)
-install(TARGETS biotrack_core biotrack_tuning biotrack_analysis biotrack_sdk EXPORT biotrackTargets
+set_target_properties(biotrack_runtime PROPERTIES EXPORT_NAME runtime)
+install(TARGETS biotrack_core biotrack_tuning biotrack_analysis biotrack_sdk biotrack_runtime
+        EXPORT biotrackTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS biotrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -89,6 +92,7 @@ foreach(root src tuning analysis)
             FILES_MATCHING PATTERN "*.h")
   endif()
 endforeach()
+install(FILES src/runtime_c/biotrack_runtime.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CMAKE_BINARY_DIR}/generated/biotrack/core/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/biotrack/core)
 set(BIOTRACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/biotrack)
@@ -105,6 +109,7 @@ if(BIOTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(examples/runtime)
 if(BIOTRACK_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -12,6 +12,8 @@
 #include "biotrack/deploy/check.h"
 #include "biotrack/deploy/export.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/runtime/parameter_table.h"
+#include "biotrack/sim/build.h"
 #include "common.h"
 
 namespace biotrack::app {
@@ -50,6 +52,53 @@ std::array<double, 2> ParseBound(const std::string& text) {
   return b;
 }
 
+// Every runtime parameter (runtime/parameter_table.h) the file holds as an integer.
+std::vector<std::string> IntegersWhereDoublesAreDeclared(const SimConfig& config,
+                                                         const DeploymentFile& d) {
+  runtime::ControllerParams params = ControllerParamsFromConfig(config, nullptr);
+  std::vector<std::string> out;
+  for (const runtime::ParameterEntry& e : runtime::ParameterTable(&params)) {
+    const ParamValue* v = &d.parameters;
+    size_t start = 0;
+    while (v && start <= e.name.size()) {
+      const size_t dot = e.name.find('.', start);
+      const std::string key =
+          e.name.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      v = v->type == ParamValue::Type::kGroup ? v->Find(key) : nullptr;
+      if (dot == std::string::npos) break;
+      start = dot + 1;
+    }
+    if (v && v->type == ParamValue::Type::kInteger)
+      out.push_back(e.name + ": an integer (" + std::to_string(v->i) +
+                    ") where the runtime declares a double; write " + std::to_string(v->i) + ".0");
+  }
+  return out;
+}
+
+// The verifier's summary under --check's own verdict line: without its verdict line and
+// without section titles that have nothing under them.
+std::string WithoutVerdictOrEmptySections(const std::string& summary) {
+  std::vector<std::string> lines;
+  size_t start = 0;
+  while (start < summary.size()) {
+    const size_t end = summary.find('\n', start);
+    lines.push_back(
+        summary.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  std::string out;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string& l = lines[i];
+    if (l.rfind("verdict:", 0) == 0) continue;
+    const bool title = !l.empty() && l[0] != ' ' && l.back() == ':';
+    if (title && (i + 1 == lines.size() || lines[i + 1].empty() || lines[i + 1][0] != ' '))
+      continue;
+    out += l + "\n";
+  }
+  return out;
+}
+
 // Reads FILE back into a SimConfig and runs on it the deployment's own checks (every gain
 // positive, the analytic margins) and then the conditions and numerical margins of `biotrack
 // verify` (issue 7: conditions and margins; the Lyapunov checks and the tracking margin are
@@ -77,9 +126,14 @@ int RunCheck(const ExportArgs& a) {
   vo.compute_tracking_margin = false;
   vo.check_lyapunov = false;
   const analysis::VerifyReport report = analysis::Verify(config, vo);
-  const bool pass = r.pass() && report.pass;
+  // A ROS 2 node declares every runtime parameter as a double and refuses an integer for it.
+  const std::vector<std::string> types = IntegersWhereDoublesAreDeclared(config, d);
+  const bool types_ok = types.empty() || d.format != ExportFormat::kRos2;
+  const bool pass = r.pass() && report.pass && types_ok;
   if (!a.common.quiet()) {
-    std::printf("%s", analysis::FormatSummary(report).c_str());
+    for (const std::string& t : types)
+      std::printf("  %-4s %s\n", d.format == ExportFormat::kRos2 ? "FAIL" : "note", t.c_str());
+    std::printf("%s", WithoutVerdictOrEmptySections(analysis::FormatSummary(report)).c_str());
     std::printf("verdict: %s\n", pass ? "pass" : "fail");
   }
   return pass ? kExitOk : kExitVerificationFailed;
@@ -100,7 +154,7 @@ int RunExport(const ExportArgs& a) {
   if (!a.template_name.empty() && a.template_name != "nav2")
     throw InputError("--template: expected nav2, found '" + a.template_name + "'");
   o.nav2 = a.template_name == "nav2";
-  o.node = !a.node.empty() ? a.node : o.nav2 ? "controller_server" : "biotrack_controller";
+  o.node = !a.node.empty() ? a.node : "biotrack_controller";
   o.ros_namespace = a.ros_namespace;
   o.source = a.config;
   const std::string problem = o.Validate();
@@ -130,11 +184,10 @@ void RegisterExport(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--format", args->format, "ros2 | json | header")
       ->check(CLI::IsMember({"ros2", "json", "header"}));
   sub->add_option("--node", args->node,
-                  "ROS node name (default biotrack_controller; controller_server with nav2); the "
-                  "header's namespace");
+                  "ROS node name (default biotrack_controller); the header's namespace");
   sub->add_option("--namespace", args->ros_namespace, "ROS namespace level above the node");
   sub->add_option("--template", args->template_name,
-                  "nav2: put the gains in a Nav2 controller_server plugin block (FollowPath)");
+                  "(removed: nav2 named a plugin class biotrack does not ship)");
   sub->add_option("--check", args->check,
                   "Read a deployment file of any format back and check it (exit 2 on failure)");
   sub->add_option("--disturbance-bound", args->bound,
@@ -145,7 +198,7 @@ void RegisterExport(CLI::App& root, std::vector<Command>* commands) {
       "Examples:\n"
       "  biotrack export configs/paper/circle_bb_bsmc.yaml --format ros2 --node tracker "
       "--out tracker.yaml\n"
-      "  biotrack export runs/tune/tuned.yaml --format ros2 --template nav2 --out nav2.yaml\n"
+      "  biotrack export runs/tune/tuned.yaml --format json --out runs/deploy/tracker.json\n"
       "  biotrack export configs/paper/circle_bb_bsmc.yaml --format header --out gains.h\n"
       "  biotrack export --check tracker.yaml --disturbance-bound 0.5,0.5\n"
       "--out is the file to write (default runs/export-<timestamp>/<node>.<ext>).\n"

@@ -7,8 +7,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <regex>
+#include <sstream>
 
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
@@ -177,31 +179,27 @@ TEST(Export, RosFileIsNodeRosParametersWithLegalTypesAndTheConfigsNumbers) {
   EXPECT_EQ(At(params, "provenance.bounds")[0].Scalar(), "1.0");  // int + float -> floats
 }
 
-TEST(Export, Nav2TemplatePutsTheGainsInAControllerServerPluginBlock) {
+TEST(Export, Nav2TemplateIsRefusedAndAWholeNav2FileStillReadsBack) {
   const std::string dir = TempDir("export-nav2");
   const std::string config = WriteConfig(dir);
-  const auto r =
+  // biotrack ships no Nav2 plugin class, so it writes no plugin block naming one.
+  const auto refused =
       RunBiotrack("export " + config + " --format ros2 --template nav2 --out " + dir + "/n.yaml");
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("no Nav2 controller plugin"), std::string::npos) << refused.output;
+  EXPECT_EQ(refused.output.find("BioinspiredController"), std::string::npos) << refused.output;
+  const auto r = RunBiotrack("export " + config + " --format ros2 --node controller_server --out " +
+                             dir + "/n.yaml");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const YAML::Node params = YAML::LoadFile(dir + "/n.yaml")["controller_server"]["ros__parameters"];
-  ASSERT_TRUE(params.IsMap());
-  ExpectLegalTypes(params, "ros__parameters");
-  EXPECT_EQ(params["controller_plugins"][0].Scalar(), "FollowPath");
-  EXPECT_DOUBLE_EQ(params["controller_frequency"].as<double>(), 50.0);  // 1 / 0.02 s
-  EXPECT_EQ(params["FollowPath"]["plugin"].Scalar(), kNav2PluginType);
-  EXPECT_EQ(At(params["FollowPath"], "controller.dynamic.k4").as<double>(), 0.85);
+  EXPECT_EQ(ReadFile(dir + "/n.yaml").find("BioinspiredController"), std::string::npos);
 
-  // Inside a whole Nav2 parameter file (other nodes first, another controller plugin listed
-  // first), --check still finds biotrack's block: k4 min(B4, D4) = 2.805 decides.
+  // Inside a whole parameter file (another node first), --check still finds biotrack's node:
+  // k4 min(B4, D4) = 2.805 decides.
   YAML::Node file = YAML::LoadFile(dir + "/n.yaml");
   YAML::Node other_node;
   other_node["ros__parameters"]["use_sim_time"] = true;
   YAML::Node multi;
   multi["bt_navigator"] = other_node;
-  YAML::Node server = file["controller_server"]["ros__parameters"];
-  server["controller_plugins"] = std::vector<std::string>{"Other", "FollowPath"};
-  server["Other"]["plugin"] = "dwb_core::DWBLocalPlanner";
-  server["Other"]["max_vel_x"] = 0.5;
   multi["controller_server"] = file["controller_server"];
   YAML::Emitter out;
   out << multi;
@@ -283,8 +281,8 @@ TEST(Export, EveryFormatReadsBackToAConfigThatSimulatesIdentically) {
     ExportFormat format;
     bool nav2;
   };
-  for (const Case c : {Case{ExportFormat::kRos2, false}, Case{ExportFormat::kRos2, true},
-                       Case{ExportFormat::kJson, false}, Case{ExportFormat::kHeader, false}}) {
+  for (const Case c : {Case{ExportFormat::kRos2, false}, Case{ExportFormat::kJson, false},
+                       Case{ExportFormat::kHeader, false}}) {
     ExportOptions o;
     o.format = c.format;
     o.nav2 = c.nav2;
@@ -401,6 +399,89 @@ TEST(Report, DrawsFiguresAndAnHtmlPageThatShowsThem) {
   EXPECT_NE(page.find("data:image/png;base64,"), std::string::npos);
   EXPECT_NE(page.find("ise.e1"), std::string::npos);  // the run's numbers
   EXPECT_EQ(RunBiotrack("report " + dir + "/nothing-here").exit_code, 1);
+}
+
+}  // namespace
+}  // namespace biotrack
+
+namespace biotrack {
+namespace {
+
+using testing::RunBiotrack;
+using testing::TempDir;
+
+// What the runtime needs of the writer: JSON's "no torque limit" is null (and reads back as
+// none), ROS 2 parameter names are legal ROS names even for free-text provenance keys, and
+// --check flags an integer where the runtime declares a double, with one verdict line and no
+// empty sections.
+TEST(Export, WritesWhatTheRuntimeAndRos2Read) {
+  const std::string dir = TempDir("export-runtime");
+  const std::string config = dir + "/c.yaml";
+  WriteFileAtomically(config, R"(
+robot: {torque_limit: .inf}
+reference: {type: circle, center: [1.0, 2.0], radius: 1.5, angular_rate: 0.4, phase: 0.0}
+controller:
+  kinematic: {law: bioinspired}
+  dynamic: {law: bioinspired_smc}
+simulation: {mode: sampled, duration: 2.0, sample_time: 0.01}
+provenance:
+  constraints:
+    "k5*B5 > 1.2*delta5": {value: 4.0, limit: 1.2}
+    "2nd constraint": {value: 1.0, limit: 0.5}
+)");
+  ASSERT_EQ(RunBiotrack("export " + config + " --format json --out " + dir + "/d.json").exit_code,
+            0);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/d.json"));
+  EXPECT_TRUE(j["parameters"]["robot"]["torque_limit"].is_null());
+  const SimConfig defaults;
+  const SimConfig back = ApplyDeployment(defaults, ReadDeploymentFile(dir + "/d.json"));
+  EXPECT_TRUE(std::isinf(back.robot.torque_limit));
+  EXPECT_EQ(back.reference.radius, 1.5);  // the reference travels with the gains
+
+  ASSERT_EQ(RunBiotrack("export " + config + " --format ros2 --out " + dir + "/d.yaml").exit_code,
+            0);
+  const YAML::Node ros = YAML::LoadFile(dir + "/d.yaml");
+  const std::regex legal(R"([A-Za-z][A-Za-z0-9_]*)");
+  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& n,
+                                                                        const std::string& path) {
+    if (!n.IsMap()) return;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = it->first.as<std::string>();
+      EXPECT_TRUE(std::regex_match(key, legal) || key == "ros__parameters") << path << key;
+      walk(it->second, path + key + ".");
+    }
+  };
+  walk(ros, "");
+  EXPECT_EQ(ros["biotrack_controller"]["ros__parameters"]["provenance"]["constraints"]
+               ["k5_B5_1_2_delta5"]["name"]
+                   .Scalar(),
+            "k5*B5 > 1.2*delta5");
+
+  // A hand-edited integer: ROS 2 would refuse it for a parameter declared as a double.
+  std::string text = ReadFile(dir + "/d.yaml");
+  const auto at = text.find("mass: 5.0");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 9, "mass: 5");
+  WriteFileAtomically(dir + "/int.yaml", text);
+  const auto r = RunBiotrack("export --check " + dir + "/int.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("robot.mass: an integer (5) where the runtime declares a double"),
+            std::string::npos)
+      << r.output;
+  const auto ok = RunBiotrack("export --check " + dir + "/d.yaml");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  int verdicts = 0;
+  std::istringstream lines(ok.output);
+  std::string line, prev;
+  while (std::getline(lines, line)) {
+    verdicts += line.rfind("verdict:", 0) == 0;
+    // A section title (no indent, ends in ':') must have an indented line under it.
+    if (!prev.empty() && prev[0] != ' ' && prev.back() == ':') {
+      EXPECT_TRUE(!line.empty() && line[0] == ' ') << "empty section '" << prev << "'";
+    }
+    prev = line;
+  }
+  EXPECT_EQ(verdicts, 1) << ok.output;
 }
 
 }  // namespace

@@ -231,7 +231,7 @@ void EmitRos(YAML::Emitter& out, const ParamValue& v) {
 std::string Header(const ExportOptions& o, const char* prefix) {
   std::string h;
   h += std::string(prefix) +
-       " biotrack deployment parameters (interfaces section 7), written by biotrack " + kVersion +
+       " biotrack deployment parameters, written by biotrack " + kVersion +
        " (" + kGitRevision + ")";
   if (!o.source.empty()) h += std::string("\n") + prefix + " from " + o.source;
   h += std::string("\n") + prefix +
@@ -239,34 +239,29 @@ std::string Header(const ExportOptions& o, const char* prefix) {
   return h;
 }
 
+// The node layout the file is for (README, "Deploying on a robot").
+constexpr const char* kRos2Layout =
+    "# One parameter set for the runtime's two stages (libbiotrack_runtime):\n"
+    "#   kinematic stage (e.g. inside a Nav2 controller plugin you write; pose, velocity ->\n"
+    "#     v_r, omega_r as a Twist): controller.kinematic, reference, reference_derivative,\n"
+    "#     estimation.pose_filter, initial_state, sample_time\n"
+    "#   dynamic stage (e.g. a ros2_control effort controller's update(); v_r, omega_r, their\n"
+    "#     rates, measured v, omega -> wheel torques): robot, controller.dynamic,\n"
+    "#     estimation.velocity_filter, initial_state, sample_time\n"
+    "# Both can load this whole file: biotrack_controller_create(FILE) reads it as it is.\n";
+
 std::string WriteRos2(const ParamValue& params, const ExportOptions& o) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   if (!o.ros_namespace.empty())
     out << YAML::Key << o.ros_namespace << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << (o.nav2 && o.node.empty() ? "controller_server" : o.node) << YAML::Value
-      << YAML::BeginMap << YAML::Key << "ros__parameters" << YAML::Value;
-  if (o.nav2) {
-    // Nav2's controller_server: the loop rate and the plugin list at the top, the plugin's own
-    // parameters under its mapped name.
-    ParamValue server = Group();
-    const ParamValue* dt = params.Find("sample_time");
-    Add(&server, "controller_frequency", Double(1.0 / dt->d));
-    ParamValue plugins = Scalar(Type::kStringList);
-    plugins.strings = {o.nav2_plugin};
-    Add(&server, "controller_plugins", plugins);
-    ParamValue plugin = Group();
-    Add(&plugin, "plugin", String(kNav2PluginType));
-    for (const auto& e : params.children) plugin.children.push_back(e);
-    Add(&server, o.nav2_plugin, plugin);
-    EmitRos(out, server);
-  } else {
-    EmitRos(out, params);
-  }
+  out << YAML::Key << o.node << YAML::Value << YAML::BeginMap << YAML::Key << "ros__parameters"
+      << YAML::Value;
+  EmitRos(out, params);
   out << YAML::EndMap;
   if (!o.ros_namespace.empty()) out << YAML::EndMap;
   out << YAML::EndMap;
-  return Header(o, "#") + out.c_str() + "\n";
+  return Header(o, "#") + kRos2Layout + out.c_str() + "\n";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -274,7 +269,8 @@ std::string WriteRos2(const ParamValue& params, const ExportOptions& o) {
 
 nlohmann::json JsonNumber(double x) {
   if (std::isfinite(x)) return x;
-  return FormatNumber(x);  // JSON has no infinity: ".inf", "-.inf", ".nan"
+  // JSON has no infinity; the only non-finite value biotrack writes is torque_limit's "none".
+  return nullptr;
 }
 
 nlohmann::json ToJson(const ParamValue& v) {
@@ -616,6 +612,7 @@ ParamValue FromJson(const nlohmann::json& j, const std::string& file, int depth 
       Add(&g, it.key(), FromJson(it.value(), file, depth + 1));
     return g;
   }
+  if (j.is_null()) return Double(kInf);  // the writer's "no limit" (torque_limit)
   if (j.is_boolean()) {
     ParamValue v = Scalar(Type::kBool);
     v.b = j.get<bool>();
@@ -855,6 +852,57 @@ ParamValue CovarianceParam(const Covariance& m) {
   return v;
 }
 
+// The reference block as parameters: waypoints as a flat [x0, y0, x1, y1, ...] list (rcl has
+// no nested lists), a CSV file by its absolute path (the robot must hold the same file there).
+ParamValue ReferenceParam(const ReferenceConfig& r, const YAML::Node& node,
+                          const std::string& base_dir) {
+  ParamValue ref = FromYaml(node);
+  for (auto& e : ref.children) {
+    if (e.key == "points") {
+      e.value = Scalar(Type::kDoubleList);
+      for (const auto& pt : r.points) {
+        e.value.doubles.push_back(pt[0]);
+        e.value.doubles.push_back(pt[1]);
+      }
+    }
+    if (e.key == "file") {
+      std::filesystem::path f(r.file);
+      if (f.is_relative()) f = std::filesystem::absolute(std::filesystem::path(base_dir) / f);
+      e.value = String(f.lexically_normal().string());
+    }
+  }
+  return ref;
+}
+
+// A ROS parameter name is dot-separated tokens of letters, digits and '_' starting with a
+// letter. Provenance keys are free text (a tuner's constraint "k5*B5 > 1.2*delta5"): each is
+// made legal, and a group whose key changed keeps the original as its `name`.
+ParamValue RosLegalKeys(const ParamValue& v) {
+  if (v.type != Type::kGroup) return v;
+  ParamValue out = Group();
+  std::set<std::string> used;
+  for (const auto& e : v.children) {
+    std::string k;
+    for (char ch : e.key) {
+      const bool ok = std::isalnum(static_cast<unsigned char>(ch)) != 0;
+      if (ok)
+        k += ch;
+      else if (!k.empty() && k.back() != '_')
+        k += '_';
+    }
+    while (!k.empty() && k.back() == '_') k.pop_back();
+    if (k.empty() || !std::isalpha(static_cast<unsigned char>(k[0]))) k = "p_" + k;
+    const std::string base = k;
+    for (int i = 2; used.count(k); ++i) k = base + "_" + std::to_string(i);
+    used.insert(k);
+    ParamValue child = RosLegalKeys(e.value);
+    if (k != e.key && child.type == Type::kGroup && !child.Find("name"))
+      child.children.insert(child.children.begin(), {"name", String(e.key)});
+    Add(&out, k, child);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string ExportOptions::Validate() const {
@@ -864,10 +912,10 @@ std::string ExportOptions::Validate() const {
   if (!ros_namespace.empty() && !std::regex_match(ros_namespace, name))
     return "--namespace '" + ros_namespace +
            "': must be a ROS name (a letter, then letters, digits or _)";
-  if (nav2 && format != ExportFormat::kRos2)
-    return "--template nav2: applies to --format ros2 only";
-  if (nav2 && !std::regex_match(nav2_plugin, name))
-    return "nav2 plugin name '" + nav2_plugin + "': must be a ROS name";
+  if (nav2)
+    return "--template nav2: biotrack ships no Nav2 controller plugin, so it no longer writes a "
+           "plugin block naming one; export --format ros2 and run the runtime's kinematic stage "
+           "in your own plugin (README, \"Deploying on a robot\")";
   return "";
 }
 
@@ -888,6 +936,9 @@ ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& op
   Add(&p, "robot", FromYaml(node["robot"]));
   Add(&p, "controller", FromYaml(node["controller"]));
   Add(&p, "sample_time", Double(c.simulation.sample_time));
+  Add(&p, "reference_derivative", String(node["simulation"]["reference_derivative"].Scalar()));
+  Add(&p, "reference", ReferenceParam(c.reference, node["reference"], c.base_dir));
+  Add(&p, "initial_state", FromYaml(node["initial_state"]));
   if (c.estimation.enabled) {
     ParamValue est = FromYaml(node["estimation"]);
     // Covariances as flat lists (rcl has no nested lists).
@@ -916,7 +967,7 @@ ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& op
       Add(&prov, "text", String(c.provenance_yaml));
     }
   }
-  Add(&p, "provenance", prov);
+  Add(&p, "provenance", RosLegalKeys(prov));
   return p;
 }
 
@@ -996,8 +1047,9 @@ SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& d) {
 
 namespace {
 SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& d) {
-  static const std::set<std::string> known = {"robot", "controller", "sample_time", "estimation",
-                                              "provenance"};
+  static const std::set<std::string> known = {"robot",         "controller",          "sample_time",
+                                              "estimation",    "provenance",          "reference",
+                                              "initial_state", "reference_derivative"};
   const std::string where = d.format == ExportFormat::kRos2 && !d.node.empty()
                                 ? d.node + ".ros__parameters"
                             : d.format == ExportFormat::kHeader ? "Parameters"
@@ -1007,7 +1059,7 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     if (!known.count(e.key))
       throw InputError(file + ": " + where + "." + e.key +
                        ": unknown parameter; expected robot, controller, sample_time, "
-                       "estimation, provenance");
+                       "reference_derivative, reference, initial_state, estimation, provenance");
   for (const char* key : {"robot", "controller", "sample_time"})
     if (!d.parameters.Find(key)) throw InputError(file + ": " + where + ": missing '" + key + "'");
   // A robot runs on what the file holds, so every robot and controller value biotrack writes
@@ -1043,6 +1095,29 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     if (std::abs(n - std::round(n)) > 1e-9 * n)
       root["simulation"]["duration"] = FormatNumber(std::ceil(n) * dt->d);
   }
+  if (const ParamValue* rd = d.parameters.Find("reference_derivative")) {
+    root["simulation"]["reference_derivative"] = ToYaml(*rd);
+    // Backward differences exist only per sample: a deployment that asks for them is sampled.
+    if (rd->type == Type::kString && rd->s == "backward_difference")
+      root["simulation"]["mode"] = "sampled";
+  }
+  if (const ParamValue* ref = d.parameters.Find("reference")) {
+    YAML::Node r = ToYaml(*ref);
+    const ParamValue* pts = ref->type == Type::kGroup ? ref->Find("points") : nullptr;
+    if (pts && pts->type == Type::kDoubleList && pts->doubles.size() % 2 == 0) {
+      YAML::Node rows;
+      for (size_t i = 0; i + 1 < pts->doubles.size(); i += 2) {
+        YAML::Node row;
+        row.push_back(FormatNumber(pts->doubles[i]));
+        row.push_back(FormatNumber(pts->doubles[i + 1]));
+        rows.push_back(row);
+      }
+      r["points"] = rows;
+    }
+    root["reference"] = r;
+  }
+  if (const ParamValue* init = d.parameters.Find("initial_state"))
+    root["initial_state"] = ToYaml(*init);
   if (const ParamValue* est = d.parameters.Find("estimation")) {
     YAML::Node e = ToYaml(*est);
     if (e.IsMap() && e["velocity_filter"]) UnflattenCovariances(e["velocity_filter"], 2);

@@ -5,6 +5,7 @@
 #include "biotrack/config/config.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
+#include "biotrack/estimation/filter_factory.h"
 #include "biotrack/estimation/process_model.h"
 
 namespace biotrack {
@@ -12,8 +13,8 @@ namespace biotrack {
 namespace {
 
 template <int N>
-FilterParams<N> ParamsFromConfig(const FilterConfig& f, const NoiseModelConfig& truth,
-                                 const Eigen::Matrix<double, N, 1>& initial) {
+FilterParams<N> ParamsFromConfigT(const FilterConfig& f, const NoiseModelConfig& truth,
+                                  const Eigen::Matrix<double, N, 1>& initial) {
   FilterParams<N> p;
   p.process_cov = f.process_cov.size() ? f.process_cov : truth.process_cov;
   p.meas_cov = f.meas_cov.size() ? f.meas_cov : truth.meas_cov;
@@ -32,8 +33,8 @@ FilterParams<N> ParamsFromConfig(const FilterConfig& f, const NoiseModelConfig& 
 }
 
 template <int N>
-std::vector<ModelFault<N>> FaultsFor(const std::vector<FaultConfig>& faults,
-                                     FaultConfig::Model model) {
+std::vector<ModelFault<N>> FaultsForT(const std::vector<FaultConfig>& faults,
+                                      FaultConfig::Model model) {
   std::vector<ModelFault<N>> out;
   for (const FaultConfig& f : faults) {
     if (f.model != model) continue;
@@ -47,33 +48,24 @@ std::vector<ModelFault<N>> FaultsFor(const std::vector<FaultConfig>& faults,
   return out;
 }
 
-template <class Model>
-std::unique_ptr<Filter<Model::kDim>> MakeFilter(FilterConfig::Type type, Model model,
-                                                const FilterParams<Model::kDim>& p,
-                                                const char* key) {
+FilterKind KindOf(FilterConfig::Type type) {
   using T = FilterConfig::Type;
   switch (type) {
     case T::kNone:
-      return nullptr;
+      return FilterKind::kNone;
     case T::kKf:
     case T::kEkf:
-      return std::make_unique<ExtendedKalmanFilter<Model>>(std::move(model), p);
+      return FilterKind::kKalman;
     case T::kSif:
     case T::kEsif:
-      return std::make_unique<SlidingInnovationFilter<Model>>(std::move(model), p);
+      return FilterKind::kSlidingInnovation;
     case T::kAsif:
     case T::kAesif:
-      return std::make_unique<AdaptiveSlidingInnovationFilter<Model>>(std::move(model), p);
-    case T::kUkf: {
-      const double spread = p.ukf_alpha * p.ukf_alpha * (Model::kDim + p.ukf_kappa);
-      if (!(spread > 1e-12))
-        throw InputError(std::string(key) + ": alpha^2 (n + kappa) = " + FormatNumber(spread) +
-                         " (n = " + std::to_string(Model::kDim) +
-                         "): must be > 0 for the sigma points to spread; raise kappa");
-      return std::make_unique<UnscentedKalmanFilter<Model>>(std::move(model), p);
-    }
+      return FilterKind::kAdaptiveSlidingInnovation;
+    case T::kUkf:
+      return FilterKind::kUnscented;
   }
-  return nullptr;
+  return FilterKind::kNone;
 }
 
 class FilterEstimator final : public StateEstimator {
@@ -109,21 +101,40 @@ class FilterEstimator final : public StateEstimator {
 
 }  // namespace
 
+FilterKind FilterKindOf(const FilterConfig& filter) { return KindOf(filter.type); }
+
+FilterParams<2> VelocityFilterParams(const FilterConfig& filter, const NoiseModelConfig& truth,
+                                     const Eigen::Vector2d& initial) {
+  return ParamsFromConfigT<2>(filter, truth, initial);
+}
+
+FilterParams<3> PoseFilterParams(const FilterConfig& filter, const NoiseModelConfig& truth,
+                                 const Eigen::Vector3d& initial) {
+  return ParamsFromConfigT<3>(filter, truth, initial);
+}
+
+std::vector<ModelFault<2>> VelocityFaults(const std::vector<FaultConfig>& faults) {
+  return FaultsForT<2>(faults, FaultConfig::Model::kVelocity);
+}
+
+std::vector<ModelFault<3>> PoseFaults(const std::vector<FaultConfig>& faults) {
+  return FaultsForT<3>(faults, FaultConfig::Model::kPose);
+}
+
 std::unique_ptr<Filter<2>> MakeVelocityFilter(const FilterConfig& filter,
                                               const NoiseModelConfig& truth,
                                               const RobotParams& robot, double dt,
                                               const std::vector<FaultConfig>& faults,
                                               const Eigen::Vector2d& initial) {
-  return MakeFilter(filter.type,
-                    VelocityModel(robot, dt, FaultsFor<2>(faults, FaultConfig::Model::kVelocity)),
-                    ParamsFromConfig<2>(filter, truth, initial), "estimation.velocity_filter");
+  return MakeFilter(KindOf(filter.type), VelocityModel(robot, dt, VelocityFaults(faults)),
+                    VelocityFilterParams(filter, truth, initial), "estimation.velocity_filter");
 }
 
 std::unique_ptr<Filter<3>> MakePoseFilter(const FilterConfig& filter, const NoiseModelConfig& truth,
                                           double dt, const std::vector<FaultConfig>& faults,
                                           const Eigen::Vector3d& initial) {
-  return MakeFilter(filter.type, PoseModel(dt, FaultsFor<3>(faults, FaultConfig::Model::kPose)),
-                    ParamsFromConfig<3>(filter, truth, initial), "estimation.pose_filter");
+  return MakeFilter(KindOf(filter.type), PoseModel(dt, PoseFaults(faults)),
+                    PoseFilterParams(filter, truth, initial), "estimation.pose_filter");
 }
 
 std::unique_ptr<StateEstimator> MakeStateEstimator(const SimConfig& config,

@@ -21,7 +21,9 @@
 #include <memory>
 #include <vector>
 
+#include "biotrack/estimation/filter_factory.h"
 #include "biotrack/estimation/filters.h"
+#include "biotrack/estimation/process_model.h"
 #include "biotrack/model/robot.h"
 
 namespace biotrack {
@@ -54,6 +56,18 @@ class StateEstimator {
 /// InputError for a filter setting the config loader cannot check (the UKF's spread).
 std::unique_ptr<StateEstimator> MakeStateEstimator(const SimConfig& config,
                                                    const StateVector& initial);
+
+/// The pieces the filter factories below combine, for callers that build the filters
+/// themselves (the runtime controller): the kind of a configured filter, its parameters (W, N
+/// from the filter's process_cov / meas_cov or else from `truth`, P0 = initial_cov_scale W,
+/// delta_fix from switch_c unless given) and the faults of each model.
+FilterKind FilterKindOf(const FilterConfig& filter);
+FilterParams<2> VelocityFilterParams(const FilterConfig& filter, const NoiseModelConfig& truth,
+                                     const Eigen::Vector2d& initial);
+FilterParams<3> PoseFilterParams(const FilterConfig& filter, const NoiseModelConfig& truth,
+                                 const Eigen::Vector3d& initial);
+std::vector<ModelFault<2>> VelocityFaults(const std::vector<FaultConfig>& faults);
+std::vector<ModelFault<3>> PoseFaults(const std::vector<FaultConfig>& faults);
 
 /// The velocity filter of `filter` (null for type none): W, N from the filter's process_cov /
 /// meas_cov or else from `truth`, P0 = initial_cov_scale W, the robot's Gamma, the velocity

@@ -145,6 +145,22 @@ class Filter {
   /// ASIF/AESIF: the last Update used the fixed boundary. Always false for the others.
   bool switched() const { return switched_; }
 
+  /// Everything a filter changes while it runs (the rest is fixed at construction), so a
+  /// caller can keep a copy and put it back: a reset, or a step it refuses after the fact.
+  struct Snapshot {
+    Vector x = Vector::Zero();
+    Matrix P = Matrix::Zero();
+    Matrix K = Matrix::Zero();
+    bool switched = false;
+  };
+  Snapshot Save() const { return {x_, P_, K_, switched_}; }
+  void Restore(const Snapshot& s) {
+    x_ = s.x;
+    P_ = s.P;
+    K_ = s.K;
+    switched_ = s.switched;
+  }
+
  protected:
   Vector x_ = Vector::Zero();
   Matrix P_ = Matrix::Identity();

@@ -4,6 +4,7 @@
 
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
+#include "biotrack/estimation/estimator.h"
 #include "biotrack/io/csv.h"
 
 namespace biotrack {
@@ -47,6 +48,32 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
 
 Disturbance BuildDisturbance(const SimConfig& c) {
   return Disturbance(c.disturbance, c.robot, DeriveSeed(c.seed, 0xd157));
+}
+
+runtime::ControllerParams ControllerParamsFromConfig(const SimConfig& c,
+                                                     std::shared_ptr<const Reference> reference) {
+  runtime::ControllerParams p;
+  p.robot = c.robot;
+  p.structure = StructureFromConfig(c.controller);
+  p.gains = GainsFromConfig(c.controller);
+  p.sample_time = c.simulation.sample_time;
+  p.backward_difference = c.simulation.reference_derivative ==
+                          SimulationConfig::ReferenceDerivative::kBackwardDifference;
+  if (c.estimation.enabled) {
+    const InitialStateConfig& s = c.initial_state;
+    const FilterConfig& vf = c.estimation.velocity_filter;
+    const FilterConfig& pf = c.estimation.pose_filter;
+    p.velocity_filter = {FilterKindOf(vf),
+                         VelocityFilterParams(vf, c.noise.velocity, Eigen::Vector2d(s.v, s.omega))};
+    p.pose_filter = {FilterKindOf(pf),
+                     PoseFilterParams(pf, c.noise.pose, Eigen::Vector3d(s.x, s.y, s.theta))};
+  }
+  p.reference = std::move(reference);
+  return p;
+}
+
+runtime::FilterFaults FilterFaultsFromConfig(const SimConfig& c) {
+  return {VelocityFaults(c.faults), PoseFaults(c.faults)};
 }
 
 }  // namespace biotrack

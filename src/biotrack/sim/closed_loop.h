@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "biotrack/control/laws.h"
+#include "biotrack/control/stages.h"
 #include "biotrack/model/robot.h"
 #include "biotrack/reference/reference.h"
 #include "biotrack/sim/disturbance.h"
@@ -26,50 +27,26 @@ struct LoopModel {
   const Disturbance* disturbance = nullptr;
 };
 
-/// Every intermediate signal at one time.
+/// Every intermediate signal at one time, and the disturbance acting then.
 template <typename T>
-struct LoopSignals {
-  DesiredMotion desired;
-  ControllerSpeed speed;
-  TrackingErrors<T> e, e_dot;
-  KinematicOutput<T> kin;
-  T e4{}, e5{};
-  DynamicOutput<T> dyn;
-  WheelTorques<T> tau;
+struct LoopSignals : ControlSignals<T> {
   std::array<double, 2> disturbance{0.0, 0.0};
 };
 
-/// The kinematic half of the controller: reference, errors, v_r, omega_r and their analytic
-/// rates, from what the controller sees (pose and velocities; the velocities enter e-dot).
+/// The kinematic half of the controller on the reference at t (control/stages.h).
 template <typename T>
 void EvaluateKinematicStage(const LoopModel& m, const ControllerGains<T>& g, double t, const T& x,
                             const T& y, const T& theta, const T& v_seen, const T& omega_seen,
                             const T& s1, const T& s2, LoopSignals<T>* s) {
   s->desired = ComputeDesiredMotion(m.reference->Evaluate(t));
-  s->speed = RampedSpeed(s->desired, t, m.structure.ramp_time_constant);
-  s->e = ComputeTrackingErrors(s->desired, x, y, theta);
-  s->e_dot = TrackingErrorRates(s->desired, s->e, v_seen, omega_seen);
-  KinematicInput<T> ki;
-  ki.e = s->e;
-  ki.e_dot = s->e_dot;
-  ki.speed = s->speed;
-  ki.omega_d = s->desired.omega;
-  ki.omega_d_dot = s->desired.omega_dot;
-  ki.s1 = s1;
-  ki.s2 = s2;
-  s->kin = EvaluateKinematicLaw(m.structure, g.kinematic, ki);
+  ComputeKinematicStage(m.structure, g.kinematic, t, x, y, theta, v_seen, omega_seen, s1, s2, s);
 }
 
-/// The dynamic half: e4, e5, the torque law and the saturated wheel torques. Uses
-/// s->kin.v_r_dot / omega_r_dot, which the sampled loop may replace by backward differences.
+/// The dynamic half (control/stages.h).
 template <typename T>
 void EvaluateDynamicStage(const LoopModel& m, const ControllerGains<T>& g, const T& v_seen,
                           const T& omega_seen, const T& s4, const T& s5, LoopSignals<T>* s) {
-  s->e4 = s->kin.v_r - v_seen;
-  s->e5 = s->kin.omega_r - omega_seen;
-  DynamicInput<T> di{s->e4, s->e5, s->kin.v_r_dot, s->kin.omega_r_dot, s4, s5};
-  s->dyn = EvaluateDynamicLaw(m.structure, g.dynamic, di);
-  s->tau = SaturateTorques(m.robot, AllocateTorques(m.robot, s->dyn.a_v, s->dyn.a_omega));
+  ComputeDynamicStage(m.robot, m.structure, g.dynamic, v_seen, omega_seen, s4, s5, s);
 }
 
 /// Right-hand side of the continuous loop; fills `s` with every signal at (t, state).

@@ -7,7 +7,6 @@
 
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
-#include "biotrack/estimation/estimator.h"
 #include "biotrack/sim/build.h"
 #include "biotrack/sim/closed_loop.h"
 #include "biotrack/sim/ode_solver.h"
@@ -57,7 +56,7 @@ int PlantRhs(double t, const double* y, double* ydot, void* user) {
 }
 
 void FillRow(double t, const double* x, double s1, double s2, double s4, double s5,
-             const LoopSignals<double>& s, OutputRow* r) {
+             const ControlSignals<double>& s, OutputRow* r) {
   OutputRow& row = *r;
   row.fill(0.0);
   row[kColT] = t;
@@ -244,12 +243,12 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
 }
 
 void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, SimulationResult* res) {
-  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const std::shared_ptr<const Reference> reference = BuildReference(c.reference, c.base_dir);
   const Disturbance disturbance = BuildDisturbance(c);
-  const LoopModel model{c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
-  const ControllerGains<double> gains = GainsFromConfig(c.controller);
+  // The controller is the deployed one (runtime/controller.h); faults reach only its filters.
+  const runtime::FilterFaults faults = FilterFaultsFromConfig(c);
+  runtime::Controller controller(ControllerParamsFromConfig(c, reference), &faults);
   const SimulationConfig& sc = c.simulation;
-  const double dt = sc.sample_time;
   plant.robot = &c.robot;
   plant.disturbance = &disturbance;
   OdeSolver::Options o;
@@ -263,14 +262,9 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
   const bool estimating = c.estimation.enabled;
   const bool exact_plant = sc.plant_integrator == SimulationConfig::PlantIntegrator::kExact;
   long quadrature_pieces = 0;
-  const bool bb = model.structure.kinematic == KinematicLawType::kBioinspired;
-  const bool bsmc = model.structure.dynamic == DynamicLawType::kBioinspiredSmc;
-  const bool backward =
-      sc.reference_derivative == SimulationConfig::ReferenceDerivative::kBackwardDifference;
   SplitMix64 rng(DeriveSeed(c.seed, 0x5a3e));
   GaussianSource<2> w_vel, n_vel;
   GaussianSource<3> w_pose, n_pose;
-  std::unique_ptr<StateEstimator> estimator;
   double y[kPlantStates] = {c.initial_state.x, c.initial_state.y, c.initial_state.theta,
                             c.initial_state.v, c.initial_state.omega};
   if (estimating) {
@@ -278,14 +272,8 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     n_vel.Init(c.noise.velocity.meas_cov);
     w_pose.Init(c.noise.pose.process_cov);
     n_pose.Init(c.noise.pose.meas_cov);
-    estimator = MakeStateEstimator(
-        c, StateVector{c.initial_state.v, c.initial_state.omega, c.initial_state.x,
-                       c.initial_state.y, c.initial_state.theta});
   }
-  double s1 = 0, s2 = 0, s4 = 0, s5 = 0;
-  double vr_prev = 0, wr_prev = 0;
-  WheelTorques<double> tau_prev{0.0, 0.0};
-  LoopSignals<double> sig;
+  WheelTorques<double> tau{0.0, 0.0};
   MetricsAccumulator metrics;
   double sq[5] = {0, 0, 0, 0, 0};
   const long n = OutputCount(sc);
@@ -294,56 +282,54 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
 
   for (long k = 0; k <= n; ++k) {
     const double t = OutputTime(sc, k, n);
-    StateVector seen{y[3], y[4], y[0], y[1], y[2]};
-    StateVector z = seen;
+    // What the controller is given: the true state, or with estimation a noisy measurement.
+    runtime::Measurement z{{y[0], y[1], y[2]}, {y[3], y[4]}};
     if (estimating) {
       const Eigen::Vector2d nv = n_vel.Draw(&rng);
       const Eigen::Vector3d np = n_pose.Draw(&rng);
-      z = {y[3] + nv[0], y[4] + nv[1], y[0] + np[0], y[1] + np[1], y[2] + np[2]};
-      EstimatorStatus status;
-      seen = estimator->Update(t, z, tau_prev, &status);
-      res->velocity_switches += status.velocity_switched;
-      res->pose_switches += status.pose_switched;
-      const double err[5] = {seen.v - y[3], seen.omega - y[4], seen.x - y[0], seen.y - y[1],
-                             WrapAngle(seen.theta - y[2])};
+      z = {{y[0] + np[0], y[1] + np[1], y[2] + np[2]}, {y[3] + nv[0], y[4] + nv[1]}};
+    }
+    const runtime::Status status = controller.Step(t, z, &tau);
+    const runtime::Measurement seen = controller.estimate();
+    if (estimating && status == runtime::Status::kOk) {
+      res->velocity_switches += controller.velocity_switched();
+      res->pose_switches += controller.pose_switched();
+      const double err[5] = {seen.velocity.v - y[3], seen.velocity.omega - y[4], seen.pose.x - y[0],
+                             seen.pose.y - y[1], WrapAngle(seen.pose.theta - y[2])};
       for (int i = 0; i < 5; ++i) sq[i] += err[i] * err[i];
     }
-    EvaluateKinematicStage(model, gains, t, seen.x, seen.y, seen.theta, seen.v, seen.omega, s1, s2,
-                           &sig);
-    if (backward) {
-      sig.kin.v_r_dot = k == 0 ? 0.0 : (sig.kin.v_r - vr_prev) / dt;
-      sig.kin.omega_r_dot = k == 0 ? 0.0 : (sig.kin.omega_r - wr_prev) / dt;
-    }
-    EvaluateDynamicStage(model, gains, seen.v, seen.omega, s4, s5, &sig);
     OutputRow row;
-    FillRow(t, y, s1, s2, s4, s5, sig, &row);
+    FillRow(t, y, controller.s1(), controller.s2(), controller.s4(), controller.s5(),
+            controller.signals(), &row);
+    row[kColTauL] = tau.left;  // the torque applied (held if the controller refused)
+    row[kColTauR] = tau.right;
     if (estimating) {
-      row[kColVHat] = seen.v;
-      row[kColOmegaHat] = seen.omega;
-      row[kColXHat] = seen.x;
-      row[kColYHat] = seen.y;
-      row[kColThetaHat] = seen.theta;
-      row[kColVMeas] = z.v;
-      row[kColOmegaMeas] = z.omega;
-      row[kColXMeas] = z.x;
-      row[kColYMeas] = z.y;
-      row[kColThetaMeas] = z.theta;
+      row[kColVHat] = seen.velocity.v;
+      row[kColOmegaHat] = seen.velocity.omega;
+      row[kColXHat] = seen.pose.x;
+      row[kColYHat] = seen.pose.y;
+      row[kColThetaHat] = seen.pose.theta;
+      row[kColVMeas] = z.velocity.v;
+      row[kColOmegaMeas] = z.velocity.omega;
+      row[kColXMeas] = z.pose.x;
+      row[kColYMeas] = z.pose.y;
+      row[kColThetaMeas] = z.pose.theta;
     }
     metrics.Add(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
-    if (Diverged(y, kPlantStates, sc.divergence_threshold) || Diverged(&sig.tau.left, 1, kInf) ||
-        Diverged(&sig.tau.right, 1, kInf)) {
+    if (Diverged(y, kPlantStates, sc.divergence_threshold) || status != runtime::Status::kOk) {
       res->status = "diverged";
       res->message = "at t = " + std::to_string(t) + " s a state exceeded " +
                      std::to_string(sc.divergence_threshold) +
-                     " (simulation.divergence_threshold) or a torque became non-finite";
+                     " (simulation.divergence_threshold) or the controller refused: " +
+                     runtime::StatusText(status);
       break;
     }
     if (k == n) break;
 
     // Hold the torque over [t, t + dt] and integrate the plant.
-    plant.held = TorqueToAccel(c.robot, sig.tau);
+    plant.held = TorqueToAccel(c.robot, tau);
     const double t_next = OutputTime(sc, k + 1, n);
     OdeSolver::Status st = OdeSolver::Status::kOk;
     if (exact_plant) {
@@ -368,16 +354,6 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
       break;
     }
-    // Neurons: the exact update with their input held over the sample (spec 3.1).
-    if (bb) {
-      const double u2 = model.structure.neuron2_input == Neuron2Input::kE3 ? sig.e.e3 : sig.e.e2;
-      s1 = ShuntingHoldUpdate(gains.kinematic.neuron1, s1, sig.e.e1, dt);
-      s2 = ShuntingHoldUpdate(gains.kinematic.neuron2, s2, u2, dt);
-    }
-    if (bsmc) {
-      s4 = ShuntingHoldUpdate(gains.dynamic.neuron4, s4, sig.e4, dt);
-      s5 = ShuntingHoldUpdate(gains.dynamic.neuron5, s5, sig.e5, dt);
-    }
     if (estimating) {  // process noise, once per sample (spec 5.8)
       const Eigen::Vector2d wv = w_vel.Draw(&rng);
       const Eigen::Vector3d wp = w_pose.Draw(&rng);
@@ -387,9 +363,6 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       y[1] += wp[1];
       y[2] += wp[2];
     }
-    vr_prev = sig.kin.v_r;
-    wr_prev = sig.kin.omega_r;
-    tau_prev = sig.tau;
   }
   res->solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   // With the exact plant, "steps" counts quadrature sub-intervals and "rhs_evaluations" the

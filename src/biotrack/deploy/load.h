@@ -1,0 +1,20 @@
+#pragma once
+// A deployment file as the runtime controller's parameters: read (any of the three formats),
+// applied and validated exactly as `biotrack export --check` does, so a file the command
+// accepts builds a controller and a file it refuses fails with the same message.
+
+#include <string>
+
+#include "biotrack/deploy/export.h"
+#include "biotrack/runtime/controller.h"
+
+namespace biotrack {
+
+/// The controller a deployment describes. The reference is the file's `reference` block
+/// (none: StepDesired only); the filters start from its `initial_state`. InputError if bad.
+runtime::ControllerParams ControllerParamsFromDeployment(const DeploymentFile& deployment);
+
+/// ReadDeploymentFile + ControllerParamsFromDeployment.
+runtime::ControllerParams LoadControllerParams(const std::string& path);
+
+}  // namespace biotrack

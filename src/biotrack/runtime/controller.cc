@@ -1,0 +1,413 @@
+#include "biotrack/runtime/controller.h"
+
+#include <cmath>
+
+#include "biotrack/control/shunting.h"
+#include "biotrack/core/error.h"
+
+namespace biotrack::runtime {
+
+namespace {
+
+bool Finite(double a) { return std::isfinite(a); }
+bool Finite(const Pose& p) { return Finite(p.x) && Finite(p.y) && Finite(p.theta); }
+bool Finite(const Velocity& q) { return Finite(q.v) && Finite(q.omega); }
+bool Finite(const DesiredMotion& d) {
+  return Finite(d.x) && Finite(d.y) && Finite(d.theta) && Finite(d.v) && Finite(d.omega) &&
+         Finite(d.v_dot) && Finite(d.omega_dot);
+}
+bool Finite(const VelocityCommand& c) {
+  return Finite(c.v_r) && Finite(c.omega_r) && Finite(c.v_r_dot) && Finite(c.omega_r_dot);
+}
+
+Status CheckTime(bool started, double t_prev, double t) {
+  if (!Finite(t)) return Status::kNonFiniteTime;
+  if (started && !(t > t_prev)) return Status::kTimeNotAdvancing;
+  return Status::kOk;
+}
+
+// How a call advances from the last one (file comment of controller.h, "Missed samples"): the
+// hold length of the neurons and backward differences, and how many filter predictions.
+struct Elapsed {
+  double hold = 0;
+  int periods = 1;
+};
+Elapsed ElapsedSince(double t_prev, double t, double dt) {
+  const double h = t - t_prev;
+  if (!(h > 1.5 * dt)) return {dt, 1};
+  const double n = std::round(h / dt);
+  return {h, n >= kMaxCatchUpPeriods ? kMaxCatchUpPeriods : static_cast<int>(n)};
+}
+
+std::string Number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+template <int N>
+std::string CheckFilter(const FilterSpec<N>& f, const char* key) {
+  if (f.kind == FilterKind::kNone) return "";
+  const std::string k(key);
+  const FilterParams<N>& p = f.params;
+  if (!p.process_cov.allFinite() || !p.meas_cov.allFinite() || !p.initial_cov.allFinite() ||
+      !p.initial_state.allFinite())
+    return k + ": every covariance and the initial state must be finite";
+  Eigen::Matrix<double, N, N> L;
+  if (!SmallCholesky<N>(p.meas_cov, &L)) return k + ".meas_cov: must be positive definite";
+  for (int i = 0; i < N; ++i)
+    if (!(p.fixed_boundary[i] > 0))
+      return k + ".fixed_boundary[" + std::to_string(i) + "] = " + Number(p.fixed_boundary[i]) +
+             ": must be > 0";
+  return FilterParamsProblem<N>(f.kind, p, k);
+}
+
+}  // namespace
+
+const char* StatusText(Status s) {
+  switch (s) {
+    case Status::kOk:
+      return "ok";
+    case Status::kNonFiniteTime:
+      return "refused: the time is not finite";
+    case Status::kTimeNotAdvancing:
+      return "refused: the time does not advance past the last accepted call";
+    case Status::kNonFiniteMeasurement:
+      return "refused: a measurement is not finite";
+    case Status::kNonFiniteDesired:
+      return "refused: a desired-motion value is not finite";
+    case Status::kNoReference:
+      return "refused: the deployment carries no reference; call step_desired with the desired "
+             "motion";
+    case Status::kNonFiniteResult:
+      return "refused: the torque would not be finite; state rolled back";
+  }
+  return "unknown status";
+}
+
+std::string ControllerParams::Validate() const {
+  auto positive = [](const char* key, double x) -> std::string {
+    if (std::isfinite(x) && x > 0) return "";
+    return std::string(key) + " = " + Number(x) + ": must be a finite number > 0";
+  };
+  std::string m;
+  for (const auto& [key, x] :
+       {std::pair{"robot.mass", robot.mass}, std::pair{"robot.inertia", robot.inertia},
+        std::pair{"robot.half_track", robot.half_track},
+        std::pair{"robot.wheel_radius", robot.wheel_radius}, std::pair{"sample_time", sample_time},
+        std::pair{"controller.kinematic.k1", gains.kinematic.k1},
+        std::pair{"controller.kinematic.k2", gains.kinematic.k2},
+        std::pair{"controller.kinematic.k3", gains.kinematic.k3}})
+    if (!(m = positive(key, x)).empty()) return m;
+  if (!(robot.torque_limit > 0))
+    return "robot.torque_limit = " + Number(robot.torque_limit) + ": must be > 0 (inf = none)";
+  if (!(structure.ramp_time_constant >= 0) || !std::isfinite(structure.ramp_time_constant))
+    return "controller.kinematic.ramp_time_constant = " + Number(structure.ramp_time_constant) +
+           ": must be a finite number >= 0";
+  auto neuron = [&](const char* key, const NeuronGains<double>& n) -> std::string {
+    const std::string k(key);
+    for (const auto& [leaf, x] : {std::pair{".A", n.A}, std::pair{".B", n.B}, std::pair{".D", n.D}})
+      if (!(m = positive((k + leaf).c_str(), x)).empty()) return m;
+    return "";
+  };
+  if (structure.kinematic == KinematicLawType::kBioinspired) {
+    if (!(m = neuron("controller.kinematic.neuron1", gains.kinematic.neuron1)).empty()) return m;
+    if (!(m = neuron("controller.kinematic.neuron2", gains.kinematic.neuron2)).empty()) return m;
+  }
+  const DynamicGains<double>& d = gains.dynamic;
+  if (structure.dynamic == DynamicLawType::kBioinspiredSmc) {
+    if (!(m = positive("controller.dynamic.k4", d.k4)).empty()) return m;
+    if (!(m = positive("controller.dynamic.k5", d.k5)).empty()) return m;
+    if (!(m = neuron("controller.dynamic.neuron4", d.neuron4)).empty()) return m;
+    if (!(m = neuron("controller.dynamic.neuron5", d.neuron5)).empty()) return m;
+  } else {
+    for (const auto& [key, x] :
+         {std::pair{"controller.dynamic.C4", d.C4}, std::pair{"controller.dynamic.C5", d.C5},
+          std::pair{"controller.dynamic.phi4", d.phi4},
+          std::pair{"controller.dynamic.phi5", d.phi5}})
+      if (!(m = positive(key, x)).empty()) return m;
+  }
+  if (!(m = CheckFilter(velocity_filter, "estimation.velocity_filter")).empty()) return m;
+  return CheckFilter(pose_filter, "estimation.pose_filter");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinematic stage
+
+KinematicStage::KinematicStage(const ControllerParams& params, const FilterFaults* faults)
+    : p_(params) {
+  const std::string problem = p_.Validate();
+  if (!problem.empty()) throw InputError(problem);
+  filter_ =
+      MakeFilter(p_.pose_filter.kind,
+                 PoseModel(p_.sample_time, faults ? faults->pose : std::vector<ModelFault<3>>{}),
+                 p_.pose_filter.params, "estimation.pose_filter");
+  if (filter_) initial_ = filter_->Save();
+}
+
+void KinematicStage::Reset() {
+  st_ = State{};
+  sig_ = ControlSignals<double>{};
+  pose_hat_ = Pose{};
+  used_s1_ = used_s2_ = 0;
+  if (filter_) filter_->Restore(initial_);
+}
+
+Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocity) const {
+  const Status s = CheckTime(st_.started, st_.t_prev, t);
+  if (s != Status::kOk) return s;
+  if (!Finite(pose) || !Finite(velocity)) return Status::kNonFiniteMeasurement;
+  return Status::kOk;
+}
+
+Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity,
+                            const DesiredMotion& desired, VelocityCommand* command) {
+  const Status s = Check(t, pose, velocity);
+  if (s != Status::kOk) return s;
+  if (!Finite(desired)) return Status::kNonFiniteDesired;
+  const State saved = st_;
+  const ControlSignals<double> saved_sig = sig_;
+  const Pose saved_hat = pose_hat_;
+  const double s1 = used_s1_, s2 = used_s2_;
+  typename Filter<3>::Snapshot snap;
+  if (filter_) snap = filter_->Save();
+  sig_.desired = desired;
+  VelocityCommand out;
+  Advance(t, pose, velocity, &out);
+  if (!Finite(out)) {
+    st_ = saved;
+    sig_ = saved_sig;
+    pose_hat_ = saved_hat;
+    used_s1_ = s1;
+    used_s2_ = s2;
+    if (filter_) filter_->Restore(snap);
+    return Status::kNonFiniteResult;
+  }
+  *command = out;
+  return Status::kOk;
+}
+
+Status KinematicStage::StepReference(double t, const Pose& pose, const Velocity& velocity,
+                                     VelocityCommand* command) {
+  if (!p_.reference) return Status::kNoReference;
+  const Status s = Check(t, pose, velocity);
+  if (s != Status::kOk) return s;
+  const double t_rel = st_.started ? t - st_.t0 : 0.0;
+  return Step(t, pose, velocity, ComputeDesiredMotion(p_.reference->Evaluate(t_rel)), command);
+}
+
+// Expects sig_.desired set and the inputs checked.
+void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocity,
+                             VelocityCommand* command) {
+  const double dt = p_.sample_time;
+  const bool bb = p_.structure.kinematic == KinematicLawType::kBioinspired;
+  const bool first = !st_.started;
+  Elapsed el;
+  if (first) {
+    st_.started = true;
+    st_.t0 = t;
+  } else {
+    el = ElapsedSince(st_.t_prev, t, dt);
+    if (bb) {
+      st_.s1 = ShuntingHoldUpdate(p_.gains.kinematic.neuron1, st_.s1, st_.u1, el.hold);
+      st_.s2 = ShuntingHoldUpdate(p_.gains.kinematic.neuron2, st_.s2, st_.u2, el.hold);
+    }
+  }
+  const double t_rel = t - st_.t0;
+  Eigen::Vector3d p(pose.x, pose.y, pose.theta);
+  if (filter_) {
+    const Eigen::Vector2d u(st_.velocity_prev.v, st_.velocity_prev.omega);
+    for (int i = el.periods - 1; i >= 0; --i) filter_->Predict(u, t_rel - i * dt);
+    filter_->Update(p);
+    p = filter_->state();
+  }
+  pose_hat_ = {p[0], p[1], p[2]};
+  ComputeKinematicStage(p_.structure, p_.gains.kinematic, t_rel, p[0], p[1], p[2], velocity.v,
+                        velocity.omega, st_.s1, st_.s2, &sig_);
+  if (p_.backward_difference) {
+    sig_.kin.v_r_dot = first ? 0.0 : (sig_.kin.v_r - st_.vr_prev) / el.hold;
+    sig_.kin.omega_r_dot = first ? 0.0 : (sig_.kin.omega_r - st_.wr_prev) / el.hold;
+  }
+  st_.vr_prev = sig_.kin.v_r;
+  st_.wr_prev = sig_.kin.omega_r;
+  used_s1_ = st_.s1;
+  used_s2_ = st_.s2;
+  st_.u1 = sig_.e.e1;
+  st_.u2 = p_.structure.neuron2_input == Neuron2Input::kE3 ? sig_.e.e3 : sig_.e.e2;
+  st_.t_prev = t;
+  st_.velocity_prev = velocity;
+  *command = {sig_.kin.v_r, sig_.kin.omega_r, sig_.kin.v_r_dot, sig_.kin.omega_r_dot};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dynamic stage
+
+DynamicStage::DynamicStage(const ControllerParams& params, const FilterFaults* faults)
+    : p_(params) {
+  const std::string problem = p_.Validate();
+  if (!problem.empty()) throw InputError(problem);
+  filter_ = MakeFilter(p_.velocity_filter.kind,
+                       VelocityModel(p_.robot, p_.sample_time,
+                                     faults ? faults->velocity : std::vector<ModelFault<2>>{}),
+                       p_.velocity_filter.params, "estimation.velocity_filter");
+  if (filter_) initial_ = filter_->Save();
+}
+
+void DynamicStage::Reset() {
+  st_ = State{};
+  sig_ = ControlSignals<double>{};
+  q_hat_ = Velocity{};
+  used_s4_ = used_s5_ = 0;
+  if (filter_) filter_->Restore(initial_);
+}
+
+Status DynamicStage::Check(double t, const Velocity& velocity) const {
+  const Status s = CheckTime(st_.started, st_.t_prev, t);
+  if (s != Status::kOk) return s;
+  if (!Finite(velocity)) return Status::kNonFiniteMeasurement;
+  return Status::kOk;
+}
+
+void DynamicStage::Estimate(double t, const Velocity& velocity) {
+  const double dt = p_.sample_time;
+  Elapsed el;
+  if (!st_.started) {
+    st_.started = true;
+    st_.t0 = t;
+  } else {
+    el = ElapsedSince(st_.t_prev, t, dt);
+    if (p_.structure.dynamic == DynamicLawType::kBioinspiredSmc) {
+      st_.s4 = ShuntingHoldUpdate(p_.gains.dynamic.neuron4, st_.s4, st_.u4, el.hold);
+      st_.s5 = ShuntingHoldUpdate(p_.gains.dynamic.neuron5, st_.s5, st_.u5, el.hold);
+    }
+  }
+  const double t_rel = t - st_.t0;
+  Eigen::Vector2d q(velocity.v, velocity.omega);
+  if (filter_) {
+    const Eigen::Vector2d u(st_.tau_prev.left, st_.tau_prev.right);
+    for (int i = el.periods - 1; i >= 0; --i) filter_->Predict(u, t_rel - i * dt);
+    filter_->Update(q);
+    q = filter_->state();
+  }
+  q_hat_ = {q[0], q[1]};
+  st_.t_prev = t;
+}
+
+void DynamicStage::Command(const VelocityCommand& c, ControlSignals<double>* sig) {
+  sig->kin.v_r = c.v_r;
+  sig->kin.omega_r = c.omega_r;
+  sig->kin.v_r_dot = c.v_r_dot;
+  sig->kin.omega_r_dot = c.omega_r_dot;
+  ComputeDynamicStage(p_.robot, p_.structure, p_.gains.dynamic, q_hat_.v, q_hat_.omega, st_.s4,
+                      st_.s5, sig);
+  used_s4_ = st_.s4;
+  used_s5_ = st_.s5;
+  st_.u4 = sig->e4;
+  st_.u5 = sig->e5;
+  st_.tau_prev = sig->tau;
+  sig_ = *sig;
+}
+
+Status DynamicStage::Step(double t, const VelocityCommand& command, const Velocity& velocity,
+                          WheelTorques<double>* torque) {
+  Status s = Check(t, velocity);
+  if (s == Status::kOk && !Finite(command)) s = Status::kNonFiniteDesired;
+  if (s != Status::kOk) {
+    *torque = st_.tau_prev;
+    return s;
+  }
+  const State saved = st_;
+  const ControlSignals<double> saved_sig = sig_;
+  const Velocity saved_hat = q_hat_;
+  const double s4 = used_s4_, s5 = used_s5_;
+  typename Filter<2>::Snapshot snap;
+  if (filter_) snap = filter_->Save();
+  Estimate(t, velocity);
+  ControlSignals<double> sig = sig_;
+  Command(command, &sig);
+  if (!Finite(sig.tau.left) || !Finite(sig.tau.right)) {
+    st_ = saved;
+    sig_ = saved_sig;
+    q_hat_ = saved_hat;
+    used_s4_ = s4;
+    used_s5_ = s5;
+    if (filter_) filter_->Restore(snap);
+    *torque = st_.tau_prev;
+    return Status::kNonFiniteResult;
+  }
+  *torque = sig.tau;
+  return Status::kOk;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Both stages
+
+Controller::Controller(const ControllerParams& params, const FilterFaults* faults)
+    : kin_(params, faults), dyn_(params, faults) {}
+
+void Controller::Reset() {
+  kin_.Reset();
+  dyn_.Reset();
+  sig_ = ControlSignals<double>{};
+}
+
+Status Controller::Step(double t, const Measurement& z, WheelTorques<double>* torque) {
+  return Run(t, z, nullptr, torque);
+}
+
+Status Controller::StepDesired(double t, const Measurement& z, const DesiredMotion& desired,
+                               WheelTorques<double>* torque) {
+  return Run(t, z, &desired, torque);
+}
+
+Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desired,
+                       WheelTorques<double>* torque) {
+  // Every check before anything changes: a refused call leaves the state as it was.
+  Status s = kin_.Check(t, z.pose, z.velocity);
+  if (s == Status::kOk) s = dyn_.Check(t, z.velocity);
+  if (s == Status::kOk && desired && !Finite(*desired)) s = Status::kNonFiniteDesired;
+  if (s == Status::kOk && !desired && !kin_.p_.reference) s = Status::kNoReference;
+  if (s != Status::kOk) {
+    *torque = dyn_.st_.tau_prev;
+    return s;
+  }
+  const KinematicStage::State kin_saved = kin_.st_;
+  const DynamicStage::State dyn_saved = dyn_.st_;
+  const ControlSignals<double> sig_saved = sig_, kin_sig = kin_.sig_, dyn_sig = dyn_.sig_;
+  const Pose pose_saved = kin_.pose_hat_;
+  const Velocity q_saved = dyn_.q_hat_;
+  const double s1 = kin_.used_s1_, s2 = kin_.used_s2_, s4 = dyn_.used_s4_, s5 = dyn_.used_s5_;
+  typename Filter<3>::Snapshot pose_snap;
+  typename Filter<2>::Snapshot vel_snap;
+  if (kin_.filter_) pose_snap = kin_.filter_->Save();
+  if (dyn_.filter_) vel_snap = dyn_.filter_->Save();
+
+  const double t_rel = kin_.st_.started ? t - kin_.st_.t0 : 0.0;
+  kin_.sig_.desired = desired ? *desired : ComputeDesiredMotion(kin_.p_.reference->Evaluate(t_rel));
+  dyn_.Estimate(t, z.velocity);
+  VelocityCommand command;
+  kin_.Advance(t, z.pose, dyn_.q_hat_, &command);
+  sig_ = kin_.sig_;
+  dyn_.Command(command, &sig_);
+  if (!Finite(sig_.tau.left) || !Finite(sig_.tau.right)) {
+    kin_.st_ = kin_saved;
+    dyn_.st_ = dyn_saved;
+    sig_ = sig_saved;
+    kin_.sig_ = kin_sig;
+    dyn_.sig_ = dyn_sig;
+    kin_.pose_hat_ = pose_saved;
+    dyn_.q_hat_ = q_saved;
+    kin_.used_s1_ = s1;
+    kin_.used_s2_ = s2;
+    dyn_.used_s4_ = s4;
+    dyn_.used_s5_ = s5;
+    if (kin_.filter_) kin_.filter_->Restore(pose_snap);
+    if (dyn_.filter_) dyn_.filter_->Restore(vel_snap);
+    *torque = dyn_.st_.tau_prev;
+    return Status::kNonFiniteResult;
+  }
+  *torque = sig_.tau;
+  return Status::kOk;
+}
+
+}  // namespace biotrack::runtime

@@ -1,0 +1,228 @@
+#pragma once
+// The per-sample controller that ships: the code a robot runs is the code `biotrack simulate`
+// runs in sampled mode (the simulator drives its controller through this class).
+//
+// One call per control period, at time t with what the robot sensed:
+//   1. velocity filter (KF / SIF / ASIF, or none): predict with the torque held since the last
+//      call, update with the measured (v, omega)                        -> (v_hat, omega_hat)
+//   2. pose filter (EKF / UKF / ESIF / AESIF, or none): predict with the previous call's
+//      (v_hat, omega_hat), update with the measured (x, y, theta)       -> pose estimate
+//   3. kinematic stage (control/stages.h): desired motion (the reference at t, or given by a
+//      planner), errors e1..e3, CB or BB                                -> v_r, omega_r, rates
+//   4. dynamic stage: e4, e5, SMC or BSMC, allocation, saturation       -> wheel torques
+// Neurons (s1, s2 of BB; s4, s5 of BSMC) advance by the exact hold update between calls: over
+// one period their inputs were those of the last call (control/shunting.h). With
+// backward_difference the rates of v_r, omega_r are (v_r - v_r,prev) / period (zero on the
+// first call) instead of the analytic ones.
+//
+// Time: t is any clock in seconds; the controller's own time is t - t_first (the first call
+// after construction or Reset), which drives the reference, the speed ramp and nothing else.
+// A simulation starts at t = 0, so its times are the controller's.
+//
+// Missed samples: a call more than 1.5 periods after the last one advances the neurons by the
+// time that actually elapsed (the exact hold is exact for any length, the torque having been
+// held that long) and predicts the filters over round(elapsed / period) periods, at most
+// kMaxCatchUpPeriods; backward differences divide by the elapsed time.
+//
+// Real time: everything is allocated and validated at construction; Step, StepDesired and the
+// stages allocate nothing, throw nothing, take no lock and do bounded work. Bad input is
+// refused with a status and changes nothing: a non-finite measurement, desired motion or time,
+// a time that does not advance, Step without a reference. A refused call leaves the torque at
+// the previous command (zero before the first); a call whose result would not be finite (a
+// broken sensor at the edge of double range) is refused after the fact and rolled back.
+//
+// The two stages can run apart, as a ROS 2 robot runs them: the kinematic stage in a Nav2
+// controller plugin (pose, velocity -> a Twist of v_r, omega_r) and the dynamic stage in a
+// ros2_control effort controller (v_r, omega_r, their rates, measured velocity -> torques).
+
+#include <memory>
+#include <string>
+
+#include "biotrack/control/stages.h"
+#include "biotrack/estimation/filter_factory.h"
+#include "biotrack/estimation/process_model.h"
+#include "biotrack/model/robot.h"
+#include "biotrack/reference/reference.h"
+
+namespace biotrack::runtime {
+
+/// Status of a call; 0 is success. The C ABI returns these numbers.
+enum class Status : int {
+  kOk = 0,
+  kNonFiniteTime = 1,
+  kTimeNotAdvancing = 2,
+  kNonFiniteMeasurement = 3,
+  kNonFiniteDesired = 4,
+  kNoReference = 5,
+  kNonFiniteResult = 6,
+};
+/// A short English description of a status, for logs.
+const char* StatusText(Status s);
+
+inline constexpr int kMaxCatchUpPeriods = 10;
+
+/// One filter: its kind and what it assumes (initial state, P0, W, N, delta_fix, UKF weights).
+template <int N>
+struct FilterSpec {
+  FilterKind kind = FilterKind::kNone;
+  FilterParams<N> params;
+};
+
+/// Everything the controller needs, plain values. Validate() before constructing.
+struct ControllerParams {
+  RobotParams robot;  ///< the controller's model of the robot (allocation, velocity filter)
+  ControllerStructure structure;
+  ControllerGains<double> gains;
+  double sample_time = 0.01;  ///< control period [s]
+  bool backward_difference = false;
+  FilterSpec<2> velocity_filter;               ///< state (v, omega)
+  FilterSpec<3> pose_filter;                   ///< state (x, y, theta)
+  std::shared_ptr<const Reference> reference;  ///< null: Step refuses, StepDesired serves
+
+  /// Empty when valid; otherwise a message naming the field, the value and the rule.
+  std::string Validate() const;
+};
+
+/// Simulation only: model faults of the filters' process models (never of the plant).
+struct FilterFaults {
+  std::vector<ModelFault<2>> velocity;
+  std::vector<ModelFault<3>> pose;
+};
+
+struct Pose {
+  double x = 0, y = 0, theta = 0;
+};
+struct Velocity {
+  double v = 0, omega = 0;
+};
+/// What the robot sensed.
+struct Measurement {
+  Pose pose;
+  Velocity velocity;
+};
+
+/// The kinematic stage's output: what a Nav2 controller plugin returns (as a Twist) and the
+/// dynamic stage takes.
+struct VelocityCommand {
+  double v_r = 0, omega_r = 0, v_r_dot = 0, omega_r_dot = 0;
+};
+
+/// Pose filter, BB neurons s1, s2, the kinematic law.
+class KinematicStage {
+ public:
+  explicit KinematicStage(const ControllerParams& params, const FilterFaults* faults = nullptr);
+  void Reset();
+  /// `pose` as measured, `velocity` as the controller sees it (filtered by the dynamic stage
+  /// or by odometry), `desired` from a planner or the reference.
+  Status Step(double t, const Pose& pose, const Velocity& velocity, const DesiredMotion& desired,
+              VelocityCommand* command);
+  /// Step with the reference the controller carries (kNoReference without one).
+  Status StepReference(double t, const Pose& pose, const Velocity& velocity,
+                       VelocityCommand* command);
+
+  const ControlSignals<double>& signals() const { return sig_; }
+  const Pose& pose_estimate() const { return pose_hat_; }
+  double s1() const { return used_s1_; }
+  double s2() const { return used_s2_; }
+  bool pose_switched() const { return filter_ && filter_->switched(); }
+  bool started() const { return st_.started; }
+
+ private:
+  friend class Controller;
+  struct State {
+    bool started = false;
+    double t0 = 0, t_prev = 0;
+    double s1 = 0, s2 = 0;  ///< neuron states at the last call
+    double u1 = 0, u2 = 0;  ///< their inputs at the last call (e1, e3 or e2)
+    double vr_prev = 0, wr_prev = 0;
+    Velocity velocity_prev;  ///< the pose filter's input for the next prediction
+  };
+  Status Check(double t, const Pose& pose, const Velocity& velocity) const;
+  void Advance(double t, const Pose& pose, const Velocity& velocity, VelocityCommand* command);
+
+  ControllerParams p_;
+  std::unique_ptr<Filter<3>> filter_;
+  typename Filter<3>::Snapshot initial_;
+  State st_;
+  ControlSignals<double> sig_;
+  Pose pose_hat_;
+  double used_s1_ = 0, used_s2_ = 0;
+};
+
+/// Velocity filter, BSMC neurons s4, s5, the dynamic law and the torque allocation.
+class DynamicStage {
+ public:
+  explicit DynamicStage(const ControllerParams& params, const FilterFaults* faults = nullptr);
+  void Reset();
+  /// `velocity` as measured; torque [N m] (left, right).
+  Status Step(double t, const VelocityCommand& command, const Velocity& velocity,
+              WheelTorques<double>* torque);
+
+  const Velocity& velocity_estimate() const { return q_hat_; }
+  const WheelTorques<double>& torque() const { return st_.tau_prev; }
+  double s4() const { return used_s4_; }
+  double s5() const { return used_s5_; }
+  double e4() const { return sig_.e4; }
+  double e5() const { return sig_.e5; }
+  bool velocity_switched() const { return filter_ && filter_->switched(); }
+
+ private:
+  friend class Controller;
+  struct State {
+    bool started = false;
+    double t0 = 0, t_prev = 0;
+    double s4 = 0, s5 = 0, u4 = 0, u5 = 0;
+    WheelTorques<double> tau_prev{0.0, 0.0};
+  };
+  Status Check(double t, const Velocity& velocity) const;
+  /// Filter step: advances time, neurons and the filter; sets q_hat_.
+  void Estimate(double t, const Velocity& velocity);
+  /// Law step on q_hat_ and the command.
+  void Command(const VelocityCommand& command, ControlSignals<double>* sig);
+
+  ControllerParams p_;
+  std::unique_ptr<Filter<2>> filter_;
+  typename Filter<2>::Snapshot initial_;
+  State st_;
+  ControlSignals<double> sig_;
+  Velocity q_hat_;
+  double used_s4_ = 0, used_s5_ = 0;
+};
+
+/// Both stages in the order of the file comment.
+class Controller {
+ public:
+  /// `params` must pass Validate() (InputError otherwise); `faults` is for the simulator.
+  explicit Controller(const ControllerParams& params, const FilterFaults* faults = nullptr);
+  void Reset();
+  double period() const { return kin_.p_.sample_time; }
+  bool has_reference() const { return kin_.p_.reference != nullptr; }
+  const ControllerParams& params() const { return kin_.p_; }
+
+  /// Follows the carried reference.
+  Status Step(double t, const Measurement& z, WheelTorques<double>* torque);
+  /// Follows `desired` (x_d, y_d, theta_d, v_d, omega_d, v_d', omega_d').
+  Status StepDesired(double t, const Measurement& z, const DesiredMotion& desired,
+                     WheelTorques<double>* torque);
+
+  /// The signals of the last accepted call (desired motion, errors, v_r, omega_r, e4, e5,
+  /// torques), the neuron states it used, and the estimates it acted on.
+  const ControlSignals<double>& signals() const { return sig_; }
+  double s1() const { return kin_.s1(); }
+  double s2() const { return kin_.s2(); }
+  double s4() const { return dyn_.s4(); }
+  double s5() const { return dyn_.s5(); }
+  Measurement estimate() const { return {kin_.pose_estimate(), dyn_.velocity_estimate()}; }
+  bool velocity_switched() const { return dyn_.velocity_switched(); }
+  bool pose_switched() const { return kin_.pose_switched(); }
+  const WheelTorques<double>& torque() const { return dyn_.torque(); }
+
+ private:
+  Status Run(double t, const Measurement& z, const DesiredMotion* desired,
+             WheelTorques<double>* torque);
+  KinematicStage kin_;
+  DynamicStage dyn_;
+  ControlSignals<double> sig_;
+};
+
+}  // namespace biotrack::runtime

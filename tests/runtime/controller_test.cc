@@ -1,0 +1,297 @@
+// The deployed controller (runtime/controller.h): closed forms of one step, the exact neuron
+// hold, refusal of bad input, reset, the two stages apart, no allocation per step, and the
+// sampled simulator's torques reproduced from its own trajectory.
+#include "biotrack/runtime/controller.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/deploy/from_header.h"
+#include "biotrack/runtime/parameter_table.h"
+#include "biotrack/sim/build.h"
+#include "biotrack/sim/simulator.h"
+#include "runtime/data/waypoints_asif_aesif_gains.h"
+#include "test_util.h"
+
+// Every heap allocation of this test binary is counted while g_counting is set. The replaced
+// operators pair malloc with free; GCC, seeing both inlined, warns of a mismatch that is not one.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+int* volatile g_sink = nullptr;
+}  // namespace
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace biotrack::runtime {
+namespace {
+
+using testing::SourcePath;
+
+ControllerParams FromConfig(const SimConfig& c) {
+  return ControllerParamsFromConfig(c, BuildReference(c.reference, c.base_dir));
+}
+
+SimConfig Paper(const std::string& name) {
+  return LoadSimConfig(SourcePath("configs/paper/" + name));
+}
+
+// CB + SMC, no saturation, on a line reference: one step by hand from the paper's formulas.
+TEST(RuntimeController, FirstStepOfCbSmcMatchesTheFormulas) {
+  ControllerParams p;
+  p.structure = {KinematicLawType::kBackstepping, Neuron2Input::kE3, DynamicLawType::kSmc, 0.0};
+  p.gains.kinematic = {1.5, 2.0, 3.0, {}, {}};
+  p.gains.dynamic.C4 = 2.0;
+  p.gains.dynamic.C5 = 3.0;
+  p.gains.dynamic.phi4 = 0.5;
+  p.gains.dynamic.phi5 = 0.25;
+  p.robot = {4.0, 0.2, 0.3, 0.1, kInf};
+  p.reference = std::make_shared<LineReference>(0.0, 1.0, 0.8, 0.0);  // v_d = 0.8, theta_d = 0
+  Controller c(p);
+  const Measurement z{{0.1, 0.6, 0.2}, {0.3, -0.1}};
+  WheelTorques<double> tau;
+  ASSERT_EQ(c.Step(0.0, z, &tau), Status::kOk);
+  // Errors (paper eq. 8), rates (eq. 9), CB (eqs. 43-44 and their derivatives), SMC (55-56),
+  // allocation (model/robot.h). Tolerance: a few ulps of the O(1) torques.
+  const double th = 0.2, ex = 0.0 - 0.1, ey = 1.0 - 0.6, vd = 0.8, v = 0.3, w = -0.1;
+  const double e1 = std::cos(th) * ex + std::sin(th) * ey;
+  const double e2 = -std::sin(th) * ex + std::cos(th) * ey;
+  const double e3 = -th;
+  const double e1d = w * e2 - v + vd * std::cos(e3), e2d = -w * e1 + vd * std::sin(e3);
+  const double e3d = -w;
+  const double sinc = std::sin(e3) / e3;
+  const double dsinc = (e3 * std::cos(e3) - std::sin(e3)) / (e3 * e3);
+  const double vr = 1.5 * e1 + vd * std::cos(e3);
+  const double wr = 2.0 * e3 + 3.0 * vd * e2 * sinc;
+  const double vr_dot = 1.5 * e1d - vd * std::sin(e3) * e3d;
+  const double wr_dot = 2.0 * e3d + 3.0 * (e2d * vd * sinc + e2 * vd * dsinc * e3d);
+  auto sat = [](double x) { return x > 1 ? 1.0 : x < -1 ? -1.0 : x; };
+  const double av = vr_dot + 2.0 * sat((vr - v) / 0.5);
+  const double aw = wr_dot + 3.0 * sat((wr - w) / 0.25);
+  const double cv = 0.5 * 4.0 * 0.1, cw = 0.5 * 0.2 * 0.1 / 0.3;
+  EXPECT_NEAR(tau.left, cv * av - cw * aw, 1e-14);
+  EXPECT_NEAR(tau.right, cv * av + cw * aw, 1e-14);
+}
+
+// BB + BSMC: between two calls each neuron follows the exact hold with the input of the first
+// call: s(dt) = s_inf + (0 - s_inf) exp(-(A + |e|) dt), s_inf = B e / (A + |e|) (D for e < 0).
+TEST(RuntimeController, NeuronsAdvanceByTheExactHoldAndUseElapsedTimeOnAMissedSample) {
+  SimConfig cfg = Paper("circle_bb_bsmc.yaml");
+  cfg.controller.kinematic.neuron1 = {3.0, 1.5, 0.7};  // B != D
+  cfg.controller.dynamic.neuron4 = {6.0, 2.0, 5.0};
+  ValidateSimConfig(&cfg);
+  Controller c(FromConfig(cfg));
+  const double dt = c.period();
+  const Measurement z{{0.2, -0.3, 0.1}, {0.0, 0.0}};
+  WheelTorques<double> tau;
+  ASSERT_EQ(c.Step(0.0, z, &tau), Status::kOk);
+  const double e1 = c.signals().e.e1, e4 = c.signals().e4;
+  auto hold = [](double A, double B, double D, double e, double h) {
+    const double s_inf = (e >= 0 ? B : D) * e / (A + std::abs(e));
+    return s_inf - s_inf * std::exp(-(A + std::abs(e)) * h);
+  };
+  ASSERT_EQ(c.Step(dt, z, &tau), Status::kOk);
+  // Tolerance: the closed form evaluated in another order, a few ulps of |s| <= max(B, D).
+  EXPECT_NEAR(c.s1(), hold(3.0, 1.5, 0.7, e1, dt), 1e-15);
+  EXPECT_NEAR(c.s4(), hold(6.0, 2.0, 5.0, e4, dt), 1e-15);
+  // A missed sample: the next call 3.2 periods later holds over the 3.2 periods that elapsed.
+  Controller m(FromConfig(cfg));
+  ASSERT_EQ(m.Step(0.0, z, &tau), Status::kOk);
+  ASSERT_EQ(m.Step(3.2 * dt, z, &tau), Status::kOk);
+  EXPECT_NEAR(m.s1(), hold(3.0, 1.5, 0.7, e1, 3.2 * dt), 1e-15);
+  EXPECT_NEAR(m.s4(), hold(6.0, 2.0, 5.0, e4, 3.2 * dt), 1e-15);
+}
+
+// A refused call changes nothing: the run after it is the run without it, bit for bit.
+TEST(RuntimeController, BadInputIsRefusedAndChangesNothing) {
+  SimConfig cfg = Paper("estimation_normal_asif_aesif.yaml");
+  Controller a(FromConfig(cfg)), b(FromConfig(cfg));
+  const double dt = a.period();
+  const double nan = std::nan("");
+  WheelTorques<double> ta, tb;
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * dt;
+    const Measurement z{{0.01 * k, 0.02 * std::sin(0.1 * k), 0.01}, {0.5, 0.05 * std::cos(k)}};
+    if (k == 50 || k == 120) {
+      const WheelTorques<double> before = tb;
+      Measurement bad = z;
+      bad.velocity.omega = nan;
+      EXPECT_EQ(b.Step(t, bad, &tb), Status::kNonFiniteMeasurement);
+      bad = z;
+      bad.pose.x = std::numeric_limits<double>::infinity();
+      EXPECT_EQ(b.Step(t, bad, &tb), Status::kNonFiniteMeasurement);
+      EXPECT_EQ(b.Step(t - dt, z, &tb), Status::kTimeNotAdvancing);  // the last accepted time
+      EXPECT_EQ(b.Step(nan, z, &tb), Status::kNonFiniteTime);
+      DesiredMotion d;
+      d.v = nan;
+      EXPECT_EQ(b.StepDesired(t, z, d, &tb), Status::kNonFiniteDesired);
+      EXPECT_EQ(tb.left, before.left);  // the previous command is held
+      EXPECT_EQ(tb.right, before.right);
+    }
+    ASSERT_EQ(a.Step(t, z, &ta), Status::kOk);
+    ASSERT_EQ(b.Step(t, z, &tb), Status::kOk);
+    ASSERT_EQ(ta.left, tb.left) << k;
+    ASSERT_EQ(ta.right, tb.right) << k;
+  }
+  // Reset: the same inputs again give the same torques as a fresh controller.
+  b.Reset();
+  Controller fresh(FromConfig(cfg));
+  for (int k = 0; k < 20; ++k) {
+    const Measurement z{{0.01 * k, 0.0, 0.0}, {0.4, 0.0}};
+    ASSERT_EQ(b.Step(k * dt, z, &tb), Status::kOk);
+    ASSERT_EQ(fresh.Step(k * dt, z, &ta), Status::kOk);
+    ASSERT_EQ(ta.left, tb.left);
+    ASSERT_EQ(ta.right, tb.right);
+  }
+}
+
+TEST(RuntimeController, WithoutAReferenceStepIsRefusedAndStepDesiredServes) {
+  ControllerParams p = FromConfig(Paper("circle_bb_bsmc.yaml"));
+  p.reference = nullptr;
+  Controller c(p);
+  WheelTorques<double> tau{1.0, 1.0};
+  EXPECT_EQ(c.Step(0.0, {}, &tau), Status::kNoReference);
+  EXPECT_EQ(tau.left, 0.0);  // nothing commanded yet
+  DesiredMotion d;
+  d.v = 1.0;
+  d.x = 1.0;
+  EXPECT_EQ(c.StepDesired(0.0, {}, d, &tau), Status::kOk);
+}
+
+// The combined step is the two stages run in order (velocity estimate from the dynamic stage
+// into the kinematic stage), so a robot running them in two nodes gets the same torques.
+TEST(RuntimeController, TheTwoStagesApartGiveTheCombinedTorques) {
+  const SimConfig cfg = Paper("circle_bb_bsmc.yaml");  // no filters: the velocity is as measured
+  const ControllerParams p = FromConfig(cfg);
+  Controller whole(p);
+  KinematicStage kin(p);
+  DynamicStage dyn(p);
+  const double dt = whole.period();
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * dt;
+    const Measurement z{{0.02 * k, 0.01 * k, 0.05}, {0.3 + 0.01 * k, 0.1}};
+    WheelTorques<double> a, b;
+    ASSERT_EQ(whole.Step(t, z, &a), Status::kOk);
+    VelocityCommand cmd;
+    ASSERT_EQ(kin.StepReference(t, z.pose, z.velocity, &cmd), Status::kOk);
+    ASSERT_EQ(dyn.Step(t, cmd, z.velocity, &b), Status::kOk);
+    ASSERT_EQ(a.left, b.left) << k;
+    ASSERT_EQ(a.right, b.right) << k;
+  }
+}
+
+TEST(RuntimeController, TenThousandStepsAllocateNothing) {
+  for (const char* name : {"estimation_faulty_kf_ukf.yaml", "estimation_normal_asif_aesif.yaml",
+                           "circle_cb_smc.yaml"}) {
+    SimConfig cfg = Paper(name);
+    cfg.simulation.reference_derivative =
+        SimulationConfig::ReferenceDerivative::kBackwardDifference;
+    Controller c(FromConfig(cfg));
+    const double dt = c.period();
+    WheelTorques<double> tau;
+    g_allocations = 0;
+    g_counting = true;  // the counter itself counts: one new, one count
+    g_sink = new int(1);
+    g_counting = false;
+    delete g_sink;
+    ASSERT_EQ(g_allocations.load(), 1);
+    g_allocations = 0;
+    g_counting = true;
+    for (int k = 0; k < 10000; ++k) {
+      const Measurement z{{0.01 * k, 0.5 * std::sin(0.01 * k), 0.1}, {0.5, 0.1}};
+      c.Step(k * dt, z, &tau);
+      if (k == 5000) c.Step(k * dt, {{std::nan(""), 0, 0}, {0, 0}}, &tau);  // a refusal
+    }
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0) << name;
+  }
+}
+
+TEST(RuntimeController, ParameterTableNamesEveryGainAndChecksItsRange) {
+  ControllerParams p = FromConfig(Paper("circle_bb_bsmc.yaml"));
+  const std::vector<ParameterEntry> table = ParameterTable(&p);
+  bool found = false;
+  for (const ParameterEntry& e : table)
+    if (e.name == "controller.dynamic.neuron5.D") found = *e.value == p.gains.dynamic.neuron5.D;
+  EXPECT_TRUE(found);
+  EXPECT_EQ(CheckParameterTable(table), "");
+  p.gains.dynamic.k4 = -1.0;
+  EXPECT_NE(CheckParameterTable(table).find("controller.dynamic.k4 = -1"), std::string::npos);
+  EXPECT_NE(p.Validate().find("controller.dynamic.k4"), std::string::npos);
+}
+
+// The sampled simulator runs this controller: fed the trajectory it recorded (the true state
+// without estimation, the measurements with it), a fresh controller gives its torques exactly.
+TEST(RuntimeController, ReproducesASampledSimulationBitForBit) {
+  for (const char* name : {"estimation_normal_asif_aesif.yaml", "estimation_faulty_kf_ukf.yaml",
+                           "step_path_bb_bsmc.yaml", "circle_cb_smc.yaml"}) {
+    SimConfig cfg = Paper(name);
+    cfg.simulation.mode = SimulationConfig::Mode::kSampled;
+    cfg.simulation.duration = 4.0;
+    cfg.faults.clear();  // faults are the simulator's, not the deployed controller's
+    ValidateSimConfig(&cfg);
+    const SimulationResult r = Simulate(cfg);
+    ASSERT_TRUE(r.ok()) << name << ": " << r.message;
+    Controller c(FromConfig(cfg));
+    const bool est = cfg.estimation.enabled;
+    for (const OutputRow& row : r.trajectory.rows) {
+      const Measurement z =
+          est ? Measurement{{row[kColXMeas], row[kColYMeas], row[kColThetaMeas]},
+                            {row[kColVMeas], row[kColOmegaMeas]}}
+              : Measurement{{row[kColX], row[kColY], row[kColTheta]}, {row[kColV], row[kColOmega]}};
+      WheelTorques<double> tau;
+      ASSERT_EQ(c.Step(row[kColT], z, &tau), Status::kOk);
+      ASSERT_EQ(tau.left, row[kColTauL]) << name << " t = " << row[kColT];
+      ASSERT_EQ(tau.right, row[kColTauR]) << name << " t = " << row[kColT];
+    }
+  }
+}
+
+// The generated header's struct (tests/runtime/data, exported from the YAML beside it: another
+// robot, B != D neurons, a waypoint reference, ASIF + AESIF on noisy measurements) builds the
+// controller that reproduces the YAML's sampled simulation exactly.
+TEST(RuntimeController, BuiltFromTheGeneratedHeaderItReproducesTheSimulation) {
+  const SimConfig cfg = LoadSimConfig(SourcePath("tests/runtime/data/waypoints_asif_aesif.yaml"));
+  const SimulationResult r = Simulate(cfg);
+  ASSERT_TRUE(r.ok()) << r.message;
+  Controller c(ControllerParamsFromHeader(rt_waypoints::kParameters));
+  ASSERT_TRUE(c.has_reference());
+  for (const OutputRow& row : r.trajectory.rows) {
+    WheelTorques<double> tau;
+    ASSERT_EQ(c.Step(row[kColT],
+                     {{row[kColXMeas], row[kColYMeas], row[kColThetaMeas]},
+                      {row[kColVMeas], row[kColOmegaMeas]}},
+                     &tau),
+              Status::kOk);
+    ASSERT_EQ(tau.left, row[kColTauL]) << row[kColT];
+    ASSERT_EQ(tau.right, row[kColTauR]) << row[kColT];
+  }
+  // A bad value in the struct is refused with the command's message.
+  rt_waypoints::Parameters bad;
+  bad.controller.dynamic.k4 = -1.0;
+  try {
+    ControllerParamsFromHeader(bad);
+    ADD_FAILURE() << "k4 = -1 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.dynamic.k4"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace biotrack::runtime
