@@ -1,0 +1,54 @@
+// One control step of the deployed controller (runtime/controller.h), the work a robot does per
+// sample: BB + BSMC with ASIF + AESIF (the paper's S5 config), and the same without filters.
+// Goal: under 1 us per step. The measurements are a precomputed noisy trajectory, replayed in
+// a loop with time always advancing, so every step is a real one (status counted).
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/random.h"
+#include "biotrack/runtime/controller.h"
+#include "biotrack/sim/build.h"
+
+namespace {
+
+using namespace biotrack;
+
+void RunSteps(benchmark::State& state, bool filters) {
+  SimConfig c = LoadSimConfig(std::string(BIOTRACK_SOURCE_DIR) +
+                              "/configs/paper/estimation_normal_asif_aesif.yaml");
+  if (!filters) c.estimation.enabled = false;
+  runtime::Controller controller(
+      ControllerParamsFromConfig(c, BuildReference(c.reference, c.base_dir)));
+  const double dt = controller.period();
+  SplitMix64 rng(7);
+  std::vector<runtime::Measurement> z(4096);
+  for (size_t k = 0; k < z.size(); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    z[k] = {{t + 1e-4 * rng.Normal(), 2.0 + 1e-4 * rng.Normal(), 1e-4 * rng.Normal()},
+            {1.0 + 0.01 * rng.Normal(), 0.01 * rng.Normal()}};
+  }
+  WheelTorques<double> tau;
+  long k = 0, refused = 0;
+  for (auto _ : state) {
+    const runtime::Status s =
+        controller.Step(static_cast<double>(k) * dt, z[static_cast<size_t>(k) & 4095], &tau);
+    refused += s != runtime::Status::kOk;
+    benchmark::DoNotOptimize(tau);
+    ++k;
+  }
+  state.counters["refused"] = static_cast<double>(refused);
+}
+
+void BM_RuntimeStep_BbBsmc_AsifAesif(benchmark::State& state) { RunSteps(state, true); }
+void BM_RuntimeStep_BbBsmc_NoFilters(benchmark::State& state) { RunSteps(state, false); }
+BENCHMARK(BM_RuntimeStep_BbBsmc_AsifAesif);
+BENCHMARK(BM_RuntimeStep_BbBsmc_NoFilters);
+
+}  // namespace
+
+BENCHMARK_MAIN();
