@@ -35,19 +35,14 @@ add_test(NAME ReadmeExamples
 set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The C ABI of libbiotrack_runtime.so through Python's ctypes (Debian's python3, standard
-# library only), against sampled runs of the command.
-add_test(NAME RuntimeCtypes
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/runtime/runtime_ctypes_test.py
-                 $<TARGET_FILE:biotrack> $<TARGET_FILE:biotrack_runtime>
-                 ${CMAKE_CURRENT_BINARY_DIR}/runtime_ctypes)
-set_tests_properties(RuntimeCtypes PROPERTIES TIMEOUT 300)
-if(BIOTRACK_SANITIZE)
-  # An instrumented library inside an uninstrumented interpreter: the sanitizer runtime first.
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                  OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
-                  OUTPUT_VARIABLE _ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set_tests_properties(RuntimeCtypes PROPERTIES ENVIRONMENT
-                       "LD_PRELOAD=${_asan}:${_ubsan};ASAN_OPTIONS=detect_leaks=0")
+# library only), against sampled runs of the command. Not in sanitizer builds: an instrumented
+# library cannot load into an uninstrumented interpreter without the sanitizer runtime preloaded;
+# there the same controller runs under the sanitizers in biotrack_runtime_tests and drive_cc.
+if(NOT BIOTRACK_SANITIZE)
+  add_test(NAME RuntimeCtypes
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/runtime/runtime_ctypes_test.py
+                   $<TARGET_FILE:biotrack> $<TARGET_FILE:biotrack_runtime>
+                   ${CMAKE_CURRENT_BINARY_DIR}/runtime_ctypes)
+  set_tests_properties(RuntimeCtypes PROPERTIES TIMEOUT 300)
 endif()
 add_dependencies(biotrack_runtime_tests biotrack_runtime)
