@@ -6,7 +6,7 @@ Usage: runtime_ctypes_test.py BIOTRACK_BINARY LIBBIOTRACK_RUNTIME WORK_DIR
 For each config below (another robot, B != D neurons, references no other test uses; one run
 noisy with ASIF + AESIF in the loop) the run is simulated in sampled mode and exported to JSON;
 then, with nothing but trajectory.csv and the JSON file:
-  1. step() fed each row's measurement (the *_meas columns when estimation is on, else the
+  1. step() fed each row's measurement (on the JSON file, and the same on the ROS 2 file) (the *_meas columns when estimation is on, else the
      true state the controller saw) reproduces every wheel torque to 1e-12 N m (the same code
      in the same order: the difference is expected to be exactly 0);
   2. step_desired() fed the desired motion computed here from the reference's formula (an
@@ -136,22 +136,26 @@ for name, text, reference in CASES:
     subprocess.run([BIOTRACK, "simulate", cfg, "--out", os.path.join(d, "run"), "--quiet"], check=True)
     deploy = os.path.join(d, "deploy.json")
     subprocess.run([BIOTRACK, "export", cfg, "--format", "json", "--out", deploy, "--quiet"], check=True)
+    ros = os.path.join(d, "deploy.yaml")  # the ROS 2 file builds the same controller
+    subprocess.run([BIOTRACK, "export", cfg, "--format", "ros2", "--out", ros, "--quiet"], check=True)
     with open(os.path.join(d, "run", "trajectory.csv")) as f:
         rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
     noisy = "x_meas" in rows[0]
     cols = ["x_meas", "y_meas", "theta_meas", "v_meas", "omega_meas"] if noisy else \
            ["x", "y", "theta", "v", "omega"]
 
-    c, cd, cn = create(deploy), create(deploy), create(deploy)
+    c, cd, cn, cr = create(deploy), create(deploy), create(deploy), create(ros)
     check(abs(lib.biotrack_controller_period(c) - (rows[1]["t"] - rows[0]["t"])) < 1e-12,
           name + ": period")
-    tau, tau_d, tau_n = Vec2(), Vec2(), Vec2()
+    tau, tau_d, tau_n, tau_r = Vec2(), Vec2(), Vec2(), Vec2()
     worst = worst_d = 0.0
     k_nan = len(rows) // 2
     for k, r in enumerate(rows):
         z = Vec5(*[r[c_] for c_ in cols])
         check(lib.biotrack_controller_step(c, r["t"], z, tau) == 0, f"{name}: step {k} status")
         worst = max(worst, abs(tau[0] - r["tau_l"]), abs(tau[1] - r["tau_r"]))
+        lib.biotrack_controller_step(cr, r["t"], z, tau_r)
+        check((tau_r[0], tau_r[1]) == (tau[0], tau[1]), f"{name}: ROS 2 file, step {k}")
         des = Vec7(*desired_motion(reference(r["t"])))
         check(lib.biotrack_controller_step_desired(cd, r["t"], z, des, tau_d) == 0,
               f"{name}: step_desired {k} status")
@@ -172,7 +176,7 @@ for name, text, reference in CASES:
           f"{worst_d:.3g} (step_desired)")
     check(worst <= TOL, f"{name}: step reproduces the torques ({worst})")
     check(worst_d <= TOL, f"{name}: step_desired reproduces the torques ({worst_d})")
-    for h in (c, cd, cn):
+    for h in (c, cd, cn, cr):
         lib.biotrack_controller_destroy(h)
 
 # A file without a reference serves step_desired and refuses step with a clear status.

@@ -10,6 +10,11 @@
 //                         ramp_time_constant}
 //   controller.dynamic.{law, k4, k5, neuron4.{A,B,D}, neuron5.{A,B,D}, C4, C5, phi4, phi5}
 //   sample_time
+//   reference_derivative                      (analytic | backward_difference)
+//   reference.{type, ...}                     (the config's reference: what the runtime's Step
+//                                              follows; waypoints as a flat x0, y0, x1, ... list,
+//                                              a CSV file by its absolute path)
+//   initial_state.{x, y, theta, v, omega}     (where the filters start)
 //   estimation.{velocity_filter, pose_filter}.{type, process_cov, meas_cov, ...}  (if present)
 //   provenance.{export.{tool_version, git_revision, source}, <a tuned config's provenance>}
 // Values are only bool, 64-bit int, double, string or a list of one of those (what rcl's
@@ -64,14 +69,16 @@ struct ExportOptions {
   ExportFormat format = ExportFormat::kRos2;
   std::string node = "biotrack_controller";  ///< ROS node name; the header's namespace
   std::string ros_namespace;                 ///< optional level above the node (ros2)
-  bool nav2 = false;  ///< ros2 only: a Nav2 controller_server with the gains in a plugin block
-  std::string nav2_plugin = "FollowPath";  ///< the plugin's mapped name (controller_plugins)
+  /// Refused by Validate: biotrack ships no Nav2 plugin class, so it writes no plugin block.
+  bool nav2 = false;
+  std::string nav2_plugin = "FollowPath";
   std::string source;                      ///< the config's path, for provenance
   /// Empty when valid; otherwise a message naming the field, the value and the rule.
   std::string Validate() const;
 };
 
-/// The Nav2 plugin type a biotrack controller plugin registers as.
+/// The plugin type files written by biotrack 0.1's `--template nav2` named (no such class
+/// exists); kept only so that the reader still finds the gains in such a file.
 inline constexpr const char* kNav2PluginType = "biotrack_nav2::BioinspiredController";
 
 /// The parameter tree of a config (see the file comment).

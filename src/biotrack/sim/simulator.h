@@ -4,9 +4,10 @@
 //  - continuous: the nine-state loop of sim/closed_loop.h on CVODES with error control,
 //    restarted at every breakpoint of the reference and the disturbance, output on the
 //    sample grid;
-//  - sampled: the controller every sample_time on what it sees (the true state, or with an
-//    `estimation` block the filters' estimates of noisy measurements), the torque held, the
-//    plant integrated by CVODES between samples, the neurons advanced by the exact hold update.
+//  - sampled: the deployed controller (runtime/controller.h, the code libbiotrack_runtime
+//    runs on a robot) every sample_time on what it is given (the true state, or with an
+//    `estimation` block noisy measurements its filters estimate from; trajectory.csv records
+//    exactly that), the torque held, the plant integrated between samples.
 //
 // A run that blows up ends with a status, never an exception: "ok", "diverged" (a state left
 // simulation.divergence_threshold or became non-finite) or "integrator_failed" (CVODES gave up;
