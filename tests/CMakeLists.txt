@@ -33,3 +33,16 @@ endforeach()
 add_test(NAME ReadmeExamples
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/readme_examples.sh $<TARGET_FILE:biotrack>)
 set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The C ABI of libbiotrack_runtime.so through Python's ctypes (Debian's python3, standard
+# library only), against sampled runs of the command. Not in sanitizer builds: an instrumented
+# library cannot load into an uninstrumented interpreter without the sanitizer runtime preloaded;
+# there the same controller runs under the sanitizers in biotrack_runtime_tests and drive_cc.
+if(NOT BIOTRACK_SANITIZE)
+  add_test(NAME RuntimeCtypes
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/runtime/runtime_ctypes_test.py
+                   $<TARGET_FILE:biotrack> $<TARGET_FILE:biotrack_runtime>
+                   ${CMAKE_CURRENT_BINARY_DIR}/runtime_ctypes)
+  set_tests_properties(RuntimeCtypes PROPERTIES TIMEOUT 300)
+endif()
+add_dependencies(biotrack_runtime_tests biotrack_runtime)
