@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "biotrack/analysis/verify.h"
 #include "biotrack/core/error.h"
@@ -26,6 +27,7 @@ struct ExportArgs {
   std::string template_name;
   std::string check;
   std::string bound = "0,0";
+  bool bound_given = false;
   CommonOptions common;
 };
 
@@ -50,15 +52,45 @@ std::array<double, 2> ParseBound(const std::string& text) {
   return b;
 }
 
+// The disturbance bound a tuned config's provenance records (provenance.disturbance_bound, or
+// the limits of its disturbance_margin4/5 constraints); nullopt when it records none.
+std::optional<std::array<double, 2>> ProvenanceBound(const DeploymentFile& d) {
+  const ParamValue* prov = d.parameters.Find("provenance");
+  if (!prov) return std::nullopt;
+  if (const ParamValue* b = prov->Find("disturbance_bound");
+      b && b->type == ParamValue::Type::kDoubleList && b->doubles.size() == 2 &&
+      b->doubles[0] >= 0 && b->doubles[1] >= 0 && std::isfinite(b->doubles[0]) &&
+      std::isfinite(b->doubles[1]))
+    return std::array<double, 2>{b->doubles[0], b->doubles[1]};
+  const ParamValue* cons = prov->Find("constraints");
+  if (!cons) return std::nullopt;
+  std::array<double, 2> out{0.0, 0.0};
+  const char* names[2] = {"disturbance_margin4", "disturbance_margin5"};
+  for (int i = 0; i < 2; ++i) {
+    const ParamValue* c = cons->Find(names[i]);
+    const ParamValue* limit = c ? c->Find("limit") : nullptr;
+    if (!limit || limit->type != ParamValue::Type::kDouble || !(limit->d >= 0) ||
+        !std::isfinite(limit->d))
+      return std::nullopt;
+    out[static_cast<size_t>(i)] = limit->d;
+  }
+  return out;
+}
+
 // Reads FILE back into a SimConfig and runs on it the deployment's own checks (every gain
-// positive, the analytic margins) and then the conditions and numerical margins of `biotrack
-// verify` (issue 7: conditions and margins; the Lyapunov checks and the tracking margin are
-// verify's own job).
+// positive, the analytic margins) and then the conditions, numerical margins and deployed-loop
+// analysis of `biotrack verify` (torque limit, control period, corners; the Lyapunov checks and
+// the full-loop tracking bisections are verify's own job).
 int RunCheck(const ExportArgs& a) {
   const DeploymentFile d = ReadDeploymentFile(a.check);
   const SimConfig defaults;
-  const SimConfig config = ApplyDeployment(defaults, d);
-  const std::array<double, 2> bound = ParseBound(a.bound);
+  // A deployed controller runs sampled at the file's control period: check that loop.
+  SimConfig config = ApplyDeployment(defaults, d);
+  config.simulation.mode = SimulationConfig::Mode::kSampled;
+  const std::optional<std::array<double, 2>> recorded = ProvenanceBound(d);
+  const bool given = a.bound_given;
+  const std::array<double, 2> bound =
+      given ? ParseBound(a.bound) : recorded.value_or(std::array<double, 2>{0.0, 0.0});
   const DeploymentCheck r = CheckDeployment(config, bound);
   if (!a.common.quiet()) {
     static const char* names[] = {"ros2", "json", "header"};
@@ -66,6 +98,10 @@ int RunCheck(const ExportArgs& a) {
                 a.check.c_str(), names[static_cast<int>(d.format)], d.nav2 ? " (nav2)" : "",
                 d.node.empty() ? "" : (" for node " + d.node).c_str(),
                 FormatNumber(bound[0]).c_str(), FormatNumber(bound[1]).c_str());
+    if (!given)
+      std::printf("  (%s; --disturbance-bound dv,dw sets another)\n",
+                  recorded ? "the bound recorded in the file's provenance"
+                           : "no bound recorded in the file's provenance: 0,0");
     for (const auto& c : r.conditions)
       if (!c.holds || a.common.verbosity > 0 || c.id.rfind("gain_positive", 0) != 0)
         std::printf("  %-4s %-26s %s > %s\n", c.holds ? "ok" : "FAIL", c.expression.c_str(),
@@ -139,7 +175,8 @@ void RegisterExport(CLI::App& root, std::vector<Command>* commands) {
                   "Read a deployment file of any format back and check it (exit 2 on failure)");
   sub->add_option("--disturbance-bound", args->bound,
                   "dv,dw: the disturbance bound --check holds the margins to [m/s^2, rad/s^2] "
-                  "(default 0,0)");
+                  "(default: the bound recorded in the file's provenance by `biotrack tune`, "
+                  "else 0,0)");
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Examples:\n"
@@ -155,6 +192,7 @@ void RegisterExport(CLI::App& root, std::vector<Command>* commands) {
          if (!args->check.empty()) {
            if (!args->config.empty() || !args->format.empty())
              throw InputError("export --check FILE takes no CONFIG or --format");
+           args->bound_given = sub->count("--disturbance-bound") > 0;
            return RunCheck(*args);
          }
          if (sub->count("--disturbance-bound"))

@@ -142,12 +142,10 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   rep.notes.push_back(
       "dynamic loop with analytic v_r', omega_r' and unsaturated torque: e4' = -k4 s4 - delta_v "
       "(claim C1)");
-  if (std::isfinite(config.robot.torque_limit))
-    rep.notes.push_back("robot.torque_limit = " + FormatNumber(config.robot.torque_limit) +
-                        " is ignored by the margins and conditions (they assume no saturation)");
-  if (config.simulation.mode == SimulationConfig::Mode::kSampled)
-    rep.notes.push_back(
-        "sampled config: margins and Lyapunov checks use the continuous loop (no filters)");
+  rep.notes.push_back(
+      "margins.*.analytic and .numerical and the conditions are the nominal loop's (the plant "
+      "equal to robot:, no torque limit); margins.*.deployed and the corners are the loop as "
+      "deployed and decide the verdict");
 
   // Conditions.
   auto add = [&](const std::string& id, const std::string& expr, const std::string& source,
@@ -189,6 +187,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   // Margins of the dynamic loop.
   rep.velocity = ComputeMargin(cv, options.margin_search);
   rep.angular = ComputeMargin(cw, options.margin_search);
+  AnalyseDeployedLoop(config, options, &rep);
 
   // Ultimate bounds at +bound.
   auto ultimate = [&](const DynamicChannel& c, double bound) {
@@ -232,9 +231,9 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
     tm.undisturbed_within_tolerance = SettledPositionError(&sim, clean, 0, 0.0) <= tm.tolerance;
     ++tm.runs;
     tm.velocity =
-        TrackingBisection(&sim, clean, 0, rep.velocity.numerical, tm.tolerance, rel, &tm.runs);
+        TrackingBisection(&sim, clean, 0, rep.velocity.deployed, tm.tolerance, rel, &tm.runs);
     tm.angular =
-        TrackingBisection(&sim, clean, 1, rep.angular.numerical, tm.tolerance, rel, &tm.runs);
+        TrackingBisection(&sim, clean, 1, rep.angular.deployed, tm.tolerance, rel, &tm.runs);
   }
 
   // Lyapunov.
@@ -250,12 +249,19 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   }
 
   // Verdict.
-  if (options.dv >= rep.velocity.numerical)
+  if (options.dv >= rep.velocity.deployed)
     rep.reasons.push_back("delta_v bound " + Num(options.dv) +
-                          " reaches the velocity-loop margin " + Num(rep.velocity.numerical));
-  if (options.dw >= rep.angular.numerical)
+                          " reaches the velocity-loop margin " + Num(rep.velocity.deployed) +
+                          (rep.velocity.deployed < rep.velocity.numerical
+                               ? " as deployed (nominal " + Num(rep.velocity.numerical) + ")"
+                               : std::string()));
+  if (options.dw >= rep.angular.deployed)
     rep.reasons.push_back("delta_omega bound " + Num(options.dw) +
-                          " reaches the angular-loop margin " + Num(rep.angular.numerical));
+                          " reaches the angular-loop margin " + Num(rep.angular.deployed) +
+                          (rep.angular.deployed < rep.angular.numerical
+                               ? " as deployed (nominal " + Num(rep.angular.numerical) + ")"
+                               : std::string()));
+  DeployedVerdict(options, &rep);
   for (const ConditionResult& c : rep.conditions)
     if (c.hard && !c.holds)
       rep.reasons.push_back("hard condition " + c.id + " (" + c.expression +
@@ -336,6 +342,7 @@ nlohmann::json ToJson(const VerifyReport& r) {
                          {"angular", ub(r.ultimate_angular)}};
   j["lyapunov"] = nlohmann::json::array();
   for (const LyapunovCheck& l : r.lyapunov) j["lyapunov"].push_back(ToJson(l));
+  DeployedJson(r, &j);
   return j;
 }
 
@@ -344,6 +351,7 @@ std::string FormatSummary(const VerifyReport& r) {
   o << "verdict: " << (r.pass ? "PASS" : "FAIL") << "   (bound delta_v = " << Num(r.dv)
     << " m/s^2, delta_omega = " << Num(r.dw) << " rad/s^2)\n";
   for (const std::string& s : r.reasons) o << "  fail: " << s << "\n";
+  for (const std::string& s : r.warnings) o << "  note: " << s << "\n";
   o << "conditions:\n";
   for (const ConditionResult& c : r.conditions) {
     char line[256];
@@ -357,6 +365,7 @@ std::string FormatSummary(const VerifyReport& r) {
     << "  velocity " << Num(r.velocity.analytic) << " / " << Num(r.velocity.numerical)
     << " m/s^2   angular " << Num(r.angular.analytic) << " / " << Num(r.angular.numerical)
     << " rad/s^2\n";
+  DeployedSummary(r, o);
   if (r.tracking.computed)
     o << "tracking margin (position error <= " << Num(r.tracking.tolerance) << " m"
       << (r.tracking.in_verdict ? "" : ", not in the verdict") << "): velocity "

@@ -36,6 +36,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "biotrack/analysis/deployed.h"
 #include "biotrack/analysis/dynamic_loop.h"
 #include "biotrack/analysis/lyapunov.h"
 #include "biotrack/config/config.h"
@@ -50,6 +51,8 @@ struct VerifyOptions {
   /// The tolerance used to report the tracking margin when none is given (not in the verdict).
   double default_tracking_tolerance = 0.1;
   bool compute_tracking_margin = true;  ///< false skips the (slowest) full-loop bisections
+  /// The control-period limits (linearised map, nonlinear confirmation, tracking bisection).
+  bool compute_control_period = true;
   bool check_lyapunov = true;
   MarginSearch margin_search;
   LyapunovOptions lyapunov;
@@ -73,6 +76,22 @@ struct LoopMargin {
   double numerical = 0;  ///< min over both signs of the bisection's lower end
   double failed_at = 0;  ///< the smallest disturbance seen to diverge
   int runs = 0;
+  /// As deployed (analysis/deployed.h): plant mismatch, torque limit and, sampled, the period.
+  double deployed = 0;            ///< numerical, min over both signs; 0 beyond the max period
+  double deployed_analytic = 0;   ///< min(rho * analytic, torque_authority)
+  double deployed_failed_at = 0;  ///< the smallest disturbance seen to diverge, as deployed
+  double torque_authority = 0;    ///< acceleration the saturated wheels give (+inf: no limit)
+  double gain_ratio = 1;          ///< rho: plant acceleration per acceleration asked for
+  int deployed_runs = 0;
+};
+
+/// The control periods at which the gains stop working.
+struct ControlPeriod {
+  bool computed = false;
+  PeriodLimit dynamic[2];  ///< velocity, angular
+  bool tracking_computed = false;
+  TrackingPeriod tracking;
+  double tolerance = 0;
 };
 
 struct TrackingMargin {
@@ -103,7 +122,23 @@ struct VerifyReport {
   TrackingMargin tracking;
   UltimateBound ultimate_velocity, ultimate_angular;
   std::vector<LyapunovCheck> lyapunov;
+  std::vector<CornerCheck> corners;  ///< both channels at +-bound at once (empty: one is 0)
+  ControlPeriod control_period;
+  MismatchDisturbance mismatch;  ///< reference-dependent equivalent disturbance
+  bool plant_differs = false;
+  bool sampled = false;
+  /// Notes that change the meaning of a PASS (printed on the console, not only in JSON).
+  std::vector<std::string> warnings;
 };
+
+/// The deployed-loop part of Verify (analysis/verify_deployed.cc): deployed margins, corners,
+/// the mismatch's equivalent disturbance and the control periods, with their reasons and notes.
+void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options,
+                         VerifyReport* report);
+/// The verdict's reasons from the deployed analysis (after the tracking margin is known).
+void DeployedVerdict(const VerifyOptions& options, VerifyReport* report);
+void DeployedJson(const VerifyReport& report, nlohmann::json* j);
+void DeployedSummary(const VerifyReport& report, std::ostream& o);
 
 /// Runs every check on `config` (validated by the loader). Numerical failures of a run are
 /// treated as divergence; NumericalError only if a library fails outright.

@@ -68,6 +68,11 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
   out << YAML::Key << "final_cost" << YAML::Value << FormatNumber(r.final.cost);
   out << YAML::Key << "evaluations" << YAML::Value << r.evaluations;
   out << YAML::Key << "feasible" << YAML::Value << r.final.feasible;
+  // The bound the margins were tuned against: `export --check` holds a deployment to it.
+  if (p.constraints.has_disturbance_bound)
+    out << YAML::Key << "disturbance_bound" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << FormatNumber(p.constraints.disturbance_bound[0])
+        << FormatNumber(p.constraints.disturbance_bound[1]) << YAML::EndSeq;
   out << YAML::Key << "constraints" << YAML::Value << YAML::BeginMap;
   for (const ConstraintValue& cv : r.final.constraints) {
     out << YAML::Key << cv.name << YAML::Value << YAML::Flow << YAML::BeginMap;

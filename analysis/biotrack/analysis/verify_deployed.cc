@@ -1,0 +1,279 @@
+// The deployed-loop part of `biotrack verify` (analysis/deployed.h): margins with the plant, the
+// torque limit and the control period; the corners of the bound; the mismatch's equivalent
+// disturbance; the control periods at which the gains stop working.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+#include "biotrack/analysis/verify.h"
+#include "biotrack/config/config_io.h"
+
+namespace biotrack::analysis {
+
+namespace {
+
+std::string Num(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+nlohmann::json Finite(double x) {
+  if (!std::isfinite(x)) return nullptr;
+  return x;
+}
+
+const char* kChannel[2] = {"velocity", "angular"};
+const char* kUnit[2] = {"m/s^2", "rad/s^2"};
+
+// The tracking margin is "far below" the dynamic loops' when under half of it.
+constexpr double kFarBelow = 0.5;
+
+}  // namespace
+
+void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, VerifyReport* rep) {
+  const DeployedLoop d = DeployedLoopOf(config);
+  rep->plant_differs = PlantDiffers(config);
+  rep->sampled = config.simulation.mode == SimulationConfig::Mode::kSampled;
+  const double limit = AppliedLimit(d);
+  const bool saturating = std::isfinite(limit);
+  const std::array<double, 2> rho = GainRatios(d), authority = TorqueAuthority(d);
+  const double h = config.simulation.sample_time;
+
+  for (int ch = 0; ch < 2; ++ch) {
+    LoopMargin& m = ch == 0 ? rep->velocity : rep->angular;
+    const size_t c = static_cast<size_t>(ch);
+    m.gain_ratio = rho[c];
+    m.torque_authority = authority[c];
+    m.deployed_analytic = DeployedAnalyticMargin(d, ch, 0);
+    if (!rep->plant_differs && !saturating) {  // the nominal loop: nothing to add
+      m.deployed = m.numerical;
+      m.deployed_failed_at = m.failed_at;
+      continue;
+    }
+    m.deployed = kInf;
+    m.deployed_failed_at = kInf;
+    for (const int sign : {1, -1}) {
+      const MarginResult r = DeployedNumericalMargin(d, ch, sign, options.margin_search);
+      m.deployed_runs += r.runs;
+      m.deployed = std::min(m.deployed, r.margin);
+      m.deployed_failed_at = std::min(m.deployed_failed_at, r.failed_at);
+    }
+  }
+
+  ControlPeriod& cp = rep->control_period;
+  if (options.compute_control_period || rep->sampled) {
+    cp.computed = true;
+    for (int ch = 0; ch < 2; ++ch) cp.dynamic[ch] = MaxDynamicPeriod(d, ch, h);
+  }
+  if (rep->sampled)
+    for (int ch = 0; ch < 2; ++ch) {
+      LoopMargin& m = ch == 0 ? rep->velocity : rep->angular;
+      if (h >= cp.dynamic[ch].linear) {
+        m.deployed = 0.0;
+        m.deployed_failed_at = 0.0;
+      }
+    }
+
+  if (options.dv > 0 && options.dw > 0)
+    rep->corners = CheckCorners(d, options.dv, options.dw, options.margin_search.loop);
+
+  if (rep->plant_differs) rep->mismatch = EquivalentDisturbance(config);
+
+  if (cp.computed && options.compute_tracking_margin) {
+    cp.tracking_computed = true;
+    cp.tolerance = options.tracking_tolerance.value_or(options.default_tracking_tolerance);
+    const double hint = std::min(cp.dynamic[0].linear, cp.dynamic[1].linear);
+    cp.tracking =
+        MaxTrackingPeriod(config, cp.tolerance, options.margin_search.relative_tolerance, hint);
+  }
+
+  // Notes that change what a PASS means.
+  auto warn = [&](const std::string& s) {
+    rep->warnings.push_back(s);
+    rep->notes.push_back(s);
+  };
+  if (saturating) {
+    std::string binds;
+    for (int ch = 0; ch < 2; ++ch) {
+      const LoopMargin& m = ch == 0 ? rep->velocity : rep->angular;
+      if (authority[static_cast<size_t>(ch)] < rho[static_cast<size_t>(ch)] * m.analytic)
+        binds += std::string(binds.empty() ? "" : " and ") + "the " + kChannel[ch] + " margin";
+    }
+    warn("torque limit " + Num(limit) + " N m per wheel: the saturated wheels give at most " +
+         Num(authority[0]) + " m/s^2 and " + Num(authority[1]) +
+         " rad/s^2 (each channel alone; both at once share them)" +
+         (binds.empty() ? "" : "; the limit, not the gains, sets " + binds) +
+         ". margins.*.deployed include it");
+  }
+  if (rep->plant_differs) {
+    const PlantParams p = ResolvedPlant(config);
+    std::string text =
+        "the plant differs from the controller's model (acceleration ratios rho_v = " +
+        Num(rho[0]) + ", rho_omega = " + Num(rho[1]);
+    if (p.b_v > 0 || p.b_w > 0)
+      text += ", viscous friction " + Num(p.b_v) + ", " + Num(p.b_w) + " 1/s";
+    text += "): margins.*.deployed include it";
+    if (rep->mismatch.ok)
+      text +=
+          "; along the nominal run the mismatch and the friction act as a further disturbance "
+          "of up to " +
+          Num(rep->mismatch.total[0]) + " m/s^2 and " + Num(rep->mismatch.total[1]) +
+          " rad/s^2 (reference-dependent, on top of the bound; (1 - rho) x_r' up to " +
+          Num(rep->mismatch.reference[0]) + ", " + Num(rep->mismatch.reference[1]) +
+          ", friction up to " + Num(rep->mismatch.friction[0]) + ", " +
+          Num(rep->mismatch.friction[1]) + ")";
+    warn(text);
+  }
+  if (rep->sampled && cp.computed)
+    warn("sampled config (control period " + Num(h) +
+         " s): the dynamic loops with the torque held over a period are stable up to " +
+         Num(cp.dynamic[0].linear) + " s (velocity) and " + Num(cp.dynamic[1].linear) +
+         " s (angular); below that they keep the continuous margins, beyond it they have none. "
+         "Lyapunov checks and the tracking margin use the continuous loop without filters");
+}
+
+void DeployedVerdict(const VerifyOptions& options, VerifyReport* rep) {
+  // A corner is a reason of its own where each channel alone holds (else that channel's margin
+  // already fails the verdict; the corners stay in the report).
+  const bool channels_hold =
+      options.dv < rep->velocity.deployed && options.dw < rep->angular.deployed;
+  for (const CornerCheck& c : rep->corners)
+    if (!c.holds && channels_hold)
+      rep->reasons.push_back(
+          "corner " + c.name +
+          " of the bound does not hold in the saturated dynamic loops although each channel "
+          "alone does (both channels at once: the equilibrium needs " +
+          Num(100.0 * c.torque_share) + " % of the wheel torque limit)");
+  const ControlPeriod& cp = rep->control_period;
+  if (rep->sampled && cp.computed) {
+    for (int ch = 0; ch < 2; ++ch)
+      if (cp.dynamic[ch].period >= cp.dynamic[ch].linear)
+        rep->reasons.push_back("control period " + Num(cp.dynamic[ch].period) + " s reaches the " +
+                               kChannel[ch] + " loop's largest stable period " +
+                               Num(cp.dynamic[ch].linear) + " s (held torque)");
+    if (cp.tracking_computed && options.tracking_tolerance &&
+        cp.dynamic[0].period > cp.tracking.max_period)
+      rep->reasons.push_back("control period " + Num(cp.dynamic[0].period) +
+                             " s is beyond the largest period " + Num(cp.tracking.max_period) +
+                             " s that keeps the position error within " + Num(cp.tolerance) + " m");
+  }
+  const TrackingMargin& tm = rep->tracking;
+  if (tm.computed && !tm.undisturbed_within_tolerance) {
+    const std::string s = "the undisturbed loop already misses the tracking tolerance " +
+                          Num(tm.tolerance) +
+                          " m over the last quarter of the run: a PASS of the dynamic loops does "
+                          "not mean the robot tracks";
+    rep->warnings.push_back(s);
+    rep->notes.push_back(s);
+  } else if (tm.computed) {
+    for (int ch = 0; ch < 2; ++ch) {
+      const LoopMargin& m = ch == 0 ? rep->velocity : rep->angular;
+      const double t = ch == 0 ? tm.velocity : tm.angular;
+      if (std::isfinite(m.deployed) && t < kFarBelow * m.deployed) {
+        const std::string s =
+            std::string("the ") + kChannel[ch] + " tracking margin " + Num(t) + " " + kUnit[ch] +
+            " is far below the dynamic loop's " + Num(m.deployed) +
+            ": the loop is lost well before the dynamic loop fails (the torque the kinematic "
+            "loop's reaction needs comes on top of the disturbance's)";
+        rep->warnings.push_back(s);
+        rep->notes.push_back(s);
+      }
+    }
+  }
+}
+
+void DeployedJson(const VerifyReport& r, nlohmann::json* j) {
+  for (int ch = 0; ch < 2; ++ch) {
+    const LoopMargin& m = ch == 0 ? r.velocity : r.angular;
+    nlohmann::json& mj = (*j)["margins"][kChannel[ch]];
+    mj["deployed"] = Finite(m.deployed);
+    mj["deployed_analytic"] = Finite(m.deployed_analytic);
+    mj["deployed_failed_at"] = Finite(m.deployed_failed_at);
+    mj["deployed_runs"] = m.deployed_runs;
+    mj["torque_authority"] = Finite(m.torque_authority);
+    mj["gain_ratio"] = m.gain_ratio;
+  }
+  (*j)["corners"] = nlohmann::json::array();
+  for (const CornerCheck& c : r.corners)
+    (*j)["corners"].push_back({{"corner", c.name},
+                               {"delta", {c.delta[0], c.delta[1]}},
+                               {"torque_share", c.torque_share},
+                               {"predicted", c.predicted},
+                               {"holds", c.holds}});
+  const ControlPeriod& cp = r.control_period;
+  if (cp.computed) {
+    nlohmann::json dyn, detail;
+    for (int ch = 0; ch < 2; ++ch) {
+      const PeriodLimit& p = cp.dynamic[ch];
+      dyn[kChannel[ch]] = Finite(p.linear);
+      detail[kChannel[ch]] = {{"spectral_radius_at_period", p.radius_at},
+                              {"period", p.period},
+                              {"confirmed_nonlinear", p.confirmed},
+                              {"nonlinear_ratio_at_0.9", Finite(p.ratio_below)},
+                              {"nonlinear_ratio_at_1.1", Finite(p.ratio_above)}};
+    }
+    nlohmann::json cj = {{"max_dynamic", dyn}, {"dynamic_detail", detail}};
+    if (cp.tracking_computed) {
+      cj["max_tracking"] = Finite(cp.tracking.max_period);
+      cj["tracking_detail"] = {{"failed_at", Finite(cp.tracking.failed_at)},
+                               {"bounded", cp.tracking.bounded},
+                               {"tolerance", cp.tolerance},
+                               {"runs", cp.tracking.runs}};
+    } else {
+      cj["max_tracking"] = nullptr;
+    }
+    (*j)["control_period"] = cj;
+  } else {
+    (*j)["control_period"] = nullptr;
+  }
+  if (r.plant_differs)
+    (*j)["mismatch_equivalent_disturbance"] = {{"velocity", r.mismatch.total[0]},
+                                               {"angular", r.mismatch.total[1]},
+                                               {"reference_velocity", r.mismatch.reference[0]},
+                                               {"reference_angular", r.mismatch.reference[1]},
+                                               {"friction_velocity", r.mismatch.friction[0]},
+                                               {"friction_angular", r.mismatch.friction[1]},
+                                               {"nominal_run_ok", r.mismatch.ok}};
+  else
+    (*j)["mismatch_equivalent_disturbance"] = nullptr;
+  (*j)["warnings"] = r.warnings;
+}
+
+void DeployedSummary(const VerifyReport& r, std::ostream& o) {
+  o << "deployed dynamic-loop margins (plant, torque limit" << (r.sampled ? ", period" : "")
+    << "; closed form / numerical; torque authority):\n";
+  for (int ch = 0; ch < 2; ++ch) {
+    const LoopMargin& m = ch == 0 ? r.velocity : r.angular;
+    o << "  " << kChannel[ch] << " " << Num(m.deployed_analytic) << " / " << Num(m.deployed) << " "
+      << kUnit[ch] << "   authority " << Num(m.torque_authority) << "   rho " << Num(m.gain_ratio)
+      << "\n";
+  }
+  if (!r.corners.empty()) {
+    o << "corners of the bound (both channels at once, saturated dynamic loops):\n";
+    for (const CornerCheck& c : r.corners)
+      o << "  " << c.name << ": "
+        << (std::isfinite(r.velocity.torque_authority)
+                ? "wheel torque " + Num(100.0 * c.torque_share) + " % of the limit, "
+                : std::string("no torque limit, "))
+        << (c.holds ? "holds" : "DOES NOT HOLD") << "\n";
+  }
+  const ControlPeriod& cp = r.control_period;
+  if (cp.computed) {
+    o << "control period: dynamic loops stable up to " << Num(cp.dynamic[0].linear)
+      << " s (velocity), " << Num(cp.dynamic[1].linear) << " s (angular)";
+    if (!cp.dynamic[0].confirmed || !cp.dynamic[1].confirmed)
+      o << " (not confirmed on the nonlinear map)";
+    if (cp.tracking_computed && cp.tracking.max_period > 0)
+      o << "; tracking within " << Num(cp.tolerance) << " m up to " << Num(cp.tracking.max_period)
+        << " s" << (cp.tracking.bounded ? "" : " (search cap)");
+    else if (cp.tracking_computed)
+      o << "; no period down to " << Num(cp.tracking.failed_at) << " s tracks within "
+        << Num(cp.tolerance) << " m";
+    o << "\n";
+  }
+}
+
+}  // namespace biotrack::analysis
