@@ -1,6 +1,7 @@
 # A Monte Carlo campaign over paper scenario S2 (the circle, BB + BSMC): what the robot's mass,
 # inertia and wheel radius are is not known exactly, and a constant disturbance of unknown size
-# acts on it. `biotrack campaign` runs N samples of this spread (interfaces section 9):
+# acts on it. The controller keeps its model (`robot:`); what varies is the real robot (`plant:`),
+# so the allocation no longer cancels the dynamics exactly. `biotrack campaign` runs N samples of this spread (interfaces section 9):
 #   biotrack campaign configs/campaign/circle_spread.yaml --samples 240 --threads 2 --out runs/mc
 robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
 reference:
@@ -19,7 +20,7 @@ seed: 1
 campaign:
   samples: 240
   vary:
-    robot.mass: {uniform: [4.0, 6.0]}
-    robot.inertia: {normal: [0.1, 0.01]}
-    robot.wheel_radius: {choice: [0.45, 0.5, 0.55]}
+    plant.mass: {uniform: [4.0, 6.0]}
+    plant.inertia: {normal: [0.1, 0.01]}
+    plant.wheel_radius: {choice: [0.45, 0.5, 0.55]}
     disturbance.value: {normal: [[0.0, 0.0], [0.2, 0.1]]}

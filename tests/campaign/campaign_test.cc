@@ -197,9 +197,12 @@ TEST(CampaignSampleConfig, AppliesTheDrawAndTheSeed) {
   const CampaignSpec spec = CampaignSpecFromConfig(base, "cfg");
   const SampleDraw d = DrawSample(spec, base.seed, 5);
   const SimConfig c = SampleConfig(base, spec, 5);
-  EXPECT_EQ(c.robot.mass, Cell(d.cells[0]));  // shortest round-trip text: exact
-  EXPECT_EQ(c.robot.inertia, Cell(d.cells[1]));
-  EXPECT_EQ(c.robot.wheel_radius, Cell(d.cells[2]));
+  // The example varies the plant; the controller's model stays the config's robot.
+  EXPECT_EQ(c.plant.mass, Cell(d.cells[0]));  // shortest round-trip text: exact
+  EXPECT_EQ(c.plant.inertia, Cell(d.cells[1]));
+  EXPECT_EQ(c.plant.wheel_radius, Cell(d.cells[2]));
+  EXPECT_EQ(c.robot.mass, base.robot.mass);
+  EXPECT_EQ(c.robot.inertia, base.robot.inertia);
   EXPECT_EQ(c.disturbance.value[0], Cell(d.cells[3]));
   EXPECT_EQ(c.disturbance.value[1], Cell(d.cells[4]));
   EXPECT_EQ(c.seed, SampleSeed(base.seed, 5));
