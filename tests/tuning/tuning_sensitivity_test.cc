@@ -82,7 +82,12 @@ TEST_P(SensitivityTest, MetricsAndGradientsMatchThePlainSimulator) {
     // smooth (|e| at zero crossings), which adds an O(h) error, ~1e-6 relative here (measured:
     // it shrinks in proportion to h); the integrator's error (rtol 1e-12) amplified by 1/h is
     // ~1e-7 of f/p. The sensitivities themselves are accurate to ~1e-7 relative here.
-    const double h = 1e-5 * p0;
+    // The mismatched plant with friction: its plain runs carry more integrator noise (measured
+    // with `biotrack evaluate`: the difference quotient for neuron5.B scatters by 4e-5 relative
+    // at 1e-5 and by 7e-5 at 1e-6, but agrees with the sensitivity to 2e-8 at 1e-4, where the
+    // truncation is still ~1e-8), so it takes the larger step.
+    const bool plant = std::string(GetParam()).find("plant") != std::string::npos;
+    const double h = (plant ? 1e-4 : 1e-5) * p0;
     SimConfig cp = c, cm = c;
     SetGain(&cp, slots[j], p0 + h);
     SetGain(&cm, slots[j], p0 - h);
@@ -104,7 +109,9 @@ TEST_P(SensitivityTest, MetricsAndGradientsMatchThePlainSimulator) {
 
 INSTANTIATE_TEST_SUITE_P(PaperConfigs, SensitivityTest,
                          ::testing::Values("configs/paper/circle_bb_bsmc.yaml",
-                                           "configs/paper/step_path_bb_bsmc.yaml"));
+                                           "configs/paper/step_path_bb_bsmc.yaml",
+                                           // a plant heavier than the model, with friction
+                                           "configs/plant/circle_heavier_plant.yaml"));
 
 }  // namespace
 }  // namespace biotrack::tuning
