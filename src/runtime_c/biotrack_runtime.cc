@@ -116,9 +116,10 @@ BIOTRACK_API void biotrack_controller_signals(const biotrack_controller* c, doub
   const biotrack::runtime::Controller& k = *c->controller;
   const biotrack::runtime::Measurement e = k.estimate();
   const auto& s = k.signals();
-  const double v[16] = {e.pose.x, e.pose.y, e.pose.theta, e.velocity.v, e.velocity.omega,
-                        s.kin.v_r, s.kin.omega_r, s.e4, s.e5, k.s1(), k.s2(), k.s4(), k.s5(),
-                        s.e.e1, s.e.e2, s.e.e3};
+  const double v[16] = {e.pose.x,  e.pose.y,      e.pose.theta, e.velocity.v, e.velocity.omega,
+                        s.kin.v_r, s.kin.omega_r, s.e4,         s.e5,         k.s1(),
+                        k.s2(),    k.s4(),        k.s5(),       s.e.e1,       s.e.e2,
+                        s.e.e3};
   std::memcpy(out, v, sizeof v);
 }
 

@@ -230,8 +230,7 @@ void EmitRos(YAML::Emitter& out, const ParamValue& v) {
 
 std::string Header(const ExportOptions& o, const char* prefix) {
   std::string h;
-  h += std::string(prefix) +
-       " biotrack deployment parameters, written by biotrack " + kVersion +
+  h += std::string(prefix) + " biotrack deployment parameters, written by biotrack " + kVersion +
        " (" + kGitRevision + ")";
   if (!o.source.empty()) h += std::string("\n") + prefix + " from " + o.source;
   h += std::string("\n") + prefix +

@@ -72,7 +72,7 @@ struct ExportOptions {
   /// Refused by Validate: biotrack ships no Nav2 plugin class, so it writes no plugin block.
   bool nav2 = false;
   std::string nav2_plugin = "FollowPath";
-  std::string source;                      ///< the config's path, for provenance
+  std::string source;  ///< the config's path, for provenance
   /// Empty when valid; otherwise a message naming the field, the value and the rule.
   std::string Validate() const;
 };
