@@ -111,3 +111,5 @@ endif()
 if(BIOTRACK_FUZZ)
   add_subdirectory(fuzz)
 endif()
+# The Python module (python/CMakeLists.txt): on when pybind11 and python3's headers are found.
+add_subdirectory(python)

@@ -105,12 +105,7 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
            return kExitNumericalFailure;
          }
          if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
-         WriteFileAtomically(dir + "/tuned.yaml", tuning::TunedYaml(p, r));
-         WriteFileAtomically(dir + "/tuning.json", tuning::TuningJson(p, r));
-         WriteFileAtomically(dir + "/history.csv", tuning::HistoryCsv(p, r));
-         for (size_t s = 0; s < p.scenarios.size(); ++s)
-           WriteFileAtomically(dir + "/scenarios/" + p.scenarios[s].name + ".yaml",
-                               tuning::ScenarioYaml(p, r, s));
+         tuning::WriteTuneFiles(dir, p, r);
          if (!args->common.quiet()) {
            std::printf("%s", tuning::SummaryTable(p, r).c_str());
            std::printf(

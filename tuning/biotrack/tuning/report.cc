@@ -13,6 +13,7 @@
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/version.h"
+#include "biotrack/io/atomic_file.h"
 #include "biotrack/tuning/gains.h"
 
 namespace biotrack::tuning {
@@ -221,6 +222,14 @@ std::string SummaryTable(const TuningProblem& p, const TuneResult& r) {
   row("verdict", r.initial.feasible ? "feasible" : "infeasible",
       r.final.feasible ? "feasible" : "infeasible");
   return o.str();
+}
+
+void WriteTuneFiles(const std::string& dir, const TuningProblem& p, const TuneResult& r) {
+  WriteFileAtomically(dir + "/tuned.yaml", TunedYaml(p, r));
+  WriteFileAtomically(dir + "/tuning.json", TuningJson(p, r));
+  WriteFileAtomically(dir + "/history.csv", HistoryCsv(p, r));
+  for (size_t s = 0; s < p.scenarios.size(); ++s)
+    WriteFileAtomically(dir + "/scenarios/" + p.scenarios[s].name + ".yaml", ScenarioYaml(p, r, s));
 }
 
 std::string EvaluationJson(const TuningProblem& p, const Evaluation& e) {

@@ -22,6 +22,8 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r);
 std::string HistoryCsv(const TuningProblem& p, const TuneResult& r);
 /// Paper (base) gains against tuned gains: cost, maxima, margins, verdict.
 std::string SummaryTable(const TuningProblem& p, const TuneResult& r);
+/// Writes DIR/tuned.yaml, DIR/tuning.json, DIR/history.csv and DIR/scenarios/NAME.yaml.
+void WriteTuneFiles(const std::string& dir, const TuningProblem& p, const TuneResult& r);
 /// The JSON object of `biotrack evaluate`.
 std::string EvaluationJson(const TuningProblem& p, const Evaluation& e);
 

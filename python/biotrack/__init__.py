@@ -1,0 +1,351 @@
+"""biotrack: the bioinspired tracking controller of a differential-drive robot, from Python.
+
+The functions run the same C++ code as the ``biotrack`` command and return what its files hold:
+
+- ``simulate(config)`` -> ``Run`` (status, metrics of summary.json, trajectory.csv's columns as
+  numpy arrays, the resolved config), like ``biotrack simulate``;
+- ``evaluate(problem, params, gradient)`` -> the JSON object of ``biotrack evaluate``, plus each
+  constraint's gradient; ``Problem`` keeps a problem loaded between evaluations (for scipy);
+- ``tune(problem)`` -> tuning.json's object, like ``biotrack tune``;
+- ``verify(config, disturbance_bound=(dv, dw))`` -> verify.json's object;
+- ``fit_noise(log, model="velocity")`` -> noise.yaml's mapping;
+- ``campaign(config, samples=N)`` -> the summary.json of ``biotrack campaign`` + ``biotrack merge``.
+
+A config is a path (relative paths inside it resolve against its folder, as for the command) or
+a dict in the config schema (relative paths against ``base_dir``, default the current folder).
+``overrides`` is a dict of dotted keys, the command's ``--set``:
+``{"controller.dynamic.k4": 2.0, "disturbance.type": "constant"}``.
+
+Errors raise ``InputError`` (a ``ValueError``: a bad config, problem, log or argument; the
+message names the file, key and line as the command's does) or ``SolverError`` (a
+``RuntimeError``: a numerical library failed). A run that diverges is not an error: see
+``Run.status``. The GIL is released while the C++ code runs, so threads run in parallel.
+
+Example::
+
+    import biotrack
+    run = biotrack.simulate("configs/paper/circle_bb_bsmc.yaml",
+                            overrides={"controller.dynamic.k4": 2.0})
+    print(run.status, run.metrics["ise"]["e1"])
+    t, x = run.trajectory["t"], run.trajectory["x"]
+"""
+
+from __future__ import annotations
+
+import json as _json
+import math as _math
+import os as _os
+import tempfile as _tempfile
+
+import numpy as _np
+
+from . import _core
+from ._core import InputError, SolverError
+
+__version__ = _core.__version__
+git_revision = _core.git_revision
+
+__all__ = [
+    "InputError",
+    "SolverError",
+    "Run",
+    "Problem",
+    "simulate",
+    "evaluate",
+    "tune",
+    "verify",
+    "fit_noise",
+    "campaign",
+]
+
+
+def _path_or_none(p):
+    return None if p is None else _os.fspath(p)
+
+
+def _base_dir(base_dir):
+    return "" if base_dir is None else _os.fspath(base_dir)
+
+
+class Run:
+    """The result of ``simulate``: what ``biotrack simulate --out DIR`` writes, in memory.
+
+    Attributes:
+        status: "ok", "diverged" or "integrator_failed" (summary.json's ``status``).
+        message: why a run that is not ok ended ("" when ok).
+        metrics: summary.json's ``metrics`` (``ise``, ``iae``, ``final_error``, ``max_abs``,
+            ``max_step``, ``torque_total_variation``, ``control_energy``, ``samples``).
+        summary: the whole summary.json object (status, end_time, metrics, solver, ...).
+        trajectory: trajectory.csv as a dict: column name -> numpy float64 array, in the
+            file's column order (``t``, ``x``, ``y``, ``theta``, ..., ``e1``, ``e2``, ``e3``, ...).
+        config: the resolved config (config.resolved.yaml) as a dict; ``simulate(run.config)``
+            runs it again.
+        config_yaml: the same as YAML text.
+    """
+
+    __slots__ = ("status", "message", "metrics", "summary", "trajectory", "config", "config_yaml")
+
+    def __init__(self, raw):
+        self.status = raw["status"]
+        self.message = raw["message"]
+        self.summary = raw["summary"]
+        self.metrics = self.summary["metrics"]
+        self.trajectory = raw["trajectory"]
+        self.config = raw["config"]
+        self.config_yaml = raw["config_yaml"]
+
+    @property
+    def ok(self) -> bool:
+        """True when the run reached the end (status "ok")."""
+        return self.status == "ok"
+
+    def __repr__(self):
+        n = len(next(iter(self.trajectory.values()))) if self.trajectory else 0
+        return (f"<biotrack.Run status={self.status!r} samples={n} "
+                f"end_time={self.summary.get('end_time')!r}>")
+
+
+def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None) -> Run:
+    """Run one closed-loop simulation, as ``biotrack simulate CONFIG``.
+
+    Args:
+        config: a config file's path, or a dict in the config schema (as ``yaml.safe_load``
+            of a config file gives).
+        overrides: dict of dotted keys to values, the command's ``--set``, applied after the
+            config is read, e.g. ``{"robot.torque_limit": float("inf")}``.
+        seed: the command's ``--seed`` (overrides the config's ``seed``).
+        base_dir: folder that relative paths in a dict config resolve against (default: the
+            current folder); a file config's paths resolve against its own folder.
+        sample: replay sample k of the config's campaign block (``--sample k``).
+
+    Returns:
+        a ``Run``; ``run.trajectory[c]`` equals column c of the command's trajectory.csv
+        exactly (the file holds shortest round-trip decimals).
+
+    Raises:
+        InputError: the config is missing, unreadable or invalid (the message names the file,
+            key and line, and suggests the key meant for a misspelt one).
+        SolverError: a numerical library failed outright.
+    """
+    return Run(_core.simulate(config, overrides, seed, _base_dir(base_dir), sample))
+
+
+def _params_json(keys, params):
+    if params is None:
+        return "{}"
+    if hasattr(params, "keys"):
+        items = list(params.items())
+    else:
+        values = _np.asarray(params, dtype=float).ravel()
+        if values.size != len(keys):
+            raise InputError(f"params: expected {len(keys)} values in the order {keys} "
+                             f"(or a dict), found {values.size}")
+        items = list(zip(keys, values.tolist()))
+    out = {}
+    for k, v in items:
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            raise InputError(f"params[{k!r}]: expected a finite number > 0, found {v!r}") from None
+        if not _math.isfinite(x):
+            raise InputError(f"params[{k!r}]: expected a finite number > 0, found {x!r}")
+        out[str(k)] = x
+    return _json.dumps(out)
+
+
+class Problem:
+    """A tuning problem loaded once, for many evaluations (an outside optimizer's loop).
+
+    ``Problem(path, overrides=None, seed=None, threads=0)`` loads it as ``biotrack evaluate``
+    does: ``overrides`` (the ``--set``) and ``seed`` (``--seed``) apply to every scenario.
+    ``threads`` runs scenarios in parallel (0: one per core, at most one per scenario).
+
+    Attributes:
+        parameters: the dotted keys of the searched gains, in the problem's order.
+        lower, upper, base: numpy arrays of their bounds and their values in the base config.
+        continuous: whether gradients are available (every scenario runs the continuous loop).
+    """
+
+    def __init__(self, path, overrides=None, *, seed=None, threads=0):
+        self._p = _core.Problem(_os.fspath(path), overrides, seed, int(threads))
+        self.file = self._p.file
+        self.parameters = list(self._p.parameters)
+        self.lower = _np.array(self._p.lower, dtype=float)
+        self.upper = _np.array(self._p.upper, dtype=float)
+        self.base = _np.array(self._p.base, dtype=float)
+        self.continuous = bool(self._p.continuous)
+
+    @property
+    def bounds(self):
+        """[(lower, upper), ...] in parameter order, as scipy.optimize.minimize takes them."""
+        return list(zip(self.lower.tolist(), self.upper.tolist()))
+
+    def vector(self, by_key) -> _np.ndarray:
+        """A {key: value} dict (a gradient, the parameters) as an array in parameter order."""
+        return _np.array([by_key[k] for k in self.parameters], dtype=float)
+
+    def evaluate(self, params=None, gradient=False) -> dict:
+        """One evaluation; see ``biotrack.evaluate``."""
+        return self._p.evaluate(_params_json(self.parameters, params), bool(gradient))
+
+    def __repr__(self):
+        return f"<biotrack.Problem {self.file!r} parameters={self.parameters}>"
+
+
+def evaluate(problem, params=None, gradient=False, *, overrides=None, seed=None,
+             threads=0) -> dict:
+    """Score one parameter set of a tuning problem, as ``biotrack evaluate PROBLEM``.
+
+    Args:
+        problem: the problem file's path (its ``base`` and scenario configs resolve against its
+            folder, as for the command) or a ``Problem``.
+        params: {dotted.key: value} (unnamed parameters keep the base config's values), or a
+            sequence / numpy array of every parameter in ``Problem.parameters``' order.
+        gradient: add dJ/dparameter from CVODES forward sensitivities (continuous mode).
+        overrides, seed, threads: as for ``Problem`` (only with a path).
+
+    Returns:
+        the command's JSON object: ``cost``, ``constraints`` (exact values), ``feasible``,
+        ``limits``, ``scenarios`` and with ``gradient`` ``gradient`` ({key: dJ/dkey}); plus
+        ``parameters`` (the values evaluated) and, with ``gradient``, ``smooth_constraints``
+        (the smooth upper bounds of the maxima that the tuner constrains) and
+        ``constraint_gradients`` ({constraint: {key: d smooth / d key}}), so scipy's SLSQP or
+        trust-constr can hold the constraints.
+    """
+    if not isinstance(problem, Problem):
+        problem = Problem(problem, overrides, seed=seed, threads=threads)
+    elif overrides is not None or seed is not None:
+        raise InputError("overrides and seed apply when the problem is loaded: pass them to "
+                         "Problem(...)")
+    return problem.evaluate(params, gradient)
+
+
+def tune(problem, *, overrides=None, seed=None, threads=0, out=None, resume=False,
+         progress=None) -> dict:
+    """Search the controller gains of a tuning problem, as ``biotrack tune PROBLEM``.
+
+    Args:
+        problem: the problem file's path.
+        overrides: the ``--set`` (every scenario); seed: the optimizer's seed (``--seed``).
+        threads: scenarios in parallel (0: one per core).
+        out: when given, write tuned.yaml, tuning.json, history.csv, scenarios/ and
+            checkpoint.json there, as the command does.
+        resume: continue from ``out``'s checkpoint.json.
+        progress: called now and then with a dict {evaluations, max_evaluations, best_cost,
+            feasible, violation, elapsed, remaining, phase} (the command's progress lines); an
+            exception it raises stops the search and propagates.
+
+    Returns:
+        tuning.json's object (initial_cost, final_cost, feasible, parameters, constraints, ...),
+        plus ``tuned_config_yaml``, the text of tuned.yaml.
+    """
+    return _core.tune(_os.fspath(problem), overrides, seed, int(threads),
+                      "" if out is None else _os.fspath(out), bool(resume), progress)
+
+
+def verify(config, disturbance_bound, *, tracking_tolerance=None, overrides=None, seed=None,
+           base_dir=None) -> dict:
+    """Stability conditions, margins, ultimate bound and Lyapunov checks, as ``biotrack verify``.
+
+    Args:
+        config: a path or a config dict (see ``simulate``).
+        disturbance_bound: (dv, dw), the bound on the constant disturbance in m/s^2 and
+            rad/s^2 (``--disturbance-bound dv,dw``).
+        tracking_tolerance: position tolerance [m]; the tracking margin then enters the
+            verdict.
+        overrides, seed, base_dir: as for ``simulate``.
+
+    Returns:
+        verify.json's object; ``result["verdict"]`` is "pass" or "fail" (the command exits 2
+        on "fail").
+    """
+    try:
+        dv, dw = (float(x) for x in disturbance_bound)
+    except (TypeError, ValueError):
+        raise InputError("disturbance_bound: expected two numbers (dv, dw), found "
+                         f"{disturbance_bound!r}") from None
+    for name, x in (("dv", dv), ("dw", dw)):
+        if not _math.isfinite(x) or x < 0:
+            raise InputError(f"disturbance_bound: expected two finite numbers >= 0 as (dv, dw); "
+                             f"found {x!r} for {name}")
+    return _core.verify(config, dv, dw, tracking_tolerance, overrides, seed, _base_dir(base_dir))
+
+
+def fit_noise(log, model, *, config=None, overrides=None, method="mle", full=False,
+              false_switch_rate=0.01, base_dir=None) -> dict:
+    """Fit the noise covariances W, N of a log, as ``biotrack fit-noise LOG --model MODEL``.
+
+    Args:
+        log: the log CSV (velocity: t,tau_l,tau_r,v_meas,omega_meas; pose:
+            t,v,omega,x_meas,y_meas,theta_meas), e.g. a noisy run's velocity_log.csv.
+        model: "velocity" (KF) or "pose" (EKF).
+        config: a path or config dict whose robot gives the velocity model's input matrix
+            (default: the paper's robot, with ``overrides`` applied).
+        method: "mle" (maximum likelihood) or "als" (autocovariance least squares).
+        full: fit full covariance matrices (default diagonal).
+        false_switch_rate: target fraction of falsely switched samples for the ASIF/AESIF
+            threshold.
+
+    Returns:
+        noise.yaml's mapping (covariances, standard errors, switch threshold, ...).
+
+    Raises:
+        SolverError: the fit did not converge (the command exits 3).
+    """
+    return _core.fit_noise(_os.fspath(log), str(model), config, overrides, str(method),
+                           bool(full), float(false_switch_rate), _base_dir(base_dir))
+
+
+def _parse_table(text):
+    lines = text.splitlines()
+    if not lines:
+        return {}
+    header = lines[0].split(",")
+    cells = [line.split(",") for line in lines[1:] if line]
+    table = {}
+    for j, name in enumerate(header):
+        column = [row[j] for row in cells]
+        if name in ("sample", "seed"):
+            table[name] = _np.array([int(v) for v in column], dtype=_np.uint64)
+            continue
+        try:
+            table[name] = _np.array([float(v) for v in column], dtype=float)
+        except ValueError:
+            table[name] = column
+    return table
+
+
+def campaign(config, samples=None, *, threads=1, overrides=None, seed=None, out=None,
+             base_dir=None, progress=None) -> dict:
+    """Monte Carlo runs over a config's ``campaign:`` block, as ``biotrack campaign`` followed by
+    ``biotrack merge`` (one shard, every sample).
+
+    Args:
+        config: a path or a config dict with a ``campaign: {vary: ...}`` block.
+        samples: the number of samples N (default: the block's ``samples``).
+        threads: worker threads, one simulator each.
+        overrides, seed, base_dir: as for ``simulate``.
+        out: folder to keep part-0-of-1.csv/.json, campaign.csv and summary.json in (default:
+            a temporary folder, removed afterwards).
+        progress: called after each sample with {done, total, failed, sample, status}; an
+            exception it raises stops the campaign (the samples in flight finish) and
+            propagates.
+
+    Returns:
+        summary.json's object (per metric count, mean, p05, p50, p95, min, max, worst; failures;
+        the worst samples with their replay commands), plus ``table``: campaign.csv as a dict
+        column -> numpy array (``status`` a list of strings).
+    """
+    def run(folder):
+        return _core.campaign(config, samples, int(threads), overrides, seed, folder,
+                              _base_dir(base_dir), progress)
+
+    if out is None:
+        with _tempfile.TemporaryDirectory(prefix="biotrack-campaign-") as folder:
+            result = run(folder)
+    else:
+        folder = _os.fspath(out)
+        _os.makedirs(folder, exist_ok=True)
+        result = run(folder)
+    result["table"] = _parse_table(result.pop("campaign_csv"))
+    return result

@@ -1,0 +1,106 @@
+"""Type stubs of the biotrack package (see the docstrings in biotrack/__init__.py)."""
+
+import os
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+git_revision: str
+
+PathLike = Union[str, os.PathLike]
+Config = Union[PathLike, Mapping[str, Any]]
+Overrides = Optional[Mapping[str, Any]]
+Json = Dict[str, Any]
+
+class InputError(ValueError): ...
+class SolverError(RuntimeError): ...
+
+class Run:
+    status: str
+    message: str
+    metrics: Json
+    summary: Json
+    trajectory: Dict[str, npt.NDArray[np.float64]]
+    config: Json
+    config_yaml: str
+    @property
+    def ok(self) -> bool: ...
+
+def simulate(
+    config: Config,
+    overrides: Overrides = ...,
+    *,
+    seed: Optional[int] = ...,
+    base_dir: Optional[PathLike] = ...,
+    sample: Optional[int] = ...,
+) -> Run: ...
+
+Params = Union[None, Mapping[str, float], Sequence[float], npt.NDArray[np.float64]]
+
+class Problem:
+    file: str
+    parameters: List[str]
+    lower: npt.NDArray[np.float64]
+    upper: npt.NDArray[np.float64]
+    base: npt.NDArray[np.float64]
+    continuous: bool
+    def __init__(
+        self, path: PathLike, overrides: Overrides = ..., *, seed: Optional[int] = ..., threads: int = ...
+    ) -> None: ...
+    @property
+    def bounds(self) -> List[Tuple[float, float]]: ...
+    def vector(self, by_key: Mapping[str, float]) -> npt.NDArray[np.float64]: ...
+    def evaluate(self, params: Params = ..., gradient: bool = ...) -> Json: ...
+
+def evaluate(
+    problem: Union[PathLike, Problem],
+    params: Params = ...,
+    gradient: bool = ...,
+    *,
+    overrides: Overrides = ...,
+    seed: Optional[int] = ...,
+    threads: int = ...,
+) -> Json: ...
+def tune(
+    problem: PathLike,
+    *,
+    overrides: Overrides = ...,
+    seed: Optional[int] = ...,
+    threads: int = ...,
+    out: Optional[PathLike] = ...,
+    resume: bool = ...,
+    progress: Optional[Callable[[Json], Any]] = ...,
+) -> Json: ...
+def verify(
+    config: Config,
+    disturbance_bound: Tuple[float, float],
+    *,
+    tracking_tolerance: Optional[float] = ...,
+    overrides: Overrides = ...,
+    seed: Optional[int] = ...,
+    base_dir: Optional[PathLike] = ...,
+) -> Json: ...
+def fit_noise(
+    log: PathLike,
+    model: str,
+    *,
+    config: Optional[Config] = ...,
+    overrides: Overrides = ...,
+    method: str = ...,
+    full: bool = ...,
+    false_switch_rate: float = ...,
+    base_dir: Optional[PathLike] = ...,
+) -> Json: ...
+def campaign(
+    config: Config,
+    samples: Optional[int] = ...,
+    *,
+    threads: int = ...,
+    overrides: Overrides = ...,
+    seed: Optional[int] = ...,
+    out: Optional[PathLike] = ...,
+    base_dir: Optional[PathLike] = ...,
+    progress: Optional[Callable[[Json], Any]] = ...,
+) -> Json: ...

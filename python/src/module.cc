@@ -1,0 +1,619 @@
+// biotrack._core: the C++ side of `import biotrack` (python/biotrack/__init__.py wraps it).
+//
+// Each function does what its command does, through the same library calls: it loads the
+// config or problem the way the command does (a dict is a config's YAML tree, its relative paths
+// resolved against base_dir), releases the GIL while the libraries run, and turns the result
+// into the dict of the command's JSON (or YAML) output. Errors: biotrack::InputError ->
+// biotrack.InputError (a ValueError), NumericalError and any other C++ exception ->
+// biotrack.SolverError (a RuntimeError); a Python exception raised in a progress callback stops
+// the run and propagates as itself.
+
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include "biotrack/analysis/verify.h"
+#include "biotrack/campaign/campaign.h"
+#include "biotrack/campaign/campaign_files.h"
+#include "biotrack/config/config_io.h"
+#include "biotrack/core/error.h"
+#include "biotrack/core/version.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/io/run_files.h"
+#include "biotrack/sim/simulator.h"
+#include "biotrack/tuning/evaluator.h"
+#include "biotrack/tuning/noise_fit.h"
+#include "biotrack/tuning/problem.h"
+#include "biotrack/tuning/report.h"
+#include "biotrack/tuning/tuner.h"
+
+namespace py = pybind11;
+using nlohmann::json;
+
+namespace biotrack::python {
+
+namespace {
+
+// ---- conversions --------------------------------------------------------------------------
+
+template <class Json>
+py::object FromJson(const Json& j) {
+  switch (j.type()) {
+    case json::value_t::null:
+      return py::none();
+    case json::value_t::boolean:
+      return py::bool_(j.template get<bool>());
+    case json::value_t::number_integer:
+      return py::int_(j.template get<std::int64_t>());
+    case json::value_t::number_unsigned:
+      return py::int_(j.template get<std::uint64_t>());
+    case json::value_t::number_float:
+      return py::float_(j.template get<double>());
+    case json::value_t::string:
+      return py::str(j.template get<std::string>());
+    case json::value_t::array: {
+      py::list l;
+      for (const auto& x : j) l.append(FromJson(x));
+      return std::move(l);
+    }
+    case json::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = FromJson(it.value());
+      return std::move(d);
+    }
+    default:
+      return py::none();
+  }
+}
+
+// A YAML scalar as Python reads it from YAML 1.2's core schema: null, bool, int, float, or str
+// (a quoted scalar stays a string).
+py::object FromYamlScalar(const YAML::Node& n) {
+  const std::string& s = n.Scalar();
+  if (n.Tag() == "!") return py::str(s);
+  if (s == "~" || s == "null" || s == "Null" || s == "NULL" || s.empty()) return py::none();
+  if (s == "true" || s == "True" || s == "TRUE") return py::bool_(true);
+  if (s == "false" || s == "False" || s == "FALSE") return py::bool_(false);
+  {
+    const char* b = s.data() + (s[0] == '+' ? 1 : 0);
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(b, s.data() + s.size(), v);
+    if (ec == std::errc() && end == s.data() + s.size()) return py::int_(v);
+  }
+  {
+    std::string t = s[0] == '+' ? s.substr(1) : s;
+    const bool neg = !t.empty() && t[0] == '-';
+    const std::string body = neg ? t.substr(1) : t;
+    if (body == ".inf" || body == ".Inf" || body == ".INF")
+      return py::float_(neg ? -HUGE_VAL : HUGE_VAL);
+    if (t == ".nan" || t == ".NaN" || t == ".NAN") return py::float_(std::nan(""));
+    double v = 0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec == std::errc() && end == t.data() + t.size()) return py::float_(v);
+  }
+  return py::str(s);
+}
+
+py::object FromYaml(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Scalar:
+      return FromYamlScalar(n);
+    case YAML::NodeType::Sequence: {
+      py::list l;
+      for (const YAML::Node& x : n) l.append(FromYaml(x));
+      return std::move(l);
+    }
+    case YAML::NodeType::Map: {
+      py::dict d;
+      for (auto it = n.begin(); it != n.end(); ++it)
+        d[py::str(it->first.Scalar())] = FromYaml(it->second);
+      return std::move(d);
+    }
+    default:
+      return py::none();
+  }
+}
+
+std::string TypeName(py::handle h) { return py::str(py::type::handle_of(h).attr("__name__")); }
+
+// A Python value as the YAML tree a config file would give: dicts are maps, lists, tuples and
+// numpy arrays sequences, numbers, bools, None and strings scalars. `where` names the value in
+// an error ("config dict: robot.mass").
+YAML::Node ToYaml(py::handle h, const std::string& where) {
+  if (h.is_none()) return YAML::Node(YAML::NodeType::Null);
+  if (PyBool_Check(h.ptr())) return YAML::Node(h.ptr() == Py_True ? "true" : "false");
+  if (py::isinstance<py::str>(h)) return YAML::Node(h.cast<std::string>());
+  if (PyFloat_Check(h.ptr())) return YAML::Node(FormatNumber(PyFloat_AsDouble(h.ptr())));
+  if (PyLong_Check(h.ptr()) || (PyIndex_Check(h.ptr()) && !py::isinstance<py::array>(h)))
+    return YAML::Node(
+        py::str(py::reinterpret_steal<py::object>(PyNumber_Index(h.ptr()))).cast<std::string>());
+  if (py::isinstance<py::dict>(h) || py::hasattr(h, "keys")) {
+    YAML::Node m(YAML::NodeType::Map);
+    for (auto item : py::reinterpret_borrow<py::object>(h).attr("items")()) {
+      const auto kv = item.cast<py::tuple>();
+      if (!py::isinstance<py::str>(kv[0]))
+        throw InputError(where + ": expected string keys, found the " + TypeName(kv[0]) + " key " +
+                         py::repr(kv[0]).cast<std::string>());
+      const std::string key = kv[0].cast<std::string>();
+      m[key] = ToYaml(kv[1], where.empty() ? key : where + "." + key);
+    }
+    return m;
+  }
+  if (py::isinstance<py::list>(h) || py::isinstance<py::tuple>(h) || py::isinstance<py::array>(h)) {
+    YAML::Node s(YAML::NodeType::Sequence);
+    size_t i = 0;
+    for (auto x : py::reinterpret_borrow<py::iterable>(h))
+      s.push_back(ToYaml(x, where + "[" + std::to_string(i++) + "]"));
+    return s;
+  }
+  if (PyNumber_Check(h.ptr()) && py::hasattr(h, "__float__")) {  // numpy float32 and the like
+    const auto f = py::reinterpret_steal<py::object>(PyNumber_Float(h.ptr()));
+    if (!f) throw py::error_already_set();
+    return YAML::Node(FormatNumber(PyFloat_AsDouble(f.ptr())));
+  }
+  if (py::hasattr(h, "__fspath__"))
+    return YAML::Node(py::module_::import("os").attr("fspath")(h).cast<std::string>());
+  throw InputError(where + ": expected a number, string, bool, None, list or dict, found a " +
+                   TypeName(h));
+}
+
+// The overrides of a dict {dotted.key: value}, as the command's --set (and --seed) make them.
+std::vector<Override> OverridesFrom(const py::object& overrides, std::optional<std::uint64_t> seed,
+                                    bool seed_as_override = true) {
+  std::vector<Override> out;
+  if (!overrides.is_none()) {
+    if (!py::isinstance<py::dict>(overrides))
+      throw InputError("overrides: expected a dict {\"dotted.key\": value}, found a " +
+                       TypeName(overrides));
+    for (auto kv : py::reinterpret_borrow<py::dict>(overrides)) {
+      if (!py::isinstance<py::str>(kv.first))
+        throw InputError("overrides: expected string keys (dotted.key), found " +
+                         py::repr(kv.first).cast<std::string>());
+      Override o;
+      o.key = kv.first.cast<std::string>();
+      if (o.key.empty()) throw InputError("overrides: expected dotted.key, found an empty key");
+      o.origin = "overrides['" + o.key + "']";
+      o.value = ToYaml(kv.second, o.origin);
+      out.push_back(o);
+    }
+  }
+  if (seed && seed_as_override) {
+    Override o;
+    o.key = "seed";
+    o.value = YAML::Node(std::to_string(*seed));
+    o.origin = "seed=" + std::to_string(*seed);
+    out.push_back(o);
+  }
+  return out;
+}
+
+constexpr const char* kDictName = "(config dict)";
+
+struct LoadedConfig {
+  SimConfig config;
+  std::string file;  ///< the path, or kDictName
+};
+
+// A path loads as the command loads it; a dict parses as that file's YAML tree would, with
+// relative paths (a reference CSV) against base_dir.
+LoadedConfig LoadConfig(const py::object& config, const std::vector<Override>& overrides,
+                        const std::string& base_dir) {
+  if (py::isinstance<py::str>(config) || py::hasattr(config, "__fspath__")) {
+    const std::string path = py::module_::import("os").attr("fspath")(config).cast<std::string>();
+    return {LoadSimConfig(path, overrides), path};
+  }
+  if (!py::isinstance<py::dict>(config))
+    throw InputError("config: expected a path or a dict in the config schema, found a " +
+                     TypeName(config));
+  YAML::Node root = ToYaml(config, "");
+  for (const Override& o : overrides) ApplyOverride(root, o);
+  return {ParseSimConfig(root, kDictName, base_dir.empty() ? "." : base_dir, overrides), kDictName};
+}
+
+py::dict TrajectoryDict(const Trajectory& tr) {
+  py::dict d;
+  const std::vector<int> cols = tr.Columns();
+  const size_t n = tr.rows.size();
+  for (int c : cols) {
+    py::array_t<double> a(static_cast<py::ssize_t>(n));
+    double* p = a.mutable_data();
+    for (size_t k = 0; k < n; ++k) p[k] = tr.rows[k][static_cast<size_t>(c)];
+    d[py::str(ColumnNames()[static_cast<size_t>(c)])] = std::move(a);
+  }
+  return d;
+}
+
+// A Python exception raised inside a callback that C++ code called: it is kept here and
+// re-raised once the C++ call has returned (and the GIL is held again).
+struct CallbackError {
+  std::optional<py::error_already_set> error;
+  void Rethrow() {
+    if (error) {
+      py::error_already_set e = std::move(*error);
+      error.reset();
+      throw e;
+    }
+  }
+};
+struct CallbackAbort : std::runtime_error {
+  CallbackAbort() : std::runtime_error("stopped by the Python callback") {}
+};
+
+// ---- simulate -----------------------------------------------------------------------------
+
+py::dict SimulatePy(const py::object& config, const py::object& overrides,
+                    std::optional<std::uint64_t> seed, const std::string& base_dir,
+                    std::optional<std::uint64_t> sample) {
+  LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, seed), base_dir);
+  SimulationResult r;
+  {
+    py::gil_scoped_release nogil;
+    if (sample)
+      c.config = SampleConfig(c.config, CampaignSpecFromConfig(c.config, c.file), *sample);
+    r = Simulate(c.config);
+  }
+  py::dict out;
+  out["status"] = r.status;
+  out["message"] = r.message;
+  out["summary"] = FromJson(SummaryJson(r));
+  out["trajectory"] = TrajectoryDict(r.trajectory);
+  out["config"] = FromYaml(SimConfigToNode(c.config));
+  out["config_yaml"] = SimConfigToYaml(c.config);
+  return out;
+}
+
+// ---- evaluate / tune ----------------------------------------------------------------------
+
+// A loaded tuning problem with its evaluator (the integrator memory is kept between calls).
+class Problem {
+ public:
+  Problem(const std::string& path, const py::object& overrides, std::optional<std::uint64_t> seed,
+          int threads)
+      : seed_(seed), threads_(threads) {
+    // As `biotrack evaluate`: --set and --seed into every scenario config, the seed also the
+    // optimizer's.
+    const std::vector<Override> ov = OverridesFrom(overrides, seed);
+    py::gil_scoped_release nogil;
+    problem_ = tuning::LoadTuningProblem(path, ov);
+    if (seed) problem_.optimizer.seed = *seed;
+  }
+
+  py::dict Evaluate(const std::string& params_json, bool gradient) {
+    tuning::Evaluation e;
+    std::string text;
+    {
+      py::gil_scoped_release nogil;
+      std::lock_guard<std::mutex> lock(mutex_);
+      const std::vector<double> x = tuning::ParametersFromJson(problem_, params_json);
+      if (!evaluator_) evaluator_ = std::make_unique<tuning::Evaluator>(problem_, threads_);
+      e = evaluator_->Evaluate(x, gradient);
+      text = tuning::EvaluationJson(problem_, e);
+    }
+    json j = json::parse(text);
+    if (e.has_gradient) {
+      json g = json::object(), v = json::object();
+      for (const tuning::ConstraintValue& c : e.constraints) {
+        json gc = json::object();
+        for (size_t k = 0; k < problem_.parameters.size() && k < c.smooth_gradient.size(); ++k)
+          gc[problem_.parameters[k].key] = c.smooth_gradient[k];
+        g[c.name] = gc;
+        v[c.name] = c.smooth;
+      }
+      j["constraint_gradients"] = g;
+      j["smooth_constraints"] = v;
+    }
+    j["parameters"] = json::object();
+    for (size_t k = 0; k < problem_.parameters.size() && k < e.x.size(); ++k)
+      j["parameters"][problem_.parameters[k].key] = e.x[k];
+    return FromJson(j);
+  }
+
+  const tuning::TuningProblem& problem() const { return problem_; }
+  std::vector<std::string> Keys() const {
+    std::vector<std::string> k;
+    for (const auto& p : problem_.parameters) k.push_back(p.key);
+    return k;
+  }
+  std::vector<double> Lower() const {
+    std::vector<double> v;
+    for (const auto& p : problem_.parameters) v.push_back(p.lower);
+    return v;
+  }
+  std::vector<double> Upper() const {
+    std::vector<double> v;
+    for (const auto& p : problem_.parameters) v.push_back(p.upper);
+    return v;
+  }
+  std::vector<double> Base() const { return tuning::BaseParameters(problem_); }
+  bool Continuous() const { return problem_.continuous(); }
+
+ private:
+  tuning::TuningProblem problem_;
+  std::unique_ptr<tuning::Evaluator> evaluator_;
+  std::mutex mutex_;
+  std::optional<std::uint64_t> seed_;
+  int threads_ = 0;
+};
+
+py::dict TunePy(const std::string& path, const py::object& overrides,
+                std::optional<std::uint64_t> seed, int threads, const std::string& out, bool resume,
+                const py::object& progress) {
+  // As `biotrack tune`: --set into every scenario, --seed the optimizer's seed only.
+  const std::vector<Override> ov = OverridesFrom(overrides, seed, /*seed_as_override=*/false);
+  CallbackError cb_error;
+  tuning::TuneResult r;
+  std::unique_ptr<tuning::TuningProblem> p;
+  {
+    py::gil_scoped_release nogil;
+    p = std::make_unique<tuning::TuningProblem>(tuning::LoadTuningProblem(path, ov));
+    if (seed) p->optimizer.seed = *seed;
+    const std::string checkpoint = out.empty() ? std::string() : out + "/checkpoint.json";
+    if (resume && (out.empty() || !std::filesystem::exists(checkpoint)))
+      throw InputError((out.empty() ? std::string("resume=True needs out=DIR")
+                                    : checkpoint + ": no checkpoint to resume from") +
+                       " (run without resume)");
+    if (!out.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(out, ec);
+      if (ec) throw InputError("out=" + out + ": cannot create the folder: " + ec.message());
+    }
+    tuning::Evaluator evaluator(*p, threads);
+    tuning::TuneOptions o;
+    o.checkpoint_path = checkpoint;
+    o.resume = resume;
+    o.on_progress = [&](const tuning::TuneProgress& pr) {
+      py::gil_scoped_acquire gil;
+      try {
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!progress.is_none()) {
+          py::dict d;
+          d["evaluations"] = pr.evaluations;
+          d["max_evaluations"] = pr.max_evaluations;
+          d["best_cost"] = pr.best_cost;
+          d["feasible"] = pr.feasible;
+          d["violation"] = pr.violation;
+          d["elapsed"] = pr.elapsed;
+          d["remaining"] = pr.remaining;
+          d["phase"] = pr.phase;
+          progress(d);
+        }
+      } catch (py::error_already_set& e) {
+        cb_error.error = std::move(e);
+        throw CallbackAbort();
+      }
+    };
+    try {
+      r = tuning::Tune(evaluator, o);
+    } catch (const CallbackAbort&) {
+    }
+    if (!cb_error.error) {
+      if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
+      if (!out.empty()) tuning::WriteTuneFiles(out, *p, r);
+    }
+  }
+  cb_error.Rethrow();
+  py::dict d = FromJson(json::parse(tuning::TuningJson(*p, r)));
+  d["tuned_config_yaml"] = tuning::TunedYaml(*p, r);
+  return d;
+}
+
+// ---- verify -------------------------------------------------------------------------------
+
+py::dict VerifyPy(const py::object& config, double dv, double dw,
+                  std::optional<double> tracking_tolerance, const py::object& overrides,
+                  std::optional<std::uint64_t> seed, const std::string& base_dir) {
+  analysis::VerifyOptions o;
+  o.dv = dv;
+  o.dw = dw;
+  o.tracking_tolerance = tracking_tolerance;
+  if (seed) o.lyapunov.seed = *seed;
+  const LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, seed), base_dir);
+  json j;
+  {
+    py::gil_scoped_release nogil;
+    o.Validate();
+    j = analysis::ToJson(analysis::Verify(c.config, o));
+  }
+  return FromJson(j);
+}
+
+// ---- fit-noise ----------------------------------------------------------------------------
+
+py::dict FitNoisePy(const std::string& log_path, const std::string& model_name,
+                    const py::object& config, const py::object& overrides,
+                    const std::string& method, bool full, double false_switch_rate,
+                    const std::string& base_dir) {
+  if (model_name != "velocity" && model_name != "pose")
+    throw InputError("model: expected 'velocity' or 'pose', found '" + model_name + "'");
+  if (method != "mle" && method != "als")
+    throw InputError("method: expected 'mle' or 'als', found '" + method + "'");
+  NoiseFitOptions o;
+  o.method = method == "als" ? NoiseFitMethod::kAls : NoiseFitMethod::kMle;
+  o.full = full;
+  o.false_switch_rate = false_switch_rate;
+  const std::vector<Override> ov = OverridesFrom(overrides, std::nullopt);
+  if (!config.is_none()) {
+    o.robot = LoadConfig(config, ov, base_dir).config.robot;
+  } else {  // as the command: the paper's robot with the overrides applied to the defaults
+    YAML::Node root(YAML::NodeType::Map);
+    for (const Override& x : ov) ApplyOverride(root, x);
+    o.robot = ParseSimConfig(root, "(default config)", ".", ov).robot;
+  }
+  std::string yaml;
+  {
+    py::gil_scoped_release nogil;
+    const std::string invalid = o.Validate();
+    if (!invalid.empty()) throw InputError(invalid);
+    const NoiseModel model = model_name == "pose" ? NoiseModel::kPose : NoiseModel::kVelocity;
+    const NoiseLog log = ReadNoiseLog(log_path, model, o.full);
+    const NoiseFitResult r = FitNoise(log, o);
+    if (!r.converged)
+      throw NumericalError("fit-noise: the " + std::string(NoiseFitMethodName(o.method)) +
+                           " fit did not converge: " + r.message);
+    yaml = NoiseFitToYaml(r);
+  }
+  return FromYaml(YAML::Load(yaml));
+}
+
+// ---- campaign -----------------------------------------------------------------------------
+
+py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> samples_opt, int threads,
+                    const py::object& overrides, std::optional<std::uint64_t> seed,
+                    const std::string& out, const std::string& base_dir,
+                    const py::object& progress) {
+  const std::vector<Override> ov = OverridesFrom(overrides, seed);
+  const LoadedConfig c = LoadConfig(config, ov, base_dir);
+  const CampaignSpec spec = CampaignSpecFromConfig(c.config, c.file);
+  const std::uint64_t samples = samples_opt ? *samples_opt : spec.samples.value_or(0);
+  if (samples == 0)
+    throw InputError(samples_opt ? "samples: must be >= 1, found 0"
+                                 : "samples: expected the number of samples (or campaign.samples "
+                                   "in " +
+                                       c.file + "), found none");
+  if (threads < 1 || threads > 256)
+    throw InputError("threads: must be in 1..256, found " + std::to_string(threads));
+  if (out.empty()) throw InputError("out: expected a folder for the part table");
+  const bool estimation = c.config.estimation.enabled;
+  const Shard shard;  // one shard: this process runs every sample
+  PartManifest manifest;
+  manifest.config_hash = ConfigHash(c.config, samples);
+  manifest.tool_version = ToolVersion();
+  manifest.samples = samples;
+  manifest.shard = shard;
+  manifest.samples_in_shard = samples;
+  manifest.columns = CampaignColumns(spec, estimation);
+  manifest.config = c.file;
+  for (const Override& o : ov)
+    if (o.key != "seed") {
+      manifest.arguments.push_back("--set");
+      YAML::Emitter e;
+      e << YAML::Flow << o.value;
+      manifest.arguments.push_back(o.key + "=" + e.c_str());
+    }
+  if (seed) {
+    manifest.arguments.push_back("--seed");
+    manifest.arguments.push_back(std::to_string(*seed));
+  }
+  CallbackError cb_error;
+  MergedCampaign m;
+  {
+    py::gil_scoped_release nogil;
+    std::map<std::uint64_t, std::string> rows;
+    std::uint64_t failures = 0;
+    RunSamplesOptions opt;
+    opt.threads = threads;
+    opt.should_stop = [&] { return cb_error.error.has_value(); };
+    opt.on_done = [&](const SampleOutcome& o) {  // one call at a time
+      std::string row = CampaignRow(o, estimation);
+      failures += row.compare(row.rfind(',') + 1, std::string::npos, "ok") != 0;
+      rows[o.draw.sample] = std::move(row);
+      py::gil_scoped_acquire gil;
+      if (cb_error.error) return;
+      try {
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!progress.is_none()) {
+          py::dict d;
+          d["done"] = rows.size();
+          d["total"] = samples;
+          d["failed"] = failures;
+          d["sample"] = o.draw.sample;
+          d["status"] = o.result.status;
+          progress(d);
+        }
+      } catch (py::error_already_set& e) {
+        cb_error.error = std::move(e);
+      }
+    };
+    std::vector<std::uint64_t> todo = ShardSamples(samples, shard);
+    RunSamples(c.config, spec, todo, opt);
+    if (!cb_error.error) {
+      manifest.samples_done = rows.size();
+      manifest.failures = failures;
+      const std::string table = out + "/" + shard.Name() + ".csv";
+      WriteFileAtomically(table, PartTableText(manifest.columns, rows));
+      WriteFileAtomically(out + "/" + shard.Name() + ".json",
+                          ManifestJson(manifest).dump(2) + "\n");
+      m = MergeParts({table});
+      WriteFileAtomically(out + "/campaign.csv", m.csv);
+      WriteFileAtomically(out + "/summary.json", m.summary.dump(2) + "\n");
+    }
+  }
+  cb_error.Rethrow();
+  py::dict d = FromJson(m.summary);
+  d["campaign_csv"] = m.csv;
+  return d;
+}
+
+}  // namespace
+
+}  // namespace biotrack::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace biotrack;
+  using namespace biotrack::python;
+  m.doc() = "biotrack's C++ core; use the `biotrack` package, which wraps it.";
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<NumericalError> solver_error(m, "SolverError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const py::error_already_set&) {
+      throw;
+    } catch (const py::builtin_exception&) {
+      throw;
+    } catch (const InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const NumericalError& e) {
+      PyErr_SetString(solver_error.ptr(), e.what());
+    } catch (const YAML::Exception& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const json::exception& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const std::bad_alloc&) {
+      PyErr_SetString(PyExc_MemoryError, "out of memory");
+    } catch (const std::exception& e) {
+      PyErr_SetString(solver_error.ptr(), e.what());
+    }
+  });
+  m.attr("__version__") = kVersion;
+  m.attr("git_revision") = kGitRevision;
+
+  m.def("simulate", &SimulatePy, py::arg("config"), py::arg("overrides"), py::arg("seed"),
+        py::arg("base_dir"), py::arg("sample"));
+  py::class_<Problem>(m, "Problem")
+      .def(py::init<const std::string&, const py::object&, std::optional<std::uint64_t>, int>(),
+           py::arg("path"), py::arg("overrides"), py::arg("seed"), py::arg("threads"))
+      .def("evaluate", &Problem::Evaluate, py::arg("params_json"), py::arg("gradient"))
+      .def_property_readonly("parameters", &Problem::Keys)
+      .def_property_readonly("lower", &Problem::Lower)
+      .def_property_readonly("upper", &Problem::Upper)
+      .def_property_readonly("base", &Problem::Base)
+      .def_property_readonly("continuous", &Problem::Continuous)
+      .def_property_readonly("file", [](const Problem& p) { return p.problem().file; });
+  m.def("tune", &TunePy, py::arg("path"), py::arg("overrides"), py::arg("seed"), py::arg("threads"),
+        py::arg("out"), py::arg("resume"), py::arg("progress"));
+  m.def("verify", &VerifyPy, py::arg("config"), py::arg("dv"), py::arg("dw"),
+        py::arg("tracking_tolerance"), py::arg("overrides"), py::arg("seed"), py::arg("base_dir"));
+  m.def("fit_noise", &FitNoisePy, py::arg("log"), py::arg("model"), py::arg("config"),
+        py::arg("overrides"), py::arg("method"), py::arg("full"), py::arg("false_switch_rate"),
+        py::arg("base_dir"));
+  m.def("campaign", &CampaignPy, py::arg("config"), py::arg("samples"), py::arg("threads"),
+        py::arg("overrides"), py::arg("seed"), py::arg("out"), py::arg("base_dir"),
+        py::arg("progress"));
+}

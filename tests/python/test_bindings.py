@@ -1,0 +1,308 @@
+"""The Python module against the command it wraps: the same inputs must give the same outputs,
+since both run the same library calls. The command's files hold shortest round-trip decimals,
+so parsed back they are the very doubles the module returns; where a tolerance appears below it
+is the one the command's output format allows."""
+
+import csv
+import math
+import pathlib
+import threading
+
+import numpy as np
+import pytest
+import yaml
+
+import biotrack
+from conftest import read_json, run_command, source
+
+CIRCLE = source("configs/paper/circle_bb_bsmc.yaml")
+NOISY_LINE = source("configs/paper/noisy_line_bb_bsmc.yaml")
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    return {name: np.array([float(r[j]) for r in body]) for j, name in enumerate(header)}
+
+
+# ---- simulate ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("config", [CIRCLE, NOISY_LINE])
+def test_simulate_on_a_dict_equals_the_commands_trajectory_csv(tmp_path, config):
+    run_command("simulate", config, "--set", "simulation.duration=4", "--out", tmp_path, "-q")
+    expected = read_csv(tmp_path / "trajectory.csv")
+    with open(config) as f:
+        tree = yaml.safe_load(f)
+    run = biotrack.simulate(tree, {"simulation.duration": 4}, base_dir=pathlib.Path(config).parent)
+    assert run.status == "ok"
+    assert list(run.trajectory) == list(expected)  # the same columns in the same order
+    for name, column in expected.items():
+        got = run.trajectory[name]
+        assert got.dtype == np.float64 and got.shape == column.shape, name
+        # Exact: the same doubles (the csv round-trips them); the check allows 1e-14.
+        np.testing.assert_allclose(got, column, rtol=0, atol=1e-14, err_msg=name)
+    summary = read_json(tmp_path / "summary.json")
+    assert run.metrics == summary["metrics"]
+    assert run.summary["status"] == summary["status"]
+
+
+def test_simulate_on_a_path_with_overrides_and_seed_equals_the_command(tmp_path):
+    sets = {"simulation.duration": 3.0, "controller.dynamic.k4": 2.5}
+    run_command("simulate", NOISY_LINE, "--set", "simulation.duration=3", "--set",
+                "controller.dynamic.k4=2.5", "--seed", 7, "--out", tmp_path, "-q")
+    expected = read_csv(tmp_path / "trajectory.csv")
+    run = biotrack.simulate(NOISY_LINE, sets, seed=7)
+    for name, column in expected.items():
+        np.testing.assert_array_equal(run.trajectory[name], column, err_msg=name)
+    assert run.config["controller"]["dynamic"]["k4"] == 2.5
+    assert run.config["seed"] == 7
+    # The resolved config runs the same loop again (config.resolved.yaml reproduces a run).
+    again = biotrack.simulate(run.config)
+    np.testing.assert_array_equal(again.trajectory["e1"], run.trajectory["e1"])
+
+
+def test_a_diverging_run_is_a_status_not_an_exception():
+    run = biotrack.simulate(CIRCLE, {"simulation.duration": 5.0, "simulation.divergence_threshold": 1.0})
+    assert run.status == "diverged" and not run.ok
+    assert run.message
+
+
+# ---- errors --------------------------------------------------------------------------------
+
+
+def test_a_misspelt_key_raises_input_error_naming_it():
+    with open(CIRCLE) as f:
+        tree = yaml.safe_load(f)
+    tree["robot"]["mas"] = tree["robot"].pop("mass")
+    with pytest.raises(biotrack.InputError) as e:
+        biotrack.simulate(tree)
+    assert isinstance(e.value, ValueError)
+    assert "robot.mas" in str(e.value) and "mass" in str(e.value)
+
+
+def test_input_errors_carry_the_commands_message(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(pathlib.Path(CIRCLE).read_text().replace("k4: 1.0", "k4: -1.0"))
+    r = run_command("simulate", bad, "--out", tmp_path / "out", check=False)
+    assert r.returncode == 1
+    with pytest.raises(biotrack.InputError) as e:
+        biotrack.simulate(bad)
+    # The command prints "error: " + the message; the exception is the message itself, with
+    # the file, the key and the line.
+    assert r.stderr.strip() == "error: " + str(e.value)
+    assert f"{bad}:" in str(e.value) and "k4" in str(e.value)
+    with pytest.raises(biotrack.InputError, match="overrides\\['robot.mass'\\]"):
+        biotrack.simulate(CIRCLE, {"robot.mass": "heavy"})
+    with pytest.raises(biotrack.InputError, match="nonexistent"):
+        biotrack.simulate(tmp_path / "nonexistent.yaml")
+    with pytest.raises(biotrack.InputError, match="expected a path or a dict"):
+        biotrack.simulate(42)
+    with pytest.raises(biotrack.InputError, match="expected a number, string"):
+        biotrack.simulate({"robot": {"mass": object()}})
+    with pytest.raises(biotrack.InputError, match="disturbance_bound"):
+        biotrack.verify(CIRCLE, disturbance_bound=(-1, 0.5))
+    with pytest.raises(biotrack.InputError, match="model"):
+        biotrack.fit_noise(tmp_path / "log.csv", model="speed")
+
+
+def test_error_classes():
+    assert issubclass(biotrack.InputError, ValueError)
+    assert issubclass(biotrack.SolverError, RuntimeError)
+    assert biotrack.simulate.__doc__ and "trajectory.csv" in biotrack.simulate.__doc__
+
+
+# ---- evaluate ------------------------------------------------------------------------------
+
+PARAMS = {"controller.dynamic.k4": 1.3, "controller.kinematic.k1": 0.9}
+
+
+def test_evaluate_equals_the_commands_json_with_its_gradient(command):
+    problem = source("configs/tune/paper.yaml")
+    import json
+    r = command("evaluate", problem, "--params", json.dumps(PARAMS), "--gradient",
+                "--set", "simulation.duration=3")
+    expected = json.loads(r.stdout)
+    got = biotrack.evaluate(problem, PARAMS, gradient=True,
+                            overrides={"simulation.duration": 3})
+    for key in expected:
+        assert key in got, key
+    # The same evaluation (threads only change the order scenarios finish in, not the sums).
+    assert got["cost"] == pytest.approx(expected["cost"], rel=1e-12)
+    assert got["feasible"] == expected["feasible"]
+    assert got["limits"] == expected["limits"]
+    assert got["constraints"] == pytest.approx(expected["constraints"], rel=1e-12)
+    assert set(got["gradient"]) == set(expected["gradient"])
+    for k, g in expected["gradient"].items():
+        assert got["gradient"][k] == pytest.approx(g, rel=1e-9, abs=1e-12), k
+    assert [s["name"] for s in got["scenarios"]] == [s["name"] for s in expected["scenarios"]]
+    assert set(got["constraint_gradients"]) == set(expected["constraints"])
+    for name, grad in got["constraint_gradients"].items():
+        assert set(grad) == set(expected["gradient"]), name
+    # The problem object gives the same numbers, from a dict or an array in parameter order.
+    p = biotrack.Problem(problem, {"simulation.duration": 3})
+    x = p.base.copy()
+    for k, v in PARAMS.items():
+        x[p.parameters.index(k)] = v
+    by_array = p.evaluate(x, gradient=True)
+    assert by_array["cost"] == pytest.approx(expected["cost"], rel=1e-12)
+    np.testing.assert_allclose(p.vector(by_array["gradient"]), p.vector(expected["gradient"]),
+                               rtol=1e-9, atol=1e-12)
+    with pytest.raises(biotrack.InputError, match="controller.dynamic.k44"):
+        p.evaluate({"controller.dynamic.k44": 1.0})
+    with pytest.raises(biotrack.InputError, match="expected 13 values"):
+        p.evaluate([1.0, 2.0])
+
+
+MARGIN_PROBLEM = """base: {base}
+scenarios:
+  - name: circle
+    set: {{simulation.duration: 3.0, disturbance: {{type: constant, value: [1.0, 0.0]}}}}
+parameters:
+  controller.dynamic.k4: [0.1, 5.0]
+objective: {{ise: {{e1: 1.0}}}}
+constraints:
+  disturbance_bound: [2.0, 0.5]
+optimizer: {{algorithm: auto, max_evaluations: 60, seed: 1}}
+"""
+
+
+def test_scipy_slsqp_on_evaluate_reaches_the_tuners_optimum(tmp_path):
+    """One gain, k4, under the BSMC margin k4 min(B4, D4) > delta4 with B4 = D4 = 4 and
+    delta4 = 2: the margin bounds k4 from below by 2/4 = 0.5, and the cost (ISE of e1 under a
+    constant disturbance on a short circle) grows with k4, so the optimum is k4 = 0.5."""
+    scipy_optimize = pytest.importorskip("scipy.optimize")
+    path = tmp_path / "problem.yaml"
+    path.write_text(MARGIN_PROBLEM.format(base=CIRCLE))
+    p = biotrack.Problem(path)
+    costs = [p.evaluate([k])["cost"] for k in (0.5, 1.0, 2.0)]
+    assert costs[0] < costs[1] < costs[2]  # the premise: the cost grows with k4
+
+    def fun(x):
+        e = p.evaluate(x, gradient=True)
+        return e["cost"], p.vector(e["gradient"])
+
+    def margin(x):  # >= 0 where the smooth margin holds
+        e = p.evaluate(x, gradient=True)
+        return e["smooth_constraints"]["disturbance_margin4"] - e["limits"]["disturbance_margin4"]
+
+    def margin_jac(x):
+        e = p.evaluate(x, gradient=True)
+        return p.vector(e["constraint_gradients"]["disturbance_margin4"])
+
+    res = scipy_optimize.minimize(fun, x0=[2.0], jac=True, method="SLSQP", bounds=p.bounds,
+                                  constraints=[{"type": "ineq", "fun": margin, "jac": margin_jac}],
+                                  options={"ftol": 1e-12, "maxiter": 100})
+    tuned = biotrack.tune(path, threads=1)
+    k_tuned = tuned["parameters"]["controller.dynamic.k4"]["final"]
+    # Both stop at the bound: SLSQP within its step tolerance, the tuner within ~1e-5 above it
+    # (its 1e-6 slack and xtol_rel 1e-6 of the unit box).
+    assert res.x[0] == pytest.approx(0.5, abs=1e-4)
+    assert k_tuned == pytest.approx(0.5, abs=1e-4)
+    assert res.x[0] == pytest.approx(k_tuned, abs=2e-4)
+    assert tuned["feasible"]
+
+
+# ---- verify, fit-noise, campaign: the commands' outputs --------------------------------------
+
+
+def drop(d, keys):
+    """A copy of a nested dict without the (wall-time) keys."""
+    if isinstance(d, dict):
+        return {k: drop(v, keys) for k, v in d.items() if k not in keys}
+    if isinstance(d, list):
+        return [drop(v, keys) for v in d]
+    return d
+
+
+def test_verify_equals_verify_json(tmp_path):
+    args = ["--set", "simulation.duration=5"]
+    r = run_command("verify", CIRCLE, "--disturbance-bound", "0.5,0.5", *args, "--out", tmp_path,
+                    "-q", check=False)
+    assert r.returncode in (0, 2), r.stderr
+    expected = read_json(tmp_path / "verify.json")
+    got = biotrack.verify(CIRCLE, disturbance_bound=(0.5, 0.5),
+                          overrides={"simulation.duration": 5})
+    assert got == expected
+    assert (got["verdict"] == "pass") == (r.returncode == 0)
+
+
+def test_fit_noise_equals_noise_yaml(tmp_path):
+    run_command("simulate", NOISY_LINE, "--out", tmp_path / "run", "-q")
+    log = tmp_path / "run" / "velocity_log.csv"
+    run_command("fit-noise", log, "--model", "velocity", "--out", tmp_path / "fit", "-q")
+    with open(tmp_path / "fit" / "noise.yaml") as f:
+        expected = yaml.safe_load(f)
+    got = biotrack.fit_noise(log, model="velocity")
+    wall = {"seconds", "wall_seconds", "elapsed_seconds"}
+    assert drop(got, wall) == drop(expected, wall)
+
+
+def test_campaign_equals_campaign_and_merge(tmp_path):
+    config = source("configs/campaign/circle_spread.yaml")
+    sets = ["--set", "simulation.duration=2"]
+    run_command("campaign", config, "--samples", 6, *sets, "--out", tmp_path / "parts", "-q")
+    run_command("merge", tmp_path / "parts", "--out", tmp_path / "merged", "-q")
+    expected = read_json(tmp_path / "merged" / "summary.json")
+    seen = []
+    got = biotrack.campaign(config, samples=6, threads=2, overrides={"simulation.duration": 2},
+                            out=tmp_path / "py", progress=seen.append)
+    table = got.pop("table")
+    assert got == expected
+    assert sorted(s["sample"] for s in seen) == list(range(6))
+    assert [s["done"] for s in seen] == list(range(1, 7))
+    merged = read_csv_any(tmp_path / "merged" / "campaign.csv")
+    assert list(table) == list(merged)
+    np.testing.assert_array_equal(table["ise.e1"], np.array(merged["ise.e1"], dtype=float))
+
+
+def read_csv_any(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return {name: [r[j] for r in rows[1:]] for j, name in enumerate(rows[0])}
+
+
+def test_an_exception_in_a_progress_callback_stops_the_run_and_propagates():
+    class Stop(Exception):
+        pass
+
+    def progress(p):
+        raise Stop(p["done"])
+
+    with pytest.raises(Stop):
+        biotrack.campaign(source("configs/campaign/circle_spread.yaml"), samples=4,
+                          overrides={"simulation.duration": 1}, progress=progress)
+
+
+# ---- the GIL -------------------------------------------------------------------------------
+
+
+def test_two_threads_run_at_once():
+    """While one thread is inside a campaign (C++), another thread's simulations finish: their
+    completions interleave with the campaign's progress calls. Were the GIL held by the C++
+    code, every one of the other thread's completions would come before the campaign's first
+    call or after its last. No clock is read: only the order of the events."""
+    events = []
+    lock = threading.Lock()
+    done = threading.Event()
+
+    def campaign():
+        try:
+            biotrack.campaign(source("configs/campaign/circle_spread.yaml"), samples=8,
+                              overrides={"simulation.duration": 4},
+                              progress=lambda p: events.append("campaign"))
+        finally:
+            done.set()
+
+    t = threading.Thread(target=campaign)
+    t.start()
+    while not done.is_set():
+        biotrack.simulate(CIRCLE, {"simulation.duration": 1.0})
+        with lock:
+            events.append("simulate")
+    t.join()
+    first = events.index("campaign")
+    last = len(events) - 1 - events[::-1].index("campaign")
+    assert events.count("campaign") == 8
+    assert "simulate" in events[first:last], events
