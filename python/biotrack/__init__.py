@@ -63,6 +63,22 @@ def _path_or_none(p):
     return None if p is None else _os.fspath(p)
 
 
+def _seed(seed):
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not hasattr(seed, "__index__") or not 0 <= seed.__index__() < 2**64:
+        raise InputError(f"seed: expected a whole number in [0, 2^64), found {seed!r}")
+    return seed.__index__()
+
+
+def _count(value, name):
+    if value is None:
+        return None
+    if isinstance(value, bool) or not hasattr(value, "__index__") or not 0 <= value.__index__() < 2**64:
+        raise InputError(f"{name}: expected a whole number >= 0, found {value!r}")
+    return value.__index__()
+
+
 def _base_dir(base_dir):
     return "" if base_dir is None else _os.fspath(base_dir)
 
@@ -127,7 +143,7 @@ def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None) -
             key and line, and suggests the key meant for a misspelt one).
         SolverError: a numerical library failed outright.
     """
-    return Run(_core.simulate(config, overrides, seed, _base_dir(base_dir), sample))
+    return Run(_core.simulate(config, overrides, _seed(seed), _base_dir(base_dir), _count(sample, "sample")))
 
 
 def _params_json(keys, params):
@@ -136,7 +152,11 @@ def _params_json(keys, params):
     if hasattr(params, "keys"):
         items = list(params.items())
     else:
-        values = _np.asarray(params, dtype=float).ravel()
+        try:
+            values = _np.asarray(params, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise InputError(f"params: expected a dict {{key: value}} or {len(keys)} numbers in the "
+                             f"order {keys}, found {params!r}") from None
         if values.size != len(keys):
             raise InputError(f"params: expected {len(keys)} values in the order {keys} "
                              f"(or a dict), found {values.size}")
@@ -167,7 +187,7 @@ class Problem:
     """
 
     def __init__(self, path, overrides=None, *, seed=None, threads=0):
-        self._p = _core.Problem(_os.fspath(path), overrides, seed, int(threads))
+        self._p = _core.Problem(_os.fspath(path), overrides, _seed(seed), int(threads))
         self.file = self._p.file
         self.parameters = list(self._p.parameters)
         self.lower = _np.array(self._p.lower, dtype=float)
@@ -239,7 +259,7 @@ def tune(problem, *, overrides=None, seed=None, threads=0, out=None, resume=Fals
         tuning.json's object (initial_cost, final_cost, feasible, parameters, constraints, ...),
         plus ``tuned_config_yaml``, the text of tuned.yaml.
     """
-    return _core.tune(_os.fspath(problem), overrides, seed, int(threads),
+    return _core.tune(_os.fspath(problem), overrides, _seed(seed), int(threads),
                       "" if out is None else _os.fspath(out), bool(resume), progress)
 
 
@@ -268,7 +288,8 @@ def verify(config, disturbance_bound, *, tracking_tolerance=None, overrides=None
         if not _math.isfinite(x) or x < 0:
             raise InputError(f"disturbance_bound: expected two finite numbers >= 0 as (dv, dw); "
                              f"found {x!r} for {name}")
-    return _core.verify(config, dv, dw, tracking_tolerance, overrides, seed, _base_dir(base_dir))
+    return _core.verify(config, dv, dw, tracking_tolerance, overrides, _seed(seed),
+                        _base_dir(base_dir))
 
 
 def fit_noise(log, model, *, config=None, overrides=None, method="mle", full=False,
@@ -337,7 +358,7 @@ def campaign(config, samples=None, *, threads=1, overrides=None, seed=None, out=
         column -> numpy array (``status`` a list of strings).
     """
     def run(folder):
-        return _core.campaign(config, samples, int(threads), overrides, seed, folder,
+        return _core.campaign(config, _count(samples, "samples"), int(threads), overrides, _seed(seed), folder,
                               _base_dir(base_dir), progress)
 
     if out is None:

@@ -50,6 +50,8 @@ namespace biotrack::python {
 
 namespace {
 
+constexpr const char* kDictName = "(config dict)";
+
 // ---- conversions --------------------------------------------------------------------------
 
 template <class Json>
@@ -135,7 +137,10 @@ std::string TypeName(py::handle h) { return py::str(py::type::handle_of(h).attr(
 // A Python value as the YAML tree a config file would give: dicts are maps, lists, tuples and
 // numpy arrays sequences, numbers, bools, None and strings scalars. `where` names the value in
 // an error ("config dict: robot.mass").
-YAML::Node ToYaml(py::handle h, const std::string& where) {
+YAML::Node ToYaml(py::handle h, const std::string& where, int depth = 0) {
+  if (depth > 64)
+    throw InputError(where +
+                     ": nested deeper than 64 levels (a dict or list that contains itself?)");
   if (h.is_none()) return YAML::Node(YAML::NodeType::Null);
   if (PyBool_Check(h.ptr())) return YAML::Node(h.ptr() == Py_True ? "true" : "false");
   if (py::isinstance<py::str>(h)) return YAML::Node(h.cast<std::string>());
@@ -148,10 +153,11 @@ YAML::Node ToYaml(py::handle h, const std::string& where) {
     for (auto item : py::reinterpret_borrow<py::object>(h).attr("items")()) {
       const auto kv = item.cast<py::tuple>();
       if (!py::isinstance<py::str>(kv[0]))
-        throw InputError(where + ": expected string keys, found the " + TypeName(kv[0]) + " key " +
+        throw InputError((where.empty() ? std::string(kDictName) : where) +
+                         ": expected string keys, found the " + TypeName(kv[0]) + " key " +
                          py::repr(kv[0]).cast<std::string>());
       const std::string key = kv[0].cast<std::string>();
-      m[key] = ToYaml(kv[1], where.empty() ? key : where + "." + key);
+      m[key] = ToYaml(kv[1], where.empty() ? key : where + "." + key, depth + 1);
     }
     return m;
   }
@@ -159,7 +165,7 @@ YAML::Node ToYaml(py::handle h, const std::string& where) {
     YAML::Node s(YAML::NodeType::Sequence);
     size_t i = 0;
     for (auto x : py::reinterpret_borrow<py::iterable>(h))
-      s.push_back(ToYaml(x, where + "[" + std::to_string(i++) + "]"));
+      s.push_back(ToYaml(x, where + "[" + std::to_string(i++) + "]", depth + 1));
     return s;
   }
   if (PyNumber_Check(h.ptr()) && py::hasattr(h, "__float__")) {  // numpy float32 and the like
@@ -169,8 +175,8 @@ YAML::Node ToYaml(py::handle h, const std::string& where) {
   }
   if (py::hasattr(h, "__fspath__"))
     return YAML::Node(py::module_::import("os").attr("fspath")(h).cast<std::string>());
-  throw InputError(where + ": expected a number, string, bool, None, list or dict, found a " +
-                   TypeName(h));
+  throw InputError((where.empty() ? std::string(kDictName) : where) +
+                   ": expected a number, string, bool, None, list or dict, found a " + TypeName(h));
 }
 
 // The overrides of a dict {dotted.key: value}, as the command's --set (and --seed) make them.
@@ -203,8 +209,6 @@ std::vector<Override> OverridesFrom(const py::object& overrides, std::optional<s
   return out;
 }
 
-constexpr const char* kDictName = "(config dict)";
-
 struct LoadedConfig {
   SimConfig config;
   std::string file;  ///< the path, or kDictName
@@ -226,15 +230,21 @@ LoadedConfig LoadConfig(const py::object& config, const std::vector<Override>& o
   return {ParseSimConfig(root, kDictName, base_dir.empty() ? "." : base_dir, overrides), kDictName};
 }
 
+// trajectory.csv's columns as numpy arrays: allocated with the GIL, filled without it.
 py::dict TrajectoryDict(const Trajectory& tr) {
   py::dict d;
   const std::vector<int> cols = tr.Columns();
   const size_t n = tr.rows.size();
+  std::vector<double*> data;
   for (int c : cols) {
     py::array_t<double> a(static_cast<py::ssize_t>(n));
-    double* p = a.mutable_data();
-    for (size_t k = 0; k < n; ++k) p[k] = tr.rows[k][static_cast<size_t>(c)];
+    data.push_back(a.mutable_data());
     d[py::str(ColumnNames()[static_cast<size_t>(c)])] = std::move(a);
+  }
+  {
+    py::gil_scoped_release nogil;
+    for (size_t j = 0; j < cols.size(); ++j)
+      for (size_t k = 0; k < n; ++k) data[j][k] = tr.rows[k][static_cast<size_t>(cols[j])];
   }
   return d;
 }

@@ -1,0 +1,20 @@
+"""The README's Python example runs as written, from the source root."""
+
+import contextlib
+import io
+import os
+import re
+
+from conftest import SOURCE
+
+
+def test_the_readme_python_example_runs(monkeypatch):
+    text = (SOURCE / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert blocks, "README.md has no ```python block"
+    monkeypatch.chdir(SOURCE)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        for block in blocks:
+            exec(compile(block, "README.md", "exec"), {})
+    assert "did you mean 'mass'" in out.getvalue()
