@@ -220,12 +220,14 @@ LoadedConfig LoadConfig(const py::object& config, const std::vector<Override>& o
                         const std::string& base_dir) {
   if (py::isinstance<py::str>(config) || py::hasattr(config, "__fspath__")) {
     const std::string path = py::module_::import("os").attr("fspath")(config).cast<std::string>();
+    py::gil_scoped_release nogil;
     return {LoadSimConfig(path, overrides), path};
   }
   if (!py::isinstance<py::dict>(config))
     throw InputError("config: expected a path or a dict in the config schema, found a " +
                      TypeName(config));
   YAML::Node root = ToYaml(config, "");
+  py::gil_scoped_release nogil;
   for (const Override& o : overrides) ApplyOverride(root, o);
   return {ParseSimConfig(root, kDictName, base_dir.empty() ? "." : base_dir, overrides), kDictName};
 }
