@@ -306,3 +306,25 @@ def test_two_threads_run_at_once():
     last = len(events) - 1 - events[::-1].index("campaign")
     assert events.count("campaign") == 8
     assert "simulate" in events[first:last], events
+
+
+def test_tune_reports_progress_and_a_raising_callback_stops_it(tmp_path):
+    path = tmp_path / "problem.yaml"
+    path.write_text(MARGIN_PROBLEM.format(base=CIRCLE))
+    seen = []
+    tuned = biotrack.tune(path, threads=1, out=tmp_path / "out", progress=seen.append)
+    assert seen and seen[-1]["evaluations"] == tuned["evaluations"]
+    assert {"evaluations", "max_evaluations", "best_cost", "feasible", "phase"} <= set(seen[-1])
+    # out= writes the command's files; tuning.json is the returned object.
+    on_disk = read_json(tmp_path / "out" / "tuning.json")
+    assert on_disk["final_cost"] == tuned["final_cost"]
+    assert (tmp_path / "out" / "tuned.yaml").read_text() == tuned["tuned_config_yaml"]
+
+    class Stop(Exception):
+        pass
+
+    def stop(p):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        biotrack.tune(path, threads=1, progress=stop)
