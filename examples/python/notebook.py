@@ -6,7 +6,8 @@
 #
 #     PYTHONPATH=build/python /usr/bin/python3 examples/python/notebook.py
 #
-# It writes its figures into examples/python/out/ (or the folder given as the first argument).
+# It writes its figures and its small tuning problem into runs/notebook/ (or the folder given as
+# the first argument).
 
 # %%
 import pathlib
@@ -18,7 +19,7 @@ import numpy as np
 import biotrack
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-OUT = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else pathlib.Path(__file__).parent / "out"
+OUT = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "runs/notebook"
 OUT.mkdir(parents=True, exist_ok=True)
 CIRCLE = ROOT / "configs/paper/circle_bb_bsmc.yaml"
 

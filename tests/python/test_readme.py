@@ -18,3 +18,15 @@ def test_the_readme_python_example_runs(monkeypatch):
         for block in blocks:
             exec(compile(block, "README.md", "exec"), {})
     assert "did you mean 'mass'" in out.getvalue()
+
+
+def test_the_notebook_example_runs(tmp_path):
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, str(SOURCE / "examples/python/notebook.py"), str(tmp_path)],
+                       capture_output=True, text=True, env=dict(os.environ, MPLBACKEND="Agg"))
+    assert r.returncode == 0, r.stderr
+    assert "ask/tell: best cost" in r.stdout
+    if "scipy is absent" not in r.stdout:
+        assert "scipy SLSQP: cost" in r.stdout and "biotrack tune: cost" in r.stdout
