@@ -102,7 +102,7 @@ if minimize is not None:
         return e["cost"], problem.vector(e["gradient"])
 
     def torque_slack(x):  # >= 0 where the smooth torque maximum is within its limit
-        e = problem.evaluate(x, gradient=True)
+        e = problem.evaluate(x, gradient=True, smooth=True)
         return e["limits"]["max_torque"] - e["smooth_constraints"]["max_torque"]
 
     def torque_slack_jac(x):

@@ -204,15 +204,16 @@ class Problem:
         """A {key: value} dict (a gradient, the parameters) as an array in parameter order."""
         return _np.array([by_key[k] for k in self.parameters], dtype=float)
 
-    def evaluate(self, params=None, gradient=False) -> dict:
+    def evaluate(self, params=None, gradient=False, *, smooth=False) -> dict:
         """One evaluation; see ``biotrack.evaluate``."""
-        return self._p.evaluate(_params_json(self.parameters, params), bool(gradient))
+        return self._p.evaluate(_params_json(self.parameters, params), bool(gradient),
+                                bool(smooth))
 
     def __repr__(self):
         return f"<biotrack.Problem {self.file!r} parameters={self.parameters}>"
 
 
-def evaluate(problem, params=None, gradient=False, *, overrides=None, seed=None,
+def evaluate(problem, params=None, gradient=False, *, smooth=False, overrides=None, seed=None,
              threads=0) -> dict:
     """Score one parameter set of a tuning problem, as ``biotrack evaluate PROBLEM``.
 
@@ -222,22 +223,24 @@ def evaluate(problem, params=None, gradient=False, *, overrides=None, seed=None,
         params: {dotted.key: value} (unnamed parameters keep the base config's values), or a
             sequence / numpy array of every parameter in ``Problem.parameters``' order.
         gradient: add dJ/dparameter from CVODES forward sensitivities (continuous mode).
+        smooth: add ``smooth_constraints``, the smooth values the tuner holds in place of the
+            exact ones (smooth maxima bound the exact maxima from above); ``constraint_gradients``
+            are their gradients, so an optimizer that takes a constraint's value and gradient
+            should take this value.
         overrides, seed, threads: as for ``Problem`` (only with a path).
 
     Returns:
         the command's JSON object: ``cost``, ``constraints`` (exact values), ``feasible``,
-        ``limits``, ``scenarios`` and with ``gradient`` ``gradient`` ({key: dJ/dkey}); plus
-        ``parameters`` (the values evaluated) and, with ``gradient``, ``smooth_constraints``
-        (the smooth upper bounds of the maxima that the tuner constrains) and
-        ``constraint_gradients`` ({constraint: {key: d smooth / d key}}), so scipy's SLSQP or
-        trust-constr can hold the constraints.
+        ``limits``, ``scenarios`` and with ``gradient`` ``gradient`` ({key: dJ/dkey}); plus,
+        with ``gradient``, ``constraint_gradients`` ({constraint: {key: d value / d key}}), so
+        scipy's SLSQP or trust-constr can hold the constraints.
     """
     if not isinstance(problem, Problem):
         problem = Problem(problem, overrides, seed=seed, threads=threads)
     elif overrides is not None or seed is not None:
         raise InputError("overrides and seed apply when the problem is loaded: pass them to "
                          "Problem(...)")
-    return problem.evaluate(params, gradient)
+    return problem.evaluate(params, gradient, smooth=smooth)
 
 
 def tune(problem, *, overrides=None, seed=None, threads=0, out=None, resume=False,

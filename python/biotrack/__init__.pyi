@@ -52,13 +52,14 @@ class Problem:
     @property
     def bounds(self) -> List[Tuple[float, float]]: ...
     def vector(self, by_key: Mapping[str, float]) -> npt.NDArray[np.float64]: ...
-    def evaluate(self, params: Params = ..., gradient: bool = ...) -> Json: ...
+    def evaluate(self, params: Params = ..., gradient: bool = ..., *, smooth: bool = ...) -> Json: ...
 
 def evaluate(
     problem: Union[PathLike, Problem],
     params: Params = ...,
     gradient: bool = ...,
     *,
+    smooth: bool = ...,
     overrides: Overrides = ...,
     seed: Optional[int] = ...,
     threads: int = ...,

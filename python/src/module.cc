@@ -306,7 +306,9 @@ class Problem {
     if (seed) problem_.optimizer.seed = *seed;
   }
 
-  py::dict Evaluate(const std::string& params_json, bool gradient) {
+  // The command's JSON object, plus constraint_gradients with a gradient (the gradients of the
+  // smooth constraint values the tuner holds) and, with `smooth`, those values.
+  py::dict Evaluate(const std::string& params_json, bool gradient, bool smooth) {
     tuning::Evaluation e;
     std::string text;
     {
@@ -319,20 +321,20 @@ class Problem {
     }
     json j = json::parse(text);
     if (e.has_gradient) {
-      json g = json::object(), v = json::object();
+      json g = json::object();
       for (const tuning::ConstraintValue& c : e.constraints) {
         json gc = json::object();
         for (size_t k = 0; k < problem_.parameters.size() && k < c.smooth_gradient.size(); ++k)
           gc[problem_.parameters[k].key] = c.smooth_gradient[k];
         g[c.name] = gc;
-        v[c.name] = c.smooth;
       }
       j["constraint_gradients"] = g;
+    }
+    if (smooth) {
+      json v = json::object();
+      for (const tuning::ConstraintValue& c : e.constraints) v[c.name] = c.smooth;
       j["smooth_constraints"] = v;
     }
-    j["parameters"] = json::object();
-    for (size_t k = 0; k < problem_.parameters.size() && k < e.x.size(); ++k)
-      j["parameters"][problem_.parameters[k].key] = e.x[k];
     return FromJson(j);
   }
 
@@ -611,7 +613,8 @@ PYBIND11_MODULE(_core, m) {
   py::class_<Problem>(m, "Problem")
       .def(py::init<const std::string&, const py::object&, std::optional<std::uint64_t>, int>(),
            py::arg("path"), py::arg("overrides"), py::arg("seed"), py::arg("threads"))
-      .def("evaluate", &Problem::Evaluate, py::arg("params_json"), py::arg("gradient"))
+      .def("evaluate", &Problem::Evaluate, py::arg("params_json"), py::arg("gradient"),
+           py::arg("smooth"))
       .def_property_readonly("parameters", &Problem::Keys)
       .def_property_readonly("lower", &Problem::Lower)
       .def_property_readonly("upper", &Problem::Upper)

@@ -126,8 +126,7 @@ def test_evaluate_equals_the_commands_json_with_its_gradient(command):
     expected = json.loads(r.stdout)
     got = biotrack.evaluate(problem, PARAMS, gradient=True,
                             overrides={"simulation.duration": 3})
-    for key in expected:
-        assert key in got, key
+    assert set(got) == set(expected) | {"constraint_gradients"}
     # The same evaluation (threads only change the order scenarios finish in, not the sums).
     assert got["cost"] == pytest.approx(expected["cost"], rel=1e-12)
     assert got["feasible"] == expected["feasible"]
@@ -184,7 +183,7 @@ def test_scipy_slsqp_on_evaluate_reaches_the_tuners_optimum(tmp_path):
         return e["cost"], p.vector(e["gradient"])
 
     def margin(x):  # >= 0 where the smooth margin holds
-        e = p.evaluate(x, gradient=True)
+        e = p.evaluate(x, gradient=True, smooth=True)
         return e["smooth_constraints"]["disturbance_margin4"] - e["limits"]["disturbance_margin4"]
 
     def margin_jac(x):
