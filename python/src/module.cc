@@ -297,7 +297,7 @@ class Problem {
  public:
   Problem(const std::string& path, const py::object& overrides, std::optional<std::uint64_t> seed,
           int threads)
-      : seed_(seed), threads_(threads) {
+      : threads_(threads) {
     // As `biotrack evaluate`: --set and --seed into every scenario config, the seed also the
     // optimizer's.
     const std::vector<Override> ov = OverridesFrom(overrides, seed);
@@ -361,7 +361,6 @@ class Problem {
   tuning::TuningProblem problem_;
   std::unique_ptr<tuning::Evaluator> evaluator_;
   std::mutex mutex_;
-  std::optional<std::uint64_t> seed_;
   int threads_ = 0;
 };
 
