@@ -13,8 +13,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <charconv>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
@@ -23,6 +26,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -529,32 +533,60 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
     py::gil_scoped_release nogil;
     std::map<std::uint64_t, std::string> rows;
     std::uint64_t failures = 0;
+    std::atomic<bool> stop{false};
     RunSamplesOptions opt;
     opt.threads = threads;
-    opt.should_stop = [&] { return cb_error.error.has_value(); };
+    opt.should_stop = [&] { return stop.load(); };
     opt.on_done = [&](const SampleOutcome& o) {  // one call at a time
       std::string row = CampaignRow(o, estimation);
       failures += row.compare(row.rfind(',') + 1, std::string::npos, "ok") != 0;
       rows[o.draw.sample] = std::move(row);
+      if (progress.is_none()) return;
       py::gil_scoped_acquire gil;
       if (cb_error.error) return;
       try {
-        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-        if (!progress.is_none()) {
-          py::dict d;
-          d["done"] = rows.size();
-          d["total"] = samples;
-          d["failed"] = failures;
-          d["sample"] = o.draw.sample;
-          d["status"] = o.result.status;
-          progress(d);
-        }
+        py::dict d;
+        d["done"] = rows.size();
+        d["total"] = samples;
+        d["failed"] = failures;
+        d["sample"] = o.draw.sample;
+        d["status"] = o.result.status;
+        progress(d);
       } catch (py::error_already_set& e) {
         cb_error.error = std::move(e);
+        stop = true;
       }
     };
-    std::vector<std::uint64_t> todo = ShardSamples(samples, shard);
-    RunSamples(c.config, spec, todo, opt);
+    // The samples run on a thread of their own while this (the calling) thread looks for
+    // Ctrl-C: Python handles signals only on its main thread.
+    std::mutex done_mutex;
+    std::condition_variable done_cv;
+    bool done = false;
+    std::exception_ptr run_error;
+    const std::vector<std::uint64_t> todo = ShardSamples(samples, shard);
+    std::thread runner([&] {
+      try {
+        RunSamples(c.config, spec, todo, opt);
+      } catch (...) {
+        run_error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(done_mutex);
+      done = true;
+      done_cv.notify_all();
+    });
+    while (true) {
+      {
+        std::unique_lock<std::mutex> lock(done_mutex);
+        if (done_cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; })) break;
+      }
+      py::gil_scoped_acquire gil;
+      if (!cb_error.error && PyErr_CheckSignals() != 0) {
+        cb_error.error = py::error_already_set();
+        stop = true;
+      }
+    }
+    runner.join();
+    if (run_error) std::rethrow_exception(run_error);
     if (!cb_error.error) {
       manifest.samples_done = rows.size();
       manifest.failures = failures;
