@@ -327,3 +327,23 @@ def test_tune_reports_progress_and_a_raising_callback_stops_it(tmp_path):
 
     with pytest.raises(Stop):
         biotrack.tune(path, threads=1, progress=stop)
+
+
+def test_every_function_raises_the_commands_message(tmp_path):
+    problem = tmp_path / "problem.yaml"
+    problem.write_text(MARGIN_PROBLEM.format(base=CIRCLE).replace("objective:", "objectiv:"))
+    cases = [
+        (["evaluate", problem], lambda: biotrack.evaluate(problem)),
+        (["tune", problem, "--out", tmp_path / "t"], lambda: biotrack.tune(problem)),
+        (["verify", problem, "--disturbance-bound", "0.5,0.5", "--out", tmp_path / "v"],
+         lambda: biotrack.verify(problem, disturbance_bound=(0.5, 0.5))),
+        (["fit-noise", CIRCLE, "--model", "pose", "--out", tmp_path / "f"],
+         lambda: biotrack.fit_noise(CIRCLE, model="pose")),
+        (["campaign", CIRCLE, "--out", tmp_path / "c"], lambda: biotrack.campaign(CIRCLE)),
+    ]
+    for args, call in cases:
+        r = run_command(*args, check=False)
+        assert r.returncode == 1, args
+        with pytest.raises(biotrack.InputError) as e:
+            call()
+        assert r.stderr.strip() == "error: " + str(e.value), args
