@@ -69,8 +69,10 @@ py::object FromJson(const Json& j) {
       return py::int_(j.template get<std::int64_t>());
     case json::value_t::number_unsigned:
       return py::int_(j.template get<std::uint64_t>());
-    case json::value_t::number_float:
-      return py::float_(j.template get<double>());
+    case json::value_t::number_float: {  // as the JSON file has it: null for inf and nan
+      const double x = j.template get<double>();
+      return std::isfinite(x) ? py::object(py::float_(x)) : py::object(py::none());
+    }
     case json::value_t::string:
       return py::str(j.template get<std::string>());
     case json::value_t::array: {

@@ -215,13 +215,15 @@ def drop(d, keys):
     return d
 
 
-def test_verify_equals_verify_json(tmp_path):
+@pytest.mark.parametrize("config, bound", [(CIRCLE, "0.5,0.5"),
+                                           (source("configs/paper/circle_cb_smc.yaml"), "5,5")])
+def test_verify_equals_verify_json(tmp_path, config, bound):
     args = ["--set", "simulation.duration=5"]
-    r = run_command("verify", CIRCLE, "--disturbance-bound", "0.5,0.5", *args, "--out", tmp_path,
+    r = run_command("verify", config, "--disturbance-bound", bound, *args, "--out", tmp_path,
                     "-q", check=False)
     assert r.returncode in (0, 2), r.stderr
     expected = read_json(tmp_path / "verify.json")
-    got = biotrack.verify(CIRCLE, disturbance_bound=(0.5, 0.5),
+    got = biotrack.verify(config, disturbance_bound=tuple(map(float, bound.split(","))),
                           overrides={"simulation.duration": 5})
     assert got == expected
     assert (got["verdict"] == "pass") == (r.returncode == 0)
