@@ -149,6 +149,8 @@ def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None) -
 def _params_json(keys, params):
     if params is None:
         return "{}"
+    if isinstance(params, str):  # the command's --params text, read as the command reads it
+        return params
     if hasattr(params, "keys"):
         items = list(params.items())
     else:
@@ -220,8 +222,9 @@ def evaluate(problem, params=None, gradient=False, *, smooth=False, overrides=No
     Args:
         problem: the problem file's path (its ``base`` and scenario configs resolve against its
             folder, as for the command) or a ``Problem``.
-        params: {dotted.key: value} (unnamed parameters keep the base config's values), or a
-            sequence / numpy array of every parameter in ``Problem.parameters``' order.
+        params: {dotted.key: value} (unnamed parameters keep the base config's values), a
+            sequence / numpy array of every parameter in ``Problem.parameters``' order, or the
+            command's ``--params`` JSON text.
         gradient: add dJ/dparameter from CVODES forward sensitivities (continuous mode).
         smooth: add ``smooth_constraints``, the smooth values the tuner holds in place of the
             exact ones (smooth maxima bound the exact maxima from above); ``constraint_gradients``

@@ -37,7 +37,7 @@ def simulate(
     sample: Optional[int] = ...,
 ) -> Run: ...
 
-Params = Union[None, Mapping[str, float], Sequence[float], npt.NDArray[np.float64]]
+Params = Union[None, str, Mapping[str, float], Sequence[float], npt.NDArray[np.float64]]
 
 class Problem:
     file: str

@@ -148,6 +148,8 @@ def test_evaluate_equals_the_commands_json_with_its_gradient(command):
     assert by_array["cost"] == pytest.approx(expected["cost"], rel=1e-12)
     np.testing.assert_allclose(p.vector(by_array["gradient"]), p.vector(expected["gradient"]),
                                rtol=1e-9, atol=1e-12)
+    by_text = p.evaluate(json.dumps(PARAMS), gradient=True)  # the same run as the command's
+    assert by_text["cost"] == pytest.approx(expected["cost"], rel=1e-12)
     with pytest.raises(biotrack.InputError, match="controller.dynamic.k44"):
         p.evaluate({"controller.dynamic.k44": 1.0})
     with pytest.raises(biotrack.InputError, match="expected 13 values"):
