@@ -251,8 +251,10 @@ py::dict TrajectoryDict(const Trajectory& tr) {
   }
   {
     py::gil_scoped_release nogil;
-    for (size_t j = 0; j < cols.size(); ++j)
-      for (size_t k = 0; k < n; ++k) data[j][k] = tr.rows[k][static_cast<size_t>(cols[j])];
+    for (size_t k = 0; k < n; ++k) {  // one pass over the rows, each column written in order
+      const OutputRow& row = tr.rows[k];
+      for (size_t j = 0; j < cols.size(); ++j) data[j][k] = row[static_cast<size_t>(cols[j])];
+    }
   }
   return d;
 }
