@@ -5,13 +5,14 @@
 #include <string>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/config/yaml_text.h"
 #include "biotrack/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     if (text.find('\0') != std::string::npos) return 0;  // LoadYamlFile rejects these first
-    YAML::Node root = YAML::Load(text);
+    YAML::Node root = biotrack::LoadYamlText(text, "fuzz.yaml");  // as LoadYamlFile reads
     if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
     if (!root.IsMap()) return 0;
     biotrack::SimConfig c = biotrack::ParseSimConfig(root, "fuzz.yaml", ".", {});

@@ -18,7 +18,9 @@
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
 #include "common.h"
+#include "count_option.h"
 
 namespace biotrack::app {
 
@@ -31,8 +33,7 @@ extern "C" void OnSignal(int sig) {
   std::signal(sig, SIG_DFL);
 }
 
-constexpr std::uint64_t kMaxSamples = 1000000000;        // sample indices stay readable
-constexpr std::uint64_t kMaxSamplesPerShard = 10000000;  // a part table stays a few GB at most
+constexpr std::uint64_t kMaxSamples = kMaxCampaignSamples;
 constexpr int kMaxThreads = 256;
 
 struct CampaignArgs {
@@ -228,6 +229,9 @@ int RunCampaign(const CampaignArgs& a) {
                      " shard(s) is more than " + std::to_string(kMaxSamplesPerShard) +
                      " samples per shard: use more shards");
   const std::vector<std::uint64_t> mine = ShardSamples(samples, shard);
+  // A run of this shard killed mid-write left its temporary files: only this shard writes them.
+  RemoveStaleTemporaryFiles(dir, shard.Name() + ".csv");
+  RemoveStaleTemporaryFiles(dir, shard.Name() + ".json");
 
   PartManifest manifest;
   manifest.config_hash = ConfigHash(base, samples);
@@ -335,8 +339,12 @@ int RunMerge(const MergeArgs& a) {
     std::fprintf(stderr, "warning: the parts were run by different builds: %s\n",
                  m.summary["tool_versions"].dump().c_str());
   const std::string dir = a.common.OutDir("merge");
-  WriteFileAtomically(dir + "/campaign.csv", m.csv);
-  WriteFileAtomically(dir + "/summary.json", m.summary.dump(2) + "\n");
+  {
+    ResultFolder folder(dir);
+    WriteFileAtomically(folder.path() + "/campaign.csv", m.csv);
+    WriteFileAtomically(folder.path() + "/summary.json", m.summary.dump(2) + "\n");
+    folder.Commit();
+  }
   if (!a.common.quiet()) {
     std::printf(
         "merged %llu samples from %zu part%s (%llu failed); wrote %s/{campaign.csv,summary.json}\n",
@@ -364,18 +372,24 @@ void RegisterCampaign(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("config", args->config, "Simulation config (YAML) with a campaign block")
       ->required();
   sub->add_option("--samples", args->samples,
-                  "Number of samples N (default: the block's `samples`)");
-  sub->add_option("--threads", args->threads, "Worker threads, one simulator each (default 1)");
+                  "Number of samples N (default: the block's `samples`)")
+      ->check(CountValidator(kMaxCampaignSamples));
+  sub->add_option("--threads", args->threads, "Worker threads, one simulator each (default 1)")
+      ->check(CountValidator());
   sub->add_option("--shard-index", args->shard_index,
-                  "This shard i: runs the samples k with k mod n = i (needs --shard-count)");
+                  "This shard i: runs the samples k with k mod n = i (needs --shard-count)")
+      ->check(CountValidator());
   sub->add_option("--shard-count", args->shard_count,
                   "Number of shards n (default: SLURM_ARRAY_TASK_COUNT, or BIOTRACK_SHARD_COUNT "
-                  "with JOB_COMPLETION_INDEX)");
+                  "with JOB_COMPLETION_INDEX)")
+      ->check(CountValidator());
   sub->add_option("--batch", args->batch,
-                  "Write the part file after every this many finished samples (default 16)");
+                  "Write the part file after every this many finished samples (default 16)")
+      ->check(CountValidator());
   sub->add_option("--stop-after", args->stop_after,
                   "Stop after this many newly finished samples (at least; the samples in flight "
-                  "finish too); a re-run continues. For jobs with a wall-time limit");
+                  "finish too); a re-run continues. For jobs with a wall-time limit")
+      ->check(CountValidator());
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Without --shard-index the shard comes from SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN and "

@@ -6,6 +6,7 @@
 
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
 #include "biotrack/tuning/noise_fit.h"
 #include "common.h"
 
@@ -78,7 +79,9 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
          if (!r.converged)
            throw NumericalError("fit-noise: the " + std::string(NoiseFitMethodName(o.method)) +
                                 " fit did not converge: " + r.message);
-         WriteFileAtomically(dir + "/noise.yaml", NoiseFitToYaml(r));
+         ResultFolder folder(dir);
+         WriteFileAtomically(folder.path() + "/noise.yaml", NoiseFitToYaml(r));
+         folder.Commit();
          if (!args->common.quiet())
            std::printf("%swrote %s/noise.yaml\n", NoiseFitSummary(r).c_str(), dir.c_str());
          if (args->common.verbosity > 0) std::printf("solver: %s\n", r.message.c_str());

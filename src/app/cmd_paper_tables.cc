@@ -19,10 +19,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
 #include "biotrack/sim/simulator.h"
 #include "common.h"
+#include "count_option.h"
 
 namespace biotrack::app {
 
@@ -237,7 +240,11 @@ int Run(const PaperTablesArgs& args) {
           std::printf("  %-12s %-6s %s\n", t.columns[ci].label, kStates[i], t.columns[ci].notes[i]);
   }
   const std::string dir = args.common.OutDir("paper-tables");
-  WriteFileAtomically(dir + "/tables.json", out.dump(2) + "\n");
+  {
+    ResultFolder folder(dir);
+    WriteFileAtomically(folder.path() + "/tables.json", out.dump(2) + "\n");
+    folder.Commit();
+  }
   if (!args.common.quiet()) {
     if (failed_total)
       std::printf("%ld runs failed (see tables.json \"failures\"); they are left out\n",
@@ -256,8 +263,11 @@ void RegisterPaperTables(CLI::App& root, std::vector<Command>* commands) {
       "Reproduce the paper's Tables 1 and 2 (estimation RMSE, normal and faulty, KF+UKF vs "
       "ASIF+AESIF): runs the four configs/paper/estimation_*.yaml over --seeds seeds and prints "
       "mean and spread beside the paper's values; writes tables.json into --out.");
-  sub->add_option("--seeds", args->seeds, "Number of Monte Carlo seeds per config (default 20)");
-  sub->add_option("--threads", args->threads, "Worker threads (default: min(2, cores))");
+  // As many runs per config as a campaign shard takes (every result is kept in memory).
+  sub->add_option("--seeds", args->seeds, "Number of Monte Carlo seeds per config (default 20)")
+      ->check(CountValidator(kMaxSamplesPerShard));
+  sub->add_option("--threads", args->threads, "Worker threads (default: min(2, cores))")
+      ->check(CountValidator());
   sub->add_option("--configs", args->configs,
                   "Folder holding estimation_{normal,faulty}_{kf_ukf,asif_aesif}.yaml "
                   "(default configs/paper)");

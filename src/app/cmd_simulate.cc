@@ -4,9 +4,11 @@
 #include <iostream>
 
 #include "biotrack/campaign/campaign.h"
+#include "biotrack/io/result_folder.h"
 #include "biotrack/io/run_files.h"
 #include "biotrack/sim/simulator.h"
 #include "common.h"
+#include "count_option.h"
 
 namespace biotrack::app {
 
@@ -27,7 +29,8 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("config", args->config, "Simulation config (YAML); see configs/paper/")
       ->required();
   sub->add_option("--sample", args->sample,
-                  "Replay sample k of the config's campaign block (as `campaign` ran it)");
+                  "Replay sample k of the config's campaign block (as `campaign` ran it)")
+      ->check(CountValidator());
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Example:\n  biotrack simulate configs/paper/circle_bb_bsmc.yaml --out runs/circle\n"
@@ -42,7 +45,15 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
                SampleConfig(config, CampaignSpecFromConfig(config, args->config), *args->sample);
          const std::string dir = args->common.OutDir("simulate");
          const SimulationResult r = Simulate(config);
-         WriteRunDirectory(dir, config, r);
+         {
+           ResultFolder folder(dir);  // the old run stays whole until the new one is
+           WriteRunDirectory(folder.path(), config, r);
+           folder.Commit();
+         }
+         // A failed run's status line shows even under -q: it is the reason for the exit code.
+         if (args->common.quiet() && !r.ok())
+           std::fprintf(stderr, "status %s  t_end %.3f s%s%s\n", r.status.c_str(), r.end_time,
+                        r.message.empty() ? "" : "  ", r.message.c_str());
          if (!args->common.quiet()) {
            const Metrics& m = r.metrics;
            std::printf(

@@ -11,11 +11,13 @@
 
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
 #include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/problem.h"
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
 #include "common.h"
+#include "count_option.h"
 
 namespace biotrack::app {
 
@@ -60,10 +62,12 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
                 "Continue a killed run from --out's checkpoint.json; ends where an "
                 "uninterrupted run with the same seed would");
   sub->add_option("--threads", args->threads,
-                  "Scenarios run in parallel on this many threads (default: one per core)");
+                  "Scenarios run in parallel on this many threads (default: one per core)")
+      ->check(CountValidator());
   sub->add_option("--stop-after", args->stop_after,
                   "Testing aid: stop after this many new evaluations as if killed (the "
-                  "checkpoint stays; continue with --resume)");
+                  "checkpoint stays; continue with --resume)")
+      ->check(CountValidator());
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Example:\n  biotrack tune configs/tune/paper.yaml --out runs/tune\n"
@@ -84,6 +88,7 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
          std::error_code ec;
          std::filesystem::create_directories(dir, ec);
          if (ec) throw InputError("--out " + dir + ": cannot create the folder: " + ec.message());
+         RemoveStaleTemporaryFiles(dir, "checkpoint.json");  // of a run killed mid-write
          tuning::Evaluator evaluator(p, args->threads);
          tuning::TuneOptions o;
          o.checkpoint_path = checkpoint;
@@ -105,12 +110,20 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
            return kExitNumericalFailure;
          }
          if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
-         WriteFileAtomically(dir + "/tuned.yaml", tuning::TunedYaml(p, r));
-         WriteFileAtomically(dir + "/tuning.json", tuning::TuningJson(p, r));
-         WriteFileAtomically(dir + "/history.csv", tuning::HistoryCsv(p, r));
-         for (size_t s = 0; s < p.scenarios.size(); ++s)
-           WriteFileAtomically(dir + "/scenarios/" + p.scenarios[s].name + ".yaml",
-                               tuning::ScenarioYaml(p, r, s));
+         // The result files replace the old ones as a whole (the checkpoint, which the search
+         // kept up to date in --out, goes with them).
+         {
+           ResultFolder folder(dir);
+           const std::string tmp = folder.path();
+           WriteFileAtomically(tmp + "/tuned.yaml", tuning::TunedYaml(p, r));
+           WriteFileAtomically(tmp + "/tuning.json", tuning::TuningJson(p, r));
+           WriteFileAtomically(tmp + "/history.csv", tuning::HistoryCsv(p, r));
+           for (size_t s = 0; s < p.scenarios.size(); ++s)
+             WriteFileAtomically(tmp + "/scenarios/" + p.scenarios[s].name + ".yaml",
+                                 tuning::ScenarioYaml(p, r, s));
+           WriteFileAtomically(tmp + "/checkpoint.json", ReadFile(checkpoint));
+           folder.Commit();
+         }
          if (!args->common.quiet()) {
            std::printf("%s", tuning::SummaryTable(p, r).c_str());
            std::printf(

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 
@@ -12,6 +13,7 @@
 #include "biotrack/analysis/verify.h"
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
 #include "common.h"
 
 namespace biotrack::app {
@@ -68,9 +70,31 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
          if (args->claims) {
            if (!args->config.empty() || !args->bound.empty())
              throw InputError("verify --claims takes no CONFIG and no --disturbance-bound");
+           // A missing folder would turn every claim that reads a config into "not_run" and
+           // still exit 0: refuse it, and a folder holding none of the configs the claims read.
+           {
+             const std::string& d = args->paper_configs;
+             std::error_code ec;
+             if (!std::filesystem::is_directory(d, ec))
+               throw InputError("--paper-configs " + d +
+                                ": no such folder; expected the folder of the paper configs "
+                                "(configs/paper in the source tree)");
+             bool any = false;
+             for (const char* f :
+                  {"noisy_line_bb_bsmc.yaml", "noisy_line_cb_smc.yaml",
+                   "estimation_normal_kf_ukf.yaml", "estimation_faulty_kf_ukf.yaml"})
+               any = any || std::filesystem::exists(d + "/" + f, ec);
+             if (!any)
+               throw InputError("--paper-configs " + d +
+                                ": holds none of the paper configs the claims read "
+                                "(noisy_line_bb_bsmc.yaml, estimation_normal_kf_ukf.yaml, ...)");
+           }
            const analysis::ClaimsReport rep = analysis::RunClaims(args->paper_configs);
            const std::string dir = args->common.OutDir("claims");
-           WriteFileAtomically(dir + "/claims.json", analysis::ToJson(rep).dump(2) + "\n");
+           ResultFolder folder(dir);
+           WriteFileAtomically(folder.path() + "/claims.json",
+                               analysis::ToJson(rep).dump(2) + "\n");
+           folder.Commit();
            if (!args->common.quiet())
              std::cout << analysis::FormatSummary(rep) << "wrote " << dir << "/claims.json\n";
            return kExitOk;
@@ -91,7 +115,9 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
          o.Validate();
          const analysis::VerifyReport rep = analysis::Verify(config, o);
          const std::string dir = args->common.OutDir("verify");
-         WriteFileAtomically(dir + "/verify.json", analysis::ToJson(rep).dump(2) + "\n");
+         ResultFolder folder(dir);
+         WriteFileAtomically(folder.path() + "/verify.json", analysis::ToJson(rep).dump(2) + "\n");
+         folder.Commit();
          if (!args->common.quiet())
            std::cout << analysis::FormatSummary(rep) << "wrote " << dir << "/verify.json\n";
          return rep.pass ? kExitOk : kExitVerificationFailed;

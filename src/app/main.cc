@@ -7,6 +7,10 @@
 #include <exception>
 #include <iostream>
 
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
 #include "common.h"
@@ -32,6 +36,29 @@ int main(int argc, char** argv) {
   RegisterEvaluate(root, &commands);
   RegisterCampaign(root, &commands);
   RegisterMerge(root, &commands);
+  // A first word that names no subcommand: say which word, and the closest subcommand (CLI11
+  // would only say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names, hint;
+    int best = 3;
+    bool known = false;
+    for (const Command& c : commands) {
+      const std::string& name = c.app->get_name();
+      known = known || name == word;
+      names += (names.empty() ? "" : ", ") + name;
+      const int d = biotrack::EditDistance(word, name);
+      if (d < best) {
+        best = d;
+        hint = " (did you mean '" + name + "'?)";
+      }
+    }
+    if (!known) {
+      std::cerr << "error: unknown subcommand '" << word << "'" << hint
+                << "; the subcommands are: " << names << "\n";
+      return kExitBadInput;
+    }
+  }
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -47,6 +74,16 @@ int main(int argc, char** argv) {
   } catch (const biotrack::NumericalError& e) {
     std::cerr << "numerical failure: " << e.what() << "\n";
     return kExitNumericalFailure;
+  } catch (const YAML::Exception& e) {
+    // A reader that let a library error through: still bad input, not a numerical failure.
+    std::cerr << "error: unreadable input (YAML): " << e.msg << "\n";
+    return kExitBadInput;
+  } catch (const nlohmann::json::exception& e) {
+    std::string what = e.what();
+    const auto tag = what.find("] ");
+    if (tag != std::string::npos) what = what.substr(tag + 2);
+    std::cerr << "error: unreadable input (JSON): " << what << "\n";
+    return kExitBadInput;
   } catch (const std::bad_alloc&) {
     std::cerr << "error: out of memory\n";
     return kExitNumericalFailure;

@@ -48,6 +48,7 @@ DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta, const Dynam
   so.rtol = 1e-10;
   so.atol = 1e-12;
   so.bdf = true;
+  so.max_steps = std::max(1L, o.max_steps);
   OdeSolver solver(2, &Rhs, &data, so);
   double y[2] = {o.e0, c.law == DynamicLawType::kBioinspiredSmc ? o.s0 : 0.0};
   solver.Start(0.0, y);
@@ -66,6 +67,12 @@ DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta, const Dynam
     run.e_rate = ydot[0];
     run.steps = solver.total_steps();
     if (run.t_exceed < 0 && std::abs(y[0]) > o.report_level) run.t_exceed = t_out;
+    if (run.steps >= o.max_steps ||
+        (st != OdeSolver::Status::kOk && solver.total_steps() >= o.max_steps)) {
+      run.diverged = true;
+      run.step_limit = true;
+      return run;
+    }
     if (st != OdeSolver::Status::kOk || !std::isfinite(y[0]) || !std::isfinite(y[1]) ||
         std::abs(y[0]) > o.divergence_bound) {
       run.diverged = true;
@@ -104,9 +111,18 @@ std::optional<double> PredictedSettledError(const DynamicChannel& c, double delt
 MarginResult NumericalMargin(const DynamicChannel& c, int sign, const MarginSearch& o) {
   BIOTRACK_CHECK(sign == 1 || sign == -1);
   MarginResult r;
+  bool undecided = false;
   auto survives = [&](double delta) {
     ++r.runs;
-    return RunDynamicLoop(c, sign * delta, o.loop).settled;
+    const DynamicLoopRun run = RunDynamicLoop(c, sign * delta, o.loop);
+    undecided = run.step_limit;
+    return run.settled;
+  };
+  auto stop_undecided = [&](double lo, double hi) {
+    r.margin = lo;
+    r.failed_at = hi;
+    r.undecided = true;
+    return r;
   };
   double lo = 0.0, hi = o.upper_start;
   while (survives(hi)) {
@@ -119,10 +135,13 @@ MarginResult NumericalMargin(const DynamicChannel& c, int sign, const MarginSear
       return r;
     }
   }
+  if (undecided) return stop_undecided(lo, hi);
   while (hi - lo > o.relative_tolerance * std::max(lo, 1e-9 * hi)) {
     const double mid = 0.5 * (lo + hi);
     if (survives(mid))
       lo = mid;
+    else if (undecided)
+      return stop_undecided(lo, mid);
     else
       hi = mid;
   }

@@ -54,6 +54,9 @@ struct DynamicLoopOptions {
   double divergence_bound = 1e8;  ///< |e| above this has diverged
   double e0 = 0.0, s0 = 0.0;      ///< initial state
   double report_level = 100.0;    ///< records when |e| first exceeds this (for messages)
+  /// Integrator steps one run may take (a settling run takes a few hundred): gains that make
+  /// the loop stiff or slow (A = 1e-9, k = 1e6) end the run undecided instead of running on.
+  long max_steps = 20000;
 };
 
 struct DynamicLoopRun {
@@ -64,6 +67,9 @@ struct DynamicLoopRun {
   double e_rate = 0;      ///< e' at t_end
   double t_exceed = -1;   ///< first output time with |e| > report_level; -1 if never
   long steps = 0;
+  /// Ended by max_steps before settling or the horizon (counted as not settled): the settling
+  /// time is beyond what the step budget reaches.
+  bool step_limit = false;
 };
 
 /// Simulates one channel under the constant disturbance delta and applies the criterion above.
@@ -89,6 +95,10 @@ struct MarginResult {
   double failed_at = 0;  ///< the smallest delta found to diverge (upper end)
   int runs = 0;
   bool bounded = true;  ///< false: no failure found up to upper_cap
+  /// The search stopped at a run that hit DynamicLoopOptions::max_steps (at failed_at): the
+  /// margin is the largest delta seen to settle, the settling time at failed_at is beyond the
+  /// horizon the step budget reaches.
+  bool undecided = false;
 };
 
 /// Numerical margin of one channel for disturbances of one sign (+1 / -1) by bisection on

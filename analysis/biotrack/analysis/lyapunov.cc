@@ -36,7 +36,7 @@ struct KinematicContext {
   std::vector<double> breakpoints;
 
   KinematicContext(const SimConfig& config, const KinematicLoopOptions& o)
-      : reference(BuildReference(config.reference, config.base_dir)),
+      : reference(BuildReference(config.reference, config.base_dir, config.simulation.duration)),
         structure(StructureFromConfig(config.controller)),
         gains(GainsFromConfig(config.controller)),
         options(o) {

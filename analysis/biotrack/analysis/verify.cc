@@ -45,6 +45,13 @@ std::string SurvivesBound(const DynamicChannel& c, double bound, const DynamicLo
   for (const int sign : {1, -1}) {
     const DynamicLoopRun r = RunDynamicLoop(c, sign * bound, o);
     if (r.settled) continue;
+    if (r.step_limit) {
+      if (!counter.empty()) counter += "; ";
+      counter += "constant " + std::string(delta_name) + " = " + Num(sign * bound) +
+                 ": settling time beyond the horizon (the loop had not settled after " +
+                 std::to_string(r.steps) + " integrator steps, at t = " + Num(r.t_end) + " s)";
+      continue;
+    }
     if (!counter.empty()) counter += "; ";
     counter += "constant " + std::string(delta_name) + " = " + Num(sign * bound) +
                ": the loop does not settle (|" + e_name + "| > " + Num(o.report_level) +
@@ -65,6 +72,7 @@ LoopMargin ComputeMargin(const DynamicChannel& c, const MarginSearch& search) {
     m.runs += r.runs;
     m.numerical = std::min(m.numerical, r.margin);
     m.failed_at = std::min(m.failed_at, r.failed_at);
+    m.undecided = m.undecided || r.undecided;
   }
   return m;
 }
@@ -189,6 +197,14 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   // Margins of the dynamic loop.
   rep.velocity = ComputeMargin(cv, options.margin_search);
   rep.angular = ComputeMargin(cw, options.margin_search);
+  for (const auto& [name, m] : {std::pair{"velocity", &rep.velocity}, {"angular", &rep.angular}})
+    if (m->undecided)
+      rep.reasons.push_back(std::string("the ") + name +
+                            "-loop margin search stopped: settling time beyond the horizon at "
+                            "delta = " +
+                            Num(m->failed_at) +
+                            " (the step budget of a run ran "
+                            "out); the margin shown is the largest delta seen to settle");
 
   // Ultimate bounds at +bound.
   auto ultimate = [&](const DynamicChannel& c, double bound) {
@@ -312,7 +328,8 @@ nlohmann::json ToJson(const VerifyReport& r) {
     return nlohmann::json{{"analytic", Finite(m.analytic)},
                           {"numerical", Finite(m.numerical)},
                           {"failed_at", Finite(m.failed_at)},
-                          {"runs", m.runs}};
+                          {"runs", m.runs},
+                          {"settling_beyond_horizon", m.undecided}};
   };
   j["margins"] = {{"velocity", margin(r.velocity)}, {"angular", margin(r.angular)}};
   if (r.tracking.computed)

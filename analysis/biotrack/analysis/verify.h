@@ -73,6 +73,9 @@ struct LoopMargin {
   double numerical = 0;  ///< min over both signs of the bisection's lower end
   double failed_at = 0;  ///< the smallest disturbance seen to diverge
   int runs = 0;
+  /// The search stopped at a run whose settling time is beyond the horizon its step budget
+  /// reaches (MarginResult::undecided): `numerical` is the largest delta seen to settle.
+  bool undecided = false;
 };
 
 struct TrackingMargin {

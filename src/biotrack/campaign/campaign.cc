@@ -5,9 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <exception>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 
+#include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
 
@@ -354,6 +356,21 @@ CampaignSpec CampaignSpecFromConfig(const SimConfig& base, const std::string& fi
     block = YAML::Load(base.campaign_yaml);
   } catch (const YAML::Exception& e) {
     throw InputError(file + ": campaign: not valid YAML: " + e.msg);
+  }
+  // The block as the config text holds it, when no --set changed it: its nodes carry the lines
+  // of the file (the copy kept in the config counts lines from the block's own start).
+  {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(file, ec)) {
+      try {
+        const YAML::Node root = LoadYamlFile(file);
+        const YAML::Node original = root["campaign"];
+        YAML::Emitter out;
+        out << original;
+        if (original && out.c_str() == base.campaign_yaml) block = original;
+      } catch (const InputError&) {
+      }
+    }
   }
   CampaignSpec spec = ParseCampaignSpec(block, file + ": campaign");
   ValidateCampaignSpec(spec, base, file);

@@ -11,6 +11,8 @@
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/json_fields.h"
+#include "biotrack/sim/build.h"
 
 namespace biotrack {
 
@@ -158,8 +160,10 @@ std::string CampaignRow(const SampleOutcome& o, bool estimation) {
 }
 
 std::string ConfigHash(const SimConfig& base, std::uint64_t samples) {
-  const std::string text =
-      SimConfigToYaml(base) + "campaign_samples: " + std::to_string(samples) + "\n";
+  // The config's text and the content of every file it reads (the same text can name a
+  // reference CSV whose data changed).
+  const std::string text = SimConfigToYaml(base) + InputFilesDigest(base) +
+                           "campaign_samples: " + std::to_string(samples) + "\n";
   std::uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : text) {
     h ^= c;
@@ -206,36 +210,32 @@ PartManifest ReadManifest(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError(path + ": no such file; every part table needs its manifest beside it");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = ParseJsonFile(ReadFile(path), path);
+  const JsonFields f(j, path);
+  if (!j.is_object()) f.Fail("expected a part manifest (a JSON object), found " + DescribeJson(j));
   PartManifest m;
-  auto field = [&](const char* key) -> const nlohmann::json& {
-    if (!j.is_object() || !j.contains(key))
-      throw InputError(path + ": " + key + ": expected a part manifest field, found none");
-    return j.at(key);
-  };
-  try {
-    m.config_hash = field("config_hash").get<std::string>();
-    m.tool_version = field("tool_version").get<std::string>();
-    m.samples = field("samples").get<std::uint64_t>();
-    m.shard.index = field("shard_index").get<std::uint64_t>();
-    m.shard.count = field("shard_count").get<std::uint64_t>();
-    m.samples_in_shard = field("samples_in_shard").get<std::uint64_t>();
-    m.samples_done = field("samples_done").get<std::uint64_t>();
-    m.failures = field("failures").get<std::uint64_t>();
-    m.columns = field("columns").get<std::vector<std::string>>();
-    m.config = field("config").get<std::string>();
-    m.arguments = field("arguments").get<std::vector<std::string>>();
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": a field has the wrong type: " + e.what());
-  }
+  m.config_hash = f.Get("config_hash").String();
+  m.tool_version = f.Get("tool_version").String();
+  m.samples = f.Get("samples").Count(kMaxCampaignSamples);
+  m.shard.count = f.Get("shard_count").Count(kMaxCampaignSamples);
+  m.shard.index = f.Get("shard_index").Count(kMaxCampaignSamples);
   if (m.shard.count == 0 || m.shard.index >= m.shard.count)
     throw InputError(path + ": shard_index " + std::to_string(m.shard.index) +
                      " must be < shard_count " + std::to_string(m.shard.count));
+  const std::uint64_t in_shard =
+      m.samples > m.shard.index ? (m.samples - m.shard.index + m.shard.count - 1) / m.shard.count
+                                : 0;
+  m.samples_in_shard = f.Get("samples_in_shard").Count(kMaxCampaignSamples);
+  if (m.samples_in_shard != in_shard)
+    f.Get("samples_in_shard")
+        .Fail("expected " + std::to_string(in_shard) + " (the samples of shard " +
+              std::to_string(m.shard.index) + " of " + std::to_string(m.shard.count) + " in " +
+              std::to_string(m.samples) + "), found " + std::to_string(m.samples_in_shard));
+  m.samples_done = f.Get("samples_done").Count(m.samples_in_shard);
+  m.failures = f.Get("failures").Count(m.samples_in_shard);
+  m.columns = f.Get("columns").Strings();
+  m.config = f.Get("config").String();
+  m.arguments = f.Get("arguments").Strings();
   return m;
 }
 
@@ -428,9 +428,12 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
     }
     for (size_t m = 0; m < metric_idx.size(); ++m) {
       double x;
-      if (!ParseCell(cells[metric_idx[m]], &x))
-        throw InputError("merge: sample " + std::to_string(k) + ": column " + metric_names[m] +
-                         ": expected a number, found '" + cells[metric_idx[m]] + "'");
+      // A sample that ran to the end has finite metrics; anything else is a damaged row (a
+      // NaN would turn every statistic of its column into null).
+      if (!ParseCell(cells[metric_idx[m]], &x) || !std::isfinite(x))
+        throw InputError(part_tables[where.at(k).front()] + ": sample " + std::to_string(k) +
+                         ": column " + metric_names[m] + ": expected a finite number (status " +
+                         "ok), found '" + cells[metric_idx[m]] + "'");
       values[m].push_back({x, k});
     }
   }

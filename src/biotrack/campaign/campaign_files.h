@@ -27,6 +27,12 @@
 
 namespace biotrack {
 
+/// The largest sample count a campaign takes (sample indices stay readable), and the largest
+/// count one shard runs (a part table stays a few GB at most). Every count read from a command
+/// line or a file is held to them.
+inline constexpr std::uint64_t kMaxCampaignSamples = 1000000000;
+inline constexpr std::uint64_t kMaxSamplesPerShard = 10000000;
+
 /// The metric columns of a row: ise.e1 .. e3, iae.*, final_error.*, max_abs.{vr,wr,v,omega,tau_l,
 /// tau_r}, max_step.{vr,wr,tau_l,tau_r}, torque_total_variation, control_energy, and
 /// rmse.{v,omega,x,y,theta} when `estimation` (summary.json's metrics, flattened).

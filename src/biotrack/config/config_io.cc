@@ -13,6 +13,7 @@
 #include <yaml-cpp/depthguard.h>
 
 #include "biotrack/config/visit.h"
+#include "biotrack/config/yaml_text.h"
 #include "biotrack/core/error.h"
 
 namespace biotrack {
@@ -411,11 +412,7 @@ Override ParseOverride(const std::string& text) {
   Override o;
   o.key = text.substr(0, eq);
   o.origin = "--set " + text;
-  try {
-    o.value = YAML::Load(text.substr(eq + 1));
-  } catch (const YAML::Exception& e) {
-    throw InputError("--set " + text + ": the value is not valid YAML: " + e.msg);
-  }
+  o.value = LoadYamlText(text.substr(eq + 1), "--set " + text);
   return o;
 }
 
@@ -445,6 +442,49 @@ void ApplyOverride(YAML::Node& root, const Override& o) {
   SetPath(root, keys, 0, YAML::Clone(o.value));
 }
 
+YAML::Node LoadYamlText(const std::string& text, const std::string& file) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw InputError(file + ":" + std::to_string(e.mark.line + 1) +
+                     ": not valid YAML: nested more than " + std::to_string(e.depth()) +
+                     " levels deep");
+  } catch (const YAML::Exception& e) {
+    throw InputError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  if (docs.empty()) return YAML::Node();
+  if (docs.size() > 1) {
+    const YAML::Mark m = docs[1].Mark();
+    throw InputError(file + (m.is_null() ? "" : ":" + std::to_string(m.line + 1)) +
+                     ": a second YAML document (after a '---' line); expected one document " +
+                     "(the rest of the file would be ignored)");
+  }
+  // Anchors and aliases share nodes, so a few hundred bytes can stand for billions of nodes
+  // once a reader walks the tree: walk it here, counting every node as it will be seen, and
+  // refuse past a bound that a file without such repetition never reaches.
+  const size_t limit = kMaxYamlNodes + text.size();
+  size_t count = 0;
+  std::vector<YAML::Node> stack = {docs[0]};
+  while (!stack.empty()) {
+    const YAML::Node n = stack.back();
+    stack.pop_back();
+    if (++count > limit)
+      throw InputError(file + ": expands to more than " + std::to_string(limit) +
+                       " YAML nodes (aliases '*name' repeating anchored '&name' parts); expected "
+                       "a file whose aliases do not multiply its size");
+    if (n.IsSequence()) {
+      for (const auto& item : n) stack.push_back(item);
+    } else if (n.IsMap()) {
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        stack.push_back(it->first);
+        stack.push_back(it->second);
+      }
+    }
+  }
+  return docs[0];
+}
+
 YAML::Node LoadYamlFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
@@ -460,16 +500,7 @@ YAML::Node LoadYamlFile(const std::string& path) {
   const std::string text = buf.str();
   if (text.find('\0') != std::string::npos)
     throw InputError(path + ": binary data (a NUL byte); expected a YAML text file");
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::DeepRecursion& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1) +
-                     ": not valid YAML: nested more than " + std::to_string(e.depth()) +
-                     " levels deep");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  YAML::Node root = LoadYamlText(text, path);
   // An empty file is far more often a mistake (a failed write, the wrong path) than a request
   // for every default, which `{}` states explicitly.
   if (!root || root.IsNull())
@@ -541,6 +572,24 @@ void ValidateWithContext(SimConfig* c,
                                     FormatNumber(s.duration) + " / " + FormatNumber(s.sample_time) +
                                     " = " + FormatNumber(samples) + ")");
   if (s.rtol < 1e-14) fail("simulation.rtol", "must be >= 1e-14, found " + FormatNumber(s.rtol));
+  // A disturbance faster than the output grid's Nyquist rate cannot show in the output, and the
+  // integrator would resolve every one of its periods (a 3e6 rad/s sinusoid costs ~1e8 steps
+  // over 20 s): refuse it up front.
+  {
+    const DisturbanceParams& dp = c->disturbance;
+    const double nyquist = kPi / s.sample_time;
+    auto too_fast = [&](const std::string& key, double f) {
+      if (std::abs(f) > nyquist)
+        fail(key, "must be at most pi / simulation.sample_time = " + FormatNumber(nyquist) +
+                      " rad/s (the fastest oscillation the output grid resolves), found " +
+                      FormatNumber(f) + "; shorten simulation.sample_time to simulate it");
+    };
+    if (dp.type == DisturbanceParams::Type::kSinusoid)
+      for (int i = 0; i < 2; ++i)
+        too_fast("disturbance.frequency[" + std::to_string(i) + "]",
+                 dp.frequency[static_cast<size_t>(i)]);
+    if (dp.type == DisturbanceParams::Type::kNoise) too_fast("disturbance.bandwidth", dp.bandwidth);
+  }
   if (s.mode == SimulationConfig::Mode::kContinuous) {
     if (s.reference_derivative == SimulationConfig::ReferenceDerivative::kBackwardDifference)
       fail("simulation.reference_derivative",

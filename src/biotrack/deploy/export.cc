@@ -15,9 +15,11 @@
 #include <nlohmann/json.hpp>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/config/yaml_text.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/json_fields.h"
 
 namespace biotrack {
 
@@ -153,16 +155,35 @@ std::string FlowYaml(const YAML::Node& n) {
   return out.c_str();
 }
 
+// A scalar that YAML (and a ROS 2 node's parameter loader) takes as text whatever it reads:
+// quoted ("1.0", '1.0', tag "!") or tagged as a string (!!str 1.0). A plain scalar, or one tagged
+// as a number or bool, is typed by its text.
+bool NotPlain(const YAML::Node& n) {
+  const std::string& tag = n.Tag();
+  return tag != "?" && tag != "tag:yaml.org,2002:float" && tag != "tag:yaml.org,2002:int" &&
+         tag != "tag:yaml.org,2002:bool";
+}
+
+// A map key as a name: a key that is itself a list or a map (YAML allows it) is named by its
+// YAML text.
+std::string KeyText(const YAML::Node& key) { return key.IsScalar() ? key.Scalar() : FlowYaml(key); }
+
+// Groups nested deeper than this under a tree given to FromYaml (the provenance of a tuned
+// config) are kept as their YAML text, so that what export writes stays within the depth its
+// readers take (kMaxDepth below, counted from `parameters`, the provenance sitting 2 down).
+constexpr int kMaxYamlGroupDepth = 16;
+
 // A YAML subtree as parameters. What rcl cannot hold (lists of maps, nested or mixed lists,
 // empty lists, nulls) is kept as its YAML text in a string.
-ParamValue FromYaml(const YAML::Node& n) {
+ParamValue FromYaml(const YAML::Node& n, int depth = 0) {
+  if (n.IsMap() && depth >= kMaxYamlGroupDepth) return String(FlowYaml(n));
   if (n.IsMap()) {
     ParamValue g = Group();
     for (auto it = n.begin(); it != n.end(); ++it)
-      Add(&g, it->first.as<std::string>(), FromYaml(it->second));
+      Add(&g, KeyText(it->first), FromYaml(it->second, depth + 1));
     return g;
   }
-  if (n.IsScalar()) return TypedScalar(n.Scalar(), n.Tag() == "!");
+  if (n.IsScalar()) return TypedScalar(n.Scalar(), NotPlain(n));
   if (n.IsSequence()) {
     std::vector<ParamValue> items;
     bool scalars = true;
@@ -171,7 +192,7 @@ ParamValue FromYaml(const YAML::Node& n) {
         scalars = false;
         break;
       }
-      items.push_back(TypedScalar(item.Scalar(), item.Tag() == "!"));
+      items.push_back(TypedScalar(item.Scalar(), NotPlain(item)));
     }
     ParamValue list;
     if (scalars && MakeList(items, &list)) return list;
@@ -512,12 +533,7 @@ std::string WriteHeader(const ParamValue& params, const ExportOptions& o) {
 }
 
 DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    Fail(file, e.mark.line + 1, "not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = LoadYamlText(text, file);
   if (!root.IsMap())
     Fail(file, 0, "expected a ROS 2 parameter file (NODE: ros__parameters: ...), found no map");
   DeploymentFile d;
@@ -537,12 +553,12 @@ DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
       const YAML::Node value = it->second;
       if (!value.IsMap()) continue;
       const YAML::Node p = value["ros__parameters"];
-      if (p && p.IsMap()) candidates.push_back({ns, it->first.as<std::string>(), p});
+      if (p && p.IsMap()) candidates.push_back({ns, KeyText(it->first), p});
     }
   };
   collect(croot, "");
   for (auto it = croot.begin(); it != croot.end(); ++it)
-    if (it->second.IsMap()) collect(it->second, it->first.as<std::string>());
+    if (it->second.IsMap()) collect(it->second, KeyText(it->first));
   if (candidates.empty())
     Fail(file, 0,
          std::string("expected NODE: ros__parameters: (optionally under a namespace), found no "
@@ -560,12 +576,25 @@ DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
     }
     return false;
   };
-  const Candidate* chosen = &candidates.front();
+  // One node only may be the one checked: with two biotrack nodes (or several nodes and none
+  // recognisably biotrack's) a check of one would pass the file whatever the other holds.
+  auto node_name = [](const Candidate& c) { return (c.ns.empty() ? "" : c.ns + "/") + c.node; };
+  std::vector<const Candidate*> biotrack_nodes;
   for (const auto& c : candidates)
-    if (holds_biotrack(c.params)) {
-      chosen = &c;
-      break;
-    }
+    if (holds_biotrack(c.params)) biotrack_nodes.push_back(&c);
+  if (biotrack_nodes.size() > 1)
+    Fail(file, 0,
+         "nodes " + node_name(*biotrack_nodes[0]) + " and " + node_name(*biotrack_nodes[1]) +
+             " both carry biotrack parameters; expected one node per deployment file (check "
+             "each in a file of its own)");
+  if (biotrack_nodes.empty() && candidates.size() > 1)
+    Fail(file, 0,
+         std::to_string(candidates.size()) + " nodes (" + node_name(candidates[0]) + ", " +
+             node_name(candidates[1]) + (candidates.size() > 2 ? ", ..." : "") +
+             ") and none carries biotrack parameters (a controller block, or a Nav2 plugin of "
+             "type " +
+             kNav2PluginType + "); expected the node to check");
+  const Candidate* chosen = biotrack_nodes.empty() ? &candidates.front() : biotrack_nodes[0];
   d.node = chosen->node;
   d.ros_namespace = chosen->ns;
   const YAML::Node params = chosen->params;
@@ -643,12 +672,7 @@ ParamValue FromJson(const nlohmann::json& j, const std::string& file, int depth 
 }
 
 DeploymentFile ParseJsonDeployment(const std::string& text, const std::string& file) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    Fail(file, 0, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ParseJsonFile(text, file);
   if (!j.is_object() || !j.contains("parameters") || !j["parameters"].is_object())
     Fail(file, 0, "expected a biotrack deployment JSON with a \"parameters\" object");
   DeploymentFile d;
@@ -1026,6 +1050,26 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
       };
   for (const char* key : {"robot", "controller"})
     require(*expected.Find(key), *d.parameters.Find(key), std::string(key) + ".");
+  // A number written as text ("1.0" in YAML or JSON, !!str 5.0) reads back here as a number but
+  // a ROS 2 node declares it a string parameter: refuse it wherever a value is read.
+  std::function<void(const ParamValue&, const std::string&)> no_quoted_numbers =
+      [&](const ParamValue& v, const std::string& path) {
+        double x;
+        auto check = [&](const std::string& text, const std::string& at) {
+          if (ParseFloat(text, &x))
+            throw InputError(file + ": " + where + "." + at + ": expected a number, found the " +
+                             "string \"" + text + "\" (quoted or tagged !!str: a ROS 2 node " +
+                             "loads it as text); write the number unquoted");
+        };
+        if (v.type == Type::kString) check(v.s, path);
+        if (v.type == Type::kStringList)
+          for (size_t i = 0; i < v.strings.size(); ++i)
+            check(v.strings[i], path + "[" + std::to_string(i) + "]");
+        if (v.type == Type::kGroup)
+          for (const auto& e : v.children) no_quoted_numbers(e.value, path + "." + e.key);
+      };
+  for (const auto& e : d.parameters.children)
+    if (e.key != "provenance") no_quoted_numbers(e.value, e.key);
   if (const ParamValue* dt = d.parameters.Find("sample_time");
       dt->type == Type::kDouble && dt->d > base.simulation.duration)
     throw InputError(file + ": " + where + ".sample_time: expected a control period <= " +

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <unordered_map>
 
 #include "biotrack/core/error.h"
 
@@ -26,6 +28,9 @@ const std::vector<double>& CsvTable::Column(const std::string& name,
 }
 
 namespace {
+// The most columns a CSV header may have (a noise log has 6, a reference 3).
+constexpr size_t kMaxCsvColumns = 10000;
+
 std::vector<std::string> SplitLine(const std::string& line) {
   std::vector<std::string> cells;
   std::string cell;
@@ -66,14 +71,22 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
     if (line[0] == '#') continue;
     std::vector<std::string> cells = SplitLine(line);
     if (!have_header) {
+      if (cells.size() > kMaxCsvColumns)
+        throw InputError(file + ":" + std::to_string(lineno) + ": the header has " +
+                         std::to_string(cells.size()) + " columns; the limit is " +
+                         std::to_string(kMaxCsvColumns) + " (biotrack's files have a few dozen)");
       t.header = cells;
       t.columns.assign(cells.size(), {});
-      for (size_t j = 0; j < cells.size(); ++j)
-        if (!cells[j].empty() && t.Find(cells[j]) != static_cast<int>(j))
+      std::unordered_map<std::string, size_t> first;  // name -> its first column
+      for (size_t j = 0; j < cells.size(); ++j) {
+        if (cells[j].empty()) continue;
+        const auto [it, fresh] = first.emplace(cells[j], j);
+        if (!fresh)
           throw InputError(file + ":" + std::to_string(lineno) + ": column '" + cells[j] +
                            "' appears twice in the header (columns " +
-                           std::to_string(t.Find(cells[j]) + 1) + " and " + std::to_string(j + 1) +
+                           std::to_string(it->second + 1) + " and " + std::to_string(j + 1) +
                            "); expected each name once");
+      }
       for (const auto& r : required)
         if (t.Find(r) < 0) {
           std::string have;
@@ -140,9 +153,14 @@ double UniformStep(const CsvTable& table, const std::vector<double>& t, const st
     std::snprintf(buf, sizeof buf, "%.6g", x);
     return std::string(buf);
   };
+  // A step is judged relative to the sample time, plus what the time values themselves can
+  // resolve: a log stamped with Unix time (1.7e9 s) holds each stamp to ~2e-7 s, so its steps
+  // of 0.01 s differ by a few 1e-7 s however uniform the clock was.
+  const double resolution = 8 * std::numeric_limits<double>::epsilon() *
+                            std::max(std::abs(t.front()), std::abs(t.back()));
   for (const double ref : {typical, h})  // the odd row first, then a drift off the mean
     for (size_t i = 1; i < t.size(); ++i)
-      if (std::abs((t[i] - t[i - 1]) - ref) > 1e-6 * std::abs(ref))
+      if (std::abs((t[i] - t[i - 1]) - ref) > 1e-6 * std::abs(ref) + resolution)
         throw InputError(file + ":" + std::to_string(table.lines[i]) +
                          ": column 't': expected a uniform sample time of " + text(typical) +
                          " s, found a step of " + text(t[i] - t[i - 1]) + " s");

@@ -1,14 +1,51 @@
 #include "biotrack/sim/build.h"
 
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
+#include "biotrack/io/atomic_file.h"
 #include "biotrack/io/csv.h"
 
 namespace biotrack {
 
-std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::string& base_dir) {
+namespace {
+std::string ResolvedPath(const std::string& file, const std::string& base_dir) {
+  std::filesystem::path p(file);
+  if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
+  return p.string();
+}
+}  // namespace
+
+std::vector<std::string> InputFiles(const SimConfig& c) {
+  std::vector<std::string> files;
+  if (c.reference.type == ReferenceConfig::Type::kCsv && !c.reference.file.empty())
+    files.push_back(ResolvedPath(c.reference.file, c.base_dir));
+  return files;
+}
+
+std::string InputFilesDigest(const SimConfig& c) {
+  std::string out;
+  for (const std::string& f : InputFiles(c)) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    for (unsigned char ch : ReadFile(f)) {
+      h ^= ch;
+      h *= 0x100000001b3ULL;
+    }
+    char buf[20];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    // The content only: the config text names the file, and the same campaign run from two
+    // checkouts (shards on other machines) reads it from different absolute paths.
+    out += "input_file_fnv1a " + std::string(buf) + "\n";
+  }
+  return out;
+}
+
+std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::string& base_dir,
+                                          double horizon) {
   using T = ReferenceConfig::Type;
   switch (r.type) {
     case T::kLine:
@@ -29,9 +66,7 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
     case T::kWaypoints:
       return SplineReference::ThroughWaypoints(r.points, r.speed);
     case T::kCsv: {
-      std::filesystem::path p(r.file);
-      if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
-      const std::string file = p.string();
+      const std::string file = ResolvedPath(r.file, base_dir);
       const CsvTable t = ReadCsv(file, {"t", "x", "y"});
       const auto& ts = t.Column("t", file);
       if (ts.size() < 2) throw InputError(file + ": expected at least two rows of t,x,y");
@@ -39,6 +74,16 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
         if (!(ts[i] > ts[i - 1]))
           throw InputError(file + ":" + std::to_string(t.lines[i]) +
                            ": column 't' must increase strictly");
+      // Rows must span the run (to a part in 1e9 of its length: times written with 9 digits).
+      const double slack = 1e-9 * std::max(1.0, horizon);
+      if (horizon > 0 && (ts.front() > slack || ts.back() < horizon - slack)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "covers t = %.9g .. %.9g s, but the run lasts 0 .. %.9g s",
+                      ts.front(), ts.back(), horizon);
+        throw InputError(file + ": column 't' " + buf +
+                         " (simulation.duration); a CSV reference is not extrapolated: give "
+                         "rows for the whole run, or shorten simulation.duration");
+      }
       return std::make_unique<SplineReference>(ts, t.Column("x", file), t.Column("y", file));
     }
   }

@@ -2,6 +2,8 @@
 // Building the immutable model objects of a run from its config.
 
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "biotrack/config/config.h"
 #include "biotrack/reference/reference.h"
@@ -9,9 +11,18 @@
 
 namespace biotrack {
 
-/// The reference a config describes; a CSV reference is read here (InputError if bad).
+/// The reference a config describes; a CSV reference is read here (InputError if bad). With
+/// horizon > 0 a CSV reference must cover the run's times [0, horizon]: it is not extrapolated
+/// (a spline continued past its last row runs off wherever its last slope points).
 std::unique_ptr<Reference> BuildReference(const ReferenceConfig& config,
-                                          const std::string& base_dir);
+                                          const std::string& base_dir, double horizon = 0);
+
+/// The files a config reads (a CSV reference), resolved against its base folder.
+std::vector<std::string> InputFiles(const SimConfig& config);
+/// One line "input_file_fnv1a HASH" (of the content) per file the config reads: what a run's
+/// identity (a campaign's or a tuning problem's hash) adds to the config text, so that two configs
+/// of the same text reading different data never pass for one. InputError for an unreadable file.
+std::string InputFilesDigest(const SimConfig& config);
 
 /// The disturbance a config describes (noise seeded from the config seed).
 Disturbance BuildDisturbance(const SimConfig& config);

@@ -161,7 +161,8 @@ namespace {}  // namespace
 
 void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
                                     SimulationResult* res) {
-  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const std::unique_ptr<Reference> reference =
+      BuildReference(c.reference, c.base_dir, c.simulation.duration);
   const Disturbance disturbance = BuildDisturbance(c);
   ContinuousData& d = continuous;
   d.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
@@ -244,7 +245,8 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
 }
 
 void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, SimulationResult* res) {
-  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const std::unique_ptr<Reference> reference =
+      BuildReference(c.reference, c.base_dir, c.simulation.duration);
   const Disturbance disturbance = BuildDisturbance(c);
   const LoopModel model{c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
   const ControllerGains<double> gains = GainsFromConfig(c.controller);

@@ -20,6 +20,40 @@ double Greater(double a, double b) { return a - b; }
 double Less(double a, double b) { return b - a; }
 double And(double a, double b) { return std::min(a, b); }
 double Or(double a, double b) { return std::max(a, b); }
+// Whether a comparison takes the value of another comparison as an operand: "1 < k4 < 1.8" reads
+// as (1 < k4) < 1.8, a slack compared with a number, which is not what it says. Within each
+// operand of && and || (and each function argument), at one level of parentheses, at most one
+// comparison may appear, counting a parenthesised part that holds one as one.
+bool ChainsComparisons(const std::string& e) {
+  struct Level {
+    int in_segment = 0;  // comparisons (and groups holding one) in the current operand
+    bool any = false;    // this group holds a comparison
+  };
+  std::vector<Level> stack(1);
+  for (size_t i = 0; i < e.size(); ++i) {
+    const char c = e[i];
+    const char next = i + 1 < e.size() ? e[i + 1] : '\0';
+    if (c == '(') {
+      stack.emplace_back();
+    } else if (c == ')') {
+      if (stack.size() == 1) return false;  // unbalanced: muparser names it
+      const bool any = stack.back().any;
+      stack.pop_back();
+      if (any && ++stack.back().in_segment > 1) return true;
+      stack.back().any = stack.back().any || any;
+    } else if ((c == '&' && next == '&') || (c == '|' && next == '|')) {
+      stack.back().in_segment = 0;
+      ++i;
+    } else if (c == ',') {
+      stack.back().in_segment = 0;
+    } else if (c == '<' || c == '>') {
+      if (next == '=') ++i;
+      stack.back().any = true;
+      if (++stack.back().in_segment > 1) return true;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 const std::vector<std::string>& ConditionVariables() {
@@ -71,6 +105,11 @@ void ConditionSet::Add(const std::string& expression, const std::string& where) 
     if (p.GetNumResults() != 1)
       throw InputError(where + ": the condition '" + expression +
                        "' has several comma-separated parts; expected one comparison per entry");
+    if (ChainsComparisons(expression))
+      throw InputError(where + ": the condition '" + expression +
+                       "' chains comparisons, which would compare a comparison's slack with a "
+                       "number; write each comparison once, joined by &&, e.g. "
+                       "\"k4 > 1 && k4 < 1.8\"");
     if (expression.find_first_of("<>") == std::string::npos)
       throw InputError(where + ": the condition '" + expression +
                        "' has no comparison; expected one such as \"k4*B4 > 1.2*delta4\"");

@@ -50,6 +50,21 @@ struct Worker {
 
 }  // namespace
 
+std::vector<std::string> ConstraintNames(const TuningProblem& p) {
+  // As Evaluate adds them: the finite maxima, the margins, the conditions.
+  std::vector<std::string> names;
+  const Constraints& cs = p.constraints;
+  if (std::isfinite(cs.max_linear_velocity)) names.push_back("max_linear_velocity");
+  if (std::isfinite(cs.max_angular_velocity)) names.push_back("max_angular_velocity");
+  if (std::isfinite(cs.max_torque)) names.push_back("max_torque");
+  if (cs.has_disturbance_bound) {
+    names.push_back("disturbance_margin4");
+    names.push_back("disturbance_margin5");
+  }
+  for (const std::string& c : cs.conditions) names.push_back(c);
+  return names;
+}
+
 double ConstraintValue::violation() const {
   if (upper) return std::max(0.0, value - limit);
   return value > limit ? 0.0 : limit - value;
@@ -239,7 +254,13 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
             for (size_t j = 0; j < n; ++j) grads[k][j] += f * r.d_terms[tt][j];
         }
         if (!std::isfinite(o.cost)) {
+          // The run ended well but its weighted cost overflowed: say so, rather than pass it
+          // for a failed run with status ok.
           ev.all_ok = false;
+          o.status = "cost_overflow";
+          o.message =
+              "the weighted cost (weights x metrics) is not a finite number; lower the "
+              "objective's weights";
           o.cost = kFailurePenalty * 2.0;
         }
       }

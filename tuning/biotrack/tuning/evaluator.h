@@ -81,6 +81,9 @@ struct Evaluation {
   double seconds = 0;
 };
 
+/// The names of the constraints an evaluation of `p` carries, in their order.
+std::vector<std::string> ConstraintNames(const TuningProblem& p);
+
 class Evaluator {
  public:
   /// threads <= 0: min(scenarios, hardware threads).

@@ -12,6 +12,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/sim/build.h"
 #include "biotrack/tuning/gains.h"
 
 namespace biotrack::tuning {
@@ -388,6 +389,11 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
                Describe(obj));
   CheckKeys(w, "objective", obj,
             {"ise", "iae", "torque_total_variation", "control_energy", "normalize"});
+  // A weight multiplies a metric that can itself be large (an ISE of 1e6 on a long run): past
+  // 1e100 the sum overflows to inf for metrics of 1e208, and an overflowed cost cannot rank
+  // gains. Below it every finite run has a finite cost.
+  static const char* kWeightRule = "a weight in [0, 1e100]";
+  auto Weight = [](double x) { return x >= 0 && x <= 1e100; };
   auto triple = [&](const char* name, std::array<double, 3>* out) {
     const YAML::Node n = obj[name];
     if (!n || n.IsNull()) return;
@@ -397,17 +403,15 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
     const char* es[3] = {"e1", "e2", "e3"};
     for (int i = 0; i < 3; ++i)
       if (const YAML::Node v = n[es[i]])
-        (*out)[static_cast<size_t>(i)] =
-            Number(w, kp + "." + es[i], v, "a weight >= 0", NonNegativeFinite);
+        (*out)[static_cast<size_t>(i)] = Number(w, kp + "." + es[i], v, kWeightRule, Weight);
   };
   triple("ise", &p.objective.ise);
   triple("iae", &p.objective.iae);
   if (const YAML::Node v = obj["torque_total_variation"])
     p.objective.torque_total_variation =
-        Number(w, "objective.torque_total_variation", v, "a weight >= 0", NonNegativeFinite);
+        Number(w, "objective.torque_total_variation", v, kWeightRule, Weight);
   if (const YAML::Node v = obj["control_energy"])
-    p.objective.control_energy =
-        Number(w, "objective.control_energy", v, "a weight >= 0", NonNegativeFinite);
+    p.objective.control_energy = Number(w, "objective.control_energy", v, kWeightRule, Weight);
   if (const YAML::Node v = obj["normalize"]) {
     if (!v.IsScalar() || (v.Scalar() != "true" && v.Scalar() != "false"))
       w.Fail("objective.normalize", v, "expected true or false, found " + Describe(v));
@@ -458,6 +462,27 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
     }
   }
   p.conditions = conditions;
+  // A condition that is not a number at the base gains (1/0, sqrt(-1), log(-k1)) never ranks two
+  // points: name it now rather than let every evaluation call it violated (or met).
+  {
+    ControllerConfig c = p.base.controller;
+    ApplyParameters(p, BaseParameters(p), &c);
+    std::vector<double> vars;
+    for (int s = 0; s < kNumGainSlots; ++s) vars.push_back(GainField(c, s));
+    vars.push_back(p.constraints.disturbance_bound[0]);
+    vars.push_back(p.constraints.disturbance_bound[1]);
+    for (int i = 0; i < conditions->size(); ++i) {
+      const double slack = conditions->Slack(i, vars);
+      if (!std::isfinite(slack)) {
+        const YAML::Node v = root["constraints"]["conditions"][static_cast<size_t>(i)];
+        w.Fail("constraints.conditions[" + std::to_string(i) + "]", v,
+               "the condition '" + p.constraints.conditions[static_cast<size_t>(i)] + "' is " +
+                   FormatNumber(slack) +
+                   " at the base gains (a division by zero, the root or log of a negative "
+                   "number?); expected an expression that is a finite number there");
+      }
+    }
+  }
   ReadOptimizer(w, root["optimizer"], &p.optimizer);
   ReadCampaign(w, root["campaign"], &p);
 
@@ -483,7 +508,8 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   std::uint64_t h = Fnv1a(ReadFile(path));
   for (const Scenario& s : p.scenarios)
     for (size_t k = 0; k < NumRuns(s); ++k)
-      h = Fnv1a(s.name + "\n" + SimConfigToYaml(RunConfig(s, k)), h);
+      h = Fnv1a(
+          s.name + "\n" + SimConfigToYaml(RunConfig(s, k)) + InputFilesDigest(RunConfig(s, k)), h);
   char buf[20];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   p.hash = buf;
@@ -532,7 +558,11 @@ std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string
           return true;
         });
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(std::string("--params: not valid JSON: ") + e.what());
+    // Without the library's own tag ("[json.exception.parse_error.101] ").
+    std::string what = e.what();
+    const auto tag = what.find("] ");
+    if (tag != std::string::npos) what = what.substr(tag + 2);
+    throw InputError("--params: not valid JSON: " + what);
   }
   if (!j.is_object())
     throw InputError("--params: expected a JSON object {\"dotted.key\": value}, found " + Shown(j));

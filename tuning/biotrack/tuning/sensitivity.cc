@@ -315,7 +315,8 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
   res.angular.Reset(opt.angular_rho > 0 ? opt.angular_rho : 1.0, ns);
   res.torque.Reset(opt.torque_rho > 0 ? opt.torque_rho : 1.0, ns);
 
-  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const std::unique_ptr<Reference> reference =
+      BuildReference(c.reference, c.base_dir, c.simulation.duration);
   const Disturbance disturbance = BuildDisturbance(c);
   m.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance};
   m.gains = GainsFromConfig(c.controller);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <map>
 
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/json_fields.h"
 
 namespace biotrack::tuning {
 
@@ -55,32 +57,46 @@ json EvaluationToJson(const Evaluation& e) {
   return j;
 }
 
-Evaluation EvaluationFromJson(const json& j) {
+// One record of the checkpoint, every field checked against the problem it must belong to
+// (the hash and seed can match while the record was edited or damaged): its sizes index the
+// optimizer's arrays.
+Evaluation EvaluationFromJson(const JsonFields& j, const TuningProblem& p,
+                              const std::vector<std::string>& constraint_names) {
+  const long n = static_cast<long>(p.parameters.size());
   Evaluation e;
-  e.x = j.at("x").get<std::vector<double>>();
-  e.has_gradient = j.at("gradient").get<bool>();
-  e.cost = j.at("cost").get<double>();
-  if (e.has_gradient) e.gradient = j.at("cost_gradient").get<std::vector<double>>();
-  e.all_ok = j.at("all_ok").get<bool>();
-  e.feasible = j.at("feasible").get<bool>();
-  e.smooth_feasible = j.at("smooth_feasible").get<bool>();
-  e.max_violation = j.at("max_violation").get<double>();
-  e.seconds = j.at("seconds").get<double>();
-  for (const json& jc : j.at("constraints")) {
+  e.x = j.Get("x").Numbers(n);
+  e.has_gradient = j.Get("gradient").Bool();
+  e.cost = j.Get("cost").Number();
+  if (e.has_gradient) e.gradient = j.Get("cost_gradient").Numbers(n);
+  e.all_ok = j.Get("all_ok").Bool();
+  e.feasible = j.Get("feasible").Bool();
+  e.smooth_feasible = j.Get("smooth_feasible").Bool();
+  e.max_violation = j.Get("max_violation").Number();
+  e.seconds = j.Get("seconds").Number();
+  const JsonFields jcs = j.Get("constraints");
+  jcs.ArraySize(static_cast<long>(constraint_names.size()));
+  for (size_t i = 0; i < constraint_names.size(); ++i) {
+    const JsonFields jc = jcs.At(i);
     ConstraintValue c;
-    c.name = jc.at("name").get<std::string>();
-    c.value = jc.at("value").get<double>();
-    c.limit = jc.at("limit").get<double>();
-    c.upper = jc.at("upper").get<bool>();
-    c.smooth = jc.at("smooth").get<double>();
-    if (e.has_gradient) c.smooth_gradient = jc.at("smooth_gradient").get<std::vector<double>>();
+    c.name = jc.Get("name").String();
+    if (c.name != constraint_names[i])
+      jc.Get("name").Fail("expected the constraint '" + constraint_names[i] +
+                          "' of this problem, found '" + c.name + "'");
+    c.value = jc.Get("value").Number();
+    c.limit = jc.Get("limit").Number();
+    c.upper = jc.Get("upper").Bool();
+    c.smooth = jc.Get("smooth").Number();
+    if (e.has_gradient) c.smooth_gradient = jc.Get("smooth_gradient").Numbers(n);
     e.constraints.push_back(c);
   }
-  for (const json& js : j.at("scenarios")) {
+  const JsonFields jss = j.Get("scenarios");
+  jss.ArraySize(static_cast<long>(p.scenarios.size()));
+  for (size_t i = 0; i < p.scenarios.size(); ++i) {
+    const JsonFields js = jss.At(i);
     ScenarioOutcome s;
-    s.status = js.at("status").get<std::string>();
-    s.message = js.at("message").get<std::string>();
-    s.cost = js.at("cost").get<double>();
+    s.status = js.Get("status").String();
+    s.message = js.Get("message").String();
+    s.cost = js.Get("cost").Number();
     e.scenarios.push_back(s);
   }
   return e;
@@ -112,26 +128,25 @@ class Search {
   }
 
   void LoadRecord() {
-    const json j = json::parse(ReadFile(o_.checkpoint_path), nullptr, false);
+    const std::string& file = o_.checkpoint_path;
+    const json j = json::parse(ReadFile(file), nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("evaluations"))
-      throw InputError(o_.checkpoint_path +
-                       ": not a tuning checkpoint (expected JSON with "
-                       "\"evaluations\")");
-    if (j.value("problem_hash", "") != p_.hash)
-      throw InputError(o_.checkpoint_path + ": written for another problem (problem_hash " +
-                       j.value("problem_hash", "?") + ", this problem's is " + p_.hash +
-                       "); start afresh without --resume");
-    if (j.value("seed", std::uint64_t{0}) != p_.optimizer.seed)
-      throw InputError(o_.checkpoint_path + ": written with seed " +
-                       std::to_string(j.value("seed", std::uint64_t{0})) + ", this run has " +
+      throw InputError(file + ": not a tuning checkpoint (expected JSON with \"evaluations\")");
+    const JsonFields top(j, file);
+    const std::string hash = top.Get("problem_hash").String();
+    if (hash != p_.hash)
+      throw InputError(file + ": written for another problem (problem_hash " + hash +
+                       ", this problem's is " + p_.hash + "); start afresh without --resume");
+    const std::uint64_t seed = top.Get("seed").Count(std::numeric_limits<std::uint64_t>::max());
+    if (seed != p_.optimizer.seed)
+      throw InputError(file + ": written with seed " + std::to_string(seed) + ", this run has " +
                        std::to_string(p_.optimizer.seed) + "; resume with the same --seed");
-    try {
-      for (const json& e : j.at("evaluations")) {
-        Evaluation ev = EvaluationFromJson(e);
-        record_[Key(ev.x, ev.has_gradient)] = ev;
-      }
-    } catch (const json::exception& e) {
-      throw InputError(o_.checkpoint_path + ": unreadable evaluation record: " + e.what());
+    const JsonFields evs = top.Get("evaluations");
+    const size_t count = evs.ArraySize(-1, 1000000);  // optimizer.max_evaluations' limit
+    const std::vector<std::string> names = ConstraintNames(p_);
+    for (size_t i = 0; i < count; ++i) {
+      Evaluation ev = EvaluationFromJson(evs.At(i), p_, names);
+      record_[Key(ev.x, ev.has_gradient)] = ev;
     }
   }
 

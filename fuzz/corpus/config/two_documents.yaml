@@ -1,0 +1,3 @@
+robot: {mass: 5}
+---
+robot: {mass: 6}

@@ -1,0 +1,2 @@
+? [a, b]
+: {ros__parameters: {controller: {}}}
