@@ -340,7 +340,7 @@ int RunMerge(const MergeArgs& a) {
                  m.summary["tool_versions"].dump().c_str());
   const std::string dir = a.common.OutDir("merge");
   {
-    ResultFolder folder(dir);
+    ResultFolder folder(dir, {"campaign.csv", "summary.json", "report"});
     WriteFileAtomically(folder.path() + "/campaign.csv", m.csv);
     WriteFileAtomically(folder.path() + "/summary.json", m.summary.dump(2) + "\n");
     folder.Commit();

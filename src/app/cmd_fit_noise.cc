@@ -79,7 +79,7 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
          if (!r.converged)
            throw NumericalError("fit-noise: the " + std::string(NoiseFitMethodName(o.method)) +
                                 " fit did not converge: " + r.message);
-         ResultFolder folder(dir);
+         ResultFolder folder(dir, {"noise.yaml"});
          WriteFileAtomically(folder.path() + "/noise.yaml", NoiseFitToYaml(r));
          folder.Commit();
          if (!args->common.quiet())

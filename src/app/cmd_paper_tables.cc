@@ -241,7 +241,7 @@ int Run(const PaperTablesArgs& args) {
   }
   const std::string dir = args.common.OutDir("paper-tables");
   {
-    ResultFolder folder(dir);
+    ResultFolder folder(dir, {"tables.json"});
     WriteFileAtomically(folder.path() + "/tables.json", out.dump(2) + "\n");
     folder.Commit();
   }

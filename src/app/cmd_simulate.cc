@@ -46,7 +46,9 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
          const std::string dir = args->common.OutDir("simulate");
          const SimulationResult r = Simulate(config);
          {
-           ResultFolder folder(dir);  // the old run stays whole until the new one is
+           ResultFolder folder(
+               dir, {"trajectory.csv", "summary.json", "config.resolved.yaml", "velocity_log.csv",
+                     "pose_log.csv", "report"});  // the old run stays whole until the new one is
            WriteRunDirectory(folder.path(), config, r);
            folder.Commit();
          }

@@ -113,7 +113,8 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
          // The result files replace the old ones as a whole (the checkpoint, which the search
          // kept up to date in --out, goes with them).
          {
-           ResultFolder folder(dir);
+           ResultFolder folder(dir, {"tuned.yaml", "tuning.json", "history.csv", "checkpoint.json",
+                                     "scenarios", "report"});
            const std::string tmp = folder.path();
            WriteFileAtomically(tmp + "/tuned.yaml", tuning::TunedYaml(p, r));
            WriteFileAtomically(tmp + "/tuning.json", tuning::TuningJson(p, r));

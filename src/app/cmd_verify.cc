@@ -91,7 +91,7 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
            }
            const analysis::ClaimsReport rep = analysis::RunClaims(args->paper_configs);
            const std::string dir = args->common.OutDir("claims");
-           ResultFolder folder(dir);
+           ResultFolder folder(dir, {"verify.json", "claims.json"});
            WriteFileAtomically(folder.path() + "/claims.json",
                                analysis::ToJson(rep).dump(2) + "\n");
            folder.Commit();
@@ -115,7 +115,7 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
          o.Validate();
          const analysis::VerifyReport rep = analysis::Verify(config, o);
          const std::string dir = args->common.OutDir("verify");
-         ResultFolder folder(dir);
+         ResultFolder folder(dir, {"verify.json", "claims.json"});
          WriteFileAtomically(folder.path() + "/verify.json", analysis::ToJson(rep).dump(2) + "\n");
          folder.Commit();
          if (!args->common.quiet())

@@ -333,6 +333,13 @@ TEST(HostileInputs, AKilledReRunLeavesTheOldResultWhole) {
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".out.tmp-"), std::string::npos)
         << e.path() << " stayed";
+  // A folder that also holds a file of the user's is never replaced: written into file by file,
+  // the user's file stays.
+  Write(dir + "/mixed/notes.txt", "mine");
+  ASSERT_EQ(RunCmd("simulate " + kCircle + " -q --out " + dir + "/mixed").exit_code, 0);
+  ASSERT_EQ(RunCmd("simulate " + kCircle + " -q --out " + dir + "/mixed").exit_code, 0);
+  EXPECT_EQ(Slurp(dir + "/mixed/notes.txt"), "mine");
+  EXPECT_TRUE(fs::exists(dir + "/mixed/summary.json"));
   // --out naming a file is refused, the file untouched.
   Write(dir + "/file", "keep");
   ExpectRefused(RunCmd("simulate " + kCircle + " -q --out " + dir + "/file"), {"is a file"},

@@ -38,12 +38,32 @@ bool Gone(const std::string& digits) {
 
 }  // namespace
 
-ResultFolder::ResultFolder(std::string dir) : dir_(std::move(dir)) {
+ResultFolder::ResultFolder(std::string dir, const std::vector<std::string>& own)
+    : dir_(std::move(dir)) {
   while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
   const fs::path target(dir_);
   std::error_code ec;
   if (fs::exists(target, ec) && !fs::is_directory(target, ec))
     throw InputError("--out " + dir_ + ": is a file; expected a folder for the results");
+  if (fs::is_directory(target, ec)) {
+    // Replace only a folder that holds a result and nothing else, and never the working
+    // directory or a folder holding it.
+    bool foreign = false;
+    for (const auto& e : fs::directory_iterator(target, ec)) {
+      const std::string f = e.path().filename().string();
+      bool mine = f.find(".tmp.") != std::string::npos;  // WriteFileAtomically's temporaries
+      for (const std::string& o : own) mine = mine || f == o;
+      foreign = foreign || !mine;
+    }
+    std::error_code ec2;
+    const std::string here = fs::weakly_canonical(fs::current_path(ec2), ec2).string() + "/";
+    const std::string there = fs::weakly_canonical(target, ec2).string() + "/";
+    if (foreign || ec || ec2 || here.rfind(there, 0) == 0) {
+      in_place_ = true;
+      tmp_ = dir_;
+      return;
+    }
+  }
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   if (ec) throw InputError("--out " + dir_ + ": cannot create its folder: " + ec.message());
@@ -64,13 +84,17 @@ ResultFolder::ResultFolder(std::string dir) : dir_(std::move(dir)) {
 }
 
 ResultFolder::~ResultFolder() {
-  if (committed_) return;
+  if (committed_ || in_place_) return;
   std::error_code ec;
   fs::remove_all(tmp_, ec);
 }
 
 void ResultFolder::Commit() {
   std::error_code ec;
+  if (in_place_) {
+    committed_ = true;
+    return;
+  }
   if (!fs::exists(dir_, ec)) {
     fs::rename(tmp_, dir_, ec);
     if (ec)

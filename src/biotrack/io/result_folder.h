@@ -7,16 +7,22 @@
 // (Linux renameat2 RENAME_EXCHANGE), else two renames in a row (the old folder moved aside
 // first). The previous content is then removed. A run that ends without Commit() removes its
 // temporary folder; one killed leaves it, and the next run into NAME on the same host removes
-// every such folder whose process is gone.
+// every such folder whose process is gone. Only a folder that holds nothing but a result is
+// replaced (see the constructor).
 
 #include <string>
+#include <vector>
 
 namespace biotrack {
 
 class ResultFolder {
  public:
+  /// `own`: the names (files and folders) a result of this command holds in `dir`, with what
+  /// other commands add to it (a report folder). A folder that holds anything else, or holds
+  /// the working directory, is never replaced: it is written into file by file as before (each
+  /// file still atomically), so that no file of the user's is ever removed.
   /// InputError naming `dir` when it is a file or its parent cannot be written.
-  explicit ResultFolder(std::string dir);
+  ResultFolder(std::string dir, const std::vector<std::string>& own);
   ~ResultFolder();
   ResultFolder(const ResultFolder&) = delete;
   ResultFolder& operator=(const ResultFolder&) = delete;
@@ -31,6 +37,7 @@ class ResultFolder {
  private:
   std::string dir_, tmp_;
   bool committed_ = false;
+  bool in_place_ = false;
 };
 
 /// Removes, in `folder`, the temporary files that WriteFileAtomically left behind for
