@@ -11,12 +11,14 @@
 // units weigh alike. Standard errors: the unconstrained estimate is linear in the per-sample
 // products e_{k+j} e_k', so its variance is estimated by batch means over contiguous blocks.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 #include <Eigen/Dense>
 
 #include "biotrack/tuning/noise_filter.h"
@@ -176,6 +178,9 @@ void FitAls(const FilterData& data, int dim, bool full, const Eigen::MatrixXd& w
   so.gradient_tolerance = 1e-15;
   so.parameter_tolerance = 1e-12;
   ceres::Solver::Summary summary;
+  // Ceres' own warnings (a residual that is not finite at a trial point, ...) would flood the
+  // terminal, -q or not; the fit reports its outcome in its result.
+  FLAGS_minloglevel = std::max(FLAGS_minloglevel, 3);
   ceres::Solve(so, &problem, &summary);
   r->converged = summary.termination_type == ceres::CONVERGENCE;
   r->iterations = static_cast<int>(summary.iterations.size());

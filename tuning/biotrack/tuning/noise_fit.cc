@@ -13,6 +13,7 @@
 #include <ceres/autodiff_first_order_function.h>
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
+#include <glog/logging.h>
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
@@ -187,6 +188,9 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   so.parameter_tolerance = 1e-10;
   so.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
+  // Ceres' own warnings (a residual that is not finite at a trial point, ...) would flood the
+  // terminal, -q or not; the fit reports its outcome in its result.
+  FLAGS_minloglevel = std::max(FLAGS_minloglevel, 3);
   ceres::Solve(so, problem, th, &summary);
   r->iterations = static_cast<int>(summary.iterations.size());
   r->message = summary.BriefReport();

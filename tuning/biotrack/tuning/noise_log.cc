@@ -54,19 +54,19 @@ NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseMo
     const std::vector<double>& c = table.Column(cols[3 + j], file);
     for (int k = 0; k < n; ++k) log.measurements(k, j) = c[k];
   }
-  // Values so large that their squares overflow (1e300: a log in the wrong units, or scaled)
-  // leave the likelihood without a finite value: name the cell rather than let the optimizer
-  // fail on NaN.
-  constexpr double kMaxMagnitude = 1e100;
+  // Values so large that their powers in the likelihood overflow (1e300, or 1e90 whose
+  // variance squared is 1e360: a log in the wrong units, or scaled) leave it without a finite
+  // value: name the cell rather than let the optimizer fail on NaN.
+  constexpr double kMaxMagnitude = 1e50;
   for (int j = 1; j < static_cast<int>(cols.size()); ++j) {
     const std::vector<double>& c = table.Column(cols[static_cast<size_t>(j)], file);
     for (int k = 0; k < n; ++k)
       if (std::abs(c[static_cast<size_t>(k)]) > kMaxMagnitude)
-        throw InputError(file + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) +
-                         ": column '" + cols[static_cast<size_t>(j)] +
-                         "': " + FormatNumber(c[static_cast<size_t>(k)]) +
-                         " is beyond 1e100 in magnitude (its square overflows); expected the "
-                         "log in SI units (m/s, rad/s, N m, m, rad): is it scaled?");
+        throw InputError(
+            file + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) + ": column '" +
+            cols[static_cast<size_t>(j)] + "': " + FormatNumber(c[static_cast<size_t>(k)]) +
+            " is beyond 1e50 in magnitude (the likelihood's powers of it overflow); expected the "
+            "log in SI units (m/s, rad/s, N m, m, rad): is it scaled?");
   }
   // A channel that never changes carries no noise to fit (and would make every variance 0).
   for (int j = 0; j < d; ++j) {
