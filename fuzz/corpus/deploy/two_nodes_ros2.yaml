@@ -1,6 +1,3 @@
-# biotrack deployment parameters (interfaces section 7), written by biotrack 0.1.0 (c10048c41844)
-# from configs/paper/circle_bb_bsmc.yaml
-# Check with: biotrack export --check FILE --disturbance-bound dv,dw
 biotrack_controller:
   ros__parameters:
     robot:
@@ -48,9 +45,6 @@ biotrack_controller:
         git_revision: "c10048c41844"
         source: "configs/paper/circle_bb_bsmc.yaml"
 
-# biotrack deployment parameters (interfaces section 7), written by biotrack 0.1.0 (c10048c41844)
-# from configs/paper/circle_bb_bsmc.yaml
-# Check with: biotrack export --check FILE --disturbance-bound dv,dw
 second:
   ros__parameters:
     robot:
