@@ -76,6 +76,9 @@ struct LoopMargin {
   double numerical = 0;  ///< min over both signs of the bisection's lower end
   double failed_at = 0;  ///< the smallest disturbance seen to diverge
   int runs = 0;
+  /// The search stopped at a run whose settling time is beyond the horizon its step budget
+  /// reaches (MarginResult::undecided): `numerical` is the largest delta seen to settle.
+  bool undecided = false;
   /// As deployed (analysis/deployed.h): plant mismatch, torque limit and, sampled, the period.
   double deployed = 0;            ///< numerical, min over both signs; 0 beyond the max period
   double deployed_analytic = 0;   ///< min(rho * analytic, torque_authority)

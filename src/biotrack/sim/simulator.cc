@@ -170,7 +170,8 @@ namespace {}  // namespace
 
 void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
                                     SimulationResult* res) {
-  const std::unique_ptr<Reference> reference = BuildReference(c.reference, c.base_dir);
+  const std::unique_ptr<Reference> reference =
+      BuildReference(c.reference, c.base_dir, c.simulation.duration);
   const Disturbance disturbance = BuildDisturbance(c);
   ContinuousData& d = continuous;
   d.model = {c.robot, StructureFromConfig(c.controller), reference.get(), &disturbance,
@@ -256,7 +257,8 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
 }
 
 void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, SimulationResult* res) {
-  const std::shared_ptr<const Reference> reference = BuildReference(c.reference, c.base_dir);
+  const std::shared_ptr<const Reference> reference =
+      BuildReference(c.reference, c.base_dir, c.simulation.duration);
   const Disturbance disturbance = BuildDisturbance(c);
   // The controller is the deployed one (runtime/controller.h); faults reach only its filters.
   const runtime::FilterFaults faults = FilterFaultsFromConfig(c);
