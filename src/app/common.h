@@ -46,6 +46,7 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands);
 void RegisterExport(CLI::App& root, std::vector<Command>* commands);
 void RegisterReport(CLI::App& root, std::vector<Command>* commands);
 void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands);
+void RegisterFitModel(CLI::App& root, std::vector<Command>* commands);
 void RegisterTune(CLI::App& root, std::vector<Command>* commands);
 void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands);
 void RegisterCampaign(CLI::App& root, std::vector<Command>* commands);

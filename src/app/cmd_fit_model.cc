@@ -1,0 +1,89 @@
+// biotrack fit-model LOG.csv --config ROBOT.yaml: the robot's mass, inertia, viscous friction,
+// constant bias and velocity noise from a velocity log (tuning/biotrack/tuning/model_fit.h).
+
+#include <cstdio>
+
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/io/csv.h"
+#include "biotrack/tuning/model_fit.h"
+#include "common.h"
+
+namespace biotrack::app {
+
+namespace {
+struct FitModelArgs {
+  std::string log;
+  std::string config;
+  CommonOptions common;
+};
+}  // namespace
+
+void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
+  auto args = std::make_shared<FitModelArgs>();
+  CLI::App* sub = root.add_subcommand(
+      "fit-model",
+      "Identify the robot from a velocity log: mass, inertia, viscous friction (b_v, b_w), a "
+      "constant acceleration bias (d_v, d_w) and the velocity process and measurement noise, "
+      "by maximum likelihood through the velocity Kalman filter (Ceres, automatic derivatives, "
+      "exact discretisation of the held torque), with standard errors. Writes --out/model.yaml "
+      "(robot, plant, disturbance and noise blocks, standard errors, a campaign block of the "
+      "identified spread for robust tuning, the log-likelihood and an innovation whiteness "
+      "test) and --out/model_fit.csv (measured and predicted velocities, for `report`).");
+  sub->add_option("log", args->log,
+                  "Velocity log CSV with columns t,tau_l,tau_r,v_meas,omega_meas: uniform t, "
+                  "row k's torques held over [t_(k-1), t_k] (simulate writes one as "
+                  "velocity_log.csv)")
+      ->required();
+  sub->add_option("--config", args->config,
+                  "Simulation config of the robot: half_track and wheel_radius are taken as "
+                  "known, mass, inertia, a constant disturbance and noise.velocity give the "
+                  "starting point")
+      ->required();
+  AddCommonOptions(sub, &args->common);
+  sub->footer(
+      "Example:\n"
+      "  biotrack fit-model runs/real/velocity_log.csv --config configs/paper/circle_bb_bsmc.yaml "
+      "--out runs/model\n"
+      "  biotrack report runs/model\n"
+      "The log must excite both channels (tau_l + tau_r and tau_r - tau_l changing often); a log "
+      "that does not identify a parameter is refused, naming it.\n"
+      "Exit codes: 0 ok, 1 bad log, config or a log that does not identify the model, 3 the "
+      "optimizer failed.");
+  commands->push_back({sub, [args]() {
+                         const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
+                         ModelFitOptions o;
+                         o.robot = cfg.robot;
+                         o.source = args->log;
+                         if (cfg.disturbance.type == DisturbanceParams::Type::kConstant)
+                           o.bias = cfg.disturbance.value;
+                         const auto& nv = cfg.noise.velocity;
+                         for (int i = 0; i < 2; ++i) {
+                           if (nv.process_cov.rows() == 2) o.process_cov[i] = nv.process_cov(i, i);
+                           if (nv.meas_cov.rows() == 2) o.meas_cov[i] = nv.meas_cov(i, i);
+                         }
+                         const std::string invalid = o.Validate();
+                         if (!invalid.empty()) throw InputError(args->config + ": " + invalid);
+                         const std::string text = ReadFile(args->log);
+                         const NoiseLog log =
+                             ParseNoiseLog(text, args->log, NoiseModel::kVelocity, false);
+                         ModelFitResult r = FitModel(log, o);
+                         r.start_time = ParseCsv(text, args->log, {"t"}).Column("t", args->log)[0];
+                         if (!r.converged)
+                           throw NumericalError(
+                               "fit-model: the maximum-likelihood fit did not "
+                               "converge: " +
+                               r.message);
+                         const std::string dir = args->common.OutDir("fit-model");
+                         WriteFileAtomically(dir + "/model.yaml", ModelFitToYaml(r, args->log));
+                         WriteFileAtomically(dir + "/model_fit.csv", ModelFitCsv(r));
+                         if (!args->common.quiet())
+                           std::printf("%swrote %s/model.yaml and %s/model_fit.csv\n",
+                                       ModelFitSummary(r).c_str(), dir.c_str(), dir.c_str());
+                         if (args->common.verbosity > 0)
+                           std::printf("solver: %s\n", r.message.c_str());
+                         return kExitOk;
+                       }});
+}
+
+}  // namespace biotrack::app
