@@ -78,6 +78,7 @@ def main():
     bars(results, out, "sampled_estimation_bench", "20 s sampled runs with filters in the loop")
     bars(results, out, "tuning_bench", "Tuning: evaluations and sensitivities")
     bars(results, out, "noise_fit_bench", "Noise fitting, 20 000 samples")
+    bars(results, out, "model_fit_bench", "Model fitting (fit-model), 20 000 samples")
     bars(results, out, "campaign_bench", "Monte Carlo campaign")
     for name in sorted(os.listdir(results)):
         print("  results:", name)

@@ -8,6 +8,7 @@ Reads what is present, skips what is absent:
     tune:      history.csv, tuning.json
     verify:    verify.json
     campaign:  campaign.csv (or part-*.csv), summary.json
+    fit-model: model_fit.csv, model.yaml
 Writes OUT/*.png and OUT/report.html (images embedded as base64, so the page is one file).
 Exit codes: 0 ok, 1 bad input (no run files, an unreadable file, matplotlib missing).
 """
@@ -457,6 +458,44 @@ def campaign_figures(rep, camp):
     rep.save(fig, "campaign.png", "Campaign", "Distribution of the campaign's metrics over the samples.")
 
 
+def fit_model_figures(rep, fit):
+    """fit-model: measured against one-step predicted velocities, and the innovations' whiteness."""
+    t = fit["t"]
+    window = t <= t[0] + 10.0  # the first 10 s: a whole long log is a solid band
+    fig, axes = plt.subplots(2, 2, figsize=(13, 7), gridspec_kw={"width_ratios": [2.2, 1]})
+    for row, (ch, unit) in enumerate((("v", "m/s"), ("omega", "rad/s"))):
+        z, p, sd = fit[ch + "_meas"], fit[ch + "_pred"], fit[ch + "_pred_sd"]
+        ax = axes[row][0]
+        ax.plot(t[window], z[window], ".", color=MEAS, markersize=3, label="measured " + ch)
+        ax.plot(t[window], p[window], color=ACT, label="predicted (one step, fitted model)")
+        ax.fill_between(t[window], (p - 2 * sd)[window], (p + 2 * sd)[window], color=ACT, alpha=0.15,
+                        label="prediction +-2 sd")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("%s [%s]" % (ch, unit))
+        ax.legend(loc="upper right", fontsize=8)
+        e = ((z - p) / sd)[1:]
+        e = e - e.mean()
+        n = len(e)
+        lags = np.arange(1, min(40, n - 1) + 1)
+        c0 = float(np.dot(e, e))
+        rho = np.array([np.dot(e[k:], e[:-k]) / c0 for k in lags]) if c0 > 0 else np.zeros(len(lags))
+        ax = axes[row][1]
+        ax.bar(lags, rho, color=ACT, width=0.7)
+        band = 1.96 / math.sqrt(max(n, 1))
+        ax.axhline(band, color=FAULT, linestyle="--", linewidth=1, label="+-1.96/sqrt(n)")
+        ax.axhline(-band, color=FAULT, linestyle="--", linewidth=1)
+        ax.set_xlabel("lag [samples]")
+        ax.set_ylabel("autocorrelation")
+        ax.set_title("standardised %s innovations" % ch, fontsize=10)
+        ax.legend(fontsize=8)
+    fig.suptitle("fit-model: measured against predicted velocities (%d samples)" % len(t))
+    fig.tight_layout()
+    rep.save(fig, "fit_model.png", "Measured against predicted velocities",
+             "One-step predictions of the fitted model's Kalman filter over the first 10 s with their "
+             "+-2 sd band, and the autocorrelation of the standardised innovations (white: inside the "
+             "dashed band, as the Ljung-Box test in model.yaml checks).")
+
+
 # ------------------------------------------------------------------------------------------------
 # HTML
 
@@ -593,9 +632,30 @@ def main():
         campaign_figures(rep, camp)
         if summary and "metrics" not in summary:
             rep.tables.append(("Campaign summary (summary.json)", flatten("", summary, [])[:200]))
+    if f("model_fit.csv"):
+        kinds.append("fit-model")
+        fit = read_csv(f("model_fit.csv"))
+        need = ["t", "v_meas", "v_pred", "v_pred_sd", "omega_meas", "omega_pred", "omega_pred_sd"]
+        missing = [c for c in need if c not in fit or not isinstance(fit[c], np.ndarray)]
+        if missing:
+            fail("%s: missing numeric column(s) %s" % (f("model_fit.csv"), ", ".join(missing)))
+        if len(fit["t"]) < 3:
+            fail("%s: expected at least 3 data rows" % f("model_fit.csv"))
+        fit_model_figures(rep, fit)
+        if f("model.yaml"):
+            try:
+                import yaml  # python3-yaml; the table is skipped without it
+
+                with open(f("model.yaml")) as fh:
+                    model = yaml.safe_load(fh) or {}
+                rep.tables.append(("Identified model (model.yaml)", flatten("", {
+                    k: model[k] for k in ("robot", "plant", "disturbance", "noise", "standard_errors", "fit")
+                    if k in model}, [])))
+            except Exception as e:  # the figure is still useful without the table
+                rep.notes.append("model.yaml not shown: %s" % e)
     if not kinds:
         fail("%s: no run files found (expected trajectory.csv, summary.json, history.csv, tuning.json, "
-             "verify.json or campaign.csv)" % run_dir)
+             "verify.json, campaign.csv or model_fit.csv)" % run_dir)
     title = "biotrack %s report: %s" % (" + ".join(kinds), os.path.basename(os.path.abspath(run_dir)))
     page = write_html(rep, title)
     if not args.quiet:
