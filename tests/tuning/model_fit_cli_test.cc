@@ -1,0 +1,148 @@
+// biotrack fit-model end to end: a good log gives model.yaml with every block of the issue's
+// format (and its campaign block parses as a campaign's vary); --config is required; logs that
+// fail fit-noise's checks, or do not identify the model, exit 1 naming the problem.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "biotrack/config/config_io.h"
+#include "model_log_generator.h"
+#include "noise_log_generator.h"
+#include "test_util.h"
+
+namespace biotrack {
+namespace {
+
+using testing::RunBiotrack;
+
+std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The truth's geometry with a believed mass and inertia 20 % off.
+std::string RobotYaml(const testing::ModelTruth& t) {
+  return "robot: {mass: " + FormatNumber(1.2 * t.robot.mass) +
+         ", inertia: " + FormatNumber(0.8 * t.robot.inertia) +
+         ", half_track: " + FormatNumber(t.robot.half_track) +
+         ", wheel_radius: " + FormatNumber(t.robot.wheel_radius) + "}\n";
+}
+
+TEST(ModelFitCli, WritesModelYamlInTheDocumentedFormat) {
+  const testing::ModelTruth t = testing::DefaultTruth();
+  const std::string dir = testing::TempDir("fit-model-good");
+  const std::string log =
+      Write(dir, "log.csv", testing::NoiseLogToCsv(testing::GenerateModelLog(t, 3000, 21)));
+  const std::string robot = Write(dir, "robot.yaml", RobotYaml(t));
+  const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/m");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("Ljung-Box"), std::string::npos) << r.output;
+  const YAML::Node y = YAML::LoadFile(dir + "/m/model.yaml");
+  // Every estimate within 4 of its standard errors of the truth (a false failure has
+  // probability about 6e-5 per number).
+  auto near = [&](const char* name, double est, double se, double truth) {
+    EXPECT_GT(se, 0.0) << name;
+    EXPECT_LE(std::abs(est - truth), 4.0 * se) << name << " " << est << " vs " << truth;
+  };
+  const YAML::Node se = y["standard_errors"];
+  near("mass", y["robot"]["mass"].as<double>(), se["robot.mass"].as<double>(), t.robot.mass);
+  near("inertia", y["robot"]["inertia"].as<double>(), se["robot.inertia"].as<double>(),
+       t.robot.inertia);
+  EXPECT_EQ(y["robot"]["half_track"].as<double>(), t.robot.half_track);
+  EXPECT_EQ(y["robot"]["wheel_radius"].as<double>(), t.robot.wheel_radius);
+  for (int c = 0; c < 2; ++c) {
+    near("friction", y["plant"]["viscous_friction"][c].as<double>(),
+         se["plant.viscous_friction"][c].as<double>(), t.friction[c]);
+    near("bias", y["disturbance"]["value"][c].as<double>(), se["disturbance.value"][c].as<double>(),
+         t.bias[c]);
+    near("W", y["noise"]["velocity"]["process_cov"][c].as<double>(),
+         se["noise.velocity.process_cov"][c].as<double>(), t.process_var[c]);
+    near("N", y["noise"]["velocity"]["meas_cov"][c].as<double>(),
+         se["noise.velocity.meas_cov"][c].as<double>(), t.meas_var[c]);
+  }
+  EXPECT_EQ(y["disturbance"]["type"].as<std::string>(), "constant");
+  // The campaign block carries (estimate, standard error) of each plant quantity.
+  const YAML::Node vary = y["campaign"]["vary"];
+  EXPECT_EQ(vary["plant.mass"]["normal"][0].as<double>(), y["robot"]["mass"].as<double>());
+  EXPECT_EQ(vary["plant.mass"]["normal"][1].as<double>(), se["robot.mass"].as<double>());
+  EXPECT_EQ(vary["plant.inertia"]["normal"][1].as<double>(), se["robot.inertia"].as<double>());
+  EXPECT_EQ(vary["disturbance.value"]["normal"][1].size(), 2u);
+  EXPECT_EQ(vary["plant.viscous_friction"]["normal"][0].size(), 2u);
+  EXPECT_TRUE(y["fit"]["log_likelihood"].IsScalar());
+  for (const char* ch : {"v", "omega"}) {
+    const YAML::Node w = y["fit"]["whiteness"][ch];
+    EXPECT_EQ(w["lags"].as<int>(), 20) << ch;
+    EXPECT_GE(w["p_value"].as<double>(), 0.0) << ch;
+    EXPECT_LE(w["p_value"].as<double>(), 1.0) << ch;
+  }
+  // The robot and disturbance blocks paste into a simulation config.
+  YAML::Node root(YAML::NodeType::Map);
+  root["robot"] = y["robot"];
+  root["disturbance"] = y["disturbance"];
+  const SimConfig c = ParseSimConfig(root, "model.yaml", ".", {});
+  EXPECT_EQ(c.robot.mass, y["robot"]["mass"].as<double>());
+  // model_fit.csv: one row per log row, for `report`.
+  std::ifstream csv(dir + "/m/model_fit.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,v_meas,v_pred,v_pred_sd,omega_meas,omega_pred,omega_pred_sd");
+  int rows = 0;
+  while (std::getline(csv, line)) rows += !line.empty();
+  EXPECT_EQ(rows, 3000);
+}
+
+TEST(ModelFitCli, ConfigIsRequired) {
+  const std::string dir = testing::TempDir("fit-model-noconfig");
+  const std::string log =
+      Write(dir, "log.csv",
+            testing::NoiseLogToCsv(testing::GenerateModelLog(testing::DefaultTruth(), 500, 2)));
+  const auto r = RunBiotrack("fit-model " + log + " --out " + dir + "/m");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--config"), std::string::npos) << r.output;
+}
+
+TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
+  const testing::ModelTruth t = testing::DefaultTruth();
+  const std::string dir = testing::TempDir("fit-model-bad");
+  const std::string robot = Write(dir, "robot.yaml", RobotYaml(t));
+  NoiseLog same = testing::GenerateModelLog(t, 600, 3);
+  same.inputs.col(1) = same.inputs.col(0);
+  std::string good = testing::NoiseLogToCsv(testing::GenerateModelLog(t, 600, 3));
+  std::string no_tau = good;
+  no_tau.replace(0, no_tau.find('\n'), "t,tau_l,tau_x,v_meas,omega_meas");
+  // Row 30 (file line 32) with a t off the uniform grid.
+  size_t b = good.find('\n') + 1;
+  for (int i = 0; i < 30; ++i) b = good.find('\n', b) + 1;
+  const std::string jump =
+      good.substr(0, b) + "0.305,0.2,0.3,0.4,0.1" + good.substr(good.find('\n', b));
+  const struct {
+    const char* name;
+    std::string csv;
+    std::string expect;
+  } cases[] = {
+      {"missing", no_tau, "missing column 'tau_r'"},
+      {"jump", jump, ":32: column 't'"},
+      {"no_differential_torque", testing::NoiseLogToCsv(same), "robot.inertia is not identifiable"},
+  };
+  for (const auto& c : cases) {
+    const std::string log = Write(dir, std::string(c.name) + ".csv", c.csv);
+    const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/m");
+    EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(log), std::string::npos) << c.name << ": " << r.output;
+  }
+  // A config with an invalid geometry is refused before the log is read.
+  const std::string bad_robot = Write(dir, "bad_robot.yaml", "robot: {wheel_radius: -0.1}\n");
+  const auto r = RunBiotrack("fit-model " + dir + "/missing.csv --config " + bad_robot);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("wheel_radius"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace biotrack
