@@ -23,6 +23,8 @@ import argparse, math, os, random, re, subprocess, sys
 def write_log(path, mass, inertia, half_track, wheel_radius, friction, bias, wcov, ncov,
               samples, dt, seed, amplitude):
     rng = random.Random(seed)
+    if os.path.dirname(path):
+        os.makedirs(os.path.dirname(path), exist_ok=True)
     gain = [1.0 / (mass * wheel_radius), half_track / (inertia * wheel_radius)]
     # accelerations up to about `amplitude` m/s^2 and 2 amplitude rad/s^2
     amp = [amplitude / gain[0], 2.0 * amplitude / gain[1]]
