@@ -36,9 +36,9 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
                   "velocity_log.csv)")
       ->required();
   sub->add_option("--config", args->config,
-                  "Simulation config of the robot: half_track and wheel_radius are taken as "
-                  "known, mass, inertia, a constant disturbance and noise.velocity give the "
-                  "starting point")
+                  "Simulation config of the robot: half_track and wheel_radius (of plant:, "
+                  "else robot:) are taken as known; mass, inertia, viscous friction, a constant "
+                  "disturbance and noise.velocity give the starting point")
       ->required();
   AddCommonOptions(sub, &args->common);
   sub->footer(
@@ -53,7 +53,10 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
   commands->push_back({sub, [args]() {
                          const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
                          ModelFitOptions o;
-                         o.robot = cfg.robot;
+                         // The robot as the config knows it: plant: where it says, else robot:.
+                         const PlantParams plant = ResolvedPlant(cfg);
+                         o.robot = plant.body;
+                         o.friction = {plant.b_v, plant.b_w};
                          o.source = args->log;
                          if (cfg.disturbance.type == DisturbanceParams::Type::kConstant)
                            o.bias = cfg.disturbance.value;

@@ -97,6 +97,40 @@ TEST(ModelFitCli, WritesModelYamlInTheDocumentedFormat) {
   EXPECT_EQ(rows, 3000);
 }
 
+// The simulator's own log of a robot with a plant block (mass, inertia, friction) and a bias,
+// in closed loop under a controller that believes another robot: fit-model must find the plant
+// (the simulator's exact hold with friction and per-sample process noise is fit-model's model),
+// every number within 4 standard errors (a false failure has probability about 6e-5 each).
+TEST(ModelFitCli, IdentifiesTheSimulatorsPlant) {
+  const std::string dir = testing::TempDir("fit-model-sim");
+  const auto sim = RunBiotrack("simulate " + testing::SourcePath("configs/model/real_robot.yaml") +
+                               " --set simulation.duration=40 --seed 3 -q --out " + dir + "/run");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const auto r = RunBiotrack("fit-model " + dir + "/run/velocity_log.csv --config " +
+                             testing::SourcePath("configs/paper/circle_bb_bsmc.yaml") +
+                             " -q --out " + dir + "/m");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node y = YAML::LoadFile(dir + "/m/model.yaml");
+  const YAML::Node se = y["standard_errors"];
+  // The truth: configs/model/real_robot.yaml's plant, disturbance and noise.
+  auto near = [&](const char* name, double est, double s, double truth) {
+    EXPECT_LE(std::abs(est - truth), 4.0 * s) << name << " " << est << " vs " << truth;
+  };
+  near("mass", y["robot"]["mass"].as<double>(), se["robot.mass"].as<double>(), 6.0);
+  near("inertia", y["robot"]["inertia"].as<double>(), se["robot.inertia"].as<double>(), 0.13);
+  const double friction[2] = {0.3, 0.5}, bias[2] = {0.2, -0.1}, w[2] = {1.5e-4, 1e-4};
+  for (int c = 0; c < 2; ++c) {
+    near("friction", y["plant"]["viscous_friction"][c].as<double>(),
+         se["plant.viscous_friction"][c].as<double>(), friction[c]);
+    near("bias", y["disturbance"]["value"][c].as<double>(), se["disturbance.value"][c].as<double>(),
+         bias[c]);
+    near("W", y["noise"]["velocity"]["process_cov"][c].as<double>(),
+         se["noise.velocity.process_cov"][c].as<double>(), w[c]);
+    near("N", y["noise"]["velocity"]["meas_cov"][c].as<double>(),
+         se["noise.velocity.meas_cov"][c].as<double>(), w[c]);
+  }
+}
+
 TEST(ModelFitCli, ConfigIsRequired) {
   const std::string dir = testing::TempDir("fit-model-noconfig");
   const std::string log =
