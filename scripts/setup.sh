@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libnlopt-cxx-dev libceres-dev libsundials-dev libyaml-cpp-dev libcli11-dev
   nlohmann-json3-dev libmuparser-dev libgtest-dev libgmock-dev libbenchmark-dev libboost-dev
-  clang-14 libclang-rt-14-dev python3 python3-matplotlib python3-numpy parallel
+  clang-14 libclang-rt-14-dev python3 python3-matplotlib python3-numpy python3-yaml parallel
 )
 missing=()
 for p in "${packages[@]}"; do
