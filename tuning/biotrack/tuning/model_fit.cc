@@ -191,6 +191,12 @@ struct ChannelFit {
   int worst = 0;
 };
 
+std::string Sig3(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
 [[noreturn]] void Unidentifiable(const std::string& source, int c, int i, const std::string& why) {
   throw InputError(source + ": " + kParamNames[c][i] +
                    " is not identifiable from this log: " + why +
@@ -328,9 +334,8 @@ ChannelFit FitChannel(const ChannelData& d, int c, const Vec5& config_start,
     const double rel = std::sqrt(f.cov(i, i));
     if (rel > kMaxRelativeStderr)
       Unidentifiable(o.source, c, i,
-                     "its relative standard error is " + FormatNumber(100.0 * rel) +
-                         " % (at most " + FormatNumber(100.0 * kMaxRelativeStderr) +
-                         " % accepted)");
+                     "its relative standard error is " + Sig3(100.0 * rel) + " % (at most " +
+                         FormatNumber(100.0 * kMaxRelativeStderr) + " % accepted)");
   }
   return f;
 }
