@@ -171,6 +171,32 @@ TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(log), std::string::npos) << c.name << ": " << r.output;
   }
+  // Malformed files get the reader's messages (file, line, column), never a crash.
+  std::string nan_cell = good;
+  b = good.find('\n') + 1;
+  for (int i = 0; i < 40; ++i) b = good.find('\n', b) + 1;
+  nan_cell = good.substr(0, b) + "0.4,1.0,1.0,nan,0.001" + good.substr(good.find('\n', b));
+  const struct {
+    const char* name;
+    std::string csv;
+    std::string expect;
+  } files[] = {
+      {"empty", "", "empty"},
+      {"header_only", "t,tau_l,tau_r,v_meas,omega_meas\n", "found 0"},
+      {"binary", std::string("t,tau_l\x01\x02\x03\n\x7f\x05", 14), "binary"},
+      {"nan_cell", nan_cell, ":42: column 'v_meas'"},
+      {"short", good.substr(0, good.find('\n', 0)) + "\n0,1,1,0.1,0.2\n0.01,1,2,0.3,0.1\n",
+       "too few samples"},
+  };
+  for (const auto& c : files) {
+    const std::string log = Write(dir, std::string(c.name) + ".csv", c.csv);
+    const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/m");
+    EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
+  }
+  const auto missing = RunBiotrack("fit-model " + dir + "/nothing.csv --config " + robot);
+  EXPECT_EQ(missing.exit_code, 1) << missing.output;
+  EXPECT_NE(missing.output.find("nothing.csv"), std::string::npos) << missing.output;
   // A config with an invalid geometry is refused before the log is read.
   const std::string bad_robot = Write(dir, "bad_robot.yaml", "robot: {wheel_radius: -0.1}\n");
   const auto r = RunBiotrack("fit-model " + dir + "/missing.csv --config " + bad_robot);
