@@ -5,6 +5,7 @@
 
 #include "biotrack/campaign/campaign.h"
 #include "biotrack/io/run_files.h"
+#include "biotrack/sim/build.h"
 #include "biotrack/sim/simulator.h"
 #include "common.h"
 
@@ -41,6 +42,8 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
            config =
                SampleConfig(config, CampaignSpecFromConfig(config, args->config), *args->sample);
          const std::string dir = args->common.OutDir("simulate");
+         if (const std::string w = PathEndWarning(config); !w.empty() && !args->common.quiet())
+           std::fprintf(stderr, "warning: %s\n", w.c_str());
          const SimulationResult r = Simulate(config);
          WriteRunDirectory(dir, config, r);
          if (!args->common.quiet()) {

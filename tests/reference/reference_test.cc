@@ -95,5 +95,51 @@ TEST(Reference, SplineInterpolatesItsPointsAndContinuesLinearly) {
   EXPECT_NEAR(s->Evaluate(2.5 - 1e-9).dx, s->Evaluate(2.5 + 1e-9).dx, 1e-7);
 }
 
+TEST(Reference, WaypointStopDeceleratesSmoothlyOntoTheLastPoint) {
+  // Path (0,0) -> (1.5,0) -> (3,0) at 1 m/s: knots at 0, 1.5, 3 s; the stop warps the spline's
+  // time over [2, 4] s (D = min(1, 1.5) = 1, L = 2 D) and rests on (3, 0) from t = 4 s.
+  const auto s = SplineReference::ThroughWaypoints({{0, 0}, {1.5, 0}, {3, 0}}, 1.0, true);
+  EXPECT_DOUBLE_EQ(s->EndTime(), 4.0);
+  const auto b = s->Breakpoints(10.0);
+  ASSERT_EQ(b.size(), 3u);  // knot 1.5, warp start 2, rest at 4
+  EXPECT_EQ(b[0], 1.5);
+  EXPECT_EQ(b[1], 2.0);
+  EXPECT_EQ(b[2], 4.0);
+  // Never past the goal (the continued spline reaches x = 3.25 at 3.25 s); exact rest after 4 s.
+  // Collinear points: the natural spline is the straight line x = t, so sigma itself is x.
+  double max_x = 0;
+  for (double t = 0; t <= 10.0; t += 0.01) max_x = std::max(max_x, s->Evaluate(t).x);
+  EXPECT_LE(max_x, 3.0 + 1e-15);
+  for (double t : {4.0, 5.0, 9.0}) {
+    const ReferenceSample r = s->Evaluate(t);
+    EXPECT_EQ(r.x, 3.0);
+    EXPECT_EQ(r.dx, 0.0);
+    EXPECT_EQ(r.ddx, 0.0);
+    EXPECT_EQ(r.dddx, 0.0);
+    EXPECT_EQ(ComputeDesiredMotion(r).theta, 0.0);  // the path's final heading, +x
+  }
+  // sigma(t) = 2 + 2 (u - H(u)), u = (t - 2) / 2: at the midpoint H(1/2) = 2.5/16 - 3/32 + 1/64.
+  const double u = 0.5, big_h = 2.5 * std::pow(u, 4) - 3 * std::pow(u, 5) + std::pow(u, 6);
+  EXPECT_NEAR(s->Evaluate(3.0).x, 2.0 + 2.0 * (u - big_h), 1e-14);
+  EXPECT_NEAR(s->Evaluate(3.0).dx, 0.5, 1e-14);  // 1 - h(1/2) = 1/2
+  // The derivatives inside the warp agree with finite differences (smooth there).
+  for (double t : {2.3, 3.0, 3.7}) ExpectDerivativesConsistent(*s, t);
+  // Continuous speed and acceleration at both ends of the warp (a smooth stop).
+  for (double t : {2.0, 4.0}) {
+    EXPECT_NEAR(s->Evaluate(t - 1e-9).dx, s->Evaluate(t + 1e-9).dx, 1e-8);
+    EXPECT_NEAR(s->Evaluate(t - 1e-9).ddx, s->Evaluate(t + 1e-9).ddx, 1e-7);
+  }
+}
+
+TEST(Reference, WaypointStopHoldsTheFinalHeadingOnACurve) {
+  // Ends heading along the last segment's end tangent: theta_d at rest equals it.
+  const auto s = SplineReference::ThroughWaypoints({{0, 0}, {2, 1}, {3, 3}}, 1.5, true);
+  const ReferenceSample before = s->Evaluate(s->EndTime() - 1e-3);
+  const double rest = ComputeDesiredMotion(s->Evaluate(s->EndTime() + 1.0)).theta;
+  EXPECT_NEAR(rest, std::atan2(before.dy, before.dx), 1e-6);  // the tangent turns O(dt^2)
+  EXPECT_EQ(s->Evaluate(s->EndTime() + 1.0).x, 3.0);
+  EXPECT_EQ(s->Evaluate(s->EndTime() + 1.0).y, 3.0);
+}
+
 }  // namespace
 }  // namespace biotrack

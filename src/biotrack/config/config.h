@@ -21,6 +21,7 @@ namespace biotrack {
 struct ReferenceConfig {
   enum class Type { kLine, kCircle, kStepPath, kFigureEight, kWaypoints, kCsv };
   enum class StepVariant { kA, kB, kC };
+  enum class End { kStop, kContinue };
   Type type = Type::kCircle;
   std::array<double, 2> start{0.0, 0.0};      // line
   std::array<double, 2> velocity{1.0, 0.0};   // line
@@ -32,6 +33,7 @@ struct ReferenceConfig {
   StepVariant variant = StepVariant::kA;      // step_path
   std::vector<std::array<double, 2>> points;  // waypoints
   double speed = 1.0;                         // waypoints [m/s]
+  End end = End::kStop;                       // waypoints: after the last point
   std::string file;                           // csv: t,x,y
 };
 

@@ -84,6 +84,9 @@ void Visit(V& v, ReferenceConfig& r) {
     case T::kWaypoints:
       v.Points("points", r.points);
       v.Number("speed", r.speed, Positive());
+      v.Enum("end", r.end,
+             EnumNames<ReferenceConfig::End>{{"stop", ReferenceConfig::End::kStop},
+                                             {"continue", ReferenceConfig::End::kContinue}});
       break;
     case T::kCsv:
       v.String("file", r.file);

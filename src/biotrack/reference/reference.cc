@@ -12,7 +12,10 @@ DesiredMotion ComputeDesiredMotion(const ReferenceSample& s) {
   m.y = s.y;
   const double v2 = s.dx * s.dx + s.dy * s.dy;
   const double v = std::sqrt(v2);
-  if (v < kMinReferenceSpeed) return m;
+  if (v < kMinReferenceSpeed) {
+    if (std::isfinite(s.heading)) m.theta = s.heading;
+    return m;
+  }
   m.v = v;
   m.theta = std::atan2(s.dy, s.dx);
   m.omega = (s.dx * s.ddy - s.dy * s.ddx) / v2;
@@ -118,7 +121,7 @@ SplineReference::SplineReference(std::vector<double> times, std::vector<double> 
 }
 
 std::unique_ptr<SplineReference> SplineReference::ThroughWaypoints(
-    const std::vector<std::array<double, 2>>& points, double speed) {
+    const std::vector<std::array<double, 2>>& points, double speed, bool stop) {
   std::vector<double> t{0.0}, xs, ys;
   for (size_t i = 0; i < points.size(); ++i) {
     xs.push_back(points[i][0]);
@@ -129,7 +132,17 @@ std::unique_ptr<SplineReference> SplineReference::ThroughWaypoints(
       t.push_back(t.back() + chord / speed);
     }
   }
-  return std::make_unique<SplineReference>(std::move(t), std::move(xs), std::move(ys));
+  auto r = std::make_unique<SplineReference>(std::move(t), std::move(xs), std::move(ys));
+  if (stop) r->StopAtEnd();
+  return r;
+}
+
+void SplineReference::StopAtEnd() {
+  const size_t n = t_.size();
+  const double d = std::min(1.0, t_[n - 1] - t_[n - 2]);
+  stop_ = true;
+  warp_start_ = t_[n - 1] - d;
+  warp_length_ = 2.0 * d;
 }
 
 // Natural cubic spline: second derivatives M_i from the tridiagonal system
@@ -195,17 +208,48 @@ void SplineReference::EvalAxis(const Axis& a, double t, double* p, double* d1, d
   *d3 = (m1 - m0) / h;
 }
 
-ReferenceSample SplineReference::Evaluate(double t) const {
+ReferenceSample SplineReference::EvaluateSpline(double t) const {
   ReferenceSample s;
   EvalAxis(x_, t, &s.x, &s.dx, &s.ddx, &s.dddx);
   EvalAxis(y_, t, &s.y, &s.dy, &s.ddy, &s.dddy);
   return s;
 }
 
+ReferenceSample SplineReference::Evaluate(double t) const {
+  if (!stop_ || t <= warp_start_) return EvaluateSpline(t);
+  // sigma(t) = t1 + L (u - H(u)), H(u) = 2.5u^4 - 3u^5 + u^6 = integral of h; H(1) = 1/2.
+  const double len = warp_length_;
+  const double u = std::min((t - warp_start_) / len, 1.0);
+  const double u2 = u * u, u3 = u2 * u;
+  const double h = u3 * (10.0 - 15.0 * u + 6.0 * u2);
+  const double big_h = u2 * u2 * (2.5 - 3.0 * u + u2);
+  const double h1 = 30.0 * u2 * (1.0 - u) * (1.0 - u);
+  const double h2 = 60.0 * u - 180.0 * u2 + 120.0 * u3;
+  const double sigma = u >= 1.0 ? t_.back() : warp_start_ + len * (u - big_h);
+  const double s1 = u >= 1.0 ? 0.0 : 1.0 - h;
+  const double s2 = u >= 1.0 ? 0.0 : -h1 / len;
+  const double s3 = u >= 1.0 ? 0.0 : -h2 / (len * len);
+  const ReferenceSample g = EvaluateSpline(sigma);
+  ReferenceSample r;
+  r.x = g.x;
+  r.y = g.y;
+  r.dx = g.dx * s1;
+  r.dy = g.dy * s1;
+  r.ddx = g.ddx * s1 * s1 + g.dx * s2;
+  r.ddy = g.ddy * s1 * s1 + g.dy * s2;
+  r.dddx = g.dddx * s1 * s1 * s1 + 3.0 * g.ddx * s1 * s2 + g.dx * s3;
+  r.dddy = g.dddy * s1 * s1 * s1 + 3.0 * g.ddy * s1 * s2 + g.dy * s3;
+  r.heading = std::atan2(g.dy, g.dx);
+  return r;
+}
+
 std::vector<double> SplineReference::Breakpoints(double t_end) const {
   std::vector<double> out;
   for (double tk : t_)
-    if (tk > 0.0 && tk < t_end) out.push_back(tk);
+    if (tk > 0.0 && tk < t_end && (!stop_ || tk < warp_start_)) out.push_back(tk);
+  if (stop_)
+    for (double tk : {warp_start_, warp_start_ + warp_length_})
+      if (tk > 0.0 && tk < t_end && (out.empty() || tk > out.back())) out.push_back(tk);
   return out;
 }
 

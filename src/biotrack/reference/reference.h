@@ -11,6 +11,7 @@
 // holds; the integrator stops there and restarts.
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +24,8 @@ struct ReferenceSample {
   double dx = 0, dy = 0;
   double ddx = 0, ddy = 0;
   double dddx = 0, dddy = 0;
+  /// The desired heading where the reference stands still (NaN: undefined, reported as 0).
+  double heading = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// What the controllers use: desired pose, speeds and their derivatives.
@@ -93,15 +96,24 @@ class FigureEightReference final : public Reference {
 
 /// A natural cubic spline x(t), y(t) through timed points, continued linearly (with the end
 /// tangent) outside them. Its third derivative jumps at the knots, which are breakpoints.
+/// With a stop (waypoints `end: stop`) the spline's own time is warped near its end instead:
+/// sigma(t) = t until t1 = T - D, then sigma' = 1 - h((t - t1) / L) with the quintic smoothstep
+/// h(u) = 10u^3 - 15u^4 + 6u^5 and L = 2 D, so that sigma reaches the last knot T at t1 + L with
+/// sigma' = sigma'' = 0: the reference decelerates smoothly to rest on the last point and stays
+/// there, holding the path's final heading. D = min(1 s, the last segment's time).
 class SplineReference final : public Reference {
  public:
   /// times strictly increasing, at least two points.
   SplineReference(std::vector<double> times, std::vector<double> xs, std::vector<double> ys);
   /// Points visited at constant chord speed: knot times from chord lengths / speed.
   static std::unique_ptr<SplineReference> ThroughWaypoints(
-      const std::vector<std::array<double, 2>>& points, double speed);
+      const std::vector<std::array<double, 2>>& points, double speed, bool stop = false);
   ReferenceSample Evaluate(double t) const override;
   std::vector<double> Breakpoints(double t_end) const override;
+  /// Decelerate to rest on the last point (see above).
+  void StopAtEnd();
+  /// The time the path ends: the last knot, or with a stop the time it comes to rest.
+  double EndTime() const { return stop_ ? warp_start_ + warp_length_ : t_.back(); }
 
  private:
   struct Axis {
@@ -109,8 +121,11 @@ class SplineReference final : public Reference {
   };
   static Axis Fit(const std::vector<double>& t, const std::vector<double>& v);
   void EvalAxis(const Axis& a, double t, double* p, double* d1, double* d2, double* d3) const;
+  ReferenceSample EvaluateSpline(double t) const;
   std::vector<double> t_;
   Axis x_, y_;
+  bool stop_ = false;
+  double warp_start_ = 0, warp_length_ = 0;
 };
 
 }  // namespace biotrack

@@ -1,5 +1,6 @@
 #include "biotrack/sim/build.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "biotrack/core/error.h"
@@ -27,7 +28,8 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
       return std::make_unique<FigureEightReference>(r.center[0], r.center[1], r.size[0], r.size[1],
                                                     r.angular_rate, r.phase);
     case T::kWaypoints:
-      return SplineReference::ThroughWaypoints(r.points, r.speed);
+      return SplineReference::ThroughWaypoints(r.points, r.speed,
+                                               r.end == ReferenceConfig::End::kStop);
     case T::kCsv: {
       std::filesystem::path p(r.file);
       if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
@@ -43,6 +45,23 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
     }
   }
   throw InputError("reference.type: unknown");
+}
+
+std::string PathEndWarning(const SimConfig& c) {
+  const ReferenceConfig& r = c.reference;
+  if (r.type != ReferenceConfig::Type::kWaypoints || r.points.size() < 2) return "";
+  const bool stop = r.end == ReferenceConfig::End::kStop;
+  const double end = SplineReference::ThroughWaypoints(r.points, r.speed, stop)->EndTime();
+  if (c.simulation.duration <= end) return "";
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                stop ? "the run (%.6g s) outlasts the waypoint path: the reference comes to rest "
+                       "on the last point at t = %.6g s and holds it from then on"
+                     : "the run (%.6g s) outlasts the waypoint path: the reference passes the "
+                       "last point at t = %.6g s and continues in a straight line (end: "
+                       "continue; end: stop stops there)",
+                c.simulation.duration, end);
+  return buf;
 }
 
 Disturbance BuildDisturbance(const SimConfig& c) {
