@@ -33,3 +33,8 @@ endforeach()
 add_test(NAME ReadmeExamples
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/readme_examples.sh $<TARGET_FILE:biotrack>)
 set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# docs/config.md is `biotrack schema`'s output; regenerate with `build/src/app/biotrack schema >
+# docs/config.md` after adding a config key.
+add_test(NAME ConfigReferenceUpToDate
+         COMMAND bash -c "$<TARGET_FILE:biotrack> schema | diff -u ${CMAKE_SOURCE_DIR}/docs/config.md - || { echo 'docs/config.md is out of date: run build/src/app/biotrack schema > docs/config.md'; exit 1; }")

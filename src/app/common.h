@@ -50,5 +50,8 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands);
 void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands);
 void RegisterCampaign(CLI::App& root, std::vector<Command>* commands);
 void RegisterMerge(CLI::App& root, std::vector<Command>* commands);
+void RegisterSchema(CLI::App& root, std::vector<Command>* commands);
+/// The text of docs/config.md.
+std::string ConfigReference();
 
 }  // namespace biotrack::app

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   RegisterEvaluate(root, &commands);
   RegisterCampaign(root, &commands);
   RegisterMerge(root, &commands);
+  RegisterSchema(root, &commands);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

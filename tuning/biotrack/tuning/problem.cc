@@ -13,6 +13,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/problem_schema.h"
 
 namespace biotrack::tuning {
 
@@ -126,9 +127,7 @@ std::string DirOf(const std::string& path) {
 void ReadOptimizer(const Where& w, const YAML::Node& n, OptimizerSettings* o) {
   if (!n || n.IsNull()) return;
   if (!n.IsMap()) w.Fail("optimizer", n, "expected a map, found " + Describe(n));
-  CheckKeys(w, "optimizer", n,
-            {"algorithm", "max_evaluations", "max_time", "seed", "global_fraction",
-             "smooth_max_sharpness"});
+  CheckKeys(w, "optimizer", n, ProblemKeysUnder("optimizer"));
   if (const YAML::Node a = n["algorithm"]) {
     if (!a.IsScalar()) w.Fail("optimizer.algorithm", a, "expected a name, found " + Describe(a));
     std::string name = a.Scalar();
@@ -176,7 +175,7 @@ void ReadCampaign(const Where& w, const YAML::Node& n, TuningProblem* p) {
   if (!n.IsMap())
     w.Fail("campaign", n,
            "expected a map {samples, statistic, quantile, vary}, found " + Describe(n));
-  CheckKeys(w, "campaign", n, {"samples", "statistic", "quantile", "vary"});
+  CheckKeys(w, "campaign", n, ProblemKeysUnder("campaign"));
   RobustSettings& r = p->robust;
   const YAML::Node samples = n["samples"];
   if (!samples)
@@ -238,9 +237,7 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   const std::string dir = DirOf(path);
   TuningProblem p;
   p.file = path;
-  CheckKeys(w, "", root,
-            {"base", "scenarios", "parameters", "tie", "objective", "constraints", "optimizer",
-             "campaign"});
+  CheckKeys(w, "", root, ProblemKeysUnder(""));
 
   // base
   const YAML::Node base_node = root["base"];
@@ -273,7 +270,7 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
       const YAML::Node s = sc[i];
       const std::string key = "scenarios[" + std::to_string(i) + "]";
       if (!s.IsMap()) w.Fail(key, s, "expected a map {name, config, set}, found " + Describe(s));
-      CheckKeys(w, key, s, {"name", "config", "set"});
+      CheckKeys(w, key, s, ProblemKeysUnder("scenarios[]"));
       Scenario out;
       const YAML::Node name = s["name"];
       if (!name || !name.IsScalar() || name.Scalar().empty())
@@ -386,14 +383,13 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
            "expected a map {ise: {e1, e2, e3}, iae: {...}, torque_total_variation, "
            "control_energy, normalize}, found " +
                Describe(obj));
-  CheckKeys(w, "objective", obj,
-            {"ise", "iae", "torque_total_variation", "control_energy", "normalize"});
+  CheckKeys(w, "objective", obj, ProblemKeysUnder("objective"));
   auto triple = [&](const char* name, std::array<double, 3>* out) {
     const YAML::Node n = obj[name];
     if (!n || n.IsNull()) return;
     const std::string kp = std::string("objective.") + name;
     if (!n.IsMap()) w.Fail(kp, n, "expected a map {e1: w, e2: w, e3: w}, found " + Describe(n));
-    CheckKeys(w, kp, n, {"e1", "e2", "e3"});
+    CheckKeys(w, kp, n, ProblemKeysUnder(kp));
     const char* es[3] = {"e1", "e2", "e3"};
     for (int i = 0; i < 3; ++i)
       if (const YAML::Node v = n[es[i]])
@@ -422,9 +418,7 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   auto conditions = std::make_shared<ConditionSet>();
   if (const YAML::Node c = root["constraints"]) {
     if (!c.IsNull() && !c.IsMap()) w.Fail("constraints", c, "expected a map, found " + Describe(c));
-    CheckKeys(w, "constraints", c,
-              {"max_linear_velocity", "max_angular_velocity", "max_torque", "disturbance_bound",
-               "conditions"});
+    CheckKeys(w, "constraints", c, ProblemKeysUnder("constraints"));
     if (const YAML::Node v = c["max_linear_velocity"])
       p.constraints.max_linear_velocity = Number(w, "constraints.max_linear_velocity", v,
                                                  "a speed > 0 [m/s] (or .inf)", PositiveOrInf);

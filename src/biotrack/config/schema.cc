@@ -1,0 +1,421 @@
+#include "biotrack/config/schema.h"
+
+#include <cmath>
+#include <map>
+#include <regex>
+#include <set>
+
+#include "biotrack/config/config_io.h"
+#include "biotrack/config/visit.h"
+
+namespace biotrack {
+
+namespace {
+
+std::string NumberText(double x) {
+  if (std::isnan(x)) return "";
+  return FormatNumber(x);
+}
+
+std::string RangeText(const Rule& r) { return r.text; }
+
+// Collects the keys a Visit function reads. A block with a `type` enum is visited once per type
+// value, so the keys of every variant are listed, with the types they belong to.
+class Collector {
+ public:
+  Collector(std::string path, std::vector<SchemaEntry>* out, int force_type)
+      : path_(std::move(path)), out_(out), force_type_(force_type) {}
+
+  std::string Key(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+  void Add(const char* key, std::string type, std::string def, std::string range) {
+    SchemaEntry e;
+    e.key = Key(key);
+    e.type = std::move(type);
+    e.default_value = std::move(def);
+    e.range = std::move(range);
+    out_->push_back(std::move(e));
+  }
+
+  void Number(const char* key, double& f, const Rule& r) {
+    Add(key, "number", NumberText(f), RangeText(r));
+  }
+  void Integer(const char* key, std::uint64_t& f) {
+    Add(key, "whole number", std::to_string(f), "0 .. 2^64-1");
+  }
+  void Pair(const char* key, std::array<double, 2>& f, const Rule& r) {
+    Add(key, "[number, number]", "[" + NumberText(f[0]) + ", " + NumberText(f[1]) + "]",
+        std::string("each ") + r.text);
+  }
+  void Vector(const char* key, std::vector<double>& f, const Rule& r) {
+    std::string d;
+    for (double x : f) d += (d.empty() ? "" : ", ") + NumberText(x);
+    Add(key, "list of numbers", f.empty() ? "" : "[" + d + "]", std::string("each ") + r.text);
+  }
+  void Points(const char* key, std::vector<std::array<double, 2>>&) {
+    Add(key, "list of [x, y]", "", "at least 2 points, finite, no repeated neighbour");
+  }
+  void String(const char* key, std::string& f) {
+    Add(key, "string", f.empty() ? "" : f, "a file path");
+  }
+  template <typename E>
+  void Enum(const char* key, E& field, const EnumNames<E>& names) {
+    std::string options, def;
+    for (const auto& [text, value] : names) {
+      options += (options.empty() ? "" : " | ") + std::string(text);
+      if (value == field) def = text;
+    }
+    Add(key, "one of " + options, def, "");
+    if (std::string(key) == "type") {
+      type_names_.clear();
+      for (const auto& nv : names) type_names_.push_back(nv.first);
+      if (force_type_ >= 0 && force_type_ < static_cast<int>(names.size()))
+        field = names[static_cast<size_t>(force_type_)].second;
+    }
+  }
+  void Covariance(const char* key, biotrack::Covariance& m, int dim, bool optional) {
+    std::string d;
+    if (m.size() == 0) {
+      d = optional ? "the truth in `noise`" : "";
+    } else {
+      for (int i = 0; i < m.rows(); ++i) d += (i ? ", " : "") + NumberText(m(i, i));
+      d = "[" + d + "]";
+    }
+    Add(key,
+        std::to_string(dim) + " variances, or " + std::to_string(dim) + " rows of " +
+            std::to_string(dim),
+        d, "variances > 0; a full matrix symmetric positive definite");
+  }
+  template <typename Fn>
+  void Group(const char* key, Fn&& fn) {
+    const std::string path = Key(key);
+    std::vector<SchemaEntry> first;
+    Collector probe(path, &first, -1);
+    fn(probe);
+    if (probe.type_names_.empty()) {
+      out_->insert(out_->end(), first.begin(), first.end());
+      return;
+    }
+    // One pass per type value; a key read by every variant applies always.
+    const std::vector<std::string> types = probe.type_names_;
+    std::vector<std::string> order;
+    std::map<std::string, SchemaEntry> entry;
+    std::map<std::string, std::vector<std::string>> in;
+    for (size_t i = 0; i < types.size(); ++i) {
+      std::vector<SchemaEntry> pass;
+      Collector sub(path, &pass, static_cast<int>(i));
+      fn(sub);
+      for (SchemaEntry& e : pass) {
+        if (!entry.count(e.key)) {
+          order.push_back(e.key);
+          entry[e.key] = e;
+        }
+        in[e.key].push_back(types[i]);
+      }
+    }
+    for (const SchemaEntry& e : first)
+      if (e.key == path + ".type") entry[e.key] = e;  // the default type, not the last forced
+    for (const std::string& k : order) {
+      SchemaEntry e = entry[k];
+      if (in[k].size() != types.size()) {
+        std::string w;
+        for (const auto& t : in[k]) w += (w.empty() ? "" : ", ") + t;
+        e.when = "type: " + w;
+      }
+      out_->push_back(e);
+    }
+  }
+  template <typename Fn>
+  void OptionalGroup(const char* key, bool&, Fn&& fn) {
+    Group(key, fn);
+  }
+  template <typename X, typename Fn>
+  void List(const char* key, std::vector<X>&, Fn&& fn) {
+    Add(key, "list of maps", "[]", "");
+    std::vector<SchemaEntry> items;
+    Collector sub(Key(key) + "[]", &items, -1);
+    X item;
+    fn(sub, item);
+    out_->insert(out_->end(), items.begin(), items.end());
+  }
+  void Raw(const char* key, std::string&) { Add(key, "map", "", ""); }
+
+ private:
+  std::string path_;
+  std::vector<SchemaEntry>* out_;
+  int force_type_;
+  std::vector<std::string> type_names_;
+};
+
+struct Doc {
+  const char* unit;
+  const char* meaning;
+  const char* symbol;
+};
+
+// What each key means. Keys repeated per neuron or per filter are documented by pattern below.
+const std::map<std::string, Doc>& Docs() {
+  static const std::map<std::string, Doc> docs = {
+      {"robot.mass", {"kg", "robot mass", "m"}},
+      {"robot.inertia", {"kg m^2", "moment of inertia about the vertical axis", "I"}},
+      {"robot.half_track", {"m", "half the distance between the wheels", "l"}},
+      {"robot.wheel_radius", {"m", "wheel radius", "r"}},
+      {"robot.torque_limit",
+       {"N m", "per-wheel torque saturation (.inf = none); the report draws it", "tau_max"}},
+      {"reference.type", {"", "the path the robot tracks", ""}},
+      {"reference.start", {"m", "line: position at t = 0", "(x_d(0), y_d(0))"}},
+      {"reference.velocity", {"m/s", "line: constant velocity (nonzero)", "(xdot_d, ydot_d)"}},
+      {"reference.center", {"m", "centre of the circle or the figure eight", ""}},
+      {"reference.radius", {"m", "circle radius", "R"}},
+      {"reference.angular_rate",
+       {"rad/s",
+        "circle: x_d = c_x + R cos(w t + phase); figure eight: x_d = c_x + a_x sin(w t + "
+        "phase), y_d = c_y + a_y sin(2 (w t + phase)) (nonzero)",
+        "w"}},
+      {"reference.phase", {"rad", "phase of the circle or figure eight at t = 0", ""}},
+      {"reference.size", {"m", "figure eight: amplitudes [a_x, a_y]", ""}},
+      {"reference.variant",
+       {"",
+        "step path: what follows the 8 s lateral step (A: x = 11 + t; B, C: see "
+        "docs/theory.md 6.1)",
+        ""}},
+      {"reference.points", {"m", "waypoints: the points a smooth curve passes through", ""}},
+      {"reference.speed", {"m/s", "waypoints: speed along the curve", "v_d"}},
+      {"reference.end",
+       {"",
+        "waypoints: after the last point, `stop` (decelerate smoothly to rest on it) or "
+        "`continue` (drive on along the last tangent); a run longer than the path warns",
+        ""}},
+      {"reference.file",
+       {"", "csv: a file with columns t,x,y (relative to the config), interpolated smoothly", ""}},
+      {"initial_state.x", {"m", "initial position x", "x(0)"}},
+      {"initial_state.y", {"m", "initial position y", "y(0)"}},
+      {"initial_state.theta", {"rad", "initial heading", "theta(0)"}},
+      {"initial_state.v", {"m/s", "initial linear velocity", "v(0)"}},
+      {"initial_state.omega", {"rad/s", "initial angular velocity", "omega(0)"}},
+      {"controller.kinematic.law",
+       {"", "kinematic law: bioinspired backstepping (BB) or conventional backstepping (CB)",
+        "BB / CB"}},
+      {"controller.kinematic.k1", {"1/s", "gain on e1 in v_r", "k1"}},
+      {"controller.kinematic.k2", {"1/m", "gain on e2 in w_r", "k2"}},
+      {"controller.kinematic.k3", {"1/s", "gain on e3 in w_r", "k3"}},
+      {"controller.kinematic.neuron2_input",
+       {"",
+        "the error neuron 2 is driven by: e3 (the project's default) or e2 (eq. 47 as "
+        "printed, which breaks V1; claim C4)",
+        ""}},
+      {"controller.kinematic.ramp_time_constant",
+       {"s",
+        "time constant of the initial ramp of the desired speed (0 = none); default 0.5 "
+        "for bioinspired, 0 for backstepping",
+        "tau_r"}},
+      {"controller.dynamic.law",
+       {"", "torque law: bioinspired sliding mode (BSMC) or conventional sliding mode (SMC)",
+        "BSMC / SMC"}},
+      {"controller.dynamic.k4", {"1/s", "gain on the linear-velocity error e4", "k4"}},
+      {"controller.dynamic.k5", {"1/s", "gain on the angular-velocity error e5", "k5"}},
+      {"controller.dynamic.C4", {"m/s^2", "SMC switching gain, linear channel", "C4"}},
+      {"controller.dynamic.C5", {"rad/s^2", "SMC switching gain, angular channel", "C5"}},
+      {"controller.dynamic.phi4", {"m/s", "SMC boundary-layer width, linear channel", "phi4"}},
+      {"controller.dynamic.phi5", {"rad/s", "SMC boundary-layer width, angular channel", "phi5"}},
+      {"disturbance.type",
+       {"", "the disturbance added to the velocity dynamics (a sin(f t + phase) for sinusoid)",
+        "(delta_v, delta_w)"}},
+      {"disturbance.level",
+       {"",
+        "acceleration: added to (v', w') directly; wheel_torque: wheel torques converted "
+        "through Mbar^-1 Bbar",
+        ""}},
+      {"disturbance.value",
+       {"m/s^2, rad/s^2 (N m at wheel_torque)", "constant or step value (linear, angular)", ""}},
+      {"disturbance.at", {"s", "step: onset time", ""}},
+      {"disturbance.amplitude", {"m/s^2, rad/s^2", "sinusoid amplitude", "a"}},
+      {"disturbance.frequency", {"rad/s", "sinusoid angular frequency", "f"}},
+      {"disturbance.phase", {"rad", "sinusoid phase", ""}},
+      {"disturbance.std_dev", {"m/s^2, rad/s^2", "noise: standard deviation", ""}},
+      {"disturbance.bandwidth", {"rad/s", "noise: bandwidth of the band-limited noise", ""}},
+      {"simulation.mode",
+       {"",
+        "continuous: one ODE for plant and controller; sampled: the controller every "
+        "sample_time with the torque held (needed for estimation)",
+        ""}},
+      {"simulation.duration", {"s", "simulated time (<= 1e6 s)", ""}},
+      {"simulation.sample_time",
+       {"s",
+        "control period (sampled) and output grid (both); duration must be a whole "
+        "number of it",
+        "T"}},
+      {"simulation.rtol", {"", "CVODES relative tolerance (>= 1e-14)", ""}},
+      {"simulation.atol", {"", "CVODES absolute tolerance", ""}},
+      {"simulation.reference_derivative",
+       {"",
+        "analytic reference derivatives, or backward differences on the samples (sampled "
+        "only; reproduces the paper's CB torque spikes)",
+        ""}},
+      {"simulation.method", {"", "CVODES linear multistep method", ""}},
+      {"simulation.plant_integrator",
+       {"", "sampled mode: the plant over a held sample in closed form (exact) or by CVODES", ""}},
+      {"simulation.divergence_threshold",
+       {"", "a run whose state leaves this bound ends with status diverged", ""}},
+      {"noise.velocity.process_cov",
+       {"(m/s)^2, (rad/s)^2", "process noise added to (v, omega) every sample", "W"}},
+      {"noise.velocity.meas_cov", {"(m/s)^2, (rad/s)^2", "measurement noise on (v, omega)", "N"}},
+      {"noise.pose.process_cov",
+       {"m^2, m^2, rad^2", "process noise added to (x, y, theta) every sample", "W"}},
+      {"noise.pose.meas_cov", {"m^2, m^2, rad^2", "measurement noise on (x, y, theta)", "N"}},
+      {"faults",
+       {"", "filter-model faults (they change what a filter assumes, never the plant)", ""}},
+      {"faults[].at", {"s", "time the fault starts", ""}},
+      {"faults[].model", {"", "which filter's model the fault changes", ""}},
+      {"faults[].kind",
+       {"",
+        "state_scale: the state is scaled (eq. 79 as printed); increment_scale: the "
+        "per-sample increment is scaled",
+        ""}},
+      {"faults[].factors", {"", "scale factors, one per state (3 pose, 2 velocity)", "F"}},
+      {"seed", {"", "seed of every random draw of the run (noise)", ""}},
+      {"campaign",
+       {"", "Monte Carlo spread (see the campaign block below); ignored by simulate", ""}},
+      {"provenance",
+       {"", "written by tune: tool version, problem hash, costs; carried through unchanged", ""}},
+  };
+  return docs;
+}
+
+bool FromPattern(const std::string& key, Doc* d) {
+  static const std::regex neuron(R"(controller\.(kinematic|dynamic)\.neuron([1245])\.([ABD]))");
+  static const std::regex filter(R"(estimation\.(velocity|pose)_filter\.([a-z_]+))");
+  static std::set<std::string> storage;  // keeps the composed texts alive
+  std::smatch m;
+  if (std::regex_match(key, m, neuron)) {
+    const std::string i = m[2];
+    const std::string what = m[3] == "A"   ? "passive decay rate"
+                             : m[3] == "B" ? "upper bound (the output stays in (-D, B))"
+                                           : "lower bound (the output stays in (-D, B))";
+    d->unit = "";
+    d->meaning =
+        storage.insert("shunting neuron " + i + " (on e" + i + "): " + what).first->c_str();
+    d->symbol = storage.insert(std::string(m[3]) + i).first->c_str();
+    return true;
+  }
+  if (std::regex_match(key, m, filter)) {
+    const bool vel = m[1] == "velocity";
+    const std::string f = m[2];
+    const std::string state = vel ? "(v, omega)" : "(x, y, theta)";
+    std::string meaning, symbol;
+    if (f == "type")
+      meaning = vel ? "velocity filter: KF, SIF, ASIF (or none: the measurement passes through)"
+                    : "pose filter: EKF, UKF, ESIF, AESIF (or none)";
+    else if (f == "process_cov")
+      meaning = "process covariance the filter assumes on " + state, symbol = "Q";
+    else if (f == "meas_cov")
+      meaning = "measurement covariance the filter assumes on " + state, symbol = "R";
+    else if (f == "initial_cov_scale")
+      meaning = "initial covariance P0 = scale * process_cov", symbol = "P0";
+    else if (f == "switch_c")
+      meaning =
+          "SIF/ASIF switch: an innovation beyond c of its standard deviations; fixed "
+          "boundary c sqrt(S_ii) / K_ss",
+      symbol = "c";
+    else if (f == "fixed_boundary")
+      meaning = "the fixed boundary per channel (overrides switch_c)", symbol = "delta_fix";
+    else if (f == "alpha")
+      meaning = "UKF sigma-point spread", symbol = "alpha";
+    else if (f == "beta")
+      meaning = "UKF prior-distribution weight (2 for Gaussian)", symbol = "beta";
+    else if (f == "kappa")
+      meaning = "UKF secondary scaling", symbol = "kappa";
+    else
+      return false;
+    d->unit = "";
+    d->meaning = storage.insert(meaning).first->c_str();
+    d->symbol = storage.insert(symbol).first->c_str();
+    return true;
+  }
+  return false;
+}
+
+std::string Cell(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+bool DocumentSimConfigKey(SchemaEntry* e) {
+  Doc d{};
+  const auto it = Docs().find(e->key);
+  if (it != Docs().end())
+    d = it->second;
+  else if (!FromPattern(e->key, &d))
+    return false;
+  e->unit = d.unit;
+  e->meaning = d.meaning;
+  e->symbol = d.symbol;
+  return true;
+}
+
+std::vector<SchemaEntry> SimConfigSchema() {
+  std::vector<SchemaEntry> out;
+  SimConfig c;
+  Collector v("", &out, -1);
+  Visit(v, c);
+  for (SchemaEntry& e : out) {
+    if (e.key == "controller.kinematic.ramp_time_constant")
+      e.default_value = "0.5 (bioinspired), 0 (backstepping)";
+    if (e.key == "reference.points" || e.key == "reference.file") e.default_value = "(required)";
+    DocumentSimConfigKey(&e);
+  }
+  return out;
+}
+
+std::vector<SchemaEntry> CampaignBlockSchema() {
+  auto entry = [](const char* key, const char* type, const char* def, const char* range,
+                  const char* meaning) {
+    SchemaEntry e;
+    e.key = key;
+    e.type = type;
+    e.default_value = def;
+    e.range = range;
+    e.meaning = meaning;
+    return e;
+  };
+  return {
+      entry("campaign.samples", "whole number", "", "1 .. 1e9",
+            "number of samples N when --samples is not given"),
+      entry("campaign.vary", "map {dotted.key: distribution}", "", "",
+            "what varies from sample to sample; any numeric (or list) key of the config; sample "
+            "k's values depend only on (seed, k)"),
+      entry("campaign.vary.KEY.uniform", "[lo, hi] or [[lo...], [hi...]]", "", "lo < hi",
+            "uniform on [lo, hi); a list key takes one bound list per side"),
+      entry("campaign.vary.KEY.normal", "[mean, sd] or [[mean...], [sd...]]", "", "sd >= 0",
+            "normal with that mean and standard deviation"),
+      entry("campaign.vary.KEY.choice", "list of values (or of equal-length number lists)", "",
+            "at least one", "one of the options, equally likely"),
+  };
+}
+
+std::string SchemaMarkdown(const std::string& heading, const std::string& intro,
+                           const std::vector<SchemaEntry>& entries) {
+  std::string s = "## " + heading + "\n\n" + intro + "\n\n";
+  s += "| key | type | default | allowed | unit | meaning | paper |\n";
+  s += "|---|---|---|---|---|---|---|\n";
+  for (const SchemaEntry& e : entries) {
+    std::string meaning = e.meaning.empty() ? "(undocumented)" : e.meaning;
+    if (!e.when.empty()) meaning = "[" + e.when + "] " + meaning;
+    s += "| `" + Cell(e.key) + "` | " + Cell(e.type) + " | " +
+         (e.default_value.empty() ? "" : "`" + Cell(e.default_value) + "`") + " | " +
+         Cell(e.range) + " | " + Cell(e.unit) + " | " + Cell(meaning) + " | " + Cell(e.symbol) +
+         " |\n";
+  }
+  return s + "\n";
+}
+
+}  // namespace biotrack

@@ -1,0 +1,109 @@
+#include "biotrack/tuning/problem_schema.h"
+
+namespace biotrack::tuning {
+
+namespace {
+SchemaEntry E(const char* key, const char* type, const char* def, const char* range,
+              const char* unit, const char* meaning, const char* symbol = "") {
+  SchemaEntry e;
+  e.key = key;
+  e.type = type;
+  e.default_value = def;
+  e.range = range;
+  e.unit = unit;
+  e.meaning = meaning;
+  e.symbol = symbol;
+  return e;
+}
+}  // namespace
+
+const std::vector<SchemaEntry>& TuningProblemSchema() {
+  static const std::vector<SchemaEntry> table = {
+      E("base", "path", "(required)", "a simulation config", "",
+        "the config whose gains are searched (relative to the problem file)"),
+      E("scenarios", "list of maps", "[{name: base}]", "", "",
+        "the runs every candidate is scored on; empty = the base config alone"),
+      E("scenarios[].name", "string", "(required)", "letters, digits, _ - .; unique", "",
+        "names the scenario and its file scenarios/NAME.yaml"),
+      E("scenarios[].config", "path", "base", "a simulation config", "",
+        "the scenario's config (relative to the problem file) instead of base"),
+      E("scenarios[].set", "map {dotted.key: value}", "{}", "config keys", "",
+        "overrides on the scenario's config; a key may name a whole subtree"),
+      E("parameters", "map {gain key: [lower, upper]}", "(required)",
+        "1 to 21 gains; 0 < lower < upper", "",
+        "the gains searched and their box; keys: controller.kinematic.k1..k3, neuron1/2 A B D, "
+        "controller.dynamic.k4, k5, neuron4/5 A B D, C4, C5, phi4, phi5",
+        "k_i, A_i, B_i, D_i"),
+      E("tie", "map {gain key: parameter key}", "{}", "", "",
+        "gains set equal to a parameter (e.g. keep D = B)"),
+      E("objective", "map", "(required)", "at least one weight > 0", "",
+        "the cost: sum over scenarios of weight x value"),
+      E("objective.ise", "map {e1, e2, e3}", "{}", "", "", "ISE weights"),
+      E("objective.ise.e1", "number", "0", ">= 0", "1/(m^2 s)",
+        "weight of the integral of e1^2 (trapezoid rule on the output grid)", "e1"),
+      E("objective.ise.e2", "number", "0", ">= 0", "1/(m^2 s)", "weight of the ISE of e2", "e2"),
+      E("objective.ise.e3", "number", "0", ">= 0", "1/(rad^2 s)", "weight of the ISE of e3", "e3"),
+      E("objective.iae", "map {e1, e2, e3}", "{}", "", "", "IAE weights"),
+      E("objective.iae.e1", "number", "0", ">= 0", "1/(m s)", "weight of the integral of |e1|",
+        "e1"),
+      E("objective.iae.e2", "number", "0", ">= 0", "1/(m s)", "weight of the IAE of e2", "e2"),
+      E("objective.iae.e3", "number", "0", ">= 0", "1/(rad s)", "weight of the IAE of e3", "e3"),
+      E("objective.torque_total_variation", "number", "0", ">= 0", "1/(N m)",
+        "weight of the summed |tau(t_k+1) - tau(t_k)| of both wheels"),
+      E("objective.control_energy", "number", "0", ">= 0", "1/(N^2 m^2 s)",
+        "weight of the integral of tau_l^2 + tau_r^2"),
+      E("objective.normalize", "true | false", "false", "", "",
+        "divide each term by its value at the base gains"),
+      E("constraints", "map", "{}", "", "", "hard constraints, on every scenario (and sample)"),
+      E("constraints.max_linear_velocity", "number", ".inf", "> 0 or .inf", "m/s",
+        "bound on |v_r| and |v|"),
+      E("constraints.max_angular_velocity", "number", ".inf", "> 0 or .inf", "rad/s",
+        "bound on |w_r| and |w|"),
+      E("constraints.max_torque", "number", ".inf", "> 0 or .inf", "N m",
+        "bound on |tau_l| and |tau_r|"),
+      E("constraints.disturbance_bound", "[number, number]", "(none)", "each >= 0",
+        "m/s^2, rad/s^2",
+        "the disturbance bound the dynamic-loop margins k4 min(B4, D4) > delta4 and k5 min(B5, "
+        "D5) > delta5 must exceed",
+        "delta4, delta5"),
+      E("constraints.conditions", "list of expressions", "[]", "muparser expressions", "",
+        "extra conditions over the gains (k1, A1, B4, ...) and delta4, delta5, e.g. \"k5*B5 > "
+        "1.2*delta5\""),
+      E("optimizer", "map", "{}", "", "", "the search"),
+      E("optimizer.algorithm", "auto or an NLopt name", "auto", "e.g. LD_SLSQP, GN_ISRES", "",
+        "auto: GN_ISRES on global_fraction of the budget, then LD_SLSQP from the best and the "
+        "base, then a polish"),
+      E("optimizer.max_evaluations", "whole number", "3000", "1 .. 1e6", "", "evaluation budget"),
+      E("optimizer.max_time", "number", ".inf", "> 0 or .inf", "s", "wall-time budget"),
+      E("optimizer.seed", "whole number", "1", "0 .. 9e15", "", "seed of the global phase"),
+      E("optimizer.global_fraction", "number", "0.4", "0 .. 1", "",
+        "auto: share of the budget for the global phase"),
+      E("optimizer.smooth_max_sharpness", "number", "200", ">= 10", "",
+        "sharpness of the log-sum-exp maxima in the constraints"),
+      E("campaign", "map", "(none)", "", "",
+        "robust tuning: score every scenario on K sampled configs"),
+      E("campaign.samples", "whole number", "(required)", "1 .. 10000", "", "K"),
+      E("campaign.statistic", "mean | quantile", "mean", "", "",
+        "the statistic of the K costs that is minimized"),
+      E("campaign.quantile", "number", "(required with quantile)", "0 .. 1", "",
+        "the level q of statistic: quantile (1 = the worst sample)"),
+      E("campaign.vary", "map {dotted.key: distribution}", "(required)", "", "",
+        "as a config's campaign block (uniform, normal, choice)"),
+  };
+  return table;
+}
+
+std::vector<std::string> ProblemKeysUnder(const std::string& path) {
+  std::vector<std::string> keys;
+  const std::string prefix = path.empty() ? "" : path + ".";
+  for (const SchemaEntry& e : TuningProblemSchema()) {
+    if (e.key.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = e.key.substr(prefix.size());
+    if (!rest.empty() && rest.find('.') == std::string::npos &&
+        (rest.find("[]") == std::string::npos))
+      keys.push_back(rest);
+  }
+  return keys;
+}
+
+}  // namespace biotrack::tuning
