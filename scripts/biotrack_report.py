@@ -8,8 +8,12 @@ Reads what is present, skips what is absent:
     tune:      history.csv, tuning.json
     verify:    verify.json
     campaign:  campaign.csv (or part-*.csv), summary.json
-Writes OUT/*.png and OUT/report.html (images embedded as base64, so the page is one file).
-Exit codes: 0 ok, 1 bad input (no run files, an unreadable file, matplotlib missing).
+Writes OUT/*.png and OUT/report.html (images embedded as base64, so the page is one file);
+every file is written to a temporary name and renamed, so a full disk never leaves a truncated
+figure. With --biotrack BINARY the tune page simulates each scenario at the base and the tuned
+gains (`biotrack report` passes itself).
+Exit codes: 0 ok, 1 bad input (no run files, an unreadable file or one of the wrong shape, an
+unwritable --out, matplotlib missing). Errors are one-line messages, never tracebacks.
 """
 
 import argparse
@@ -21,7 +25,9 @@ import json
 import math
 import os
 import re
+import subprocess
 import sys
+import tempfile
 
 
 def fail(message):
@@ -88,14 +94,80 @@ def read_csv(path):
     return cols
 
 
-def read_json(path):
+def read_json(path, expect=dict):
     try:
         with open(path) as f:
-            return json.load(f)
+            data = json.load(f)
     except OSError as e:
         fail("%s: cannot be read: %s" % (path, e))
     except ValueError as e:
         fail("%s: not valid JSON: %s" % (path, e))
+    if expect is not None and not isinstance(data, expect):
+        fail("%s: expected a JSON object, found %s" % (path, type(data).__name__.replace("dict", "an object")
+                                                        .replace("list", "a list")))
+    return data
+
+
+class Section:
+    """Turns an unexpected shape of a file's content into a message naming the file."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, tb):
+        if kind is not None and issubclass(kind, (KeyError, TypeError, AttributeError, ValueError, IndexError)):
+            fail("%s: unexpected content (%s: %s); expected the file biotrack writes"
+                 % (self.path, kind.__name__, value))
+        return False
+
+
+def read_config(run_dir):
+    """The run's resolved or tuned config as a dict (python3-yaml), or {}."""
+    for name in ("config.resolved.yaml", "tuned.yaml"):
+        path = os.path.join(run_dir, name)
+        if os.path.isfile(path):
+            try:
+                import yaml  # python3-yaml; optional
+
+                with open(path) as f:
+                    c = yaml.safe_load(f)
+                return c if isinstance(c, dict) else {}
+            except Exception:  # without the config only the limit lines are lost
+                return {}
+    return {}
+
+
+def events_of(config):
+    """[(time, label)] of the disturbance onset and the faults of a config."""
+    out = []
+    d = config.get("disturbance") if isinstance(config.get("disturbance"), dict) else {}
+    kind = str(d.get("type", "none"))
+    if kind == "step":
+        try:
+            out.append((float(d.get("at", 0.0)), "disturbance step at %g s" % float(d.get("at", 0.0))))
+        except (TypeError, ValueError):
+            pass
+    elif kind not in ("none", ""):
+        out.append((0.0, "%s disturbance from t = 0" % kind))
+    for x in config.get("faults") or []:
+        if isinstance(x, dict):
+            try:
+                out.append((float(x.get("at", 0.0)), "fault at %g s (%s model)" % (float(x.get("at", 0.0)),
+                                                                                  x.get("model", ""))))
+            except (TypeError, ValueError):
+                pass
+    return out
+
+
+def finite_limit(x):
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) and v > 0 else None
 
 
 def read_faults(run_dir):
@@ -155,12 +227,25 @@ class Report:
         self.out_dir = out_dir
         self.figures = []  # (file, title, caption)
         self.tables = []  # (title, [(key, value)])
+        self.grids = []  # (title, [column names], [[cells]])
         self.notes = []
 
     def save(self, fig, name, title, caption):
         path = os.path.join(self.out_dir, name)
-        fig.savefig(path, bbox_inches="tight")
-        plt.close(fig)
+        tmp = os.path.join(self.out_dir, ".%s.tmp" % name)
+        try:
+            fig.savefig(tmp, bbox_inches="tight", format="png")
+            with open(tmp, "rb") as fh:
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except OSError as e:
+            try:
+                os.remove(tmp)
+            except OSError:
+                pass
+            fail("%s: cannot be written: %s" % (path, e.strerror or e))
+        finally:
+            plt.close(fig)
         self.figures.append((name, title, caption))
 
 
@@ -168,6 +253,25 @@ def mark_faults(ax, faults, label=True):
     for i, (t, model) in enumerate(faults):
         ax.axvline(t, color=FAULT, linestyle="--", linewidth=1.2,
                    label=("fault at %g s (%s model)" % (t, model)) if label else None)
+
+
+EVENT = "#9467bd"  # disturbance onset: purple
+
+
+def mark_events(ax, events, label=True):
+    """Vertical lines at the disturbance onset and the fault times."""
+    for t, text in events:
+        color = FAULT if text.startswith("fault") else EVENT
+        ax.axvline(t, color=color, linestyle="--" if color == FAULT else "-.", linewidth=1.2,
+                   label=text if label else None)
+
+
+def mark_limit(ax, limit, text, color="#d62728"):
+    """Dotted lines at +-limit, labelled once."""
+    if limit is None:
+        return
+    ax.axhline(limit, color=color, linestyle=":", linewidth=1.5, label=text)
+    ax.axhline(-limit, color=color, linestyle=":", linewidth=1.5)
 
 
 def annotate_jump(ax, t, y, name, unit):
@@ -178,13 +282,30 @@ def annotate_jump(ax, t, y, name, unit):
     k = int(np.argmax(d))
     if d[k] <= 0:
         return
+    # The label sits beside the jump: to its right in the first half of the run, to its left in
+    # the second, above it when the jump is in the lower half of the axis and below otherwise.
+    right = t[k + 1] < 0.5 * (t[0] + t[-1])
+    lo, hi = np.nanmin(y), np.nanmax(y)
+    up = (y[k + 1] - lo) < 0.5 * (hi - lo) if hi > lo else True
     ax.annotate("largest jump %s = %.3g %s\nat t = %.2f s" % (name, d[k], unit, t[k + 1]),
-                xy=(t[k + 1], y[k + 1]), xytext=(0.55, 0.85), textcoords="axes fraction",
+                xy=(t[k + 1], y[k + 1]), xytext=(25 if right else -25, 22 if up else -22),
+                textcoords="offset points", ha="left" if right else "right", va="bottom" if up else "top",
                 arrowprops=dict(arrowstyle="->", color="black", lw=1.0), fontsize=10,
                 bbox=dict(boxstyle="round", fc="white", ec="#999999", alpha=0.9))
 
 
-def simulate_figures(rep, tr, summary, faults):
+def limit_lines(ax, limits, key, unit):
+    """The limits that apply to a signal: the robot's (torque) and the tuning problem's bounds."""
+    seen = set()
+    for source, value in limits.get(key, []):
+        if value is not None and value not in seen:
+            seen.add(value)
+            mark_limit(ax, value, "%s ±%.3g %s" % (source, value, unit),
+                       color="#d62728" if source.startswith("robot") else "#e377c2")
+
+
+def simulate_figures(rep, tr, summary, faults, events=(), limits=None, prefix="", label=""):
+    limits = limits or {}
     t = tr["t"]
     status = summary.get("status", "?") if summary else "?"
 
@@ -204,9 +325,9 @@ def simulate_figures(rep, tr, summary, faults):
     extra = ""
     if fe:
         extra = "\nfinal error e1 = %.3g m, e2 = %.3g m, e3 = %.3g rad" % (fe.get("e1", 0), fe.get("e2", 0), fe.get("e3", 0))
-    ax.set_title("Path against the reference (status: %s)%s" % (status, extra))
+    ax.set_title("%sPath against the reference (status: %s)%s" % (label, status, extra))
     ax.legend(loc="best")
-    rep.save(fig, "path.png", "Path", "The robot's path (blue) against the reference (dashed).")
+    rep.save(fig, prefix + "path.png", label + "Path", "The robot's path (blue) against the reference (dashed).")
 
     # Velocities: commanded v_r, w_r against the actual v, omega.
     fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
@@ -217,21 +338,24 @@ def simulate_figures(rep, tr, summary, faults):
         if hat in tr:
             ax.plot(t, tr[hat], color=EST, linewidth=0.8, alpha=0.8, label="%s estimate" % name)
         annotate_jump(ax, t, tr[cmd], "Δ%s_r" % name, unit)
+        limit_lines(ax, limits, "v" if act == "v" else "omega", unit)
+        mark_events(ax, events, label=True)
         ax.set_ylabel("%s [%s]" % (name, unit))
-        ax.legend(loc="lower right")
-    axes[0].set_title("Commanded and actual velocities")
+        ax.legend(loc="lower right", fontsize=9)
+    axes[0].set_title(label + "Commanded and actual velocities")
     axes[1].set_xlabel("t [s]")
     fig.tight_layout()
-    rep.save(fig, "velocities.png", "Velocities",
+    rep.save(fig, prefix + "velocities.png", label + "Velocities",
              "The kinematic law's commands v_r, ω_r (orange) and the robot's v, ω (dashed); the box "
-             "marks the largest sample-to-sample jump of the command.")
+             "marks the largest sample-to-sample jump of the command; dotted lines are the bounds "
+             "that apply, vertical lines the disturbance onset and faults.")
 
     # Wheel torques.
     fig, ax = plt.subplots(figsize=(10, 4.5))
     ax.plot(t, tr["tau_l"], color="#9467bd", label="τ_L (left wheel)")
     ax.plot(t, tr["tau_r"], color="#8c564b", label="τ_R (right wheel)", alpha=0.85)
     m = (summary or {}).get("metrics", {})
-    title = "Wheel torques"
+    title = label + "Wheel torques"
     if m:
         title += "  (max |τ| = %.3g N m, total variation = %.3g N m)" % (
             max(m.get("max_abs", {}).get("tau_l", 0), m.get("max_abs", {}).get("tau_r", 0)),
@@ -239,6 +363,8 @@ def simulate_figures(rep, tr, summary, faults):
     ax.set_title(title)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("τ [N m]")
+    limit_lines(ax, limits, "tau", "N m")
+    mark_events(ax, events)
     # A spike at one sample would squash the rest: clip the view to the 0.5-99.5 % range when
     # the extremes are far outside it, and say so.
     both = np.concatenate([tr["tau_l"], tr["tau_r"]])
@@ -248,9 +374,10 @@ def simulate_figures(rep, tr, summary, faults):
         ax.set_ylim(lo - 0.5 * span, hi + 0.5 * span)
         ax.text(0.01, 0.02, "view clipped: peaks reach %.3g / %.3g N m" % (both.min(), both.max()),
                 transform=ax.transAxes, fontsize=9, color="#555555")
-    ax.legend(loc="best")
+    ax.legend(loc="best", fontsize=9)
     fig.tight_layout()
-    rep.save(fig, "torques.png", "Wheel torques", "Left and right wheel torques of the torque law.")
+    rep.save(fig, prefix + "torques.png", label + "Wheel torques",
+             "Left and right wheel torques of the torque law, with the limits that apply (dotted).")
 
     # Tracking errors.
     fig, axes = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
@@ -262,14 +389,15 @@ def simulate_figures(rep, tr, summary, faults):
     axes[2].plot(t, tr["e4"], label="e4 = v_r − v [m/s]")
     axes[2].plot(t, tr["e5"], label="e5 = ω_r − ω [rad/s]")
     axes[2].set_xlabel("t [s]")
-    for ax in axes:
+    for i, ax in enumerate(axes):
         ax.axhline(0, color="black", linewidth=0.6)
-        ax.legend(loc="upper right")
+        mark_events(ax, events, label=(i == 0))
+        ax.legend(loc="upper right", fontsize=9)
     ise = m.get("ise", {}) if m else {}
-    axes[0].set_title("Tracking errors" + ("  (ISE e1 %.3g, e2 %.3g m² s, e3 %.3g rad² s)" % (
+    axes[0].set_title(label + "Tracking errors" + ("  (ISE e1 %.3g, e2 %.3g m² s, e3 %.3g rad² s)" % (
         ise.get("e1", 0), ise.get("e2", 0), ise.get("e3", 0)) if ise else ""))
     fig.tight_layout()
-    rep.save(fig, "errors.png", "Tracking errors", "Body-frame position errors e1, e2, heading error e3 "
+    rep.save(fig, prefix + "errors.png", label + "Tracking errors", "Body-frame position errors e1, e2, heading error e3 "
              "and velocity-loop errors e4, e5.")
 
     # Estimates against the truth.
@@ -286,7 +414,7 @@ def simulate_figures(rep, tr, summary, faults):
             if truth in rmse:
                 label += " (RMSE %.3g %s)" % (rmse[truth], unit)
             ax.plot(t, tr[hat] - tr[truth], color=EST, label=label)
-            mark_faults(ax, faults, label=(ax is axes[0]))
+            mark_events(ax, events, label=(ax is axes[0]))
             ax.axhline(0, color="black", linewidth=0.6)
             ax.set_ylabel("%s [%s]" % (truth, unit))
             ax.legend(loc="upper right", fontsize=9)
@@ -296,7 +424,7 @@ def simulate_figures(rep, tr, summary, faults):
             "; red dashed: faults" if faults else ""))
         axes[-1].set_xlabel("t [s]")
         fig.tight_layout()
-        rep.save(fig, "estimates.png", "Estimates against the truth",
+        rep.save(fig, prefix + "estimates.png", label + "Estimates against the truth",
                  "Each state's estimation error (green) and measurement error (gray); faults are "
                  "marked in red.")
 
@@ -362,6 +490,96 @@ def tune_figures(rep, hist, tuning):
              "Cost of every evaluation and the best feasible cost so far.")
 
 
+def tune_scenarios(rep, run_dir, tuning, binary, limits):
+    """Each scenario simulated at the base and at the tuned gains, against the problem's bounds."""
+    files = sorted(glob.glob(os.path.join(run_dir, "scenarios", "*.yaml")))
+    if not files:
+        return
+    if not binary:
+        rep.notes.append("base against tuned trajectories need the biotrack binary (run `biotrack report`)")
+        return
+    params = tuning.get("parameters") if isinstance(tuning.get("parameters"), dict) else {}
+    base_sets = []
+    for key, q in params.items():
+        if isinstance(q, dict) and isinstance(q.get("initial"), (int, float)):
+            for k in [key] + [t for t in q.get("tied", []) if isinstance(t, str)]:
+                base_sets += ["--set", "%s=%r" % (k, float(q["initial"]))]
+    work = tempfile.mkdtemp(prefix="biotrack-report-")
+    try:
+        for path in files:
+            name = os.path.splitext(os.path.basename(path))[0]
+            runs = {}
+            for which, extra in (("base", base_sets), ("tuned", [])):
+                out = os.path.join(work, "%s-%s" % (name, which))
+                r = subprocess.run([binary, "simulate", path, "-q", "--out", out] + extra,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True)
+                tr_path = os.path.join(out, "trajectory.csv")
+                if os.path.isfile(tr_path):
+                    runs[which] = read_csv(tr_path)
+                else:
+                    rep.notes.append("scenario %s (%s gains) did not run: %s" % (name, which, r.stdout.strip()[-300:]))
+            if len(runs) < 2:
+                continue
+            fig = plt.figure(figsize=(12, 6.5))
+            gs = fig.add_gridspec(3, 2, width_ratios=[1.1, 1.4])
+            ax = fig.add_subplot(gs[:, 0])
+            b, tu = runs["base"], runs["tuned"]
+            ax.plot(tu["xd"], tu["yd"], color=REF, linestyle="--", label="reference")
+            ax.plot(b["x"], b["y"], color="#7f7f7f", label="base gains")
+            ax.plot(tu["x"], tu["y"], color=ACT, label="tuned gains")
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [m]")
+            ax.set_title("Scenario %s: path" % name)
+            ax.legend(loc="best", fontsize=9)
+            panels = ((lambda r: np.abs(r["v"]), lambda r: np.abs(r["vr"]), "|v|, |v_r| [m/s]", "v", "m/s"),
+                      (lambda r: np.abs(r["omega"]), lambda r: np.abs(r["wr"]), "|ω|, |ω_r| [rad/s]", "omega", "rad/s"),
+                      (lambda r: np.maximum(np.abs(r["tau_l"]), np.abs(r["tau_r"])), None, "max |τ| [N m]", "tau", "N m"))
+            for i, (f, g, ylabel, key, unit) in enumerate(panels):
+                a = fig.add_subplot(gs[i, 1])
+                a.plot(b["t"], f(b), color="#7f7f7f", linewidth=1.2, label="base")
+                a.plot(tu["t"], f(tu), color=ACT, linewidth=1.2, label="tuned")
+                if g is not None:
+                    a.plot(tu["t"], g(tu), color=CMD, linewidth=0.9, linestyle="--", label="tuned command")
+                for source, value in limits.get(key, []):
+                    if value is not None:
+                        a.axhline(value, color="#e377c2" if not source.startswith("robot") else "#d62728",
+                                  linestyle=":", linewidth=1.5, label="%s %.3g %s" % (source, value, unit))
+                a.set_ylabel(ylabel)
+                a.legend(loc="upper right", fontsize=8, ncol=2)
+            a.set_xlabel("t [s]")
+            fig.tight_layout()
+            rep.save(fig, "scenario-%s.png" % name, "Scenario %s: base against tuned" % name,
+                     "The scenario's path, speeds and torque at the base gains (gray) and the tuned "
+                     "gains (blue), against the tuning problem's bounds (dotted).")
+    finally:
+        import shutil
+
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def constraint_grid(rep, tuning):
+    cs = tuning.get("constraints")
+    if not isinstance(cs, dict) or not cs:
+        return
+    rows = []
+    for name, c in cs.items():
+        if not isinstance(c, dict):
+            continue
+        rows.append([name, c.get("rule", ""), fmt(c.get("limit")), fmt(c.get("initial")), fmt(c.get("value")),
+                     "yes" if c.get("satisfied") else "NO"])
+    rep.grids.append(("Constraints (tuning.json): base against tuned",
+                      ["constraint", "rule", "limit", "base", "tuned", "satisfied"], rows))
+    params = tuning.get("parameters")
+    if isinstance(params, dict):
+        prow = []
+        for k, q in params.items():
+            if isinstance(q, dict):
+                prow.append([k, fmt(q.get("lower")), fmt(q.get("upper")), fmt(q.get("initial")), fmt(q.get("final")),
+                             q.get("on_bound") or ""])
+        rep.grids.append(("Parameters (tuning.json)", ["gain", "lower", "upper", "base", "tuned", "on a bound"], prow))
+
+
 def channel_bound(verify, i):
     b = verify.get("disturbance_bound")
     if isinstance(b, list) and len(b) == 2:
@@ -371,18 +589,44 @@ def channel_bound(verify, i):
     return None
 
 
+def note_text(n):
+    if isinstance(n, str):
+        return n
+    if isinstance(n, dict):
+        return "; ".join("%s: %s" % (k, v) for k, v in flatten("", n, []))
+    return fmt(n)
+
+
 def verify_figures(rep, verify):
+    # Every note and reason the verifier wrote, whatever analysis it comes from.
+    for key in ("notes", "reasons"):
+        items = verify.get(key) or []
+        if isinstance(items, list) and items:
+            rep.grids.append(("Verifier %s (verify.json)" % key, ["#", key[:-1]],
+                              [[i + 1, note_text(n)] for i, n in enumerate(items)]))
     margins = verify.get("margins", {})
     tracking = verify.get("tracking_margin", {})
     channels = [("velocity", "velocity loop [m/s²]"), ("angular", "angular loop [rad/s²]")]
     if not margins and not tracking:
         rep.notes.append("verify.json has no margins")
         return
+    rows = []
+    for i, (ch, label) in enumerate(channels):
+        bound = channel_bound(verify, i)
+        for kind, value in (("analytic", margins.get(ch, {}).get("analytic")),
+                            ("numerical", margins.get(ch, {}).get("numerical")),
+                            ("tracking", tracking.get(ch))):
+            if isinstance(value, (int, float)):
+                ratio = value / bound if isinstance(bound, (int, float)) and bound > 0 else None
+                rows.append([label, kind, fmt(float(value)), fmt(bound), fmt(ratio),
+                             "yes" if ratio is None or ratio > 1 else "NO"])
+    rep.grids.append(("Margins against the disturbance bound", ["loop", "margin", "value", "bound",
+                                                               "value / bound", "above the bound"], rows))
     ub = verify.get("ultimate_bound", {})
     ncols = 2 if ub else 1
     fig, axes = plt.subplots(1, ncols, figsize=(6.5 * ncols, 5), squeeze=False)
     ax = axes[0][0]
-    kinds = [("analytic", "analytic margin (§4.3)", "#1f77b4"),
+    kinds = [("analytic", "analytic margin k min(B, D)", "#1f77b4"),
              ("numerical", "numerical margin (bisection)", "#ff7f0e"),
              ("tracking", "tracking margin", "#2ca02c")]
     width = 0.25
@@ -401,6 +645,7 @@ def verify_figures(rep, verify):
         if isinstance(b, (int, float)):
             ax.hlines(b, i - 1.6 * width, i + 1.6 * width, colors=FAULT, linestyles="--", linewidth=2,
                       label="disturbance bound" if i == 0 else None)
+            ax.text(i - 1.6 * width, b, "bound %.3g" % b, color=FAULT, va="bottom", ha="left", fontsize=9)
     ax.set_xticks(np.arange(len(channels)))
     ax.set_xticklabels([c[1] for c in channels])
     top = ax.get_ylim()[1]
@@ -411,50 +656,96 @@ def verify_figures(rep, verify):
     if ub:
         ax = axes[0][1]
         names = [k for k in ub.keys() if isinstance(ub[k], dict)]
-        pred = [ub[k].get("predicted", np.nan) for k in names]
-        meas = [ub[k].get("measured", np.nan) for k in names]
+        series = [("predicted", "predicted A δ / (k B − δ)", "#1f77b4"),
+                  ("measured", "dynamic loop alone, settled", "#ff7f0e"),
+                  ("closed_loop_final", "closed loop, final", "#2ca02c")]
         xs = np.arange(len(names))
-        ax.bar(xs - 0.18, pred, 0.36, label="predicted A δ / (k B − δ)")
-        ax.bar(xs + 0.18, meas, 0.36, label="measured in simulation")
+        w = 0.8 / len(series)
+        for j, (key, label, color) in enumerate(series):
+            vals = [ub[k].get(key, np.nan) if isinstance(ub[k].get(key), (int, float)) else np.nan for k in names]
+            bars = ax.bar(xs + (j - 1) * w, vals, w, label=label, color=color)
+            for bb, v in zip(bars, vals):
+                if np.isfinite(v):
+                    ax.text(bb.get_x() + bb.get_width() / 2, v, "%.3g" % v, ha="center", va="bottom", fontsize=8)
         ax.set_xticks(xs)
-        ax.set_xticklabels(names)
-        ax.set_ylabel("settled |velocity error|")
-        ax.set_title("Ultimate bound under the disturbance bound")
-        ax.set_ylim(0, ax.get_ylim()[1] * 1.3)
+        ax.set_xticklabels(["%s (δ = %s)" % (k, fmt(ub[k].get("delta"))) for k in names])
+        ax.set_ylabel("settled |velocity error| e4, e5")
+        ax.set_title("Ultimate bound and the closed loop's final errors")
+        ax.set_ylim(0, ax.get_ylim()[1] * 1.35)
         ax.legend(loc="upper center", fontsize=9, ncol=2)
+        rep.grids.append(("Ultimate bound (verify.json)", ["loop", "δ", "predicted", "dynamic loop settled",
+                                                          "closed loop final", "settle time [s]"],
+                          [[k, fmt(ub[k].get("delta")), fmt(ub[k].get("predicted")), fmt(ub[k].get("measured")),
+                            fmt(ub[k].get("closed_loop_final")), fmt(ub[k].get("settle_time"))] for k in names]))
     fig.tight_layout()
     rep.save(fig, "margins.png", "Margins", "The dynamic loop's analytic and numerical margins and "
-             "the whole loop's tracking margin, against the disturbance bound (red dashed).")
+             "the whole loop's tracking margin, against the disturbance bound (red dashed); the "
+             "predicted ultimate bound against the simulated settled and closed-loop final errors.")
 
 
-def campaign_figures(rep, camp):
+UNITS = {"ise.e1": "m² s", "ise.e2": "m² s", "ise.e3": "rad² s", "iae.e1": "m s", "iae.e2": "m s",
+         "iae.e3": "rad s", "final_error.e1": "m", "final_error.e2": "m", "final_error.e3": "rad",
+         "final_error.e4": "m/s", "final_error.e5": "rad/s", "torque_total_variation": "N m",
+         "control_energy": "N² m² s", "rmse.v": "m/s", "rmse.omega": "rad/s", "rmse.x": "m", "rmse.y": "m",
+         "rmse.theta": "rad", "max |τ|": "N m", "max |v|": "m/s", "max |ω|": "rad/s"}
+
+
+def unit_of(name):
+    if name in UNITS:
+        return UNITS[name]
+    leaf = name.split(".")[-1]
+    if name.startswith(("max_abs.", "max_step.")):
+        return {"vr": "m/s", "v": "m/s", "wr": "rad/s", "omega": "rad/s", "tau_l": "N m", "tau_r": "N m"}.get(leaf, "")
+    return ""
+
+
+def campaign_figures(rep, camp, summary=None):
     status = camp.get("status")
-    metric_cols = [c for c in camp if isinstance(camp[c], np.ndarray)
-                   and c not in ("sample", "seed") and not c.startswith(("robot.", "disturbance.", "controller.",
-                                                                         "reference.", "initial_state.", "noise."))]
-    preferred = [c for c in metric_cols if c.startswith(("ise", "max_abs.tau", "torque_total", "final_error", "rmse"))]
-    shown = (preferred or metric_cols)[:6]
+    n = len(status) if isinstance(status, list) else len(next(iter(camp.values())))
+    derived = {}
+    if "max_abs.tau_l" in camp and "max_abs.tau_r" in camp:
+        derived["max |τ|"] = np.maximum(camp["max_abs.tau_l"], camp["max_abs.tau_r"])
+    if "max_abs.v" in camp:
+        derived["max |v|"] = camp["max_abs.v"]
+    if "max_abs.omega" in camp:
+        derived["max |ω|"] = camp["max_abs.omega"]
+    wanted = ["ise.e1", "ise.e2", "ise.e3", "final_error.e1", "final_error.e2", "final_error.e3",
+              "max |τ|", "max |v|", "max |ω|", "torque_total_variation", "rmse.v", "rmse.x"]
+    cols = dict((c, camp[c]) for c in camp if isinstance(camp[c], np.ndarray))
+    cols.update(derived)
+    shown = [c for c in wanted if c in cols]
+    if not shown:
+        shown = [c for c in cols if c not in ("sample", "seed")][:6]
     if not shown:
         rep.notes.append("campaign.csv has no numeric metric columns")
         return
+    smetrics = (summary or {}).get("metrics", {}) if isinstance(summary, dict) else {}
     ncols = 3 if len(shown) > 2 else len(shown)
     nrows = int(math.ceil(len(shown) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.6 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.4 * ncols, 3.5 * nrows), squeeze=False)
     for ax, c in zip(axes.flat, shown):
-        v = camp[c][np.isfinite(camp[c])]
-        ax.hist(v, bins=min(30, max(5, int(np.sqrt(max(len(v), 1))))), color=ACT, alpha=0.8)
+        v = cols[c][np.isfinite(cols[c])]
+        bins = max(1, int(round(math.sqrt(len(v))))) if len(v) else 1  # about sqrt(N) bins
+        ax.hist(v, bins=bins, color=ACT, alpha=0.8)
         if len(v):
+            # The worst sample is the one of largest magnitude (as summary.json's "worst").
+            worst = v[int(np.argmax(np.abs(v)))]
+            if isinstance(smetrics.get(c), dict) and isinstance(smetrics[c].get("worst"), (int, float)):
+                worst = smetrics[c]["worst"]
             ax.axvline(np.median(v), color="black", linestyle="--", label="median %.3g" % np.median(v))
-            ax.axvline(v.max(), color=FAULT, linestyle=":", label="worst %.3g" % v.max())
+            ax.axvline(worst, color=FAULT, linestyle=":", linewidth=2, label="worst %.3g" % worst)
             ax.legend(fontsize=8)
-        ax.set_title(c, fontsize=10)
+        u = unit_of(c)
+        ax.set_xlabel("%s%s" % (c, " [%s]" % u if u else ""), fontsize=10)
+        ax.set_ylabel("samples")
+        ax.set_title("%s (%d bins)" % (c, bins), fontsize=10)
     for ax in list(axes.flat)[len(shown):]:
         ax.axis("off")
-    n = len(camp[shown[0]])
-    failed = sum(1 for s in status if s != "ok") if isinstance(status, list) else 0
+    failed = sum(1 for s_ in status if s_ != "ok") if isinstance(status, list) else 0
     fig.suptitle("Campaign: %d samples, %d not ok" % (n, failed))
     fig.tight_layout()
-    rep.save(fig, "campaign.png", "Campaign", "Distribution of the campaign's metrics over the samples.")
+    rep.save(fig, "campaign.png", "Campaign", "Distribution of the campaign's metrics over the samples "
+             "(about sqrt(N) bins); the worst sample is the one of largest magnitude.")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -476,6 +767,12 @@ def write_html(rep, title):
     if rep.figures:
         parts.append("<p>Figures: " + ", ".join("<a href='#%s'>%s</a>" % (html.escape(f), html.escape(t))
                                                for f, t, _ in rep.figures) + "</p>")
+    for name, header, rows in rep.grids:
+        parts.append("<h2>%s</h2><table><tr>%s</tr>" % (html.escape(name), "".join(
+            "<th>%s</th>" % html.escape(str(h)) for h in header)))
+        for r in rows:
+            parts.append("<tr>%s</tr>" % "".join("<td class='num'>%s</td>" % html.escape(str(c)) for c in r))
+        parts.append("</table>")
     for name, rows in rep.tables:
         parts.append("<h2>%s</h2><table>" % html.escape(name))
         for k, v in rows:
@@ -490,24 +787,66 @@ def write_html(rep, title):
                         html.escape(f), html.escape(f)))
     parts.append("</body></html>")
     path = os.path.join(rep.out_dir, "report.html")
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write("\n".join(parts) + "\n")
-    os.replace(tmp, path)
+    tmp = os.path.join(rep.out_dir, ".report.html.tmp")
+    try:
+        with open(tmp, "w") as fh:
+            fh.write("\n".join(parts) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        raise
     return path
+
+
+def prepare_out(out_dir):
+    """Creates --out, or names why it cannot be used."""
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        fail("--out %s: is a file; expected a folder for the figures and report.html" % out_dir)
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as e:
+        fail("--out %s: cannot create the folder: %s" % (out_dir, e.strerror or e))
+    if not os.access(out_dir, os.W_OK | os.X_OK):
+        fail("--out %s: the folder is not writable" % out_dir)
+    for stale in glob.glob(os.path.join(out_dir, ".*.tmp")):  # left by a killed earlier report
+        try:
+            os.remove(stale)
+        except OSError:
+            pass
+
+
+def limits_of(config, tuning):
+    """{signal: [(source, bound)]}: the robot's torque limit and the tuning problem's bounds."""
+    robot = config.get("robot") if isinstance(config.get("robot"), dict) else {}
+    limits = {"tau": [], "v": [], "omega": []}
+    if finite_limit(robot.get("torque_limit")):
+        limits["tau"].append(("robot torque limit", finite_limit(robot.get("torque_limit"))))
+    cs = (tuning or {}).get("constraints") if isinstance(tuning, dict) else None
+    if isinstance(cs, dict):
+        for name, key in (("max_torque", "tau"), ("max_linear_velocity", "v"), ("max_angular_velocity", "omega")):
+            c = cs.get(name)
+            if isinstance(c, dict) and finite_limit(c.get("limit")):
+                limits[key].append(("tuning bound", finite_limit(c.get("limit"))))
+    return limits
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dir", help="run directory")
     ap.add_argument("--out", help="output folder (default DIR/report)")
+    ap.add_argument("--biotrack", help="the biotrack binary (simulates the tune page's scenarios)")
     ap.add_argument("-q", "--quiet", action="store_true")
     args = ap.parse_args()
     run_dir = args.dir
     if not os.path.isdir(run_dir):
         fail("%s: no such folder (expected a run directory)" % run_dir)
     out_dir = args.out or os.path.join(run_dir, "report")
-    os.makedirs(out_dir, exist_ok=True)
+    prepare_out(out_dir)
     rep = Report(run_dir, out_dir)
 
     def f(name):
@@ -516,6 +855,15 @@ def main():
 
     kinds = []
     summary = read_json(f("summary.json")) if f("summary.json") else None
+    tuning = read_json(f("tuning.json")) if f("tuning.json") else None
+    for path, data, fields in ((f("summary.json"), summary, ("metrics", "rmse", "solver")),
+                               (f("tuning.json"), tuning, ("constraints", "parameters"))):
+        for k in fields:
+            if data and k in data and not isinstance(data[k], dict):
+                fail("%s: '%s': expected an object, found %s" % (path, k, json.dumps(data[k])[:40]))
+    config = read_config(run_dir)
+    events = events_of(config)
+    limits = limits_of(config, tuning)
     if f("trajectory.csv"):
         kinds.append("simulate")
         tr = read_csv(f("trajectory.csv"))
@@ -525,57 +873,56 @@ def main():
             fail("%s: missing numeric column(s) %s" % (f("trajectory.csv"), ", ".join(missing)))
         if len(tr["t"]) == 0:
             fail("%s: no data rows" % f("trajectory.csv"))
-        simulate_figures(rep, tr, summary, read_faults(run_dir))
+        with Section(f("summary.json") or f("trajectory.csv")):
+            simulate_figures(rep, tr, summary, read_faults(run_dir), events, limits)
     if summary and "metrics" in summary:
-        rows = [("status", summary.get("status", "?"))]
-        if "message" in summary:
-            rows.append(("message", summary["message"]))
-        rows += flatten("", {k: summary[k] for k in ("metrics", "rmse", "filter_switches", "solver") if k in summary}, [])
-        rep.tables.append(("Run summary (summary.json)", rows))
+        with Section(f("summary.json")):
+            rows = [("status", summary.get("status", "?"))]
+            if "message" in summary:
+                rows.append(("message", summary["message"]))
+            rows += flatten("", {k: summary[k] for k in ("metrics", "rmse", "filter_switches", "solver")
+                                 if k in summary}, [])
+            rep.tables.append(("Run summary (summary.json)", rows))
     for name in ("config.resolved.yaml", "tuned.yaml"):
         if f(name):
             try:
                 import yaml  # python3-yaml; the table is skipped without it
 
                 with open(f(name)) as fh:
-                    config = yaml.safe_load(fh) or {}
-                rows = flatten("", {k: config[k] for k in ("robot", "controller", "disturbance", "simulation",
-                                                            "estimation") if k in config}, [])
+                    cfg = yaml.safe_load(fh) or {}
+                rows = flatten("", {k: cfg[k] for k in ("robot", "controller", "disturbance", "simulation",
+                                                         "estimation") if k in cfg}, [])
                 rep.tables.append(("Config (%s)" % name, rows))
             except Exception as e:  # a figure report without the config table is still useful
                 rep.notes.append("%s not shown: %s" % (name, e))
             break
-    tuning = read_json(f("tuning.json")) if f("tuning.json") else None
     if f("history.csv"):
         kinds.append("tune")
-        tune_figures(rep, read_csv(f("history.csv")), tuning)
+        with Section(f("history.csv")):
+            tune_figures(rep, read_csv(f("history.csv")), tuning)
     if tuning:
         if "tune" not in kinds:
             kinds.append("tune")
-        rows = [(k, fmt(tuning[k])) for k in ("initial_cost", "final_cost", "evaluations") if k in tuning]
-        if isinstance(tuning.get("constraints"), dict):
-            rows += flatten("constraints", tuning["constraints"], [])
-        for k in ("parameters", "gains", "tuned"):
-            if isinstance(tuning.get(k), dict):
-                rows += flatten(k, tuning[k], [])
-        rep.tables.append(("Tuning (tuning.json)", rows))
+        with Section(f("tuning.json")):
+            constraint_grid(rep, tuning)
+            tune_scenarios(rep, run_dir, tuning, args.biotrack, limits)
+            rows = [(k, fmt(tuning[k])) for k in ("initial_cost", "final_cost", "evaluations") if k in tuning]
+            rep.tables.append(("Tuning (tuning.json)", rows))
     if f("verify.json"):
         kinds.append("verify")
         verify = read_json(f("verify.json"))
-        verify_figures(rep, verify)
-        rows = [("verdict", verify.get("verdict", "?"))]
-        for c in verify.get("conditions", []):
-            rows.append(("%s: %s" % (c.get("id", "?"), c.get("expression", "")),
-                         "%s > %s: %s%s" % (fmt(c.get("lhs")), fmt(c.get("rhs")),
-                                           "holds" if c.get("holds") else "FAILS",
-                                           "" if c.get("sufficient", True) else " (not sufficient)")))
-        rows += flatten("margins", verify.get("margins", {}), [])
-        rows += flatten("tracking_margin", verify.get("tracking_margin", {}), [])
-        rows += flatten("ultimate_bound", verify.get("ultimate_bound", {}), [])
-        for lyap in verify.get("lyapunov", []):
-            rows.append(("lyapunov %s" % lyap.get("id", "?"), "max V̇ %s, %s violations" % (
-                fmt(lyap.get("max_vdot")), fmt(lyap.get("violations")))))
-        rep.tables.append(("Verification (verify.json)", rows))
+        with Section(f("verify.json")):
+            verify_figures(rep, verify)
+            rows = [("verdict", verify.get("verdict", "?"))]
+            for c in verify.get("conditions", []):
+                rows.append(("%s: %s" % (c.get("id", "?"), c.get("expression", "")),
+                             "%s > %s: %s%s" % (fmt(c.get("lhs")), fmt(c.get("rhs")),
+                                               "holds" if c.get("holds") else "FAILS",
+                                               "" if c.get("sufficient", True) else " (not sufficient)")))
+            for lyap in verify.get("lyapunov", []):
+                rows.append(("lyapunov %s" % lyap.get("id", "?"), "max V̇ %s, %s violations" % (
+                    fmt(lyap.get("max_vdot")), fmt(lyap.get("violations")))))
+            rep.tables.append(("Verification (verify.json)", rows))
     camp_path = f("campaign.csv")
     parts = sorted(glob.glob(os.path.join(run_dir, "part-*-of-*.csv")))
     if camp_path or parts:
@@ -590,14 +937,20 @@ def main():
                     camp[k] = np.concatenate(vals)
                 else:
                     camp[k] = sum((list(v) if v is not None else [] for v in vals), [])
-        campaign_figures(rep, camp)
-        if summary and "metrics" not in summary:
-            rep.tables.append(("Campaign summary (summary.json)", flatten("", summary, [])[:200]))
+        with Section(camp_path or parts[0]):
+            campaign_figures(rep, camp, summary if summary and "metrics" in summary and not f("trajectory.csv")
+                             else None)
+        if summary and not f("trajectory.csv"):
+            with Section(f("summary.json")):
+                rep.tables.append(("Campaign summary (summary.json)", flatten("", summary, [])[:200]))
     if not kinds:
         fail("%s: no run files found (expected trajectory.csv, summary.json, history.csv, tuning.json, "
              "verify.json or campaign.csv)" % run_dir)
     title = "biotrack %s report: %s" % (" + ".join(kinds), os.path.basename(os.path.abspath(run_dir)))
-    page = write_html(rep, title)
+    try:
+        page = write_html(rep, title)
+    except OSError as e:
+        fail("%s: cannot be written: %s" % (os.path.join(out_dir, "report.html"), e.strerror or e))
     if not args.quiet:
         for name, _, _ in rep.figures:
             print("wrote %s" % os.path.join(out_dir, name))
@@ -605,4 +958,13 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except KeyboardInterrupt:
+        fail("interrupted")
+    except MemoryError:
+        fail("out of memory")
+    except OSError as e:  # e.g. a full disk while writing
+        fail("%s: %s" % (getattr(e, "filename", None) or "output", e.strerror or e))
+    except Exception as e:  # never a traceback: say what broke
+        fail("unexpected %s: %s" % (type(e).__name__, e))

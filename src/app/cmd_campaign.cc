@@ -33,13 +33,12 @@ extern "C" void OnSignal(int sig) {
 
 constexpr std::uint64_t kMaxSamples = 1000000000;        // sample indices stay readable
 constexpr std::uint64_t kMaxSamplesPerShard = 10000000;  // a part table stays a few GB at most
-constexpr int kMaxThreads = 256;
 
 struct CampaignArgs {
   std::string config;
   CommonOptions common;
   std::optional<std::uint64_t> samples;
-  int threads = 1;
+  int threads = 0;
   std::optional<std::uint64_t> shard_index;
   std::optional<std::uint64_t> shard_count;
   std::uint64_t batch = 16;
@@ -212,9 +211,7 @@ int RunCampaign(const CampaignArgs& a) {
   if (samples > kMaxSamples)
     throw InputError("--samples: must be <= " + std::to_string(kMaxSamples) + ", found " +
                      std::to_string(samples));
-  if (a.threads < 1 || a.threads > kMaxThreads)
-    throw InputError("--threads: must be in 1.." + std::to_string(kMaxThreads) + ", found " +
-                     std::to_string(a.threads));
+  const int threads = ResolveThreads(a.threads);
   if (a.batch < 1) throw InputError("--batch: must be >= 1, found 0");
   const Shard shard =
       ResolveShard(a.shard_index, a.shard_count, [](const char* n) { return std::getenv(n); });
@@ -280,15 +277,15 @@ int RunCampaign(const CampaignArgs& a) {
   PartWriter writer(table_path, manifest_path, header, manifest, std::move(rows));
   if (!a.common.quiet())
     std::fprintf(stderr, "%s: %zu of %zu samples to run (%zu already done), %d thread%s\n",
-                 shard.Name().c_str(), todo.size(), mine.size(), already, a.threads,
-                 a.threads == 1 ? "" : "s");
+                 shard.Name().c_str(), todo.size(), mine.size(), already, threads,
+                 threads == 1 ? "" : "s");
 
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   Progress progress(shard.Name(), mine.size(), already, a.common.quiet());
   std::uint64_t fresh = 0, since_write = 0;
   RunSamplesOptions opt;
-  opt.threads = a.threads;
+  opt.threads = threads;
   opt.should_stop = [&]() {
     return g_signal.load() != 0 || writer.failed() || (a.stop_after && fresh >= *a.stop_after);
   };
@@ -317,6 +314,15 @@ int RunCampaign(const CampaignArgs& a) {
     std::printf("%s: %zu/%zu samples done (%llu failed); wrote %s/%s.{csv,json}\n",
                 shard.Name().c_str(), static_cast<size_t>(done), mine.size(),
                 static_cast<unsigned long long>(failures), dir.c_str(), shard.Name().c_str());
+  // One shard that holds every sample is the whole campaign: write what `merge` would.
+  if (shard.count == 1 && done == mine.size() && g_signal.load() == 0) {
+    const MergedCampaign m = MergeParts({table_path});
+    WriteFileAtomically(dir + "/campaign.csv", m.csv);
+    WriteFileAtomically(dir + "/summary.json", m.summary.dump(2) + "\n");
+    if (!a.common.quiet())
+      std::printf("the shard covers all %zu samples: wrote %s/{campaign.csv,summary.json}\n",
+                  mine.size(), dir.c_str());
+  }
   if (const int sig = g_signal.load()) {
     std::fprintf(stderr, "stopped by signal %d; re-run the same command to finish the shard\n",
                  sig);
@@ -326,9 +332,6 @@ int RunCampaign(const CampaignArgs& a) {
 }
 
 int RunMerge(const MergeArgs& a) {
-  if (!a.common.sets.empty() || a.common.seed)
-    throw InputError(
-        "merge: --set and --seed do not apply: the parts carry their campaign's config");
   const std::vector<std::string> tables = FindPartTables(a.inputs);
   const MergedCampaign m = MergeParts(tables);
   if (m.summary["tool_versions"].size() > 1)
@@ -365,7 +368,7 @@ void RegisterCampaign(CLI::App& root, std::vector<Command>* commands) {
       ->required();
   sub->add_option("--samples", args->samples,
                   "Number of samples N (default: the block's `samples`)");
-  sub->add_option("--threads", args->threads, "Worker threads, one simulator each (default 1)");
+  AddThreadsOption(sub, &args->threads);
   sub->add_option("--shard-index", args->shard_index,
                   "This shard i: runs the samples k with k mod n = i (needs --shard-count)");
   sub->add_option("--shard-count", args->shard_count,
@@ -382,7 +385,9 @@ void RegisterCampaign(CLI::App& root, std::vector<Command>* commands) {
       "SLURM_ARRAY_TASK_COUNT (Slurm job arrays) or JOB_COMPLETION_INDEX with --shard-count or "
       "BIOTRACK_SHARD_COUNT (Kubernetes Indexed Jobs); else it is shard 0 of 1. SIGINT/SIGTERM "
       "stop after the samples in flight and keep what is done. See docs/scale-out.md.\n"
-      "Example:\n  biotrack campaign configs/campaign/circle_mass_spread.yaml --samples 240 "
+      "Without sharding (one shard of all samples) it also writes --out/campaign.csv and "
+      "--out/summary.json, as `merge` does.\n"
+      "Example:\n  biotrack campaign configs/campaign/circle_spread.yaml --samples 240 "
       "--threads 2 --out runs/mc\n"
       "  biotrack merge runs/mc --out runs/mc-merged\n"
       "Exit codes: 0 ok (failed samples are data, counted in the table), 1 bad input.");
@@ -398,7 +403,7 @@ void RegisterMerge(CLI::App& root, std::vector<Command>* commands) {
       "(sorted by sample) and --out/summary.json (quantiles, worst cases, failures, replay "
       "commands).");
   sub->add_option("inputs", args->inputs, "Campaign output folders or part tables")->required();
-  AddCommonOptions(sub, &args->common);
+  AddCommonOptions(sub, &args->common, kOptOut);  // the parts carry their campaign's config
   sub->footer(
       "Example:\n  biotrack merge runs/mc-0 runs/mc-1 runs/mc-2 --out runs/mc\n"
       "Exit codes: 0 ok, 1 mixed campaigns, missing or duplicated samples, bad files.");

@@ -15,6 +15,7 @@ struct EvaluateArgs {
   std::string problem;
   std::string params = "{}";
   bool gradient = false;
+  int threads = 0;
   CommonOptions common;
 };
 }  // namespace
@@ -31,7 +32,8 @@ void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands) {
                   "ones keep the base config's values");
   sub->add_flag("--gradient", args->gradient,
                 "Add dJ/dparameter from CVODES forward sensitivities (continuous mode)");
-  AddCommonOptions(sub, &args->common);
+  AddThreadsOption(sub, &args->threads);
+  AddCommonOptions(sub, &args->common, kOptSet | kOptSeed);  // prints JSON, writes nothing
   sub->footer(
       "Example:\n  biotrack evaluate configs/tune/paper.yaml --params "
       "'{\"controller.dynamic.k4\": 1.2}' --gradient\n"
@@ -41,7 +43,7 @@ void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands) {
                          tuning::TuningProblem p = tuning::LoadTuningProblem(args->problem, ov);
                          if (args->common.seed) p.optimizer.seed = *args->common.seed;
                          const std::vector<double> x = tuning::ParametersFromJson(p, args->params);
-                         tuning::Evaluator ev(p);
+                         tuning::Evaluator ev(p, ResolveThreads(args->threads));
                          const tuning::Evaluation e = ev.Evaluate(x, args->gradient);
                          std::printf("%s\n", tuning::EvaluationJson(p, e).c_str());
                          return kExitOk;

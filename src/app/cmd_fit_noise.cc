@@ -2,6 +2,7 @@
 // from a log (interfaces sections 1 and 5; tuning/biotrack/tuning/noise_fit.h).
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "biotrack/core/error.h"
@@ -22,13 +23,27 @@ struct FitNoiseArgs {
   CommonOptions common;
 };
 
-RobotParams RobotFromArgs(const FitNoiseArgs& a) {
-  if (!a.config.empty()) return LoadConfigWithOptions(a.config, a.common).robot;
-  // No config: the paper's robot, with any --set overrides applied to the defaults.
-  YAML::Node root(YAML::NodeType::Map);
-  const std::vector<Override> overrides = a.common.Overrides();
-  for (const Override& o : overrides) ApplyOverride(root, o);
-  return ParseSimConfig(root, "(default config)", ".", overrides).robot;
+struct RobotChoice {
+  RobotParams robot;
+  std::string source;  ///< the file it came from
+};
+
+// The velocity model's input matrix depends on the robot: it comes from --config, or from the
+// config.resolved.yaml that `simulate` wrote beside the log; never from a silent default.
+RobotChoice RobotForVelocityModel(const FitNoiseArgs& a) {
+  if (!a.config.empty()) return {LoadConfigWithOptions(a.config, a.common).robot, a.config};
+  const std::filesystem::path beside =
+      std::filesystem::path(a.log).parent_path() / "config.resolved.yaml";
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(beside, ec))
+    return {LoadConfigWithOptions(beside.string(), a.common).robot, beside.string()};
+  throw InputError(
+      "--config: the velocity model needs the robot the log was recorded on (mass, inertia, "
+      "half_track and wheel_radius give its input matrix), and " +
+      a.log +
+      " has no config.resolved.yaml beside it (a `simulate` run directory has one); expected "
+      "--config CONFIG (a simulation config, or a file holding just its robot: block), found "
+      "none");
 }
 }  // namespace
 
@@ -48,8 +63,9 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
       ->required()
       ->check(CLI::IsMember({"velocity", "pose"}));
   sub->add_option("--config", args->config,
-                  "Simulation config whose robot gives the velocity model's input matrix "
-                  "(default: the paper's robot)");
+                  "Simulation config (or a file with just a robot: block) whose robot gives the "
+                  "velocity model's input matrix; required for --model velocity unless the log "
+                  "sits in a run directory with its config.resolved.yaml");
   sub->add_option("--method", args->method,
                   "mle (maximum likelihood, default) or als (autocovariance least squares)")
       ->check(CLI::IsMember({"mle", "als"}));
@@ -57,7 +73,7 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--false-switch-rate", args->false_switch_rate,
                   "Target fraction of falsely switched samples for the ASIF/AESIF threshold "
                   "(default 0.01)");
-  AddCommonOptions(sub, &args->common);
+  AddCommonOptions(sub, &args->common, kOptOut | kOptSet);  // no random draws
   sub->footer(
       "Example:\n  biotrack simulate configs/paper/noisy_line_bb_bsmc.yaml --out runs/line\n"
       "  biotrack fit-noise runs/line/velocity_log.csv --model velocity --out runs/fit\n"
@@ -68,17 +84,31 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
          o.method = args->method == "als" ? NoiseFitMethod::kAls : NoiseFitMethod::kMle;
          o.full = args->full;
          o.false_switch_rate = args->false_switch_rate;
-         o.robot = RobotFromArgs(*args);
          const std::string invalid = o.Validate();
          if (!invalid.empty()) throw InputError(invalid);
          const NoiseModel model = args->model == "pose" ? NoiseModel::kPose : NoiseModel::kVelocity;
          const NoiseLog log = ReadNoiseLog(args->log, model, o.full);
+         std::string robot_line;
+         if (model == NoiseModel::kVelocity) {
+           const RobotChoice rc = RobotForVelocityModel(*args);
+           o.robot = rc.robot;
+           char buf[400];
+           std::snprintf(buf, sizeof buf,
+                         "robot (velocity model) from %s: mass %g kg, inertia %g kg m^2, "
+                         "half_track %g m, wheel_radius %g m",
+                         rc.source.c_str(), rc.robot.mass, rc.robot.inertia, rc.robot.half_track,
+                         rc.robot.wheel_radius);
+           robot_line = buf;
+           if (!args->common.quiet()) std::printf("%s\n", robot_line.c_str());
+         }
          const NoiseFitResult r = FitNoise(log, o);
          const std::string dir = args->common.OutDir("fit-noise");
          if (!r.converged)
            throw NumericalError("fit-noise: the " + std::string(NoiseFitMethodName(o.method)) +
                                 " fit did not converge: " + r.message);
-         WriteFileAtomically(dir + "/noise.yaml", NoiseFitToYaml(r));
+         WriteFileAtomically(
+             dir + "/noise.yaml",
+             NoiseFitToYaml(r) + (robot_line.empty() ? "" : "# " + robot_line + "\n"));
          if (!args->common.quiet())
            std::printf("%swrote %s/noise.yaml\n", NoiseFitSummary(r).c_str(), dir.c_str());
          if (args->common.verbosity > 0) std::printf("solver: %s\n", r.message.c_str());

@@ -139,9 +139,8 @@ int Run(const PaperTablesArgs& args) {
   std::atomic<size_t> next{0};
   std::mutex error_mutex;
   std::exception_ptr error;
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const unsigned threads = static_cast<unsigned>(
-      std::min<size_t>(args.threads > 0 ? args.threads : std::min(hw, 2u), jobs));
+      std::min<size_t>(static_cast<size_t>(ResolveThreads(args.threads)), jobs));
   auto worker = [&] {
     Simulator sim;
     for (size_t j = next++; j < jobs; j = next++) {
@@ -257,7 +256,7 @@ void RegisterPaperTables(CLI::App& root, std::vector<Command>* commands) {
       "ASIF+AESIF): runs the four configs/paper/estimation_*.yaml over --seeds seeds and prints "
       "mean and spread beside the paper's values; writes tables.json into --out.");
   sub->add_option("--seeds", args->seeds, "Number of Monte Carlo seeds per config (default 20)");
-  sub->add_option("--threads", args->threads, "Worker threads (default: min(2, cores))");
+  AddThreadsOption(sub, &args->threads);
   sub->add_option("--configs", args->configs,
                   "Folder holding estimation_{normal,faulty}_{kf_ukf,asif_aesif}.yaml "
                   "(default configs/paper)");

@@ -108,7 +108,7 @@ void RegisterReport(CLI::App& root, std::vector<Command>* commands) {
       "simulate (trajectory.csv, summary.json), tune (history.csv, tuning.json), verify "
       "(verify.json) or campaign/merge (campaign.csv); what is absent is skipped.");
   sub->add_option("dir", args->dir, "Run directory")->required();
-  AddCommonOptions(sub, &args->common);
+  AddCommonOptions(sub, &args->common, kOptOut);
   sub->footer(
       "Example:\n  biotrack simulate configs/paper/circle_bb_bsmc.yaml --out runs/circle\n"
       "  biotrack report runs/circle            # writes runs/circle/report/{report.html,*.png}\n"
@@ -127,6 +127,12 @@ void RegisterReport(CLI::App& root, std::vector<Command>* commands) {
                          const std::string python = FindPython();
                          std::vector<std::string> argv = {python, script, args->dir, "--out", out};
                          if (args->common.quiet()) argv.push_back("--quiet");
+                         // The tune page simulates each scenario at the base and tuned gains.
+                         const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+                         if (!ec) {
+                           argv.push_back("--biotrack");
+                           argv.push_back(self.string());
+                         }
                          const int rc = Run(argv, false);
                          if (rc == 0) return kExitOk;
                          if (rc < 0 || rc == 127)

@@ -42,8 +42,8 @@ void PrintProgress(const tuning::TuneProgress& pr, bool terminal) {
         {"best_cost", pr.best_cost},     {"feasible", pr.feasible},
         {"violation", pr.violation},     {"elapsed", pr.elapsed},
         {"remaining", pr.remaining},     {"phase", pr.phase}};
-    std::printf("%s\n", j.dump().c_str());
-    std::fflush(stdout);
+    std::fprintf(stderr, "%s\n", j.dump().c_str());  // stdout keeps only the summary
+    std::fflush(stderr);
   }
 }
 }  // namespace
@@ -59,8 +59,7 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
   sub->add_flag("--resume", args->resume,
                 "Continue a killed run from --out's checkpoint.json; ends where an "
                 "uninterrupted run with the same seed would");
-  sub->add_option("--threads", args->threads,
-                  "Scenarios run in parallel on this many threads (default: one per core)");
+  AddThreadsOption(sub, &args->threads);
   sub->add_option("--stop-after", args->stop_after,
                   "Testing aid: stop after this many new evaluations as if killed (the "
                   "checkpoint stays; continue with --resume)");
@@ -68,7 +67,8 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
   sub->footer(
       "Example:\n  biotrack tune configs/tune/paper.yaml --out runs/tune\n"
       "  biotrack simulate runs/tune/tuned.yaml --out runs/tuned\n"
-      "Progress goes to stderr on a terminal, as JSON lines on stdout otherwise.\n"
+      "Progress goes to stderr: a refreshed line on a terminal, one JSON object per line "
+      "otherwise; stdout carries only the final table.\n"
       "Exit codes: 0 ok, 1 bad problem, 2 the tuned gains violate a hard constraint, 3 the "
       "search stopped without a result.");
   commands->push_back(
@@ -84,12 +84,12 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
          std::error_code ec;
          std::filesystem::create_directories(dir, ec);
          if (ec) throw InputError("--out " + dir + ": cannot create the folder: " + ec.message());
-         tuning::Evaluator evaluator(p, args->threads);
+         tuning::Evaluator evaluator(p, ResolveThreads(args->threads));
          tuning::TuneOptions o;
          o.checkpoint_path = checkpoint;
          o.resume = args->resume;
          o.stop_after = args->stop_after;
-         const bool terminal = isatty(STDERR_FILENO) && isatty(STDOUT_FILENO);
+         const bool terminal = isatty(STDERR_FILENO);
          if (!args->common.quiet())
            o.on_progress = [terminal](const tuning::TuneProgress& pr) {
              PrintProgress(pr, terminal);
@@ -113,6 +113,7 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
                                tuning::ScenarioYaml(p, r, s));
          if (!args->common.quiet()) {
            std::printf("%s", tuning::SummaryTable(p, r).c_str());
+           std::printf("%s", tuning::BoundReport(p, r.x_best).c_str());
            std::printf(
                "%ld evaluations (%ld with gradients, %ld from the checkpoint) in %.1f s; "
                "stop: %s\n",

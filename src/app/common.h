@@ -29,8 +29,20 @@ struct CommonOptions {
   bool quiet() const { return verbosity < 0; }
 };
 
-/// Adds --out, --set, --seed, -q, -v to a subcommand.
-void AddCommonOptions(CLI::App* sub, CommonOptions* o);
+/// Which of the shared options a subcommand takes; one it does not take is refused by the
+/// parser ("The following argument was not expected"), never silently ignored.
+enum CommonOption : unsigned { kOptOut = 1, kOptSet = 2, kOptSeed = 4, kOptAll = 7 };
+
+/// Adds -q, -v and the chosen ones of --out, --set, --seed to a subcommand.
+void AddCommonOptions(CLI::App* sub, CommonOptions* o, unsigned which = kOptAll);
+
+/// --threads N, the same for every subcommand that runs work in parallel: N worker threads,
+/// 0 (the default) one per core.
+void AddThreadsOption(CLI::App* sub, int* threads);
+/// The thread count --threads asks for: N, or the number of cores for 0 (InputError outside
+/// 0..kMaxThreads).
+int ResolveThreads(int requested);
+inline constexpr int kMaxThreads = 256;
 
 /// Loads a simulation config with the --set overrides and --seed applied.
 SimConfig LoadConfigWithOptions(const std::string& path, const CommonOptions& o);

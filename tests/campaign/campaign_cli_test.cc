@@ -78,6 +78,12 @@ TEST(CampaignCli, SerialThreadedAndShardedAndMergedAgreeRowForRow) {
   EXPECT_EQ(Lines(serial).size(), 49u);
   EXPECT_EQ(Read(dir + "/threaded/part-0-of-1.csv"), serial);
   EXPECT_EQ(Read(dir + "/merged/campaign.csv"), serial);
+  // A one-shard campaign covering every sample writes the merged files itself, the same as
+  // `merge` of the three shards; a shard of three does not.
+  EXPECT_EQ(Read(dir + "/serial/campaign.csv"), serial);
+  EXPECT_EQ(nlohmann::json::parse(Read(dir + "/serial/summary.json"))["metrics"],
+            nlohmann::json::parse(Read(dir + "/merged/summary.json"))["metrics"]);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/parts/summary.json"));
   // Each shard holds exactly its k mod 3 rows.
   for (int i = 0; i < 3; ++i) {
     const auto t = ReadPartTable(dir + "/parts/part-" + std::to_string(i) + "-of-3.csv");
@@ -132,7 +138,8 @@ TEST(CampaignCli, AStoppedShardResumesToTheSameTable) {
   Campaign(dir + "/full", "-q");
   const std::string full = Read(dir + "/full/part-0-of-1.csv");
   // Stopped after a batch: the part file holds what finished and the manifest says so.
-  Campaign(dir + "/r", "--batch 4 --stop-after 8 -q");
+  // One thread: --stop-after stops exactly there (more threads finish the samples in flight).
+  Campaign(dir + "/r", "--batch 4 --stop-after 8 --threads 1 -q");
   EXPECT_EQ(ReadPartTable(dir + "/r/part-0-of-1.csv").rows.size(), 8u);
   auto manifest = nlohmann::json::parse(Read(dir + "/r/part-0-of-1.json"));
   EXPECT_EQ(manifest["samples_done"], 8);

@@ -555,6 +555,16 @@ TEST(MalformedInputs, VerifyBoundsAndReportFolders) {
            " -q --disturbance-bound '1;1'",
        {"--disturbance-bound", "1;1"}},
       {"report_missing", {}, "report @/nowhere -q", {"nowhere", "no such folder"}},
+      // Files of the wrong shape and an --out that is a file: one message, never a traceback.
+      {"report_tuning_list", {{"tuning.json", "[1, 2]"}}, "report @ -q", {"tuning.json", "a list"}},
+      {"report_summary_shape",
+       {{"summary.json", "{\"metrics\": 5}"}, {"campaign.csv", "sample,seed,status\n0,1,ok\n"}},
+       "report @ -q",
+       {"summary.json", "'metrics'", "expected an object"}},
+      {"report_out_file",
+       {{"tuning.json", "{}"}, {"taken", "x"}},
+       "report @ -q --out @/taken",
+       {"--out", "is a file"}},
   };
   RunCases("verify", cases);
   // An empty run folder: report needs python3 with matplotlib; without it the message says so,

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -41,8 +42,19 @@ std::string ReplaceRow(const std::string& csv, int row, const std::string& text)
 TEST(NoiseFitCli, WritesNoiseYamlWhoseEstimationBlockParses) {
   const std::string dir = testing::TempDir("fit-noise-good");
   const std::string log = Write(dir, "velocity_log.csv", GoodVelocityCsv());
-  const auto r = RunBiotrack("fit-noise " + log + " --model velocity --out " + dir + "/fit");
+  // Without a robot the velocity model is refused (the log is not in a run directory).
+  const auto none = RunBiotrack("fit-noise " + log + " --model velocity --out " + dir + "/fit");
+  EXPECT_EQ(none.exit_code, 1) << none.output;
+  EXPECT_NE(none.output.find("--config"), std::string::npos) << none.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/fit/noise.yaml"));
+  // The log's generator used the paper's robot (RobotParams{}), which circle_bb_bsmc.yaml has.
+  const std::string paper = std::string(BIOTRACK_SOURCE_DIR) + "/configs/paper/circle_bb_bsmc.yaml";
+  const auto r = RunBiotrack("fit-noise " + log + " --model velocity --config " + paper +
+                             " --out " + dir + "/fit");
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("robot (velocity model) from " + paper + ": mass 5 kg"),
+            std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("switch_c"), std::string::npos) << r.output;
   const YAML::Node y = YAML::LoadFile(dir + "/fit/noise.yaml");
   for (const char* key : {"model", "process_cov", "meas_cov", "process_cov_stderr",
@@ -102,6 +114,15 @@ TEST(NoiseFitCli, RecoversTheSimulatorsVelocityNoise) {
       EXPECT_LE(std::abs(est - truth[i]), 4.0 * se) << key << i << " est " << est;
       EXPECT_LT(se, 0.1 * truth[i]) << key << i;
     }
+  // Without --config the robot comes from the run directory's config.resolved.yaml, and the fit
+  // is the same (the same robot): the identical noise.yaml.
+  const auto beside = RunBiotrack("fit-noise " + dir +
+                                  "/run/velocity_log.csv --model velocity --out " + dir + "/fit2");
+  ASSERT_EQ(beside.exit_code, 0) << beside.output;
+  EXPECT_NE(beside.output.find("from " + dir + "/run/config.resolved.yaml"), std::string::npos)
+      << beside.output;
+  EXPECT_EQ(YAML::LoadFile(dir + "/fit2/noise.yaml")["process_cov"][0].as<double>(),
+            y["process_cov"][0].as<double>());
 }
 
 struct BadLog {

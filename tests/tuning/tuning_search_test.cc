@@ -15,6 +15,7 @@
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/problem.h"
+#include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
 #include "test_util.h"
 #include "tuning/tuning_test_util.h"
@@ -56,6 +57,37 @@ optimizer: {algorithm: auto, max_evaluations: 60, seed: 1}
   EXPECT_NEAR(r.x_best[0], bound, 1e-4);
   EXPECT_TRUE(r.final.feasible);
   EXPECT_LT(r.final.cost, r.initial.cost);
+  // The optimum is set by the margin, inside the box: no bound is reported.
+  EXPECT_TRUE(ParametersOnBounds(p, r.x_best).empty());
+  EXPECT_EQ(BoundReport(p, r.x_best), "");
+}
+
+// The same cost, increasing in k4, in a box whose lower face 0.6 lies above the margin's 0.5:
+// the optimum is that face, and `tune` says so and suggests a wider box.
+TEST(TuningSearch, ReportsAnOptimumOnABoundOfTheBox) {
+  const std::string dir = testing::TempDir("tuning_search_on_bound");
+  const std::string path = testing::WriteProblemInDir(dir, R"(scenarios:
+  - name: circle
+    set: {simulation.duration: 3.0, disturbance: {type: constant, value: [1.0, 0.0]}}
+parameters:
+  controller.dynamic.k4: [0.6, 5.0]
+objective: {ise: {e1: 1.0}}
+constraints:
+  disturbance_bound: [2.0, 0.5]
+optimizer: {algorithm: auto, max_evaluations: 60, seed: 1}
+)");
+  const testing::CommandResult t = testing::RunBiotrack("tune " + path + " --out " + dir + "/out");
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_NE(t.output.find("1 of 1 parameters ended on a bound"), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("is on its lower bound 0.6: widen parameters.controller.dynamic.k4"),
+            std::string::npos)
+      << t.output;
+  std::ifstream in(dir + "/out/tuning.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["parameters"]["controller.dynamic.k4"]["on_bound"], "lower");
+  // The table names the base column "base".
+  EXPECT_NE(t.output.find(" base "), std::string::npos) << t.output;
+  EXPECT_EQ(t.output.find("paper (base)"), std::string::npos) << t.output;
 }
 
 const char* kTorqueProblem = R"(scenarios:

@@ -146,8 +146,12 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
                  {"final", r.x_best.empty() ? json(nullptr) : json(r.x_best[k])},
                  {"lower", q.lower},
                  {"upper", q.upper},
-                 {"tied", tied}};
+                 {"tied", tied},
+                 {"on_bound", nullptr}};
   }
+  if (!r.x_best.empty())
+    for (const BoundHit& h : ParametersOnBounds(p, r.x_best))
+      ps[p.parameters[h.index].key]["on_bound"] = h.upper ? "upper" : "lower";
   j["parameters"] = ps;
   json sc = json::array();
   for (size_t s = 0; s < p.scenarios.size(); ++s) {
@@ -200,7 +204,7 @@ std::string SummaryTable(const TuningProblem& p, const TuneResult& r) {
     std::snprintf(line, sizeof line, "  %-44s %14s %14s\n", name.c_str(), a.c_str(), b.c_str());
     o << line;
   };
-  row("", "paper (base)", "tuned");
+  row("", "base", "tuned");
   for (size_t k = 0; k < p.parameters.size(); ++k) {
     std::string name = p.parameters[k].key;
     if (!p.parameters[k].tied_slots.empty()) name += " (=D)";
@@ -220,6 +224,37 @@ std::string SummaryTable(const TuningProblem& p, const TuneResult& r) {
   }
   row("verdict", r.initial.feasible ? "feasible" : "infeasible",
       r.final.feasible ? "feasible" : "infeasible");
+  return o.str();
+}
+
+std::vector<BoundHit> ParametersOnBounds(const TuningProblem& p, const std::vector<double>& x) {
+  std::vector<BoundHit> hits;
+  for (size_t k = 0; k < p.parameters.size() && k < x.size(); ++k) {
+    const Parameter& q = p.parameters[k];
+    const double tol = kOnBoundTolerance * (q.upper - q.lower);
+    if (x[k] >= q.upper - tol)
+      hits.push_back({k, true});
+    else if (x[k] <= q.lower + tol)
+      hits.push_back({k, false});
+  }
+  return hits;
+}
+
+std::string BoundReport(const TuningProblem& p, const std::vector<double>& x) {
+  const std::vector<BoundHit> hits = ParametersOnBounds(p, x);
+  if (hits.empty()) return "";
+  std::ostringstream o;
+  o << hits.size() << " of " << p.parameters.size()
+    << " parameters ended on a bound of the search box: the optimum may lie outside it.\n";
+  for (const BoundHit& h : hits) {
+    const Parameter& q = p.parameters[h.index];
+    const double width = q.upper - q.lower;
+    const double lo = h.upper ? q.lower : std::max(q.lower / 2, q.lower - width / 2);
+    const double hi = h.upper ? q.upper + width : q.upper;
+    o << "  " << q.key << " = " << Fmt(x[h.index]) << " is on its " << (h.upper ? "upper" : "lower")
+      << " bound " << Fmt(h.upper ? q.upper : q.lower) << ": widen parameters." << q.key
+      << " (e.g. to [" << Fmt(lo) << ", " << Fmt(hi) << "]) and tune again\n";
+  }
   return o.str();
 }
 

@@ -3,6 +3,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "biotrack/tuning/tuner.h"
 
@@ -20,8 +21,20 @@ std::string ScenarioYaml(const TuningProblem& p, const TuneResult& r, size_t s);
 std::string TuningJson(const TuningProblem& p, const TuneResult& r);
 /// history.csv: one row per evaluation.
 std::string HistoryCsv(const TuningProblem& p, const TuneResult& r);
-/// Paper (base) gains against tuned gains: cost, maxima, margins, verdict.
+/// Base gains against tuned gains: cost, maxima, margins, verdict.
 std::string SummaryTable(const TuningProblem& p, const TuneResult& r);
+/// A parameter of the tuned point on a face of the search box.
+struct BoundHit {
+  size_t index;  ///< into p.parameters
+  bool upper;    ///< on the upper bound (else the lower)
+};
+/// Relative closeness (of the box width) that counts as "on the bound": an optimizer stops
+/// within its own tolerance of an active bound, far closer than 1e-4 of the width.
+inline constexpr double kOnBoundTolerance = 1e-4;
+/// The parameters of x on their bounds.
+std::vector<BoundHit> ParametersOnBounds(const TuningProblem& p, const std::vector<double>& x);
+/// One line per parameter on a bound, suggesting a wider box ("" if none).
+std::string BoundReport(const TuningProblem& p, const std::vector<double>& x);
 /// The JSON object of `biotrack evaluate`.
 std::string EvaluationJson(const TuningProblem& p, const Evaluation& e);
 
