@@ -14,6 +14,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "biotrack/campaign/campaign.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/tuning/problem.h"
@@ -192,6 +193,19 @@ TEST(ConfigSchema, TuningProblemMapsAcceptTheirListedKeys) {
     EXPECT_FALSE(expected.empty()) << path;
     EXPECT_EQ(KeysInMessage(message), expected) << "map '" << path << "': " << message;
   }
+}
+
+TEST(ConfigSchema, TheCampaignBlockListsTheKeysItsReaderAccepts) {
+  std::string message = "(accepted)";
+  try {
+    ParseCampaignSpec(YAML::Load("{samples: 2, zz_not_a_key: 1}"), "probe.yaml: campaign");
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  std::set<std::string> expected;
+  for (const SchemaEntry& e : CampaignBlockSchema())
+    if (Parent(e.key) == "campaign") expected.insert(Leaf(e.key));
+  EXPECT_EQ(KeysInMessage(message), expected) << message;
 }
 
 TEST(ConfigSchema, TheDocumentListsEveryKey) {
