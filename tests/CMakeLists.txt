@@ -46,3 +46,7 @@ if(NOT BIOTRACK_SANITIZE)
   set_tests_properties(RuntimeCtypes PROPERTIES TIMEOUT 300)
 endif()
 add_dependencies(biotrack_runtime_tests biotrack_runtime)
+# docs/config.md is `biotrack schema`'s output; regenerate with `build/src/app/biotrack schema >
+# docs/config.md` after adding a config key.
+add_test(NAME ConfigReferenceUpToDate
+         COMMAND bash -c "$<TARGET_FILE:biotrack> schema | diff -u ${CMAKE_SOURCE_DIR}/docs/config.md - || { echo 'docs/config.md is out of date: run build/src/app/biotrack schema > docs/config.md'; exit 1; }")

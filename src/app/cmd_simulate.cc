@@ -6,6 +6,7 @@
 #include "biotrack/campaign/campaign.h"
 #include "biotrack/io/result_folder.h"
 #include "biotrack/io/run_files.h"
+#include "biotrack/sim/build.h"
 #include "biotrack/sim/simulator.h"
 #include "common.h"
 #include "count_option.h"
@@ -44,6 +45,8 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
            config =
                SampleConfig(config, CampaignSpecFromConfig(config, args->config), *args->sample);
          const std::string dir = args->common.OutDir("simulate");
+         if (const std::string w = PathEndWarning(config); !w.empty() && !args->common.quiet())
+           std::fprintf(stderr, "warning: %s\n", w.c_str());
          const SimulationResult r = Simulate(config);
          {
            ResultFolder folder(

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   RegisterEvaluate(root, &commands);
   RegisterCampaign(root, &commands);
   RegisterMerge(root, &commands);
+  RegisterSchema(root, &commands);
   // A first word that names no subcommand: say which word, and the closest subcommand (CLI11
   // would only say that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {

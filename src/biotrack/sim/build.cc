@@ -65,7 +65,8 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
       return std::make_unique<FigureEightReference>(r.center[0], r.center[1], r.size[0], r.size[1],
                                                     r.angular_rate, r.phase);
     case T::kWaypoints:
-      return SplineReference::ThroughWaypoints(r.points, r.speed);
+      return SplineReference::ThroughWaypoints(r.points, r.speed,
+                                               r.end == ReferenceConfig::End::kStop);
     case T::kCsv: {
       const std::string file = ResolvedPath(r.file, base_dir);
       const CsvTable t = ReadCsv(file, {"t", "x", "y"});
@@ -89,6 +90,23 @@ std::unique_ptr<Reference> BuildReference(const ReferenceConfig& r, const std::s
     }
   }
   throw InputError("reference.type: unknown");
+}
+
+std::string PathEndWarning(const SimConfig& c) {
+  const ReferenceConfig& r = c.reference;
+  if (r.type != ReferenceConfig::Type::kWaypoints || r.points.size() < 2) return "";
+  const bool stop = r.end == ReferenceConfig::End::kStop;
+  const double end = SplineReference::ThroughWaypoints(r.points, r.speed, stop)->EndTime();
+  if (c.simulation.duration <= end) return "";
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                stop ? "the run (%.6g s) outlasts the waypoint path: the reference comes to rest "
+                       "on the last point at t = %.6g s and holds it from then on"
+                     : "the run (%.6g s) outlasts the waypoint path: the reference passes the "
+                       "last point at t = %.6g s and continues in a straight line (end: "
+                       "continue; end: stop stops there)",
+                c.simulation.duration, end);
+  return buf;
 }
 
 Disturbance BuildDisturbance(const SimConfig& c) {

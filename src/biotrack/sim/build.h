@@ -25,6 +25,10 @@ std::vector<std::string> InputFiles(const SimConfig& config);
 /// of the same text reading different data never pass for one. InputError for an unreadable file.
 std::string InputFilesDigest(const SimConfig& config);
 
+/// A warning when the run lasts longer than a waypoint path ("" otherwise): with `end: stop`
+/// the reference rests on the last point from then on; with `end: continue` it drives on.
+std::string PathEndWarning(const SimConfig& config);
+
 /// The disturbance a config describes (noise seeded from the config seed).
 Disturbance BuildDisturbance(const SimConfig& config);
 
