@@ -397,7 +397,7 @@ std::string CppDouble(double x) {
   return FloatText(x);
 }
 
-// Units of the exported keys, for the header's comments (interfaces section 2, spec 3).
+// Units of the exported keys, for the header's comments (docs/config.md, docs/theory.md 3).
 std::string UnitOf(const std::string& path) {
   static const std::map<std::string, std::string> units = {
       {"robot.mass", "m [kg]"},

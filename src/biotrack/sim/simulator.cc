@@ -372,7 +372,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
       break;
     }
-    if (estimating) {  // process noise, once per sample (spec 5.8)
+    if (estimating) {  // process noise, once per sample (docs/theory.md 5.8)
       const Eigen::Vector2d wv = w_vel.Draw(&rng);
       const Eigen::Vector3d wp = w_pose.Draw(&rng);
       y[3] += wv[0];
