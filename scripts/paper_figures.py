@@ -4,11 +4,11 @@
     python3 scripts/paper_figures.py [--biotrack build/src/app/biotrack] [--out docs/figures]
                                      [--runs runs/paper-figures]
 
-  speed_jump.png    step path (spec 6.1, Fig. 3-4): v_r and w_r of BB+BSMC against CB+SMC; CB's
+  speed_jump.png    step path (docs/theory.md 6.1, Fig. 3-4): v_r and w_r of BB+BSMC against CB+SMC; CB's
                     speed command jumps at t = 0 and at the path switch (t = 8 s), BB's does not.
-  torque_noise.png  noisy line (spec 6.4, Fig. 8-9): wheel torque of CB+SMC against BB+BSMC
+  torque_noise.png  noisy line (docs/theory.md 6.4, Fig. 8-9): wheel torque of CB+SMC against BB+BSMC
                     under the same measurement and process noise (claim C8).
-  kf_vs_asif.png    noisy line with the 4 s pose-model and 12 s velocity-model faults (spec 5.9,
+  kf_vs_asif.png    noisy line with the 4 s pose-model and 12 s velocity-model faults (docs/theory.md 5.9,
                     6.5): estimation errors of KF+UKF against ASIF+AESIF (Tables 1-2). Skipped
                     when the build's filters are pass-through (estimates equal measurements).
 Each figure's numbers come from the runs' summary.json; the runs stay in --runs.

@@ -38,3 +38,7 @@ set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # docs/config.md` after adding a config key.
 add_test(NAME ConfigReferenceUpToDate
          COMMAND bash -c "$<TARGET_FILE:biotrack> schema | diff -u ${CMAKE_SOURCE_DIR}/docs/config.md - || { echo 'docs/config.md is out of date: run build/src/app/biotrack schema > docs/config.md'; exit 1; }")
+
+# No tracked text cites a document the repository does not have (the former internal spec), and
+# every "docs/theory.md N" names a section it has; scripts/rewrite_doc_refs.sh fixes the former.
+add_test(NAME DocReferences COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_doc_refs.sh ${CMAKE_SOURCE_DIR})

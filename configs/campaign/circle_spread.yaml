@@ -1,6 +1,6 @@
 # A Monte Carlo campaign over paper scenario S2 (the circle, BB + BSMC): what the robot's mass,
 # inertia and wheel radius are is not known exactly, and a constant disturbance of unknown size
-# acts on it. `biotrack campaign` runs N samples of this spread (interfaces section 9):
+# acts on it. `biotrack campaign` runs N samples of this spread (docs/config.md):
 #   biotrack campaign configs/campaign/circle_spread.yaml --samples 240 --threads 2 --out runs/mc
 robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
 reference:

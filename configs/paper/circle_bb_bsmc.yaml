@@ -1,6 +1,6 @@
 # Paper scenario S2 (Fig. 5-6): the circle x = 3 + 3 sin t, y = 3 - 3 cos t from (0, 0, 0),
-# bioinspired backstepping + bioinspired sliding-mode torque law (spec 6.2, 3.3, 3.6).
-# BB's k2, k3, A2, B2, D2 are not in the paper: the project defaults of spec 3.9.
+# bioinspired backstepping + bioinspired sliding-mode torque law (docs/theory.md 6.2, 3.3, 3.6).
+# BB's k2, k3, A2, B2, D2 are not in the paper: the project defaults of docs/theory.md 3.9.
 robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
 reference:
   type: circle

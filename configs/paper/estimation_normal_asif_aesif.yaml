@@ -1,5 +1,5 @@
-# Paper scenario S5 (Tables 1-2, spec 6.5), normal case, ASIF (velocity) + AESIF (pose): the line x = t, y = 2
-# from (0, 0, 0) (spec 6.4), sampled every 10 ms, BB + BSMC, the noise of spec 5.8 (the
+# Paper scenario S5 (Tables 1-2, docs/theory.md 6.5), normal case, ASIF (velocity) + AESIF (pose): the line x = t, y = 2
+# from (0, 0, 0) (docs/theory.md 6.4), sampled every 10 ms, BB + BSMC, the noise of docs/theory.md 5.8 (the
 # filters assume the same covariances), the filters in the loop.
 # biotrack paper-tables runs this file over many seeds.
 reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}

@@ -1,5 +1,5 @@
 # Paper scenario S1 (Fig. 3-4): the discrete straight path, x = 2 + t, y = 2 until 8 s, then
-# x = 11 + t, y = 3 (variant A, spec 6.1), from (0, 0, 0); BB + BSMC.
+# x = 11 + t, y = 3 (variant A, docs/theory.md 6.1), from (0, 0, 0); BB + BSMC.
 robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
 reference: {type: step_path, variant: A}
 initial_state: {x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0}

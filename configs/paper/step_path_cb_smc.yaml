@@ -1,5 +1,5 @@
 # Paper scenario S1 with the conventional pair, sampled as the authors' MATLAB probably ran it:
-# v_r' and w_r' by backward difference (spec 3.7 a), which turns the speed jumps at t = 0 and
+# v_r' and w_r' by backward difference (docs/theory.md 3.7 a), which turns the speed jumps at t = 0 and
 # t = 8 s into the torque spikes the paper calls impractical.
 robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
 reference: {type: step_path, variant: A}

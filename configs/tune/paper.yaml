@@ -1,6 +1,6 @@
 # The default tuning problem on the paper's robot (m = 5 kg, I = 0.1 kg m^2, l = 1 m, r = 0.5 m):
 # the 13 BB/BSMC gains over three scenarios, with a per-wheel torque bound, speed bounds that
-# forbid a jump in the commanded speed, and the BSMC margin k4 min(B4, D4) > delta4 (spec 4.3)
+# forbid a jump in the commanded speed, and the BSMC margin k4 min(B4, D4) > delta4 (docs/theory.md 4.3)
 # over a stated disturbance bound. `biotrack tune configs/tune/paper.yaml --out runs/tune`.
 base: ../paper/circle_bb_bsmc.yaml
 scenarios:

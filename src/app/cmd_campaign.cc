@@ -1,5 +1,5 @@
 // biotrack campaign CONFIG / biotrack merge DIR...: Monte Carlo runs over a config's campaign
-// block, shardable across a scheduler's tasks, and their merge (interfaces section 9).
+// block, shardable across a scheduler's tasks, and their merge (docs/config.md).
 
 #include <unistd.h>
 

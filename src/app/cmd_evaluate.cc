@@ -1,5 +1,5 @@
 // biotrack evaluate PROBLEM --params JSON [--gradient]: one evaluation of a tuning problem as a
-// JSON object on stdout, for outside optimizers (interfaces section 4).
+// JSON object on stdout, for outside optimizers (docs/config.md).
 
 #include <cstdio>
 

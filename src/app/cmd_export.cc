@@ -1,5 +1,5 @@
 // biotrack export CONFIG --format ros2|json|header: a deployment file; --check FILE re-validates
-// one (interfaces sections 1 and 7).
+// one (the README).
 
 #include <charconv>
 #include <cmath>

@@ -1,5 +1,5 @@
 // biotrack fit-noise LOG.csv --model velocity|pose: process and measurement noise covariances
-// from a log (interfaces sections 1 and 5; tuning/biotrack/tuning/noise_fit.h).
+// from a log (the README; tuning/biotrack/tuning/noise_fit.h).
 
 #include <cstdio>
 #include <filesystem>
@@ -57,7 +57,7 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
       "for a target false-switch rate. Writes --out/noise.yaml.");
   sub->add_option("log", args->log,
                   "Log CSV: velocity t,tau_l,tau_r,v_meas,omega_meas; pose "
-                  "t,v,omega,x_meas,y_meas,theta_meas (interfaces section 5)")
+                  "t,v,omega,x_meas,y_meas,theta_meas (the README)")
       ->required();
   sub->add_option("--model", args->model, "velocity or pose")
       ->required()

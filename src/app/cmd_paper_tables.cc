@@ -1,10 +1,12 @@
-// biotrack paper-tables: the paper's Tables 1 and 2 (spec 5.10, scenario S5 of spec 6.5).
+// biotrack paper-tables: the paper's Tables 1 and 2 (docs/theory.md 5.10, scenario S5 of
+// docs/theory.md 6.5).
 //
 // Runs configs/paper/estimation_{normal,faulty}_{kf_ukf,asif_aesif}.yaml over N seeds (seed
 // s, s+1, ..., s+N-1 with s the configs' seed or --seed; the same seeds for all four, so
 // `biotrack simulate CONFIG --seed K` replays any one run), and prints the RMSE per state
 // (mean, standard deviation, range over the seeds) beside the paper's values, with the reason
-// spec 5.8-5.9 gives where a row cannot match. Nothing here is tuned to the paper's numbers.
+// docs/theory.md 5.8-5.9 gives where a row cannot match. Nothing here is tuned to the paper's
+// numbers.
 
 #include <algorithm>
 #include <atomic>
@@ -40,8 +42,8 @@ constexpr const char* kStates[5] = {"v", "omega", "x", "y", "theta"};
 struct Column {
   const char* key;  ///< kf_ukf | asif_aesif
   const char* label;
-  double paper[5];       ///< spec 5.10, in kStates order
-  const char* notes[5];  ///< why a row can or cannot match (spec 5.8-5.9)
+  double paper[5];       ///< docs/theory.md 5.10, in kStates order
+  const char* notes[5];  ///< why a row can or cannot match (docs/theory.md 5.8-5.9)
 };
 
 struct Table {
@@ -51,7 +53,7 @@ struct Table {
   Column columns[2];
 };
 
-// The paper's values (spec 5.10) and what spec 5.8-5.9 says about each row.
+// The paper's values (docs/theory.md 5.10) and what docs/theory.md 5.8-5.9 says about each row.
 const Table kTables[2] = {
     {"table1_normal",
      "Table 1 (normal case)",

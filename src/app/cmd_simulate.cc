@@ -1,4 +1,4 @@
-// biotrack simulate CONFIG: one closed-loop run (interfaces sections 1 and 3).
+// biotrack simulate CONFIG: one closed-loop run (the README).
 
 #include <cstdio>
 #include <iostream>

@@ -1,4 +1,4 @@
-// biotrack tune PROBLEM --out DIR [--resume]: the gain search of interfaces section 4. Writes
+// biotrack tune PROBLEM --out DIR [--resume]: the gain search of docs/config.md. Writes
 // DIR/tuned.yaml, DIR/tuning.json, DIR/history.csv and DIR/checkpoint.json (as it goes), every
 // one through WriteFileAtomically; prints progress and a final table.
 

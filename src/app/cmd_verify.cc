@@ -1,6 +1,6 @@
 // biotrack verify CONFIG --disturbance-bound dv,dw [--tracking-tolerance M]: stability
-// conditions, margins, ultimate bounds and Lyapunov checks (interfaces section 6), and
-// biotrack verify --claims: the numerical checks behind the paper's claims (spec 4.5).
+// conditions, margins, ultimate bounds and Lyapunov checks (the README), and
+// biotrack verify --claims: the numerical checks behind the paper's claims (docs/theory.md 4.5).
 
 #include <charconv>
 #include <cmath>
@@ -53,7 +53,8 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
                   "with CONFIG)");
   sub->add_option("--tracking-tolerance", args->tracking_tolerance,
                   "Position tolerance [m]; the tracking margin then enters the verdict");
-  sub->add_flag("--claims", args->claims, "Run the checks of the paper's claims (spec 4.5)");
+  sub->add_flag("--claims", args->claims,
+                "Run the checks of the paper's claims (docs/theory.md 4.5)");
   sub->add_option("--paper-configs", args->paper_configs,
                   "Folder of the paper configs used by --claims (default configs/paper)");
   AddCommonOptions(sub, &args->common);

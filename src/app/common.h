@@ -1,6 +1,6 @@
 #pragma once
 // What every subcommand shares: --out, --set, --seed, -q/-v, and the exit codes of
-// interfaces section 1.
+// the README.
 
 #include <CLI/CLI.hpp>
 #include <cstdint>

@@ -1,4 +1,4 @@
-// The biotrack command: git-style subcommands over the libraries (interfaces section 1).
+// The biotrack command: git-style subcommands over the libraries (the README).
 // Thin by design: it parses, calls the libraries and writes files; exit codes are 0 success,
 // 1 bad usage or input, 2 a verification failed, 3 the optimizer or integrator failed.
 

@@ -1,5 +1,5 @@
 // The dynamic loop's margin, settled error and divergence criterion against the closed forms
-// of spec 4.3 (analysis/biotrack/analysis/dynamic_loop.h).
+// of docs/theory.md 4.3 (analysis/biotrack/analysis/dynamic_loop.h).
 
 #include "biotrack/analysis/dynamic_loop.h"
 
@@ -48,7 +48,7 @@ TEST(DynamicLoop, AngularChannelUsesK5AndNeuron5) {
 }
 
 TEST(DynamicLoop, UnequalBoundsGiveKDForPositiveAndKBForNegativeDisturbances) {
-  // delta > 0 drives s towards -D, delta < 0 towards B (spec 4.3: margin k min(B, D)).
+  // delta > 0 drives s towards -D, delta < 0 towards B (docs/theory.md 4.3: margin k min(B, D)).
   const DynamicChannel c = Bsmc(1.0, 8.0, 3.0, 2.0);
   ExpectBracket(NumericalMargin(c, 1), 2.0);
   ExpectBracket(NumericalMargin(c, -1), 3.0);
@@ -117,7 +117,8 @@ TEST(DynamicLoop, CriterionSeparatesSettlingFromDiverging) {
 }
 
 TEST(DynamicLoop, ShortHorizonCannotSettleNearTheMargin) {
-  // Spec 4.3: at delta = 3.5 with k B = 4 the error is still drifting at 200 s (e* = -56).
+  // docs/theory.md 4.3: at delta = 3.5 with k B = 4 the error is still drifting at 200 s (e* =
+  // -56).
   const DynamicChannel c = Bsmc(1.0, 8.0, 4.0, 4.0);
   DynamicLoopOptions shortrun;
   shortrun.horizon = 200.0;

@@ -1,4 +1,5 @@
-// Lyapunov checks (spec 4.2-4.3), conditions and verdict of biotrack verify (interfaces 6).
+// Lyapunov checks (docs/theory.md 4.2-4.3), conditions and verdict of biotrack verify (interfaces
+// 6).
 
 #include "biotrack/analysis/verify.h"
 
@@ -68,7 +69,8 @@ TEST(Lyapunov, V1IncreasesWithNeuron2OnE2) {
 }
 
 TEST(Lyapunov, V1DotClosedFormAtAPoint) {
-  // Spec 4.2: V1-dot = -(k1/B1)(A1 + |e1|) s1^2 - (k2/(k3 B2))(A2 + |e3|) s2^2 at any state.
+  // docs/theory.md 4.2: V1-dot = -(k1/B1)(A1 + |e1|) s1^2 - (k2/(k3 B2))(A2 + |e3|) s2^2 at any
+  // state.
   const SimConfig c = PaperCircle();
   const VdotValue v = KinematicVdot(c, Assumptions(), 1.3, {0.4, -0.7, 0.3}, 0.5, -0.2);
   const double exact = -(1.0 / 2.0) * (4 + 0.4) * 0.25 - (1.0 / (2.0 * 2.0)) * (4 + 0.3) * 0.04;
@@ -96,7 +98,7 @@ TEST(Lyapunov, V2DecreasesAndV2PaperIncreasesForBNotOne) {
 }
 
 TEST(Lyapunov, V2WithUnequalBoundsUsesTheShuntingWeightedFunction) {
-  // B != D: spec 4.3's V2 has the sign-indefinite cross term k s e (D/B - 1); the
+  // B != D: docs/theory.md 4.3's V2 has the sign-indefinite cross term k s e (D/B - 1); the
   // shunting-weighted V2 of lyapunov.h decreases. A wrong weight would show up in the box.
   SimConfig c = PaperCircle();
   c.controller.dynamic.neuron4 = {8.0, 3.0, 4.0};
@@ -125,7 +127,7 @@ TEST(Lyapunov, V2PaperIncreaseIsFoundEvenForBCloseToOne) {
 }
 
 TEST(Lyapunov, V2PaperDotHasTheCrossTerm) {
-  // Spec 4.3: V2_paper-dot = -(k/B)(A + |e|) s^2 + k (1 - 1/B) e s per channel (B = D).
+  // docs/theory.md 4.3: V2_paper-dot = -(k/B)(A + |e|) s^2 + k (1 - 1/B) e s per channel (B = D).
   const SimConfig c = PaperCircle();
   const VdotValue v = DynamicVdot(c, DynamicFunction::kV2Paper, {2.0, 0.0, 0.5, 0.0});
   const double exact = -(1.0 / 4.0) * (8 + 2) * 0.25 + (1 - 0.25) * 2.0 * 0.5;
@@ -194,7 +196,7 @@ TEST(Verify, TrackingMarginEntersTheVerdictOnlyWithATolerance) {
   EXPECT_LT(with.tracking.velocity, 0.5);
 }
 
-// End to end: exit codes 2, 0 and 1 of interfaces section 1.
+// End to end: exit codes 2, 0 and 1 of the README.
 const std::string kGains =
     " --set controller.dynamic.k4=0.5 --set controller.dynamic.neuron4.B=3"
     " --set controller.dynamic.neuron4.D=3 --set controller.dynamic.k5=0.8"

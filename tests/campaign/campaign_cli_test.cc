@@ -1,4 +1,4 @@
-// `biotrack campaign` and `biotrack merge` end to end (interfaces section 9): the same samples give
+// `biotrack campaign` and `biotrack merge` end to end (docs/config.md): the same samples give
 // the same bytes however they ran (serial, threads, shards in separate processes, resumed), and
 // merge refuses what is not exactly one campaign.
 #include <gtest/gtest.h>

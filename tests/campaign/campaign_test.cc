@@ -1,4 +1,4 @@
-// The campaign library (interfaces section 9): the campaign block's parser, the per-sample draws
+// The campaign library (docs/config.md): the campaign block's parser, the per-sample draws
 // and configs, the thread pool, the part-table rows and their statistics.
 #include "biotrack/campaign/campaign.h"
 

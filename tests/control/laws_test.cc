@@ -61,9 +61,9 @@ TEST(Laws, ErrorRatesMatchFiniteDifferencesOfTheErrors) {
 }
 
 TEST(Laws, AnalyticCommandRatesMatchFiniteDifferences) {
-  // v_r' and w_r' (spec 3.7 b) against central differences of v_r, w_r along a robot moving with
-  // constant (v, w). The neuron states advance linearly with their rate at the centre point,
-  // which is exact to first order, all a central difference sees up to O(h^2).
+  // v_r' and w_r' (docs/theory.md 3.7 b) against central differences of v_r, w_r along a robot
+  // moving with constant (v, w). The neuron states advance linearly with their rate at the centre
+  // point, which is exact to first order, all a central difference sees up to O(h^2).
   const CircleReference ref(3, 3, 3, 1, -kPi / 2);
   ControllerStructure law;
   law.ramp_time_constant = 0.5;

@@ -1,4 +1,4 @@
-// The shunting neuron against its closed forms (spec 3.1).
+// The shunting neuron against its closed forms (docs/theory.md 3.1).
 #include "biotrack/control/shunting.h"
 
 #include <gtest/gtest.h>
@@ -37,8 +37,8 @@ TEST(Shunting, HoldUpdateIsTheExactSolutionOfTheLinearOde) {
 }
 
 TEST(Shunting, HoldUpdateKeepsTheInvariantIntervalUnderHugeInputs) {
-  // [-D, B] is forward invariant (spec 3.1); explicit Euler leaves it once dt (A + |e|) > 1,
-  // the exact update never does, however large e and dt are.
+  // [-D, B] is forward invariant (docs/theory.md 3.1); explicit Euler leaves it once dt (A + |e|) >
+  // 1, the exact update never does, however large e and dt are.
   double s = 0.0;
   for (double e : {1e3, -1e6, 1e9, -1e12, 7.0, -1e15}) {
     for (double dt : {0.01, 1.0, 100.0}) {

@@ -1,4 +1,4 @@
-// Deployment export (interfaces section 7): the three formats carry the config's numbers with
+// Deployment export (the README): the three formats carry the config's numbers with
 // legal ROS 2 types, read back to a config that simulates identically, and --check exits 2
 // beyond the dynamic-loop margin and 0 within it.
 
@@ -375,7 +375,7 @@ TEST(ExportCheck, ConditionsCoverEveryGain) {
   SimConfig c;
   const DeploymentCheck r = CheckDeployment(c, {0.5, 0.5});
   EXPECT_TRUE(r.pass());
-  EXPECT_DOUBLE_EQ(r.velocity_margin, 4.0);  // paper: k4 = 1, B4 = D4 = 4 (spec 4.3)
+  EXPECT_DOUBLE_EQ(r.velocity_margin, 4.0);  // paper: k4 = 1, B4 = D4 = 4 (docs/theory.md 4.3)
   c.controller.dynamic.k5 = -1.0;            // only code can set this: the loader refuses it
   EXPECT_FALSE(CheckDeployment(c, {0.0, 0.0}).pass());
 }

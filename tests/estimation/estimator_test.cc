@@ -1,6 +1,6 @@
-// MakeStateEstimator: the order of spec 6 (velocity filter with tau_{k-1}, then the pose filter
-// with the velocity estimate of sample k-1), the covariances a filter assumes, and the checks
-// the factory makes.
+// MakeStateEstimator: the order of docs/theory.md 6 (velocity filter with tau_{k-1}, then the pose
+// filter with the velocity estimate of sample k-1), the covariances a filter assumes, and the
+// checks the factory makes.
 
 #include <cmath>
 

@@ -1,12 +1,13 @@
-// Every filter of spec section 5 on one linear-Gaussian case (style habit 9), plus the checks
+// Every filter of docs/theory.md 5 on one linear-Gaussian case (style habit 9), plus the checks
 // that only some of them share: the Riccati steady state of the KF-like filters, the ASIF's
 // equality with the KF while unswitched, the EKF/UKF agreement on a nearly linear step, the SIF
 // gains, the fault switch and the angle wrap.
 //
 // The case: every channel a random walk with input, x_k = x_{k-1} + b(u_k) + w_k, measured as
 // z_k = x_k + n_k, with diagonal W and N. For the velocity filters b = Gamma tau (the model of
-// spec 5.5 is exactly this); for the pose filters v_hat = 0, so the unicycle model of spec 5.6
-// reduces to x, y constant and theta += omega dt, also exactly linear with F = I.
+// docs/theory.md 5.5 is exactly this); for the pose filters v_hat = 0, so the unicycle model of
+// docs/theory.md 5.6 reduces to x, y constant and theta += omega dt, also exactly linear with F =
+// I.
 
 #include <cmath>
 #include <functional>
@@ -193,7 +194,7 @@ TEST(EveryFilter, CovarianceStaysSymmetricPositiveDefinite) {
     // Every filter tracks the walk (one that ignored the measurements would drift like
     // sqrt(k W)): the KF-like ones below the measurement sigma they filter (their steady
     // posterior is below N), the SIFs inside their boundary layer delta_fix (the SIF's
-    // existence subspace, spec 5.2), which is wider than sqrt(N).
+    // existence subspace, docs/theory.md 5.2), which is wider than sqrt(N).
     const Eigen::MatrixXd W = c.pose ? Eigen::MatrixXd(kPoseW) : Eigen::MatrixXd(kVelocityW);
     const Eigen::MatrixXd Nm = c.pose ? Eigen::MatrixXd(kPoseN) : Eigen::MatrixXd(kVelocityN);
     for (int i = 0; i < Nm.rows(); ++i) {
@@ -253,7 +254,8 @@ void ExpectAdaptiveEqualsKalmanWhileUnswitched(const Model& model, const WalkSet
     asif->Update(z);
     if (asif->switched()) break;
     ++unswitched;
-    // Exactly equal: the unswitched ASIF gain is computed by the KF's own code (spec 5.3).
+    // Exactly equal: the unswitched ASIF gain is computed by the KF's own code
+    // (docs/theory.md 5.3).
     ASSERT_TRUE(asif->state() == kf->state()) << "step " << k;
     ASSERT_TRUE(asif->covariance() == kf->covariance()) << "step " << k;
   }

@@ -1,4 +1,4 @@
-// The filters inside the sampled loop (spec 6), end to end through the simulator.
+// The filters inside the sampled loop (docs/theory.md 6), end to end through the simulator.
 //
 // In this loop the plant's velocity update over one sample is exactly the velocity filter's
 // model: with the torque held and no disturbance, v' and omega' are constant over the sample,
@@ -93,8 +93,8 @@ TEST(SampledEstimation, AsifMatchesKalmanWithoutFaults) {
 }
 
 TEST(SampledEstimation, AsifBeatsKalmanAfterAVelocityModelFault) {
-  // Spec 5.9: from 12 s the filters' velocity model has F = diag(1.5, 1.5). The KF trusts the
-  // wrong model and settles on a biased estimate; the ASIF switches to its fixed boundary and
+  // docs/theory.md 5.9: from 12 s the filters' velocity model has F = diag(1.5, 1.5). The KF trusts
+  // the wrong model and settles on a biased estimate; the ASIF switches to its fixed boundary and
   // follows the measurement, so its RMSE stays near sqrt(N_v). Required: at least 5x better.
   const std::string fault = "[{at: 12.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}]";
   const SimulationResult kf = Simulate(LineConfig("kf", "ekf", 20.0, fault), RunOptions{false});

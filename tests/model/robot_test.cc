@@ -1,4 +1,4 @@
-// Torque allocation and the plant's input matrix (spec 1.2-1.3, claim C1).
+// Torque allocation and the plant's input matrix (docs/theory.md 1.2-1.3, claim C1).
 #include "biotrack/model/robot.h"
 
 #include <gtest/gtest.h>
@@ -20,8 +20,8 @@ TEST(Robot, AllocationInvertsTheInputMatrixExactly) {
 }
 
 TEST(Robot, PaperNumbers) {
-  // Spec 1.2: v' = 0.4 (tau_l + tau_r), w' = 20 (tau_r - tau_l); spec 1.3: m r / 2 = 1.25 and
-  // I r / (2 l) = 0.025. Exact in binary up to one rounding.
+  // docs/theory.md 1.2: v' = 0.4 (tau_l + tau_r), w' = 20 (tau_r - tau_l); docs/theory.md 1.3: m r
+  // / 2 = 1.25 and I r / (2 l) = 0.025. Exact in binary up to one rounding.
   const RobotParams p;
   const BodyAccel<double> a = TorqueToAccel(p, WheelTorques<double>{1.0, 3.0});
   EXPECT_DOUBLE_EQ(a.v, 0.4 * 4.0);

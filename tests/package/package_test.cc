@@ -1,4 +1,4 @@
-// The install is a usable CMake package (interfaces section 8): `cmake --install` into a fresh
+// The install is a usable CMake package (the README): `cmake --install` into a fresh
 // prefix, then examples/consumer configures against it with find_package(biotrack CONFIG),
 // builds, and simulates a paper config through the C++ API with the same numbers as the
 // library in this build. One case on purpose: it configures and compiles a project (~1 min).

@@ -39,7 +39,7 @@ TEST(Reference, AnalyticDerivativesOfEverySmoothType) {
 }
 
 TEST(Reference, DesiredMotionOfThePaperCircle) {
-  // Spec 6.2: v_d = 3, w_d = 1, theta_d = t (wrapped), constant: v_d' = w_d' = 0.
+  // docs/theory.md 6.2: v_d = 3, w_d = 1, theta_d = t (wrapped), constant: v_d' = w_d' = 0.
   const CircleReference circle(3, 3, 3, 1, -kPi / 2);
   for (double t : {0.0, 1.0, 4.0}) {
     const DesiredMotion d = ComputeDesiredMotion(circle.Evaluate(t));
@@ -67,7 +67,7 @@ TEST(Reference, DesiredRatesMatchFiniteDifferences) {
 }
 
 TEST(Reference, StepPathVariantsAndBreakpoint) {
-  // Spec 6.1: the switch at 8 s, jumps (9, 1), (1, 1), (0, 1) for A, B, C.
+  // docs/theory.md 6.1: the switch at 8 s, jumps (9, 1), (1, 1), (0, 1) for A, B, C.
   using V = StepPathReference::Variant;
   const std::pair<V, double> cases[] = {{V::kA, 9.0}, {V::kB, 1.0}, {V::kC, 0.0}};
   for (auto [variant, jump] : cases) {

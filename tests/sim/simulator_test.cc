@@ -255,8 +255,8 @@ TEST(Simulator, TheUnwrappedHeadingIsNotADivergence) {
 }
 
 TEST(Simulator, BlowUpEndsWithADivergedStatus) {
-  // A constant disturbance above the BSMC margin k4 B4 = 4 (spec 4.3) makes e4 grow without
-  // bound; with a low divergence threshold the run must stop with status "diverged".
+  // A constant disturbance above the BSMC margin k4 B4 = 4 (docs/theory.md 4.3) makes e4 grow
+  // without bound; with a low divergence threshold the run must stop with status "diverged".
   for (auto mode : {SimulationConfig::Mode::kContinuous, SimulationConfig::Mode::kSampled}) {
     SimConfig c = Paper("circle_bb_bsmc.yaml");
     c.simulation.mode = mode;

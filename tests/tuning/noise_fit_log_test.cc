@@ -1,4 +1,4 @@
-// Reading noise logs (interfaces section 5): columns by name in any order, extra columns
+// Reading noise logs (the README): columns by name in any order, extra columns
 // ignored, the sample time from t, and the errors that name what is wrong.
 
 #include <gtest/gtest.h>

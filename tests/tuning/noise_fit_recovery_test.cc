@@ -194,7 +194,7 @@ TEST(NoiseFitSwitch, ThresholdGivesTheTargetRate) {
   EXPECT_LE(r.observed_switch_rate, 0.01);
   EXPECT_GT(r.observed_switch_rate, 0.009);
   ASSERT_EQ(r.fixed_boundary.size(), 2u);
-  // fixed_boundary_i = c sqrt(N_ii) / K_ss,i, with K_ss = 0.618 when W = N (spec 5.3).
+  // fixed_boundary_i = c sqrt(N_ii) / K_ss,i, with K_ss = 0.618 when W = N (docs/theory.md 5.3).
   for (int i = 0; i < 2; ++i)
     // W = N: K_ss = 0.618 and the innovation sd sqrt(S) = sqrt(N / (1 - 0.618)) = 1.618 sqrt(N).
     EXPECT_NEAR(r.fixed_boundary[i] / (r.switch_c * 1.618 * std::sqrt(n(i, i)) / 0.618), 1.0, 0.1);

@@ -75,7 +75,7 @@ inline NoiseLog GeneratePoseLog(const Eigen::MatrixXd& w, const Eigen::MatrixXd&
   return log;
 }
 
-/// The log as the CSV of interfaces section 5.
+/// The log as the CSV of the README.
 inline std::string NoiseLogToCsv(const NoiseLog& log) {
   const bool vel = log.model == NoiseModel::kVelocity;
   std::string s =

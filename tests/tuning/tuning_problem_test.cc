@@ -1,4 +1,4 @@
-// The tuning problem file (interfaces section 4): a valid file loads with its ties and
+// The tuning problem file (docs/config.md): a valid file loads with its ties and
 // conditions; bad files fail end to end with exit code 1 and a message naming the key and line.
 
 #include <gtest/gtest.h>

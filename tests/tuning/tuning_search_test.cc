@@ -25,8 +25,8 @@ namespace {
 
 using testing::WriteProblem;
 
-// One gain, k4, against the BSMC margin k4 min(B4, D4) > delta4 (spec 4.3) with B4 = D4 = 4
-// fixed: the margin bounds k4 from below by delta4 / B4 = 0.5. The cost (ISE of e1 on a short
+// One gain, k4, against the BSMC margin k4 min(B4, D4) > delta4 (docs/theory.md 4.3) with B4 = D4 =
+// 4 fixed: the margin bounds k4 from below by delta4 / B4 = 0.5. The cost (ISE of e1 on a short
 // circle under a constant 1 m/s^2 disturbance) grows with k4, as checked below, so the
 // constrained optimum is that bound.
 TEST(TuningSearch, FindsTheMarginBoundWhenTheCostGrowsWithTheGain) {

@@ -25,7 +25,7 @@ std::string Num(double x) {
   return buf;
 }
 
-// The paper's scenarios built in code (spec 6, 3.8-3.9), continuous mode.
+// The paper's scenarios built in code (docs/theory.md 6, 3.8-3.9), continuous mode.
 enum class Path { kLine, kCircle, kStepA, kStepC };
 SimConfig Scenario(Path path, bool conventional, double sample_time = 0.01) {
   SimConfig c;
@@ -150,10 +150,11 @@ ClaimsReport RunClaims(const std::string& dir) {
                   ""};
     const bool ok = !line.check.increases() && !circle.check.increases();
     r.status = ok ? "confirmed" : "refuted";
-    r.finding = ok ? "V1 never increases under the assumptions of spec 4.2; the errors converge "
-                     "on the line and the circle (v_d != 0; the proof's 'V1 -> 0' step still "
-                     "needs Barbalat and v_d != 0)"
-                   : "V1 increases under the assumptions";
+    r.finding =
+        ok ? "V1 never increases under the assumptions of docs/theory.md 4.2; the errors converge "
+             "on the line and the circle (v_d != 0; the proof's 'V1 -> 0' step still "
+             "needs Barbalat and v_d != 0)"
+           : "V1 increases under the assumptions";
     r.evidence = "line: max V1' " + Num(line.check.max_vdot) + ", " +
                  std::to_string(line.check.violations) + " violations of " +
                  std::to_string(line.check.evaluated) + ", V1(30 s) = " + Num(line.final_V) +
@@ -433,7 +434,8 @@ ClaimsReport RunClaims(const std::string& dir) {
   // RMSE (eq. 78) averaged over 5 seeds.
   {
     const char* states[5] = {"v", "omega", "x", "y", "theta"};
-    // Spec 5.10: Table 1 (normal; both columns equal) and Table 2 (faulty: KF+UKF, ASIF+AESIF).
+    // docs/theory.md 5.10: Table 1 (normal; both columns equal) and Table 2 (faulty: KF+UKF,
+    // ASIF+AESIF).
     const double table1[5] = {9.7e-3, 2.5e-3, 1.3e-4, 1.3e-4, 8.5e-4};
     const double table2_kf[5] = {1.1e-1, 1.6e-2, 1.1e-2, 6.0e-3, 2.1e-4};
     const double table2_asif[5] = {1.1e-2, 1.1e-2, 1.4e-4, 1.2e-4, 2.0e-4};
@@ -523,16 +525,17 @@ ClaimsReport RunClaims(const std::string& dir) {
       r14.finding = std::to_string(match) + " of 15 table cells within a factor 1.43 of ours";
       std::string o;
       for (const auto& x : off) o += (o.empty() ? "" : ", ") + x;
-      r14.evidence = "ours / paper off by more: " + o +
-                     " (spec 5.8-5.10: omega and theta fit no stated covariance; the faulty "
-                     "KF pose rows fit neither reading of eq. 79)";
+      r14.evidence =
+          "ours / paper off by more: " + o +
+          " (docs/theory.md 5.8-5.10: omega and theta fit no stated covariance; the faulty "
+          "KF pose rows fit neither reading of eq. 79)";
       r14.numbers = n14;
     }
     rep.claims.push_back(r12);
     rep.claims.push_back(r13);
     rep.claims.push_back(r14);
   }
-  marked("C15", "overall ISS of the cascade", "unproven (spec 4.4)", "not_decidable",
+  marked("C15", "overall ISS of the cascade", "unproven (docs/theory.md 4.4)", "not_decidable",
          "a proof property for all inputs; simulations can only show bounded runs (see the "
          "tracking margin of biotrack verify)");
   return rep;

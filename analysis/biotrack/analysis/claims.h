@@ -1,8 +1,8 @@
 #pragma once
-// `biotrack verify --claims`: the numerical checks behind the paper's claims C1-C15 of spec 4.5.
-// Each claim gets what the paper says, what the numbers show and the evidence (the runs and
-// their numbers); claims a number cannot decide, or that need the filters of spec 5, are
-// marked so rather than guessed.
+// `biotrack verify --claims`: the numerical checks behind the paper's claims C1-C15 of
+// docs/theory.md 4.5. Each claim gets what the paper says, what the numbers show and the evidence
+// (the runs and their numbers); claims a number cannot decide, or that need the filters of
+// docs/theory.md 5, are marked so rather than guessed.
 
 #include <string>
 #include <vector>
@@ -14,11 +14,12 @@ namespace biotrack::analysis {
 struct ClaimResult {
   std::string id;        ///< C1..C15
   std::string claim;     ///< the paper's claim
-  std::string expected;  ///< the analysis of spec 4 (what it predicts)
+  std::string expected;  ///< the analysis of docs/theory.md 4 (what it predicts)
   std::string finding;   ///< what the numbers show
   std::string evidence;  ///< the runs behind the finding, with their numbers
   /// "confirmed" (the claim holds), "refuted" (the numbers contradict it), "partly",
-  /// "not_decidable" (no number decides it), "needs_estimation" (depends on spec 5 filters).
+  /// "not_decidable" (no number decides it), "needs_estimation" (depends on docs/theory.md 5
+  /// filters).
   std::string status;
   nlohmann::json numbers = nlohmann::json::object();
 };

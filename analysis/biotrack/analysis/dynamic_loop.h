@@ -1,13 +1,14 @@
 #pragma once
 // The dynamic (velocity-error) loop alone, its disturbance margin and its settled error
-// (spec 4.3; interfaces section 6 `margins`, `ultimate_bound`).
+// (docs/theory.md 4.3; the README `margins`, `ultimate_bound`).
 //
-// With analytic v_r' and unsaturated torques the torque law cancels v_r' exactly (spec 1.3,
-// claim C1), so each channel of the velocity-error loop is decoupled from the kinematics:
+// With analytic v_r' and unsaturated torques the torque law cancels v_r' exactly
+// (docs/theory.md 1.3, claim C1), so each channel of the velocity-error loop is decoupled from the
+// kinematics:
 //   BSMC:  e' = -k s - delta,  s' = -A s + (B - s) f(e) - (D + s) g(e)   (2 states)
 //   SMC:   e' = -C sat(e / phi) - delta                                   (1 state)
 // (e = e4 with k4, neuron4, C4, phi4 for the velocity channel; e5 with the 5-gains for the
-// angular one). Closed forms (spec 4.3), for a constant delta > 0 (e settles negative):
+// angular one). Closed forms (docs/theory.md 4.3), for a constant delta > 0 (e settles negative):
 //   BSMC: |e*| = A delta / (k D - delta), margin k D   (delta < 0: A |delta| / (k B - |delta|), k
 //   B) SMC:  |e*| = phi delta / C,           margin C
 // so the margin of the bound |delta| <= delta_max is k min(B, D) (C for the SMC).
@@ -70,11 +71,12 @@ struct DynamicLoopRun {
 DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta,
                               const DynamicLoopOptions& o = {});
 
-/// Closed-form margin (spec 4.3): k min(B, D) for BSMC, C for SMC; for one sign of delta
+/// Closed-form margin (docs/theory.md 4.3): k min(B, D) for BSMC, C for SMC; for one sign of delta
 /// (`sign` = +1 or -1) k D resp. k B; sign 0 = both (the minimum).
 double AnalyticMargin(const DynamicChannel& c, int sign = 0);
 
-/// Closed-form settled |e*| for a constant delta (spec 4.3); nullopt at or above the margin.
+/// Closed-form settled |e*| for a constant delta (docs/theory.md 4.3); nullopt at or above the
+/// margin.
 std::optional<double> PredictedSettledError(const DynamicChannel& c, double delta);
 
 struct MarginSearch {

@@ -70,7 +70,7 @@ struct KinematicContext {
     const Law l = Evaluate(t, e, s1, s2);
     const KinematicGains<double>& g = gains.kinematic;
     const bool bio = structure.kinematic == KinematicLawType::kBioinspired;
-    // The true error rates (spec 2.3) with v = v_r, omega = omega_r and the true v_d.
+    // The true error rates (docs/theory.md 2.3) with v = v_r, omega = omega_r and the true v_d.
     const TrackingErrors<double> ed = TrackingErrorRates(l.d, e, l.out.v_r, l.out.omega_r);
     const double along = bio ? s1 : e.e1, heading = bio ? s2 : e.e3;
     const double vr_scale = std::abs(g.k1 * along) + std::abs(l.speed.v);
@@ -351,7 +351,7 @@ LyapunovCheck CheckV1(const SimConfig& config, const KinematicLoopOptions& o,
   const bool bio = c.structure.kinematic == KinematicLawType::kBioinspired;
   const KinematicGains<double>& g = c.gains.kinematic;
   check.function = bio ? "e1^2/2 + e2^2/2 + e3^2/(2 k3) + k1 s1^2/(2 B1) + k2 s2^2/(2 k3 B2)"
-                       : "e1^2/2 + e2^2/2 + e3^2/(2 k3) (CB, spec 4.1)";
+                       : "e1^2/2 + e2^2/2 + e3^2/(2 k3) (CB, docs/theory.md 4.1)";
   check.note = "v = v_r, omega = omega_r; ramp time constant " +
                FormatNumber(o.ramp_time_constant) + " s; neuron 2 input " +
                (o.neuron2_input == Neuron2Input::kE3 ? "e3" : "e2");
@@ -361,7 +361,7 @@ LyapunovCheck CheckV1(const SimConfig& config, const KinematicLoopOptions& o,
   const bool unequal_bounds = bio && (g.neuron1.B != g.neuron1.D || g.neuron2.B != g.neuron2.D);
   if (unequal_bounds)
     check.note +=
-        "; B1 != D1 or B2 != D2: outside the assumptions of spec 4.2, where V1 is not a "
+        "; B1 != D1 or B2 != D2: outside the assumptions of docs/theory.md 4.2, where V1 is not a "
         "Lyapunov function (evaluated, not in the verdict)";
   Tally tally{&check};
   std::vector<std::pair<double, std::vector<double>>> candidates;
@@ -427,15 +427,15 @@ LyapunovCheck CheckV2(const SimConfig& config, DynamicFunction f, const Lyapunov
   } else {
     check.function = f == DynamicFunction::kV2Paper
                          ? "e4^2/(2 B4) + e5^2/(2 B5) + k4 s4^2/(2 B4) + k5 s5^2/(2 B5) (eq. 62)"
-                         : "e4^2/2 + e5^2/2 + k4 s4^2/(2 B4) + k5 s5^2/(2 B5) (spec 4.3)";
+                         : "e4^2/2 + e5^2/2 + k4 s4^2/(2 B4) + k5 s5^2/(2 B5) (docs/theory.md 4.3)";
     if (c.g.neuron4.B != c.g.neuron4.D || c.g.neuron5.B != c.g.neuron5.D) {
       if (f == DynamicFunction::kV2) {
         check.function =
             "per channel with B != D: P(e) + Q(s), P = e^2/(2D) (e >= 0), e^2/(2B) (e < 0), "
-            "Q = -k (B ln(1 - s/B) + D ln(1 + s/D))/(B + D) (spec 4.3's V2 needs B = D)";
+            "Q = -k (B ln(1 - s/B) + D ln(1 + s/D))/(B + D) (docs/theory.md 4.3's V2 needs B = D)";
         check.note = "B4 != D4 or B5 != D5: the channel with B != D uses the shunting-weighted V2";
       } else {
-        check.note = "B4 != D4 or B5 != D5: outside the assumptions of spec 4.3";
+        check.note = "B4 != D4 or B5 != D5: outside the assumptions of docs/theory.md 4.3";
       }
     }
   }

@@ -1,7 +1,7 @@
 #pragma once
-// Lyapunov-decrease checks of spec 4.1-4.3 (interfaces section 6 `lyapunov`).
+// Lyapunov-decrease checks of docs/theory.md 4.1-4.3 (the README `lyapunov`).
 //
-// Functions (ids as in spec 4):
+// Functions (ids as in docs/theory.md 4):
 //   V1 (BB, eq. 48):  V1 = e1^2/2 + e2^2/2 + e3^2/(2 k3) + k1 s1^2/(2 B1) + k2 s2^2/(2 k3 B2)
 //      (CB, 4.1):     V1 = e1^2/2 + e2^2/2 + e3^2/(2 k3)
 //      under the assumptions of 4.2: v = v_r, omega = omega_r (perfect velocity tracking).
@@ -51,8 +51,8 @@ struct VdotValue {
   bool violates() const { return vdot > tolerance(); }
 };
 
-/// The kinematic loop of spec 4.2 as a 5-state system (x, y, theta, s1, s2) with v = v_r and
-/// omega = omega_r; the reference and gains come from a SimConfig.
+/// The kinematic loop of docs/theory.md 4.2 as a 5-state system (x, y, theta, s1, s2) with v = v_r
+/// and omega = omega_r; the reference and gains come from a SimConfig.
 struct KinematicLoopOptions {
   double ramp_time_constant = 0.0;  ///< the controller's ramp (0 = the assumption of 4.2)
   Neuron2Input neuron2_input = Neuron2Input::kE3;

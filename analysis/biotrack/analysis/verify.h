@@ -1,11 +1,11 @@
 #pragma once
 // `biotrack verify`: stability conditions, disturbance margins, ultimate bounds and Lyapunov
-// decrease of one controller config (spec 4; interfaces section 6). Self-contained: tuning and
+// decrease of one controller config (docs/theory.md 4; the README). Self-contained: tuning and
 // `export --check` call Verify() and read the report, or ToJson() for verify.json.
 //
 // What is checked, for a disturbance bound |Delta_v| <= dv, |Delta_omega| <= dw:
 //  - conditions: the paper's as printed, k4 B4^2 > dv and k5 B5^2 > dw (source "paper", not
-//    hard), and the derived ones of spec 4.3, k4 min(B4, D4) > dv and k5 min(B5, D5) > dw
+//    hard), and the derived ones of docs/theory.md 4.3, k4 min(B4, D4) > dv and k5 min(B5, D5) > dw
 //    (source "derived", hard: B = D gives k B; for B != D the equilibrium k s = -delta needs
 //    s inside (-D, B)); for the SMC C4 > dv and C5 > dw (derived, hard; phi-independent).
 //    Every condition that holds is tested by simulating the dynamic loop (dynamic_loop.h) at
@@ -22,7 +22,7 @@
 //    |e| of the dynamic loop at delta = +bound.
 //  - Lyapunov: V1, V2_paper, V2 (lyapunov.h).
 //
-// Verdict (interfaces section 6): "fail" when the bound reaches either numerical margin of the
+// Verdict (the README): "fail" when the bound reaches either numerical margin of the
 // dynamic loop (dv >= velocity margin or dw >= angular margin), when a hard condition fails, or
 // when V1 or V2 increases; with a tracking tolerance given, also when the bound reaches either
 // tracking margin. V2_paper never fails the verdict.
@@ -109,7 +109,7 @@ struct VerifyReport {
 /// treated as divergence; NumericalError only if a library fails outright.
 VerifyReport Verify(const SimConfig& config, const VerifyOptions& options);
 
-/// verify.json of interfaces section 6 (plus extra fields; the named ones keep their names).
+/// verify.json of the README (plus extra fields; the named ones keep their names).
 nlohmann::json ToJson(const VerifyReport& report);
 nlohmann::json ToJson(const LyapunovCheck& check);
 

@@ -1,5 +1,5 @@
 # Paper scenario S4 (Fig. 8-9): the line x = t, y = 2 from (0, 0, 0) under the process and
-# measurement noise of spec 5.8, sampled every 10 ms, BB + BSMC; the controller sees the
+# measurement noise of docs/theory.md 5.8, sampled every 10 ms, BB + BSMC; the controller sees the
 # filters' estimates (ASIF for velocity, AESIF for pose).
 reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}
 controller:

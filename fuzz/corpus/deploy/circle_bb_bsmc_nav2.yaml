@@ -1,4 +1,4 @@
-# biotrack deployment parameters (interfaces section 7), written by biotrack 0.1.0 (c10048c41844)
+# biotrack deployment parameters (the README), written by biotrack 0.1.0 (c10048c41844)
 # from configs/paper/circle_bb_bsmc.yaml
 # Check with: biotrack export --check FILE --disturbance-bound dv,dw
 controller_server:

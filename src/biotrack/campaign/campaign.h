@@ -1,5 +1,5 @@
 #pragma once
-// Monte Carlo campaigns over a simulation config (interfaces section 9).
+// Monte Carlo campaigns over a simulation config (docs/config.md).
 //
 // A config's `campaign:` block says what varies from run to run:
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The files of a campaign (interfaces section 9): shard part tables and manifests, and their merge.
+// The files of a campaign (docs/config.md): shard part tables and manifests, and their merge.
 //
 //   DIR/part-<i>-of-<n>.csv   header `sample,seed,<varied columns>,<metric columns>,status`, one
 //   row

@@ -3,7 +3,7 @@
 namespace biotrack {
 
 NoiseConfig::NoiseConfig() {
-  // Spec 5.8: W = N, velocity diag[1.5e-4, 1e-4], pose diag[2e-8, 2e-8, 1e-8].
+  // docs/theory.md 5.8: W = N, velocity diag[1.5e-4, 1e-4], pose diag[2e-8, 2e-8, 1e-8].
   velocity.process_cov = Eigen::Vector2d(1.5e-4, 1e-4).asDiagonal();
   velocity.meas_cov = velocity.process_cov;
   pose.process_cov = Eigen::Vector3d(2e-8, 2e-8, 1e-8).asDiagonal();

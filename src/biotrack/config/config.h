@@ -1,5 +1,5 @@
 #pragma once
-// The simulation config of interfaces section 2: plain structs with the paper's defaults.
+// The simulation config of docs/config.md: plain structs with the paper's defaults.
 // config/config_io.h reads and writes them as YAML through the Visit functions in
 // config/visit.h, so the file format and these structs cannot drift apart.
 
@@ -108,7 +108,7 @@ struct FilterConfig {
   Covariance meas_cov;              ///< empty = the truth in `noise`
   double initial_cov_scale = 10.0;  ///< P0 = scale * process_cov (paper: P0 = 10 R)
   /// ASIF/AESIF switch: an innovation beyond switch_c of its standard deviations; fixed
-  /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; the spec's 5 sqrt(N) at W = N).
+  /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; docs/theory.md's 5 sqrt(N) at W = N).
   double switch_c = 3.09;
   std::vector<double> fixed_boundary;  ///< delta_fix per channel; empty = from switch_c
   double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
@@ -129,7 +129,7 @@ struct FaultConfig {
   std::vector<double> factors;
 };
 
-/// A whole simulation config (interfaces section 2).
+/// A whole simulation config (docs/config.md).
 struct SimConfig {
   RobotParams robot;
   ReferenceConfig reference;

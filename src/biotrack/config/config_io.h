@@ -1,5 +1,5 @@
 #pragma once
-// Reading, validating and writing simulation configs (interfaces section 2).
+// Reading, validating and writing simulation configs (docs/config.md).
 //
 // Every error is an InputError whose message reads "FILE:LINE: KEY.PATH: expected ..., found ..."
 // (or "--set KEY.PATH: ..." for a value that came from an override). Unknown keys are errors

@@ -2,22 +2,24 @@
 // The paper's four control laws and the tracking errors they act on, written once as templates
 // on the scalar type (double in the simulator, dual numbers where the tuner differentiates).
 //
-// Tracking errors in the body frame (spec 2.2, paper eq. 8), with e_x = x_d - x, e_y = y_d - y:
+// Tracking errors in the body frame (docs/theory.md 2.2, paper eq. 8), with e_x = x_d - x, e_y =
+// y_d - y:
 //   e1 = cos(theta) e_x + sin(theta) e_y,  e2 = -sin(theta) e_x + cos(theta) e_y,
 //   e3 = wrap(theta_d - theta)
-// and their rates for body velocities (v, omega) (spec 2.3, paper eq. 9):
+// and their rates for body velocities (v, omega) (docs/theory.md 2.3, paper eq. 9):
 //   e1' = omega e2 - v + v_d cos e3,  e2' = -omega e1 + v_d sin e3,  e3' = omega_d - omega
 //
 // Kinematic laws, with v_c the controller's desired speed (v_d, or the ramped
-// v_d (1 - exp(-t/tau)) of spec 2.4):
-//   CB (spec 3.2, eqs. 43-44):  v_r = k1 e1 + v_c cos e3
+// v_d (1 - exp(-t/tau)) of docs/theory.md 2.4):
+//   CB (docs/theory.md 3.2, eqs. 43-44):  v_r = k1 e1 + v_c cos e3
 //                               omega_r = omega_d + k2 e3 + k3 v_c e2 sinc(e3)
-//   BB (spec 3.3, eqs. 45-47):  v_r = k1 s1 + v_c cos e3
+//   BB (docs/theory.md 3.3, eqs. 45-47):  v_r = k1 s1 + v_c cos e3
 //                               omega_r = omega_d + k2 s2 + k3 v_c e2 sinc(e3)
 //     s1 = shunting(e1; neuron1),  s2 = shunting(e3; neuron2)  (e2 by switch: the literal (47))
-// and their analytic time derivatives (spec 3.7 b), which need no numerical differentiation.
+// and their analytic time derivatives (docs/theory.md 3.7 b), which need no numerical
+// differentiation.
 //
-// Dynamic laws on e4 = v_r - v, e5 = omega_r - omega (spec 3.4-3.6), as accelerations:
+// Dynamic laws on e4 = v_r - v, e5 = omega_r - omega (docs/theory.md 3.4-3.6), as accelerations:
 //   SMC  (eqs. 55-56):  a_v = v_r' + C4 sat(e4 / phi4),  a_omega = omega_r' + C5 sat(e5 / phi5)
 //   BSMC (eqs. 57-60):  a_v = v_r' + k4 s4,  a_omega = omega_r' + k5 s5,
 //     s4 = shunting(e4; neuron4), s5 = shunting(e5; neuron5)
@@ -87,7 +89,7 @@ TrackingErrors<T> TrackingErrorRates(const DesiredMotion& d, const TrackingError
   return {omega * e.e2 - v + d.v * cos(e.e3), -omega * e.e1 + d.v * sin(e.e3), d.omega - omega};
 }
 
-/// The controller's desired speed v_c and its rate (spec 2.4); tau = 0 gives v_d itself.
+/// The controller's desired speed v_c and its rate (docs/theory.md 2.4); tau = 0 gives v_d itself.
 struct ControllerSpeed {
   double v = 0, v_dot = 0;
 };

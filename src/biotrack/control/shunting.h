@@ -1,5 +1,5 @@
 #pragma once
-// The Grossberg shunting neuron (spec 3.1; paper eqs. 41-42, 47, 59-60):
+// The Grossberg shunting neuron (docs/theory.md 3.1; paper eqs. 41-42, 47, 59-60):
 //
 //   dv_s/dt = -A v_s + (B - v_s) f(e) - (D + v_s) g(e),   f(e) = max(e, 0), g(e) = max(-e, 0)
 //
@@ -35,7 +35,7 @@ T ShuntingSteadyState(const NeuronGains<T>& n, const T& e) {
   return bound * e / (n.A + abs(e));
 }
 
-/// Exact update over a hold of length dt with e held constant (spec 3.1): the ODE is then
+/// Exact update over a hold of length dt with e held constant (docs/theory.md 3.1): the ODE is then
 /// linear in v_s, so v_s(dt) = v_inf + (v_s - v_inf) exp(-(A + |e|) dt). It keeps [-D, B]
 /// invariant for every dt, where explicit Euler leaves it once dt (A + |e|) > 1.
 template <typename T>

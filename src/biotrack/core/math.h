@@ -17,15 +17,15 @@ auto Value(const JetT& x) -> decltype(x.a) {
   return x.a;
 }
 
-/// wrap(a) in (-pi, pi] (spec 2.2). The shift is a constant, so derivatives pass through.
+/// wrap(a) in (-pi, pi] (docs/theory.md 2.2). The shift is a constant, so derivatives pass through.
 template <typename T>
 T WrapAngle(const T& a) {
   const double shift = 2.0 * kPi * std::ceil((Value(a) - kPi) / (2.0 * kPi));
   return a - T(shift);
 }
 
-/// sinc(x) = sin(x)/x with sinc(0) = 1 (spec 3.2). Below |x| = 1e-2 a Taylor series: its first
-/// omitted term x^8/9! is below 3e-22 there, and it avoids the 0/0 of the direct form.
+/// sinc(x) = sin(x)/x with sinc(0) = 1 (docs/theory.md 3.2). Below |x| = 1e-2 a Taylor series: its
+/// first omitted term x^8/9! is below 3e-22 there, and it avoids the 0/0 of the direct form.
 template <typename T>
 T Sinc(const T& x) {
   using std::abs;
@@ -37,8 +37,9 @@ T Sinc(const T& x) {
   return sin(x) / x;
 }
 
-/// d sinc/dx = (x cos x - sin x)/x^2 (spec 3.7). The direct form cancels catastrophically near 0
-/// (it loses about 2 log10(1/x) digits), so below |x| = 1e-2 the series -x/3 + x^3/30 - x^5/840
+/// d sinc/dx = (x cos x - sin x)/x^2 (docs/theory.md 3.7). The direct form cancels catastrophically
+/// near 0 (it loses about 2 log10(1/x) digits), so below |x| = 1e-2 the series -x/3 + x^3/30 -
+/// x^5/840
 /// + x^7/45360 is used; its first omitted term is below 3e-21 there.
 template <typename T>
 T SincPrime(const T& x) {
@@ -52,7 +53,7 @@ T SincPrime(const T& x) {
   return (x * cos(x) - sin(x)) / (x * x);
 }
 
-/// sat(s) = s for |s| <= 1, sign(s) otherwise (spec 3.5).
+/// sat(s) = s for |s| <= 1, sign(s) otherwise (docs/theory.md 3.5).
 template <typename T>
 T Sat(const T& s) {
   if (Value(s) > 1.0) return T(1.0);

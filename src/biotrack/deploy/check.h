@@ -1,6 +1,6 @@
 #pragma once
 // The stability conditions `biotrack export --check` re-runs on a deployment file (interfaces
-// section 7, spec 4.3).
+// section 7, docs/theory.md 4.3).
 //
 // This is the analytic core of the verifier, kept small on purpose:
 //   every gain > 0 (k1..k3, the neurons' A, B, D, and k4, k5 or C, phi of the dynamic law);

@@ -230,9 +230,8 @@ void EmitRos(YAML::Emitter& out, const ParamValue& v) {
 
 std::string Header(const ExportOptions& o, const char* prefix) {
   std::string h;
-  h += std::string(prefix) +
-       " biotrack deployment parameters (interfaces section 7), written by biotrack " + kVersion +
-       " (" + kGitRevision + ")";
+  h += std::string(prefix) + " biotrack deployment parameters (the README), written by biotrack " +
+       kVersion + " (" + kGitRevision + ")";
   if (!o.source.empty()) h += std::string("\n") + prefix + " from " + o.source;
   h += std::string("\n") + prefix +
        " Check with: biotrack export --check FILE --disturbance-bound dv,dw\n";
@@ -381,7 +380,7 @@ std::string CppDouble(double x) {
   return FloatText(x);
 }
 
-// Units of the exported keys, for the header's comments (interfaces section 2, spec 3).
+// Units of the exported keys, for the header's comments (docs/config.md, docs/theory.md 3).
 std::string UnitOf(const std::string& path) {
   static const std::map<std::string, std::string> units = {
       {"robot.mass", "m [kg]"},

@@ -1,5 +1,5 @@
 #pragma once
-// Deployment export (interfaces section 7): the parts of a simulation config a robot needs
+// Deployment export (the README): the parts of a simulation config a robot needs
 // (robot, controller gains and switches, the control period, the estimation block) written as
 // a ROS 2 parameter file, a JSON document or a C++17 header of constexpr structs, and read
 // back from any of the three.

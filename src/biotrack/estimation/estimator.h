@@ -1,14 +1,14 @@
 #pragma once
-// The estimation seam of the sampled loop (spec 6, steps 1-3): once per sample the loop hands
-// the estimator the noisy measurement and the torque held over the last sample, and the
-// controller then uses the estimate. The filters of spec section 5 (estimation/filters.h)
-// implement it, combined in the order of spec 6:
+// The estimation seam of the sampled loop (docs/theory.md 6, steps 1-3): once per sample the loop
+// hands the estimator the noisy measurement and the torque held over the last sample, and the
+// controller then uses the estimate. The filters of docs/theory.md 5 (estimation/filters.h)
+// implement it, combined in the order of docs/theory.md 6:
 //
 //   1. velocity filter: predict q_k from q_{k-1} with tau_{k-1} (the torque held over
 //      [t_{k-1}, t_k]), update with z_q,k;
 //   2. pose filter: predict p_k from p_{k-1} with (v_hat, omega_hat) of sample k-1 (the
-//      forward-Euler step of spec 5.6 uses the velocity over [t_{k-1}, t_k], and these are
-//      exactly the inputs pose_log.csv records), update with z_p,k.
+//      forward-Euler step of docs/theory.md 5.6 uses the velocity over [t_{k-1}, t_k], and these
+//      are exactly the inputs pose_log.csv records), update with z_p,k.
 //
 // Initialisation at k = 0: the filters start at t_{-1} from the initial state with
 // P = initial_cov_scale * W, and sample 0 runs the same predict-then-update as every other

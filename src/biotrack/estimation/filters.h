@@ -1,24 +1,26 @@
 #pragma once
-// The filters of spec section 5 behind one interface, Filter<N>: Predict, Update, state,
+// The filters of docs/theory.md 5 behind one interface, Filter<N>: Predict, Update, state,
 // covariance, the gain of the last update and whether the ASIF/AESIF switch fired.
 //
-// Every filter measures the whole state, z = x + n with H = C = I (spec 5.5, 5.6), so
+// Every filter measures the whole state, z = x + n with H = C = I (docs/theory.md 5.5, 5.6), so
 // C^+ = H^+ = I throughout. Notation: W the process- and N the measurement-noise covariance
 // the filter assumes (spec "noise-covariance notation"), x^- and P^- the prediction, z~ the
 // innovation z - x^- with angle channels wrapped into (-pi, pi].
 //
-//   ExtendedKalmanFilter<Model>  spec 5.1 / 5.4: x^- = f(x, u), P^- = F P F^T + W,
+//   ExtendedKalmanFilter<Model>  docs/theory.md 5.1 / 5.4: x^- = f(x, u), P^- = F P F^T + W,
 //        S = P^- + N, K = P^- S^-1, x = x^- + K z~. On the linear velocity model f = F x + Gamma u
-//        this is exactly the KF of spec 5.1 (the "kf" of the config); on the pose model it is the
-//        EKF ("ekf").
-//   UnscentedKalmanFilter<Model> spec 5.7: sigma points chi_0 = x, chi_i / chi_{i+n} =
+//        this is exactly the KF of docs/theory.md 5.1 (the "kf" of the config); on the pose model
+//        it is the EKF ("ekf").
+//   UnscentedKalmanFilter<Model> docs/theory.md 5.7: sigma points chi_0 = x, chi_i / chi_{i+n} =
 //        x +- column_i(chol((n + lambda) P)), lambda = alpha^2 (n + kappa) - n; weights
 //        Wm_0 = lambda / (n + lambda), Wc_0 = Wm_0 + 1 - alpha^2 + beta, W_i = 1 / (2 (n +
 //        lambda)); P^- = sum Wc_i (chi_i^- - x^-)(...)^T + W. H = I is linear, so the update is the
 //        KF's.
-//   SlidingInnovationFilter<Model>  spec 5.2 / 5.4 (SIF, ESIF): linearised prediction as the
+//   SlidingInnovationFilter<Model>  docs/theory.md 5.2 / 5.4 (SIF, ESIF): linearised prediction as
+//   the
 //        EKF; K = diag(min(|z~| / delta, 1)) (every entry in [0, 1]); P does not enter the gain.
-//   AdaptiveSlidingInnovationFilter<Model>  spec 5.3 / 5.4 (ASIF, AESIF): the time-varying
+//   AdaptiveSlidingInnovationFilter<Model>  docs/theory.md 5.3 / 5.4 (ASIF, AESIF): the
+//   time-varying
 //        boundary delta_tv = diag(S (S - N)^-1 |Z~|) = diag(S P^-^-1) . |z~| is only the fault
 //        indicator; when max_i delta_tv,i / delta_fix,i > 1 the SIF gain with delta_fix is used
 //        (switched() is then true), otherwise K = C^+ (S - N) S^-1 = P^- S^-1 (with C = I,
@@ -29,14 +31,14 @@
 // any gain, then symmetrised; gains come from Cholesky solves (small unrolled loops), never
 // inverses. Fixed-size Eigen types: nothing is allocated per step.
 //
-// delta_fix (spec 5.3 [A], as calibrated by this project): delta_fix,i = c sqrt(S_ii) / K_ss,i,
-// where S_ii = P_i + N_ii is the steady innovation variance and K_ss,i = P_i / S_ii the
+// delta_fix (docs/theory.md 5.3 [A], as calibrated by this project): delta_fix,i = c sqrt(S_ii) /
+// K_ss,i, where S_ii = P_i + N_ii is the steady innovation variance and K_ss,i = P_i / S_ii the
 // steady-state gain of the scalar random-walk KF with W_ii, N_ii, and
 // P_i = (W_ii + sqrt(W_ii^2 + 4 W_ii N_ii)) / 2 its steady prediction variance. As delta_tv =
 // |z~| / K, the ASIF switches when an innovation exceeds c of its standard deviations, a false
-// alarm rate of 2 (1 - Phi(c)) per channel whatever W / N is. The spec's c sqrt(N_ii) / K_ss with
-// c = 5 is the same rule at W = N (sqrt(S) = 1.618 sqrt(N) there), so the default c is
-// 5 / 1.618 = 3.09; at W = 10 N the spec's form switched on 28 % of fault-free samples and lost
+// alarm rate of 2 (1 - Phi(c)) per channel whatever W / N is. docs/theory.md's c sqrt(N_ii) / K_ss
+// with c = 5 is the same rule at W = N (sqrt(S) = 1.618 sqrt(N) there), so the default c is 5
+// / 1.618 = 3.09; at W = 10 N docs/theory.md's form switched on 28 % of fault-free samples and lost
 // 7 % RMSE against the KF. At the switch the SIF gain min(|z~| / delta_fix, 1) equals K_ss, so
 // the gain is continuous there. A configured fixed_boundary overrides it. The SIF/ESIF use the
 // same delta.
@@ -167,7 +169,8 @@ class FilterBase : public Filter<Model::kDim> {
   }
 
  protected:
-  /// x^- = f(x, u), P^- = F P F^T + W with F = df/dx at the last estimate (spec 5.1, 5.4).
+  /// x^- = f(x, u), P^- = F P F^T + W with F = df/dx at the last estimate
+  /// (docs/theory.md 5.1, 5.4).
   void LinearizedPredict(const Input& u, double t) {
     Matrix F;
     this->x_ = model_.Propagate(this->x_, u, t, &F);
@@ -188,7 +191,7 @@ class FilterBase : public Filter<Model::kDim> {
     BIOTRACK_CHECK(ok);
     return CholeskySolve<kN>(L, P_prior).transpose();
   }
-  /// K = diag(min(|z~| / delta, 1)) (spec 5.2).
+  /// K = diag(min(|z~| / delta, 1)) (docs/theory.md 5.2).
   static Matrix SlidingGain(const Vector& innovation, const Vector& delta) {
     Vector k;
     for (int i = 0; i < kN; ++i) k[i] = std::min(std::abs(innovation[i]) / delta[i], 1.0);
@@ -211,7 +214,7 @@ class FilterBase : public Filter<Model::kDim> {
   FilterParams<kN> params_;
 };
 
-/// KF on the linear velocity model, EKF on the pose model (spec 5.1, 5.4).
+/// KF on the linear velocity model, EKF on the pose model (docs/theory.md 5.1, 5.4).
 template <class Model>
 class ExtendedKalmanFilter final : public FilterBase<Model> {
  public:
@@ -221,7 +224,8 @@ class ExtendedKalmanFilter final : public FilterBase<Model> {
   void Update(const typename Base::Vector& z) override { this->KalmanUpdate(z); }
 };
 
-/// SIF on the velocity model, ESIF on the pose model (spec 5.2, 5.4), fixed boundary delta.
+/// SIF on the velocity model, ESIF on the pose model (docs/theory.md 5.2, 5.4), fixed boundary
+/// delta.
 template <class Model>
 class SlidingInnovationFilter final : public FilterBase<Model> {
  public:
@@ -234,7 +238,7 @@ class SlidingInnovationFilter final : public FilterBase<Model> {
   }
 };
 
-/// ASIF on the velocity model, AESIF on the pose model (spec 5.3, 5.4).
+/// ASIF on the velocity model, AESIF on the pose model (docs/theory.md 5.3, 5.4).
 template <class Model>
 class AdaptiveSlidingInnovationFilter final : public FilterBase<Model> {
  public:
@@ -264,7 +268,7 @@ class AdaptiveSlidingInnovationFilter final : public FilterBase<Model> {
   }
 };
 
-/// The UKF of spec 5.7 (additive noise).
+/// The UKF of docs/theory.md 5.7 (additive noise).
 template <class Model>
 class UnscentedKalmanFilter final : public FilterBase<Model> {
  public:

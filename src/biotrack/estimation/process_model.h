@@ -1,18 +1,18 @@
 #pragma once
-// The two process models the robot's filters use (spec 5.5, 5.6) and the model faults of
-// spec 5.9. Both take a 2-vector input u and predict the state at sample t_k from the estimate
-// at t_{k-1}:
+// The two process models the robot's filters use (docs/theory.md 5.5, 5.6) and the model faults of
+// docs/theory.md 5.9. Both take a 2-vector input u and predict the state at sample t_k from the
+// estimate at t_{k-1}:
 //
-//   velocity (spec 5.5, linear), q = (v, omega), u = tau = (tau_l, tau_r):
+//   velocity (docs/theory.md 5.5, linear), q = (v, omega), u = tau = (tau_l, tau_r):
 //     q_k = S q_{k-1} + G (Gamma u),        Gamma = dt Mbar^-1 Bbar
 //                                                 = dt [[1/(m r), 1/(m r)], [-l/(I r), l/(I r)]]
 //     F = d q_k / d q_{k-1} = S
-//   pose (spec 5.6, unicycle, forward Euler), p = (x, y, theta), u = (v_hat, omega_hat):
+//   pose (docs/theory.md 5.6, unicycle, forward Euler), p = (x, y, theta), u = (v_hat, omega_hat):
 //     p_k = S p_{k-1} + G d(p_{k-1}, u),    d = (v cos(theta) dt, v sin(theta) dt, omega dt)
 //     F = S + G J_d_p,   J_d_p = [[0, 0, -v sin(theta) dt], [0, 0, v cos(theta) dt], [0, 0, 0]]
 //
 // S = diag(state-scale factors) and G = diag(increment-scale factors) are the identity for the
-// correct model. A fault (spec 5.9) active at t_k multiplies its factors into S (kind
+// correct model. A fault (docs/theory.md 5.9) active at t_k multiplies its factors into S (kind
 // state_scale: the literal reading of paper eq. 79, x_k = 1.5 x_{k-1} + ...) or into G (kind
 // increment_scale). A fault with `at` = a is active for every prediction into a sample t_k >= a,
 // so the first estimate the faulty model produces is the one at t = a. Faults change only these
@@ -52,7 +52,7 @@ void ActiveScales(const std::vector<ModelFault<N>>& faults, double t, double dt,
   }
 }
 
-/// Spec 5.5: the linear velocity model q_k = S q_{k-1} + G Gamma tau.
+/// docs/theory.md 5.5: the linear velocity model q_k = S q_{k-1} + G Gamma tau.
 class VelocityModel {
  public:
   static constexpr int kDim = 2;
@@ -83,7 +83,7 @@ class VelocityModel {
   std::vector<ModelFault<2>> faults_;
 };
 
-/// Spec 5.6: the unicycle pose model p_k = S p_{k-1} + G d(p_{k-1}, (v_hat, omega_hat)).
+/// docs/theory.md 5.6: the unicycle pose model p_k = S p_{k-1} + G d(p_{k-1}, (v_hat, omega_hat)).
 class PoseModel {
  public:
   static constexpr int kDim = 3;

@@ -1,6 +1,6 @@
 #pragma once
 // Every output file is written to a temporary name beside it and renamed into place, so a
-// killed run never leaves a half-written file (interfaces section 4).
+// killed run never leaves a half-written file (docs/config.md).
 
 #include <string>
 

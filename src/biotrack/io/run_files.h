@@ -1,5 +1,5 @@
 #pragma once
-// The files of a run directory (interfaces section 3): trajectory.csv, summary.json,
+// The files of a run directory (the README): trajectory.csv, summary.json,
 // config.resolved.yaml, and the noise logs of a sampled run with estimation.
 
 #include <string>
@@ -15,7 +15,7 @@ std::string TrajectoryCsv(const Trajectory& trajectory);
 nlohmann::json MetricsJson(const Metrics& m);
 nlohmann::json SummaryJson(const SimulationResult& result);
 /// velocity_log.csv (t,tau_l,tau_r,v_meas,omega_meas) and pose_log.csv
-/// (t,v,omega,x_meas,y_meas,theta_meas) in the format of interfaces section 5. The pose log's
+/// (t,v,omega,x_meas,y_meas,theta_meas) in the format of the README. The pose log's
 /// v, omega are the velocity estimates the pose model takes as inputs.
 std::string VelocityLogCsv(const Trajectory& trajectory);
 std::string PoseLogCsv(const Trajectory& trajectory);

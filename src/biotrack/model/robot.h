@@ -1,5 +1,5 @@
 #pragma once
-// Differential-drive robot with d = 0 (spec 1.1-1.3; paper eqs. 1-7).
+// Differential-drive robot with d = 0 (docs/theory.md 1.1-1.3; paper eqs. 1-7).
 //
 // Kinematics:  x' = v cos(theta),  y' = v sin(theta),  theta' = omega
 // Dynamics:    Mbar q' + taubar_d = Bbar tau,  q = (v, omega),  tau = (tau_l, tau_r)
@@ -9,7 +9,8 @@
 // with l half the wheel track and (delta_v, delta_omega) = -Mbar^-1 taubar_d the
 // acceleration-level disturbance.
 //
-// Torque allocation (spec 1.3): the laws ask for accelerations (a_v, a_omega); the torques
+// Torque allocation (docs/theory.md 1.3): the laws ask for accelerations (a_v, a_omega); the
+// torques
 //   tau_l = (m r / 2) a_v - (I r / (2 l)) a_omega,   tau_r = (m r / 2) a_v + (I r / (2 l)) a_omega
 // make v' = a_v + delta_v and omega' = a_omega + delta_omega exactly (claim C1), unless a torque
 // saturates.
@@ -41,7 +42,7 @@ struct BodyAccel {
   T omega{};
 };
 
-/// The torques that produce accelerations (a_v, a_omega), before saturation (spec 1.3).
+/// The torques that produce accelerations (a_v, a_omega), before saturation (docs/theory.md 1.3).
 template <typename T>
 WheelTorques<T> AllocateTorques(const RobotParams& p, const T& a_v, const T& a_omega) {
   const double cv = 0.5 * p.mass * p.wheel_radius;

@@ -1,5 +1,5 @@
 #pragma once
-// Reference trajectories (spec 2.1, 6.1-6.4; interfaces section 2 `reference`).
+// Reference trajectories (docs/theory.md 2.1, 6.1-6.4; docs/config.md `reference`).
 //
 // A reference gives the desired position and its time derivatives up to third order; the
 // desired velocities follow (paper eqs. 10-11):
@@ -70,7 +70,7 @@ class CircleReference final : public Reference {
   double cx_, cy_, r_, w_, phi_;
 };
 
-/// The paper's discrete straight path (spec 6.1): x = 2 + t, y = 2 for t < 8, then
+/// The paper's discrete straight path (docs/theory.md 6.1): x = 2 + t, y = 2 for t < 8, then
 /// variant A: x = 11 + t, B: x = 11 + (t - 8), C: x = 2 + t; y = 3.
 class StepPathReference final : public Reference {
  public:

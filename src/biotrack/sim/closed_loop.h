@@ -2,8 +2,8 @@
 // The continuous closed loop of spec "two ways to run", as one ODE in nine states
 //   (x, y, theta, v, omega, s1, s2, s4, s5)
 // plant (model/robot.h) + kinematic law + dynamic law (control/laws.h) + neurons, with v_r' and
-// omega_r' analytic (spec 3.7 b). Written once, templated on the scalar type; every signal the
-// outputs need is computed by the same function the right-hand side calls.
+// omega_r' analytic (docs/theory.md 3.7 b). Written once, templated on the scalar type; every
+// signal the outputs need is computed by the same function the right-hand side calls.
 
 #include <array>
 #include <cmath>

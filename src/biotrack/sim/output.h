@@ -1,5 +1,5 @@
 #pragma once
-// The per-sample output table (trajectory.csv, interfaces section 3) and the metrics of
+// The per-sample output table (trajectory.csv, the README) and the metrics of
 // summary.json, accumulated sample by sample so a search can skip keeping the table.
 
 #include <array>

@@ -1,7 +1,7 @@
 #pragma once
-// The plant over one sample with the wheel torques held (sampled mode, spec 6 step 7), without
-// an ODE solver. With d = 0 the velocity dynamics do not depend on the pose, so over
-// u in [0, h] from (x0, y0, theta0, v0, omega0):
+// The plant over one sample with the wheel torques held (sampled mode, docs/theory.md 6 step 7),
+// without an ODE solver. With d = 0 the velocity dynamics do not depend on the pose, so over u in
+// [0, h] from (x0, y0, theta0, v0, omega0):
 //   v(u)     = v0 + a_v u + I1_v(u),        a = Mbar^-1 Bbar tau (held)
 //   omega(u) = omega0 + a_w u + I1_w(u),    I1, I2: first and second integrals of the
 //   theta(u) = theta0 + omega0 u + a_w u^2/2 + I2_w(u)   disturbance (closed forms)

@@ -368,7 +368,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
       break;
     }
-    // Neurons: the exact update with their input held over the sample (spec 3.1).
+    // Neurons: the exact update with their input held over the sample (docs/theory.md 3.1).
     if (bb) {
       const double u2 = model.structure.neuron2_input == Neuron2Input::kE3 ? sig.e.e3 : sig.e.e2;
       s1 = ShuntingHoldUpdate(gains.kinematic.neuron1, s1, sig.e.e1, dt);
@@ -378,7 +378,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       s4 = ShuntingHoldUpdate(gains.dynamic.neuron4, s4, sig.e4, dt);
       s5 = ShuntingHoldUpdate(gains.dynamic.neuron5, s5, sig.e5, dt);
     }
-    if (estimating) {  // process noise, once per sample (spec 5.8)
+    if (estimating) {  // process noise, once per sample (docs/theory.md 5.8)
       const Eigen::Vector2d wv = w_vel.Draw(&rng);
       const Eigen::Vector3d wp = w_pose.Draw(&rng);
       y[3] += wv[0];

@@ -1,5 +1,5 @@
 #pragma once
-// Closed-loop simulation of a config (spec "two ways to run"; interfaces section 3).
+// Closed-loop simulation of a config (spec "two ways to run"; the README).
 //
 //  - continuous: the nine-state loop of sim/closed_loop.h on CVODES with error control,
 //    restarted at every breakpoint of the reference and the disturbance, output on the

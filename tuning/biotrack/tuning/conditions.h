@@ -1,5 +1,5 @@
 #pragma once
-// User conditions of a tuning problem (interfaces section 4, constraints.conditions), e.g.
+// User conditions of a tuning problem (docs/config.md, constraints.conditions), e.g.
 // "k4*B4 > 1.2*delta4", parsed and evaluated by muparser (kept out of this header).
 //
 // For the optimizer a condition must be a number, not a truth value, so the comparison

@@ -322,8 +322,8 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   add_max("max_angular_velocity", cs.max_angular_velocity, angular);
   add_max("max_torque", cs.max_torque, torque);
 
-  // Algebraic constraints of the gains: margins (spec 4.3) and the user's conditions. Their
-  // gradients are central differences of these closed forms (step 1e-6 relative; they are
+  // Algebraic constraints of the gains: margins (docs/theory.md 4.3) and the user's conditions.
+  // Their gradients are central differences of these closed forms (step 1e-6 relative; they are
   // products and minima of the gains, so the truncation error is zero or ~1e-12).
   std::vector<std::function<double(const std::vector<double>&)>> fns;
   std::vector<std::pair<std::string, double>> meta;  // name, limit

@@ -1,5 +1,5 @@
 #pragma once
-// One evaluation of a tuning problem (interfaces section 4): the parameters are written into
+// One evaluation of a tuning problem (docs/config.md): the parameters are written into
 // every scenario, the scenarios run in parallel (one simulator per thread), and the cost and
 // the constraints come back, with their gradients when asked.
 //
@@ -23,8 +23,8 @@
 //   max_linear_velocity   max over scenarios and samples of |v_r|, |v|    <= limit
 //   max_angular_velocity  ... |w_r|, |w|                                  <= limit
 //   max_torque            ... |tau_l|, |tau_r|                            <= limit
-//   disturbance_margin4/5 k4 min(B4, D4) (BSMC) or C4 (SMC)               >  delta4 (spec 4.3)
-//   each condition        its slack (tuning/conditions.h)                 >  0
+//   disturbance_margin4/5 k4 min(B4, D4) (BSMC) or C4 (SMC)               >  delta4
+//   (docs/theory.md 4.3) each condition        its slack (tuning/conditions.h)                 >  0
 
 #include <memory>
 #include <string>

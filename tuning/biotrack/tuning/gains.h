@@ -1,5 +1,5 @@
 #pragma once
-// The controller gains a tuning problem may search, by dotted config key (interfaces section 2),
+// The controller gains a tuning problem may search, by dotted config key (docs/config.md),
 // and their place in ControllerGains<T> (control/laws.h), so the same slot reaches a config
 // field and a dual-number gain.
 

@@ -1,7 +1,7 @@
 #pragma once
-// Internal to the noise fitting (noise_fit.cc, noise_als.cc): the KF/EKF recursion of spec 5.1
-// and 5.4 written once, templated on the scalar so ceres::Jet differentiates it, and on the
-// state dimension D (2: velocity model, 3: pose model; see noise_fit.h for the models).
+// Internal to the noise fitting (noise_fit.cc, noise_als.cc): the KF/EKF recursion of
+// docs/theory.md 5.1 and 5.4 written once, templated on the scalar so ceres::Jet differentiates it,
+// and on the state dimension D (2: velocity model, 3: pose model; see noise_fit.h for the models).
 //
 // Per sample k = 1..n-1, from the posterior (x, P) at k-1:
 //   predict   x- = f(x, u_k),  P- = F P F' + W          (velocity: f = x + Gamma tau_k, F = I)

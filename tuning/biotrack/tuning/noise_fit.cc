@@ -260,7 +260,7 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
     }
 }
 
-// Steady-state gain of the per-channel random walk with W_ii, N_ii (spec 5.3's K_ss).
+// Steady-state gain of the per-channel random walk with W_ii, N_ii (docs/theory.md 5.3's K_ss).
 double SteadyGain(double w, double n) {
   const double pm = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
   return pm / (pm + n);
@@ -417,7 +417,8 @@ std::string NoiseFitToYaml(const NoiseFitResult& r) {
   y << "converged: " << (r.converged ? "true" : "false") << "\n";
   y << "iterations: " << r.iterations << "\n";
   if (!r.fixed_boundary.empty()) {
-    y << "switch:  # ASIF/AESIF fixed-boundary switch (spec 5.3) from this fault-free log\n";
+    y << "switch:  # ASIF/AESIF fixed-boundary switch (docs/theory.md 5.3) from this fault-free "
+         "log\n";
     y << "  target_false_switch_rate: " << FormatNumber(r.false_switch_rate) << "\n";
     y << "  switch_c: " << FormatNumber(r.switch_c) << "\n";
     y << "  fixed_boundary: " << ListYaml(r.fixed_boundary) << "\n";

@@ -1,11 +1,11 @@
 #pragma once
 // Fitting the process and measurement noise covariances of the two estimation models from a log
-// (interfaces section 5; algorithms sections 5.1, 5.3-5.6).
+// (the README; docs/theory.md 5.1, 5.3-5.6).
 //
-// velocity model (spec 5.5), linear:   q_k = q_{k-1} + Gamma tau_k + w,   z_k = q_k + n
+// velocity model (docs/theory.md 5.5), linear:   q_k = q_{k-1} + Gamma tau_k + w,   z_k = q_k + n
 //     q = (v, omega), tau_k = (tau_l, tau_r) of row k (applied over [t_{k-1}, t_k]),
 //     Gamma = dt Mbar^-1 Bbar = dt [[1/(m r), 1/(m r)], [-l/(I r), l/(I r)]]
-// pose model (spec 5.6), nonlinear:    p_k = f(p_{k-1}, u_k) + w,         z_k = p_k + n
+// pose model (docs/theory.md 5.6), nonlinear:    p_k = f(p_{k-1}, u_k) + w,         z_k = p_k + n
 //     p = (x, y, theta), u_k = (v, omega) of row k,
 //     f(p, u) = (x + v cos(theta) dt, y + v sin(theta) dt, theta + omega dt)
 // with w ~ N(0, W) (process_cov) and n ~ N(0, N) (meas_cov).
@@ -25,8 +25,8 @@
 //    Exact for the velocity model; for the pose model it takes F = I in the theory (the
 //    neglected terms are of relative size v dt N_theta / N_xy).
 //
-// The ASIF/AESIF switch threshold (spec 5.3): with the fitted covariances the filter is run
-// over the (fault-free) log; at each sample the statistic
+// The ASIF/AESIF switch threshold (docs/theory.md 5.3): with the fitted covariances the filter is
+// run over the (fault-free) log; at each sample the statistic
 //     s_k = max_i  delta_tv,i K_ss,i / sqrt(N_ii),   delta_tv = S (S - N)^-1 |e|,
 // switches exactly when s_k > switch_c (fixed_boundary_i = switch_c sqrt(S_ii) / K_ss,i, S_ii the
 // steady innovation variance). The reported switch_c is the smallest order statistic of s that
@@ -65,7 +65,7 @@ struct NoiseLog {
   int dim() const { return model == NoiseModel::kVelocity ? 2 : 3; }
 };
 
-/// The columns a log of `model` must have (interfaces section 5).
+/// The columns a log of `model` must have (the README).
 std::vector<std::string> NoiseLogColumns(NoiseModel model);
 
 /// Reads and validates a log: InputError naming the missing column, the line of a non-uniform
@@ -102,7 +102,7 @@ struct NoiseFitResult {
   std::string message;  ///< the solver's report, or why the standard errors are missing
   // ASIF/AESIF switch threshold for the target false-switch rate.
   double false_switch_rate = 0.0;      ///< the target
-  double switch_c = 0.0;               ///< spec 5.3's c
+  double switch_c = 0.0;               ///< docs/theory.md 5.3's c
   std::vector<double> fixed_boundary;  ///< delta_fix,i = switch_c sqrt(S_ii) / K_ss,i
   double observed_switch_rate = 0.0;   ///< on this log with switch_c
   double seconds = 0.0;                ///< wall time of the fit
@@ -117,7 +117,7 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options);
 double NoiseLogLikelihood(const NoiseLog& log, const RobotParams& robot,
                           const Eigen::MatrixXd& process_cov, const Eigen::MatrixXd& meas_cov);
 
-/// noise.yaml (interfaces section 5), with the `estimation:` block for a simulation config.
+/// noise.yaml (the README), with the `estimation:` block for a simulation config.
 std::string NoiseFitToYaml(const NoiseFitResult& r);
 
 /// A readable multi-line summary for stdout.

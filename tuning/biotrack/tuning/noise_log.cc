@@ -1,4 +1,4 @@
-// Reading and validating noise logs (interfaces section 5).
+// Reading and validating noise logs (the README).
 
 #include <cmath>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// The tuning problem of interfaces section 4: a base simulation config, scenarios, the gains to
+// The tuning problem of docs/config.md: a base simulation config, scenarios, the gains to
 // search with their bounds, ties, the objective's weights, hard constraints and the optimizer's
 // budget. LoadTuningProblem checks everything before a single run starts; every error is an
 // InputError "FILE:LINE: KEY: expected ..., found ..." as for simulation configs.
@@ -34,7 +34,7 @@ struct Parameter {
   std::vector<int> tied_slots;  ///< gains set equal to it (`tie`)
 };
 
-/// Weights of the cost terms (interfaces section 4); every term is summed over scenarios.
+/// Weights of the cost terms (docs/config.md); every term is summed over scenarios.
 struct Objective {
   std::array<double, 3> ise{0, 0, 0}, iae{0, 0, 0};
   double torque_total_variation = 0;
@@ -62,7 +62,7 @@ struct OptimizerSettings {
   double smooth_max_sharpness = 200.0;
 };
 
-/// Robust tuning (interfaces section 9): the problem's top-level `campaign:` block
+/// Robust tuning (docs/config.md): the problem's top-level `campaign:` block
 ///
 ///   campaign:
 ///     samples: 8             # K >= 1, required

@@ -116,7 +116,7 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
   j["stop_reason"] = r.stop_reason;
   j["phases"] = r.phases;
   if (p.robust.enabled) {
-    // Robust tuning: the statistic over the K samples of each scenario (interfaces section 9).
+    // Robust tuning: the statistic over the K samples of each scenario (docs/config.md).
     json c = {{"samples", p.robust.samples}, {"statistic", p.robust.StatisticName()}};
     if (p.robust.statistic == RobustSettings::Statistic::kQuantile)
       c["quantile"] = p.robust.quantile;

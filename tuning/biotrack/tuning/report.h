@@ -1,5 +1,5 @@
 #pragma once
-// The files `biotrack tune --out DIR` writes (interfaces section 4) and its final table.
+// The files `biotrack tune --out DIR` writes (docs/config.md) and its final table.
 
 #include <map>
 #include <string>

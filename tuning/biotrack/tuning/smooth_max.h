@@ -1,5 +1,5 @@
 #pragma once
-// A smooth upper bound of a maximum, for constraints on peaks (interfaces section 4: max |v_r|,
+// A smooth upper bound of a maximum, for constraints on peaks (docs/config.md: max |v_r|,
 // |w_r|, |tau| ...), with its gradient:
 //
 //   M_rho = log(sum_k exp(rho z_k)) / rho,     max_k z_k <= M_rho <= max_k z_k + log(K) / rho

@@ -1,5 +1,5 @@
 #pragma once
-// The gain search of interfaces section 4 on NLopt (kept out of this header).
+// The gain search of docs/config.md on NLopt (kept out of this header).
 //
 // `algorithm: auto`: a global phase, GN_ISRES (stochastic ranking evolution, which handles the
 // inequality constraints itself) on global_fraction of the evaluations, seeded by
