@@ -101,7 +101,7 @@ DynamicLoopRun RunDeployedLoop(const DeployedLoop& d, const std::array<double, 2
   so.rtol = 1e-10;
   so.atol = 1e-12;
   so.bdf = true;
-  so.max_steps = 50000;  // per output time; a stiffer run counts as diverged
+  so.max_steps = std::max(1L, o.max_steps);  // the run's step budget (DynamicLoopOptions)
   OdeSolver solver(4, &CoupledRhs, &data, so);
   double y[4] = {0, 0, 0, 0};
   solver.Start(0.0, y);
@@ -124,6 +124,12 @@ DynamicLoopRun RunDeployedLoop(const DeployedLoop& d, const std::array<double, 2
     run.steps = solver.total_steps();
     const double emax = std::max(std::abs(y[0]), std::abs(y[2]));
     if (run.t_exceed < 0 && emax > o.report_level) run.t_exceed = t_out;
+    if (run.steps >= o.max_steps ||
+        (st != OdeSolver::Status::kOk && solver.total_steps() >= o.max_steps)) {
+      run.diverged = true;
+      run.step_limit = true;
+      return run;
+    }
     bool finite = true;
     for (double v : y) finite = finite && std::isfinite(v);
     if (st != OdeSolver::Status::kOk || !finite || emax > o.divergence_bound) {
@@ -151,11 +157,21 @@ MarginResult DeployedNumericalMargin(const DeployedLoop& d, int channel, int sig
                                      const MarginSearch& o) {
   BIOTRACK_CHECK(sign == 1 || sign == -1);
   MarginResult r;
+  bool undecided = false;
   auto survives = [&](double delta) {
     ++r.runs;
     std::array<double, 2> dl{0.0, 0.0};
     dl[static_cast<size_t>(channel)] = sign * delta;
-    return RunDeployedLoop(d, dl, o.loop).settled;
+    const DynamicLoopRun run = RunDeployedLoop(d, dl, o.loop);
+    undecided = run.step_limit;
+    return run.settled;
+  };
+  // A run that used up its step budget decides nothing: stop there, as NumericalMargin does.
+  auto stop_undecided = [&](double lo, double hi) {
+    r.margin = lo;
+    r.failed_at = hi;
+    r.undecided = true;
+    return r;
   };
   // Start the bracket at the closed form's scale so that the search needs few runs; at most
   // log2(upper_cap / start) doublings and log2(1 / relative_tolerance) halvings (~60 runs).
@@ -172,9 +188,15 @@ MarginResult DeployedNumericalMargin(const DeployedLoop& d, int channel, int sig
       return r;
     }
   }
+  if (undecided) return stop_undecided(lo, hi);
   for (int i = 0; i < 60 && hi - lo > o.relative_tolerance * std::max(lo, 1e-9 * hi); ++i) {
     const double mid = 0.5 * (lo + hi);
-    (survives(mid) ? lo : hi) = mid;
+    if (survives(mid))
+      lo = mid;
+    else if (undecided)
+      return stop_undecided(lo, mid);
+    else
+      hi = mid;
   }
   r.margin = lo;
   r.failed_at = hi;

@@ -60,6 +60,15 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
       m.deployed_runs += r.runs;
       m.deployed = std::min(m.deployed, r.margin);
       m.deployed_failed_at = std::min(m.deployed_failed_at, r.failed_at);
+      if (r.undecided && !m.undecided) {
+        m.undecided = true;
+        rep->reasons.push_back(std::string("the ") + kChannel[ch] +
+                               "-loop margin search as deployed stopped: settling time beyond "
+                               "the horizon at delta = " +
+                               Num(r.failed_at) +
+                               " (the step budget of a run ran out); the margin shown is the "
+                               "largest delta seen to settle");
+      }
     }
   }
 
