@@ -58,8 +58,11 @@ void EvaluateDynamicStage(const LoopModel& m, const ControllerGains<T>& g, const
 }
 
 /// The torque limit the wheels really see: the controller's own clip, then the plant's.
+inline double AppliedTorqueLimit(const RobotParams& robot, const PlantParams& plant) {
+  return std::min(robot.torque_limit, plant.body.torque_limit);
+}
 inline double AppliedTorqueLimit(const LoopModel& m) {
-  return std::min(m.robot.torque_limit, m.Plant().body.torque_limit);
+  return AppliedTorqueLimit(m.robot, m.Plant());
 }
 
 /// Right-hand side of the continuous loop; fills `s` with every signal at (t, state).

@@ -3,6 +3,7 @@
 // summary.json, accumulated sample by sample so a search can skip keeping the table.
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,13 @@ enum Column : int {
   kNumColumns
 };
 using OutputRow = std::array<double, kNumColumns>;
+
+/// Sets kColSaturated: 1 where a wheel's demand (kColTauLCmd, kColTauRCmd) reaches `limit`, the
+/// torque limit the plant applies, else 0. Every loop that writes rows marks them with this.
+inline void MarkSaturation(double limit, OutputRow* row) {
+  OutputRow& r = *row;
+  r[kColSaturated] = std::abs(r[kColTauLCmd]) >= limit || std::abs(r[kColTauRCmd]) >= limit;
+}
 
 /// The CSV header names, in Column order.
 const std::array<const char*, kNumColumns>& ColumnNames();

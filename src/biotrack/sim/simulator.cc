@@ -85,12 +85,6 @@ void FillRow(double t, const double* x, double s1, double s2, double s4, double 
   row[kColTauRCmd] = s.tau_cmd.right;
 }
 
-// Marks a sample where a wheel's demand reaches the torque limit the plant applies.
-void MarkSaturation(double limit, OutputRow* row) {
-  (*row)[kColSaturated] =
-      std::abs((*row)[kColTauLCmd]) >= limit || std::abs((*row)[kColTauRCmd]) >= limit ? 1.0 : 0.0;
-}
-
 // Every state beyond the threshold or non-finite, except the heading (index 2 in both the loop
 // and the plant state), which is unwrapped and grows without bound on a circle: it only has to
 // stay finite.
@@ -318,7 +312,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
             controller.signals(), &row);
     row[kColTauL] = tau.left;  // the torque applied (held if the controller refused)
     row[kColTauR] = tau.right;
-    MarkSaturation(std::min(c.robot.torque_limit, plant.plant.body.torque_limit), &row);
+    MarkSaturation(AppliedTorqueLimit(c.robot, plant.plant), &row);
     if (estimating) {
       row[kColVHat] = seen.velocity.v;
       row[kColOmegaHat] = seen.velocity.omega;

@@ -127,8 +127,7 @@ class JetEngineN final : public JetEngine {
     r[kColS5] = y[kStS5];
     r[kColTauLCmd] = s.tau_cmd.left.a;
     r[kColTauRCmd] = s.tau_cmd.right.a;
-    const double limit = AppliedTorqueLimit(model_);
-    r[kColSaturated] = std::abs(r[kColTauLCmd]) >= limit || std::abs(r[kColTauRCmd]) >= limit;
+    MarkSaturation(AppliedTorqueLimit(model_), &r);
     o->t = t;
   }
 
