@@ -13,6 +13,7 @@
 #include <ceres/autodiff_first_order_function.h>
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
+#include <glog/logging.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -261,6 +262,9 @@ ChannelFit FitChannel(const ChannelData& d, int c, const Vec5& config_start,
   so.parameter_tolerance = 1e-12;
   so.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
+  // As in fit-noise: Ceres' own warnings (a cost that is not finite at a trial point) would
+  // reach the terminal, -q or not; the fit reports its outcome in its result.
+  FLAGS_minloglevel = std::max(FLAGS_minloglevel, 3);
   Vec5 phi = Vec5::Zero();
   ceres::Solve(so, problem, phi.data(), &summary);
   f.iterations = static_cast<int>(summary.iterations.size());
