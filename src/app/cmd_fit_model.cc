@@ -6,6 +6,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/csv.h"
+#include "biotrack/io/result_folder.h"
 #include "biotrack/tuning/model_fit.h"
 #include "common.h"
 
@@ -50,43 +51,45 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
       "that does not identify a parameter is refused, naming it.\n"
       "Exit codes: 0 ok, 1 bad log, config or a log that does not identify the model, 3 the "
       "optimizer failed.");
-  commands->push_back({sub, [args]() {
-                         const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
-                         ModelFitOptions o;
-                         // The robot as the config knows it: plant: where it says, else robot:.
-                         const PlantParams plant = ResolvedPlant(cfg);
-                         o.robot = plant.body;
-                         o.friction = {plant.b_v, plant.b_w};
-                         o.source = args->log;
-                         if (cfg.disturbance.type == DisturbanceParams::Type::kConstant)
-                           o.bias = cfg.disturbance.value;
-                         const auto& nv = cfg.noise.velocity;
-                         for (int i = 0; i < 2; ++i) {
-                           if (nv.process_cov.rows() == 2) o.process_cov[i] = nv.process_cov(i, i);
-                           if (nv.meas_cov.rows() == 2) o.meas_cov[i] = nv.meas_cov(i, i);
-                         }
-                         const std::string invalid = o.Validate();
-                         if (!invalid.empty()) throw InputError(args->config + ": " + invalid);
-                         const std::string text = ReadFile(args->log);
-                         const NoiseLog log =
-                             ParseNoiseLog(text, args->log, NoiseModel::kVelocity, false);
-                         ModelFitResult r = FitModel(log, o);
-                         r.start_time = ParseCsv(text, args->log, {"t"}).Column("t", args->log)[0];
-                         if (!r.converged)
-                           throw NumericalError(
-                               "fit-model: the maximum-likelihood fit did not "
-                               "converge: " +
-                               r.message);
-                         const std::string dir = args->common.OutDir("fit-model");
-                         WriteFileAtomically(dir + "/model.yaml", ModelFitToYaml(r, args->log));
-                         WriteFileAtomically(dir + "/model_fit.csv", ModelFitCsv(r));
-                         if (!args->common.quiet())
-                           std::printf("%swrote %s/model.yaml and %s/model_fit.csv\n",
-                                       ModelFitSummary(r).c_str(), dir.c_str(), dir.c_str());
-                         if (args->common.verbosity > 0)
-                           std::printf("solver: %s\n", r.message.c_str());
-                         return kExitOk;
-                       }});
+  commands->push_back(
+      {sub, [args]() {
+         const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
+         ModelFitOptions o;
+         // The robot as the config knows it: plant: where it says, else robot:.
+         const PlantParams plant = ResolvedPlant(cfg);
+         o.robot = plant.body;
+         o.friction = {plant.b_v, plant.b_w};
+         o.source = args->log;
+         if (cfg.disturbance.type == DisturbanceParams::Type::kConstant)
+           o.bias = cfg.disturbance.value;
+         const auto& nv = cfg.noise.velocity;
+         for (int i = 0; i < 2; ++i) {
+           if (nv.process_cov.rows() == 2) o.process_cov[i] = nv.process_cov(i, i);
+           if (nv.meas_cov.rows() == 2) o.meas_cov[i] = nv.meas_cov(i, i);
+         }
+         const std::string invalid = o.Validate();
+         if (!invalid.empty()) throw InputError(args->config + ": " + invalid);
+         const std::string text = ReadFile(args->log);
+         const NoiseLog log = ParseNoiseLog(text, args->log, NoiseModel::kVelocity, false);
+         ModelFitResult r = FitModel(log, o);
+         r.start_time = ParseCsv(text, args->log, {"t"}).Column("t", args->log)[0];
+         if (!r.converged)
+           throw NumericalError(
+               "fit-model: the maximum-likelihood fit did not "
+               "converge: " +
+               r.message);
+         const std::string dir = args->common.OutDir("fit-model");
+         // Both files replace the old ones as a whole (as fit-noise, tune).
+         ResultFolder folder(dir, {"model.yaml", "model_fit.csv", "report"});
+         WriteFileAtomically(folder.path() + "/model.yaml", ModelFitToYaml(r, args->log));
+         WriteFileAtomically(folder.path() + "/model_fit.csv", ModelFitCsv(r));
+         folder.Commit();
+         if (!args->common.quiet())
+           std::printf("%swrote %s/model.yaml and %s/model_fit.csv\n", ModelFitSummary(r).c_str(),
+                       dir.c_str(), dir.c_str());
+         if (args->common.verbosity > 0) std::printf("solver: %s\n", r.message.c_str());
+         return kExitOk;
+       }});
 }
 
 }  // namespace biotrack::app
