@@ -39,6 +39,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
 #include "biotrack/io/run_files.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
@@ -393,6 +394,7 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
       std::error_code ec;
       std::filesystem::create_directories(out, ec);
       if (ec) throw InputError("out=" + out + ": cannot create the folder: " + ec.message());
+      RemoveStaleTemporaryFiles(out, "checkpoint.json");  // of a run killed mid-write
     }
     tuning::Evaluator evaluator(*p, threads);
     tuning::TuneOptions o;
@@ -425,7 +427,13 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
     }
     if (!cb_error.error) {
       if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
-      if (!out.empty()) tuning::WriteTuneFiles(out, *p, r);
+      if (!out.empty()) {  // as `biotrack tune`: the result files replace the old ones whole
+        ResultFolder folder(out, {"tuned.yaml", "tuning.json", "history.csv", "checkpoint.json",
+                                  "scenarios", "report"});
+        tuning::WriteTuneFiles(folder.path(), *p, r);
+        WriteFileAtomically(folder.path() + "/checkpoint.json", ReadFile(checkpoint));
+        folder.Commit();
+      }
     }
   }
   cb_error.Rethrow();
