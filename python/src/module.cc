@@ -515,6 +515,11 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
                                  : "samples: expected the number of samples (or campaign.samples "
                                    "in " +
                                        c.file + "), found none");
+  // One shard runs every sample here: held to what one shard of `biotrack campaign` takes.
+  if (samples > kMaxSamplesPerShard)
+    throw InputError("samples: must be at most " + std::to_string(kMaxSamplesPerShard) +
+                     " in one process, found " + std::to_string(samples) +
+                     " (run more with `biotrack campaign` in shards, then `biotrack merge`)");
   if (threads < 1 || threads > 256)
     throw InputError("threads: must be in 1..256, found " + std::to_string(threads));
   if (out.empty()) throw InputError("out: expected a folder for the part table");
