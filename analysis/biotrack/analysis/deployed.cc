@@ -348,7 +348,10 @@ TrackingPeriod MaxTrackingPeriod(const SimConfig& config, double tolerance, doub
   const double cap =
       std::min(config.simulation.duration / 32.0,
                std::isfinite(upper_hint) && upper_hint > 0 ? 2.0 * upper_hint : kInf);
-  double h0 = std::min(config.simulation.sample_time, cap);
+  // No trial below 1/64 of the config's period (a run's work and rows grow as 1/h): gains whose
+  // dynamic limit is far below it (A = 1e-9) must not make the first trial 1e10 periods long.
+  const double h_min = config.simulation.sample_time / 64.0;
+  double h0 = std::max(std::min(config.simulation.sample_time, cap), h_min);
   double lo = 0.0, hi = h0;
   if (ok(h0)) {
     lo = h0;
@@ -368,6 +371,7 @@ TrackingPeriod MaxTrackingPeriod(const SimConfig& config, double tolerance, doub
     // Halve down to 1/64 of the config's period (runs grow as 1/h: bounded).
     for (int i = 0; i < 6; ++i) {
       const double probe = 0.5 * hi;
+      if (probe < h_min) break;
       if (ok(probe)) {
         lo = probe;
         break;
