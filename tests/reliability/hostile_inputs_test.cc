@@ -62,6 +62,8 @@ void Write(const std::string& path, const std::string& text) {
 
 std::string Replace(std::string s, const std::string& from, const std::string& to) {
   const auto at = s.find(from);
+  // A source file edited under the test would otherwise leave it checking the unmodified file.
+  EXPECT_NE(at, std::string::npos) << "test setup: '" << from << "' not in the file";
   if (at != std::string::npos) s.replace(at, from.size(), to);
   return s;
 }
@@ -454,16 +456,16 @@ TEST(HostileInputs, MessagesNameWhatIsWrong) {
     EXPECT_EQ(r.exit_code, 3) << r.output;
     EXPECT_NE(r.output.find("status diverged"), std::string::npos) << r.output;
   }
-  // A campaign block error names the line of the key in the file (line 23 here).
+  // A campaign block error names the line of the key in the file (line 24 here).
   {
     std::string config = Slurp(SourcePath("configs/campaign/circle_spread.yaml"));
-    config = Replace(config, "robot.inertia: {normal: [0.1, 0.01]}",
-                     "robot.inertia: {normal: [0.1, -0.01]}");
+    config = Replace(config, "plant.inertia: {normal: [0.1, 0.01]}",
+                     "plant.inertia: {normal: [0.1, -0.01]}");
     Write(dir + "/camp.yaml", config);
     const CommandResult r =
         RunCmd("campaign " + dir + "/camp.yaml --samples 2 -q --out " + dir + "/camp");
     EXPECT_EQ(r.exit_code, 1) << r.output;
-    EXPECT_NE(r.output.find("line 23"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("line 24"), std::string::npos) << r.output;
   }
   // A 100 Hz noise log stamped with Unix time is uniform (steps judged against 0.01 s plus the
   // 2e-7 s the stamps resolve); one scaled by 1e90 (the outside test flooded the terminal with
