@@ -39,6 +39,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
 #include "biotrack/io/run_files.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
@@ -393,6 +394,7 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
       std::error_code ec;
       std::filesystem::create_directories(out, ec);
       if (ec) throw InputError("out=" + out + ": cannot create the folder: " + ec.message());
+      RemoveStaleTemporaryFiles(out, "checkpoint.json");  // of a run killed mid-write
     }
     tuning::Evaluator evaluator(*p, threads);
     tuning::TuneOptions o;
@@ -425,7 +427,13 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
     }
     if (!cb_error.error) {
       if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
-      if (!out.empty()) tuning::WriteTuneFiles(out, *p, r);
+      if (!out.empty()) {  // as `biotrack tune`: the result files replace the old ones whole
+        ResultFolder folder(out, {"tuned.yaml", "tuning.json", "history.csv", "checkpoint.json",
+                                  "scenarios", "report"});
+        tuning::WriteTuneFiles(folder.path(), *p, r);
+        WriteFileAtomically(folder.path() + "/checkpoint.json", ReadFile(checkpoint));
+        folder.Commit();
+      }
     }
   }
   cb_error.Rethrow();
@@ -507,6 +515,11 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
                                  : "samples: expected the number of samples (or campaign.samples "
                                    "in " +
                                        c.file + "), found none");
+  // One shard runs every sample here: held to what one shard of `biotrack campaign` takes.
+  if (samples > kMaxSamplesPerShard)
+    throw InputError("samples: must be at most " + std::to_string(kMaxSamplesPerShard) +
+                     " in one process, found " + std::to_string(samples) +
+                     " (run more with `biotrack campaign` in shards, then `biotrack merge`)");
   if (threads < 1 || threads > 256)
     throw InputError("threads: must be in 1..256, found " + std::to_string(threads));
   if (out.empty()) throw InputError("out: expected a folder for the part table");
