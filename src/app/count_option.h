@@ -19,7 +19,7 @@ inline CLI::Validator CountValidator(std::uint64_t max = UINT64_MAX) {
           return "expected a whole number in [0, " + std::to_string(max) + "], found '" + s + "'";
         return std::string();
       },
-      "UINT");
+      "");
 }
 
 }  // namespace biotrack::app

@@ -264,10 +264,10 @@ TEST(HostileInputs, InputsOfUnboundedCostAreRefusedUpFront) {
   ExpectRefused(RunCmd("simulate " + campaign + " --sample -1 -q --out " + dir + "/c"),
                 {"--sample", "'-1'"}, "--sample -1");
   ExpectRefused(RunCmd("campaign " + campaign + " --threads -1 -q --out " + dir + "/c"),
-                {"--threads", "'-1'"}, "--threads -1");
+                {"--threads", "found -1"}, "--threads -1");
   ExpectRefused(RunCmd("tune " + SourcePath("configs/tune/paper.yaml") + " --threads -1 -q --out " +
                        dir + "/t"),
-                {"--threads", "'-1'"}, "tune --threads -1");
+                {"--threads", "found -1"}, "tune --threads -1");
 }
 
 // verify with neuron gains that make the margin search's runs settle beyond any horizon (A =
@@ -493,12 +493,14 @@ TEST(HostileInputs, MessagesNameWhatIsWrong) {
     }
     Write(dir + "/unix.csv", unix_log);
     Write(dir + "/scaled.csv", scaled);
-    const CommandResult u =
-        RunCmd("fit-noise " + dir + "/unix.csv --model velocity -q --out " + dir + "/fit");
+    const CommandResult u = RunCmd(
+        "fit-noise " + dir + "/unix.csv --model velocity" + " --config " +
+        SourcePath("configs/paper/estimation_normal_kf_ukf.yaml") + " -q --out " + dir + "/fit");
     EXPECT_EQ(u.exit_code, 0) << u.output;
-    ExpectRefused(
-        RunCmd("fit-noise " + dir + "/scaled.csv --model velocity -q --out " + dir + "/f2"),
-        {"scaled.csv:", "omega_meas", "scaled"}, "1e90 log");
+    ExpectRefused(RunCmd("fit-noise " + dir + "/scaled.csv --model velocity" + " --config " +
+                         SourcePath("configs/paper/estimation_normal_kf_ukf.yaml") + " -q --out " +
+                         dir + "/f2"),
+                  {"scaled.csv:", "omega_meas", "scaled"}, "1e90 log");
   }
   // What export writes, --check reads: a provenance 400 maps deep.
   {
