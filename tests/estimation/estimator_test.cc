@@ -1,6 +1,6 @@
-// MakeStateEstimator: the order of docs/theory.md 6 (velocity filter with tau_{k-1}, then the pose
-// filter with the velocity estimate of sample k-1), the covariances a filter assumes, and the
-// checks the factory makes.
+// The filters a config builds: the covariances a filter assumes, faults reaching only their
+// model, and the checks the factory makes. (The order in which the runtime runs them is checked
+// in tests/runtime/controller_test.cc.)
 
 #include <cmath>
 
@@ -12,28 +12,6 @@
 
 namespace biotrack {
 namespace {
-
-TEST(StateEstimator, PosePredictionUsesTheVelocityEstimateOfThePreviousSample) {
-  // The pose filter trusts its model almost completely (W = 1e-14, N = 1): its gain is about
-  // P / N ~ 1e-13, so the estimate is the prediction to ~1e-13 m. The velocity filter is off,
-  // so v_hat_k is the measurement z_v,k: 2 at k = 0 and 5 at k = 1.
-  SimConfig c;
-  c.simulation.mode = SimulationConfig::Mode::kSampled;
-  c.estimation.enabled = true;
-  c.estimation.velocity_filter.type = FilterConfig::Type::kNone;
-  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
-  c.estimation.pose_filter.process_cov = Eigen::Matrix3d::Identity() * 1e-14;
-  c.estimation.pose_filter.meas_cov = Eigen::Matrix3d::Identity();
-  const auto est = MakeStateEstimator(c, StateVector{});
-  const WheelTorques<double> tau{0.0, 0.0};
-  const StateVector s0 = est->Update(0.0, StateVector{2.0, 0.0, 0.0, 0.0, 0.0}, tau, nullptr);
-  // k = 0 predicts with zero inputs (estimator.h): the pose stays at the initial state.
-  EXPECT_NEAR(s0.x, 0.0, 1e-12);
-  EXPECT_EQ(s0.v, 2.0);  // type none passes the measurement through
-  const StateVector s1 = est->Update(0.01, StateVector{5.0, 0.0, 0.0, 0.0, 0.0}, tau, nullptr);
-  // x_1 = x_0 + v_hat_0 dt = 2 * 0.01 (the current estimate, 5, would give 0.05).
-  EXPECT_NEAR(s1.x, 0.02, 1e-12);
-}
 
 TEST(StateEstimator, AFilterAssumesItsOwnCovariancesWhenGiven) {
   // A KF that assumes N' = 4 N (mis-specified) reaches the Riccati steady state of what it

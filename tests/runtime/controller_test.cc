@@ -52,6 +52,31 @@ SimConfig Paper(const std::string& name) {
   return LoadSimConfig(SourcePath("configs/paper/" + name));
 }
 
+// The filters' order (estimation/estimator.h): the pose filter predicts with the velocity
+// estimate of the previous sample, not the current one. The pose filter trusts its model almost
+// completely (W = 1e-14, N = 1): its gain is about P / N ~ 1e-13, so the estimate is the
+// prediction to ~1e-13 m. The velocity filter is off, so v_hat_k is the measurement z_v,k: 2 at
+// k = 0 and 5 at k = 1.
+TEST(RuntimeController, PosePredictionUsesTheVelocityEstimateOfThePreviousSample) {
+  SimConfig c;
+  c.simulation.mode = SimulationConfig::Mode::kSampled;
+  c.simulation.sample_time = 0.01;
+  c.estimation.enabled = true;
+  c.estimation.velocity_filter.type = FilterConfig::Type::kNone;
+  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
+  c.estimation.pose_filter.process_cov = Eigen::Matrix3d::Identity() * 1e-14;
+  c.estimation.pose_filter.meas_cov = Eigen::Matrix3d::Identity();
+  Controller ctl(FromConfig(c));
+  WheelTorques<double> tau;
+  ASSERT_EQ(ctl.Step(0.0, Measurement{{0.0, 0.0, 0.0}, {2.0, 0.0}}, &tau), Status::kOk);
+  // k = 0 predicts with zero inputs: the pose stays at the initial state (the origin).
+  EXPECT_NEAR(ctl.estimate().pose.x, 0.0, 1e-12);
+  EXPECT_EQ(ctl.estimate().velocity.v, 2.0);  // type none passes the measurement through
+  ASSERT_EQ(ctl.Step(0.01, Measurement{{0.0, 0.0, 0.0}, {5.0, 0.0}}, &tau), Status::kOk);
+  // x_1 = x_0 + v_hat_0 dt = 2 * 0.01 (the current estimate, 5, would give 0.05).
+  EXPECT_NEAR(ctl.estimate().pose.x, 0.02, 1e-12);
+}
+
 // CB + SMC, no saturation, on a line reference: one step by hand from the paper's formulas.
 TEST(RuntimeController, FirstStepOfCbSmcMatchesTheFormulas) {
   ControllerParams p;

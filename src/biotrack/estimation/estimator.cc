@@ -68,37 +68,6 @@ FilterKind KindOf(FilterConfig::Type type) {
   return FilterKind::kNone;
 }
 
-class FilterEstimator final : public StateEstimator {
- public:
-  FilterEstimator(std::unique_ptr<Filter<2>> velocity, std::unique_ptr<Filter<3>> pose)
-      : velocity_(std::move(velocity)), pose_(std::move(pose)) {}
-
-  StateVector Update(double t, const StateVector& z, const WheelTorques<double>& tau_prev,
-                     EstimatorStatus* status) override {
-    Eigen::Vector2d q(z.v, z.omega);
-    if (velocity_) {
-      velocity_->Predict(Eigen::Vector2d(tau_prev.left, tau_prev.right), t);
-      velocity_->Update(q);
-      q = velocity_->state();
-      if (status) status->velocity_switched = velocity_->switched();
-    }
-    Eigen::Vector3d p(z.x, z.y, z.theta);
-    if (pose_) {
-      pose_->Predict(q_prev_, t);
-      pose_->Update(p);
-      p = pose_->state();
-      if (status) status->pose_switched = pose_->switched();
-    }
-    q_prev_ = q;
-    return {q[0], q[1], p[0], p[1], p[2]};
-  }
-
- private:
-  std::unique_ptr<Filter<2>> velocity_;
-  std::unique_ptr<Filter<3>> pose_;
-  Eigen::Vector2d q_prev_ = Eigen::Vector2d::Zero();  ///< (v_hat, omega_hat) of sample k-1
-};
-
 }  // namespace
 
 FilterKind FilterKindOf(const FilterConfig& filter) { return KindOf(filter.type); }
@@ -135,16 +104,6 @@ std::unique_ptr<Filter<3>> MakePoseFilter(const FilterConfig& filter, const Nois
                                           const Eigen::Vector3d& initial) {
   return MakeFilter(KindOf(filter.type), PoseModel(dt, PoseFaults(faults)),
                     PoseFilterParams(filter, truth, initial), "estimation.pose_filter");
-}
-
-std::unique_ptr<StateEstimator> MakeStateEstimator(const SimConfig& config,
-                                                   const StateVector& initial) {
-  const double dt = config.simulation.sample_time;
-  return std::make_unique<FilterEstimator>(
-      MakeVelocityFilter(config.estimation.velocity_filter, config.noise.velocity, config.robot, dt,
-                         config.faults, Eigen::Vector2d(initial.v, initial.omega)),
-      MakePoseFilter(config.estimation.pose_filter, config.noise.pose, dt, config.faults,
-                     Eigen::Vector3d(initial.x, initial.y, initial.theta)));
 }
 
 }  // namespace biotrack

@@ -1,8 +1,6 @@
 #pragma once
-// The estimation seam of the sampled loop (docs/theory.md 6, steps 1-3): once per sample the loop
-// hands the estimator the noisy measurement and the torque held over the last sample, and the
-// controller then uses the estimate. The filters of docs/theory.md 5 (estimation/filters.h)
-// implement it, combined in the order of docs/theory.md 6:
+// The filters of the sampled loop built from a config (docs/theory.md 6, steps 1-3). The runtime
+// controller (runtime/controller.h) runs them once per sample, in the order of docs/theory.md 6:
 //
 //   1. velocity filter: predict q_k from q_{k-1} with tau_{k-1} (the torque held over
 //      [t_{k-1}, t_k]), update with z_q,k;
@@ -32,30 +30,6 @@ struct SimConfig;
 struct FilterConfig;
 struct FaultConfig;
 struct NoiseModelConfig;
-
-/// A measured or estimated state: body velocities and pose.
-struct StateVector {
-  double v = 0, omega = 0, x = 0, y = 0, theta = 0;
-};
-
-struct EstimatorStatus {
-  bool velocity_switched = false;  ///< ASIF on its fixed boundary this sample
-  bool pose_switched = false;      ///< AESIF on its fixed boundary this sample
-};
-
-class StateEstimator {
- public:
-  virtual ~StateEstimator() = default;
-  /// Called at t_k with z_k and the torque applied over [t_{k-1}, t_k] (zero at k = 0).
-  virtual StateVector Update(double t, const StateVector& z, const WheelTorques<double>& tau_prev,
-                             EstimatorStatus* status) = 0;
-};
-
-/// The estimator the config's `estimation` block asks for (filter type none passes the
-/// measurement through). `initial` is the initial state the filters start from. Throws
-/// InputError for a filter setting the config loader cannot check (the UKF's spread).
-std::unique_ptr<StateEstimator> MakeStateEstimator(const SimConfig& config,
-                                                   const StateVector& initial);
 
 /// The pieces the filter factories below combine, for callers that build the filters
 /// themselves (the runtime controller): the kind of a configured filter, its parameters (W, N
