@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"
+#include "reliability/reliability_util.h"
 
 namespace biotrack {
 namespace {
@@ -34,31 +34,9 @@ using testing::TempDir;
 // here is decided while reading its input or within a bounded amount of work, in well under a
 // second on this machine except where a comment says otherwise.
 constexpr int kHangSeconds = 30;
-CommandResult RunCmd(const std::string& args) {
-  CommandResult r;
-  const std::string cmd = "timeout -s KILL " + std::to_string(kHangSeconds) + " " +
-                          std::string(BIOTRACK_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void Write(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
+CommandResult RunCmd(const std::string& args) { return testing::RunBounded(args, kHangSeconds); }
+using testing::Slurp;
+using testing::Write;
 
 std::string Replace(std::string s, const std::string& from, const std::string& to) {
   const auto at = s.find(from);

@@ -21,7 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"
+#include "reliability/reliability_util.h"
 
 namespace biotrack {
 namespace {
@@ -36,29 +36,10 @@ using testing::TempDir;
 // reading its input, in well under a second on this machine; the bound only catches hangs.
 constexpr int kHangSeconds = 20;
 CommandResult RunBounded(const std::string& args) {
-  CommandResult r;
-  const std::string cmd = "timeout -s KILL " + std::to_string(kHangSeconds) + " " +
-                          std::string(BIOTRACK_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
+  return testing::RunBounded(args, kHangSeconds);
 }
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void Write(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+using testing::Slurp;
+using testing::Write;
 
 std::string ReplaceAll(std::string s, const std::string& from, const std::string& to) {
   for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
