@@ -7,6 +7,7 @@
 #include <functional>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include <Eigen/Cholesky>
 
@@ -443,23 +444,62 @@ void ApplyOverride(YAML::Node& root, const Override& o) {
   SetPath(root, keys, 0, YAML::Clone(o.value));
 }
 
+namespace {
+// The 1-based line where a second YAML document of `text` starts (its first content line, or
+// the marker line of an empty one), or 0 for one document: a line beginning with "---" after
+// the first document has content, or content after a "..." end marker. Counted on the text:
+// yaml-cpp's LoadAll, which would count the documents, loops forever on some malformed inputs
+// (found by the config and deployment fuzzers), while Load reads only the first document.
+int SecondDocumentLine(const std::string& text) {
+  bool content = false, ended = false;
+  int second = 0;  // the line of a second document's marker, waiting for its first content
+  int line_no = 0;
+  for (size_t pos = 0; pos <= text.size();) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view l(text.data() + pos, end - pos);
+    ++line_no;
+    pos = end + 1;
+    auto marker = [&](std::string_view m) {
+      return l.substr(0, 3) == m && (l.size() == 3 || l[3] == ' ' || l[3] == '\t' || l[3] == '\r');
+    };
+    const size_t first = l.find_first_not_of(" \t\r");
+    const bool blank = first == std::string_view::npos || l[first] == '#';
+    if (marker("---")) {
+      const size_t rest = l.find_first_not_of(" \t\r", 3);
+      const bool inline_content = rest != std::string_view::npos && l[rest] != '#';
+      if (second == 0 && (content || ended)) {
+        if (inline_content) return line_no;
+        second = line_no;
+        continue;
+      }
+      content = content || inline_content;
+      if (second == 0) content = true;
+    } else if (marker("...")) {
+      if (content) ended = true;
+    } else if (!blank && l[0] != '%') {
+      if (second != 0 || ended) return line_no;
+      content = true;
+    }
+  }
+  return second;
+}
+}  // namespace
+
 YAML::Node LoadYamlText(const std::string& text, const std::string& file) {
+  if (const int line = SecondDocumentLine(text))
+    throw InputError(file + ":" + std::to_string(line) +
+                     ": a second YAML document (after a '---' line); expected one document " +
+                     "(the rest of the file would be ignored)");
   std::vector<YAML::Node> docs;
   try {
-    docs = YAML::LoadAll(text);
+    docs.push_back(YAML::Load(text));
   } catch (const YAML::DeepRecursion& e) {
     throw InputError(file + ":" + std::to_string(e.mark.line + 1) +
                      ": not valid YAML: nested more than " + std::to_string(e.depth()) +
                      " levels deep");
   } catch (const YAML::Exception& e) {
     throw InputError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-  if (docs.empty()) return YAML::Node();
-  if (docs.size() > 1) {
-    const YAML::Mark m = docs[1].Mark();
-    throw InputError(file + (m.is_null() ? "" : ":" + std::to_string(m.line + 1)) +
-                     ": a second YAML document (after a '---' line); expected one document " +
-                     "(the rest of the file would be ignored)");
   }
   // Anchors and aliases share nodes, so a few hundred bytes can stand for billions of nodes
   // once a reader walks the tree: walk it here, counting every node as it will be seen, and
