@@ -156,51 +156,18 @@ DynamicLoopRun RunDeployedLoop(const DeployedLoop& d, const std::array<double, 2
 MarginResult DeployedNumericalMargin(const DeployedLoop& d, int channel, int sign,
                                      const MarginSearch& o) {
   BIOTRACK_CHECK(sign == 1 || sign == -1);
-  MarginResult r;
-  bool undecided = false;
-  auto survives = [&](double delta) {
-    ++r.runs;
-    std::array<double, 2> dl{0.0, 0.0};
-    dl[static_cast<size_t>(channel)] = sign * delta;
-    const DynamicLoopRun run = RunDeployedLoop(d, dl, o.loop);
-    undecided = run.step_limit;
-    return run.settled;
-  };
-  // A run that used up its step budget decides nothing: stop there, as NumericalMargin does.
-  auto stop_undecided = [&](double lo, double hi) {
-    r.margin = lo;
-    r.failed_at = hi;
-    r.undecided = true;
-    return r;
-  };
   // Start the bracket at the closed form's scale so that the search needs few runs; at most
   // log2(upper_cap / start) doublings and log2(1 / relative_tolerance) halvings (~60 runs).
   const double guess = DeployedAnalyticMargin(d, channel, sign);
-  double lo = 0.0, hi = std::isfinite(guess) && guess > 0 ? 1.25 * guess : o.upper_start;
-  hi = std::min(std::max(hi, 1e-9), o.upper_cap);
-  while (survives(hi)) {
-    lo = hi;
-    hi *= 2.0;
-    if (hi > o.upper_cap) {
-      r.bounded = false;
-      r.margin = lo;
-      r.failed_at = kInf;
-      return r;
-    }
-  }
-  if (undecided) return stop_undecided(lo, hi);
-  for (int i = 0; i < 60 && hi - lo > o.relative_tolerance * std::max(lo, 1e-9 * hi); ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (survives(mid))
-      lo = mid;
-    else if (undecided)
-      return stop_undecided(lo, mid);
-    else
-      hi = mid;
-  }
-  r.margin = lo;
-  r.failed_at = hi;
-  return r;
+  double start = std::isfinite(guess) && guess > 0 ? 1.25 * guess : o.upper_start;
+  start = std::min(std::max(start, 1e-9), o.upper_cap);
+  return BisectMargin(
+      [&](double delta) {
+        std::array<double, 2> dl{0.0, 0.0};
+        dl[static_cast<size_t>(channel)] = sign * delta;
+        return RunDeployedLoop(d, dl, o.loop);
+      },
+      start, o);
 }
 
 std::vector<CornerCheck> CheckCorners(const DeployedLoop& d, double dv, double dw,

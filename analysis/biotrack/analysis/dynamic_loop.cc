@@ -110,44 +110,8 @@ std::optional<double> PredictedSettledError(const DynamicChannel& c, double delt
 
 MarginResult NumericalMargin(const DynamicChannel& c, int sign, const MarginSearch& o) {
   BIOTRACK_CHECK(sign == 1 || sign == -1);
-  MarginResult r;
-  bool undecided = false;
-  auto survives = [&](double delta) {
-    ++r.runs;
-    const DynamicLoopRun run = RunDynamicLoop(c, sign * delta, o.loop);
-    undecided = run.step_limit;
-    return run.settled;
-  };
-  auto stop_undecided = [&](double lo, double hi) {
-    r.margin = lo;
-    r.failed_at = hi;
-    r.undecided = true;
-    return r;
-  };
-  double lo = 0.0, hi = o.upper_start;
-  while (survives(hi)) {
-    lo = hi;
-    hi *= 2.0;
-    if (hi > o.upper_cap) {
-      r.bounded = false;
-      r.margin = lo;
-      r.failed_at = kInf;
-      return r;
-    }
-  }
-  if (undecided) return stop_undecided(lo, hi);
-  while (hi - lo > o.relative_tolerance * std::max(lo, 1e-9 * hi)) {
-    const double mid = 0.5 * (lo + hi);
-    if (survives(mid))
-      lo = mid;
-    else if (undecided)
-      return stop_undecided(lo, mid);
-    else
-      hi = mid;
-  }
-  r.margin = lo;
-  r.failed_at = hi;
-  return r;
+  return BisectMargin([&](double delta) { return RunDynamicLoop(c, sign * delta, o.loop); },
+                      o.upper_start, o);
 }
 
 }  // namespace biotrack::analysis

@@ -31,6 +31,8 @@
 // With 1 % bisection the closest tested delta is ~0.5 % from the margin, whose settling time
 // (~1e6 s for the paper gains) is inside the horizon.
 
+#include <algorithm>
+#include <limits>
 #include <optional>
 
 #include "biotrack/control/laws.h"
@@ -102,6 +104,52 @@ struct MarginResult {
   /// horizon the step budget reaches.
   bool undecided = false;
 };
+
+/// The search both numerical margins share (this file's and the deployed loop's): double from
+/// `start` while a run settles (giving up, unbounded, past upper_cap), then halve the bracket
+/// to relative_tolerance (at most 60 halvings). A run that used up its step budget decides
+/// nothing and stops the search, undecided. `run(delta)` is the DynamicLoopRun at |delta|.
+template <typename Run>
+MarginResult BisectMargin(Run&& run, double start, const MarginSearch& o) {
+  MarginResult r;
+  bool undecided = false;
+  auto survives = [&](double delta) {
+    ++r.runs;
+    const DynamicLoopRun result = run(delta);
+    undecided = result.step_limit;
+    return result.settled;
+  };
+  auto stop_undecided = [&](double lo, double hi) {
+    r.margin = lo;
+    r.failed_at = hi;
+    r.undecided = true;
+    return r;
+  };
+  double lo = 0.0, hi = start;
+  while (survives(hi)) {
+    lo = hi;
+    hi *= 2.0;
+    if (hi > o.upper_cap) {
+      r.bounded = false;
+      r.margin = lo;
+      r.failed_at = std::numeric_limits<double>::infinity();
+      return r;
+    }
+  }
+  if (undecided) return stop_undecided(lo, hi);
+  for (int i = 0; i < 60 && hi - lo > o.relative_tolerance * std::max(lo, 1e-9 * hi); ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (survives(mid))
+      lo = mid;
+    else if (undecided)
+      return stop_undecided(lo, mid);
+    else
+      hi = mid;
+  }
+  r.margin = lo;
+  r.failed_at = hi;
+  return r;
+}
 
 /// Numerical margin of one channel for disturbances of one sign (+1 / -1) by bisection on
 /// RunDynamicLoop; assumes survival is monotone in |delta| (true for these scalar loops).
