@@ -10,3 +10,9 @@ foreach(src ${BIOTRACK_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE biotrack_analysis biotrack_tuning biotrack_core
                         benchmark::benchmark)
 endforeach()
+
+# The hand-written baseline of the throughput figures: Boost.Odeint on an inlined right-hand
+# side, nothing of biotrack (bench/handwritten/, bench/throughput.sh).
+add_executable(paper_circle_odeint ${CMAKE_CURRENT_SOURCE_DIR}/handwritten/paper_circle_odeint.cc)
+# -Wno-maybe-uninitialized: GCC 12 warns inside odeint's Fehlberg 7(8) copy constructor.
+target_compile_options(paper_circle_odeint PRIVATE ${BIOTRACK_WARNINGS} -Wno-maybe-uninitialized)
