@@ -3,6 +3,10 @@
 #include <nvector/nvector_serial.h>
 
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#include <type_traits>
 
 namespace biotrack {
 
@@ -10,12 +14,59 @@ namespace {
 inline sunrealtype* Data(N_Vector v) { return NV_DATA_S(v); }
 inline sunindextype Length(N_Vector v) { return NV_LENGTH_S(v); }
 
+// Calls body(n) with n a compile-time constant for the project's two lengths (the nine-state
+// loop, the five-state plant), so that those loops are fully unrolled without a remainder or
+// alias-check prologue; any other length runs the same body with a run-time n.
+template <typename Body>
+inline void ForLength(sunindextype n, Body&& body) {
+  switch (n) {
+    case 9:
+      body(std::integral_constant<sunindextype, 9>{});
+      break;
+    case 5:
+      body(std::integral_constant<sunindextype, 5>{});
+      break;
+    default:
+      body(n);
+  }
+}
+
+// z = a x + b y for a fixed length, two elements at a time (SSE2, which every x86-64 has):
+// each pair is read before it is written, so z may be x or y, and every element is the same
+// a * x + b * y the scalar loop computes.
+template <int N>
+void LinearSumFixed(double a, const double* xd, double b, const double* yd, double* zd) {
+#if defined(__SSE2__)
+  const __m128d va = _mm_set1_pd(a), vb = _mm_set1_pd(b);
+  int i = 0;
+  for (; i + 2 <= N; i += 2)
+    _mm_storeu_pd(zd + i, _mm_add_pd(_mm_mul_pd(va, _mm_loadu_pd(xd + i)),
+                                     _mm_mul_pd(vb, _mm_loadu_pd(yd + i))));
+  for (; i < N; ++i) zd[i] = a * xd[i] + b * yd[i];
+#else
+  for (int i = 0; i < N; ++i) zd[i] = a * xd[i] + b * yd[i];
+#endif
+}
 void FastLinearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
   const sunindextype n = Length(x);
   const sunrealtype* xd = Data(x);
   const sunrealtype* yd = Data(y);
   sunrealtype* zd = Data(z);
+  if (n == 9) return LinearSumFixed<9>(a, xd, b, yd, zd);
+  if (n == 5) return LinearSumFixed<5>(a, xd, b, yd, zd);
   for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
+}
+// z = sum_k c[k] X[k] for a fixed length: the sums in registers, each element summed in the
+// order k = 0, 1, ... as in the general loop (so the result is the same to the bit), z written
+// last (z may be one of the X[k]).
+template <int N>
+int LinearCombinationFixed(int nvec, const sunrealtype* c, sunrealtype* const* xs,
+                           sunrealtype* zd) {
+  sunrealtype acc[N] = {};
+  for (int k = 0; k < nvec; ++k)
+    for (int i = 0; i < N; ++i) acc[i] += c[k] * xs[k][i];
+  for (int i = 0; i < N; ++i) zd[i] = acc[i];
+  return 0;
 }
 int FastLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   const sunindextype n = Length(z);
@@ -23,6 +74,8 @@ int FastLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   sunrealtype* xs[32];
   if (nvec > 32) return -1;
   for (int k = 0; k < nvec; ++k) xs[k] = Data(X[k]);
+  if (n == 9) return LinearCombinationFixed<9>(nvec, c, xs, zd);
+  if (n == 5) return LinearCombinationFixed<5>(nvec, c, xs, zd);
   for (sunindextype i = 0; i < n; ++i) {
     sunrealtype acc = 0;
     for (int k = 0; k < nvec; ++k) acc += c[k] * xs[k][i];
@@ -36,7 +89,9 @@ int FastScaleAddMulti(int nvec, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vecto
   for (int k = 0; k < nvec; ++k) {
     const sunrealtype* yd = Data(Y[k]);
     sunrealtype* zd = Data(Z[k]);
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a[k] * xd[i] + yd[i];
+    ForLength(n, [&](auto len) {
+      for (sunindextype i = 0; i < len; ++i) zd[i] = a[k] * xd[i] + yd[i];
+    });
   }
   return 0;
 }
@@ -45,7 +100,9 @@ sunrealtype FastWSqrSumLocal(N_Vector x, N_Vector w) {
   const sunrealtype* xd = Data(x);
   const sunrealtype* wd = Data(w);
   sunrealtype sum = 0;
-  for (sunindextype i = 0; i < n; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
+  ForLength(n, [&](auto len) {
+    for (sunindextype i = 0; i < len; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
+  });
   return sum;
 }
 sunrealtype FastWrmsNorm(N_Vector x, N_Vector w) {
@@ -55,37 +112,49 @@ void FastScale(sunrealtype c, N_Vector x, N_Vector z) {
   const sunindextype n = Length(x);
   const sunrealtype* xd = Data(x);
   sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
+  ForLength(n, [&](auto len) {
+    for (sunindextype i = 0; i < len; ++i) zd[i] = c * xd[i];
+  });
 }
 void FastAbs(N_Vector x, N_Vector z) {
   const sunindextype n = Length(x);
   const sunrealtype* xd = Data(x);
   sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]);
+  ForLength(n, [&](auto len) {
+    for (sunindextype i = 0; i < len; ++i) zd[i] = std::abs(xd[i]);
+  });
 }
 void FastInv(N_Vector x, N_Vector z) {
   const sunindextype n = Length(x);
   const sunrealtype* xd = Data(x);
   sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
+  ForLength(n, [&](auto len) {
+    for (sunindextype i = 0; i < len; ++i) zd[i] = 1.0 / xd[i];
+  });
 }
 void FastAddConst(N_Vector x, sunrealtype b, N_Vector z) {
   const sunindextype n = Length(x);
   const sunrealtype* xd = Data(x);
   sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + b;
+  ForLength(n, [&](auto len) {
+    for (sunindextype i = 0; i < len; ++i) zd[i] = xd[i] + b;
+  });
 }
 void FastProd(N_Vector x, N_Vector y, N_Vector z) {
   const sunindextype n = Length(x);
   const sunrealtype* xd = Data(x);
   const sunrealtype* yd = Data(y);
   sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
+  ForLength(n, [&](auto len) {
+    for (sunindextype i = 0; i < len; ++i) zd[i] = xd[i] * yd[i];
+  });
 }
 void FastConst(sunrealtype c, N_Vector z) {
   const sunindextype n = Length(z);
   sunrealtype* zd = Data(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = c;
+  ForLength(n, [&](auto len) {
+    for (sunindextype i = 0; i < len; ++i) zd[i] = c;
+  });
 }
 
 // The vector-array operations CVODES uses for forward sensitivities.
@@ -115,7 +184,9 @@ int FastScaleAddMultiVectorArray(int nvec, int nsum, sunrealtype* a, N_Vector* X
     for (int j = 0; j < nsum; ++j) {
       const sunrealtype* yd = Data(Y[j][i]);
       sunrealtype* zd = Data(Z[j][i]);
-      for (sunindextype e = 0; e < n; ++e) zd[e] = a[j] * xd[e] + yd[e];
+      ForLength(n, [&](auto len) {
+        for (sunindextype e = 0; e < len; ++e) zd[e] = a[j] * xd[e] + yd[e];
+      });
     }
   }
   return 0;
@@ -129,11 +200,13 @@ int FastLinearCombinationVectorArray(int nvec, int nsum, sunrealtype* c, N_Vecto
     for (int j = 0; j < nsum; ++j) xs[j] = Data(X[j][i]);
     const sunindextype n = Length(Z[i]);
     sunrealtype* zd = Data(Z[i]);
-    for (sunindextype e = 0; e < n; ++e) {
-      sunrealtype acc = 0;
-      for (int j = 0; j < nsum; ++j) acc += c[j] * xs[j][e];
-      zd[e] = acc;
-    }
+    ForLength(n, [&](auto len) {
+      for (sunindextype e = 0; e < len; ++e) {
+        sunrealtype acc = 0;
+        for (int j = 0; j < nsum; ++j) acc += c[j] * xs[j][e];
+        zd[e] = acc;
+      }
+    });
   }
   return 0;
 }
