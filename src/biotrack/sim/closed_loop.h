@@ -76,8 +76,10 @@ void ContinuousLoopRhs(const LoopModel& m, const ControllerGains<T>& g, double t
   EvaluateDynamicStage(m, g, x[kStV], x[kStOmega], x[kStS4], x[kStS5], s);
   s->disturbance = m.disturbance->Evaluate(t);
   const BodyAccel<T> a = PlantAccel(m.Plant(), s->tau, x[kStV], x[kStOmega]);
-  xdot[kStX] = x[kStV] * cos(x[kStTheta]);
-  xdot[kStY] = x[kStV] * sin(x[kStTheta]);
+  // theta read once: xdot may alias x for the compiler, and one value lets it fuse sin and cos.
+  const T theta = x[kStTheta];
+  xdot[kStX] = x[kStV] * cos(theta);
+  xdot[kStY] = x[kStV] * sin(theta);
   xdot[kStTheta] = x[kStOmega];
   xdot[kStV] = a.v + s->disturbance[0];
   xdot[kStOmega] = a.omega + s->disturbance[1];
