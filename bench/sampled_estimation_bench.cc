@@ -25,7 +25,7 @@ void RunConfig(benchmark::State& state, const SimConfig& c) {
   Simulator sim;
   SimulationResult r;
   for (auto _ : state) {
-    r = sim.Run(c, RunOptions{false});
+    r = sim.Run(c, NoTrajectory());
     benchmark::DoNotOptimize(r.rmse.v);
   }
   if (!r.ok()) state.SkipWithError(r.message.c_str());

@@ -152,7 +152,7 @@ int Run(const PaperTablesArgs& args) {
       try {
         SimConfig c = configs[j / seeds.size()];
         c.seed = seeds[j % seeds.size()];
-        const SimulationResult r = sim.Run(c, RunOptions{false});
+        const SimulationResult r = sim.Run(c, NoTrajectory());
         RunOutcome& o = outcomes[j];
         o.ok = r.ok();
         o.status = r.status;

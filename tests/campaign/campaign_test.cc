@@ -270,7 +270,7 @@ TEST(CampaignRun, SerialThreadedAndAnyOrderGiveTheSameRows) {
   // A fresh single run of the sample's config gives the same row (what simulate --sample does).
   SampleOutcome fresh;
   fresh.draw = DrawSample(spec, base.seed, 9);
-  fresh.result = Simulate(SampleConfig(base, spec, 9), {false});
+  fresh.result = Simulate(SampleConfig(base, spec, 9), NoTrajectory());
   EXPECT_EQ(CampaignRow(fresh, false), CampaignRow(a[9], false));
 }
 

@@ -275,7 +275,7 @@ int main() {
 TEST(Export, EveryFormatReadsBackToAConfigThatSimulatesIdentically) {
   const std::string dir = TempDir("export-roundtrip");
   const SimConfig original = LoadSimConfig(WriteConfig(dir));
-  const SimulationResult expected = Simulate(original, {false});
+  const SimulationResult expected = Simulate(original, NoTrajectory());
   ASSERT_TRUE(expected.ok()) << expected.message;
   struct Case {
     ExportFormat format;
@@ -302,7 +302,7 @@ TEST(Export, EveryFormatReadsBackToAConfigThatSimulatesIdentically) {
       return SimConfigToYaml(part);
     };
     EXPECT_EQ(deployed_part(back), deployed_part(original));
-    const SimulationResult got = Simulate(back, {false});
+    const SimulationResult got = Simulate(back, NoTrajectory());
     ASSERT_TRUE(got.ok()) << got.message;
     // Exact equality: the same doubles in, the same deterministic run out.
     EXPECT_EQ(got.metrics.ise.e1, expected.metrics.ise.e1);

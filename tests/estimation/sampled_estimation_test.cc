@@ -62,7 +62,7 @@ double RmseTolerance(double w, double n, long samples) {
 
 TEST(SampledEstimation, KalmanVelocityRmseEqualsTheRiccatiBound) {
   const SimConfig c = LineConfig("kf", "ekf", 200.0, "[]");
-  const SimulationResult r = Simulate(c, RunOptions{false});
+  const SimulationResult r = Simulate(c, NoTrajectory());
   ASSERT_TRUE(r.ok()) << r.message;
   const long n = r.rmse.samples;
   ASSERT_EQ(n, 20001);
@@ -75,9 +75,8 @@ TEST(SampledEstimation, KalmanVelocityRmseEqualsTheRiccatiBound) {
 TEST(SampledEstimation, AsifMatchesKalmanWithoutFaults) {
   // Same seed, so the same noise draws: the two runs differ only through the ASIF's rare
   // switches (and the controller's reaction to them). The acceptance bound is 3 %.
-  const SimulationResult kf = Simulate(LineConfig("kf", "ekf", 200.0, "[]"), RunOptions{false});
-  const SimulationResult asif =
-      Simulate(LineConfig("asif", "aesif", 200.0, "[]"), RunOptions{false});
+  const SimulationResult kf = Simulate(LineConfig("kf", "ekf", 200.0, "[]"), NoTrajectory());
+  const SimulationResult asif = Simulate(LineConfig("asif", "aesif", 200.0, "[]"), NoTrajectory());
   ASSERT_TRUE(kf.ok() && asif.ok());
   EXPECT_NEAR(asif.rmse.v / kf.rmse.v, 1.0, 0.03);
   EXPECT_NEAR(asif.rmse.omega / kf.rmse.omega, 1.0, 0.03);
@@ -97,9 +96,8 @@ TEST(SampledEstimation, AsifBeatsKalmanAfterAVelocityModelFault) {
   // the wrong model and settles on a biased estimate; the ASIF switches to its fixed boundary and
   // follows the measurement, so its RMSE stays near sqrt(N_v). Required: at least 5x better.
   const std::string fault = "[{at: 12.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}]";
-  const SimulationResult kf = Simulate(LineConfig("kf", "ekf", 20.0, fault), RunOptions{false});
-  const SimulationResult asif =
-      Simulate(LineConfig("asif", "aesif", 20.0, fault), RunOptions{false});
+  const SimulationResult kf = Simulate(LineConfig("kf", "ekf", 20.0, fault), NoTrajectory());
+  const SimulationResult asif = Simulate(LineConfig("asif", "aesif", 20.0, fault), NoTrajectory());
   ASSERT_TRUE(kf.ok() && asif.ok());
   EXPECT_GT(kf.rmse.v, 5.0 * asif.rmse.v);
   // The switch holds on (nearly) every one of the 800 samples after the fault.

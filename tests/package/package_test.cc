@@ -53,7 +53,7 @@ TEST(Package, InstalledPackageBuildsAndRunsTheConsumerExample) {
   std::string out;
   ASSERT_EQ(Shell(build + "/biotrack_consumer " + config, &out), 0) << out;
   const nlohmann::json j = nlohmann::json::parse(out);
-  const SimulationResult here = Simulate(LoadSimConfig(config), {false});
+  const SimulationResult here = Simulate(LoadSimConfig(config), NoTrajectory());
   EXPECT_EQ(j["status"], "ok");
   // The consumer runs the same archive's code on the same config: identical numbers.
   EXPECT_EQ(j["metrics"]["ise"]["e1"].get<double>(), here.metrics.ise.e1);

@@ -215,7 +215,7 @@ TEST(Simulator, ReusedSimulatorAndMetricsOnlyRunsAreIdentical) {
   const SimConfig c = Paper("step_path_bb_bsmc.yaml");
   const SimulationResult a = sim.Run(c);
   const SimulationResult b = sim.Run(Paper("circle_cb_smc.yaml"));
-  const SimulationResult again = sim.Run(c, RunOptions{false});
+  const SimulationResult again = sim.Run(c, NoTrajectory());
   EXPECT_EQ(a.metrics.ise.e1, again.metrics.ise.e1);
   EXPECT_EQ(a.metrics.torque_total_variation, again.metrics.torque_total_variation);
   EXPECT_TRUE(again.trajectory.rows.empty());

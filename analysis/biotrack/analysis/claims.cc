@@ -447,7 +447,7 @@ ClaimsReport RunClaims(const std::string& dir) {
       const int seeds = 5;
       for (int k = 0; k < seeds; ++k) {
         c.seed = 1 + k;
-        const SimulationResult r = Simulate(c, RunOptions{false});
+        const SimulationResult r = Simulate(c, NoTrajectory());
         const double v[5] = {r.rmse.v, r.rmse.omega, r.rmse.x, r.rmse.y, r.rmse.theta};
         for (int i = 0; i < 5; ++i) (*out)[i] += v[i] / seeds;
       }

@@ -102,7 +102,7 @@ struct SampleOutcome {
 
 struct RunSamplesOptions {
   int threads = 1;  ///< worker threads, each with its own Simulator; >= 1
-  RunOptions run{/*record_trajectory=*/false};
+  RunOptions run = NoTrajectory();
   /// Called after each sample finishes, one call at a time (under a lock), in completion order.
   /// May throw; the run then stops after the samples in flight and rethrows.
   std::function<void(const SampleOutcome&)> on_done;

@@ -203,6 +203,7 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     FillRow(t, y, y[kStS1], y[kStS2], y[kStS4], y[kStS5], d.signals, &row);
     MarkSaturation(torque_limit, &row);
     metrics.Add(row);
+    if (opt.on_row) opt.on_row(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
   };
@@ -326,6 +327,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       row[kColThetaMeas] = z.pose.theta;
     }
     metrics.Add(row);
+    if (opt.on_row) opt.on_row(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
     if (Diverged(y, kPlantStates, sc.divergence_threshold) || status != runtime::Status::kOk) {

@@ -13,6 +13,7 @@
 // simulation.divergence_threshold or became non-finite) or "integrator_failed" (CVODES gave up;
 // `message` says why). Bad configs are rejected earlier, by the config loader.
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -42,7 +43,17 @@ struct SimulationResult {
 
 struct RunOptions {
   bool record_trajectory = true;  ///< false keeps only the metrics (for searches)
+  /// Called with every output row, in time order, whether or not the table is kept: a search
+  /// that needs a few columns of every row (the tuner's smooth maxima) reads them here instead
+  /// of keeping the table.
+  std::function<void(const OutputRow&)> on_row;
 };
+/// Options that keep only the metrics.
+inline RunOptions NoTrajectory() {
+  RunOptions o;
+  o.record_trajectory = false;
+  return o;
+}
 
 /// Reusable simulator: holds the integrator memory between runs, so repeated runs (a search, a
 /// campaign) allocate nothing per run beyond the output table. Not thread-safe: one per thread.

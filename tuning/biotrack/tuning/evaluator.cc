@@ -130,21 +130,22 @@ struct Evaluator::Impl {
       out->d_terms[7] = r.d_control_energy;
       out->d_terms[8].assign(static_cast<size_t>(n), 0.0);  // piecewise constant in the gains
     } else {
+      // The smooth maxima read every output row as the run makes it; no table is kept.
       RunOptions ro;
-      ro.record_trajectory = true;
-      const SimulationResult r = w.simulator.Run(c, ro);
-      out->outcome.status = r.status;
-      out->outcome.message = r.message;
-      out->outcome.metrics = r.metrics;
-      out->end_time = r.end_time;
-      for (const OutputRow& row : r.trajectory.rows) {
+      ro.record_trajectory = false;
+      ro.on_row = [out](const OutputRow& row) {
         out->linear.Add(std::abs(row[kColVr]), nullptr);
         out->linear.Add(std::abs(row[kColV]), nullptr);
         out->angular.Add(std::abs(row[kColWr]), nullptr);
         out->angular.Add(std::abs(row[kColOmega]), nullptr);
         out->torque.Add(std::abs(row[kColTauLCmd]), nullptr);
         out->torque.Add(std::abs(row[kColTauRCmd]), nullptr);
-      }
+      };
+      const SimulationResult r = w.simulator.Run(c, ro);
+      out->outcome.status = r.status;
+      out->outcome.message = r.message;
+      out->outcome.metrics = r.metrics;
+      out->end_time = r.end_time;
     }
     out->terms = Terms(out->outcome.metrics);
   }
