@@ -29,12 +29,12 @@ SimConfig PaperCircle(double rtol, double atol) {
   return c;
 }
 
-const std::vector<OutputRow>& Reference() {
-  static const std::vector<OutputRow> rows = Simulate(PaperCircle(1e-12, 1e-14)).trajectory.rows;
+const OutputRows& Reference() {
+  static const OutputRows rows = Simulate(PaperCircle(1e-12, 1e-14)).trajectory.rows;
   return rows;
 }
 
-double MaxRelativeError(const std::vector<OutputRow>& rows) {
+double MaxRelativeError(const OutputRows& rows) {
   const auto& ref = Reference();
   double worst = 0;
   for (size_t k = 0; k < rows.size() && k < ref.size(); ++k)
@@ -77,7 +77,7 @@ void BM_OdeintDopri5(benchmark::State& state) {
   const long n = std::lround(c.simulation.duration / c.simulation.sample_time);
   for (long k = 0; k <= n; ++k) times.push_back(k * c.simulation.sample_time);
   long rhs_calls = 0;
-  std::vector<OutputRow> rows;
+  OutputRows rows;
   for (auto _ : state) {
     rhs_calls = 0;
     rows.clear();

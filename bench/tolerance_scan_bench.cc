@@ -20,7 +20,7 @@ SimConfig Circle(double rtol, double atol) {
 }
 
 void BM_Tolerance(benchmark::State& state) {
-  static const std::vector<OutputRow> ref = Simulate(Circle(1e-12, 1e-14)).trajectory.rows;
+  static const OutputRows ref = Simulate(Circle(1e-12, 1e-14)).trajectory.rows;
   const double rtol = std::pow(10.0, -state.range(0) / 2.0);
   const double atol = rtol * std::pow(10.0, -state.range(1));
   const SimConfig c = Circle(rtol, atol);

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <new>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace biotrack {
 
@@ -13,6 +18,29 @@ const std::array<const char*, kNumColumns>& ColumnNames() {
       "s5",    "tau_l_cmd", "tau_r_cmd", "saturated",  "v_hat",  "omega_hat", "x_hat",
       "y_hat", "theta_hat", "v_meas",    "omega_meas", "x_meas", "y_meas",    "theta_meas"};
   return names;
+}
+
+namespace {
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kHugeTableBytes = std::size_t{256} << 10;
+}  // namespace
+
+void* AllocateTable(std::size_t bytes) {
+  if (bytes < kHugeTableBytes) return ::operator new(bytes);
+  const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+  void* p = std::aligned_alloc(kHugePage, rounded);
+  if (!p) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  madvise(p, rounded, MADV_HUGEPAGE);  // advice only: ordinary pages where refused
+#endif
+  return p;
+}
+
+void FreeTable(void* p, std::size_t bytes) {
+  if (bytes < kHugeTableBytes)
+    ::operator delete(p);
+  else
+    std::free(p);
 }
 
 std::vector<int> Trajectory::Columns() const {

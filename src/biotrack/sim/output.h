@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,26 @@ inline void MarkSaturation(double limit, OutputRow* row) {
   r[kColSaturated] = std::abs(r[kColTauLCmd]) >= limit || std::abs(r[kColTauRCmd]) >= limit;
 }
 
+/// The output table's memory. A table of 256 KiB or more (a 20 s run at 10 ms is 560 KiB) is
+/// placed in 2 MiB-aligned memory that the kernel is asked to back with transparent huge pages
+/// (madvise; where the kernel does not, it is ordinary memory): writing the table then takes one
+/// page fault per 2 MiB instead of one per 4 KiB, which on a virtual machine costs more than the
+/// integration itself (bench/throughput.md). Smaller tables use operator new.
+void* AllocateTable(std::size_t bytes);
+void FreeTable(void* p, std::size_t bytes);
+template <typename T>
+struct TableAllocator {
+  using value_type = T;
+  TableAllocator() = default;
+  template <typename U>
+  TableAllocator(const TableAllocator<U>&) {}  // NOLINT(google-explicit-constructor)
+  T* allocate(std::size_t n) { return static_cast<T*>(AllocateTable(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) { FreeTable(p, n * sizeof(T)); }
+  friend bool operator==(const TableAllocator&, const TableAllocator&) { return true; }
+  friend bool operator!=(const TableAllocator&, const TableAllocator&) { return false; }
+};
+using OutputRows = std::vector<OutputRow, TableAllocator<OutputRow>>;
+
 /// The CSV header names, in Column order.
 const std::array<const char*, kNumColumns>& ColumnNames();
 
@@ -64,7 +85,7 @@ struct Trajectory {
   bool bioinspired_dynamic = true;    ///< writes s4, s5
   bool estimation = false;            ///< writes estimates and measurements
   bool saturating = false;            ///< a torque limit is finite: writes the demand columns
-  std::vector<OutputRow> rows;
+  OutputRows rows;
   /// The columns this run writes, in order.
   std::vector<int> Columns() const;
 };
