@@ -15,7 +15,7 @@ controller:
   kinematic: {law: bioinspired, k1: 1.0, k2: 1.0, k3: 2.0, ramp_time_constant: 0.5}
   dynamic: {law: bioinspired_smc, k4: 1.0, k5: 1.0}
 disturbance: {type: constant, value: [0.0, 0.0]}
-simulation: {mode: continuous, duration: 20.0, sample_time: 0.01, rtol: 1.0e-8, atol: 1.0e-10}
+simulation: {mode: continuous, duration: 20.0, sample_time: 0.01, rtol: 3.0e-11, atol: 1.0e-11}
 seed: 1
 campaign:
   samples: 240

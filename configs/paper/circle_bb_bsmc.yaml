@@ -25,4 +25,4 @@ controller:
     k5: 1.0
     neuron4: {A: 8.0, B: 4.0, D: 4.0}
     neuron5: {A: 8.0, B: 4.0, D: 4.0}
-simulation: {mode: continuous, duration: 20.0, sample_time: 0.01, rtol: 1.0e-8, atol: 1.0e-10}
+simulation: {mode: continuous, duration: 20.0, sample_time: 0.01, rtol: 3.0e-11, atol: 1.0e-11}
