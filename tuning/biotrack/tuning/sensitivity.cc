@@ -26,10 +26,16 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Staggered corrector: the states' iteration converges first, exactly as in the plain
-// simulator (the same 905 steps on the paper circle), then the sensitivities' (linear) one.
-// Measured against CV_SIMULTANEOUS on the paper circle with 13 gains: the same time within
-// noise; most of it goes to CVODES's vector operations on the 13 sensitivity histories.
+// Adams (the default method): the states and their sensitivities are integrated as one ODE of
+// 9 (1 + ns) components, z = (x, S e_1, ..., S e_ns), by plain CVODE; one Jet pass gives f and
+// all the columns of (df/dx) S + df/dp at once. The error weights of the sensitivity components
+// are zero, so the local error test and the fixed-point corrector's convergence test see the
+// states alone, with the plain simulator's norm (the same steps: 905 on the paper circle). This
+// is CVODES's simultaneous corrector without sensitivity error control, minus its per-vector
+// bookkeeping: on the paper problem the 13-gain gradient went from 9.5x to about 4x a plain
+// evaluation (bench/gradient_options.md).
+// BDF keeps CVODES's staggered sensitivities (Newton on the states with the dense solver):
+// zero weights would break its difference-quotient Jacobian.
 constexpr int kSensMethod = CV_STAGGERED;
 
 // The signals the metrics need, with their parameter derivatives.
@@ -64,7 +70,10 @@ class JetEngine {
                      const std::vector<std::vector<int>>& slots) = 0;
   /// ySdot[k] = df/dx yS[k] + df/dp_k. Returns false on a non-finite result.
   virtual bool SensRhs(double t, const double* y, N_Vector* yS, N_Vector* ySdot) = 0;
-  virtual void Outputs(double t, const double* y, N_Vector* yS, SampleSens* out) = 0;
+  /// The augmented system: z = (x, S e_1, ..., S e_ns), zdot = (f, (df/dx) S e_k + df/dp_k).
+  virtual bool AugmentedRhs(double t, const double* z, double* zdot) = 0;
+  /// S[k] points at the 9 components of S e_k.
+  virtual void Outputs(double t, const double* y, const double* const* S, SampleSens* out) = 0;
 };
 
 template <int N>
@@ -80,7 +89,9 @@ class JetEngineN final : public JetEngine {
       for (int s : slots[static_cast<size_t>(j)]) GainRef(gains_, s).v[j] = 1.0;
   }
   bool SensRhs(double t, const double* y, N_Vector* yS, N_Vector* ySdot) override {
-    Load(y, yS);
+    const double* S[kMaxSensitivityParameters];
+    for (int k = 0; k < ns_; ++k) S[k] = N_VGetArrayPointer(yS[k]);
+    Load(y, S);
     ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
     bool finite = true;
     for (int k = 0; k < ns_; ++k) {
@@ -92,8 +103,27 @@ class JetEngineN final : public JetEngine {
     }
     return finite;
   }
-  void Outputs(double t, const double* y, N_Vector* yS, SampleSens* o) override {
-    Load(y, yS);
+  bool AugmentedRhs(double t, const double* z, double* zdot) override {
+    const double* S[kMaxSensitivityParameters];
+    for (int k = 0; k < ns_; ++k) S[k] = z + kLoopStates * (k + 1);
+    Load(z, S);
+    ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
+    bool finite = true;
+    for (int i = 0; i < kLoopStates; ++i) {
+      zdot[i] = xdot_[i].a;
+      finite = finite && std::isfinite(zdot[i]);
+    }
+    for (int k = 0; k < ns_; ++k) {
+      double* out = zdot + kLoopStates * (k + 1);
+      for (int i = 0; i < kLoopStates; ++i) {
+        out[i] = xdot_[i].v[k];
+        finite = finite && std::isfinite(out[i]);
+      }
+    }
+    return finite;
+  }
+  void Outputs(double t, const double* y, const double* const* S, SampleSens* o) override {
+    Load(y, S);
     ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
     const LoopSignals<J>& s = signals_;
     const J* sig[kNumSig] = {&s.e.e1,       &s.e.e2,         &s.e.e3,         &x_[kStV],
@@ -132,10 +162,10 @@ class JetEngineN final : public JetEngine {
   }
 
  private:
-  void Load(const double* y, N_Vector* yS) {
+  void Load(const double* y, const double* const* S) {
     for (int i = 0; i < kLoopStates; ++i) {
       x_[i] = J(y[i]);
-      for (int k = 0; k < ns_; ++k) x_[i].v[k] = N_VGetArrayPointer(yS[k])[i];
+      for (int k = 0; k < ns_; ++k) x_[i].v[k] = S[k][i];
     }
   }
   LoopModel model_;
@@ -170,10 +200,14 @@ struct SensitivitySimulator::Impl {
   int ns = -1;
   double rtol = 0, atol = 0;
   bool bdf = false, err_con = true;
+  // Adams: y is the augmented z (9 (1 + ns) components) and yS stays empty; BDF: y holds the
+  // 9 states and yS the CVODES sensitivities.
+  bool augmented = false;
+  double weight_scale = 1;  // sqrt(1 + ns): the states' norm over z equals theirs over x
   N_Vector y = nullptr;
   N_Vector* yS = nullptr;
   void* cvode = nullptr;
-  SUNNonlinearSolver nls = nullptr, nls_sens = nullptr;
+  SUNNonlinearSolver nls = nullptr;
   SUNMatrix matrix = nullptr;
   SUNLinearSolver ls = nullptr;
   bool initialised = false;
@@ -188,13 +222,12 @@ struct SensitivitySimulator::Impl {
   void Free() {
     if (cvode) CVodeFree(&cvode);
     if (nls) SUNNonlinSolFree(nls);
-    if (nls_sens) SUNNonlinSolFree(nls_sens);
     if (ls) SUNLinSolFree(ls);
     if (matrix) SUNMatDestroy(matrix);
     if (yS) N_VDestroyVectorArray(yS, std::max(ns, 1));
     if (y) N_VDestroy(y);
     cvode = nullptr;
-    nls = nls_sens = nullptr;
+    nls = nullptr;
     ls = nullptr;
     matrix = nullptr;
     yS = nullptr;
@@ -202,6 +235,22 @@ struct SensitivitySimulator::Impl {
     initialised = false;
   }
 
+  static int AugmentedRhs(sunrealtype t, N_Vector zv, N_Vector zdot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    return self->engine->AugmentedRhs(t, N_VGetArrayPointer(zv), N_VGetArrayPointer(zdot)) ? 0 : 1;
+  }
+  // Error weights of z: the plain simulator's on the states, scaled so that CVODE's WRMS norm
+  // over 9 (1 + ns) components equals the states' own over 9; zero on the sensitivities.
+  static int AugmentedWeights(N_Vector zv, N_Vector ewt, void* data) {
+    const auto* self = static_cast<const Impl*>(data);
+    const double* z = N_VGetArrayPointer(zv);
+    double* w = N_VGetArrayPointer(ewt);
+    const sunindextype n = N_VGetLength(zv);
+    for (int i = 0; i < kLoopStates; ++i)
+      w[i] = self->weight_scale / (self->rtol * std::abs(z[i]) + self->atol);
+    for (sunindextype i = kLoopStates; i < n; ++i) w[i] = 0.0;
+    return 0;
+  }
   static int Rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
     auto* self = static_cast<Impl*>(data);
     const double* x = N_VGetArrayPointer(yv);
@@ -238,19 +287,37 @@ struct SensitivitySimulator::Impl {
     atol = sc.atol;
     bdf = want_bdf;
     err_con = error_control;
-    y = N_VNew_Serial(kLoopStates, context);
+    augmented = !bdf;
+    weight_scale = std::sqrt(1.0 + std::max(ns, 0));
+    y = N_VNew_Serial(augmented ? kLoopStates * (1 + std::max(ns, 0)) : kLoopStates, context);
     if (!y) throw NumericalError("CVODES: cannot allocate a vector");
     N_VConst(0.0, y);
     N_VEnableFusedOps_Serial(y, SUNTRUE);  // measured: 13 % faster than unfused here
     InstallFastVectorOps(y);               // and the tight loops of sim/fast_nvector.h
-    yS = N_VCloneVectorArray(std::max(ns, 1), y);
+    if (!augmented) yS = N_VCloneVectorArray(std::max(ns, 1), y);
     cvode = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, context);
-    if (!cvode || !yS) throw NumericalError("CVODES: CVodeCreate failed");
+    if (!cvode || (!augmented && !yS)) throw NumericalError("CVODES: CVodeCreate failed");
   }
 
+  // y0: the states. The sensitivities start from what y (augmented) or yS holds.
   void Start(double t0, const double* y0, const std::vector<double>& pbar) {
     double* yd = N_VGetArrayPointer(y);
     for (int i = 0; i < kLoopStates; ++i) yd[i] = y0[i];
+    if (augmented) {
+      if (initialised) {
+        Require(CVodeReInit(cvode, t0, y), "CVodeReInit");
+        return;
+      }
+      Require(CVodeInit(cvode, &Impl::AugmentedRhs, t0, y), "CVodeInit");
+      Require(CVodeSetUserData(cvode, this), "CVodeSetUserData");
+      Require(CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this), "CVodeSetErrHandlerFn");
+      Require(CVodeWFtolerances(cvode, &Impl::AugmentedWeights), "CVodeWFtolerances");
+      Require(CVodeSetMaxNumSteps(cvode, 100000), "CVodeSetMaxNumSteps");
+      nls = SUNNonlinSol_FixedPoint(y, 0, context);
+      Require(CVodeSetNonlinearSolver(cvode, nls), "CVodeSetNonlinearSolver");
+      initialised = true;
+      return;
+    }
     if (initialised) {
       Require(CVodeReInit(cvode, t0, y), "CVodeReInit");
       if (ns > 0) {
@@ -266,27 +333,11 @@ struct SensitivitySimulator::Impl {
     Require(CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this), "CVodeSetErrHandlerFn");
     Require(CVodeSStolerances(cvode, rtol, atol), "CVodeSStolerances");
     Require(CVodeSetMaxNumSteps(cvode, 100000), "CVodeSetMaxNumSteps");
-    if (bdf) {
-      matrix = SUNDenseMatrix(kLoopStates, kLoopStates, context);
-      ls = SUNLinSol_Dense(y, matrix, context);
-      Require(CVodeSetLinearSolver(cvode, ls, matrix), "CVodeSetLinearSolver");
-    } else {
-      nls = SUNNonlinSol_FixedPoint(y, 0, context);
-      Require(CVodeSetNonlinearSolver(cvode, nls), "CVodeSetNonlinearSolver");
-    }
+    matrix = SUNDenseMatrix(kLoopStates, kLoopStates, context);
+    ls = SUNLinSol_Dense(y, matrix, context);
+    Require(CVodeSetLinearSolver(cvode, ls, matrix), "CVodeSetLinearSolver");
     if (ns > 0) {
       Require(CVodeSensInit(cvode, ns, kSensMethod, &Impl::SensRhs, yS), "CVodeSensInit");
-      if (!bdf) {
-        if (kSensMethod == CV_SIMULTANEOUS) {
-          nls_sens = SUNNonlinSol_FixedPointSens(ns + 1, y, 0, context);
-          Require(CVodeSetNonlinearSolverSensSim(cvode, nls_sens),
-                  "CVodeSetNonlinearSolverSensSim");
-        } else {
-          nls_sens = SUNNonlinSol_FixedPointSens(ns, y, 0, context);
-          Require(CVodeSetNonlinearSolverSensStg(cvode, nls_sens),
-                  "CVodeSetNonlinearSolverSensStg");
-        }
-      }
       // Sensitivity tolerances scaled by the parameters' magnitudes (CVODES's pbar): an
       // absolute tolerance atol / |p_j| on dx/dp_j.
       Require(CVodeSetSensParams(cvode, nullptr, const_cast<double*>(pbar.data()), nullptr),
@@ -367,13 +418,21 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
                            0,
                            0,
                            0};
-  for (int k = 0; k < std::max(ns, 1); ++k) N_VConst(0.0, m.yS[k]);
+  // S(0) = 0; S[k] points at S e_k wherever the solver keeps it.
+  const double* S[kMaxSensitivityParameters];
+  if (m.augmented) {
+    N_VConst(0.0, m.y);
+    for (int k = 0; k < ns; ++k) S[k] = N_VGetArrayPointer(m.y) + kLoopStates * (k + 1);
+  } else {
+    for (int k = 0; k < std::max(ns, 1); ++k) N_VConst(0.0, m.yS[k]);
+    for (int k = 0; k < ns; ++k) S[k] = N_VGetArrayPointer(m.yS[k]);
+  }
   MetricsAccumulator metrics;
   SampleSens prev, cur;
   bool has_prev = false;
 
   auto record = [&](double t) {
-    m.engine->Outputs(t, y, m.yS, &cur);
+    m.engine->Outputs(t, y, S, &cur);
     metrics.Add(cur.row);
     const OutputRow& r = cur.row;
     const int cols[kNumSig] = {kColE1, kColE2,   kColE3,   kColV,       kColOmega,  kColVr,
@@ -425,7 +484,8 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     const int flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
     const double* yd = N_VGetArrayPointer(m.y);
     for (int i = 0; i < kLoopStates; ++i) y[i] = yd[i];
-    if (flag >= 0 && ns > 0) Impl::Require(CVodeGetSens(m.cvode, &t_reached, m.yS), "CVodeGetSens");
+    if (flag >= 0 && ns > 0 && !m.augmented)
+      Impl::Require(CVodeGetSens(m.cvode, &t_reached, m.yS), "CVodeGetSens");
     return flag;
   };
   auto restart = [&](double t0) {
