@@ -185,6 +185,32 @@ std::unique_ptr<JetEngine> MakeJetEngine(int ns) {
   return std::make_unique<JetEngineN<kMaxSensitivityParameters>>();
 }
 
+// z = sum_k c[k] X[k] on the augmented vector (CVODE's interpolation at every output time):
+// eight elements at a time with their sums in registers, where the generic loop sums over k
+// innermost one element at a time (measured: 4.7k -> ~1.5k instructions a call on the paper
+// problem's 126 components). Each element is still summed in the order k = 0, 1, ..., and z
+// may be one of the X[k] (element i of z reads only element i of the X[k]).
+int AugmentedLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
+  constexpr int kBlock = 8;
+  const sunindextype n = NV_LENGTH_S(z);
+  double* zd = NV_DATA_S(z);
+  sunindextype i = 0;
+  for (; i + kBlock <= n; i += kBlock) {
+    double acc[kBlock] = {};
+    for (int k = 0; k < nvec; ++k) {
+      const double* x = NV_DATA_S(X[k]) + i;
+      for (int e = 0; e < kBlock; ++e) acc[e] += c[k] * x[e];
+    }
+    for (int e = 0; e < kBlock; ++e) zd[i + e] = acc[e];
+  }
+  for (; i < n; ++i) {
+    double acc = 0;
+    for (int k = 0; k < nvec; ++k) acc += c[k] * NV_DATA_S(X[k])[i];
+    zd[i] = acc;
+  }
+  return 0;
+}
+
 bool Diverged(const double* x, int n, double threshold) {
   for (int i = 0; i < n; ++i)
     if (!(std::abs(x[i]) <= threshold)) return true;
@@ -294,6 +320,7 @@ struct SensitivitySimulator::Impl {
     N_VConst(0.0, y);
     N_VEnableFusedOps_Serial(y, SUNTRUE);  // measured: 13 % faster than unfused here
     InstallFastVectorOps(y);               // and the tight loops of sim/fast_nvector.h
+    if (augmented) y->ops->nvlinearcombination = AugmentedLinearCombination;
     if (!augmented) yS = N_VCloneVectorArray(std::max(ns, 1), y);
     cvode = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, context);
     if (!cvode || (!augmented && !yS)) throw NumericalError("CVODES: CVodeCreate failed");
