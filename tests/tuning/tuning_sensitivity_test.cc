@@ -189,3 +189,58 @@ constraints: {max_linear_velocity: 3.5, max_torque: 20.0, disturbance_bound: [1.
 
 }  // namespace
 }  // namespace biotrack::tuning
+
+namespace biotrack::tuning {
+namespace {
+
+// The two integration paths of SensitivitySimulator on the paper circle with a disturbance:
+// Adams (states and sensitivities as one ODE, the sensitivities outside the error test) and BDF
+// (CVODES's staggered sensitivities). The smooth metrics (ISE, control energy) against central
+// differences of the plain Simulator to 1e-6 relative: at rtol 1e-12 and step h = 1e-4 p the
+// truncation error of the difference is ~h^2 f'''/6 ~ 1e-8 of f'h, the plain runs' own error
+// ~1e-12 f amplified by 1/2h is ~5e-9 of f/p; the sensitivities' error (not controlled) is what
+// this bounds. 1e-6 relative plus 1e-8 of f/p (derivatives near zero). BDF (orders <= 5, a
+// modified Newton corrector) integrates the plain runs less precisely at the same rtol: their
+// differences scatter by up to ~4e-6 relative here, 1.5e-5 on the smallest ISE(e2) derivative
+// (measured), so 3e-5 relative and 1e-6 f/p.
+class SensitivityMethodTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SensitivityMethodTest, SmoothMetricGradientsMatchCentralDifferencesToOnePpm) {
+  SimConfig c =
+      LoadSimConfig(testing::SourcePath("configs/paper/circle_bb_bsmc.yaml"),
+                    {ParseOverride("simulation.duration=6"), ParseOverride("simulation.rtol=1e-12"),
+                     ParseOverride("simulation.atol=1e-14"),
+                     ParseOverride(std::string("simulation.method=") + GetParam()),
+                     ParseOverride("disturbance={type: sinusoid, amplitude: [0.3, 0.2], "
+                                   "frequency: [1.3, 0.7]}")});
+  const std::vector<std::vector<int>> slots = Slots();
+  SensitivitySimulator sens;
+  const SensitivityResult r = sens.Run(c, slots, {});
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const SimulationResult plain = Simulate(c);
+  ASSERT_TRUE(plain.ok());
+  const std::vector<double> pv = MetricVector(plain.metrics);
+  const size_t smooth[] = {0, 1, 2, 6};  // ISE e1, e2, e3; control energy
+  for (size_t j = 0; j < slots.size(); ++j) {
+    const double p0 = GainField(c.controller, slots[j][0]);
+    const double h = 1e-4 * p0;
+    SimConfig cp = c, cm = c;
+    SetGain(&cp, slots[j], p0 + h);
+    SetGain(&cm, slots[j], p0 - h);
+    const std::vector<double> fp = MetricVector(Simulate(cp).metrics),
+                              fm = MetricVector(Simulate(cm).metrics);
+    const std::vector<double> g = GradientVector(r, j);
+    for (size_t i : smooth) {
+      const double fd = (fp[i] - fm[i]) / (2 * h);
+      const bool bdf = std::string(GetParam()) == "bdf";
+      EXPECT_NEAR(g[i], fd,
+                  (bdf ? 3e-5 : 1e-6) * std::abs(fd) + (bdf ? 1e-6 : 1e-8) * std::abs(pv[i]) / p0)
+          << GetParam() << " " << kKeys[j] << " metric " << i;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, SensitivityMethodTest, ::testing::Values("adams", "bdf"));
+
+}  // namespace
+}  // namespace biotrack::tuning

@@ -225,7 +225,7 @@ struct SensitivitySimulator::Impl {
   sundials::Context context;
   int ns = -1;
   double rtol = 0, atol = 0;
-  bool bdf = false, err_con = true;
+  bool bdf = false;
   // Adams: y is the augmented z (9 (1 + ns) components) and yS stays empty; BDF: y holds the
   // 9 states and yS the CVODES sensitivities.
   bool augmented = false;
@@ -302,17 +302,15 @@ struct SensitivitySimulator::Impl {
   }
 
   // (Re)creates the CVODES memory when the problem's size or tolerances change.
-  void Prepare(int n_sens, const SimulationConfig& sc, bool error_control) {
+  void Prepare(int n_sens, const SimulationConfig& sc) {
     const bool want_bdf = sc.method == SimulationConfig::Method::kBdf;
-    if (cvode && n_sens == ns && sc.rtol == rtol && sc.atol == atol && want_bdf == bdf &&
-        error_control == err_con)
+    if (cvode && n_sens == ns && sc.rtol == rtol && sc.atol == atol && want_bdf == bdf)
       return;
     Free();
     ns = n_sens;
     rtol = sc.rtol;
     atol = sc.atol;
     bdf = want_bdf;
-    err_con = error_control;
     augmented = !bdf;
     weight_scale = std::sqrt(1.0 + std::max(ns, 0));
     y = N_VNew_Serial(augmented ? kLoopStates * (1 + std::max(ns, 0)) : kLoopStates, context);
@@ -370,7 +368,8 @@ struct SensitivitySimulator::Impl {
       Require(CVodeSetSensParams(cvode, nullptr, const_cast<double*>(pbar.data()), nullptr),
               "CVodeSetSensParams");
       Require(CVodeSensEEtolerances(cvode), "CVodeSensEEtolerances");
-      Require(CVodeSetSensErrCon(cvode, err_con ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon");
+      // Off: the states' own steps (with it, 2 008 instead of 905 on the paper circle).
+      Require(CVodeSetSensErrCon(cvode, SUNFALSE), "CVodeSetSensErrCon");
     }
     initialised = true;
   }
@@ -420,7 +419,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
   if (!m.engine || m.ns != ns) m.engine = MakeJetEngine(ns);
   m.engine->Setup(m.model, m.gains, slots);
   const SimulationConfig& sc = c.simulation;
-  m.Prepare(ns, sc, opt.sensitivity_error_control);
+  m.Prepare(ns, sc);
   std::vector<double> pbar(std::max<size_t>(nsz, 1), 1.0);
   for (int j = 0; j < ns; ++j) {
     const double p = std::abs(GainRef(m.gains, slots[static_cast<size_t>(j)].front()));
@@ -455,10 +454,14 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     for (int k = 0; k < ns; ++k) S[k] = N_VGetArrayPointer(m.yS[k]);
   }
   MetricsAccumulator metrics;
-  SampleSens prev, cur;
+  SampleSens samples[2];  // the previous and the current output sample, swapped by pointer
+  SampleSens* prev_sample = &samples[0];
+  SampleSens* cur_sample = &samples[1];
   bool has_prev = false;
 
   auto record = [&](double t) {
+    const SampleSens& prev = *prev_sample;
+    SampleSens& cur = *cur_sample;
     m.engine->Outputs(t, y, S, &cur);
     metrics.Add(cur.row);
     const OutputRow& r = cur.row;
@@ -499,7 +502,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
                                             sr * (cur.d[kSigTr][j] - prev.d[kSigTr][j]);
       }
     }
-    std::swap(prev, cur);
+    std::swap(prev_sample, cur_sample);
     has_prev = true;
     res.end_time = t;
   };

@@ -1,13 +1,16 @@
 #pragma once
 // The continuous closed loop (sim/closed_loop.h) integrated together with its forward
-// sensitivities to a set of controller gains, by CVODES (spec "two ways to run", continuous).
+// sensitivities to a set of controller gains.
 //
 // With x the nine loop states and p the gains, the state sensitivities S = dx/dp obey
 //   S' = (df/dx) S + df/dp,   S(0) = 0   (the initial state does not depend on the gains),
 // and an output y = h(t, x, p) (errors, v_r, w_r, torques) has dy/dp = (dh/dx) S + dh/dp.
 // Both products come from one forward-mode pass of the templated ContinuousLoopRhs on
 // ceres::Jet numbers whose state parts are seeded with the rows of S and whose gain parts with
-// the unit vectors: no Jacobian is ever formed.
+// the unit vectors: no Jacobian is ever formed. With Adams (the default) x and S are one ODE
+// of 9 (1 + n) components for plain CVODE, whose error test and corrector see the states alone
+// (the plain simulator's steps); the sensitivities are not in the error test. With BDF, CVODES's
+// staggered forward sensitivities (also without sensitivity error control).
 //
 // The run follows Simulator::RunContinuous step for step in its structure (breakpoint restarts,
 // output grid, divergence rules), so its metrics are the same numbers summary.json reports up to
@@ -34,11 +37,6 @@ inline constexpr int kMaxSensitivityParameters = 21;
 struct SensitivityOptions {
   /// Sharpness rho of the smooth maxima [1/unit]; <= 0 skips that aggregate.
   double linear_rho = 0, angular_rho = 0, torque_rho = 0;
-  /// Include the sensitivities in CVODES's local error test. Off by default: the step sequence
-  /// is then the states' own (about half the steps on the paper circle), and the gradients
-  /// measured against central differences stay accurate to ~1e-7 relative at rtol 1e-12
-  /// (tests/tuning/tuning_sensitivity_test.cc).
-  bool sensitivity_error_control = false;
 };
 
 struct SensitivityResult {
