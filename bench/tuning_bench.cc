@@ -3,10 +3,18 @@
 //    scenarios), plain and with gradients, on one thread and on the default thread count;
 //  - the cost of a gradient (CVODES forward sensitivities, 13 gains) relative to one plain
 //    simulation, on the paper circle. Finite differences would cost 27 simulations (central)
-//    or 14 (forward).
+//    or 14 (forward);
+//  - the ratio the gradient goal is stated in: 40 points of the paper problem, uniform in its
+//    box (fixed seed), each scored plain and with gradients on one thread, the two timed in
+//    the same iteration in process CPU time, so that other jobs on the shared machine hit
+//    neither (counters plain_ms and gradient_ms per point, ratio).
 // Run: build/bench/tuning_bench --benchmark_counters_tabular=true
 
 #include <benchmark/benchmark.h>
+
+#include <time.h>
+
+#include <random>
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/simulator.h"
@@ -42,6 +50,37 @@ BENCHMARK(BM_PaperEvaluation)
     ->Args({1, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+void BM_PaperGradientRatio(benchmark::State& state) {
+  const TuningProblem& p = Paper();
+  std::mt19937 rng(1);
+  std::vector<std::vector<double>> points(40);
+  for (std::vector<double>& x : points)
+    for (const Parameter& q : p.parameters)
+      x.push_back(std::uniform_real_distribution<double>(q.lower, q.upper)(rng));
+  Evaluator ev(p, 1);
+  auto cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  double plain = 0, gradient = 0;
+  for (auto _ : state) {
+    const double t0 = cpu();
+    for (const std::vector<double>& x : points)
+      benchmark::DoNotOptimize(ev.Evaluate(x, false).cost);
+    const double t1 = cpu();
+    for (const std::vector<double>& x : points) benchmark::DoNotOptimize(ev.Evaluate(x, true).cost);
+    const double t2 = cpu();
+    plain += t1 - t0;
+    gradient += t2 - t1;
+  }
+  const double n = static_cast<double>(state.iterations()) * static_cast<double>(points.size());
+  state.counters["plain_ms"] = 1e3 * plain / n;
+  state.counters["gradient_ms"] = 1e3 * gradient / n;
+  state.counters["ratio"] = gradient / plain;
+}
+BENCHMARK(BM_PaperGradientRatio)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 SimConfig Circle() {
   return LoadSimConfig(std::string(BIOTRACK_SOURCE_DIR) + "/configs/paper/circle_bb_bsmc.yaml");
