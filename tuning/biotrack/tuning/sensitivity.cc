@@ -30,10 +30,11 @@ using Clock = std::chrono::steady_clock;
 // 9 (1 + ns) components, z = (x, S e_1, ..., S e_ns), by plain CVODE; one Jet pass gives f and
 // all the columns of (df/dx) S + df/dp at once. The error weights of the sensitivity components
 // are zero, so the local error test and the fixed-point corrector's convergence test see the
-// states alone, with the plain simulator's norm (the same steps: 905 on the paper circle). This
-// is CVODES's simultaneous corrector without sensitivity error control, minus its per-vector
-// bookkeeping: on the paper problem the 13-gain gradient went from 9.5x to about 4x a plain
-// evaluation (bench/gradient_options.md).
+// states alone, with the plain simulator's norm (up to rounding: 910 steps on the paper circle
+// against the plain run's 905). This is CVODES's simultaneous corrector without sensitivity
+// error control, minus its per-vector bookkeeping (13 vector operations and 13 interpolations
+// where one does): on the paper problem's base gains the 13-gain gradient went from 9.5x to
+// about 5x a plain evaluation (bench/gradient_options.md).
 // BDF keeps CVODES's staggered sensitivities (Newton on the states with the dense solver):
 // zero weights would break its difference-quotient Jacobian.
 constexpr int kSensMethod = CV_STAGGERED;
