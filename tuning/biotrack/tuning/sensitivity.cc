@@ -231,6 +231,12 @@ struct SensitivitySimulator::Impl {
   // 9 states and yS the CVODES sensitivities.
   bool augmented = false;
   double weight_scale = 1;  // sqrt(1 + ns): the states' norm over z equals theirs over x
+  // The corrector's test on the sensitivities (AugmentedConvTest): their weights
+  // 1 / (rtol |S_ik| + atol / pbar_k), CVODES's defaults, and that test's rate estimate.
+  std::vector<double> pbar_now, sens_weights;
+  double sens_crate = 1, sens_delp = 0;
+  SUNNonlinSolConvTestFn cvode_ctest = nullptr;
+  void* cvode_ctest_data = nullptr;
   N_Vector y = nullptr;
   N_Vector* yS = nullptr;
   void* cvode = nullptr;
@@ -276,7 +282,42 @@ struct SensitivitySimulator::Impl {
     for (int i = 0; i < kLoopStates; ++i)
       w[i] = self->weight_scale / (self->rtol * std::abs(z[i]) + self->atol);
     for (sunindextype i = kLoopStates; i < n; ++i) w[i] = 0.0;
+    double* ws = const_cast<Impl*>(self)->sens_weights.data();
+    for (int k = 0; k < self->ns; ++k) {
+      const double atol_k = self->atol / self->pbar_now[static_cast<size_t>(k)];
+      for (int i = 0; i < kLoopStates; ++i) {
+        const int c = kLoopStates * (k + 1) + i;
+        ws[c] = 1.0 / (self->rtol * std::abs(z[c]) + atol_k);
+      }
+    }
     return 0;
+  }
+  // The fixed-point corrector's convergence test: CVODE's own on the states (the sensitivities'
+  // weights in ewt are zero), and then the same rule on the sensitivities with their own
+  // weights and rate estimate, as CVODES's sensitivity corrector does. Without it an iteration
+  // whose state correction is already small stops while the sensitivities' has not converged:
+  // at stiff gains (hgamma |df/dx| near 1) the gradients then came out wrong by orders of
+  // magnitude on 13 of 40 random points of the paper problem, with the same cost.
+  static int AugmentedConvTest(SUNNonlinearSolver nls, N_Vector ycor, N_Vector del, double tol,
+                               N_Vector ewt, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const int r = self->cvode_ctest(nls, ycor, del, tol, ewt, self->cvode_ctest_data);
+    if (r < 0 || r == SUN_NLS_CONV_RECVR || self->ns <= 0) return r;
+    int m = 0;
+    SUNNonlinSolGetCurIter(nls, &m);
+    const double* d = N_VGetArrayPointer(del);
+    const double* ws = self->sens_weights.data();
+    const int n = kLoopStates * (1 + self->ns);
+    double sum = 0;
+    for (int i = kLoopStates; i < n; ++i) sum += (d[i] * ws[i]) * (d[i] * ws[i]);
+    const double del_s = std::sqrt(sum / (n - kLoopStates));
+    // CVODE's constants: the rate estimate decays by 0.3, divergence is a growth beyond 2x.
+    self->sens_crate = m > 0 ? std::max(0.3 * self->sens_crate, del_s / self->sens_delp) : 1.0;
+    const double dcon = del_s * std::min(1.0, self->sens_crate) / tol;
+    const bool diverging = m >= 1 && del_s > 2.0 * self->sens_delp;
+    self->sens_delp = del_s;
+    if (dcon <= 1.0) return r;
+    return diverging ? SUN_NLS_CONV_RECVR : SUN_NLS_CONTINUE;
   }
   static int Rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
     auto* self = static_cast<Impl*>(data);
@@ -305,8 +346,7 @@ struct SensitivitySimulator::Impl {
   // (Re)creates the CVODES memory when the problem's size or tolerances change.
   void Prepare(int n_sens, const SimulationConfig& sc) {
     const bool want_bdf = sc.method == SimulationConfig::Method::kBdf;
-    if (cvode && n_sens == ns && sc.rtol == rtol && sc.atol == atol && want_bdf == bdf)
-      return;
+    if (cvode && n_sens == ns && sc.rtol == rtol && sc.atol == atol && want_bdf == bdf) return;
     Free();
     ns = n_sens;
     rtol = sc.rtol;
@@ -315,6 +355,7 @@ struct SensitivitySimulator::Impl {
     augmented = !bdf;
     weight_scale = std::sqrt(1.0 + std::max(ns, 0));
     y = N_VNew_Serial(augmented ? kLoopStates * (1 + std::max(ns, 0)) : kLoopStates, context);
+    sens_weights.assign(static_cast<size_t>(kLoopStates * (1 + std::max(ns, 0))), 0.0);
     if (!y) throw NumericalError("CVODES: cannot allocate a vector");
     N_VConst(0.0, y);
     N_VEnableFusedOps_Serial(y, SUNTRUE);  // measured: 13 % faster than unfused here
@@ -327,6 +368,7 @@ struct SensitivitySimulator::Impl {
 
   // y0: the states. The sensitivities start from what y (augmented) or yS holds.
   void Start(double t0, const double* y0, const std::vector<double>& pbar) {
+    pbar_now = pbar;
     double* yd = N_VGetArrayPointer(y);
     for (int i = 0; i < kLoopStates; ++i) yd[i] = y0[i];
     if (augmented) {
@@ -341,6 +383,11 @@ struct SensitivitySimulator::Impl {
       Require(CVodeSetMaxNumSteps(cvode, 100000), "CVodeSetMaxNumSteps");
       nls = SUNNonlinSol_FixedPoint(y, 0, context);
       Require(CVodeSetNonlinearSolver(cvode, nls), "CVodeSetNonlinearSolver");
+      const auto* fp = static_cast<SUNNonlinearSolverContent_FixedPoint>(nls->content);
+      cvode_ctest = fp->CTest;
+      cvode_ctest_data = fp->ctest_data;
+      Require(SUNNonlinSolSetConvTestFn(nls, &Impl::AugmentedConvTest, this),
+              "SUNNonlinSolSetConvTestFn");
       initialised = true;
       return;
     }
