@@ -244,3 +244,62 @@ INSTANTIATE_TEST_SUITE_P(Methods, SensitivityMethodTest, ::testing::Values("adam
 
 }  // namespace
 }  // namespace biotrack::tuning
+
+namespace biotrack::tuning {
+namespace {
+
+// Stiff gains (a point of the paper problem's box: neuron4.A = 29.5, k2 = 9.1) at the default
+// tolerances, where the fixed-point corrector's step is limited by the fast modes and a state
+// correction can be small while the sensitivities' is not: the gradient of the ISE must still
+// match central differences of plain runs at tight tolerances. Tolerance: the sensitivities at
+// rtol 1e-8 (their step sequence is the states', without error control on S) agree with these
+// differences to 5e-6 of the largest component (measured; the differences' own error at rtol
+// 1e-11 and h = 1e-5 p is ~1e-6 of it), so 1e-4 of the largest component. A corrector that
+// stops early on the sensitivities is off by 1e47 here (measured with the test disabled).
+TEST(SensitivityStiffGains, DefaultToleranceGradientMatchesTightCentralDifferences) {
+  const char* values[] = {"4.85727", "9.11038", "3.08143",  "5.4415",  "5.0316",
+                          "2.45252", "6.69448", "0.588278", "0.30296", "29.4862",
+                          "3.30772", "18.0988", "4.77352"};
+  const std::vector<std::vector<int>> slots = Slots();
+  for (const char* path :
+       {"configs/paper/circle_bb_bsmc.yaml", "configs/paper/step_path_bb_bsmc.yaml"}) {
+    std::vector<Override> o;
+    for (size_t j = 0; j < slots.size(); ++j) {
+      o.push_back(ParseOverride(std::string(kKeys[j]) + "=" + values[j]));
+      const std::string key = kKeys[j];
+      if (key.back() == 'B')
+        o.push_back(ParseOverride(key.substr(0, key.size() - 1) + "D=" + values[j]));
+    }
+    SimConfig c = LoadSimConfig(testing::SourcePath(path), o);
+    c.simulation.rtol = 1e-8;
+    c.simulation.atol = 1e-10;
+    SensitivitySimulator sens;
+    const SensitivityResult r = sens.Run(c, slots, {});
+    ASSERT_EQ(r.status, "ok") << r.message;
+    SimConfig tight = c;
+    tight.simulation.rtol = 1e-11;
+    tight.simulation.atol = 1e-13;
+    std::vector<double> fd(slots.size());
+    double largest = 0;
+    for (size_t j = 0; j < slots.size(); ++j) {
+      const double p0 = GainField(c.controller, slots[j][0]), h = 1e-5 * p0;
+      SimConfig cp = tight, cm = tight;
+      SetGain(&cp, slots[j], p0 + h);
+      SetGain(&cm, slots[j], p0 - h);
+      double up = 0, down = 0;
+      for (int i = 0; i < 3; ++i) {
+        up += MetricVector(Simulate(cp).metrics)[static_cast<size_t>(i)];
+        down += MetricVector(Simulate(cm).metrics)[static_cast<size_t>(i)];
+      }
+      fd[j] = (up - down) / (2 * h);
+      largest = std::max(largest, std::abs(fd[j]));
+    }
+    for (size_t j = 0; j < slots.size(); ++j) {
+      const double g = r.d_ise[0][j] + r.d_ise[1][j] + r.d_ise[2][j];
+      EXPECT_NEAR(g, fd[j], 1e-4 * largest) << path << " " << kKeys[j];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace biotrack::tuning
