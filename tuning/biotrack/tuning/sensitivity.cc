@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 
-#include <ceres/jet.h>
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -18,6 +17,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/sim/build.h"
 #include "biotrack/sim/closed_loop.h"
+#include "biotrack/tuning/dual.h"
 #include "biotrack/tuning/gains.h"
 
 namespace biotrack::tuning {
@@ -27,14 +27,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Adams (the default method): the states and their sensitivities are integrated as one ODE of
-// 9 (1 + ns) components, z = (x, S e_1, ..., S e_ns), by plain CVODE; one Jet pass gives f and
-// all the columns of (df/dx) S + df/dp at once. The error weights of the sensitivity components
-// are zero, so the local error test and the fixed-point corrector's convergence test see the
-// states alone, with the plain simulator's norm (up to rounding: 910 steps on the paper circle
-// against the plain run's 905). This is CVODES's simultaneous corrector without sensitivity
-// error control, minus its per-vector bookkeeping (13 vector operations and 13 interpolations
-// where one does): on the paper problem's base gains the 13-gain gradient went from 9.5x to
-// about 5x a plain evaluation (bench/gradient_options.md).
+// 9 (1 + ns) components, z = (x, S e_1, ..., S e_ns), by plain CVODE; one dual-number pass
+// gives f and all the columns of (df/dx) S + df/dp at once. The error weights of the
+// sensitivity components are zero, so the local error test sees the states alone, with the
+// plain simulator's norm; the fixed-point corrector tests the sensitivities' convergence too
+// (AugmentedConvTest). This is CVODES's corrector without sensitivity error control, minus its
+// per-vector bookkeeping (14 vector operations and 14 interpolations where one does): on the
+// paper problem the 13-gain gradient went from 9.5x to 5x a plain evaluation, and to about 3x
+// with Dual<N> for ceres::Jet (bench/gradient_options.md).
 // BDF keeps CVODES's staggered sensitivities (Newton on the states with the dense solver):
 // zero weights would break its difference-quotient Jacobian.
 constexpr int kSensMethod = CV_STAGGERED;
@@ -62,7 +62,7 @@ struct SampleSens {
   double d[kNumSig][kMaxSensitivityParameters] = {};
 };
 
-// Forward-mode evaluation of the loop on ceres::Jet<double, N>, N >= the number of parameters
+// Forward-mode evaluation of the loop on Dual<N> (tuning/dual.h), N >= the number of parameters
 // (the extra components stay zero).
 class JetEngine {
  public:
@@ -80,7 +80,7 @@ class JetEngine {
 template <int N>
 class JetEngineN final : public JetEngine {
  public:
-  using J = ceres::Jet<double, N>;
+  using J = Dual<N>;
   void Setup(const LoopModel& model, const ControllerGains<double>& gains,
              const std::vector<std::vector<int>>& slots) override {
     model_ = model;
@@ -331,7 +331,8 @@ struct SensitivitySimulator::Impl {
   static int SensRhs(int, sunrealtype t, N_Vector yv, N_Vector, N_Vector* ySv, N_Vector* ySdot,
                      void* data, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(data);
-    // Nothing here throws (plain arithmetic on Jets); a non-finite value asks for a smaller step.
+    // Nothing here throws (plain arithmetic on dual numbers); a non-finite value asks for a smaller
+    // step.
     return self->engine->SensRhs(t, N_VGetArrayPointer(yv), ySv, ySdot) ? 0 : 1;
   }
   static void ErrorHandler(int, const char*, const char* function, char* msg, void* data) {

@@ -6,8 +6,8 @@
 //   S' = (df/dx) S + df/dp,   S(0) = 0   (the initial state does not depend on the gains),
 // and an output y = h(t, x, p) (errors, v_r, w_r, torques) has dy/dp = (dh/dx) S + dh/dp.
 // Both products come from one forward-mode pass of the templated ContinuousLoopRhs on
-// ceres::Jet numbers whose state parts are seeded with the rows of S and whose gain parts with
-// the unit vectors: no Jacobian is ever formed. With Adams (the default) x and S are one ODE
+// dual numbers (tuning/dual.h) whose state parts are seeded with the rows of S and whose gain parts
+// with the unit vectors: no Jacobian is ever formed. With Adams (the default) x and S are one ODE
 // of 9 (1 + n) components for plain CVODE, whose error test and corrector see the states alone
 // (the plain simulator's steps); the sensitivities are not in the error test. With BDF, CVODES's
 // staggered forward sensitivities (also without sensitivity error control).
