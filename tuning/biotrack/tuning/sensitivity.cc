@@ -273,16 +273,17 @@ struct SensitivitySimulator::Impl {
     return self->engine->AugmentedRhs(t, N_VGetArrayPointer(zv), N_VGetArrayPointer(zdot)) ? 0 : 1;
   }
   // Error weights of z: the plain simulator's on the states, scaled so that CVODE's WRMS norm
-  // over 9 (1 + ns) components equals the states' own over 9; zero on the sensitivities.
+  // over 9 (1 + ns) components equals the states' own over 9; zero on the sensitivities, whose
+  // own weights (for AugmentedConvTest) go to sens_weights.
   static int AugmentedWeights(N_Vector zv, N_Vector ewt, void* data) {
-    const auto* self = static_cast<const Impl*>(data);
+    auto* self = static_cast<Impl*>(data);
     const double* z = N_VGetArrayPointer(zv);
     double* w = N_VGetArrayPointer(ewt);
     const sunindextype n = N_VGetLength(zv);
     for (int i = 0; i < kLoopStates; ++i)
       w[i] = self->weight_scale / (self->rtol * std::abs(z[i]) + self->atol);
     for (sunindextype i = kLoopStates; i < n; ++i) w[i] = 0.0;
-    double* ws = const_cast<Impl*>(self)->sens_weights.data();
+    double* ws = self->sens_weights.data();
     for (int k = 0; k < self->ns; ++k) {
       const double atol_k = self->atol / self->pbar_now[static_cast<size_t>(k)];
       for (int i = 0; i < kLoopStates; ++i) {
