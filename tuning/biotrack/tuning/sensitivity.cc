@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 
-#include <ceres/jet.h>
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -18,6 +17,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/sim/build.h"
 #include "biotrack/sim/closed_loop.h"
+#include "biotrack/tuning/dual.h"
 #include "biotrack/tuning/gains.h"
 
 namespace biotrack::tuning {
@@ -26,10 +26,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Staggered corrector: the states' iteration converges first, exactly as in the plain
-// simulator (the same 905 steps on the paper circle), then the sensitivities' (linear) one.
-// Measured against CV_SIMULTANEOUS on the paper circle with 13 gains: the same time within
-// noise; most of it goes to CVODES's vector operations on the 13 sensitivity histories.
+// Adams (the default method): the states and their sensitivities are integrated as one ODE of
+// 9 (1 + ns) components, z = (x, S e_1, ..., S e_ns), by plain CVODE; one dual-number pass
+// gives f and all the columns of (df/dx) S + df/dp at once. The error weights of the
+// sensitivity components are zero, so the local error test sees the states alone, with the
+// plain simulator's norm; the fixed-point corrector tests the sensitivities' convergence too
+// (AugmentedConvTest). This is CVODES's corrector without sensitivity error control, minus its
+// per-vector bookkeeping (14 vector operations and 14 interpolations where one does): on the
+// paper problem the 13-gain gradient went from 9.5x to 5x a plain evaluation, and to about 3x
+// with Dual<N> for ceres::Jet (bench/gradient_options.md).
+// BDF keeps CVODES's staggered sensitivities (Newton on the states with the dense solver):
+// zero weights would break its difference-quotient Jacobian.
 constexpr int kSensMethod = CV_STAGGERED;
 
 // The signals the metrics need, with their parameter derivatives.
@@ -55,7 +62,7 @@ struct SampleSens {
   double d[kNumSig][kMaxSensitivityParameters] = {};
 };
 
-// Forward-mode evaluation of the loop on ceres::Jet<double, N>, N >= the number of parameters
+// Forward-mode evaluation of the loop on Dual<N> (tuning/dual.h), N >= the number of parameters
 // (the extra components stay zero).
 class JetEngine {
  public:
@@ -64,13 +71,16 @@ class JetEngine {
                      const std::vector<std::vector<int>>& slots) = 0;
   /// ySdot[k] = df/dx yS[k] + df/dp_k. Returns false on a non-finite result.
   virtual bool SensRhs(double t, const double* y, N_Vector* yS, N_Vector* ySdot) = 0;
-  virtual void Outputs(double t, const double* y, N_Vector* yS, SampleSens* out) = 0;
+  /// The augmented system: z = (x, S e_1, ..., S e_ns), zdot = (f, (df/dx) S e_k + df/dp_k).
+  virtual bool AugmentedRhs(double t, const double* z, double* zdot) = 0;
+  /// S[k] points at the 9 components of S e_k.
+  virtual void Outputs(double t, const double* y, const double* const* S, SampleSens* out) = 0;
 };
 
 template <int N>
 class JetEngineN final : public JetEngine {
  public:
-  using J = ceres::Jet<double, N>;
+  using J = Dual<N>;
   void Setup(const LoopModel& model, const ControllerGains<double>& gains,
              const std::vector<std::vector<int>>& slots) override {
     model_ = model;
@@ -80,7 +90,9 @@ class JetEngineN final : public JetEngine {
       for (int s : slots[static_cast<size_t>(j)]) GainRef(gains_, s).v[j] = 1.0;
   }
   bool SensRhs(double t, const double* y, N_Vector* yS, N_Vector* ySdot) override {
-    Load(y, yS);
+    const double* S[kMaxSensitivityParameters];
+    for (int k = 0; k < ns_; ++k) S[k] = N_VGetArrayPointer(yS[k]);
+    Load(y, S);
     ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
     bool finite = true;
     for (int k = 0; k < ns_; ++k) {
@@ -92,8 +104,27 @@ class JetEngineN final : public JetEngine {
     }
     return finite;
   }
-  void Outputs(double t, const double* y, N_Vector* yS, SampleSens* o) override {
-    Load(y, yS);
+  bool AugmentedRhs(double t, const double* z, double* zdot) override {
+    const double* S[kMaxSensitivityParameters];
+    for (int k = 0; k < ns_; ++k) S[k] = z + kLoopStates * (k + 1);
+    Load(z, S);
+    ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
+    bool finite = true;
+    for (int i = 0; i < kLoopStates; ++i) {
+      zdot[i] = xdot_[i].a;
+      finite = finite && std::isfinite(zdot[i]);
+    }
+    for (int k = 0; k < ns_; ++k) {
+      double* out = zdot + kLoopStates * (k + 1);
+      for (int i = 0; i < kLoopStates; ++i) {
+        out[i] = xdot_[i].v[k];
+        finite = finite && std::isfinite(out[i]);
+      }
+    }
+    return finite;
+  }
+  void Outputs(double t, const double* y, const double* const* S, SampleSens* o) override {
+    Load(y, S);
     ContinuousLoopRhs(model_, gains_, t, x_, xdot_, &signals_);
     const LoopSignals<J>& s = signals_;
     const J* sig[kNumSig] = {&s.e.e1,       &s.e.e2,         &s.e.e3,         &x_[kStV],
@@ -132,10 +163,10 @@ class JetEngineN final : public JetEngine {
   }
 
  private:
-  void Load(const double* y, N_Vector* yS) {
+  void Load(const double* y, const double* const* S) {
     for (int i = 0; i < kLoopStates; ++i) {
       x_[i] = J(y[i]);
-      for (int k = 0; k < ns_; ++k) x_[i].v[k] = N_VGetArrayPointer(yS[k])[i];
+      for (int k = 0; k < ns_; ++k) x_[i].v[k] = S[k][i];
     }
   }
   LoopModel model_;
@@ -155,6 +186,32 @@ std::unique_ptr<JetEngine> MakeJetEngine(int ns) {
   return std::make_unique<JetEngineN<kMaxSensitivityParameters>>();
 }
 
+// z = sum_k c[k] X[k] on the augmented vector (CVODE's interpolation at every output time):
+// eight elements at a time with their sums in registers, where the generic loop sums over k
+// innermost one element at a time (measured: 4.7k -> ~1.5k instructions a call on the paper
+// problem's 126 components). Each element is still summed in the order k = 0, 1, ..., and z
+// may be one of the X[k] (element i of z reads only element i of the X[k]).
+int AugmentedLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
+  constexpr int kBlock = 8;
+  const sunindextype n = NV_LENGTH_S(z);
+  double* zd = NV_DATA_S(z);
+  sunindextype i = 0;
+  for (; i + kBlock <= n; i += kBlock) {
+    double acc[kBlock] = {};
+    for (int k = 0; k < nvec; ++k) {
+      const double* x = NV_DATA_S(X[k]) + i;
+      for (int e = 0; e < kBlock; ++e) acc[e] += c[k] * x[e];
+    }
+    for (int e = 0; e < kBlock; ++e) zd[i + e] = acc[e];
+  }
+  for (; i < n; ++i) {
+    double acc = 0;
+    for (int k = 0; k < nvec; ++k) acc += c[k] * NV_DATA_S(X[k])[i];
+    zd[i] = acc;
+  }
+  return 0;
+}
+
 bool Diverged(const double* x, int n, double threshold) {
   for (int i = 0; i < n; ++i)
     if (!(std::abs(x[i]) <= threshold)) return true;
@@ -169,11 +226,21 @@ struct SensitivitySimulator::Impl {
   sundials::Context context;
   int ns = -1;
   double rtol = 0, atol = 0;
-  bool bdf = false, err_con = true;
+  bool bdf = false;
+  // Adams: y is the augmented z (9 (1 + ns) components) and yS stays empty; BDF: y holds the
+  // 9 states and yS the CVODES sensitivities.
+  bool augmented = false;
+  double weight_scale = 1;  // sqrt(1 + ns): the states' norm over z equals theirs over x
+  // The corrector's test on the sensitivities (AugmentedConvTest): their weights
+  // 1 / (rtol |S_ik| + atol / pbar_k), CVODES's defaults, and that test's rate estimate.
+  std::vector<double> pbar_now, sens_weights;
+  double sens_crate = 1, sens_delp = 0;
+  SUNNonlinSolConvTestFn cvode_ctest = nullptr;
+  void* cvode_ctest_data = nullptr;
   N_Vector y = nullptr;
   N_Vector* yS = nullptr;
   void* cvode = nullptr;
-  SUNNonlinearSolver nls = nullptr, nls_sens = nullptr;
+  SUNNonlinearSolver nls = nullptr;
   SUNMatrix matrix = nullptr;
   SUNLinearSolver ls = nullptr;
   bool initialised = false;
@@ -188,13 +255,12 @@ struct SensitivitySimulator::Impl {
   void Free() {
     if (cvode) CVodeFree(&cvode);
     if (nls) SUNNonlinSolFree(nls);
-    if (nls_sens) SUNNonlinSolFree(nls_sens);
     if (ls) SUNLinSolFree(ls);
     if (matrix) SUNMatDestroy(matrix);
     if (yS) N_VDestroyVectorArray(yS, std::max(ns, 1));
     if (y) N_VDestroy(y);
     cvode = nullptr;
-    nls = nls_sens = nullptr;
+    nls = nullptr;
     ls = nullptr;
     matrix = nullptr;
     yS = nullptr;
@@ -202,6 +268,58 @@ struct SensitivitySimulator::Impl {
     initialised = false;
   }
 
+  static int AugmentedRhs(sunrealtype t, N_Vector zv, N_Vector zdot, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    return self->engine->AugmentedRhs(t, N_VGetArrayPointer(zv), N_VGetArrayPointer(zdot)) ? 0 : 1;
+  }
+  // Error weights of z: the plain simulator's on the states, scaled so that CVODE's WRMS norm
+  // over 9 (1 + ns) components equals the states' own over 9; zero on the sensitivities, whose
+  // own weights (for AugmentedConvTest) go to sens_weights.
+  static int AugmentedWeights(N_Vector zv, N_Vector ewt, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const double* z = N_VGetArrayPointer(zv);
+    double* w = N_VGetArrayPointer(ewt);
+    const sunindextype n = N_VGetLength(zv);
+    for (int i = 0; i < kLoopStates; ++i)
+      w[i] = self->weight_scale / (self->rtol * std::abs(z[i]) + self->atol);
+    for (sunindextype i = kLoopStates; i < n; ++i) w[i] = 0.0;
+    double* ws = self->sens_weights.data();
+    for (int k = 0; k < self->ns; ++k) {
+      const double atol_k = self->atol / self->pbar_now[static_cast<size_t>(k)];
+      for (int i = 0; i < kLoopStates; ++i) {
+        const int c = kLoopStates * (k + 1) + i;
+        ws[c] = 1.0 / (self->rtol * std::abs(z[c]) + atol_k);
+      }
+    }
+    return 0;
+  }
+  // The fixed-point corrector's convergence test: CVODE's own on the states (the sensitivities'
+  // weights in ewt are zero), and then the same rule on the sensitivities with their own
+  // weights and rate estimate, as CVODES's sensitivity corrector does. Without it an iteration
+  // whose state correction is already small stops while the sensitivities' has not converged:
+  // at stiff gains (hgamma |df/dx| near 1) the gradients then came out wrong by orders of
+  // magnitude on 13 of 40 random points of the paper problem, with the same cost.
+  static int AugmentedConvTest(SUNNonlinearSolver nls, N_Vector ycor, N_Vector del, double tol,
+                               N_Vector ewt, void* data) {
+    auto* self = static_cast<Impl*>(data);
+    const int r = self->cvode_ctest(nls, ycor, del, tol, ewt, self->cvode_ctest_data);
+    if (r < 0 || r == SUN_NLS_CONV_RECVR || self->ns <= 0) return r;
+    int m = 0;
+    SUNNonlinSolGetCurIter(nls, &m);
+    const double* d = N_VGetArrayPointer(del);
+    const double* ws = self->sens_weights.data();
+    const int n = kLoopStates * (1 + self->ns);
+    double sum = 0;
+    for (int i = kLoopStates; i < n; ++i) sum += (d[i] * ws[i]) * (d[i] * ws[i]);
+    const double del_s = std::sqrt(sum / (n - kLoopStates));
+    // CVODE's constants: the rate estimate decays by 0.3, divergence is a growth beyond 2x.
+    self->sens_crate = m > 0 ? std::max(0.3 * self->sens_crate, del_s / self->sens_delp) : 1.0;
+    const double dcon = del_s * std::min(1.0, self->sens_crate) / tol;
+    const bool diverging = m >= 1 && del_s > 2.0 * self->sens_delp;
+    self->sens_delp = del_s;
+    if (dcon <= 1.0) return r;
+    return diverging ? SUN_NLS_CONV_RECVR : SUN_NLS_CONTINUE;
+  }
   static int Rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* data) {
     auto* self = static_cast<Impl*>(data);
     const double* x = N_VGetArrayPointer(yv);
@@ -214,7 +332,8 @@ struct SensitivitySimulator::Impl {
   static int SensRhs(int, sunrealtype t, N_Vector yv, N_Vector, N_Vector* ySv, N_Vector* ySdot,
                      void* data, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(data);
-    // Nothing here throws (plain arithmetic on Jets); a non-finite value asks for a smaller step.
+    // Nothing here throws (plain arithmetic on dual numbers); a non-finite value asks for a smaller
+    // step.
     return self->engine->SensRhs(t, N_VGetArrayPointer(yv), ySv, ySdot) ? 0 : 1;
   }
   static void ErrorHandler(int, const char*, const char* function, char* msg, void* data) {
@@ -227,30 +346,53 @@ struct SensitivitySimulator::Impl {
   }
 
   // (Re)creates the CVODES memory when the problem's size or tolerances change.
-  void Prepare(int n_sens, const SimulationConfig& sc, bool error_control) {
+  void Prepare(int n_sens, const SimulationConfig& sc) {
     const bool want_bdf = sc.method == SimulationConfig::Method::kBdf;
-    if (cvode && n_sens == ns && sc.rtol == rtol && sc.atol == atol && want_bdf == bdf &&
-        error_control == err_con)
-      return;
+    if (cvode && n_sens == ns && sc.rtol == rtol && sc.atol == atol && want_bdf == bdf) return;
     Free();
     ns = n_sens;
     rtol = sc.rtol;
     atol = sc.atol;
     bdf = want_bdf;
-    err_con = error_control;
-    y = N_VNew_Serial(kLoopStates, context);
+    augmented = !bdf;
+    weight_scale = std::sqrt(1.0 + std::max(ns, 0));
+    y = N_VNew_Serial(augmented ? kLoopStates * (1 + std::max(ns, 0)) : kLoopStates, context);
+    sens_weights.assign(static_cast<size_t>(kLoopStates * (1 + std::max(ns, 0))), 0.0);
     if (!y) throw NumericalError("CVODES: cannot allocate a vector");
     N_VConst(0.0, y);
     N_VEnableFusedOps_Serial(y, SUNTRUE);  // measured: 13 % faster than unfused here
     InstallFastVectorOps(y);               // and the tight loops of sim/fast_nvector.h
-    yS = N_VCloneVectorArray(std::max(ns, 1), y);
+    if (augmented) y->ops->nvlinearcombination = AugmentedLinearCombination;
+    if (!augmented) yS = N_VCloneVectorArray(std::max(ns, 1), y);
     cvode = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, context);
-    if (!cvode || !yS) throw NumericalError("CVODES: CVodeCreate failed");
+    if (!cvode || (!augmented && !yS)) throw NumericalError("CVODES: CVodeCreate failed");
   }
 
+  // y0: the states. The sensitivities start from what y (augmented) or yS holds.
   void Start(double t0, const double* y0, const std::vector<double>& pbar) {
+    pbar_now = pbar;
     double* yd = N_VGetArrayPointer(y);
     for (int i = 0; i < kLoopStates; ++i) yd[i] = y0[i];
+    if (augmented) {
+      if (initialised) {
+        Require(CVodeReInit(cvode, t0, y), "CVodeReInit");
+        return;
+      }
+      Require(CVodeInit(cvode, &Impl::AugmentedRhs, t0, y), "CVodeInit");
+      Require(CVodeSetUserData(cvode, this), "CVodeSetUserData");
+      Require(CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this), "CVodeSetErrHandlerFn");
+      Require(CVodeWFtolerances(cvode, &Impl::AugmentedWeights), "CVodeWFtolerances");
+      Require(CVodeSetMaxNumSteps(cvode, 100000), "CVodeSetMaxNumSteps");
+      nls = SUNNonlinSol_FixedPoint(y, 0, context);
+      Require(CVodeSetNonlinearSolver(cvode, nls), "CVodeSetNonlinearSolver");
+      const auto* fp = static_cast<SUNNonlinearSolverContent_FixedPoint>(nls->content);
+      cvode_ctest = fp->CTest;
+      cvode_ctest_data = fp->ctest_data;
+      Require(SUNNonlinSolSetConvTestFn(nls, &Impl::AugmentedConvTest, this),
+              "SUNNonlinSolSetConvTestFn");
+      initialised = true;
+      return;
+    }
     if (initialised) {
       Require(CVodeReInit(cvode, t0, y), "CVodeReInit");
       if (ns > 0) {
@@ -266,33 +408,18 @@ struct SensitivitySimulator::Impl {
     Require(CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this), "CVodeSetErrHandlerFn");
     Require(CVodeSStolerances(cvode, rtol, atol), "CVodeSStolerances");
     Require(CVodeSetMaxNumSteps(cvode, 100000), "CVodeSetMaxNumSteps");
-    if (bdf) {
-      matrix = SUNDenseMatrix(kLoopStates, kLoopStates, context);
-      ls = SUNLinSol_Dense(y, matrix, context);
-      Require(CVodeSetLinearSolver(cvode, ls, matrix), "CVodeSetLinearSolver");
-    } else {
-      nls = SUNNonlinSol_FixedPoint(y, 0, context);
-      Require(CVodeSetNonlinearSolver(cvode, nls), "CVodeSetNonlinearSolver");
-    }
+    matrix = SUNDenseMatrix(kLoopStates, kLoopStates, context);
+    ls = SUNLinSol_Dense(y, matrix, context);
+    Require(CVodeSetLinearSolver(cvode, ls, matrix), "CVodeSetLinearSolver");
     if (ns > 0) {
       Require(CVodeSensInit(cvode, ns, kSensMethod, &Impl::SensRhs, yS), "CVodeSensInit");
-      if (!bdf) {
-        if (kSensMethod == CV_SIMULTANEOUS) {
-          nls_sens = SUNNonlinSol_FixedPointSens(ns + 1, y, 0, context);
-          Require(CVodeSetNonlinearSolverSensSim(cvode, nls_sens),
-                  "CVodeSetNonlinearSolverSensSim");
-        } else {
-          nls_sens = SUNNonlinSol_FixedPointSens(ns, y, 0, context);
-          Require(CVodeSetNonlinearSolverSensStg(cvode, nls_sens),
-                  "CVodeSetNonlinearSolverSensStg");
-        }
-      }
       // Sensitivity tolerances scaled by the parameters' magnitudes (CVODES's pbar): an
       // absolute tolerance atol / |p_j| on dx/dp_j.
       Require(CVodeSetSensParams(cvode, nullptr, const_cast<double*>(pbar.data()), nullptr),
               "CVodeSetSensParams");
       Require(CVodeSensEEtolerances(cvode), "CVodeSensEEtolerances");
-      Require(CVodeSetSensErrCon(cvode, err_con ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon");
+      // Off: the states' own steps (with it, 2 008 instead of 905 on the paper circle).
+      Require(CVodeSetSensErrCon(cvode, SUNFALSE), "CVodeSetSensErrCon");
     }
     initialised = true;
   }
@@ -342,7 +469,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
   if (!m.engine || m.ns != ns) m.engine = MakeJetEngine(ns);
   m.engine->Setup(m.model, m.gains, slots);
   const SimulationConfig& sc = c.simulation;
-  m.Prepare(ns, sc, opt.sensitivity_error_control);
+  m.Prepare(ns, sc);
   std::vector<double> pbar(std::max<size_t>(nsz, 1), 1.0);
   for (int j = 0; j < ns; ++j) {
     const double p = std::abs(GainRef(m.gains, slots[static_cast<size_t>(j)].front()));
@@ -367,13 +494,25 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
                            0,
                            0,
                            0};
-  for (int k = 0; k < std::max(ns, 1); ++k) N_VConst(0.0, m.yS[k]);
+  // S(0) = 0; S[k] points at S e_k wherever the solver keeps it.
+  const double* S[kMaxSensitivityParameters];
+  if (m.augmented) {
+    N_VConst(0.0, m.y);
+    for (int k = 0; k < ns; ++k) S[k] = N_VGetArrayPointer(m.y) + kLoopStates * (k + 1);
+  } else {
+    for (int k = 0; k < std::max(ns, 1); ++k) N_VConst(0.0, m.yS[k]);
+    for (int k = 0; k < ns; ++k) S[k] = N_VGetArrayPointer(m.yS[k]);
+  }
   MetricsAccumulator metrics;
-  SampleSens prev, cur;
+  SampleSens samples[2];  // the previous and the current output sample, swapped by pointer
+  SampleSens* prev_sample = &samples[0];
+  SampleSens* cur_sample = &samples[1];
   bool has_prev = false;
 
   auto record = [&](double t) {
-    m.engine->Outputs(t, y, m.yS, &cur);
+    const SampleSens& prev = *prev_sample;
+    SampleSens& cur = *cur_sample;
+    m.engine->Outputs(t, y, S, &cur);
     metrics.Add(cur.row);
     const OutputRow& r = cur.row;
     const int cols[kNumSig] = {kColE1, kColE2,   kColE3,   kColV,       kColOmega,  kColVr,
@@ -413,7 +552,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
                                             sr * (cur.d[kSigTr][j] - prev.d[kSigTr][j]);
       }
     }
-    std::swap(prev, cur);
+    std::swap(prev_sample, cur_sample);
     has_prev = true;
     res.end_time = t;
   };
@@ -425,7 +564,8 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     const int flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
     const double* yd = N_VGetArrayPointer(m.y);
     for (int i = 0; i < kLoopStates; ++i) y[i] = yd[i];
-    if (flag >= 0 && ns > 0) Impl::Require(CVodeGetSens(m.cvode, &t_reached, m.yS), "CVodeGetSens");
+    if (flag >= 0 && ns > 0 && !m.augmented)
+      Impl::Require(CVodeGetSens(m.cvode, &t_reached, m.yS), "CVodeGetSens");
     return flag;
   };
   auto restart = [&](double t0) {
