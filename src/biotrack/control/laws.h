@@ -122,7 +122,7 @@ KinematicOutput<T> EvaluateKinematicLaw(const ControllerStructure& law, const Ki
   const T& e3 = in.e.e3;
   const double vc = in.speed.v, vc_dot = in.speed.v_dot;
   const T c3 = cos(e3), s3 = sin(e3);
-  const T sinc3 = Sinc(e3, s3), dsinc3 = SincPrime(e3, s3, c3);
+  const T sinc3 = Sinc(e3), dsinc3 = SincPrime(e3);
   KinematicOutput<T> out;
   T along, along_dot, heading, heading_dot;  // the terms k1 and k2 multiply, and their rates
   if (law.kinematic == KinematicLawType::kBioinspired) {

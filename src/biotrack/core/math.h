@@ -24,42 +24,33 @@ T WrapAngle(const T& a) {
   return a - T(shift);
 }
 
-/// sinc(x) = sin(x)/x with sinc(0) = 1 (docs/theory.md 3.2), given sin_x = sin(x) (the laws have
-/// it already). Below |x| = 1e-2 a Taylor series: its first omitted term x^8/9! is below 3e-22
-/// there, and it avoids the 0/0 of the direct form.
+/// sinc(x) = sin(x)/x with sinc(0) = 1 (docs/theory.md 3.2). Below |x| = 1e-2 a Taylor series: its
+/// first omitted term x^8/9! is below 3e-22 there, and it avoids the 0/0 of the direct form.
 template <typename T>
-T Sinc(const T& x, const T& sin_x) {
+T Sinc(const T& x) {
   using std::abs;
+  using std::sin;
   if (abs(Value(x)) < 1e-2) {
     const T x2 = x * x;
     return T(1.0) - x2 / 6.0 + x2 * x2 / 120.0 - x2 * x2 * x2 / 5040.0;
   }
-  return sin_x / x;
-}
-template <typename T>
-T Sinc(const T& x) {
-  using std::sin;
-  return Sinc(x, T(sin(x)));
+  return sin(x) / x;
 }
 
-/// d sinc/dx = (x cos x - sin x)/x^2 (docs/theory.md 3.7), given sin(x) and cos(x). The direct
-/// form cancels catastrophically near 0 (it loses about 2 log10(1/x) digits), so below
-/// |x| = 1e-2 the series -x/3 + x^3/30 - x^5/840 + x^7/45360 is used; its first omitted term is
-/// below 3e-21 there.
+/// d sinc/dx = (x cos x - sin x)/x^2 (docs/theory.md 3.7). The direct form cancels catastrophically
+/// near 0 (it loses about 2 log10(1/x) digits), so below |x| = 1e-2 the series -x/3 + x^3/30 -
+/// x^5/840
+/// + x^7/45360 is used; its first omitted term is below 3e-21 there.
 template <typename T>
-T SincPrime(const T& x, const T& sin_x, const T& cos_x) {
+T SincPrime(const T& x) {
   using std::abs;
+  using std::cos;
+  using std::sin;
   if (abs(Value(x)) < 1e-2) {
     const T x2 = x * x;
     return x * (-1.0 / 3.0 + x2 * (1.0 / 30.0 + x2 * (-1.0 / 840.0 + x2 / 45360.0)));
   }
-  return (x * cos_x - sin_x) / (x * x);
-}
-template <typename T>
-T SincPrime(const T& x) {
-  using std::cos;
-  using std::sin;
-  return SincPrime(x, T(sin(x)), T(cos(x)));
+  return (x * cos(x) - sin(x)) / (x * x);
 }
 
 /// sat(s) = s for |s| <= 1, sign(s) otherwise (docs/theory.md 3.5).
