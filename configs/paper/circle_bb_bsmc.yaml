@@ -25,4 +25,7 @@ controller:
     k5: 1.0
     neuron4: {A: 8.0, B: 4.0, D: 4.0}
     neuron5: {A: 8.0, B: 4.0, D: 4.0}
+# rtol 3e-11, atol 1e-11 (the defaults are 1e-8, 1e-10): the final state within 3e-11 of an
+# independent Runge-Kutta-Fehlberg 7(8) reference, at about the cost of the defaults on this
+# circle (bash bench/throughput.sh; README, "How the loop is simulated, and what it costs").
 simulation: {mode: continuous, duration: 20.0, sample_time: 0.01, rtol: 3.0e-11, atol: 1.0e-11}
