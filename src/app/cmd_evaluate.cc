@@ -128,6 +128,10 @@ LineResult EvaluateLine(const tuning::TuningProblem& p, tuning::Evaluator& ev, c
     if (line.too_long)
       throw InputError("--params-file: line longer than " + std::to_string(kMaxLineBytes) +
                        " bytes; expected one JSON object per line");
+    if (line.text.find('\0') != std::string::npos)
+      throw InputError(
+          "--params-file: line holds a NUL byte (not a text file?); expected one "
+          "JSON object per line");
     const std::vector<double> x = tuning::ParametersFromJson(p, line.text);
     r.json = tuning::EvaluationJson(p, ev.Evaluate(x, gradient));
     return r;
