@@ -498,5 +498,57 @@ TEST(HostileInputs, MessagesNameWhatIsWrong) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// evaluate --params-file: what is not a file of JSON lines is refused with a message, a line that
+// is not a parameter set leaves an error object in its place; never a crash or raw library text.
+
+TEST(HostileInputs, EvaluateParamsFileRefusesWhatIsNotJsonLines) {
+  const std::string dir = TempDir("hostile-params-file");
+  const std::string eval = "evaluate " + SourcePath("configs/tune/paper.yaml") + " --params-file ";
+  ExpectRefused(RunCmd(eval + dir + "/missing.jsonl"),
+                {"--params-file", "missing.jsonl", "cannot read", "No such file"}, "missing file");
+  ExpectRefused(RunCmd(eval + dir), {"--params-file", dir, "is a directory"}, "a directory");
+  // Every stdout line of these must be a JSON object: a result or {"line", "error"}.
+  const auto objects = [](const std::string& out) {
+    std::vector<nlohmann::json> v;
+    std::istringstream in(out);
+    for (std::string l; std::getline(in, l);)
+      if (!l.empty() && l[0] == '{') v.push_back(nlohmann::json::parse(l));
+    return v;
+  };
+  {
+    // Binary: 64 KiB of fixed pseudo-random bytes (NULs, invalid UTF-8, some newlines).
+    std::string bytes;
+    uint32_t s = 12345;
+    for (int i = 0; i < 65536; ++i) {
+      s = s * 1664525u + 1013904223u;
+      bytes.push_back(static_cast<char>(s >> 24));
+    }
+    Write(dir + "/binary.dat", bytes);
+    for (const char* threads : {" --threads 1", " --threads 2"}) {
+      const CommandResult r = RunCmd(eval + dir + "/binary.dat" + threads);
+      ExpectRefused(r, {"--params-file", "binary.dat", "lines refused"}, "binary file");
+      const std::vector<nlohmann::json> v = objects(r.output);
+      EXPECT_GT(v.size(), 100u);  // about 65536/256 lines, minus the blank ones
+      for (const nlohmann::json& j : v) EXPECT_TRUE(j.contains("error")) << j.dump();
+    }
+  }
+  {
+    // A 4 MiB line (refused without being kept), then a good one that still runs.
+    const std::string good = R"({"controller.dynamic.k4": 1.2})";
+    Write(dir + "/huge.jsonl",
+          "{\"controller.dynamic.k4\": " + std::string(4 << 20, '1') + "}\n" + good + "\n");
+    const CommandResult r = RunCmd(eval + dir + "/huge.jsonl");
+    ExpectRefused(r, {"1 of 2 lines refused (line 1)"}, "huge line");
+    const std::vector<nlohmann::json> v = objects(r.output);
+    ASSERT_EQ(v.size(), 2u) << r.output;
+    EXPECT_EQ(v[0]["line"], 1);
+    EXPECT_NE(v[0]["error"].get<std::string>().find("line longer than"), std::string::npos);
+    EXPECT_TRUE(v[1].contains("cost")) << v[1].dump();
+  }
+  // An empty input is no work, not an error.
+  EXPECT_EQ(RunCmd(eval + "/dev/null").exit_code, 0);
+}
+
 }  // namespace
 }  // namespace biotrack
