@@ -301,8 +301,8 @@ void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands) {
       "The results are the same bit for bit whatever --threads is, and the same as separate "
       "--params runs.\n"
       "Exit codes: 0 ok (even when infeasible: see \"feasible\"), 1 bad problem or params (with "
-      "--params-file: any line refused, after every line is printed), 3 the integrator failed "
-      "outside a scenario's own status.");
+      "--params-file: any line refused, after every line is printed), 3 a numerical failure "
+      "outside the scenarios' runs (a failed run is its scenario's \"status\", exit 0).");
   commands->push_back({sub, [args, params, params_file]() {
                          if (params->count() > 0 && params_file->count() > 0)
                            throw InputError(
