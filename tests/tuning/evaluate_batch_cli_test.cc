@@ -186,6 +186,17 @@ TEST(EvaluateBatch, StdinEmptyFilesAndUsage) {
   EXPECT_NE(both.err.find("--params and --params-file are mutually exclusive"), std::string::npos)
       << both.err;
   EXPECT_EQ(both.out, "");
+  // A problem the gradient cannot serve is refused before any line, as --params refuses it.
+  const std::string sampled = " --set simulation.mode=sampled --gradient";
+  const CliRun one = RunSplit("evaluate " + kProblem + " --params '{}'" + sampled, dir);
+  const CliRun batch = RunSplit("evaluate " + kProblem + " --params-file " + file + sampled, dir);
+  EXPECT_EQ(one.exit_code, 1);
+  EXPECT_EQ(batch.exit_code, 1);
+  EXPECT_NE(batch.err.find("gradients need every scenario in simulation.mode: continuous"),
+            std::string::npos)
+      << batch.err;
+  EXPECT_EQ(batch.err, one.err);
+  EXPECT_EQ(batch.out, "");
 }
 
 // Reads one line from fd within `seconds` ("" on timeout or end of file).
