@@ -120,8 +120,10 @@ struct LineResult {
   int code = kExitOk;
 };
 
-LineResult EvaluateLine(const tuning::TuningProblem& p, tuning::Evaluator& ev, const Line& line,
-                        bool gradient) {
+// `ev` is made on the first line it serves (a worker of the pool that gets no line costs
+// nothing; with `normalize` each Evaluator scores the base gains once when it is made).
+LineResult EvaluateLine(const tuning::TuningProblem& p, std::unique_ptr<tuning::Evaluator>& ev,
+                        const Line& line, bool gradient) {
   LineResult r;
   std::string message;
   try {
@@ -133,7 +135,8 @@ LineResult EvaluateLine(const tuning::TuningProblem& p, tuning::Evaluator& ev, c
           "--params-file: line holds a NUL byte (not a text file?); expected one "
           "JSON object per line");
     const std::vector<double> x = tuning::ParametersFromJson(p, line.text);
-    r.json = tuning::EvaluationJson(p, ev.Evaluate(x, gradient));
+    if (!ev) ev = std::make_unique<tuning::Evaluator>(p, 1);
+    r.json = tuning::EvaluationJson(p, ev->Evaluate(x, gradient));
     return r;
   } catch (const InputError& e) {
     r.code = kExitBadInput;
@@ -183,7 +186,8 @@ struct Tally {
 };
 
 int RunSequential(const tuning::TuningProblem& p, LineReader& in, bool gradient) {
-  tuning::Evaluator ev(p, 1);
+  // Made before the first line: what is wrong with the problem itself stops the command here.
+  auto ev = std::make_unique<tuning::Evaluator>(p, 1);
   Tally tally;
   Line line;
   while (in.Next(&line)) {
@@ -197,8 +201,9 @@ int RunSequential(const tuning::TuningProblem& p, LineReader& in, bool gradient)
 // One reader thread, `workers` evaluating threads (each with its own single-threaded
 // Evaluator), and this thread printing the results in input order as they become ready.
 int RunParallel(const tuning::TuningProblem& p, LineReader& in, bool gradient, int workers) {
-  std::vector<std::unique_ptr<tuning::Evaluator>> evaluators;
-  for (int w = 0; w < workers; ++w) evaluators.push_back(std::make_unique<tuning::Evaluator>(p, 1));
+  std::vector<std::unique_ptr<tuning::Evaluator>> evaluators(static_cast<size_t>(workers));
+  // The first before any line, as in RunSequential; the others on their first line.
+  evaluators[0] = std::make_unique<tuning::Evaluator>(p, 1);
 
   std::mutex mu;
   std::condition_variable changed;
@@ -241,7 +246,7 @@ int RunParallel(const tuning::TuningProblem& p, LineReader& in, bool gradient, i
         Line line = std::move(queue.begin()->second);
         queue.erase(queue.begin());
         lock.unlock();
-        LineResult r = EvaluateLine(p, *evaluators[static_cast<size_t>(w)], line, gradient);
+        LineResult r = EvaluateLine(p, evaluators[static_cast<size_t>(w)], line, gradient);
         lock.lock();
         done.emplace(index, std::make_pair(std::move(line), std::move(r)));
         changed.notify_all();

@@ -13,6 +13,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -80,10 +81,10 @@ std::string Joined(const std::vector<std::string>& v) {
 
 // The single-mode output of each point, each in its own process.
 std::string SingleRuns(const std::vector<std::string>& points, const std::string& flags,
-                       const std::string& dir) {
+                       const std::string& dir, const std::string& problem = kProblem) {
   std::string all;
   for (const std::string& p : points) {
-    const CliRun r = RunSplit("evaluate " + kProblem + " --params '" + p + "' " + flags, dir);
+    const CliRun r = RunSplit("evaluate " + problem + " --params '" + p + "' " + flags, dir);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     all += r.out;
   }
@@ -93,8 +94,20 @@ std::string SingleRuns(const std::vector<std::string>& points, const std::string
 TEST(EvaluateBatch, ResultsInOrderEqualToSeparateRunsForAnyThreadCount) {
   const std::string dir = TempDir("evaluate-batch-equal");
   const std::string file = WriteFile(dir + "/points.jsonl", Joined(kPoints));
-  for (const std::string flags : {"", "--gradient"}) {
-    const std::string single = SingleRuns(kPoints, flags, dir);
+  // Also with `normalize: true`, where each Evaluator first scores the base gains.
+  std::ifstream in(kProblem);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"normalize: false", "normalize: true"},
+           {"base: ../paper/", "base: " + SourcePath("configs/paper/")},
+           {"config: ../paper/", "config: " + SourcePath("configs/paper/")}}) {
+    ASSERT_NE(text.find(from), std::string::npos) << from;
+    text.replace(text.find(from), from.size(), to);
+  }
+  const std::string normalized = WriteFile(dir + "/normalized.yaml", text);
+  for (const auto& [problem, flags] : std::vector<std::pair<std::string, std::string>>{
+           {kProblem, ""}, {kProblem, "--gradient"}, {normalized, ""}}) {
+    const std::string single = SingleRuns(kPoints, flags, dir, problem);
     ASSERT_EQ(Lines(single).size(), kPoints.size());
     // Distinct points give distinct costs (else the order check below could not fail).
     const auto cost = [&](size_t k) { return nlohmann::json::parse(Lines(single)[k])["cost"]; };
@@ -104,10 +117,10 @@ TEST(EvaluateBatch, ResultsInOrderEqualToSeparateRunsForAnyThreadCount) {
     EXPECT_EQ(nlohmann::json::parse(Lines(single)[0]).contains("gradient"), !flags.empty());
     for (const char* threads : {"1", "2", "3"}) {
       const CliRun r = RunSplit(
-          "evaluate " + kProblem + " --params-file " + file + " --threads " + threads + " " + flags,
+          "evaluate " + problem + " --params-file " + file + " --threads " + threads + " " + flags,
           dir);
       EXPECT_EQ(r.exit_code, 0) << r.err;
-      EXPECT_EQ(r.out, single) << "--threads " << threads << " " << flags;
+      EXPECT_EQ(r.out, single) << problem << " --threads " << threads << " " << flags;
     }
   }
 }
