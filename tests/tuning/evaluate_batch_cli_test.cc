@@ -105,6 +105,14 @@ TEST(EvaluateBatch, ResultsInOrderEqualToSeparateRunsForAnyThreadCount) {
     text.replace(text.find(from), from.size(), to);
   }
   const std::string normalized = WriteFile(dir + "/normalized.yaml", text);
+  {
+    // At the base gains each of the 3 x 3 ISE terms is divided by itself: the cost is 9 exactly
+    // (v/v is 1 in floating point; the line runs the base as the Evaluator's own base run did).
+    const std::string base = WriteFile(dir + "/base.jsonl", "{}\n");
+    const CliRun r = RunSplit("evaluate " + normalized + " --params-file " + base, dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["cost"].get<double>(), 9.0) << r.out;
+  }
   for (const auto& [problem, flags] : std::vector<std::pair<std::string, std::string>>{
            {kProblem, ""}, {kProblem, "--gradient"}, {normalized, ""}}) {
     const std::string single = SingleRuns(kPoints, flags, dir, problem);
