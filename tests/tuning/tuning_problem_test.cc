@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <fstream>
+#include <thread>
 
 #include "biotrack/core/error.h"
 #include "biotrack/tuning/conditions.h"
@@ -59,6 +62,34 @@ TEST(TuningProblem, LoadsScenariosTiesAndConditions) {
   EXPECT_DOUBLE_EQ(slack0, 2.0 * 3.0 - 1.2 * 0.5);
   EXPECT_DOUBLE_EQ(slack1, 8.0 - 2.0 * 2.0);  // A4 = 8 from the base config
   EXPECT_DOUBLE_EQ(margin4, 2.0 * 3.0);       // k4 min(B4, D4) with D4 tied to B4
+}
+
+// Evaluators on several threads share one problem and so its conditions (evaluate
+// --params-file --threads N): concurrent slacks must each be the closed form of their own values,
+// k4 B4 - 1.2 delta4 (exact: one rounding per operation, the same in muparser as here).
+TEST(TuningProblem, ConditionSlacksAreRightFromSeveralThreadsAtOnce) {
+  ConditionSet set;
+  set.Add("k4*B4 > 1.2*delta4", "test");
+  const std::vector<std::string>& names = ConditionVariables();
+  const auto index = [&](const std::string& n) {
+    return static_cast<size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const size_t k4 = index("k4"), b4 = index("B4"), d4 = index("delta4");
+  ASSERT_LT(d4, names.size());
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      std::vector<double> v(names.size(), 1.0);
+      for (int i = 0; i < 20000; ++i) {
+        v[k4] = 1.0 + t + 1e-4 * i;
+        v[b4] = 2.0 + 0.5 * t;
+        v[d4] = 0.25 * t;
+        if (set.Slack(0, v) != v[k4] * v[b4] - 1.2 * v[d4]) ++wrong;
+      }
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(wrong.load(), 0);
 }
 
 struct BadCase {

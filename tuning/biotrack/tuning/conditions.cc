@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include <muParser.h>
 
@@ -72,6 +73,9 @@ struct ConditionSet::Impl {
     std::unique_ptr<mu::Parser> parser;
   };
   std::vector<Entry> entries;
+  // The parsers read the variables from `values` and evaluate on their own stacks: Slack, though
+  // const, writes both, so one call at a time (evaluators on several threads share a problem).
+  mutable std::mutex mu;
   mutable std::vector<double> values = std::vector<double>(ConditionVariables().size(), 1.0);
 };
 
@@ -125,6 +129,7 @@ void ConditionSet::Add(const std::string& expression, const std::string& where) 
 int ConditionSet::size() const { return static_cast<int>(impl_->entries.size()); }
 
 double ConditionSet::Slack(int i, const std::vector<double>& values) const {
+  const std::lock_guard<std::mutex> lock(impl_->mu);
   std::copy(values.begin(), values.end(), impl_->values.begin());
   try {
     return impl_->entries[static_cast<size_t>(i)].parser->Eval();

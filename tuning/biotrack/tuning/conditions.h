@@ -29,7 +29,8 @@ class ConditionSet {
   /// Compiles one expression; throws InputError("<where>: ...") naming muparser's complaint.
   void Add(const std::string& expression, const std::string& where);
   int size() const;
-  /// The slack of condition i for the variable values (ConditionVariables() order).
+  /// The slack of condition i for the variable values (ConditionVariables() order). Safe to call
+  /// from several threads at once (the calls take turns).
   double Slack(int i, const std::vector<double>& values) const;
 
  private:
