@@ -35,10 +35,11 @@ struct EvaluateArgs {
   CommonOptions common;
 };
 
-// A parameter set is a few hundred bytes; a longer line is refused (and skipped to its end
-// without being kept), so that a file without newlines cannot exhaust the memory.
-constexpr size_t kMaxLineBytes = size_t{1} << 20;
-// With several workers: at most this many lines per worker are read but not yet printed.
+// A parameter set is a few hundred bytes (13 gains: 400); a longer line is refused (and skipped
+// to its end without being kept), so that a file without newlines cannot exhaust the memory.
+constexpr size_t kMaxLineBytes = size_t{64} << 10;
+// With several workers: at most this many lines per worker are read but not yet printed (so at
+// most 4 x 64 KiB of input per worker is held).
 constexpr size_t kReadAheadPerWorker = 4;
 
 struct Line {
@@ -95,10 +96,13 @@ class LineReader {
         }
         any = true;
         if (c == '\n') break;
-        if (line->text.size() < kMaxLineBytes)
+        if (line->too_long) continue;
+        if (line->text.size() < kMaxLineBytes) {
           line->text.push_back(static_cast<char>(c));
-        else
+        } else {
           line->too_long = true;
+          std::string().swap(line->text);
+        }
       }
       if (!any && eof_) return false;
       if (line->too_long || line->text.find_first_not_of(" \t\r\f\v") != std::string::npos)
