@@ -52,7 +52,7 @@ struct Line {
 // waits for more input than the line it returns (stdio hands over what the pipe holds).
 class LineReader {
  public:
-  explicit LineReader(const std::string& path) : path_(path) {
+  explicit LineReader(const std::string& path) {
     if (path == "-") {
       f_ = stdin;
       name_ = "stdin";
@@ -112,7 +112,7 @@ class LineReader {
   const std::string& name() const { return name_; }
 
  private:
-  std::string path_, name_;
+  std::string name_;
   FILE* f_ = nullptr;
   bool owned_ = false;
   bool eof_ = false;
@@ -167,24 +167,23 @@ void Print(const std::string& json) {
 // Counts the refused lines and says so on stderr at the end; returns the exit code.
 struct Tally {
   int code = kExitOk;
-  size_t lines = 0;
-  std::vector<size_t> refused;
+  size_t lines = 0, refused = 0;
+  std::vector<size_t> first;  // the first 10 refused lines
   void Add(const Line& l, const LineResult& r) {
     ++lines;
     if (r.code == kExitOk) return;
-    refused.push_back(l.number);
+    if (++refused <= 10) first.push_back(l.number);
     code = std::max(code, r.code);
   }
   int Finish(const std::string& name) const {
-    if (refused.empty()) return kExitOk;
+    if (refused == 0) return kExitOk;
     std::string list;
-    for (size_t i = 0; i < refused.size() && i < 10; ++i)
-      list += (i ? ", " : "") + std::to_string(refused[i]);
-    if (refused.size() > 10) list += ", ...";
+    for (size_t i = 0; i < first.size(); ++i) list += (i ? ", " : "") + std::to_string(first[i]);
+    if (refused > first.size()) list += ", ...";
     std::fprintf(stderr,
                  "error: --params-file %s: %zu of %zu lines refused (line %s); each has an "
                  "{\"line\", \"error\"} object in its place on stdout\n",
-                 name.c_str(), refused.size(), lines, list.c_str());
+                 name.c_str(), refused, lines, list.c_str());
     return code;
   }
 };
