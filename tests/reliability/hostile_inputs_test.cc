@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <chrono>
 #include <cstdio>
@@ -434,16 +435,19 @@ TEST(HostileInputs, MessagesNameWhatIsWrong) {
     EXPECT_EQ(r.exit_code, 3) << r.output;
     EXPECT_NE(r.output.find("status diverged"), std::string::npos) << r.output;
   }
-  // A campaign block error names the line of the key in the file (line 24 here).
+  // A campaign block error names the line of the key in the file.
   {
     std::string config = Slurp(SourcePath("configs/campaign/circle_spread.yaml"));
-    config = Replace(config, "plant.inertia: {normal: [0.1, 0.01]}",
-                     "plant.inertia: {normal: [0.1, -0.01]}");
+    const std::string key = "plant.inertia: {normal: [0.1, 0.01]}";
+    const size_t at = config.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const long line = 1 + std::count(config.begin(), config.begin() + static_cast<long>(at), '\n');
+    config = Replace(config, key, "plant.inertia: {normal: [0.1, -0.01]}");
     Write(dir + "/camp.yaml", config);
     const CommandResult r =
         RunCmd("campaign " + dir + "/camp.yaml --samples 2 -q --out " + dir + "/camp");
     EXPECT_EQ(r.exit_code, 1) << r.output;
-    EXPECT_NE(r.output.find("line 24"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("line " + std::to_string(line) + ")"), std::string::npos) << r.output;
   }
   // A 100 Hz noise log stamped with Unix time is uniform (steps judged against 0.01 s plus the
   // 2e-7 s the stamps resolve); one scaled by 1e90 (the outside test flooded the terminal with
