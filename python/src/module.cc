@@ -13,6 +13,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -239,16 +240,32 @@ LoadedConfig LoadConfig(const py::object& config, const std::vector<Override>& o
   return {ParseSimConfig(root, kDictName, base_dir.empty() ? "." : base_dir, overrides), kDictName};
 }
 
-// trajectory.csv's columns as numpy arrays: allocated with the GIL, filled without it.
+// trajectory.csv's columns as numpy arrays: allocated with the GIL, filled without it. The
+// columns are views into one block from the output table's allocator (sim/output.h: transparent
+// huge pages for large blocks), which the last array alive frees: numpy's own allocation took
+// one page fault per 4 KiB, and two threads filling long runs waited on each other's faults.
+struct ColumnBlock {
+  double* data;
+  size_t bytes;
+};
 py::dict TrajectoryDict(const Trajectory& tr) {
   py::dict d;
   const std::vector<int> cols = tr.Columns();
   const size_t n = tr.rows.size();
+  const size_t bytes = std::max<size_t>(1, n * cols.size()) * sizeof(double);
+  auto* block = new ColumnBlock{static_cast<double*>(AllocateTable(bytes)), bytes};
+  py::capsule owner(block, [](void* p) {
+    auto* b = static_cast<ColumnBlock*>(p);
+    FreeTable(b->data, b->bytes);
+    delete b;
+  });
   std::vector<double*> data;
-  for (int c : cols) {
-    py::array_t<double> a(static_cast<py::ssize_t>(n));
-    data.push_back(a.mutable_data());
-    d[py::str(ColumnNames()[static_cast<size_t>(c)])] = std::move(a);
+  for (size_t j = 0; j < cols.size(); ++j) {
+    double* column = block->data + j * n;
+    py::array_t<double> a({static_cast<py::ssize_t>(n)}, {static_cast<py::ssize_t>(sizeof(double))},
+                          column, owner);
+    data.push_back(column);
+    d[py::str(ColumnNames()[static_cast<size_t>(cols[j])])] = std::move(a);
   }
   {
     py::gil_scoped_release nogil;
