@@ -20,7 +20,6 @@ struct biotrack_controller {
   biotrack::runtime::ControllerParams params;
   std::unique_ptr<biotrack::runtime::Controller> controller;
   std::vector<biotrack::runtime::ParameterEntry> table;
-  double torque[2] = {0.0, 0.0};
 };
 
 namespace {
@@ -32,12 +31,10 @@ void WriteError(char* error, size_t size, const std::string& text) {
   error[n] = '\0';
 }
 
-int Finish(biotrack_controller* c, biotrack::runtime::Status s,
-           const biotrack::WheelTorques<double>& tau, double torque[2]) {
+int Finish(biotrack::runtime::Status s, const biotrack::WheelTorques<double>& tau,
+           double torque[2]) {
   torque[0] = tau.left;
   torque[1] = tau.right;
-  c->torque[0] = tau.left;
-  c->torque[1] = tau.right;
   return static_cast<int>(s);
 }
 
@@ -71,7 +68,6 @@ BIOTRACK_API void biotrack_controller_destroy(biotrack_controller* c) { delete c
 BIOTRACK_API void biotrack_controller_reset(biotrack_controller* c) {
   if (!c) return;
   c->controller->Reset();
-  c->torque[0] = c->torque[1] = 0.0;
 }
 
 BIOTRACK_API double biotrack_controller_period(const biotrack_controller* c) {
@@ -89,7 +85,7 @@ BIOTRACK_API int biotrack_controller_step(biotrack_controller* c, double t,
                                          {measurement[3], measurement[4]}};
   biotrack::WheelTorques<double> tau;
   const auto s = c->controller->Step(t, z, &tau);
-  return Finish(c, s, tau, torque);
+  return Finish(s, tau, torque);
 }
 
 BIOTRACK_API int biotrack_controller_step_desired(biotrack_controller* c, double t,
@@ -108,7 +104,7 @@ BIOTRACK_API int biotrack_controller_step_desired(biotrack_controller* c, double
   d.omega_dot = desired[6];
   biotrack::WheelTorques<double> tau;
   const auto s = c->controller->StepDesired(t, z, d, &tau);
-  return Finish(c, s, tau, torque);
+  return Finish(s, tau, torque);
 }
 
 BIOTRACK_API void biotrack_controller_signals(const biotrack_controller* c, double out[16]) {

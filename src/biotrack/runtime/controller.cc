@@ -149,7 +149,6 @@ void KinematicStage::Reset() {
   st_ = State{};
   sig_ = ControlSignals<double>{};
   pose_hat_ = Pose{};
-  used_s1_ = used_s2_ = 0;
   if (filter_) filter_->Restore(initial_);
 }
 
@@ -168,7 +167,6 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
   const State saved = st_;
   const ControlSignals<double> saved_sig = sig_;
   const Pose saved_hat = pose_hat_;
-  const double s1 = used_s1_, s2 = used_s2_;
   typename Filter<3>::Snapshot snap;
   if (filter_) snap = filter_->Save();
   sig_.desired = desired;
@@ -178,8 +176,6 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
     st_ = saved;
     sig_ = saved_sig;
     pose_hat_ = saved_hat;
-    used_s1_ = s1;
-    used_s2_ = s2;
     if (filter_) filter_->Restore(snap);
     return Status::kNonFiniteResult;
   }
@@ -230,8 +226,6 @@ void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocit
   }
   st_.vr_prev = sig_.kin.v_r;
   st_.wr_prev = sig_.kin.omega_r;
-  used_s1_ = st_.s1;
-  used_s2_ = st_.s2;
   st_.u1 = sig_.e.e1;
   st_.u2 = p_.structure.neuron2_input == Neuron2Input::kE3 ? sig_.e.e3 : sig_.e.e2;
   st_.t_prev = t;
@@ -257,7 +251,6 @@ void DynamicStage::Reset() {
   st_ = State{};
   sig_ = ControlSignals<double>{};
   q_hat_ = Velocity{};
-  used_s4_ = used_s5_ = 0;
   if (filter_) filter_->Restore(initial_);
 }
 
@@ -300,8 +293,6 @@ void DynamicStage::Command(const VelocityCommand& c, ControlSignals<double>* sig
   sig->kin.omega_r_dot = c.omega_r_dot;
   ComputeDynamicStage(p_.robot, p_.structure, p_.gains.dynamic, q_hat_.v, q_hat_.omega, st_.s4,
                       st_.s5, sig);
-  used_s4_ = st_.s4;
-  used_s5_ = st_.s5;
   st_.u4 = sig->e4;
   st_.u5 = sig->e5;
   st_.tau_prev = sig->tau;
@@ -319,7 +310,6 @@ Status DynamicStage::Step(double t, const VelocityCommand& command, const Veloci
   const State saved = st_;
   const ControlSignals<double> saved_sig = sig_;
   const Velocity saved_hat = q_hat_;
-  const double s4 = used_s4_, s5 = used_s5_;
   typename Filter<2>::Snapshot snap;
   if (filter_) snap = filter_->Save();
   Estimate(t, velocity);
@@ -329,8 +319,6 @@ Status DynamicStage::Step(double t, const VelocityCommand& command, const Veloci
     st_ = saved;
     sig_ = saved_sig;
     q_hat_ = saved_hat;
-    used_s4_ = s4;
-    used_s5_ = s5;
     if (filter_) filter_->Restore(snap);
     *torque = st_.tau_prev;
     return Status::kNonFiniteResult;
@@ -376,7 +364,6 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
   const ControlSignals<double> sig_saved = sig_, kin_sig = kin_.sig_, dyn_sig = dyn_.sig_;
   const Pose pose_saved = kin_.pose_hat_;
   const Velocity q_saved = dyn_.q_hat_;
-  const double s1 = kin_.used_s1_, s2 = kin_.used_s2_, s4 = dyn_.used_s4_, s5 = dyn_.used_s5_;
   typename Filter<3>::Snapshot pose_snap;
   typename Filter<2>::Snapshot vel_snap;
   if (kin_.filter_) pose_snap = kin_.filter_->Save();
@@ -397,10 +384,6 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
     dyn_.sig_ = dyn_sig;
     kin_.pose_hat_ = pose_saved;
     dyn_.q_hat_ = q_saved;
-    kin_.used_s1_ = s1;
-    kin_.used_s2_ = s2;
-    dyn_.used_s4_ = s4;
-    dyn_.used_s5_ = s5;
     if (kin_.filter_) kin_.filter_->Restore(pose_snap);
     if (dyn_.filter_) dyn_.filter_->Restore(vel_snap);
     *torque = dyn_.st_.tau_prev;

@@ -122,8 +122,8 @@ class KinematicStage {
 
   const ControlSignals<double>& signals() const { return sig_; }
   const Pose& pose_estimate() const { return pose_hat_; }
-  double s1() const { return used_s1_; }
-  double s2() const { return used_s2_; }
+  double s1() const { return st_.s1; }
+  double s2() const { return st_.s2; }
   bool pose_switched() const { return filter_ && filter_->switched(); }
   bool started() const { return st_.started; }
 
@@ -146,7 +146,6 @@ class KinematicStage {
   State st_;
   ControlSignals<double> sig_;
   Pose pose_hat_;
-  double used_s1_ = 0, used_s2_ = 0;
 };
 
 /// Velocity filter, BSMC neurons s4, s5, the dynamic law and the torque allocation.
@@ -160,8 +159,8 @@ class DynamicStage {
 
   const Velocity& velocity_estimate() const { return q_hat_; }
   const WheelTorques<double>& torque() const { return st_.tau_prev; }
-  double s4() const { return used_s4_; }
-  double s5() const { return used_s5_; }
+  double s4() const { return st_.s4; }
+  double s5() const { return st_.s5; }
   double e4() const { return sig_.e4; }
   double e5() const { return sig_.e5; }
   bool velocity_switched() const { return filter_ && filter_->switched(); }
@@ -186,7 +185,6 @@ class DynamicStage {
   State st_;
   ControlSignals<double> sig_;
   Velocity q_hat_;
-  double used_s4_ = 0, used_s5_ = 0;
 };
 
 /// Both stages in the order of the file comment.
