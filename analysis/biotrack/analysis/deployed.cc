@@ -124,8 +124,7 @@ DynamicLoopRun RunDeployedLoop(const DeployedLoop& d, const std::array<double, 2
     run.steps = solver.total_steps();
     const double emax = std::max(std::abs(y[0]), std::abs(y[2]));
     if (run.t_exceed < 0 && emax > o.report_level) run.t_exceed = t_out;
-    if (run.steps >= o.max_steps ||
-        (st != OdeSolver::Status::kOk && solver.total_steps() >= o.max_steps)) {
+    if (run.steps >= o.max_steps) {
       run.diverged = true;
       run.step_limit = true;
       return run;

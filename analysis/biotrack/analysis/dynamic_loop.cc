@@ -67,8 +67,7 @@ DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta, const Dynam
     run.e_rate = ydot[0];
     run.steps = solver.total_steps();
     if (run.t_exceed < 0 && std::abs(y[0]) > o.report_level) run.t_exceed = t_out;
-    if (run.steps >= o.max_steps ||
-        (st != OdeSolver::Status::kOk && solver.total_steps() >= o.max_steps)) {
+    if (run.steps >= o.max_steps) {
       run.diverged = true;
       run.step_limit = true;
       return run;

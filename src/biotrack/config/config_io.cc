@@ -491,22 +491,23 @@ YAML::Node LoadYamlText(const std::string& text, const std::string& file) {
     throw InputError(file + ":" + std::to_string(line) +
                      ": a second YAML document (after a '---' line); expected one document " +
                      "(the rest of the file would be ignored)");
-  std::vector<YAML::Node> docs;
-  try {
-    docs.push_back(YAML::Load(text));
-  } catch (const YAML::DeepRecursion& e) {
-    throw InputError(file + ":" + std::to_string(e.mark.line + 1) +
-                     ": not valid YAML: nested more than " + std::to_string(e.depth()) +
-                     " levels deep");
-  } catch (const YAML::Exception& e) {
-    throw InputError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = [&] {
+    try {
+      return YAML::Load(text);
+    } catch (const YAML::DeepRecursion& e) {
+      throw InputError(file + ":" + std::to_string(e.mark.line + 1) +
+                       ": not valid YAML: nested more than " + std::to_string(e.depth()) +
+                       " levels deep");
+    } catch (const YAML::Exception& e) {
+      throw InputError(file + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+    }
+  }();
   // Anchors and aliases share nodes, so a few hundred bytes can stand for billions of nodes
   // once a reader walks the tree: walk it here, counting every node as it will be seen, and
   // refuse past a bound that a file without such repetition never reaches.
   const size_t limit = kMaxYamlNodes + text.size();
   size_t count = 0;
-  std::vector<YAML::Node> stack = {docs[0]};
+  std::vector<YAML::Node> stack = {root};
   while (!stack.empty()) {
     const YAML::Node n = stack.back();
     stack.pop_back();
@@ -523,7 +524,7 @@ YAML::Node LoadYamlText(const std::string& text, const std::string& file) {
       }
     }
   }
-  return docs[0];
+  return root;
 }
 
 YAML::Node LoadYamlFile(const std::string& path) {

@@ -41,8 +41,6 @@ void JsonFields::Fail(const std::string& what) const {
   throw InputError(file_ + ": " + (path_.empty() ? "" : path_ + ": ") + what);
 }
 
-bool JsonFields::Has(const std::string& key) const { return v_.is_object() && v_.contains(key); }
-
 JsonFields JsonFields::Get(const std::string& key) const {
   const std::string p = path_.empty() ? key : path_ + "." + key;
   if (!v_.is_object())

@@ -21,7 +21,6 @@ class JsonFields {
   JsonFields Get(const std::string& key) const;
   /// The element i of an array.
   JsonFields At(size_t i) const;
-  bool Has(const std::string& key) const;
 
   /// A finite number.
   double Number() const;
@@ -36,7 +35,6 @@ class JsonFields {
   std::vector<std::string> Strings() const;
 
   [[noreturn]] void Fail(const std::string& what) const;
-  const nlohmann::json& json() const { return v_; }
   const std::string& path() const { return path_; }
 
  private:

@@ -29,8 +29,6 @@ class ResultFolder {
 
   /// Where to write the files (the temporary folder).
   const std::string& path() const { return tmp_; }
-  /// The result folder's name as the user gave it.
-  const std::string& target() const { return dir_; }
   /// Puts the written folder in place of the old one. InputError naming the folder on failure.
   void Commit();
 
