@@ -253,7 +253,8 @@ TEST(RuntimeController, ParameterTableNamesEveryGainAndChecksItsRange) {
   const std::vector<ParameterEntry> table = ParameterTable(&p);
   bool found = false;
   for (const ParameterEntry& e : table)
-    if (e.name == "controller.dynamic.neuron5.D") found = *e.value == p.gains.dynamic.neuron5.D;
+    if (e.name == "controller.dynamic.neuron5.D")
+      found = e.value == &p.gains.dynamic.neuron5.D;  // the field itself (B5 = D5 here)
   EXPECT_TRUE(found);
   EXPECT_EQ(CheckParameterTable(table), "");
   p.gains.dynamic.k4 = -1.0;
@@ -275,6 +276,7 @@ TEST(RuntimeController, ReproducesASampledSimulationBitForBit) {
     ASSERT_TRUE(r.ok()) << name << ": " << r.message;
     Controller c(FromConfig(cfg));
     const bool est = cfg.estimation.enabled;
+    ASSERT_FALSE(r.trajectory.rows.empty()) << name;
     for (const OutputRow& row : r.trajectory.rows) {
       const Measurement z =
           est ? Measurement{{row[kColXMeas], row[kColYMeas], row[kColThetaMeas]},
@@ -297,6 +299,7 @@ TEST(RuntimeController, BuiltFromTheGeneratedHeaderItReproducesTheSimulation) {
   ASSERT_TRUE(r.ok()) << r.message;
   Controller c(ControllerParamsFromHeader(rt_waypoints::kParameters));
   ASSERT_TRUE(c.has_reference());
+  ASSERT_FALSE(r.trajectory.rows.empty());
   for (const OutputRow& row : r.trajectory.rows) {
     WheelTorques<double> tau;
     ASSERT_EQ(c.Step(row[kColT],

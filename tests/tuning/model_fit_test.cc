@@ -133,7 +133,10 @@ TEST(ModelFit, RecoversAKnownRobotWithFrictionAndBias) {
   }
   EXPECT_EQ(r.robot.half_track, t.robot.half_track);
   EXPECT_EQ(r.robot.wheel_radius, t.robot.wheel_radius);
-  // The likelihood at the estimate is at least that at the truth (it is the maximum).
+  // The likelihood at the estimate is at least that at the truth (it is the maximum). Slack
+  // 1e-6: the fit stops at a relative change of 1e-14 (model_fit.cc's function tolerance) and
+  // the sum over the samples rounds at about 1e-16 a term; both stay below 1e-6 for any
+  // log-likelihood under 1e8 in size, while a missed maximum is off by far more.
   double truth_ll = 0.0;
   for (int c = 0; c < 2; ++c)
     truth_ll -= ModelChannelNegLogLikelihood(log, t.robot, c, Gain(t.robot, c), t.friction[c],

@@ -286,10 +286,12 @@ TEST(SensitivityStiffGains, DefaultToleranceGradientMatchesTightCentralDifferenc
       SimConfig cp = tight, cm = tight;
       SetGain(&cp, slots[j], p0 + h);
       SetGain(&cm, slots[j], p0 - h);
+      const std::vector<double> mp = MetricVector(Simulate(cp).metrics),
+                                mm = MetricVector(Simulate(cm).metrics);
       double up = 0, down = 0;
-      for (int i = 0; i < 3; ++i) {
-        up += MetricVector(Simulate(cp).metrics)[static_cast<size_t>(i)];
-        down += MetricVector(Simulate(cm).metrics)[static_cast<size_t>(i)];
+      for (size_t i = 0; i < 3; ++i) {  // ISE of e1, e2, e3
+        up += mp[i];
+        down += mm[i];
       }
       fd[j] = (up - down) / (2 * h);
       largest = std::max(largest, std::abs(fd[j]));
