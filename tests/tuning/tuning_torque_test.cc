@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/simulator.h"
@@ -88,6 +90,10 @@ TEST(TuningTorque, SaturationFractionIsTheShareOfSaturatedSamples) {
     const TuningProblem p = LoadTuningProblem(problem);
     Evaluator ev(p, 1);
     const Evaluation e = ev.Evaluate({1.0}, false);
+    // tune --resume checks a stored evaluation against these names, in this order.
+    std::vector<std::string> names;
+    for (const ConstraintValue& c : e.constraints) names.push_back(c.name);
+    EXPECT_EQ(ConstraintNames(p), names);
     // The objective carries the weighted share: cost = ISE(e1) + 2 * share.
     EXPECT_NEAR(e.cost, r.metrics.ise.e1 + 2.0 * r.metrics.saturation_fraction, 1e-9);
     return e.feasible;

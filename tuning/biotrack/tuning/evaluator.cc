@@ -70,6 +70,7 @@ std::vector<std::string> ConstraintNames(const TuningProblem& p) {
   if (std::isfinite(cs.max_linear_velocity)) names.push_back("max_linear_velocity");
   if (std::isfinite(cs.max_angular_velocity)) names.push_back("max_angular_velocity");
   if (std::isfinite(cs.max_torque)) names.push_back("max_torque");
+  if (std::isfinite(cs.max_saturation_fraction)) names.push_back("max_saturation_fraction");
   if (cs.has_disturbance_bound) {
     names.push_back("disturbance_margin4");
     names.push_back("disturbance_margin5");
