@@ -75,12 +75,22 @@ std::string PoseLogCsv(const Trajectory& tr) {
   return out;
 }
 
+namespace {
+nlohmann::json Triple(const ErrorTriple& e) {
+  return nlohmann::json{{"e1", e.e1}, {"e2", e.e2}, {"e3", e.e3}};
+}
+}  // namespace
+
+nlohmann::json ErrorMetricsJson(const ErrorMetrics& m) {
+  return nlohmann::json{
+      {"ise", Triple(m.ise)}, {"iae", Triple(m.iae)}, {"final_error", Triple(m.final_error)}};
+}
+
 nlohmann::json MetricsJson(const Metrics& m) {
   using nlohmann::json;
-  auto triple = [](const ErrorTriple& e) { return json{{"e1", e.e1}, {"e2", e.e2}, {"e3", e.e3}}; };
-  return json{{"ise", triple(m.ise)},
-              {"iae", triple(m.iae)},
-              {"final_error", triple(m.final_error)},
+  return json{{"ise", Triple(m.ise)},
+              {"iae", Triple(m.iae)},
+              {"final_error", Triple(m.final_error)},
               {"max_abs",
                {{"vr", m.max_abs.vr},
                 {"wr", m.max_abs.wr},
@@ -117,6 +127,7 @@ nlohmann::json SummaryJson(const SimulationResult& r) {
                  {"y", r.rmse.y},
                  {"theta", r.rmse.theta}};
     j["filter_switches"] = {{"velocity", r.velocity_switches}, {"pose", r.pose_switches}};
+    j["metrics_perceived"] = ErrorMetricsJson(r.metrics_perceived);
   }
   return j;
 }

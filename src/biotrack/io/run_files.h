@@ -13,6 +13,10 @@ namespace biotrack {
 
 std::string TrajectoryCsv(const Trajectory& trajectory);
 nlohmann::json MetricsJson(const Metrics& m);
+/// {ise, iae, final_error}: summary.json's metrics_perceived (with estimation).
+nlohmann::json ErrorMetricsJson(const ErrorMetrics& m);
+/// summary.json: status, end_time, metrics (the true errors), solver, message when not ok; with
+/// estimation also rmse, filter_switches and metrics_perceived (the controller's errors).
 nlohmann::json SummaryJson(const SimulationResult& result);
 /// velocity_log.csv (t,tau_l,tau_r,v_meas,omega_meas) and pose_log.csv
 /// (t,v,omega,x_meas,y_meas,theta_meas) in the format of the README. The pose log's

@@ -12,11 +12,12 @@ namespace biotrack {
 
 const std::array<const char*, kNumColumns>& ColumnNames() {
   static const std::array<const char*, kNumColumns> names = {
-      "t",     "x",         "y",         "theta",      "v",      "omega",     "xd",
-      "yd",    "thetad",    "e1",        "e2",         "e3",     "e4",        "e5",
-      "vr",    "wr",        "tau_l",     "tau_r",      "s1",     "s2",        "s4",
-      "s5",    "tau_l_cmd", "tau_r_cmd", "saturated",  "v_hat",  "omega_hat", "x_hat",
-      "y_hat", "theta_hat", "v_meas",    "omega_meas", "x_meas", "y_meas",    "theta_meas"};
+      "t",      "x",         "y",         "theta",      "v",      "omega",     "xd",
+      "yd",     "thetad",    "e1",        "e2",         "e3",     "e4",        "e5",
+      "vr",     "wr",        "tau_l",     "tau_r",      "s1",     "s2",        "s4",
+      "s5",     "tau_l_cmd", "tau_r_cmd", "saturated",  "v_hat",  "omega_hat", "x_hat",
+      "y_hat",  "theta_hat", "v_meas",    "omega_meas", "x_meas", "y_meas",    "theta_meas",
+      "e1_hat", "e2_hat",    "e3_hat",    "e4_hat",     "e5_hat"};
   return names;
 }
 
@@ -61,6 +62,24 @@ std::vector<int> Trajectory::Columns() const {
   return cols;
 }
 
+void ErrorAccumulator::Add(const OutputRow& r) {
+  const double e[3] = {r[c_], r[c_ + 1], r[c_ + 2]};
+  if (has_prev_) {
+    const double h = r[kColT] - t_prev_;
+    auto trap = [h](double a, double b) { return 0.5 * h * (a + b); };
+    double* ise[3] = {&m_.ise.e1, &m_.ise.e2, &m_.ise.e3};
+    double* iae[3] = {&m_.iae.e1, &m_.iae.e2, &m_.iae.e3};
+    for (int i = 0; i < 3; ++i) {
+      *ise[i] += trap(e_prev_[i] * e_prev_[i], e[i] * e[i]);
+      *iae[i] += trap(std::abs(e_prev_[i]), std::abs(e[i]));
+    }
+  }
+  m_.final_error = {e[0], e[1], e[2]};
+  t_prev_ = r[kColT];
+  for (int i = 0; i < 3; ++i) e_prev_[i] = e[i];
+  has_prev_ = true;
+}
+
 void MetricsAccumulator::Add(const OutputRow& r) {
   auto upd = [](double& m, double x) { m = std::max(m, std::abs(x)); };
   upd(m_.max_abs.vr, r[kColVr]);
@@ -72,16 +91,14 @@ void MetricsAccumulator::Add(const OutputRow& r) {
   upd(m_.max_torque_demand, r[kColTauLCmd]);
   upd(m_.max_torque_demand, r[kColTauRCmd]);
   if (r[kColSaturated] > 0) ++saturated_;
+  errors_.Add(r);
+  m_.ise = errors_.metrics().ise;
+  m_.iae = errors_.metrics().iae;
+  m_.final_error = errors_.metrics().final_error;
   if (has_prev_) {
     const OutputRow& p = prev_;
     const double h = r[kColT] - p[kColT];
     auto trap = [h](double a, double b) { return 0.5 * h * (a + b); };
-    m_.ise.e1 += trap(p[kColE1] * p[kColE1], r[kColE1] * r[kColE1]);
-    m_.ise.e2 += trap(p[kColE2] * p[kColE2], r[kColE2] * r[kColE2]);
-    m_.ise.e3 += trap(p[kColE3] * p[kColE3], r[kColE3] * r[kColE3]);
-    m_.iae.e1 += trap(std::abs(p[kColE1]), std::abs(r[kColE1]));
-    m_.iae.e2 += trap(std::abs(p[kColE2]), std::abs(r[kColE2]));
-    m_.iae.e3 += trap(std::abs(p[kColE3]), std::abs(r[kColE3]));
     m_.control_energy += trap(p[kColTauL] * p[kColTauL] + p[kColTauR] * p[kColTauR],
                               r[kColTauL] * r[kColTauL] + r[kColTauR] * r[kColTauR]);
     upd(m_.max_step.vr, r[kColVr] - p[kColVr]);
@@ -91,7 +108,6 @@ void MetricsAccumulator::Add(const OutputRow& r) {
     m_.torque_total_variation +=
         std::abs(r[kColTauL] - p[kColTauL]) + std::abs(r[kColTauR] - p[kColTauR]);
   }
-  m_.final_error = {r[kColE1], r[kColE2], r[kColE3]};
   ++m_.samples;
   m_.saturation_fraction = static_cast<double>(saturated_) / static_cast<double>(m_.samples);
   prev_ = r;

@@ -46,6 +46,13 @@ enum Column : int {
   kColXMeas,
   kColYMeas,
   kColThetaMeas,
+  /// With estimation, e1..e5 are the true errors (from the plant's state) and these the ones the
+  /// controller acted on (from its filters' estimates x_hat .. omega_hat).
+  kColE1Hat,
+  kColE2Hat,
+  kColE3Hat,
+  kColE4Hat,
+  kColE5Hat,
   kNumColumns
 };
 using OutputRow = std::array<double, kNumColumns>;
@@ -94,8 +101,28 @@ struct ErrorTriple {
   double e1 = 0, e2 = 0, e3 = 0;
 };
 
-struct Metrics {
+/// ISE, IAE and final value of e1..e3, or of the perceived e1_hat..e3_hat.
+struct ErrorMetrics {
   ErrorTriple ise, iae, final_error;
+};
+
+/// Feeds rows in time order; integrals by the trapezoid rule on the output grid, of the three
+/// columns from `e1_column` (kColE1: the true errors; kColE1Hat: the perceived ones).
+class ErrorAccumulator {
+ public:
+  explicit ErrorAccumulator(int e1_column = kColE1) : c_(e1_column) {}
+  void Add(const OutputRow& row);
+  const ErrorMetrics& metrics() const { return m_; }
+
+ private:
+  int c_;
+  ErrorMetrics m_;
+  double t_prev_ = 0, e_prev_[3] = {0, 0, 0};
+  bool has_prev_ = false;
+};
+
+struct Metrics {
+  ErrorTriple ise, iae, final_error;  ///< of e1..e3: with estimation the true errors
   struct {
     double vr = 0, wr = 0, v = 0, omega = 0, tau_l = 0, tau_r = 0;
   } max_abs;
@@ -119,6 +146,7 @@ class MetricsAccumulator {
 
  private:
   Metrics m_;
+  ErrorAccumulator errors_;
   long saturated_ = 0;
   OutputRow prev_{};
   bool has_prev_ = false;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "biotrack/control/laws.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
 #include "biotrack/sim/build.h"
@@ -285,6 +286,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
   }
   WheelTorques<double> tau{0.0, 0.0};
   MetricsAccumulator metrics;
+  ErrorAccumulator perceived(kColE1Hat);
   double sq[5] = {0, 0, 0, 0, 0};
   const long n = OutputCount(sc);
   if (opt.record_trajectory) res->trajectory.rows.reserve(static_cast<size_t>(n) + 1);
@@ -315,6 +317,19 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     row[kColTauR] = tau.right;
     MarkSaturation(AppliedTorqueLimit(c.robot, plant.plant), &row);
     if (estimating) {
+      // e1..e5 the true errors (the plant's state), e*_hat the controller's (its estimates).
+      const ControlSignals<double>& sig = controller.signals();
+      row[kColE1Hat] = row[kColE1];
+      row[kColE2Hat] = row[kColE2];
+      row[kColE3Hat] = row[kColE3];
+      row[kColE4Hat] = row[kColE4];
+      row[kColE5Hat] = row[kColE5];
+      const TrackingErrors<double> e = ComputeTrackingErrors(sig.desired, y[0], y[1], y[2]);
+      row[kColE1] = e.e1;
+      row[kColE2] = e.e2;
+      row[kColE3] = e.e3;
+      row[kColE4] = sig.kin.v_r - y[3];
+      row[kColE5] = sig.kin.omega_r - y[4];
       row[kColVHat] = seen.velocity.v;
       row[kColOmegaHat] = seen.velocity.omega;
       row[kColXHat] = seen.pose.x;
@@ -327,6 +342,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       row[kColThetaMeas] = z.pose.theta;
     }
     metrics.Add(row);
+    if (estimating) perceived.Add(row);
     if (opt.on_row) opt.on_row(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
@@ -385,6 +401,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
   res->solver.rhs_evaluations =
       exact_plant ? 6 * quadrature_pieces : solver.total_rhs_evaluations();
   res->metrics = metrics.metrics();
+  if (estimating) res->metrics_perceived = perceived.metrics();
   if (estimating && metrics.metrics().samples > 0) {
     const double m = static_cast<double>(metrics.metrics().samples);
     res->rmse = {std::sqrt(sq[0] / m), std::sqrt(sq[1] / m), std::sqrt(sq[2] / m),

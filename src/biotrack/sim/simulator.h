@@ -6,8 +6,10 @@
 //    sample grid;
 //  - sampled: the deployed controller (runtime/controller.h, the code libbiotrack_runtime
 //    runs on a robot) every sample_time on what it is given (the true state, or with an
-//    `estimation` block noisy measurements its filters estimate from; trajectory.csv records
-//    exactly that), the torque held, the plant integrated between samples.
+//    `estimation` block noisy measurements its filters estimate from), the torque held, the
+//    plant integrated between samples. With estimation, e1..e5 and the metrics are the true
+//    errors (the plant's state against the reference and the commanded v_r, omega_r) and
+//    e1_hat..e5_hat, metrics_perceived the errors the controller acted on (its estimates).
 //
 // A run that blows up ends with a status, never an exception: "ok", "diverged" (a state left
 // simulation.divergence_threshold or became non-finite) or "integrator_failed" (CVODES gave up;
@@ -33,7 +35,10 @@ struct SimulationResult {
   std::string message;
   double end_time = 0;  ///< last output time reached
   Trajectory trajectory;
-  Metrics metrics;
+  Metrics metrics;  ///< of the true errors (e1..e5), with or without estimation
+  /// With estimation: ISE, IAE and final value of the errors the controller perceived, from
+  /// its filters' estimates (e1_hat..e3_hat); zero without.
+  ErrorMetrics metrics_perceived;
   EstimationRmse rmse;         ///< when estimation is on
   long velocity_switches = 0;  ///< samples on which the velocity filter used its fixed boundary
   long pose_switches = 0;
