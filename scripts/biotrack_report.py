@@ -380,15 +380,20 @@ def simulate_figures(rep, tr, summary, faults, events=(), limits=None, prefix=""
     rep.save(fig, prefix + "torques.png", label + "Wheel torques",
              "Left and right wheel torques of the torque law, with the limits that apply (dotted).")
 
-    # Tracking errors.
+    # Tracking errors: the true ones (the robot's state) solid; with estimation the ones the
+    # controller perceived from its estimates (e1_hat .. e5_hat) dashed beside them.
+    perceived = all(("e%d_hat" % i) in tr for i in range(1, 6))
     fig, axes = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
-    axes[0].plot(t, tr["e1"], label="e1 (along track)")
-    axes[0].plot(t, tr["e2"], label="e2 (cross track)")
+    panels = ((0, "e1", "e1 (along track)", "#1f77b4"), (0, "e2", "e2 (cross track)", "#ff7f0e"),
+              (1, "e3", "e3 (heading)", "#2ca02c"), (2, "e4", "e4 = v_r − v [m/s]", "#1f77b4"),
+              (2, "e5", "e5 = ω_r − ω [rad/s]", "#ff7f0e"))
+    for i, col, name, color in panels:
+        axes[i].plot(t, tr[col], color=color, label=name + (" true" if perceived else ""))
+        if perceived:
+            axes[i].plot(t, tr[col + "_hat"], color=color, linestyle="--", linewidth=0.9, alpha=0.8,
+                         label=col + " perceived (from the estimates)")
     axes[0].set_ylabel("[m]")
-    axes[1].plot(t, tr["e3"], color="#2ca02c", label="e3 (heading)")
     axes[1].set_ylabel("[rad]")
-    axes[2].plot(t, tr["e4"], label="e4 = v_r − v [m/s]")
-    axes[2].plot(t, tr["e5"], label="e5 = ω_r − ω [rad/s]")
     axes[2].set_xlabel("t [s]")
     for i, ax in enumerate(axes):
         ax.axhline(0, color="black", linewidth=0.6)
@@ -399,7 +404,9 @@ def simulate_figures(rep, tr, summary, faults, events=(), limits=None, prefix=""
         ise.get("e1", 0), ise.get("e2", 0), ise.get("e3", 0)) if ise else ""))
     fig.tight_layout()
     rep.save(fig, prefix + "errors.png", label + "Tracking errors", "Body-frame position errors e1, e2, heading error e3 "
-             "and velocity-loop errors e4, e5.")
+             "and velocity-loop errors e4, e5" + (": the true ones (the robot's state against the reference, "
+             "solid) and those the controller perceived from its filters' estimates (dashed); the ISE is of the "
+             "true ones." if perceived else "."))
 
     # Estimates against the truth.
     if "v_hat" in tr:
@@ -895,7 +902,7 @@ def main():
     kinds = []
     summary = read_json(f("summary.json")) if f("summary.json") else None
     tuning = read_json(f("tuning.json")) if f("tuning.json") else None
-    for path, data, fields in ((f("summary.json"), summary, ("metrics", "rmse", "solver")),
+    for path, data, fields in ((f("summary.json"), summary, ("metrics", "metrics_perceived", "rmse", "solver")),
                                (f("tuning.json"), tuning, ("constraints", "parameters"))):
         for k in fields:
             if data and k in data and not isinstance(data[k], dict):
@@ -919,7 +926,8 @@ def main():
             rows = [("status", summary.get("status", "?"))]
             if "message" in summary:
                 rows.append(("message", summary["message"]))
-            rows += flatten("", {k: summary[k] for k in ("metrics", "rmse", "filter_switches", "solver")
+            rows += flatten("", {k: summary[k] for k in ("metrics", "metrics_perceived", "rmse", "filter_switches",
+                                                         "solver")
                                  if k in summary}, [])
             rep.tables.append(("Run summary (summary.json)", rows))
     for name in ("config.resolved.yaml", "tuned.yaml"):

@@ -90,22 +90,29 @@ class Run:
         status: "ok", "diverged" or "integrator_failed" (summary.json's ``status``).
         message: why a run that is not ok ended ("" when ok).
         metrics: summary.json's ``metrics`` (``ise``, ``iae``, ``final_error``, ``max_abs``,
-            ``max_step``, ``torque_total_variation``, ``control_energy``, ``samples``).
+            ``max_step``, ``torque_total_variation``, ``control_energy``, ``samples``), of the
+            true errors (with ``estimation``, the plant's state against the reference).
+        metrics_perceived: with ``estimation``, summary.json's ``metrics_perceived``
+            (``ise``, ``iae``, ``final_error`` of the errors the controller perceived from its
+            filters' estimates, the ``e1_hat`` .. ``e5_hat`` columns); None without.
         summary: the whole summary.json object (status, end_time, metrics, solver, ...).
         trajectory: trajectory.csv as a dict: column name -> numpy float64 array, in the
-            file's column order (``t``, ``x``, ``y``, ``theta``, ..., ``e1``, ``e2``, ``e3``, ...).
+            file's column order (``t``, ``x``, ``y``, ``theta``, ..., ``e1``, ``e2``, ``e3``, ...;
+            with ``estimation`` also ``v_hat`` .. ``theta_meas`` and ``e1_hat`` .. ``e5_hat``).
         config: the resolved config (config.resolved.yaml) as a dict; ``simulate(run.config)``
             runs it again.
         config_yaml: the same as YAML text.
     """
 
-    __slots__ = ("status", "message", "metrics", "summary", "trajectory", "config", "config_yaml")
+    __slots__ = ("status", "message", "metrics", "metrics_perceived", "summary", "trajectory", "config",
+                 "config_yaml")
 
     def __init__(self, raw):
         self.status = raw["status"]
         self.message = raw["message"]
         self.summary = raw["summary"]
         self.metrics = self.summary["metrics"]
+        self.metrics_perceived = self.summary.get("metrics_perceived")
         self.trajectory = raw["trajectory"]
         self.config = raw["config"]
         self.config_yaml = raw["config_yaml"]

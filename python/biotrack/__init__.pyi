@@ -21,6 +21,7 @@ class Run:
     status: str
     message: str
     metrics: Json
+    metrics_perceived: Optional[Json]
     summary: Json
     trajectory: Dict[str, npt.NDArray[np.float64]]
     config: Json

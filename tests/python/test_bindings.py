@@ -45,6 +45,9 @@ def test_simulate_on_a_dict_equals_the_commands_trajectory_csv(tmp_path, config)
         np.testing.assert_allclose(got, column, rtol=0, atol=1e-14, err_msg=name)
     summary = read_json(tmp_path / "summary.json")
     assert run.metrics == summary["metrics"]
+    # With estimation (the noisy line) the perceived errors' metrics too; None without.
+    assert run.metrics_perceived == summary.get("metrics_perceived")
+    assert (run.metrics_perceived is None) == (config == CIRCLE)
     assert run.summary["status"] == summary["status"]
 
 
