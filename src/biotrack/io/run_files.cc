@@ -88,26 +88,25 @@ nlohmann::json ErrorMetricsJson(const ErrorMetrics& m) {
 
 nlohmann::json MetricsJson(const Metrics& m) {
   using nlohmann::json;
-  return json{{"ise", Triple(m.ise)},
-              {"iae", Triple(m.iae)},
-              {"final_error", Triple(m.final_error)},
-              {"max_abs",
-               {{"vr", m.max_abs.vr},
-                {"wr", m.max_abs.wr},
-                {"v", m.max_abs.v},
-                {"omega", m.max_abs.omega},
-                {"tau_l", m.max_abs.tau_l},
-                {"tau_r", m.max_abs.tau_r}}},
-              {"max_step",
-               {{"vr", m.max_step.vr},
-                {"wr", m.max_step.wr},
-                {"tau_l", m.max_step.tau_l},
-                {"tau_r", m.max_step.tau_r}}},
-              {"torque_total_variation", m.torque_total_variation},
-              {"control_energy", m.control_energy},
-              {"max_torque_demand", m.max_torque_demand},
-              {"saturation_fraction", m.saturation_fraction},
-              {"samples", m.samples}};
+  json j = ErrorMetricsJson(m);
+  j.update(json{{"max_abs",
+                 {{"vr", m.max_abs.vr},
+                  {"wr", m.max_abs.wr},
+                  {"v", m.max_abs.v},
+                  {"omega", m.max_abs.omega},
+                  {"tau_l", m.max_abs.tau_l},
+                  {"tau_r", m.max_abs.tau_r}}},
+                {"max_step",
+                 {{"vr", m.max_step.vr},
+                  {"wr", m.max_step.wr},
+                  {"tau_l", m.max_step.tau_l},
+                  {"tau_r", m.max_step.tau_r}}},
+                {"torque_total_variation", m.torque_total_variation},
+                {"control_energy", m.control_energy},
+                {"max_torque_demand", m.max_torque_demand},
+                {"saturation_fraction", m.saturation_fraction},
+                {"samples", m.samples}});
+  return j;
 }
 
 nlohmann::json SummaryJson(const SimulationResult& r) {

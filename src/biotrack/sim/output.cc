@@ -92,9 +92,7 @@ void MetricsAccumulator::Add(const OutputRow& r) {
   upd(m_.max_torque_demand, r[kColTauRCmd]);
   if (r[kColSaturated] > 0) ++saturated_;
   errors_.Add(r);
-  m_.ise = errors_.metrics().ise;
-  m_.iae = errors_.metrics().iae;
-  m_.final_error = errors_.metrics().final_error;
+  static_cast<ErrorMetrics&>(m_) = errors_.metrics();
   if (has_prev_) {
     const OutputRow& p = prev_;
     const double h = r[kColT] - p[kColT];

@@ -121,8 +121,8 @@ class ErrorAccumulator {
   bool has_prev_ = false;
 };
 
-struct Metrics {
-  ErrorTriple ise, iae, final_error;  ///< of e1..e3: with estimation the true errors
+/// ise, iae, final_error (ErrorMetrics) are of e1..e3: with estimation the true errors.
+struct Metrics : ErrorMetrics {
   struct {
     double vr = 0, wr = 0, v = 0, omega = 0, tau_l = 0, tau_r = 0;
   } max_abs;
