@@ -613,7 +613,7 @@ def verify_figures(rep, verify):
             rep.grids.append(("Verifier %s (verify.json)" % key, ["#", key[:-1]],
                               [[i + 1, note_text(n)] for i, n in enumerate(items)]))
     margins = verify.get("margins", {})
-    tracking = verify.get("tracking_margin", {})
+    tracking = verify.get("tracking_margin") or {}  # null where tune skipped its bisections
     channels = [("velocity", "velocity loop [m/s²]"), ("angular", "angular loop [rad/s²]")]
     if not margins and not tracking:
         rep.notes.append("verify.json has no margins")

@@ -1,6 +1,7 @@
 // biotrack export CONFIG --format ros2|json|header: a deployment file; --check FILE re-validates
 // one (the README).
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +31,8 @@ struct ExportArgs {
   std::string check;
   std::string bound = "0,0";
   bool bound_given = false;
+  std::optional<double> tracking_tolerance;
+  std::string scope = "loop";
   CommonOptions common;
 };
 
@@ -126,6 +129,20 @@ std::optional<std::array<double, 2>> ProvenanceBound(const DeploymentFile& d) {
   return out;
 }
 
+// A number under provenance.verification (written by `biotrack tune`: the tolerance and the run
+// length its final verification used); nullopt when absent or not a finite number > 0.
+std::optional<double> ProvenanceVerification(const DeploymentFile& d, const char* key) {
+  const ParamValue* prov = d.parameters.Find("provenance");
+  const ParamValue* v = prov ? prov->Find("verification") : nullptr;
+  const ParamValue* x = v ? v->Find(key) : nullptr;
+  if (!x) return std::nullopt;
+  const double value = x->type == ParamValue::Type::kDouble    ? x->d
+                       : x->type == ParamValue::Type::kInteger ? static_cast<double>(x->i)
+                                                               : 0.0;
+  if (!(value > 0) || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
 // Reads FILE back into a SimConfig and runs on it the deployment's own checks (every gain
 // positive, the analytic margins) and then the conditions, numerical margins and deployed-loop
 // analysis of `biotrack verify` (torque limit, control period, corners; the Lyapunov checks and
@@ -136,6 +153,24 @@ int RunCheck(const ExportArgs& a) {
   // A deployed controller runs sampled at the file's control period: check that loop.
   SimConfig config = ApplyDeployment(defaults, d);
   config.simulation.mode = SimulationConfig::Mode::kSampled;
+  // The tracking at the bound runs the file's controller on the plant it models (a deployment
+  // holds no plant), with noise as its filters assume it (it holds no other), over the run
+  // length and tolerance tune verified with when the provenance records them.
+  if (config.estimation.enabled) {
+    auto truth = [](const FilterConfig& f, NoiseModelConfig* n) {
+      if (f.type == FilterConfig::Type::kNone) return;
+      n->process_cov = f.process_cov;
+      n->meas_cov = f.meas_cov;
+    };
+    truth(config.estimation.velocity_filter, &config.noise.velocity);
+    truth(config.estimation.pose_filter, &config.noise.pose);
+  }
+  if (const auto tol = ProvenanceVerification(d, "tracking_tolerance"))
+    config.verification.tracking_tolerance = *tol;
+  if (const auto dur = ProvenanceVerification(d, "duration")) {
+    const double h = config.simulation.sample_time;
+    config.simulation.duration = std::max(h, std::round(*dur / h) * h);
+  }
   const std::optional<std::array<double, 2>> recorded = ProvenanceBound(d);
   const bool given = a.bound_given;
   const std::array<double, 2> bound =
@@ -161,6 +196,8 @@ int RunCheck(const ExportArgs& a) {
   vo.dw = bound[1];
   vo.compute_tracking_margin = false;
   vo.check_lyapunov = false;
+  vo.tracking_tolerance = a.tracking_tolerance;
+  vo.scope = analysis::ParseScope(a.scope);
   const analysis::VerifyReport report = analysis::Verify(config, vo);
   // A ROS 2 node declares every runtime parameter as a double and refuses an integer for it.
   const std::vector<std::string> types = IntegersWhereDoublesAreDeclared(config, d);
@@ -170,7 +207,13 @@ int RunCheck(const ExportArgs& a) {
     for (const std::string& t : types)
       std::printf("  %-4s %s\n", d.format == ExportFormat::kRos2 ? "FAIL" : "note", t.c_str());
     std::printf("%s", WithoutVerdictOrEmptySections(analysis::FormatSummary(report)).c_str());
-    std::printf("verdict: %s\n", pass ? "pass" : "fail");
+    if (vo.scope == analysis::VerifyScope::kLoop)
+      std::printf(
+          "  (tracking at the bound: the file's controller on the plant it models, over %s s%s; "
+          "a deployment file holds no plant)\n",
+          FormatNumber(config.simulation.duration).c_str(),
+          config.estimation.enabled ? ", noise as its filters assume it" : "");
+    std::printf("verdict: %s (scope %s)\n", pass ? "pass" : "fail", analysis::ScopeName(vo.scope));
   }
   return pass ? kExitOk : kExitVerificationFailed;
 }
@@ -230,6 +273,13 @@ void RegisterExport(CLI::App& root, std::vector<Command>* commands) {
                   "dv,dw: the disturbance bound --check holds the margins to [m/s^2, rad/s^2] "
                   "(default: the bound recorded in the file's provenance by `biotrack tune`, "
                   "else 0,0)");
+  sub->add_option("--tracking-tolerance", args->tracking_tolerance,
+                  "--check: position tolerance [m] of the tracking at the bound (default: the "
+                  "one `biotrack tune` verified with, from the provenance, else 0.1)");
+  sub->add_option("--scope", args->scope,
+                  "--check: loop (default: the dynamic-loop checks and tracking at the bound) "
+                  "or dynamic (the dynamic-loop checks alone), as for `biotrack verify`")
+      ->check(CLI::IsMember({"loop", "dynamic"}));
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Examples:\n"
@@ -248,8 +298,8 @@ void RegisterExport(CLI::App& root, std::vector<Command>* commands) {
            args->bound_given = sub->count("--disturbance-bound") > 0;
            return RunCheck(*args);
          }
-         if (sub->count("--disturbance-bound"))
-           throw InputError("--disturbance-bound: applies to --check only");
+         for (const char* o : {"--disturbance-bound", "--tracking-tolerance", "--scope"})
+           if (sub->count(o)) throw InputError(std::string(o) + ": applies to --check only");
          if (args->config.empty())
            throw InputError("export: expected CONFIG --format ros2|json|header, or --check FILE");
          if (args->format.empty())

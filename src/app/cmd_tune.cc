@@ -55,8 +55,10 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
   CLI::App* sub = root.add_subcommand(
       "tune",
       "Search the controller gains of a tuning problem with NLopt (global phase, then "
-      "gradient-based local phases on CVODES sensitivities) under hard constraints; writes "
-      "tuned.yaml, tuning.json, history.csv and checkpoint.json into --out.");
+      "gradient-based local phases on CVODES sensitivities) under hard constraints, then verify "
+      "the result as `biotrack verify` does at the problem's disturbance bound (the cheapest "
+      "feasible candidate that passes is the result); writes tuned.yaml, tuning.json, "
+      "history.csv, checkpoint.json and verify.json into --out.");
   sub->add_option("problem", args->problem, "Tuning problem (YAML); see configs/tune/")->required();
   sub->add_flag("--resume", args->resume,
                 "Continue a killed run from --out's checkpoint.json; ends where an "
@@ -72,8 +74,9 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
       "  biotrack simulate runs/tune/tuned.yaml --out runs/tuned\n"
       "Progress goes to stderr: a refreshed line on a terminal, one JSON object per line "
       "otherwise; stdout carries only the final table.\n"
-      "Exit codes: 0 ok, 1 bad problem, 2 the tuned gains violate a hard constraint, 3 the "
-      "search stopped without a result.");
+      "Exit codes: 0 ok, 1 bad problem (or a bound no gains can hold), 2 the tuned gains "
+      "violate a hard constraint or fail the verification, 3 the search stopped without a "
+      "result.");
   commands->push_back(
       {sub, [args]() {
          std::vector<Override> ov;
@@ -113,7 +116,7 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
          // kept up to date in --out, goes with them).
          {
            ResultFolder folder(dir, {"tuned.yaml", "tuning.json", "history.csv", "checkpoint.json",
-                                     "scenarios", "report"});
+                                     "verify.json", "scenarios", "report"});
            const std::string tmp = folder.path();
            tuning::WriteTuneFiles(tmp, p, r);
            WriteFileAtomically(tmp + "/checkpoint.json", ReadFile(checkpoint));
@@ -128,10 +131,10 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
                r.evaluations, r.gradient_evaluations, r.cached_evaluations, r.seconds,
                r.stop_reason.c_str());
            for (const std::string& ph : r.phases) std::printf("  %s\n", ph.c_str());
-           std::printf("wrote %s/{tuned.yaml,tuning.json,history.csv,checkpoint.json}\n",
-                       dir.c_str());
+           std::printf("wrote %s/{tuned.yaml,tuning.json,history.csv,checkpoint.json%s}\n",
+                       dir.c_str(), r.verification.config_verified ? ",verify.json" : "");
          }
-         return r.final.feasible ? kExitOk : kExitVerificationFailed;
+         return r.Feasible() ? kExitOk : kExitVerificationFailed;
        }});
 }
 

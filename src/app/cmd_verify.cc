@@ -1,5 +1,5 @@
-// biotrack verify CONFIG --disturbance-bound dv,dw [--tracking-tolerance M]: stability
-// conditions, margins, ultimate bounds and Lyapunov checks (the README), and
+// biotrack verify CONFIG --disturbance-bound dv,dw [--tracking-tolerance M] [--scope S]: stability
+// conditions, margins, ultimate bounds, Lyapunov checks and tracking at the bound (the README), and
 // biotrack verify --claims: the numerical checks behind the paper's claims (docs/theory.md 4.5).
 
 #include <charconv>
@@ -23,6 +23,7 @@ struct VerifyArgs {
   std::string config;
   std::string bound;
   std::optional<double> tracking_tolerance;
+  std::string scope = "loop";
   bool claims = false;
   std::string paper_configs = "configs/paper";
   CommonOptions common;
@@ -45,16 +46,26 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
   CLI::App* sub = root.add_subcommand(
       "verify",
       "Check the stability conditions (the paper's and the derived ones), the disturbance "
-      "margins of the velocity and angular loops (analytic and by simulation), the tracking "
-      "margin, the ultimate bound and the Lyapunov decrease of V1, V2_paper and V2 for CONFIG; "
-      "write verify.json into --out. With --claims, run the checks behind the paper's claims "
-      "C1-C15 instead and write claims.json.");
+      "margins of the velocity and angular loops (analytic and by simulation, as deployed: "
+      "plant, torque limit, control period), the corners of the bound, the tracking margin, the "
+      "ultimate bound, the Lyapunov decrease of V1, V2_paper and V2, and (scope loop, the "
+      "default) whether the loop as configured keeps the position error within the tracking "
+      "tolerance under each corner of the bound; write verify.json into --out. With --claims, "
+      "run the checks behind the paper's claims C1-C15 instead and write claims.json.");
   sub->add_option("config", args->config, "Simulation config (YAML) whose gains are verified");
   sub->add_option("--disturbance-bound", args->bound,
                   "Bound on the constant disturbance: dv,dw in m/s^2 and rad/s^2 (required "
                   "with CONFIG)");
   sub->add_option("--tracking-tolerance", args->tracking_tolerance,
-                  "Position tolerance [m]; the tracking margin then enters the verdict");
+                  "Position tolerance [m] of the tracking at the bound (default: the config's "
+                  "verification.tracking_tolerance, 0.1 m unless set); given here, the tracking "
+                  "margin and the tracking period enter the verdict too");
+  sub->add_option("--scope", args->scope,
+                  "What the verdict covers: loop (default) = the dynamic-loop checks AND the "
+                  "loop as configured tracking within the tolerance under each corner of the "
+                  "bound; dynamic = the dynamic-loop checks alone (the paper's conditions, as "
+                  "deployed), which do not say the robot tracks")
+      ->check(CLI::IsMember({"loop", "dynamic"}));
   sub->add_flag("--claims", args->claims,
                 "Run the checks of the paper's claims (docs/theory.md 4.5)");
   sub->add_option("--paper-configs", args->paper_configs,
@@ -64,13 +75,16 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
       "Examples:\n"
       "  biotrack verify configs/paper/circle_bb_bsmc.yaml --disturbance-bound 0.5,0.5 --out "
       "runs/verify\n"
+      "  biotrack verify runs/tune/tuned.yaml --disturbance-bound 1,1 --scope dynamic\n"
       "  biotrack verify --claims --out runs/claims\n"
       "Exit codes: 0 pass, 1 bad input, 2 verification failed, 3 a numerical library failed.");
   commands->push_back(
-      {sub, [args]() {
+      {sub, [args, sub]() {
          if (args->claims) {
            if (!args->config.empty() || !args->bound.empty())
              throw InputError("verify --claims takes no CONFIG and no --disturbance-bound");
+           if (sub->count("--scope") || args->tracking_tolerance)
+             throw InputError("verify --claims takes no --scope and no --tracking-tolerance");
            // A missing folder would turn every claim that reads a config into "not_run" and
            // still exit 0: refuse it, and a folder holding none of the configs the claims read.
            {
@@ -111,6 +125,7 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
          o.dv = ParseBoundPart(args->bound.substr(0, comma), args->bound, "dv");
          o.dw = ParseBoundPart(args->bound.substr(comma + 1), args->bound, "dw");
          o.tracking_tolerance = args->tracking_tolerance;
+         o.scope = analysis::ParseScope(args->scope);
          if (args->common.seed) o.lyapunov.seed = *args->common.seed;
          const SimConfig config = LoadConfigWithOptions(args->config, args->common);
          o.Validate();

@@ -32,10 +32,14 @@ SimConfig Paper() {
   return LoadSimConfig(testing::SourcePath("configs/paper/circle_bb_bsmc.yaml"));
 }
 
+// The dynamic-loop certificate (scope dynamic, no tracking runs): the loop scope is tested in
+// scope_test.cc.
 VerifyOptions Fast(double dv, double dw) {
   VerifyOptions o;
   o.dv = dv;
   o.dw = dw;
+  o.scope = VerifyScope::kDynamic;
+  o.check_tracking_at_bound = false;
   o.compute_tracking_margin = false;
   o.check_lyapunov = false;
   o.compute_control_period = false;

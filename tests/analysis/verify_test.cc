@@ -135,10 +135,12 @@ TEST(Lyapunov, V2PaperDotHasTheCrossTerm) {
   EXPECT_GT(v.vdot, 0.0);
 }
 
+// The dynamic-loop certificate (scope dynamic): the loop scope is tested in scope_test.cc.
 VerifyOptions Quick(double dv, double dw) {
   VerifyOptions o;
   o.dv = dv;
   o.dw = dw;
+  o.scope = VerifyScope::kDynamic;
   o.compute_tracking_margin = false;
   o.lyapunov = FastLyapunov();
   return o;
@@ -220,8 +222,9 @@ TEST(VerifyCommand, ExitCodes) {
     const bool expected = l["id"] == "V2_paper";  // only the paper's function increases
     EXPECT_EQ(l["increases"].get<bool>(), expected) << l["id"];
   }
-  const auto pass = testing::RunBiotrack("verify " + config + kGains +
-                                         " --disturbance-bound 0.2,0.2 --out " + dir + "/pass");
+  const auto pass =
+      testing::RunBiotrack("verify " + config + kGains +
+                           " --disturbance-bound 0.2,0.2 --scope dynamic --out " + dir + "/pass");
   EXPECT_EQ(pass.exit_code, 0) << pass.output;
   EXPECT_EQ(
       testing::RunBiotrack("verify " + config + " --disturbance-bound 1,x --out " + dir).exit_code,

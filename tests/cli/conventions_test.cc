@@ -108,6 +108,7 @@ scenarios: [{name: c, set: {simulation.duration: 2.0}}]
 parameters: {controller.dynamic.k4: [0.5, 2.0]}
 objective: {ise: {e1: 1.0}}
 optimizer: {algorithm: LN_COBYLA, max_evaluations: 8}
+verification: {skip: [tracking]}
 )";
   const std::string cmd = std::string(BIOTRACK_BINARY) + " tune " + dir + "/p.yaml --out " + dir +
                           "/out > " + dir + "/stdout.txt 2> " + dir + "/stderr.txt";

@@ -204,9 +204,10 @@ TEST(Export, Nav2TemplateIsRefusedAndAWholeNav2FileStillReadsBack) {
   YAML::Emitter out;
   out << multi;
   WriteFileAtomically(dir + "/nav2_full.yaml", out.c_str());
-  EXPECT_EQ(
-      RunBiotrack("export --check " + dir + "/nav2_full.yaml --disturbance-bound 2.75,0").exit_code,
-      0);
+  EXPECT_EQ(RunBiotrack("export --check " + dir +
+                        "/nav2_full.yaml --disturbance-bound 2.75,0 --scope dynamic")
+                .exit_code,
+            0);
   EXPECT_EQ(
       RunBiotrack("export --check " + dir + "/nav2_full.yaml --disturbance-bound 2.81,0").exit_code,
       2);
@@ -325,7 +326,10 @@ TEST(ExportCheck, ExitsTwoBeyondTheBsmcMarginAndZeroWithin) {
   for (const char* fmt : {"ros2", "json", "header"}) {
     const std::string file = dir + "/p." + fmt;
     ASSERT_EQ(RunBiotrack("export " + config + " --format " + fmt + " --out " + file).exit_code, 0);
-    EXPECT_EQ(RunBiotrack("export --check " + file + " --disturbance-bound 2.75,3.04").exit_code, 0)
+    EXPECT_EQ(
+        RunBiotrack("export --check " + file + " --disturbance-bound 2.75,3.04 --scope dynamic")
+            .exit_code,
+        0)
         << fmt;
     EXPECT_EQ(RunBiotrack("export --check " + file + " --disturbance-bound 2.81,3.04").exit_code, 2)
         << fmt;
@@ -343,7 +347,9 @@ TEST(ExportCheck, SmcMarginIsTheSwitchingGain) {
             0);
   // C4 = 2.75 m/s^2, C5 = 1.85 rad/s^2; passing bounds 2 % below (see above).
   EXPECT_EQ(
-      RunBiotrack("export --check " + dir + "/s.json --disturbance-bound 2.69,1.81").exit_code, 0);
+      RunBiotrack("export --check " + dir + "/s.json --disturbance-bound 2.69,1.81 --scope dynamic")
+          .exit_code,
+      0);
   EXPECT_EQ(
       RunBiotrack("export --check " + dir + "/s.json --disturbance-bound 2.76,1.81").exit_code, 2);
   EXPECT_EQ(

@@ -169,13 +169,15 @@ objective: {{ise: {{e1: 1.0}}}}
 constraints:
   disturbance_bound: [2.0, 0.5]
 optimizer: {{algorithm: auto, max_evaluations: 60, seed: 1}}
+verification: {{skip: [tracking]}}  # a 3 s run: the margin, not the tracking, is tested
 """
 
 
 def test_scipy_slsqp_on_evaluate_reaches_the_tuners_optimum(tmp_path):
     """One gain, k4, under the BSMC margin k4 min(B4, D4) > delta4 with B4 = D4 = 4 and
-    delta4 = 2: the margin bounds k4 from below by 2/4 = 0.5, and the cost (ISE of e1 under a
-    constant disturbance on a short circle) grows with k4, so the optimum is k4 = 0.5."""
+    delta4 = 2: the margin, held 1 % above the bound (verify's bisection resolution), bounds k4
+    from below by 1.01 x 2/4 = 0.505, and the cost (ISE of e1 under a constant disturbance on a
+    short circle) grows with k4, so the optimum is k4 = 0.505."""
     scipy_optimize = pytest.importorskip("scipy.optimize")
     path = tmp_path / "problem.yaml"
     path.write_text(MARGIN_PROBLEM.format(base=CIRCLE))
@@ -202,8 +204,8 @@ def test_scipy_slsqp_on_evaluate_reaches_the_tuners_optimum(tmp_path):
     k_tuned = tuned["parameters"]["controller.dynamic.k4"]["final"]
     # Both stop at the bound: SLSQP within its step tolerance, the tuner within ~1e-5 above it
     # (its 1e-6 slack and xtol_rel 1e-6 of the unit box).
-    assert res.x[0] == pytest.approx(0.5, abs=1e-4)
-    assert k_tuned == pytest.approx(0.5, abs=1e-4)
+    assert res.x[0] == pytest.approx(0.505, abs=1e-4)
+    assert k_tuned == pytest.approx(0.505, abs=1e-4)
     assert res.x[0] == pytest.approx(k_tuned, abs=2e-4)
     assert tuned["feasible"]
 

@@ -375,7 +375,7 @@ TEST(HostileInputs, InputsThatGaveWrongAnswersAreRefused) {
   ASSERT_EQ(ex.exit_code, 0) << ex.output;
   const std::string ros = Slurp(dir + "/d.yaml");
   ASSERT_NE(ros.find("k4: 1.0"), std::string::npos) << ros;
-  const std::string check = " --disturbance-bound 0.5,0.5";
+  const std::string check = " --disturbance-bound 0.5,0.5 --scope dynamic";
   ASSERT_EQ(RunCmd("export --check " + dir + "/d.yaml" + check).exit_code, 0);
   for (const std::string q : {"k4: \"1.0\"", "k4: '1.0'", "k4: !!str 1.0"}) {
     Write(dir + "/q.yaml", Replace(ros, "k4: 1.0", q));
@@ -496,7 +496,8 @@ TEST(HostileInputs, MessagesNameWhatIsWrong) {
       const CommandResult w =
           RunCmd("export " + dir + "/deep.yaml --format " + format + " --out " + file);
       ASSERT_EQ(w.exit_code, 0) << format << ": " << w.output;
-      const CommandResult c = RunCmd("export --check " + file + " --disturbance-bound 0.5,0.5");
+      const CommandResult c =
+          RunCmd("export --check " + file + " --disturbance-bound 0.5,0.5 --scope dynamic");
       EXPECT_EQ(c.exit_code, 0) << format << ": " << c.output;
     }
   }

@@ -39,6 +39,7 @@ objective: {ise: {e1: 1.0}}
 constraints:
   disturbance_bound: [2.0, 0.5]
 optimizer: {algorithm: auto, max_evaluations: 60, seed: 1}
+verification: {skip: [tracking]}  # a 3 s run: the margin, not the tracking, is tested
 )");
   const TuningProblem p = LoadTuningProblem(path);
   Evaluator ev(p, 1);
@@ -51,10 +52,13 @@ optimizer: {algorithm: auto, max_evaluations: 60, seed: 1}
   const TuneResult r = Tune(ev, {});
   ASSERT_EQ(r.x_best.size(), 1u);
   const double bound = 2.0 / 4.0;
-  // The margin is kept strict with a slack of 1e-6 (evaluator.cc), and SLSQP stops at
-  // xtol_rel 1e-6 of the unit box (width 4.9): the optimum lies within ~1e-5 above the bound.
-  EXPECT_GT(r.x_best[0], bound);
-  EXPECT_NEAR(r.x_best[0], bound, 1e-4);
+  // The margin constraint is k4 B4 > 1.01 delta4 (verify's numerical margin, the lower end of a
+  // bisection to 1 %, can lie 1 % below the closed form), kept strict with a slack of 1e-6
+  // (evaluator.cc), and SLSQP stops at xtol_rel 1e-6 of the unit box (width 4.9): the optimum
+  // lies within ~1e-5 above 1.01 x 0.5, and verify passes it.
+  EXPECT_GT(r.x_best[0], 1.01 * bound);
+  EXPECT_NEAR(r.x_best[0], 1.01 * bound, 1e-4);
+  EXPECT_TRUE(r.verification.pass);
   EXPECT_TRUE(r.final.feasible);
   EXPECT_LT(r.final.cost, r.initial.cost);
   // The optimum is set by the margin, inside the box: no bound is reported.
@@ -75,6 +79,7 @@ objective: {ise: {e1: 1.0}}
 constraints:
   disturbance_bound: [2.0, 0.5]
 optimizer: {algorithm: auto, max_evaluations: 60, seed: 1}
+verification: {skip: [tracking]}  # a 3 s run: the margin, not the tracking, is tested
 )");
   const testing::CommandResult t = testing::RunBiotrack("tune " + path + " --out " + dir + "/out");
   ASSERT_EQ(t.exit_code, 0) << t.output;
@@ -106,6 +111,7 @@ constraints:
   max_torque: 9.0
   disturbance_bound: [0.5, 0.5]
 optimizer: {algorithm: auto, max_evaluations: 80, seed: 7}
+verification: {skip: [tracking]}  # 4 s runs: the search and its resume are tested here
 )";
 
 TEST(TuningSearch, ActiveConstraintsHoldAfterResimulationAndTiesHold) {

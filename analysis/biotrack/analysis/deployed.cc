@@ -169,23 +169,28 @@ MarginResult DeployedNumericalMargin(const DeployedLoop& d, int channel, int sig
       start, o);
 }
 
+double CornerTorqueShare(const DeployedLoop& d, const std::array<double, 2>& delta) {
+  // Equilibrium: the plant's accelerations cancel the disturbance, a = -delta.
+  const double limit = AppliedLimit(d);
+  if (!std::isfinite(limit)) return 0.0;
+  const RobotParams& p = d.plant;
+  const double cv = 0.5 * p.mass * p.wheel_radius;
+  const double cw = 0.5 * p.inertia * p.wheel_radius / p.half_track;
+  const double tl = -cv * delta[0] + cw * delta[1];
+  const double tr = -cv * delta[0] - cw * delta[1];
+  return std::max(std::abs(tl), std::abs(tr)) / limit;
+}
+
 std::vector<CornerCheck> CheckCorners(const DeployedLoop& d, double dv, double dw,
                                       const DynamicLoopOptions& o) {
   std::vector<CornerCheck> out;
   const std::array<double, 2> rho = GainRatios(d);
-  const double limit = AppliedLimit(d);
-  const RobotParams& p = d.plant;
   for (const double sv : {1.0, -1.0})
     for (const double sw : {1.0, -1.0}) {
       CornerCheck c;
       c.name = "(" + Signed(sv, "delta_v") + ", " + Signed(sw, "delta_omega") + ")";
       c.delta = {sv * dv, sw * dw};
-      // Equilibrium: the plant's accelerations cancel the disturbance, a = -delta.
-      const double cv = 0.5 * p.mass * p.wheel_radius;
-      const double cw = 0.5 * p.inertia * p.wheel_radius / p.half_track;
-      const double tl = -cv * c.delta[0] + cw * c.delta[1];
-      const double tr = -cv * c.delta[0] - cw * c.delta[1];
-      c.torque_share = std::isfinite(limit) ? std::max(std::abs(tl), std::abs(tr)) / limit : 0.0;
+      c.torque_share = CornerTorqueShare(d, c.delta);
       bool channels = true;
       for (int ch = 0; ch < 2; ++ch) {
         const double x = c.delta[static_cast<size_t>(ch)];
@@ -239,13 +244,17 @@ void SampledDeployedStep(const DeployedLoop& d, const std::array<double, 2>& del
   }
 }
 
-PeriodLimit MaxDynamicPeriod(const DeployedLoop& d, int channel, double period) {
-  PeriodLimit p;
+double MaxDynamicPeriodClosedForm(const DeployedLoop& d, int channel) {
   const DynamicChannel& ch = d.channel[channel];
   const double rho = GainRatios(d)[static_cast<size_t>(channel)];
-  p.linear = ch.law == DynamicLawType::kBioinspiredSmc
-                 ? ch.neuron.A / (rho * ch.k * std::max(ch.neuron.B, ch.neuron.D))
-                 : 2.0 * ch.phi / (rho * ch.C);
+  return ch.law == DynamicLawType::kBioinspiredSmc
+             ? ch.neuron.A / (rho * ch.k * std::max(ch.neuron.B, ch.neuron.D))
+             : 2.0 * ch.phi / (rho * ch.C);
+}
+
+PeriodLimit MaxDynamicPeriod(const DeployedLoop& d, int channel, double period) {
+  PeriodLimit p;
+  p.linear = MaxDynamicPeriodClosedForm(d, channel);
   p.period = period;
   p.radius_at = HeldLoopSpectralRadius(d, channel, period);
   // Confirmation on the nonlinear map (saturation included) from a small error, so that it
@@ -283,18 +292,26 @@ double SampledTrackingError(Simulator* sim, const SimConfig& base, double h) {
   const double periods = std::ceil(base.simulation.duration / h - 1e-9);
   c.simulation.sample_time = h;
   c.simulation.duration = periods * h;
-  const SimulationResult r = sim->Run(c);
-  if (!r.ok() || r.trajectory.rows.empty()) return kInf;
-  const double t_from = 0.75 * c.simulation.duration;
-  double worst = 0;
-  for (const OutputRow& row : r.trajectory.rows) {
-    if (row[kColT] < t_from) continue;
-    worst = std::max(worst, std::hypot(row[kColXd] - row[kColX], row[kColYd] - row[kColY]));
-  }
-  return std::isfinite(worst) ? worst : kInf;
+  return LastQuarterPositionError(sim, c);
 }
 
 }  // namespace
+
+double LastQuarterPositionError(Simulator* sim, const SimConfig& config, SimulationResult* result) {
+  const double t_from = kTrackingFrom * config.simulation.duration;
+  double worst = 0;
+  bool rows = false;
+  RunOptions ro = NoTrajectory();
+  ro.on_row = [&](const OutputRow& row) {
+    rows = true;
+    if (row[kColT] >= t_from)
+      worst = std::max(worst, std::hypot(row[kColXd] - row[kColX], row[kColYd] - row[kColY]));
+  };
+  SimulationResult r = sim->Run(config, ro);
+  const bool ok = r.ok() && rows && std::isfinite(worst);
+  if (result) *result = std::move(r);
+  return ok ? worst : kInf;
+}
 
 TrackingPeriod MaxTrackingPeriod(const SimConfig& config, double tolerance, double rel,
                                  double upper_hint) {

@@ -36,6 +36,7 @@
 
 #include "biotrack/analysis/dynamic_loop.h"
 #include "biotrack/config/config.h"
+#include "biotrack/sim/simulator.h"
 
 namespace biotrack::analysis {
 
@@ -74,6 +75,10 @@ struct CornerCheck {
   DynamicLoopRun run;
 };
 
+/// max |equilibrium wheel torque| / applied limit of the corner `delta` (both channels at once):
+/// tau_l,r = -(m r / 2) delta_v +/- (I r / (2 l)) delta_w on the plant; 0 without a limit.
+double CornerTorqueShare(const DeployedLoop& d, const std::array<double, 2>& delta);
+
 /// The four corners of the bound (both channels at +-delta at once).
 std::vector<CornerCheck> CheckCorners(const DeployedLoop& d, double dv, double dw,
                                       const DynamicLoopOptions& o = {});
@@ -87,6 +92,9 @@ struct PeriodLimit {
   double ratio_above = 0;  ///< the same at 1.1x
 };
 
+/// The largest stable control period of one channel's linearised held-torque loop (closed form,
+/// above): A / (rho k max(B, D)) for the BSMC, 2 phi / (rho C) for the SMC.
+double MaxDynamicPeriodClosedForm(const DeployedLoop& d, int channel);
 /// Spectral radius of the linearised held-torque loop of one channel at period h.
 double HeldLoopSpectralRadius(const DeployedLoop& d, int channel, double h);
 /// The largest stable control period of one dynamic loop, confirmed on the nonlinear map.
@@ -95,6 +103,15 @@ PeriodLimit MaxDynamicPeriod(const DeployedLoop& d, int channel, double period);
 /// One step of the nonlinear sampled coupled loop (v_r' = 0): torque and neuron input held.
 void SampledDeployedStep(const DeployedLoop& d, const std::array<double, 2>& delta, double h,
                          double state[4]);
+
+/// Where the tracking checks read the position error: from this share of the run's duration on.
+inline constexpr double kTrackingFrom = 0.75;
+/// The largest position error |(x_d - x, y_d - y)| of a run of `config` over t >= kTrackingFrom
+/// duration, read from the rows as the run makes them (no table kept); +inf when the run does not
+/// end ok. `result`, when given, receives the run's status and metrics. The one definition behind
+/// the tracking margin, the tracking period and the tracking at the bound.
+double LastQuarterPositionError(Simulator* sim, const SimConfig& config,
+                                SimulationResult* result = nullptr);
 
 struct TrackingPeriod {
   double max_period = 0;  ///< largest period found to keep the tolerance (0: none)

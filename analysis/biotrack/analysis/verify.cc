@@ -20,8 +20,6 @@ void VerifyOptions::Validate() const {
   if (tracking_tolerance)
     require(std::isfinite(*tracking_tolerance) && *tracking_tolerance > 0, "--tracking-tolerance",
             *tracking_tolerance, "must be finite and > 0");
-  require(default_tracking_tolerance > 0, "default_tracking_tolerance", default_tracking_tolerance,
-          "must be > 0");
   require(margin_search.relative_tolerance > 0 && margin_search.relative_tolerance < 1,
           "margin_search.relative_tolerance", margin_search.relative_tolerance,
           "must be in (0, 1)");
@@ -77,21 +75,19 @@ LoopMargin ComputeMargin(const DynamicChannel& c, const MarginSearch& search) {
   return m;
 }
 
-// Largest position error over the last quarter of a run; +inf if the run failed.
-double SettledPositionError(Simulator* sim, const SimConfig& base, int channel, double delta) {
+// The config with its disturbance replaced by the constant (delta_v, delta_omega).
+SimConfig WithConstantDisturbance(const SimConfig& base, const std::array<double, 2>& delta) {
   SimConfig c = base;
   c.disturbance = DisturbanceParams{};
   c.disturbance.type = DisturbanceParams::Type::kConstant;
-  c.disturbance.value = {channel == 0 ? delta : 0.0, channel == 1 ? delta : 0.0};
-  const SimulationResult r = sim->Run(c);
-  if (!r.ok() || r.trajectory.rows.empty()) return kInf;
-  const double t_from = 0.75 * c.simulation.duration;
-  double worst = 0;
-  for (const OutputRow& row : r.trajectory.rows) {
-    if (row[kColT] < t_from) continue;
-    worst = std::max(worst, std::hypot(row[kColXd] - row[kColX], row[kColYd] - row[kColY]));
-  }
-  return std::isfinite(worst) ? worst : kInf;
+  c.disturbance.value = delta;
+  return c;
+}
+
+// Largest position error over the last quarter of a run; +inf if the run failed.
+double SettledPositionError(Simulator* sim, const SimConfig& base, int channel, double delta) {
+  return LastQuarterPositionError(
+      sim, WithConstantDisturbance(base, {channel == 0 ? delta : 0.0, channel == 1 ? delta : 0.0}));
 }
 
 double TrackingBisection(Simulator* sim, const SimConfig& base, int channel, double upper,
@@ -136,9 +132,66 @@ nlohmann::json Finite(double x) {
 
 }  // namespace
 
+const char* ScopeName(VerifyScope s) { return s == VerifyScope::kLoop ? "loop" : "dynamic"; }
+
+VerifyScope ParseScope(const std::string& name) {
+  if (name == "loop") return VerifyScope::kLoop;
+  if (name == "dynamic") return VerifyScope::kDynamic;
+  throw InputError(
+      "--scope: expected loop (the whole deployed loop: the dynamic loops and "
+      "tracking at the bound) or dynamic (the dynamic loops alone), found '" +
+      name + "'");
+}
+
+std::vector<std::string> VerifyReport::FailedChecks() const {
+  std::vector<std::string> out;
+  for (const std::string& c : reason_checks)
+    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  return out;
+}
+
+double TrackingTolerance(const SimConfig& config, const VerifyOptions& options) {
+  return options.tracking_tolerance.value_or(config.verification.tracking_tolerance);
+}
+
+TrackingAtBound CheckTrackingAtBound(const SimConfig& config, double dv, double dw,
+                                     double tolerance) {
+  TrackingAtBound t;
+  t.computed = true;
+  t.tolerance = tolerance;
+  t.duration = config.simulation.duration;
+  t.sampled = config.simulation.mode == SimulationConfig::Mode::kSampled;
+  t.stochastic = t.sampled && config.estimation.enabled;
+  t.seed = config.seed;
+  // The distinct corners: a zero channel has one sign, a zero bound one (undisturbed) run.
+  std::vector<std::array<double, 2>> corners;
+  for (const double sv : {1.0, -1.0})
+    for (const double sw : {1.0, -1.0}) {
+      const std::array<double, 2> c{dv > 0 ? sv * dv : 0.0, dw > 0 ? sw * dw : 0.0};
+      if (std::find(corners.begin(), corners.end(), c) == corners.end()) corners.push_back(c);
+    }
+  Simulator sim;
+  for (const std::array<double, 2>& d : corners) {
+    CornerTracking ct;
+    ct.delta = d;
+    auto sign = [](double x, const char* name) {
+      return std::string(x > 0 ? "+" : x < 0 ? "-" : "") + (x == 0 ? "0" : name);
+    };
+    ct.name = "(" + sign(d[0], "delta_v") + ", " + sign(d[1], "delta_omega") + ")";
+    SimulationResult r;
+    ct.max_position_error = LastQuarterPositionError(&sim, WithConstantDisturbance(config, d), &r);
+    ct.status = r.status;
+    ct.saturation_fraction = r.metrics.saturation_fraction;
+    ct.holds = r.ok() && ct.max_position_error <= tolerance;
+    t.corners.push_back(ct);
+  }
+  return t;
+}
+
 VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   options.Validate();
   VerifyReport rep;
+  rep.scope = options.scope;
   rep.dv = options.dv;
   rep.dw = options.dw;
   const DynamicConfig& dc = config.controller.dynamic;
@@ -197,12 +250,13 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   rep.angular = ComputeMargin(cw, options.margin_search);
   for (const auto& [name, m] : {std::pair{"velocity", &rep.velocity}, {"angular", &rep.angular}})
     if (m->undecided)
-      rep.reasons.push_back(std::string("the ") + name +
-                            "-loop margin search stopped: settling time beyond the horizon at "
-                            "delta = " +
-                            Num(m->failed_at) +
-                            " (the step budget of a run ran "
-                            "out); the margin shown is the largest delta seen to settle");
+      rep.Fail("margin_search",
+               std::string("the ") + name +
+                   "-loop margin search stopped: settling time beyond the horizon at "
+                   "delta = " +
+                   Num(m->failed_at) +
+                   " (the step budget of a run ran "
+                   "out); the margin shown is the largest delta seen to settle");
   AnalyseDeployedLoop(config, options, &rep);
 
   // Ultimate bounds at +bound.
@@ -218,13 +272,10 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   rep.ultimate_velocity = ultimate(cv, options.dv);
   rep.ultimate_angular = ultimate(cw, options.dw);
   {
-    SimConfig c = config;
+    SimConfig c = WithConstantDisturbance(config, {options.dv, options.dw});
     c.simulation.mode = SimulationConfig::Mode::kContinuous;
     c.estimation = EstimationConfig{};
     c.faults.clear();
-    c.disturbance = DisturbanceParams{};
-    c.disturbance.type = DisturbanceParams::Type::kConstant;
-    c.disturbance.value = {options.dv, options.dw};
     const SimulationResult run = Simulate(c);
     if (run.ok() && !run.trajectory.rows.empty()) {
       rep.ultimate_velocity.closed_loop_final = std::abs(run.trajectory.rows.back()[kColE4]);
@@ -242,7 +293,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
     TrackingMargin& tm = rep.tracking;
     tm.computed = true;
     tm.in_verdict = options.tracking_tolerance.has_value();
-    tm.tolerance = options.tracking_tolerance.value_or(options.default_tracking_tolerance);
+    tm.tolerance = TrackingTolerance(config, options);
     const double rel = options.margin_search.relative_tolerance;
     tm.undisturbed_within_tolerance = SettledPositionError(&sim, clean, 0, 0.0) <= tm.tolerance;
     ++tm.runs;
@@ -266,35 +317,73 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
 
   // Verdict.
   if (options.dv >= rep.velocity.deployed)
-    rep.reasons.push_back("delta_v bound " + Num(options.dv) +
-                          " reaches the velocity-loop margin " + Num(rep.velocity.deployed) +
-                          (rep.velocity.deployed < rep.velocity.numerical
-                               ? " as deployed (nominal " + Num(rep.velocity.numerical) + ")"
-                               : std::string()));
+    rep.Fail("dynamic_margins",
+             "delta_v bound " + Num(options.dv) + " reaches the velocity-loop margin " +
+                 Num(rep.velocity.deployed) +
+                 (rep.velocity.deployed < rep.velocity.numerical
+                      ? " as deployed (nominal " + Num(rep.velocity.numerical) + ")"
+                      : std::string()));
   if (options.dw >= rep.angular.deployed)
-    rep.reasons.push_back("delta_omega bound " + Num(options.dw) +
-                          " reaches the angular-loop margin " + Num(rep.angular.deployed) +
-                          (rep.angular.deployed < rep.angular.numerical
-                               ? " as deployed (nominal " + Num(rep.angular.numerical) + ")"
-                               : std::string()));
+    rep.Fail("dynamic_margins",
+             "delta_omega bound " + Num(options.dw) + " reaches the angular-loop margin " +
+                 Num(rep.angular.deployed) +
+                 (rep.angular.deployed < rep.angular.numerical
+                      ? " as deployed (nominal " + Num(rep.angular.numerical) + ")"
+                      : std::string()));
   DeployedVerdict(options, &rep);
   for (const ConditionResult& c : rep.conditions)
     if (c.hard && !c.holds)
-      rep.reasons.push_back("hard condition " + c.id + " (" + c.expression +
-                            ") fails: " + Num(c.lhs) + " <= " + Num(c.rhs));
+      rep.Fail("hard_conditions", "hard condition " + c.id + " (" + c.expression +
+                                      ") fails: " + Num(c.lhs) + " <= " + Num(c.rhs));
   for (const LyapunovCheck& l : rep.lyapunov)
     if (l.id != "V2_paper" && l.applicable && l.increases())
-      rep.reasons.push_back(l.id + " increases (max V-dot " + Num(l.max_vdot) + ", " +
-                            std::to_string(l.total_violations()) + " violations)");
+      rep.Fail("lyapunov", l.id + " increases (max V-dot " + Num(l.max_vdot) + ", " +
+                               std::to_string(l.total_violations()) + " violations)");
   if (rep.tracking.computed && rep.tracking.in_verdict) {
     if (options.dv >= rep.tracking.velocity)
-      rep.reasons.push_back("delta_v bound " + Num(options.dv) + " reaches the tracking margin " +
-                            Num(rep.tracking.velocity) + " for tolerance " +
-                            Num(rep.tracking.tolerance) + " m");
+      rep.Fail("tracking_margin", "delta_v bound " + Num(options.dv) +
+                                      " reaches the tracking margin " + Num(rep.tracking.velocity) +
+                                      " for tolerance " + Num(rep.tracking.tolerance) + " m");
     if (options.dw >= rep.tracking.angular)
-      rep.reasons.push_back("delta_omega bound " + Num(options.dw) +
-                            " reaches the tracking margin " + Num(rep.tracking.angular) +
-                            " for tolerance " + Num(rep.tracking.tolerance) + " m");
+      rep.Fail("tracking_margin", "delta_omega bound " + Num(options.dw) +
+                                      " reaches the tracking margin " + Num(rep.tracking.angular) +
+                                      " for tolerance " + Num(rep.tracking.tolerance) + " m");
+  }
+  // Tracking at the bound: in every scope's report, in the loop scope's verdict.
+  if (options.check_tracking_at_bound) {
+    TrackingAtBound& tb = rep.tracking_at_bound;
+    tb = CheckTrackingAtBound(config, options.dv, options.dw, TrackingTolerance(config, options));
+    tb.in_verdict = options.scope == VerifyScope::kLoop;
+    for (const CornerTracking& c : tb.corners) {
+      if (c.holds) continue;
+      const std::string what =
+          "the loop as configured under the constant disturbance " + c.name + " = (" +
+          Num(c.delta[0]) + ", " + Num(c.delta[1]) + ") " +
+          (c.status != "ok" ? "ends with status " + c.status
+                            : "keeps a position error of up to " + Num(c.max_position_error) +
+                                  " m over the last quarter of the run, beyond the tolerance " +
+                                  Num(tb.tolerance) + " m") +
+          " (wheels at their torque limit " + Num(100.0 * c.saturation_fraction) +
+          " % of the samples)";
+      if (tb.in_verdict) {
+        rep.Fail("tracking_at_bound", what);
+      } else {
+        rep.warnings.push_back("scope dynamic leaves the tracking out of the verdict, and " + what);
+        rep.notes.push_back(rep.warnings.back());
+      }
+    }
+    if (tb.stochastic) {
+      const std::string s =
+          "tracking at the bound ran the noisy loop with its filters once per "
+          "corner (seed " +
+          std::to_string(tb.seed) + "): evidence for that realisation, not a bound over the noise";
+      rep.notes.push_back(s);
+    }
+  } else if (options.scope == VerifyScope::kLoop) {
+    rep.warnings.push_back(
+        "the tracking at the bound was not run: the verdict covers the "
+        "dynamic loops only");
+    rep.notes.push_back(rep.warnings.back());
   }
   rep.pass = rep.reasons.empty();
   return rep;
@@ -319,7 +408,10 @@ nlohmann::json ToJson(const LyapunovCheck& l) {
 nlohmann::json ToJson(const VerifyReport& r) {
   nlohmann::json j;
   j["verdict"] = r.pass ? "pass" : "fail";
+  j["scope"] = ScopeName(r.scope);
+  j["failed_checks"] = r.FailedChecks();
   j["reasons"] = r.reasons;
+  j["reason_checks"] = r.reason_checks;
   j["notes"] = r.notes;
   j["disturbance_bound"] = {{"velocity", r.dv}, {"angular", r.dw}};
   j["conditions"] = nlohmann::json::array();
@@ -360,14 +452,44 @@ nlohmann::json ToJson(const VerifyReport& r) {
   j["lyapunov"] = nlohmann::json::array();
   for (const LyapunovCheck& l : r.lyapunov) j["lyapunov"].push_back(ToJson(l));
   DeployedJson(r, &j);
+  const TrackingAtBound& tb = r.tracking_at_bound;
+  if (tb.computed) {
+    nlohmann::json corners = nlohmann::json::array();
+    for (const CornerTracking& c : tb.corners)
+      corners.push_back({{"corner", c.name},
+                         {"delta", {c.delta[0], c.delta[1]}},
+                         {"status", c.status},
+                         {"max_position_error", Finite(c.max_position_error)},
+                         {"saturation_fraction", c.saturation_fraction},
+                         {"holds", c.holds}});
+    j["tracking_at_bound"] = {{"holds", tb.holds()},
+                              {"in_verdict", tb.in_verdict},
+                              {"tolerance", tb.tolerance},
+                              {"duration", tb.duration},
+                              {"error_from", kTrackingFrom * tb.duration},
+                              {"sampled", tb.sampled},
+                              {"stochastic", tb.stochastic},
+                              {"seed", tb.seed},
+                              {"corners", corners}};
+  } else {
+    j["tracking_at_bound"] = nullptr;
+  }
   return j;
 }
 
 std::string FormatSummary(const VerifyReport& r) {
   std::ostringstream o;
-  o << "verdict: " << (r.pass ? "PASS" : "FAIL") << "   (bound delta_v = " << Num(r.dv)
-    << " m/s^2, delta_omega = " << Num(r.dw) << " rad/s^2)\n";
-  for (const std::string& s : r.reasons) o << "  fail: " << s << "\n";
+  o << "verdict: " << (r.pass ? "PASS" : "FAIL") << "   (scope " << ScopeName(r.scope)
+    << (r.scope == VerifyScope::kLoop ? ": the dynamic loops and tracking at the bound"
+                                      : ": the dynamic loops alone, not whether the robot tracks")
+    << "; bound delta_v = " << Num(r.dv) << " m/s^2, delta_omega = " << Num(r.dw) << " rad/s^2)\n";
+  if (!r.pass) {
+    o << "  failed checks:";
+    for (const std::string& c : r.FailedChecks()) o << " " << c;
+    o << "\n";
+  }
+  for (size_t i = 0; i < r.reasons.size(); ++i)
+    o << "  fail (" << r.reason_checks[i] << "): " << r.reasons[i] << "\n";
   for (const std::string& s : r.warnings) o << "  note: " << s << "\n";
   o << "conditions:\n";
   for (const ConditionResult& c : r.conditions) {
@@ -391,6 +513,17 @@ std::string FormatSummary(const VerifyReport& r) {
               ? ""
               : " (the undisturbed run already misses the tolerance over the last quarter)")
       << "\n";
+  if (const TrackingAtBound& tb = r.tracking_at_bound; tb.computed) {
+    o << "tracking at the bound (the loop as configured" << (tb.sampled ? ", sampled" : "")
+      << (tb.stochastic ? ", noise and filters, seed " + std::to_string(tb.seed) : std::string())
+      << "; max position error over t >= " << Num(kTrackingFrom * tb.duration) << " s, tolerance "
+      << Num(tb.tolerance) << " m" << (tb.in_verdict ? "" : ", not in the verdict") << "):\n";
+    for (const CornerTracking& c : tb.corners)
+      o << "  " << c.name << ": "
+        << (c.status == "ok" ? Num(c.max_position_error) + " m" : "run " + c.status)
+        << ", wheels saturated " << Num(100.0 * c.saturation_fraction) << " %"
+        << (c.holds ? "" : "  -> FAILS") << "\n";
+  }
   auto ub = [&](const char* name, const UltimateBound& u) {
     o << "  " << name << " at " << Num(u.delta) << ": predicted "
       << (u.predicted ? Num(*u.predicted) : std::string("unbounded")) << ", measured "

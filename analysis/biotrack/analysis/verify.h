@@ -22,14 +22,28 @@
 //    |e| of the dynamic loop at delta = +bound.
 //  - Lyapunov: V1, V2_paper, V2 (lyapunov.h).
 //
-// Verdict (the README): "fail" when the bound reaches either numerical margin of the
-// dynamic loop (dv >= velocity margin or dw >= angular margin), when a hard condition fails, or
-// when V1 or V2 increases; with a tracking tolerance given, also when the bound reaches either
-// tracking margin. V2_paper never fails the verdict.
+//  - tracking at the bound: the loop as configured (mode, plant, saturation, control period;
+//    with noise and filters, with them and the config's seed) under each corner (+-dv, +-dw) of
+//    the bound, both channels at once, as a constant disturbance: the largest position error
+//    over the last quarter of the run against verification.tracking_tolerance (or
+//    --tracking-tolerance). One simulation per corner: evidence for that run, not a bound.
+//
+// Verdict (the README), by scope:
+//  - kDynamic (`--scope dynamic`), the paper's conditions on the dynamic loops alone: "fail"
+//    when the bound reaches either margin of the dynamic loop as deployed, when a corner or the
+//    control period fails, when a hard condition fails, or when V1 or V2 increases; with
+//    --tracking-tolerance given, also when the bound reaches either tracking margin. V2_paper
+//    never fails the verdict.
+//  - kLoop (the default), the whole deployed loop: all of kDynamic AND the tracking at the
+//    bound.
+// Every reason carries the check it comes from (VerifyReport::reason_checks), so the verdict
+// line names what decided it.
 //
 // Assumptions, stated in the report's notes: analytic v_r', omega_r' and unsaturated torques
 // (then e4' = -k4 s4 - Delta_v exactly, claim C1); a finite robot.torque_limit is noted.
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,17 +57,30 @@
 
 namespace biotrack::analysis {
 
+/// What a verdict covers (docs/theory.md 4.6).
+enum class VerifyScope {
+  kLoop,     ///< the whole deployed loop: the dynamic loops AND tracking at the bound
+  kDynamic,  ///< the dynamic loops alone (the paper's conditions, as deployed)
+};
+const char* ScopeName(VerifyScope s);
+/// "loop" or "dynamic"; InputError otherwise.
+VerifyScope ParseScope(const std::string& name);
+
 struct VerifyOptions {
   double dv = 0.0;  ///< disturbance bound on Delta_v [m/s^2], >= 0
   double dw = 0.0;  ///< disturbance bound on Delta_omega [rad/s^2], >= 0
-  /// Position tolerance [m] of the tracking margin; when set it enters the verdict.
+  VerifyScope scope = VerifyScope::kLoop;
+  /// Position tolerance [m] (--tracking-tolerance): overrides verification.tracking_tolerance
+  /// for the tracking at the bound, and puts the tracking margin and the tracking period into
+  /// the verdict.
   std::optional<double> tracking_tolerance;
-  /// The tolerance used to report the tracking margin when none is given (not in the verdict).
-  double default_tracking_tolerance = 0.1;
   bool compute_tracking_margin = true;  ///< false skips the (slowest) full-loop bisections
   /// The control-period limits (linearised map, nonlinear confirmation, tracking bisection).
   bool compute_control_period = true;
   bool check_lyapunov = true;
+  /// The runs of the loop under the bound's corners (always in the report; in the verdict with
+  /// scope kLoop).
+  bool check_tracking_at_bound = true;
   MarginSearch margin_search;
   LyapunovOptions lyapunov;
   /// Throws InputError naming the field, value and rule.
@@ -105,6 +132,38 @@ struct TrackingMargin {
   int runs = 0;
 };
 
+/// One corner of the bound run through the loop as configured.
+struct CornerTracking {
+  std::string name;               ///< e.g. "(+delta_v, -delta_omega)"
+  std::array<double, 2> delta{};  ///< the constant disturbance
+  std::string status;             ///< the run's status ("ok", "diverged", ...)
+  /// max |(x_d - x, y_d - y)| over the last quarter of the run [m] (+inf: the run failed)
+  double max_position_error = 0;
+  double saturation_fraction = 0;  ///< share of the samples with a wheel at its torque limit
+  bool holds = false;              ///< ran to the end within the tolerance
+};
+
+struct TrackingAtBound {
+  bool computed = false;
+  bool in_verdict = false;
+  double tolerance = 0;
+  double duration = 0;      ///< [s] of each run; the error is taken from 0.75 duration on
+  bool sampled = false;     ///< the runs are the sampled loop
+  bool stochastic = false;  ///< with noise and filters: one realisation (the config's seed)
+  std::uint64_t seed = 0;
+  std::vector<CornerTracking> corners;  ///< the distinct corners (one run when the bound is 0)
+  bool holds() const {
+    for (const CornerTracking& c : corners)
+      if (!c.holds) return false;
+    return true;
+  }
+};
+
+/// The tracking at the bound of `config` (validated): one run of the loop as configured per
+/// distinct corner (+-dv, +-dw), the config's disturbance replaced by that constant.
+TrackingAtBound CheckTrackingAtBound(const SimConfig& config, double dv, double dw,
+                                     double tolerance);
+
 struct UltimateBound {
   double delta = 0;
   std::optional<double> predicted;  ///< nullopt: the bound reaches the margin
@@ -117,8 +176,19 @@ struct UltimateBound {
 
 struct VerifyReport {
   bool pass = true;
+  VerifyScope scope = VerifyScope::kLoop;
   std::vector<std::string> reasons;  ///< why the verdict failed
-  std::vector<std::string> notes;    ///< assumptions
+  /// The check each reason comes from, in the same order: "margin_search", "dynamic_margins",
+  /// "corners", "control_period", "hard_conditions", "lyapunov", "tracking_margin",
+  /// "tracking_period", "tracking_at_bound".
+  std::vector<std::string> reason_checks;
+  /// The distinct checks among reason_checks, in order of first appearance.
+  std::vector<std::string> FailedChecks() const;
+  void Fail(const std::string& check, const std::string& reason) {
+    reason_checks.push_back(check);
+    reasons.push_back(reason);
+  }
+  std::vector<std::string> notes;  ///< assumptions
   double dv = 0, dw = 0;
   std::vector<ConditionResult> conditions;
   LoopMargin velocity, angular;
@@ -130,6 +200,7 @@ struct VerifyReport {
   MismatchDisturbance mismatch;  ///< reference-dependent equivalent disturbance
   bool plant_differs = false;
   bool sampled = false;
+  TrackingAtBound tracking_at_bound;
   /// Notes that change the meaning of a PASS (printed on the console, not only in JSON).
   std::vector<std::string> warnings;
 };
@@ -142,6 +213,9 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options,
 void DeployedVerdict(const VerifyOptions& options, VerifyReport* report);
 void DeployedJson(const VerifyReport& report, nlohmann::json* j);
 void DeployedSummary(const VerifyReport& report, std::ostream& o);
+
+/// The tolerance in force: --tracking-tolerance, else the config's verification.tracking_tolerance.
+double TrackingTolerance(const SimConfig& config, const VerifyOptions& options);
 
 /// Runs every check on `config` (validated by the loader). Numerical failures of a run are
 /// treated as divergence; NumericalError only if a library fails outright.

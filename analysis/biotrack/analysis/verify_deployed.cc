@@ -62,12 +62,13 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
       m.deployed_failed_at = std::min(m.deployed_failed_at, r.failed_at);
       if (r.undecided && !m.undecided) {
         m.undecided = true;
-        rep->reasons.push_back(std::string("the ") + kChannel[ch] +
-                               "-loop margin search as deployed stopped: settling time beyond "
-                               "the horizon at delta = " +
-                               Num(r.failed_at) +
-                               " (the step budget of a run ran out); the margin shown is the "
-                               "largest delta seen to settle");
+        rep->Fail("margin_search",
+                  std::string("the ") + kChannel[ch] +
+                      "-loop margin search as deployed stopped: settling time beyond "
+                      "the horizon at delta = " +
+                      Num(r.failed_at) +
+                      " (the step budget of a run ran out); the margin shown is the "
+                      "largest delta seen to settle");
       }
     }
   }
@@ -93,7 +94,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
 
   if (cp.computed && options.compute_tracking_margin) {
     cp.tracking_computed = true;
-    cp.tolerance = options.tracking_tolerance.value_or(options.default_tracking_tolerance);
+    cp.tolerance = TrackingTolerance(config, options);
     const double hint = std::min(cp.dynamic[0].linear, cp.dynamic[1].linear);
     cp.tracking =
         MaxTrackingPeriod(config, cp.tolerance, options.margin_search.relative_tolerance, hint);
@@ -151,23 +152,26 @@ void DeployedVerdict(const VerifyOptions& options, VerifyReport* rep) {
       options.dv < rep->velocity.deployed && options.dw < rep->angular.deployed;
   for (const CornerCheck& c : rep->corners)
     if (!c.holds && channels_hold)
-      rep->reasons.push_back(
+      rep->Fail(
+          "corners",
           "corner " + c.name +
-          " of the bound does not hold in the saturated dynamic loops although each channel "
-          "alone does (both channels at once: the equilibrium needs " +
-          Num(100.0 * c.torque_share) + " % of the wheel torque limit)");
+              " of the bound does not hold in the saturated dynamic loops although each channel "
+              "alone does (both channels at once: the equilibrium needs " +
+              Num(100.0 * c.torque_share) + " % of the wheel torque limit)");
   const ControlPeriod& cp = rep->control_period;
   if (rep->sampled && cp.computed) {
     for (int ch = 0; ch < 2; ++ch)
       if (cp.dynamic[ch].period >= cp.dynamic[ch].linear)
-        rep->reasons.push_back("control period " + Num(cp.dynamic[ch].period) + " s reaches the " +
-                               kChannel[ch] + " loop's largest stable period " +
-                               Num(cp.dynamic[ch].linear) + " s (held torque)");
+        rep->Fail("control_period", "control period " + Num(cp.dynamic[ch].period) +
+                                        " s reaches the " + kChannel[ch] +
+                                        " loop's largest stable period " +
+                                        Num(cp.dynamic[ch].linear) + " s (held torque)");
     if (cp.tracking_computed && options.tracking_tolerance &&
         cp.dynamic[0].period > cp.tracking.max_period)
-      rep->reasons.push_back("control period " + Num(cp.dynamic[0].period) +
-                             " s is beyond the largest period " + Num(cp.tracking.max_period) +
-                             " s that keeps the position error within " + Num(cp.tolerance) + " m");
+      rep->Fail("tracking_period",
+                "control period " + Num(cp.dynamic[0].period) + " s is beyond the largest period " +
+                    Num(cp.tracking.max_period) + " s that keeps the position error within " +
+                    Num(cp.tolerance) + " m");
   }
   const TrackingMargin& tm = rep->tracking;
   if (tm.computed && !tm.undisturbed_within_tolerance) {

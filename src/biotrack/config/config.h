@@ -138,6 +138,13 @@ struct PlantConfig {
   std::array<double, 2> viscous_friction{0.0, 0.0};  ///< (b_v, b_w) [1/s]
 };
 
+/// The `verification:` block: what `biotrack verify` (and `tune`'s final check) holds the run to.
+struct VerificationConfig {
+  /// Largest position error |(x_d - x, y_d - y)| [m] over the last quarter of the run that counts
+  /// as tracking: the loop-scope verdict's tracking at the bound.
+  double tracking_tolerance = 0.1;
+};
+
 /// A whole simulation config (docs/config.md).
 struct SimConfig {
   RobotParams robot;
@@ -150,6 +157,7 @@ struct SimConfig {
   NoiseConfig noise;
   EstimationConfig estimation;
   std::vector<FaultConfig> faults;
+  VerificationConfig verification;
   std::uint64_t seed = 1;
   /// Free-form blocks carried through unchanged: `provenance` (tuned configs) and `campaign`.
   std::string provenance_yaml;

@@ -286,6 +286,11 @@ const std::map<std::string, Doc>& Docs() {
         "per-sample increment is scaled",
         ""}},
       {"faults[].factors", {"", "scale factors, one per state (3 pose, 2 velocity)", "F"}},
+      {"verification.tracking_tolerance",
+       {"m",
+        "largest position error over the last quarter of the run that counts as tracking "
+        "(verify's loop scope: the run under each corner of the disturbance bound)",
+        ""}},
       {"seed", {"", "seed of every random draw of the run (noise)", ""}},
       {"campaign",
        {"", "Monte Carlo spread (see the campaign block below); ignored by simulate", ""}},

@@ -284,6 +284,9 @@ void Visit(V& v, SimConfig& c) {
   v.Group("noise", [&](V& g) { Visit(g, c.noise); });
   v.OptionalGroup("estimation", c.estimation.enabled, [&](V& g) { Visit(g, c.estimation); });
   v.List("faults", c.faults, [](V& g, FaultConfig& f) { Visit(g, f); });
+  v.Group("verification", [&](V& g) {
+    g.Number("tracking_tolerance", c.verification.tracking_tolerance, Positive());
+  });
   v.Integer("seed", c.seed);
   v.Raw("campaign", c.campaign_yaml);
   v.Raw("provenance", c.provenance_yaml);

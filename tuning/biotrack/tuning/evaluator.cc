@@ -7,6 +7,7 @@
 #include <functional>
 #include <thread>
 
+#include "biotrack/analysis/deployed.h"
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/simulator.h"
@@ -63,6 +64,14 @@ struct Worker {
 
 }  // namespace
 
+bool HasPeriodConstraints(const TuningProblem& p) {
+  if (p.verification.Skips("control_period")) return false;
+  for (const Scenario& s : p.scenarios)
+    for (size_t k = 0; k < NumRuns(s); ++k)
+      if (RunConfig(s, k).simulation.mode == SimulationConfig::Mode::kSampled) return true;
+  return false;
+}
+
 std::vector<std::string> ConstraintNames(const TuningProblem& p) {
   // As Evaluate adds them: the finite maxima, the margins, the conditions.
   std::vector<std::string> names;
@@ -74,6 +83,10 @@ std::vector<std::string> ConstraintNames(const TuningProblem& p) {
   if (cs.has_disturbance_bound) {
     names.push_back("disturbance_margin4");
     names.push_back("disturbance_margin5");
+  }
+  if (HasPeriodConstraints(p)) {
+    names.push_back("control_period4");
+    names.push_back("control_period5");
   }
   for (const std::string& c : cs.conditions) names.push_back(c);
   return names;
@@ -99,6 +112,10 @@ struct Evaluator::Impl {
   // normalize: the terms at the base gains, per scenario (1 where a term is 0 there).
   std::vector<std::array<double, kNumTerms>> norm;
   double rho_linear = 1, rho_angular = 1, rho_torque = 1;
+  // Per run u: its config and its loop as deployed (plant, torque limit), whose channels take
+  // each candidate's gains, for the closed-form margins and periods.
+  std::vector<const SimConfig*> run_configs;
+  std::vector<analysis::DeployedLoop> loops;
 
   void RunScenario(Worker& w, const SimConfig& config, const std::vector<double>& x, bool gradient,
                    ScenarioRun* out) const {
@@ -197,6 +214,11 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
     m.num_runs += NumRuns(s);
   }
   nt = std::max(1, std::min(nt, static_cast<int>(m.num_runs)));
+  for (const Scenario& s : problem.scenarios)
+    for (size_t k = 0; k < NumRuns(s); ++k) {
+      m.run_configs.push_back(&RunConfig(s, k));
+      m.loops.push_back(analysis::DeployedLoopOf(RunConfig(s, k)));
+    }
   for (int i = 0; i < nt; ++i) m.workers.push_back(std::make_unique<Worker>());
   for (const Parameter& q : problem.parameters) {
     std::vector<int> s{q.slot};
@@ -376,22 +398,57 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   // products and minima of the gains, so the truncation error is zero or ~1e-12).
   std::vector<std::function<double(const std::vector<double>&)>> fns;
   std::vector<std::pair<std::string, double>> meta;  // name, limit
-  const bool bsmc = p.base.controller.dynamic.law == DynamicLawType::kBioinspiredSmc;
   auto controller = [&p](const std::vector<double>& xx) {
     ControllerConfig c = p.base.controller;
     ApplyParameters(p, xx, &c);
     return c;
   };
+  // The loop of run u with the candidate's gains (each run's own law and `set`).
+  auto loop = [&p, &m](size_t u, const std::vector<double>& xx) {
+    ControllerConfig c = m.run_configs[u]->controller;
+    ApplyParameters(p, xx, &c);
+    analysis::DeployedLoop d = m.loops[u];
+    const DynamicGains<double> g = GainsFromConfig(c).dynamic;
+    for (int ch = 0; ch < 2; ++ch) d.channel[ch] = analysis::ChannelOf(c.dynamic.law, g, ch);
+    return d;
+  };
   if (cs.has_disturbance_bound) {
+    // As deployed (analysis/deployed.h): min over the runs of min(rho k min(B, D), authority);
+    // with deployed_margins skipped, the nominal k min(B, D) (SMC: C).
+    const bool deployed = !p.verification.Skips("deployed_margins");
+    for (int ch = 0; ch < 2; ++ch) {
+      fns.push_back([&, ch, deployed](const std::vector<double>& xx) {
+        double margin = kInf;
+        for (size_t u = 0; u < m.loops.size(); ++u) {
+          const analysis::DeployedLoop d = loop(u, xx);
+          margin = std::min(margin, deployed ? analysis::DeployedAnalyticMargin(d, ch, 0)
+                                             : analysis::AnalyticMargin(d.channel[ch], 0));
+        }
+        return margin;
+      });
+      // verify fails a bound that reaches its numerical margin, the lower end of a bisection to
+      // MarginSearch::relative_tolerance, which can lie that much below the closed form: the
+      // closed form must clear the bound by the same factor for verify to pass the result.
+      meta.emplace_back(ch == 0 ? "disturbance_margin4" : "disturbance_margin5",
+                        cs.disturbance_bound[static_cast<size_t>(ch)] *
+                            (1.0 + analysis::MarginSearch{}.relative_tolerance));
+    }
+  }
+  if (HasPeriodConstraints(p)) {
+    // max_dynamic / h over the sampled runs > the safety factor (analysis/deployed.h).
     for (int ch = 0; ch < 2; ++ch) {
       fns.push_back([&, ch](const std::vector<double>& xx) {
-        const DynamicConfig d = controller(xx).dynamic;
-        if (!bsmc) return ch == 0 ? d.C4 : d.C5;
-        const NeuronConfig& nn = ch == 0 ? d.neuron4 : d.neuron5;
-        return (ch == 0 ? d.k4 : d.k5) * std::min(nn.B, nn.D);
+        double ratio = kInf;
+        for (size_t u = 0; u < m.loops.size(); ++u) {
+          const SimulationConfig& sc = m.run_configs[u]->simulation;
+          if (sc.mode != SimulationConfig::Mode::kSampled) continue;
+          ratio = std::min(ratio,
+                           analysis::MaxDynamicPeriodClosedForm(loop(u, xx), ch) / sc.sample_time);
+        }
+        return ratio;
       });
-      meta.emplace_back(ch == 0 ? "disturbance_margin4" : "disturbance_margin5",
-                        cs.disturbance_bound[static_cast<size_t>(ch)]);
+      meta.emplace_back(ch == 0 ? "control_period4" : "control_period5",
+                        p.verification.period_safety_factor);
     }
   }
   for (int i = 0; i < p.conditions->size(); ++i) {

@@ -23,7 +23,11 @@
 //   max_linear_velocity   max over scenarios and samples of |v_r|, |v|    <= limit
 //   max_angular_velocity  ... |w_r|, |w|                                  <= limit
 //   max_torque            ... |tau_l|, |tau_r|                            <= limit
-//   disturbance_margin4/5 k4 min(B4, D4) (BSMC) or C4 (SMC)               >  delta4
+//   disturbance_margin4/5 as deployed, min over the runs of min(rho4 k4 min(B4, D4), the
+//                         wheels' authority) (SMC: rho4 C4) (analysis/deployed.h)
+//                         > (1 + r) delta4, r verify's bisection resolution (MarginSearch, 1 %)
+//   control_period4/5     sampled runs: min of max_dynamic / h, max_dynamic = A4 / (rho4 k4
+//                         max(B4, D4)) (SMC: 2 phi4 / (rho4 C4))       >  period_safety_factor
 //   (docs/theory.md 4.3) each condition        its slack (tuning/conditions.h)                 >  0
 
 #include <memory>
@@ -81,6 +85,8 @@ struct Evaluation {
   double seconds = 0;
 };
 
+/// Whether `p` carries control_period4/5 (a sampled run, the check not skipped).
+bool HasPeriodConstraints(const TuningProblem& p);
 /// The names of the constraints an evaluation of `p` carries, in their order.
 std::vector<std::string> ConstraintNames(const TuningProblem& p);
 

@@ -1,5 +1,6 @@
 #include "biotrack/tuning/problem.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -123,6 +124,29 @@ std::uint64_t Fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603u
 std::string DirOf(const std::string& path) {
   const std::string d = std::filesystem::path(path).parent_path().string();
   return d.empty() ? "." : d;
+}
+
+void ReadVerification(const Where& w, const YAML::Node& n, VerificationSettings* v) {
+  if (!n || n.IsNull()) return;
+  if (!n.IsMap()) w.Fail("verification", n, "expected a map, found " + Describe(n));
+  CheckKeys(w, "verification", n, ProblemKeysUnder("verification"));
+  if (const YAML::Node s = n["skip"]) {
+    if (!s.IsSequence())
+      w.Fail("verification.skip", s, "expected a list of check names, found " + Describe(s));
+    const std::vector<std::string>& names = VerificationCheckNames();
+    std::string all;
+    for (const std::string& c : names) all += (all.empty() ? "" : ", ") + c;
+    for (size_t i = 0; i < s.size(); ++i) {
+      const std::string kp = "verification.skip[" + std::to_string(i) + "]";
+      if (!s[i].IsScalar() || std::find(names.begin(), names.end(), s[i].Scalar()) == names.end())
+        w.Fail(kp, s[i], "expected one of " + all + ", found " + Describe(s[i]));
+      v->skip.push_back(s[i].Scalar());
+    }
+  }
+  if (const YAML::Node f = n["period_safety_factor"])
+    v->period_safety_factor =
+        Number(w, "verification.period_safety_factor", f, "a factor >= 1 (and finite)",
+               [](double x) { return x >= 1 && std::isfinite(x); });
 }
 
 void ReadOptimizer(const Where& w, const YAML::Node& n, OptimizerSettings* o) {
@@ -491,6 +515,7 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   }
   ReadOptimizer(w, root["optimizer"], &p.optimizer);
   ReadCampaign(w, root["campaign"], &p);
+  ReadVerification(w, root["verification"], &p.verification);
 
   // Every corner of the box must give a valid config, so no evaluation can fail validation.
   for (int corner = 0; corner < 2; ++corner) {
@@ -520,6 +545,16 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   p.hash = buf;
   return p;
+}
+
+const std::vector<std::string>& VerificationCheckNames() {
+  static const std::vector<std::string> names = {"deployed_margins", "corners", "control_period",
+                                                 "tracking", "lyapunov"};
+  return names;
+}
+
+bool VerificationSettings::Skips(const std::string& check) const {
+  return std::find(skip.begin(), skip.end(), check) != skip.end();
 }
 
 std::vector<double> BaseParameters(const TuningProblem& p) {

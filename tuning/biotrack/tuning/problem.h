@@ -88,6 +88,27 @@ struct RobustSettings {
   std::string StatisticName() const { return statistic == Statistic::kMean ? "mean" : "quantile"; }
 };
 
+/// What the result must pass (docs/config.md, the problem's `verification:` block): the checks
+/// of `biotrack verify` at the problem's disturbance bound (0, 0 without one), on by default.
+/// Each has a cheap closed form the optimizer holds at every evaluation where one exists, and
+/// the final phase verifies the tuned config itself, with verify's own code:
+///   deployed_margins  disturbance_margin4/5 as deployed: min over the runs of
+///                     min(rho k min(B, D), torque authority) (SMC: rho C) > delta
+///   corners           both channels at once share the wheels (refused before the search when
+///                     the bound's corners need more torque than the wheels have)
+///   control_period    sampled runs: control_period4/5 = max_dynamic / h > period_safety_factor
+///   tracking          the loop as configured tracks within verification.tracking_tolerance
+///                     under each corner of the bound (every scenario)
+///   lyapunov          V1 and V2 decrease (verify's own check)
+/// `skip: [name, ...]` turns checks off by name (then neither constrained nor in the verdict).
+struct VerificationSettings {
+  std::vector<std::string> skip;
+  double period_safety_factor = 1.5;
+  bool Skips(const std::string& check) const;
+};
+/// The names `skip` accepts.
+const std::vector<std::string>& VerificationCheckNames();
+
 struct TuningProblem {
   std::string file;
   std::string hash;  ///< FNV-1a of the problem text and the resolved scenario configs
@@ -99,6 +120,7 @@ struct TuningProblem {
   std::shared_ptr<const ConditionSet> conditions;
   OptimizerSettings optimizer;
   RobustSettings robust;
+  VerificationSettings verification;
   /// Whether every scenario runs the continuous loop (gradients are available).
   bool continuous() const;
 };

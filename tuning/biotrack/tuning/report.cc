@@ -68,7 +68,22 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
   out << YAML::Key << "initial_cost" << YAML::Value << FormatNumber(r.initial.cost);
   out << YAML::Key << "final_cost" << YAML::Value << FormatNumber(r.final.cost);
   out << YAML::Key << "evaluations" << YAML::Value << r.evaluations;
-  out << YAML::Key << "feasible" << YAML::Value << r.final.feasible;
+  out << YAML::Key << "feasible" << YAML::Value << r.Feasible();
+  // What the final phase verified it against: `export --check` repeats it with these numbers.
+  if (r.verification.run) {
+    out << YAML::Key << "verification" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "verdict" << YAML::Value << (r.verification.pass ? "pass" : "fail");
+    out << YAML::Key << "scope" << YAML::Value << analysis::ScopeName(r.verification.scope);
+    out << YAML::Key << "tracking_tolerance" << YAML::Value
+        << FormatNumber(c.verification.tracking_tolerance);
+    out << YAML::Key << "duration" << YAML::Value << FormatNumber(c.simulation.duration);
+    if (!r.verification.skipped.empty()) {
+      out << YAML::Key << "skipped" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (const std::string& k : r.verification.skipped) out << k;
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
+  }
   // The bound the margins were tuned against: `export --check` holds a deployment to it.
   if (p.constraints.has_disturbance_bound)
     out << YAML::Key << "disturbance_bound" << YAML::Value << YAML::Flow << YAML::BeginSeq
@@ -129,8 +144,10 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
     c["vary"] = VariedColumns(p.robust.spec);
     j["campaign"] = c;
   }
-  j["feasible"] = r.final.feasible;
+  j["feasible"] = r.Feasible();
+  j["constraints_feasible"] = r.final.feasible;
   j["initial_feasible"] = r.initial.feasible;
+  j["verification"] = ToJson(r.verification);
   json cs = json::object();
   for (size_t i = 0; i < r.final.constraints.size(); ++i) {
     const ConstraintValue& c = r.final.constraints[i];
@@ -229,7 +246,11 @@ std::string SummaryTable(const TuningProblem& p, const TuneResult& r) {
     row(name, ci ? cell(*ci) : "-", cell(c));
   }
   row("verdict", r.initial.feasible ? "feasible" : "infeasible",
-      r.final.feasible ? "feasible" : "infeasible");
+      r.Feasible() ? "feasible" : (r.final.feasible ? "unverified" : "infeasible"));
+  o << "  (disturbance_margin4/5 are the margins as deployed: plant, torque authority"
+    << (HasPeriodConstraints(p) ? "; control_period4/5 = max stable period / control period" : "")
+    << ")\n";
+  o << FormatVerdict(r.verification);
   return o.str();
 }
 
@@ -237,6 +258,9 @@ void WriteTuneFiles(const std::string& dir, const TuningProblem& p, const TuneRe
   WriteFileAtomically(dir + "/tuned.yaml", TunedYaml(p, r));
   WriteFileAtomically(dir + "/tuning.json", TuningJson(p, r));
   WriteFileAtomically(dir + "/history.csv", HistoryCsv(p, r));
+  if (r.verification.config_verified)
+    WriteFileAtomically(dir + "/verify.json",
+                        analysis::ToJson(r.verification.report).dump(2) + "\n");
   for (size_t s = 0; s < p.scenarios.size(); ++s)
     WriteFileAtomically(dir + "/scenarios/" + p.scenarios[s].name + ".yaml", ScenarioYaml(p, r, s));
 }

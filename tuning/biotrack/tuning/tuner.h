@@ -9,6 +9,11 @@
 // algorithm may be named instead; one without constraint support is wrapped in AUGLAG.
 // The search runs in the unit box (each gain scaled by its bounds).
 //
+// The result must pass the final phase, `biotrack verify`'s checks at the problem's bound
+// (tuning/result_check.h): the cheapest feasible evaluations are verified in order of cost and
+// the first that passes is the result; when none does, the best one is returned, unverified
+// (TuneResult::verification says why), and the command exits 2.
+//
 // Deterministic for a seed: the same problem and seed give the same sequence of evaluations.
 // Every evaluation is kept (parameters -> results) in the checkpoint; `resume` reruns the search
 // from the start answering from that record until it runs out, so a resumed run ends exactly
@@ -20,6 +25,7 @@
 #include <vector>
 
 #include "biotrack/tuning/evaluator.h"
+#include "biotrack/tuning/result_check.h"
 
 namespace biotrack::tuning {
 
@@ -52,15 +58,27 @@ struct HistoryEntry {
 struct TuneResult {
   std::vector<double> x_initial, x_best;
   Evaluation initial;  ///< at the base gains
-  Evaluation final;    ///< the best point, re-simulated by the plain simulator
+  Evaluation final;    ///< the result, re-simulated by the plain simulator
+  /// The final phase (tuning/result_check.h): the result is the cheapest feasible evaluation
+  /// that passes it (up to kMaxVerifiedCandidates distinct ones are tried, in order of cost).
+  ResultVerification verification;
   std::vector<HistoryEntry> history;
   long evaluations = 0, gradient_evaluations = 0, cached_evaluations = 0;
   double seconds = 0;
   std::vector<std::string> phases;  ///< e.g. "global GN_ISRES: 480 evaluations, stop: maxeval"
   std::string stop_reason;
   bool interrupted = false;  ///< stopped by stop_after
+  /// The result holds every constraint, ran every scenario and passed the final phase.
+  bool Feasible() const { return final.feasible && verification.pass; }
 };
 
+/// Candidates the final phase verifies at most, cheapest first, each at least
+/// kCandidateSpacing apart in the unit box (a local search leaves many near-copies of a point).
+inline constexpr int kMaxVerifiedCandidates = 8;
+inline constexpr double kCandidateSpacing = 0.02;
+
+/// Throws InputError (before any evaluation) when no gains can pass the final phase
+/// (CheckBoundWithinAuthority).
 TuneResult Tune(Evaluator& evaluator, const TuneOptions& options);
 
 /// The checkpoint's record of evaluations, as JSON text (for tests and tools).
