@@ -480,53 +480,46 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
       return res.history[a].evaluation.cost < res.history[b].evaluation.cost;
     });
     if (order.empty()) order.push_back(static_cast<size_t>(s.best_));  // verified for the report
-    std::vector<std::vector<double>> points;
-    for (size_t i : order) points.push_back(res.history[i].evaluation.x);
     const auto start = Clock::now();
-    ResultVerification first;
-    int verified = 0;
-    // Verifies up to kMaxVerifiedCandidates of `xs` (in order, spaced); true once one passes.
-    auto verify = [&](const std::vector<std::vector<double>>& xs, const std::string& from) {
-      std::vector<std::vector<double>> tried;
-      for (const std::vector<double>& x : xs) {
-        if (static_cast<int>(tried.size()) >= kMaxVerifiedCandidates) break;
-        const std::vector<double> u = s.ToU(x);
-        bool near = false;
-        for (const std::vector<double>& t : tried) {
-          double d2 = 0;
-          for (size_t k = 0; k < u.size(); ++k) d2 += (u[k] - t[k]) * (u[k] - t[k]);
-          near = near || std::sqrt(d2) < kCandidateSpacing;
-        }
-        if (near) continue;
-        tried.push_back(u);
-        ++verified;
-        if (options.on_progress) {
-          TuneProgress pr;
-          pr.evaluations = res.evaluations;
-          pr.max_evaluations = p.optimizer.max_evaluations;
-          pr.elapsed = s.Elapsed();
-          pr.phase = "verify " + from + " candidate " + std::to_string(tried.size());
-          options.on_progress(pr);
-        }
-        ResultVerification v = VerifyResult(p, x);
-        v.candidates = verified;
-        if (verified == 1) first = v;
-        if (v.pass) {
-          if (x != res.x_best) {
-            res.x_best = x;
-            res.final = evaluator.Evaluate(x, false);
-          }
-          res.verification = v;
-          return true;
-        }
+    ResultVerification first;                // of the best candidate: the reasons when none passes
+    std::vector<std::vector<double>> tried;  // in the unit box
+    for (size_t i : order) {
+      if (static_cast<int>(tried.size()) >= kMaxVerifiedCandidates) break;
+      const std::vector<double>& x = res.history[i].evaluation.x;
+      const std::vector<double> u = s.ToU(x);
+      bool near = false;
+      for (const std::vector<double>& t : tried) {
+        double d2 = 0;
+        for (size_t k = 0; k < u.size(); ++k) d2 += (u[k] - t[k]) * (u[k] - t[k]);
+        near = near || std::sqrt(d2) < kCandidateSpacing;
       }
-      return false;
-    };
-    const bool passed = verify(points, "search");
-    if (!passed) {  // none passed: the best point, with its reasons
-      res.verification = first;
-      res.verification.candidates = verified;
+      if (near) continue;
+      tried.push_back(u);
+      if (options.on_progress) {
+        TuneProgress pr;
+        pr.evaluations = res.evaluations;
+        pr.max_evaluations = p.optimizer.max_evaluations;
+        pr.elapsed = s.Elapsed();
+        pr.phase = "verify candidate " + std::to_string(tried.size());
+        options.on_progress(pr);
+      }
+      ResultVerification v = VerifyResult(p, x);
+      v.candidates = static_cast<int>(tried.size());
+      if (tried.size() == 1) first = v;
+      if (v.pass) {
+        if (x != res.x_best) {
+          res.x_best = x;
+          res.final = evaluator.Evaluate(x, false);
+        }
+        res.verification = v;
+        break;
+      }
     }
+    if (!res.verification.pass) {  // none passed: the best point, with its reasons
+      res.verification = first;
+      res.verification.candidates = static_cast<int>(tried.size());
+    }
+    const int verified = static_cast<int>(tried.size());
     res.verification.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     res.phases.push_back("final verification: " + std::to_string(verified) +
                          (verified == 1 ? " candidate, " : " candidates, ") +
