@@ -659,7 +659,8 @@ def verify_figures(rep, verify):
     top = ax.get_ylim()[1]
     ax.set_ylim(0, top * 1.45)  # room for the legend above the bars
     ax.set_ylabel("largest constant disturbance")
-    ax.set_title("Margins against the disturbance bound (verdict: %s)" % verify.get("verdict", "?"))
+    ax.set_title("Margins against the disturbance bound (verdict: %s, scope %s)"
+                 % (verify.get("verdict", "?"), verify.get("scope", "dynamic")))
     ax.legend(loc="upper center", fontsize=9, ncol=2)
     if ub:
         ax = axes[0][1]
@@ -960,7 +961,15 @@ def main():
         verify = read_json(f("verify.json"))
         with Section(f("verify.json")):
             verify_figures(rep, verify)
-            rows = [("verdict", verify.get("verdict", "?"))]
+            rows = [("verdict", verify.get("verdict", "?")),
+                    # what the verdict covers, and the checks that decided a fail (verify --scope)
+                    ("scope", verify.get("scope", "dynamic")),
+                    ("failed checks", ", ".join(verify.get("failed_checks", [])) or "none")]
+            tb = verify.get("tracking_at_bound") or {}
+            for c in tb.get("corners", []):
+                rows.append(("tracking at the bound %s" % c.get("corner", "?"),
+                             "%s m (tolerance %s)%s" % (fmt(c.get("max_position_error")), fmt(tb.get("tolerance")),
+                                                        "" if c.get("holds") else ": FAILS")))
             for c in verify.get("conditions", []):
                 rows.append(("%s: %s" % (c.get("id", "?"), c.get("expression", "")),
                              "%s > %s: %s%s" % (fmt(c.get("lhs")), fmt(c.get("rhs")),

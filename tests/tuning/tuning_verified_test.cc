@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "biotrack/analysis/deployed.h"
 #include "biotrack/core/error.h"
@@ -91,6 +92,69 @@ TEST(TuningVerified, TheResultPassesVerifyAtTheBound) {
   analysis::VerifyOptions o = ResultVerifyOptions(p);
   EXPECT_EQ(o.scope, analysis::VerifyScope::kLoop);
   EXPECT_TRUE(analysis::Verify(TunedConfig(p, r.x_best), o).pass);
+}
+
+// A 28 kg warehouse robot at 50 Hz with KF + EKF, its plant 10 % heavier with friction, 5 N m
+// wheels (the issue's user robot). Without control_period4/5 the search's optimum puts the velocity
+// loop's largest stable period A4 / (rho k4 B4) below the 0.02 s control period; with them the
+// result keeps 1.5x and passes verify at the bound.
+TEST(TuningVerified, TheControlPeriodHoldsWhereTheUnconstrainedOptimumBreaksIt) {
+  const std::string dir = testing::TempDir("verified_period");
+  std::ofstream(dir + "/robot.yaml")
+      << R"(robot: {mass: 28.0, inertia: 1.2, half_track: 0.25, wheel_radius: 0.1, torque_limit: 5.0}
+plant: {mass: 30.8, inertia: 1.32, viscous_friction: [0.3, 0.2]}
+reference: {type: figure_eight, center: [0.0, 0.0], size: [3.0, 2.0], angular_rate: 0.3, phase: 0.0}
+controller:
+  kinematic: {law: bioinspired, k1: 1.0, k2: 1.0, k3: 2.0}
+  dynamic: {law: bioinspired_smc, k4: 1.0, k5: 1.0}
+simulation: {mode: sampled, duration: 30.0, sample_time: 0.02}
+estimation: {velocity_filter: {type: kf}, pose_filter: {type: ekf}}
+)";
+  const std::string problem = R"(base: robot.yaml
+scenarios:
+  - name: eight
+  - name: lane
+    set: {reference: {type: line, start: [0.0, 0.5], velocity: [0.8, 0.0]}}
+parameters:
+  controller.kinematic.k1: [0.2, 5.0]
+  controller.kinematic.k2: [0.2, 10.0]
+  controller.dynamic.k4: [0.2, 30.0]
+  controller.dynamic.k5: [0.2, 30.0]
+  controller.dynamic.neuron4.A: [0.5, 30.0]
+  controller.dynamic.neuron4.B: [0.5, 10.0]
+  controller.dynamic.neuron5.A: [0.5, 30.0]
+  controller.dynamic.neuron5.B: [0.5, 10.0]
+tie:
+  controller.dynamic.neuron4.D: controller.dynamic.neuron4.B
+  controller.dynamic.neuron5.D: controller.dynamic.neuron5.B
+objective: {ise: {e1: 1.0, e2: 1.0, e3: 1.0}}
+constraints: {max_torque: 5.0, disturbance_bound: [0.5, 1.0]}
+optimizer: {max_evaluations: 200, seed: 1}
+)";
+  const double rho = 28.0 / 30.8, h = 0.02;  // rho_v = m^ r^ / (m r), the same wheels
+  auto period_ratio = [&](const TuningProblem& p, const std::vector<double>& x) {
+    const SimConfig c = TunedConfig(p, x);
+    const DynamicConfig& d = c.controller.dynamic;
+    return d.neuron4.A / (rho * d.k4 * std::max(d.neuron4.B, d.neuron4.D)) / h;
+  };
+  std::ofstream(dir + "/free.yaml") << problem << "verification: {skip: [control_period]}\n";
+  const TuningProblem free = LoadTuningProblem(dir + "/free.yaml");
+  Evaluator ev_free(free, 1);
+  const TuneResult rf = Tune(ev_free, {});
+  EXPECT_LT(period_ratio(free, rf.x_best), 1.0);  // the period reaches the loop's limit
+  const analysis::VerifyReport vf =
+      analysis::Verify(TunedConfig(free, rf.x_best), ResultVerifyOptions(free));
+  const std::vector<std::string> failed = vf.FailedChecks();
+  EXPECT_NE(std::find(failed.begin(), failed.end(), "control_period"), failed.end());
+
+  std::ofstream(dir + "/held.yaml") << problem;
+  const TuningProblem held = LoadTuningProblem(dir + "/held.yaml");
+  Evaluator ev(held, 1);
+  const TuneResult r = Tune(ev, {});
+  EXPECT_TRUE(r.Feasible()) << (r.verification.reasons.empty() ? ""
+                                                               : r.verification.reasons[0].second);
+  EXPECT_GT(period_ratio(held, r.x_best), 1.5);  // the safety factor, by the closed form
+  EXPECT_TRUE(analysis::Verify(TunedConfig(held, r.x_best), ResultVerifyOptions(held)).pass);
 }
 
 TEST(TuningVerified, ABoundBeyondTheWheelsIsRefusedBeforeTheSearch) {
