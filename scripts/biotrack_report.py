@@ -968,8 +968,11 @@ def main():
             tb = verify.get("tracking_at_bound") or {}
             for c in tb.get("corners", []):
                 rows.append(("tracking at the bound %s" % c.get("corner", "?"),
-                             "%s m (tolerance %s)%s" % (fmt(c.get("max_position_error")), fmt(tb.get("tolerance")),
-                                                        "" if c.get("holds") else ": FAILS")))
+                             "%s m (tolerance %s; closed-form steady error %s)%s" % (
+                                 fmt(c.get("max_position_error")), fmt(tb.get("tolerance")),
+                                 "none" if c.get("steady_position_error", 0) is None
+                                 else fmt(c.get("steady_position_error")),
+                                 "" if c.get("holds") else ": FAILS")))
             for c in verify.get("conditions", []):
                 rows.append(("%s: %s" % (c.get("id", "?"), c.get("expression", "")),
                              "%s > %s: %s%s" % (fmt(c.get("lhs")), fmt(c.get("rhs")),

@@ -88,11 +88,24 @@ int CoupledRhs(double, const double* y, double* ydot, void* user) {
   return 0;
 }
 
-std::string Signed(double sign, const char* name) {
-  return std::string(sign > 0 ? "+" : "-") + name;
+}  // namespace
+
+std::vector<std::array<double, 2>> BoundCorners(double dv, double dw) {
+  std::vector<std::array<double, 2>> corners;
+  for (const double sv : {1.0, -1.0})
+    for (const double sw : {1.0, -1.0}) {
+      const std::array<double, 2> c{dv > 0 ? sv * dv : 0.0, dw > 0 ? sw * dw : 0.0};
+      if (std::find(corners.begin(), corners.end(), c) == corners.end()) corners.push_back(c);
+    }
+  return corners;
 }
 
-}  // namespace
+std::string CornerName(const std::array<double, 2>& delta) {
+  auto sign = [](double x, const char* name) {
+    return x == 0 ? std::string("0") : std::string(x > 0 ? "+" : "-") + name;
+  };
+  return "(" + sign(delta[0], "delta_v") + ", " + sign(delta[1], "delta_omega") + ")";
+}
 
 DynamicLoopRun RunDeployedLoop(const DeployedLoop& d, const std::array<double, 2>& delta,
                                const DynamicLoopOptions& o) {
@@ -185,24 +198,23 @@ std::vector<CornerCheck> CheckCorners(const DeployedLoop& d, double dv, double d
                                       const DynamicLoopOptions& o) {
   std::vector<CornerCheck> out;
   const std::array<double, 2> rho = GainRatios(d);
-  for (const double sv : {1.0, -1.0})
-    for (const double sw : {1.0, -1.0}) {
-      CornerCheck c;
-      c.name = "(" + Signed(sv, "delta_v") + ", " + Signed(sw, "delta_omega") + ")";
-      c.delta = {sv * dv, sw * dw};
-      c.torque_share = CornerTorqueShare(d, c.delta);
-      bool channels = true;
-      for (int ch = 0; ch < 2; ++ch) {
-        const double x = c.delta[static_cast<size_t>(ch)];
-        if (x == 0.0) continue;
-        channels = channels && std::abs(x) < rho[static_cast<size_t>(ch)] *
-                                                 AnalyticMargin(d.channel[ch], x > 0 ? 1 : -1);
-      }
-      c.predicted = channels && c.torque_share < 1.0;
-      c.run = RunDeployedLoop(d, c.delta, o);
-      c.holds = c.run.settled;
-      out.push_back(c);
+  for (const std::array<double, 2>& corner : BoundCorners(dv, dw)) {
+    CornerCheck c;
+    c.name = CornerName(corner);
+    c.delta = corner;
+    c.torque_share = CornerTorqueShare(d, c.delta);
+    bool channels = true;
+    for (int ch = 0; ch < 2; ++ch) {
+      const double x = c.delta[static_cast<size_t>(ch)];
+      if (x == 0.0) continue;
+      channels = channels && std::abs(x) < rho[static_cast<size_t>(ch)] *
+                                               AnalyticMargin(d.channel[ch], x > 0 ? 1 : -1);
     }
+    c.predicted = channels && c.torque_share < 1.0;
+    c.run = RunDeployedLoop(d, c.delta, o);
+    c.holds = c.run.settled;
+    out.push_back(c);
+  }
   return out;
 }
 

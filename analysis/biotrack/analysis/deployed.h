@@ -75,6 +75,12 @@ struct CornerCheck {
   DynamicLoopRun run;
 };
 
+/// The distinct corners (+-dv, +-dw) of a bound, in the order (+, +), (+, -), (-, +), (-, -): a
+/// zero channel has one sign, so a zero bound gives the one undisturbed corner (0, 0).
+std::vector<std::array<double, 2>> BoundCorners(double dv, double dw);
+/// Its name, e.g. "(+delta_v, -delta_omega)" ("0" for a zero channel).
+std::string CornerName(const std::array<double, 2>& delta);
+
 /// max |equilibrium wheel torque| / applied limit of the corner `delta` (both channels at once):
 /// tau_l,r = -(m r / 2) delta_v +/- (I r / (2 l)) delta_w on the plant; 0 without a limit.
 double CornerTorqueShare(const DeployedLoop& d, const std::array<double, 2>& delta);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "biotrack/analysis/steady_tracking.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/simulator.h"
@@ -163,21 +164,16 @@ TrackingAtBound CheckTrackingAtBound(const SimConfig& config, double dv, double 
   t.sampled = config.simulation.mode == SimulationConfig::Mode::kSampled;
   t.stochastic = t.sampled && config.estimation.enabled;
   t.seed = config.seed;
-  // The distinct corners: a zero channel has one sign, a zero bound one (undisturbed) run.
-  std::vector<std::array<double, 2>> corners;
-  for (const double sv : {1.0, -1.0})
-    for (const double sw : {1.0, -1.0}) {
-      const std::array<double, 2> c{dv > 0 ? sv * dv : 0.0, dw > 0 ? sw * dw : 0.0};
-      if (std::find(corners.begin(), corners.end(), c) == corners.end()) corners.push_back(c);
-    }
   Simulator sim;
-  for (const std::array<double, 2>& d : corners) {
+  const SteadyTrackingSetup steady = SteadyTrackingSetupOf(config);
+  const KinematicGains<double> gains = GainsFromConfig(config.controller).kinematic;
+  for (const std::array<double, 2>& d : BoundCorners(dv, dw)) {
     CornerTracking ct;
     ct.delta = d;
-    auto sign = [](double x, const char* name) {
-      return std::string(x > 0 ? "+" : x < 0 ? "-" : "") + (x == 0 ? "0" : name);
-    };
-    ct.name = "(" + sign(d[0], "delta_v") + ", " + sign(d[1], "delta_omega") + ")";
+    ct.name = CornerName(d);
+    for (const DesiredMotion& m : steady.motions)
+      ct.steady_error =
+          std::max(ct.steady_error, SteadyTrackingAt(steady, gains, m, d).position_error);
     SimulationResult r;
     ct.max_position_error = LastQuarterPositionError(&sim, WithConstantDisturbance(config, d), &r);
     ct.status = r.status;
@@ -461,6 +457,7 @@ nlohmann::json ToJson(const VerifyReport& r) {
                          {"status", c.status},
                          {"max_position_error", Finite(c.max_position_error)},
                          {"saturation_fraction", c.saturation_fraction},
+                         {"steady_position_error", Finite(c.steady_error)},
                          {"holds", c.holds}});
     j["tracking_at_bound"] = {{"holds", tb.holds()},
                               {"in_verdict", tb.in_verdict},
@@ -522,6 +519,10 @@ std::string FormatSummary(const VerifyReport& r) {
       o << "  " << c.name << ": "
         << (c.status == "ok" ? Num(c.max_position_error) + " m" : "run " + c.status)
         << ", wheels saturated " << Num(100.0 * c.saturation_fraction) << " %"
+        << ", closed-form steady error "
+        << (std::isfinite(c.steady_error) ? Num(c.steady_error) + " m"
+                                          : std::string("none (no equilibrium: the robot falls "
+                                                        "behind for good)"))
         << (c.holds ? "" : "  -> FAILS") << "\n";
   }
   auto ub = [&](const char* name, const UltimateBound& u) {

@@ -141,6 +141,9 @@ struct CornerTracking {
   double max_position_error = 0;
   double saturation_fraction = 0;  ///< share of the samples with a wheel at its torque limit
   bool holds = false;              ///< ran to the end within the tolerance
+  /// The closed-form steady position error at this corner, the worst over the last quarter
+  /// (analysis/steady_tracking.h; +inf: no equilibrium): why the run tracks or not.
+  double steady_error = 0;
 };
 
 struct TrackingAtBound {
