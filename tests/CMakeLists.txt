@@ -34,6 +34,15 @@ add_test(NAME ReadmeExamples
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/readme_examples.sh $<TARGET_FILE:biotrack>)
 set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
+# Every shipped tuning problem tunes to a result that verify and export --check pass at its bound
+# (~20 s; not in sanitizer builds, where the same code runs in biotrack_tuning_tests).
+if(NOT BIOTRACK_SANITIZE)
+  add_test(NAME ShippedProblemsVerify
+           COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_shipped_problems.sh
+                   $<TARGET_FILE:biotrack> ${CMAKE_CURRENT_BINARY_DIR}/shipped_problems)
+  set_tests_properties(ShippedProblemsVerify PROPERTIES TIMEOUT 600)
+endif()
+
 # The C ABI of libbiotrack_runtime.so through Python's ctypes (Debian's python3, standard
 # library only), against sampled runs of the command. Not in sanitizer builds: an instrumented
 # library cannot load into an uninstrumented interpreter without the sanitizer runtime preloaded;

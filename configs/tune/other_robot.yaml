@@ -10,8 +10,13 @@ scenarios:
       reference: {type: figure_eight, center: [0.0, 0.0], size: [3.0, 2.0], angular_rate: 0.4, phase: 0.0}
   - name: step_path
     config: ../paper/step_path_bb_bsmc.yaml
+    # 30 s and 1 m of tracking tolerance: after the path's 9 m jump at 8 s this robot is still
+    # 3.5 m behind at 15 s without any disturbance, so over 20 s the last quarter would measure
+    # the jump; over 30 s it measures the disturbance.
     set:
       robot: {mass: 12.0, inertia: 0.4, half_track: 0.25, wheel_radius: 0.08, torque_limit: 6.0}
+      simulation.duration: 30.0
+      verification.tracking_tolerance: 1.0
 parameters:
   controller.kinematic.k1: [0.2, 5.0]
   controller.kinematic.k2: [0.2, 10.0]
@@ -37,9 +42,4 @@ constraints:
   max_angular_velocity: 3.0
   max_torque: 4.0
   disturbance_bound: [1.0, 1.0]
-# The final verification here covers the dynamic loops only: measured, the tuned gains lose the
-# path under the bound's constant corners (figure eight 0.9-1.8 m, step path over 3 m over the
-# last quarter; `biotrack tune` without this line says so and exits 2), and a scenario under the
-# worst corner that fixes the figure eight doubles the tuning time. See the README, "Tuning".
-verification: {skip: [tracking]}
 optimizer: {algorithm: auto, max_evaluations: 600, max_time: 45, seed: 1}

@@ -11,7 +11,9 @@ base: ../paper/circle_bb_bsmc.yaml
 scenarios:
   - name: step_path
     config: ../paper/step_path_bb_bsmc.yaml
-    set: {disturbance: {type: constant, value: [0.0, 0.0]}}
+    # 1 m of tracking tolerance, as in paper.yaml: the 9 m jump at 8 s is still being caught up
+    # in the last quarter of the run.
+    set: {disturbance: {type: constant, value: [0.0, 0.0]}, verification.tracking_tolerance: 1.0}
   - name: circle
     set: {disturbance: {type: constant, value: [0.0, 0.0]}}
 parameters:
@@ -40,10 +42,6 @@ constraints:
   max_torque: 20.0
   disturbance_bound: [1.0, 1.0]
   conditions: ["k5*B5 > 1.2*delta5"]
-# The final verification here covers the dynamic loops only: measured, the tuned gains lose the
-# path under the bound's constant corners (step path 1.4 m, circle 0.18 m over the last quarter;
-# `biotrack tune` without this line says so and exits 2). See the README, "Tuning".
-verification: {skip: [tracking]}
 optimizer: {algorithm: auto, max_evaluations: 200, max_time: 30, seed: 1}
 campaign:
   samples: 4

@@ -93,7 +93,7 @@ TEST(HostileInputs, TamperedCheckpointsAreRefusedNamingTheField) {
       // The crash: more constraint values than the problem has (the hash and seed still match).
       {"extra_constraint",
        [](nlohmann::json& e) { e["constraints"].push_back(e["constraints"][0]); },
-       {"evaluations[0].constraints", "expected a list of 1, found a list of 2"}},
+       {"evaluations[0].constraints", "expected a list of 3, found a list of 4"}},
       {"extra_parameter",
        [](nlohmann::json& e) { e["x"].push_back(1.0); },
        {"evaluations[0].x", "expected a list of 2"}},

@@ -158,7 +158,11 @@ TEST(TuningRobust, ConstraintBrokenOnOneSampleOnlyIsInfeasible) {
   ASSERT_TRUE(e.all_ok);
   EXPECT_FALSE(e.feasible);
   EXPECT_FALSE(e.smooth_feasible);
-  ASSERT_EQ(e.constraints.size(), 1u);
+  // max_torque, then the closed forms of the gains (control_period4/5), which hold here.
+  ASSERT_EQ(e.constraints.size(), 3u);
+  ASSERT_EQ(e.constraints[0].name, "max_torque");
+  EXPECT_FALSE(e.constraints[0].satisfied());
+  EXPECT_TRUE(e.constraints[1].satisfied() && e.constraints[2].satisfied());
   // The constraint's value is the max over samples of their peaks (same runs: ~1e-15).
   EXPECT_NEAR(e.constraints[0].value, sorted[4], 1e-12 * sorted[4]);
   // Without the heaviest sample's spread the same point is feasible: a bound above all others.

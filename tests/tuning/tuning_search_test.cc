@@ -217,7 +217,11 @@ optimizer: {algorithm: auto, max_evaluations: 12, seed: 1}
     EXPECT_GE(e.cost, kFailurePenalty);
     for (const ConstraintValue& c : e.constraints) {
       EXPECT_TRUE(std::isfinite(c.Scaled()));
-      EXPECT_GT(c.Scaled(), 0.0);  // infeasible for the optimizer
+      // The simulated maxima are infeasible for the optimizer; closed forms of the gains
+      // (control_period4/5) do not depend on the runs.
+      if (c.name.rfind("max_", 0) == 0) {
+        EXPECT_GT(c.Scaled(), 0.0) << c.name;
+      }
     }
     for (double g : e.gradient) EXPECT_TRUE(std::isfinite(g));
   }

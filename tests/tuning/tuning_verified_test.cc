@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "biotrack/analysis/deployed.h"
+#include "biotrack/analysis/steady_tracking.h"
 #include "biotrack/core/error.h"
 #include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/result_check.h"
@@ -44,7 +45,7 @@ TEST(TuningVerified, DeployedMarginsAndPeriodsAreTheClosedForms) {
   const TuningProblem p = LoadTuningProblem(testing::WriteProblem("verified_cf", kSampledProblem));
   ASSERT_EQ(ConstraintNames(p),
             (std::vector<std::string>{"disturbance_margin4", "disturbance_margin5",
-                                      "control_period4", "control_period5"}));
+                                      "control_period4", "control_period5", "steady_tracking"}));
   Evaluator ev(p, 1);
   const std::vector<double> x = {30.0, 2.0, 4.0};  // k4, A4, B4 (= D4)
   const Evaluation e = ev.Evaluate(x, false);
@@ -59,6 +60,32 @@ TEST(TuningVerified, DeployedMarginsAndPeriodsAreTheClosedForms) {
   EXPECT_FALSE(e.feasible);
   const Evaluation ok = ev.Evaluate({2.0, 2.0, 4.0}, false);  // 2 / (rho 8) = 0.3 s = 15 h
   EXPECT_TRUE(Named(ok, "control_period4").satisfied());
+}
+
+TEST(TuningVerified, SteadyTrackingIsTheClosedFormOverTheRunsInUnitsOfTheTolerance) {
+  const TuningProblem p = LoadTuningProblem(testing::WriteProblem("verified_st", kSampledProblem));
+  ASSERT_TRUE(HasSteadyTracking(p));
+  Evaluator ev(p, 1);
+  for (const std::vector<double>& x :
+       {std::vector<double>{2.0, 2.0, 4.0}, std::vector<double>{0.3, 20.0, 1.0}}) {
+    const Evaluation e = ev.Evaluate(x, false);
+    const ConstraintValue& c = Named(e, "steady_tracking");
+    // The scenario's config with the gains, through analysis/steady_tracking.h directly.
+    SimConfig run = p.scenarios[0].config;
+    ApplyParameters(p, x, &run.controller);
+    const double error = analysis::WorstSteadyTracking(run, 0.5, 0.2).position_error;
+    if (std::isfinite(error))
+      EXPECT_DOUBLE_EQ(c.value, error / 1.0);  // the scenario's tolerance is 1 m
+    else
+      EXPECT_EQ(c.value, kFailurePenalty);  // no equilibrium
+    EXPECT_EQ(c.limit, 1.0);
+    EXPECT_TRUE(c.upper);
+    // The optimizer holds r <= steady_tracking_share (0.5): smooth <= 1 exactly there.
+    EXPECT_EQ(c.smooth <= 1.0, std::isfinite(error) && error <= 0.5) << c.smooth;
+  }
+  // k4 = 0.3, B4 = 1: rho k4 B4 = 0.25 < delta_v = 0.5, no equilibrium (first point holds).
+  EXPECT_EQ(Named(ev.Evaluate({0.3, 20.0, 1.0}, false), "steady_tracking").value, kFailurePenalty);
+  EXPECT_LT(Named(ev.Evaluate({2.0, 2.0, 4.0}, false), "steady_tracking").value, 1.0);
 }
 
 TEST(TuningVerified, SkippingAPeriodRemovesItsConstraint) {
@@ -92,6 +119,45 @@ TEST(TuningVerified, TheResultPassesVerifyAtTheBound) {
   analysis::VerifyOptions o = ResultVerifyOptions(p);
   EXPECT_EQ(o.scope, analysis::VerifyScope::kLoop);
   EXPECT_TRUE(analysis::Verify(TunedConfig(p, r.x_best), o).pass);
+}
+
+TEST(TuningVerified, TheFinalPhaseTracksEverySampleOfARobustProblem) {
+  // robust_paper.yaml: 2 scenarios x K = 4 samples (each its own plant mass), 4 corners each.
+  const TuningProblem p = LoadTuningProblem(testing::SourcePath("configs/tune/robust_paper.yaml"));
+  const ResultVerification v = VerifyResult(p, BaseParameters(p));
+  ASSERT_EQ(v.scenarios.size(), 8u);
+  EXPECT_EQ(v.scenarios[0].first, "step_path sample 0");
+  EXPECT_EQ(v.scenarios[7].first, "circle sample 3");
+  for (const auto& [name, t] : v.scenarios) EXPECT_EQ(t.corners.size(), 4u) << name;
+  // The paper's gains lose the path at this bound: the verdict fails on the tracking, and the
+  // tuned config is not verified once a run has decided.
+  EXPECT_FALSE(v.pass);
+  EXPECT_FALSE(v.config_verified);
+}
+
+TEST(TuningVerified, ATunedConfigThatIsOneOfTheRunsReusesItsTracking) {
+  // One scenario, no `set`: tuned.yaml is that scenario's config, so Verify does not run its
+  // corners again and the report carries the scenario's, in the verdict.
+  const TuningProblem p = LoadTuningProblem(testing::WriteProblem("verified_same", R"(scenarios:
+  - name: circle
+parameters:
+  controller.dynamic.k4: [0.5, 10.0]
+objective: {ise: {e1: 1.0}}
+constraints: {disturbance_bound: [0.02, 0.01]}
+optimizer: {max_evaluations: 10}
+)"));
+  const std::vector<double> x = {4.0};
+  const ResultVerification v = VerifyResult(p, x);
+  ASSERT_TRUE(v.config_verified) << (v.reasons.empty() ? "" : v.reasons[0].second);
+  ASSERT_EQ(v.scenarios.size(), 1u);
+  const analysis::TrackingAtBound& t = v.report.tracking_at_bound;
+  EXPECT_TRUE(t.computed && t.in_verdict);
+  ASSERT_EQ(t.corners.size(), v.scenarios[0].second.corners.size());
+  // verify's own run of the same corners gives the same numbers (the same deterministic runs).
+  const analysis::TrackingAtBound own = analysis::CheckTrackingAtBound(
+      TunedConfig(p, x), 0.02, 0.01, TunedConfig(p, x).verification.tracking_tolerance);
+  for (size_t i = 0; i < own.corners.size(); ++i)
+    EXPECT_EQ(t.corners[i].max_position_error, own.corners[i].max_position_error);
 }
 
 // A 28 kg warehouse robot at 50 Hz with KF + EKF, its plant 10 % heavier with friction, 5 N m
@@ -137,7 +203,10 @@ optimizer: {max_evaluations: 200, seed: 1}
     const DynamicConfig& d = c.controller.dynamic;
     return d.neuron4.A / (rho * d.k4 * std::max(d.neuron4.B, d.neuron4.D)) / h;
   };
-  std::ofstream(dir + "/free.yaml") << problem << "verification: {skip: [control_period]}\n";
+  // Free of control_period4/5 and of the search's closed form steady_tracking (with which this
+  // search ends where the period holds); the final phase still simulates the tracking.
+  std::ofstream(dir + "/free.yaml")
+      << problem << "verification: {skip: [control_period, steady_tracking]}\n";
   const TuningProblem free = LoadTuningProblem(dir + "/free.yaml");
   Evaluator ev_free(free, 1);
   const TuneResult rf = Tune(ev_free, {});

@@ -307,7 +307,8 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
     ko.duration = config.simulation.duration;
     ko.sample_time = config.simulation.sample_time;
     rep.lyapunov.push_back(CheckV1(config, ko, options.lyapunov));
-    rep.lyapunov.push_back(CheckV2(config, DynamicFunction::kV2Paper, options.lyapunov));
+    if (options.check_paper_v2)
+      rep.lyapunov.push_back(CheckV2(config, DynamicFunction::kV2Paper, options.lyapunov));
     rep.lyapunov.push_back(CheckV2(config, DynamicFunction::kV2, options.lyapunov));
   }
 

@@ -78,6 +78,8 @@ struct VerifyOptions {
   /// The control-period limits (linearised map, nonlinear confirmation, tracking bisection).
   bool compute_control_period = true;
   bool check_lyapunov = true;
+  /// With check_lyapunov: also V2 as the paper prints it (reported, never in the verdict).
+  bool check_paper_v2 = true;
   /// The runs of the loop under the bound's corners (always in the report; in the verdict with
   /// scope kLoop).
   bool check_tracking_at_bound = true;

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "biotrack/analysis/deployed.h"
+#include "biotrack/analysis/steady_tracking.h"
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/simulator.h"
@@ -65,11 +66,14 @@ struct Worker {
 }  // namespace
 
 bool HasPeriodConstraints(const TuningProblem& p) {
-  if (p.verification.Skips("control_period")) return false;
-  for (const Scenario& s : p.scenarios)
-    for (size_t k = 0; k < NumRuns(s); ++k)
-      if (RunConfig(s, k).simulation.mode == SimulationConfig::Mode::kSampled) return true;
-  return false;
+  // Every run: a continuous scenario's controller is deployed sampled at its sample_time too
+  // (what `biotrack export` writes, and `export --check` verifies).
+  return !p.verification.Skips("control_period") && !p.scenarios.empty();
+}
+
+bool HasSteadyTracking(const TuningProblem& p) {
+  return p.constraints.has_disturbance_bound && !p.verification.Skips("tracking") &&
+         !p.verification.Skips("steady_tracking");
 }
 
 std::vector<std::string> ConstraintNames(const TuningProblem& p) {
@@ -88,6 +92,7 @@ std::vector<std::string> ConstraintNames(const TuningProblem& p) {
     names.push_back("control_period4");
     names.push_back("control_period5");
   }
+  if (HasSteadyTracking(p)) names.push_back("steady_tracking");
   for (const std::string& c : cs.conditions) names.push_back(c);
   return names;
 }
@@ -116,6 +121,8 @@ struct Evaluator::Impl {
   // each candidate's gains, for the closed-form margins and periods.
   std::vector<const SimConfig*> run_configs;
   std::vector<analysis::DeployedLoop> loops;
+  // steady_tracking: per run, its reference over the last quarter, plant and tolerance.
+  std::vector<analysis::SteadyTrackingSetup> steady;
 
   void RunScenario(Worker& w, const SimConfig& config, const std::vector<double>& x, bool gradient,
                    ScenarioRun* out) const {
@@ -218,6 +225,8 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
     for (size_t k = 0; k < NumRuns(s); ++k) {
       m.run_configs.push_back(&RunConfig(s, k));
       m.loops.push_back(analysis::DeployedLoopOf(RunConfig(s, k)));
+      if (HasSteadyTracking(problem))
+        m.steady.push_back(analysis::SteadyTrackingSetupOf(RunConfig(s, k)));
     }
   for (int i = 0; i < nt; ++i) m.workers.push_back(std::make_unique<Worker>());
   for (const Parameter& q : problem.parameters) {
@@ -395,9 +404,15 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
 
   // Algebraic constraints of the gains: margins (docs/theory.md 4.3) and the user's conditions.
   // Their gradients are central differences of these closed forms (step 1e-6 relative; they are
-  // products and minima of the gains, so the truncation error is zero or ~1e-12).
+  // products and minima of the gains, so the truncation error is zero or ~1e-12; steady_tracking's
+  // roots are found to 1e-13 of their bracket, ~1e-7 of its gradient).
   std::vector<std::function<double(const std::vector<double>&)>> fns;
-  std::vector<std::pair<std::string, double>> meta;  // name, limit
+  struct Meta {
+    std::string name;
+    double limit;
+    bool upper;
+  };
+  std::vector<Meta> meta;
   auto controller = [&p](const std::vector<double>& xx) {
     ControllerConfig c = p.base.controller;
     ApplyParameters(p, xx, &c);
@@ -429,27 +444,64 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
       // verify fails a bound that reaches its numerical margin, the lower end of a bisection to
       // MarginSearch::relative_tolerance, which can lie that much below the closed form: the
       // closed form must clear the bound by the same factor for verify to pass the result.
-      meta.emplace_back(ch == 0 ? "disturbance_margin4" : "disturbance_margin5",
-                        cs.disturbance_bound[static_cast<size_t>(ch)] *
-                            (1.0 + analysis::MarginSearch{}.relative_tolerance));
+      meta.push_back({ch == 0 ? "disturbance_margin4" : "disturbance_margin5",
+                      cs.disturbance_bound[static_cast<size_t>(ch)] *
+                          (1.0 + analysis::MarginSearch{}.relative_tolerance),
+                      false});
     }
   }
   if (HasPeriodConstraints(p)) {
-    // max_dynamic / h over the sampled runs > the safety factor (analysis/deployed.h).
+    // max_dynamic / h over the runs > the safety factor (analysis/deployed.h), h the run's
+    // control period (a continuous run's sample_time: the period its controller deploys at).
     for (int ch = 0; ch < 2; ++ch) {
       fns.push_back([&, ch](const std::vector<double>& xx) {
         double ratio = kInf;
         for (size_t u = 0; u < m.loops.size(); ++u) {
           const SimulationConfig& sc = m.run_configs[u]->simulation;
-          if (sc.mode != SimulationConfig::Mode::kSampled) continue;
           ratio = std::min(ratio,
                            analysis::MaxDynamicPeriodClosedForm(loop(u, xx), ch) / sc.sample_time);
         }
         return ratio;
       });
-      meta.emplace_back(ch == 0 ? "control_period4" : "control_period5",
-                        p.verification.period_safety_factor);
+      meta.push_back({ch == 0 ? "control_period4" : "control_period5",
+                      p.verification.period_safety_factor, false});
     }
+  }
+  // steady_tracking: the exact value is r = error / tolerance (the worst run, corner and time),
+  // feasible within the tolerance (r <= 1); the optimizer holds r <= share. Its smooth form is
+  // r compressed to phi(r) = r / (1 + r / R) < R and, where no equilibrium exists (r = inf),
+  // R (1 + excess), which rises continuously through the point where the equilibrium runs off to
+  // infinity; divided by phi(share), so that smooth <= 1 exactly where r <= share.
+  std::function<double(const std::vector<double>&)> steady_smooth;
+  if (HasSteadyTracking(p)) {
+    auto worst = [&](const std::vector<double>& xx, double* excess) {
+      double ratio = 0;
+      *excess = 0;
+      for (size_t u = 0; u < m.steady.size(); ++u) {
+        analysis::SteadyTrackingSetup st = m.steady[u];
+        st.loop = loop(u, xx);
+        ControllerConfig c = m.run_configs[u]->controller;
+        ApplyParameters(p, xx, &c);
+        const analysis::SteadyTracking w = analysis::WorstSteadyTracking(
+            st, GainsFromConfig(c).kinematic, cs.disturbance_bound[0], cs.disturbance_bound[1]);
+        ratio = std::max(ratio, w.position_error / st.tolerance);
+        *excess = std::max(*excess, w.excess);
+      }
+      return ratio;
+    };
+    fns.push_back([worst](const std::vector<double>& xx) {
+      double excess = 0;
+      return worst(xx, &excess);
+    });
+    const double share = p.verification.steady_tracking_share;
+    steady_smooth = [worst, share](const std::vector<double>& xx) {
+      constexpr double kR = 10;
+      auto phi = [](double r) { return r / (1 + r / kR); };
+      double excess = 0;
+      const double r = worst(xx, &excess);
+      return (std::isfinite(r) ? phi(r) : kR * (1 + excess)) / phi(share);
+    };
+    meta.push_back({"steady_tracking", 1.0, true});
   }
   for (int i = 0; i < p.conditions->size(); ++i) {
     fns.push_back([&, i](const std::vector<double>& xx) {
@@ -460,16 +512,17 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
       vars.push_back(cs.disturbance_bound[1]);
       return p.conditions->Slack(i, vars);
     });
-    meta.emplace_back(p.constraints.conditions[static_cast<size_t>(i)], 0.0);
+    meta.push_back({p.constraints.conditions[static_cast<size_t>(i)], 0.0, false});
   }
   for (size_t k = 0; k < fns.size(); ++k) {
     ConstraintValue c;
-    c.name = meta[k].first;
-    c.limit = meta[k].second;
-    c.upper = false;
+    c.name = meta[k].name;
+    c.limit = meta[k].limit;
+    c.upper = meta[k].upper;
     c.value = fns[k](x);
-    if (!std::isfinite(c.value)) c.value = -kFailurePenalty;
-    c.smooth = c.value;
+    if (!std::isfinite(c.value)) c.value = c.upper ? kFailurePenalty : -kFailurePenalty;
+    const auto& smooth = c.name == "steady_tracking" ? steady_smooth : fns[k];
+    c.smooth = c.name == "steady_tracking" ? smooth(x) : c.value;
     if (gradient) {
       c.smooth_gradient.assign(n, 0.0);
       for (size_t j = 0; j < n; ++j) {
@@ -477,7 +530,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
         const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
         xp[j] += h;
         xm[j] -= h;
-        const double g = (fns[k](xp) - fns[k](xm)) / (2 * h);
+        const double g = (smooth(xp) - smooth(xm)) / (2 * h);
         c.smooth_gradient[j] = std::isfinite(g) ? g : 0.0;
       }
     }

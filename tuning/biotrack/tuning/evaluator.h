@@ -26,8 +26,14 @@
 //   disturbance_margin4/5 as deployed, min over the runs of min(rho4 k4 min(B4, D4), the
 //                         wheels' authority) (SMC: rho4 C4) (analysis/deployed.h)
 //                         > (1 + r) delta4, r verify's bisection resolution (MarginSearch, 1 %)
-//   control_period4/5     sampled runs: min of max_dynamic / h, max_dynamic = A4 / (rho4 k4
-//                         max(B4, D4)) (SMC: 2 phi4 / (rho4 C4))       >  period_safety_factor
+//   control_period4/5     every run at its control period h (sample_time; a continuous run
+//                         deploys sampled at it): min of max_dynamic / h, max_dynamic = A4 / (rho4
+//                         k4 max(B4, D4)) (SMC: 2 phi4 / (rho4 C4))       >  period_safety_factor
+//   steady_tracking       with a disturbance bound (tracking not skipped): max over the runs,
+//                         the bound's corners and the last quarter of the closed-form steady
+//                         position error / the run's tracking_tolerance
+//                         (analysis/steady_tracking.h)                  <= 1
+//                         (the optimizer holds it <= verification.steady_tracking_share)
 //   (docs/theory.md 4.3) each condition        its slack (tuning/conditions.h)                 >  0
 
 #include <memory>
@@ -85,8 +91,12 @@ struct Evaluation {
   double seconds = 0;
 };
 
-/// Whether `p` carries control_period4/5 (a sampled run, the check not skipped).
+/// Whether `p` carries control_period4/5 (the check not skipped: every run, continuous ones at
+/// the period they deploy at).
 bool HasPeriodConstraints(const TuningProblem& p);
+/// Whether `p` carries steady_tracking (a disturbance bound, neither tracking nor
+/// steady_tracking skipped).
+bool HasSteadyTracking(const TuningProblem& p);
 /// The names of the constraints an evaluation of `p` carries, in their order.
 std::vector<std::string> ConstraintNames(const TuningProblem& p);
 

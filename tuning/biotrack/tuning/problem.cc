@@ -147,6 +147,10 @@ void ReadVerification(const Where& w, const YAML::Node& n, VerificationSettings*
     v->period_safety_factor =
         Number(w, "verification.period_safety_factor", f, "a factor >= 1 (and finite)",
                [](double x) { return x >= 1 && std::isfinite(x); });
+  if (const YAML::Node f = n["steady_tracking_share"])
+    v->steady_tracking_share =
+        Number(w, "verification.steady_tracking_share", f, "a share in (0, 1]",
+               [](double x) { return x > 0 && x <= 1; });
 }
 
 void ReadOptimizer(const Where& w, const YAML::Node& n, OptimizerSettings* o) {
@@ -548,8 +552,8 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
 }
 
 const std::vector<std::string>& VerificationCheckNames() {
-  static const std::vector<std::string> names = {"deployed_margins", "corners", "control_period",
-                                                 "tracking", "lyapunov"};
+  static const std::vector<std::string> names = {
+      "deployed_margins", "corners", "control_period", "tracking", "steady_tracking", "lyapunov"};
   return names;
 }
 

@@ -96,14 +96,20 @@ struct RobustSettings {
 ///                     min(rho k min(B, D), torque authority) (SMC: rho C) > delta
 ///   corners           both channels at once share the wheels (refused before the search when
 ///                     the bound's corners need more torque than the wheels have)
-///   control_period    sampled runs: control_period4/5 = max_dynamic / h > period_safety_factor
+///   control_period    every run: control_period4/5 = max_dynamic / h > period_safety_factor, h
+///                     its sample_time (a continuous run deploys sampled at it)
 ///   tracking          the loop as configured tracks within verification.tracking_tolerance
-///                     under each corner of the bound (every scenario)
+///                     under each corner of the bound (every scenario); the search holds the
+///                     closed-form steady_tracking
+///   steady_tracking   only the search's closed form (the final phase still simulates)
 ///   lyapunov          V1 and V2 decrease (verify's own check)
 /// `skip: [name, ...]` turns checks off by name (then neither constrained nor in the verdict).
 struct VerificationSettings {
   std::vector<std::string> skip;
   double period_safety_factor = 1.5;
+  /// steady_tracking: the search holds the closed-form steady position error under the bound's
+  /// corners within this share of each scenario's verification.tracking_tolerance.
+  double steady_tracking_share = 0.5;
   bool Skips(const std::string& check) const;
 };
 /// The names `skip` accepts.

@@ -92,11 +92,17 @@ const std::vector<SchemaEntry>& TuningProblemSchema() {
         "what the tuned result must pass: verify's checks at the disturbance bound (0, 0 without "
         "one), on by default; tune ends by verifying its result"),
       E("verification.skip", "list of names", "[]",
-        "deployed_margins, corners, control_period, tracking, lyapunov", "",
+        "deployed_margins, corners, control_period, tracking, steady_tracking, lyapunov", "",
         "checks turned off: neither constrained nor in tune's verdict (verify still runs them)"),
       E("verification.period_safety_factor", "number", "1.5", ">= 1", "",
-        "sampled scenarios: the control period h must satisfy factor * h < max_dynamic, the "
+        "every scenario's control period h (sample_time; a continuous scenario deploys sampled "
+        "at it) must satisfy factor * h < max_dynamic, the "
         "dynamic loops' largest stable period A / (rho k max(B, D)) (SMC: 2 phi / (rho C))"),
+      E("verification.steady_tracking_share", "number", "0.5", "0 .. 1", "",
+        "with a disturbance bound: the search holds the closed-form steady position error under "
+        "each corner of the bound within this share of each scenario's "
+        "verification.tracking_tolerance (constraint steady_tracking, feasible within the whole "
+        "tolerance); the simulation of the final phase decides"),
       E("campaign", "map", "(none)", "", "",
         "robust tuning: score every scenario on K sampled configs"),
       E("campaign.samples", "whole number", "(required)", "1 .. 10000", "", "K"),

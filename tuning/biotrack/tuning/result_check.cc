@@ -14,6 +14,13 @@ namespace biotrack::tuning {
 
 namespace {
 
+// Four significant digits: a position error in a sentence, not a record.
+std::string Short(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
 std::array<double, 2> Bound(const TuningProblem& p) {
   return p.constraints.has_disturbance_bound ? p.constraints.disturbance_bound
                                              : std::array<double, 2>{0.0, 0.0};
@@ -32,6 +39,7 @@ analysis::VerifyOptions ResultVerifyOptions(const TuningProblem& p) {
   // verify's verdict only with --tracking-tolerance, so they are left out here.
   o.compute_tracking_margin = false;
   o.check_lyapunov = !p.verification.Skips("lyapunov");
+  o.check_paper_v2 = false;  // the paper's V2 as printed is reported by verify, never in a verdict
   return o;
 }
 
@@ -56,25 +64,50 @@ ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double
     (!skip.empty() && p.verification.Skips(skip) ? v.ignored : v.reasons).emplace_back(check, text);
   };
   if (!p.verification.Skips("tracking")) {
-    for (const Scenario& s : p.scenarios) {
-      SimConfig c = s.config;
-      ApplyParameters(p, x, &c.controller);
-      const analysis::TrackingAtBound t = analysis::CheckTrackingAtBound(
-          c, v.bound[0], v.bound[1], c.verification.tracking_tolerance);
-      for (const analysis::CornerTracking& k : t.corners)
-        if (!k.holds)
-          add("tracking_at_bound",
-              "scenario " + s.name + ", corner " + k.name + ": " +
-                  (k.status != "ok" ? "the run ends with status " + k.status
-                                    : "position error up to " + FormatNumber(k.max_position_error) +
-                                          " m over the last quarter, tolerance " +
-                                          FormatNumber(t.tolerance) + " m"));
-      v.scenarios.emplace_back(s.name, t);
-    }
+    // Every run: a robust problem's samples too (each sample's plant; the corner replaces its
+    // disturbance).
+    for (const Scenario& s : p.scenarios)
+      for (size_t run = 0; run < NumRuns(s); ++run) {
+        SimConfig c = RunConfig(s, run);
+        ApplyParameters(p, x, &c.controller);
+        const std::string name =
+            s.samples.empty() ? s.name : s.name + " sample " + std::to_string(run);
+        const analysis::TrackingAtBound t = analysis::CheckTrackingAtBound(
+            c, v.bound[0], v.bound[1], c.verification.tracking_tolerance);
+        for (const analysis::CornerTracking& k : t.corners)
+          if (!k.holds)
+            add("tracking_at_bound",
+                "scenario " + name + ", corner " + k.name + ": " +
+                    (k.status != "ok" ? "the run ends with status " + k.status
+                                      : "position error up to " + Short(k.max_position_error) +
+                                            " m over the last quarter, tolerance " +
+                                            FormatNumber(t.tolerance) + " m"));
+        v.scenarios.emplace_back(name, t);
+      }
   }
-  // The tuned config itself, unless a scenario already failed (the verdict is known).
+  // The tuned config itself, unless a scenario already failed (the verdict is known). Where it is
+  // one of the runs just checked (its text is), that run's tracking at the bound is its own.
   if (v.reasons.empty()) {
-    v.report = analysis::Verify(TunedConfig(p, x), o);
+    const SimConfig tuned = TunedConfig(p, x);
+    const analysis::TrackingAtBound* same = nullptr;
+    if (o.scope == analysis::VerifyScope::kLoop) {
+      const std::string text = SimConfigToYaml(tuned);
+      size_t i = 0;
+      for (const Scenario& s : p.scenarios)
+        for (size_t run = 0; run < NumRuns(s); ++run, ++i) {
+          if (same) continue;
+          SimConfig c = RunConfig(s, run);
+          ApplyParameters(p, x, &c.controller);
+          if (SimConfigToYaml(c) == text) same = &v.scenarios[i].second;
+        }
+    }
+    analysis::VerifyOptions to = o;
+    to.check_tracking_at_bound = same == nullptr;
+    v.report = analysis::Verify(tuned, to);
+    if (same) {
+      v.report.tracking_at_bound = *same;
+      v.report.tracking_at_bound.in_verdict = true;
+    }
     v.config_verified = true;
     for (size_t i = 0; i < v.report.reasons.size(); ++i)
       add(v.report.reason_checks[i], "tuned.yaml: " + v.report.reasons[i]);
