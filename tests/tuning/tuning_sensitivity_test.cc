@@ -305,3 +305,33 @@ TEST(SensitivityStiffGains, DefaultToleranceGradientMatchesTightCentralDifferenc
 
 }  // namespace
 }  // namespace biotrack::tuning
+
+namespace biotrack::tuning {
+namespace {
+
+// One divergence rule for the plain and the sensitivity runs (sim/closed_loop.h StateDiverged):
+// over 60 s of the paper circle the unwrapped heading reaches ~60 rad, beyond a threshold of 50
+// that every other state stays under; the heading diverges only when not finite, so both runs
+// end ok with the same metrics (it used to be "ok" without gradients and "diverged" with them).
+TEST(SensitivityDivergence, TheUnwrappedHeadingIsExemptInBothDrivers) {
+  const SimConfig c = LoadSimConfig(testing::SourcePath("configs/paper/circle_bb_bsmc.yaml"),
+                                    {ParseOverride("simulation.duration=60"),
+                                     ParseOverride("simulation.divergence_threshold=50")});
+  const SimulationResult plain = Simulate(c);
+  ASSERT_EQ(plain.status, "ok") << plain.message;
+  ASSERT_GT(std::abs(plain.trajectory.rows.back()[kColTheta]), 50.0);  // the premise
+  SensitivitySimulator sens;
+  const SensitivityResult r = sens.Run(c, {{0}}, {});
+  EXPECT_EQ(r.status, "ok") << r.message;
+  // The same ODE under the same error test at the config's tolerances (rtol 3e-11): the ISE
+  // agrees to ~1e-9 relative over 60 s.
+  EXPECT_NEAR(r.metrics.ise.e1, plain.metrics.ise.e1, 1e-7 * plain.metrics.ise.e1);
+  // A state beyond the threshold still diverges in both: the position soon exceeds 0.5 m.
+  const SimConfig low = LoadSimConfig(testing::SourcePath("configs/paper/circle_bb_bsmc.yaml"),
+                                      {ParseOverride("simulation.divergence_threshold=0.5")});
+  EXPECT_EQ(Simulate(low).status, "diverged");
+  EXPECT_EQ(sens.Run(low, {{0}}, {}).status, "diverged");
+}
+
+}  // namespace
+}  // namespace biotrack::tuning

@@ -22,6 +22,16 @@ namespace biotrack {
 inline constexpr int kLoopStates = 9;
 enum LoopState : int { kStX, kStY, kStTheta, kStV, kStOmega, kStS1, kStS2, kStS4, kStS5 };
 
+/// The divergence rule of every driver of the loop (plain and sensitivity runs; the first n
+/// states, the plant's five or the loop's nine): a state beyond `threshold` in absolute value, or
+/// not finite. The heading theta is unwrapped (it grows without bound on a circle), so it
+/// diverges only when it is not finite.
+inline bool StateDiverged(const double* x, int n, double threshold) {
+  for (int i = 0; i < n; ++i)
+    if (i == kStTheta ? !std::isfinite(x[i]) : !(std::abs(x[i]) <= threshold)) return true;
+  return false;
+}
+
 /// Everything the loop needs besides the gains; immutable during a run. `robot` is the
 /// controller's model (allocation, its own torque limit); `plant` the real robot, which clips
 /// the torques at its own limit and adds viscous friction (model/robot.h PlantParams). Without

@@ -89,12 +89,6 @@ void FillRow(double t, const double* x, double s1, double s2, double s4, double 
 // Every state beyond the threshold or non-finite, except the heading (index 2 in both the loop
 // and the plant state), which is unwrapped and grows without bound on a circle: it only has to
 // stay finite.
-bool Diverged(const double* x, int n, double threshold) {
-  for (int i = 0; i < n; ++i) {
-    if (i == kStTheta ? !std::isfinite(x[i]) : !(std::abs(x[i]) <= threshold)) return true;
-  }
-  return false;
-}
 
 // Correlated Gaussian noise with covariance L L^T; fixed size, so a draw allocates nothing.
 template <int N>
@@ -231,7 +225,7 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     if (std::abs(tk - seg_end) <= eps) tk = seg_end;
     if (st == OdeSolver::Status::kOk) st = solver.Advance(tk, y);
     if (st != OdeSolver::Status::kOk) {
-      const bool blown = Diverged(y, kLoopStates, sc.divergence_threshold);
+      const bool blown = StateDiverged(y, kLoopStates, sc.divergence_threshold);
       res->status =
           blown || st == OdeSolver::Status::kStoppedByRhs ? "diverged" : "integrator_failed";
       res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
@@ -239,7 +233,7 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     }
     t_now = tk;
     record(tk);
-    if (Diverged(y, kLoopStates, sc.divergence_threshold)) {
+    if (StateDiverged(y, kLoopStates, sc.divergence_threshold)) {
       res->status = "diverged";
       res->message = "at t = " + std::to_string(tk) + " s a state exceeded " +
                      std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
@@ -346,7 +340,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     if (opt.on_row) opt.on_row(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
-    if (Diverged(y, kPlantStates, sc.divergence_threshold) || status != runtime::Status::kOk) {
+    if (StateDiverged(y, kPlantStates, sc.divergence_threshold) || status != runtime::Status::kOk) {
       res->status = "diverged";
       res->message = "at t = " + std::to_string(t) + " s a state exceeded " +
                      std::to_string(sc.divergence_threshold) +
@@ -370,14 +364,14 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       y[2] = ps.theta;
       y[3] = ps.v;
       y[4] = ps.omega;
-      if (Diverged(y, kPlantStates, kInf)) st = OdeSolver::Status::kStoppedByRhs;
+      if (StateDiverged(y, kPlantStates, kInf)) st = OdeSolver::Status::kStoppedByRhs;
     } else {
       solver.Start(t, y);
       solver.SetStopTime(t_next);
       st = solver.Advance(t_next, y);
     }
     if (st != OdeSolver::Status::kOk) {
-      res->status = Diverged(y, kPlantStates, sc.divergence_threshold) ||
+      res->status = StateDiverged(y, kPlantStates, sc.divergence_threshold) ||
                             st == OdeSolver::Status::kStoppedByRhs
                         ? "diverged"
                         : "integrator_failed";

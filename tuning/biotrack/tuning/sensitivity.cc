@@ -212,11 +212,6 @@ int AugmentedLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z
   return 0;
 }
 
-bool Diverged(const double* x, int n, double threshold) {
-  for (int i = 0; i < n; ++i)
-    if (!(std::abs(x[i]) <= threshold)) return true;
-  return false;
-}
 double Sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
 }  // namespace
@@ -598,7 +593,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
       const bool by_rhs = flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
                           flag == CV_UNREC_RHSFUNC_ERR || flag == CV_SRHSFUNC_FAIL ||
                           flag == CV_FIRST_SRHSFUNC_ERR || flag == CV_UNREC_SRHSFUNC_ERR;
-      const bool blown = Diverged(y, kLoopStates, sc.divergence_threshold);
+      const bool blown = StateDiverged(y, kLoopStates, sc.divergence_threshold);
       sunrealtype tcur = 0;
       CVodeGetCurrentTime(m.cvode, &tcur);
       res.status = blown || by_rhs ? "diverged" : "integrator_failed";
@@ -608,7 +603,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     }
     t_now = tk;
     record(tk);
-    if (Diverged(y, kLoopStates, sc.divergence_threshold)) {
+    if (StateDiverged(y, kLoopStates, sc.divergence_threshold)) {
       res.status = "diverged";
       res.message = "at t = " + std::to_string(tk) + " s a state exceeded " +
                     std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
