@@ -38,6 +38,7 @@
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
+#include "biotrack/core/number.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/result_folder.h"
@@ -107,15 +108,8 @@ py::object FromYamlScalar(const YAML::Node& n) {
     if (ec == std::errc() && end == s.data() + s.size()) return py::int_(v);
   }
   {
-    std::string t = s[0] == '+' ? s.substr(1) : s;
-    const bool neg = !t.empty() && t[0] == '-';
-    const std::string body = neg ? t.substr(1) : t;
-    if (body == ".inf" || body == ".Inf" || body == ".INF")
-      return py::float_(neg ? -HUGE_VAL : HUGE_VAL);
-    if (t == ".nan" || t == ".NaN" || t == ".NAN") return py::float_(std::nan(""));
     double v = 0;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec == std::errc() && end == t.data() + t.size()) return py::float_(v);
+    if (ParseNumber(s, &v)) return py::float_(v);
   }
   return py::str(s);
 }

@@ -11,6 +11,7 @@
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
+#include "biotrack/core/number.h"
 #include "biotrack/core/random.h"
 
 namespace biotrack {
@@ -43,12 +44,7 @@ std::uint64_t HashKey(const std::string& s) {
 
 bool ScalarNumber(const YAML::Node& n, double* x) {
   if (!n || !n.IsScalar()) return false;
-  const std::string& s = n.Scalar();
-  const char* b = s.data();
-  const char* e = b + s.size();
-  if (b != e && *b == '+') ++b;
-  auto [ptr, ec] = std::from_chars(b, e, *x);
-  return ec == std::errc() && ptr == e && std::isfinite(*x);
+  return ParseNumber(n.Scalar(), x) && std::isfinite(*x);
 }
 
 // A choice word goes into a CSV cell unquoted, so it keeps to a safe alphabet.

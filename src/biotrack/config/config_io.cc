@@ -16,6 +16,7 @@
 #include "biotrack/config/visit.h"
 #include "biotrack/config/yaml_text.h"
 #include "biotrack/core/error.h"
+#include "biotrack/core/number.h"
 
 namespace biotrack {
 
@@ -45,28 +46,6 @@ struct Context {
 
 std::string Describe(const YAML::Node& n) { return DescribeYamlNode(n); }
 
-bool ParseDouble(const std::string& s, double* out) {
-  static const std::vector<std::pair<const char*, double>> specials = {
-      {".inf", kInf},   {".Inf", kInf},   {".INF", kInf},   {"+.inf", kInf}, {"+.Inf", kInf},
-      {"-.inf", -kInf}, {"-.Inf", -kInf}, {"-.INF", -kInf}, {"inf", kInf},   {"-inf", -kInf},
-      {".nan", NAN},    {".NaN", NAN},    {".NAN", NAN},    {"nan", NAN}};
-  for (const auto& [text, value] : specials)
-    if (s == text) {
-      *out = value;
-      return true;
-    }
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  if (b != e && *b == '+') ++b;
-  if (b == e) return false;
-  auto [ptr, ec] = std::from_chars(b, e, *out);
-  if (ec == std::errc::result_out_of_range) {
-    *out = (*b == '-') ? -kInf : kInf;
-    return ptr == e;
-  }
-  return ec == std::errc() && ptr == e;
-}
-
 class Reader {
  public:
   Reader(const YAML::Node& node, std::string path, const Context& ctx)
@@ -90,7 +69,7 @@ class Reader {
   double ReadNumber(const std::string& kp, const YAML::Node& n, const Rule& rule) const {
     if (!n.IsScalar()) Fail(kp, n, "expected " + std::string(rule.text) + ", found " + Describe(n));
     double x;
-    if (!ParseDouble(n.Scalar(), &x))
+    if (!ParseNumber(n.Scalar(), &x))
       Fail(kp, n, "expected " + std::string(rule.text) + ", found " + Describe(n));
     if (!rule.Holds(x)) Fail(kp, n, "must be " + std::string(rule.text) + ", found " + Describe(n));
     return x;

@@ -17,6 +17,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/config/yaml_text.h"
 #include "biotrack/core/error.h"
+#include "biotrack/core/number.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/json_fields.h"
@@ -43,22 +44,6 @@ std::string FloatText(double x) {
   const auto e = s.find_first_of("eE");
   if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
   return s;
-}
-
-bool ParseFloat(const std::string& s, double* out) {
-  static const std::map<std::string, double> specials = {
-      {".inf", kInf},   {".Inf", kInf},   {".INF", kInf}, {"+.inf", kInf}, {"-.inf", -kInf},
-      {"-.Inf", -kInf}, {"-.INF", -kInf}, {".nan", NAN},  {".NaN", NAN},   {".NAN", NAN}};
-  if (auto it = specials.find(s); it != specials.end()) {
-    *out = it->second;
-    return true;
-  }
-  const char* b = s.data();
-  const char* e = b + s.size();
-  if (b != e && *b == '+') ++b;
-  if (b == e) return false;
-  auto [ptr, ec] = std::from_chars(b, e, *out);
-  return ec == std::errc() && ptr == e;
 }
 
 bool ParseInteger(const std::string& s, std::int64_t* out) {
@@ -106,7 +91,7 @@ ParamValue TypedScalar(const std::string& text, bool quoted) {
       return v;
     }
     double d;
-    if (ParseFloat(text, &d)) return Double(d);
+    if (ParseNumber(text, &d)) return Double(d);
   }
   return String(text);
 }
@@ -655,7 +640,7 @@ ParamValue FromJson(const nlohmann::json& j, const std::string& file, int depth 
   if (j.is_string()) {
     const std::string s = j.get<std::string>();
     double d;
-    if ((s == ".inf" || s == "-.inf" || s == ".nan") && ParseFloat(s, &d)) return Double(d);
+    if ((s == ".inf" || s == "-.inf" || s == ".nan") && ParseNumber(s, &d)) return Double(d);
     return String(s);
   }
   if (j.is_array()) {
@@ -729,7 +714,7 @@ ParamValue HeaderValue(const std::string& type, const std::string& text, const s
     if (text == "-std::numeric_limits<double>::infinity()") return Double(-kInf);
     if (text == "std::numeric_limits<double>::quiet_NaN()") return Double(NAN);
     double d;
-    if (!ParseFloat(text, &d)) bad();
+    if (!ParseNumber(text, &d)) bad();
     return Double(d);
   }
   // const char*
@@ -1107,7 +1092,7 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
       [&](const ParamValue& v, const std::string& path) {
         double x;
         auto check = [&](const std::string& text, const std::string& at) {
-          if (ParseFloat(text, &x))
+          if (ParseNumber(text, &x))
             throw InputError(file + ": " + where + "." + at + ": expected a number, found the " +
                              "string \"" + text + "\" (quoted or tagged !!str: a ROS 2 node " +
                              "loads it as text); write the number unquoted");

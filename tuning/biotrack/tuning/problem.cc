@@ -12,6 +12,7 @@
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
+#include "biotrack/core/number.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/sim/build.h"
 #include "biotrack/tuning/gains.h"
@@ -36,18 +37,6 @@ struct Where {
     throw InputError(At(key, n) + ": " + what);
   }
 };
-
-bool ParseNumber(const std::string& s, double* out) {
-  if (s == ".inf" || s == ".Inf" || s == "inf" || s == "+.inf") {
-    *out = std::numeric_limits<double>::infinity();
-    return true;
-  }
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  if (b != e && *b == '+') ++b;
-  auto [ptr, ec] = std::from_chars(b, e, *out);
-  return b != e && ec == std::errc() && ptr == e;
-}
 
 double Number(const Where& w, const std::string& key, const YAML::Node& n, const char* rule,
               bool (*ok)(double)) {
