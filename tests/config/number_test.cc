@@ -67,3 +67,21 @@ TEST(ParseNumber, ATuningBoundReadsInfinityAsAConfigDoes) {
 
 }  // namespace
 }  // namespace biotrack
+
+#include "biotrack/core/hash.h"
+
+namespace biotrack {
+namespace {
+
+TEST(Fnv1a, MatchesThePublishedTestVectors) {
+  // The FNV reference's 64-bit FNV-1a vectors (exact integers).
+  EXPECT_EQ(Fnv1a(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(Fnv1a("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(Fnv1a("foobar"), 0x85944171f73967e8ULL);
+  // Continuing from a value is hashing the concatenation.
+  EXPECT_EQ(Fnv1a("bar", Fnv1a("foo")), Fnv1a("foobar"));
+  EXPECT_EQ(Hex16(0xaf63dc4c8601ec8cULL), "af63dc4c8601ec8c");
+}
+
+}  // namespace
+}  // namespace biotrack

@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "biotrack/tuning/problem.h"
 #include "reliability/reliability_util.h"
 
 namespace biotrack {
@@ -121,6 +122,13 @@ TEST(HostileInputs, TamperedCheckpointsAreRefusedNamingTheField) {
     ExpectRefused(r, t.words, t.name);
     EXPECT_NE(r.output.find("checkpoint.json"), std::string::npos) << t.name;
   }
+  // A checkpoint of a version whose problem hash is another function (none marked: version 1).
+  nlohmann::json old = ck;
+  ASSERT_EQ(old.at("problem_hash_version"), tuning::kProblemHashVersion);
+  old.erase("problem_hash_version");
+  Write(out + "/checkpoint.json", old.dump());
+  ExpectRefused(RunCmd("tune " + dir + "/p.yaml -q --resume --out " + out),
+                {"checkpoint.json", "problem hash version 1", "without --resume"}, "old_hash");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,4 +1,5 @@
 #include "biotrack/campaign/campaign.h"
+#include "biotrack/core/hash.h"
 
 #include <algorithm>
 #include <atomic>
@@ -33,14 +34,7 @@ std::string Line(const YAML::Node& n) {
 
 // 64-bit FNV-1a: gives each varied key its own random stream, so a key's values do not change
 // when other keys are added to the block.
-std::uint64_t HashKey(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
+std::uint64_t HashKey(const std::string& s) { return Fnv1a(s); }
 
 bool ScalarNumber(const YAML::Node& n, double* x) {
   if (!n || !n.IsScalar()) return false;

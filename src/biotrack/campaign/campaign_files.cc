@@ -1,4 +1,5 @@
 #include "biotrack/campaign/campaign_files.h"
+#include "biotrack/core/hash.h"
 
 #include <algorithm>
 #include <charconv>
@@ -167,14 +168,7 @@ std::string ConfigHash(const SimConfig& base, std::uint64_t samples) {
   // reference CSV whose data changed).
   const std::string text = SimConfigToYaml(base) + InputFilesDigest(base) +
                            "campaign_samples: " + std::to_string(samples) + "\n";
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return Hex16(Fnv1a(text));
 }
 
 std::string Shard::Name() const {

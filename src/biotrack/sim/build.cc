@@ -1,4 +1,5 @@
 #include "biotrack/sim/build.h"
+#include "biotrack/core/hash.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -31,16 +32,9 @@ std::vector<std::string> InputFiles(const SimConfig& c) {
 std::string InputFilesDigest(const SimConfig& c) {
   std::string out;
   for (const std::string& f : InputFiles(c)) {
-    std::uint64_t h = 0xcbf29ce484222325ULL;
-    for (unsigned char ch : ReadFile(f)) {
-      h ^= ch;
-      h *= 0x100000001b3ULL;
-    }
-    char buf[20];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
     // The content only: the config text names the file, and the same campaign run from two
     // checkouts (shards on other machines) reads it from different absolute paths.
-    out += "input_file_fnv1a " + std::string(buf) + "\n";
+    out += "input_file_fnv1a " + Hex16(Fnv1a(ReadFile(f))) + "\n";
   }
   return out;
 }

@@ -1,4 +1,5 @@
 #include "biotrack/tuning/problem.h"
+#include "biotrack/core/hash.h"
 
 #include <algorithm>
 #include <charconv>
@@ -100,14 +101,6 @@ int GainSlot(const Where& w, const std::string& path, const YAML::Node& key_node
            "not a tunable gain" + hint + "; expected one of " + GainKeyList());
   }
   return slot;
-}
-
-std::uint64_t Fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
 }
 
 std::string DirOf(const std::string& path) {
@@ -534,9 +527,7 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
     for (size_t k = 0; k < NumRuns(s); ++k)
       h = Fnv1a(
           s.name + "\n" + SimConfigToYaml(RunConfig(s, k)) + InputFilesDigest(RunConfig(s, k)), h);
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  p.hash = buf;
+  p.hash = Hex16(h);
   return p;
 }
 

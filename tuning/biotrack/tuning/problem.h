@@ -115,6 +115,10 @@ struct VerificationSettings {
 /// The names `skip` accepts.
 const std::vector<std::string>& VerificationCheckNames();
 
+/// The version of TuningProblem::hash, written into every checkpoint: 2 since the hash starts
+/// from FNV-1a's own offset basis (version 1, unmarked, started from a number one digit short).
+inline constexpr int kProblemHashVersion = 2;
+
 struct TuningProblem {
   std::string file;
   std::string hash;  ///< FNV-1a of the problem text and the resolved scenario configs

@@ -134,6 +134,15 @@ class Search {
       throw InputError(file + ": not a tuning checkpoint (expected JSON with \"evaluations\")");
     const JsonFields top(j, file);
     const std::string hash = top.Get("problem_hash").String();
+    const int version =
+        j.contains("problem_hash_version") && j["problem_hash_version"].is_number_integer()
+            ? j["problem_hash_version"].get<int>()
+            : 1;
+    if (version != kProblemHashVersion)
+      throw InputError(file + ": written by another version of biotrack (problem hash version " +
+                       std::to_string(version) + ", this one's is " +
+                       std::to_string(kProblemHashVersion) +
+                       "), whose problem hash cannot be compared; start afresh without --resume");
     if (hash != p_.hash)
       throw InputError(file + ": written for another problem (problem_hash " + hash +
                        ", this problem's is " + p_.hash + "); start afresh without --resume");
@@ -380,6 +389,7 @@ std::string CheckpointJson(const TuningProblem& p, const std::vector<HistoryEntr
   json j;
   j["problem"] = p.file;
   j["problem_hash"] = p.hash;
+  j["problem_hash_version"] = kProblemHashVersion;
   j["seed"] = p.optimizer.seed;
   j["algorithm"] = p.optimizer.algorithm;
   json ev = json::array();
