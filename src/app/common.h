@@ -17,6 +17,9 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 1;
 inline constexpr int kExitVerificationFailed = 2;
 inline constexpr int kExitNumericalFailure = 3;
+/// A broken invariant of biotrack itself (a std::logic_error escaped): a bug to report, not a
+/// property of the user's input or of the numerics.
+inline constexpr int kExitInternalError = 4;
 
 struct CommonOptions {
   std::string out;

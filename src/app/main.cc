@@ -1,11 +1,14 @@
 // The biotrack command: git-style subcommands over the libraries (the README).
 // Thin by design: it parses, calls the libraries and writes files; exit codes are 0 success,
-// 1 bad usage or input, 2 a verification failed, 3 the optimizer or integrator failed.
+// 1 bad usage or input, 2 a verification failed, 3 the optimizer or integrator failed, 4 an
+// internal error (a bug in biotrack).
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
@@ -89,6 +92,16 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     std::cerr << "error: out of memory\n";
     return kExitNumericalFailure;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path that cannot be read, written or created: the user's input or machine.
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::logic_error& e) {
+    // std::invalid_argument, out_of_range, ...: biotrack broke its own invariant.
+    std::cerr << "internal error (a bug in biotrack " << biotrack::kVersion << " "
+              << biotrack::kGitRevision << "; please report it with the command line): " << e.what()
+              << "\n";
+    return kExitInternalError;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitNumericalFailure;
