@@ -123,6 +123,9 @@ struct Evaluator::Impl {
   std::vector<analysis::DeployedLoop> loops;
   // steady_tracking: per run, its reference over the last quarter, plant and tolerance.
   std::vector<analysis::SteadyTrackingSetup> steady;
+  // ConstraintNames(problem): every evaluation checks its constraints against it, so that the
+  // names a checkpoint is read with cannot drift from the order Evaluate adds them in.
+  std::vector<std::string> names;
 
   void RunScenario(Worker& w, const SimConfig& config, const std::vector<double>& x, bool gradient,
                    ScenarioRun* out) const {
@@ -216,32 +219,33 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
   Impl& m = *impl_;
   m.problem = &problem_;
   int nt = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  for (const Scenario& s : problem.scenarios) {
+  for (const Scenario& s : problem_.scenarios) {
     m.offset.push_back(m.num_runs);
     m.num_runs += NumRuns(s);
   }
   nt = std::max(1, std::min(nt, static_cast<int>(m.num_runs)));
-  for (const Scenario& s : problem.scenarios)
+  for (const Scenario& s : problem_.scenarios)
     for (size_t k = 0; k < NumRuns(s); ++k) {
       m.run_configs.push_back(&RunConfig(s, k));
       m.loops.push_back(analysis::DeployedLoopOf(RunConfig(s, k)));
-      if (HasSteadyTracking(problem))
+      if (HasSteadyTracking(problem_))
         m.steady.push_back(analysis::SteadyTrackingSetupOf(RunConfig(s, k)));
     }
+  m.names = ConstraintNames(problem_);
   for (int i = 0; i < nt; ++i) m.workers.push_back(std::make_unique<Worker>());
-  for (const Parameter& q : problem.parameters) {
+  for (const Parameter& q : problem_.parameters) {
     std::vector<int> s{q.slot};
     s.insert(s.end(), q.tied_slots.begin(), q.tied_slots.end());
     m.slots.push_back(s);
   }
-  const double k = problem.optimizer.smooth_max_sharpness;
-  const Constraints& c = problem.constraints;
+  const double k = problem_.optimizer.smooth_max_sharpness;
+  const Constraints& c = problem_.constraints;
   if (std::isfinite(c.max_linear_velocity)) m.rho_linear = k / c.max_linear_velocity;
   if (std::isfinite(c.max_angular_velocity)) m.rho_angular = k / c.max_angular_velocity;
   if (std::isfinite(c.max_torque)) m.rho_torque = k / c.max_torque;
   m.norm.assign(m.num_runs, {1, 1, 1, 1, 1, 1, 1, 1, 1});
-  if (problem.objective.normalize) {
-    const std::vector<ScenarioRun> base = m.RunAll(BaseParameters(problem), false);
+  if (problem_.objective.normalize) {
+    const std::vector<ScenarioRun> base = m.RunAll(BaseParameters(problem_), false);
     for (size_t s = 0; s < base.size(); ++s)
       for (int t = 0; t < kNumTerms; ++t) {
         const double v = base[s].terms[static_cast<size_t>(t)];
@@ -537,6 +541,8 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
     ev.constraints.push_back(c);
   }
 
+  BIOTRACK_CHECK(ev.constraints.size() == m.names.size());
+  for (size_t k = 0; k < m.names.size(); ++k) BIOTRACK_CHECK(ev.constraints[k].name == m.names[k]);
   ev.feasible = ev.all_ok;
   ev.smooth_feasible = ev.all_ok;
   for (const ConstraintValue& c : ev.constraints) {

@@ -103,6 +103,7 @@ std::vector<std::string> ConstraintNames(const TuningProblem& p);
 class Evaluator {
  public:
   /// threads <= 0: min(scenarios, hardware threads).
+  /// Keeps its own copy of `problem` (a temporary may be passed).
   explicit Evaluator(const TuningProblem& problem, int threads = 0);
   ~Evaluator();
   Evaluator(const Evaluator&) = delete;
@@ -115,7 +116,7 @@ class Evaluator {
 
  private:
   struct Impl;
-  const TuningProblem& problem_;
+  const TuningProblem problem_;  // a copy: the scenarios' configs the runs point into
   std::unique_ptr<Impl> impl_;
 };
 
