@@ -38,8 +38,14 @@ enum {
   BIOTRACK_NON_FINITE_MEASUREMENT = 3,
   BIOTRACK_NON_FINITE_DESIRED = 4,
   BIOTRACK_NO_REFERENCE = 5,      /* step on a file without a reference: use step_desired */
-  BIOTRACK_NON_FINITE_RESULT = 6, /* the torque would not be finite; rolled back */
-  BIOTRACK_BAD_ARGUMENT = 7       /* a null pointer */
+  BIOTRACK_NON_FINITE_RESULT = 6, /* the torque, or an error, command, estimate or torque the
+                                     step leaves, would not be finite or would exceed 1e150 in
+                                     magnitude (a DBL_MAX "no reading"); rolled back */
+  BIOTRACK_BAD_ARGUMENT = 7,      /* a null pointer */
+  BIOTRACK_TIME_JUMP = 8,         /* t is 1000 periods or more past the last accepted step's t
+                                     (a clock glitch; reset after a real pause) */
+  BIOTRACK_TOO_EARLY = 9          /* t is less than half a period past the last accepted step's
+                                     (a duplicate; the previous torque holds) */
 };
 
 /* Reads and validates a deployment file. On failure returns NULL and writes the reason

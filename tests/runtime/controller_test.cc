@@ -186,6 +186,45 @@ TEST(RuntimeController, BadInputIsRefusedAndChangesNothing) {
   }
 }
 
+// What would poison the state or lock the controller is refused, and the run after it is the run
+// without it, bit for bit: a DBL_MAX "no reading" (finite, but e4 = -1.8e308 would be kept), a
+// clock glitch 1e6 s ahead, a duplicate 1 us after an accepted call, calls at twice the rate.
+TEST(RuntimeController, WhatWouldPoisonOrLockItIsRefusedAndChangesNothing) {
+  SimConfig cfg = Paper("estimation_normal_kf_ukf.yaml");
+  cfg.robot.torque_limit = 20.0;
+  Controller a(FromConfig(cfg)), b(FromConfig(cfg));
+  const double dt = a.period();
+  const double huge = std::numeric_limits<double>::max();
+  WheelTorques<double> ta, tb;
+  for (int k = 0; k < 300; ++k) {
+    const double t = k * dt;
+    const Measurement z{{0.01 * k, 0.02 * std::sin(0.1 * k), 0.01}, {0.5, 0.05 * std::cos(k)}};
+    if (k == 40 || k == 150) {
+      const WheelTorques<double> before = tb;
+      for (const Measurement& bad :
+           {Measurement{z.pose, {huge, z.velocity.omega}}, Measurement{z.pose, {-huge, 0.0}},
+            Measurement{{huge, z.pose.y, z.pose.theta}, z.velocity},
+            Measurement{z.pose, {z.velocity.v, huge}}})
+        EXPECT_EQ(b.Step(t, bad, &tb), Status::kNonFiniteResult);
+      EXPECT_EQ(b.Step(t + 1e6, z, &tb), Status::kTimeJump);
+      EXPECT_EQ(b.Step(t - dt + 1e-6, z, &tb), Status::kTooEarly);  // 1 us after the last
+      EXPECT_EQ(tb.left, before.left);                              // the previous command is held
+      EXPECT_EQ(tb.right, before.right);
+    }
+    ASSERT_EQ(a.Step(t, z, &ta), Status::kOk) << k;
+    ASSERT_EQ(b.Step(t, z, &tb), Status::kOk) << k;
+    ASSERT_EQ(ta.left, tb.left) << k;
+    ASSERT_EQ(ta.right, tb.right) << k;
+    // Twice the rate: a call just short of half a period in is too early.
+    if (k % 7 == 3) {
+      EXPECT_EQ(b.Step(t + 0.5 * dt - 1e-9, z, &tb), Status::kTooEarly);
+    }
+  }
+  // A gap just inside the limit is a missed-sample catch-up, accepted.
+  EXPECT_EQ(b.Step(299 * dt + (kMaxGapPeriods - 1) * dt, {{3.0, 0.0, 0.0}, {0.5, 0.0}}, &tb),
+            Status::kOk);
+}
+
 TEST(RuntimeController, WithoutAReferenceStepIsRefusedAndStepDesiredServes) {
   ControllerParams p = FromConfig(Paper("circle_bb_bsmc.yaml"));
   p.reference = nullptr;

@@ -20,10 +20,27 @@ bool Finite(const VelocityCommand& c) {
   return Finite(c.v_r) && Finite(c.omega_r) && Finite(c.v_r_dot) && Finite(c.omega_r_dot);
 }
 
-Status CheckTime(bool started, double t_prev, double t) {
+Status CheckTime(bool started, double t_prev, double t, double dt) {
   if (!Finite(t)) return Status::kNonFiniteTime;
-  if (started && !(t > t_prev)) return Status::kTimeNotAdvancing;
+  if (!started) return Status::kOk;
+  if (!(t > t_prev)) return Status::kTimeNotAdvancing;
+  if (t - t_prev < 0.5 * dt) return Status::kTooEarly;
+  if (t - t_prev >= kMaxGapPeriods * dt) return Status::kTimeJump;
   return Status::kOk;
+}
+
+// Within kMaxStateMagnitude (and so finite).
+bool InRange(double a) { return std::abs(a) <= kMaxStateMagnitude; }
+bool InRange(const ControlSignals<double>& s) {
+  for (const double a : {s.e.e1, s.e.e2, s.e.e3, s.kin.v_r, s.kin.omega_r, s.kin.v_r_dot,
+                         s.kin.omega_r_dot, s.e4, s.e5, s.tau.left, s.tau.right})
+    if (!InRange(a)) return false;
+  return true;
+}
+bool InRange(const Pose& p) { return InRange(p.x) && InRange(p.y) && InRange(p.theta); }
+bool InRange(const Velocity& q) { return InRange(q.v) && InRange(q.omega); }
+bool InRange(const VelocityCommand& c) {
+  return InRange(c.v_r) && InRange(c.omega_r) && InRange(c.v_r_dot) && InRange(c.omega_r_dot);
 }
 
 // How a call advances from the last one (file comment of controller.h, "Missed samples"): the
@@ -80,7 +97,15 @@ const char* StatusText(Status s) {
       return "refused: the deployment carries no reference; call step_desired with the desired "
              "motion";
     case Status::kNonFiniteResult:
-      return "refused: the torque would not be finite; state rolled back";
+      return "refused: the torque or the state the call leaves would not be finite or would "
+             "exceed 1e150 in magnitude (a measurement at the edge of double range); state "
+             "rolled back";
+    case Status::kTimeJump:
+      return "refused: the time jumps 1000 periods or more past the last accepted call (a clock "
+             "glitch; reset after a real pause)";
+    case Status::kTooEarly:
+      return "refused: less than half a period after the last accepted call (the previous "
+             "command holds until the next period)";
   }
   return "unknown status";
 }
@@ -153,7 +178,7 @@ void KinematicStage::Reset() {
 }
 
 Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocity) const {
-  const Status s = CheckTime(st_.started, st_.t_prev, t);
+  const Status s = CheckTime(st_.started, st_.t_prev, t, p_.sample_time);
   if (s != Status::kOk) return s;
   if (!Finite(pose) || !Finite(velocity)) return Status::kNonFiniteMeasurement;
   return Status::kOk;
@@ -172,7 +197,7 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
   sig_.desired = desired;
   VelocityCommand out;
   Advance(t, pose, velocity, &out);
-  if (!Finite(out)) {
+  if (!InRange(out) || !InRange(sig_) || !InRange(pose_hat_)) {
     st_ = saved;
     sig_ = saved_sig;
     pose_hat_ = saved_hat;
@@ -255,7 +280,7 @@ void DynamicStage::Reset() {
 }
 
 Status DynamicStage::Check(double t, const Velocity& velocity) const {
-  const Status s = CheckTime(st_.started, st_.t_prev, t);
+  const Status s = CheckTime(st_.started, st_.t_prev, t, p_.sample_time);
   if (s != Status::kOk) return s;
   if (!Finite(velocity)) return Status::kNonFiniteMeasurement;
   return Status::kOk;
@@ -315,7 +340,7 @@ Status DynamicStage::Step(double t, const VelocityCommand& command, const Veloci
   Estimate(t, velocity);
   ControlSignals<double> sig = sig_;
   Command(command, &sig);
-  if (!Finite(sig.tau.left) || !Finite(sig.tau.right)) {
+  if (!InRange(sig) || !InRange(q_hat_)) {
     st_ = saved;
     sig_ = saved_sig;
     q_hat_ = saved_hat;
@@ -376,7 +401,7 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
   kin_.Advance(t, z.pose, dyn_.q_hat_, &command);
   sig_ = kin_.sig_;
   dyn_.Command(command, &sig_);
-  if (!Finite(sig_.tau.left) || !Finite(sig_.tau.right)) {
+  if (!InRange(sig_) || !InRange(kin_.pose_hat_) || !InRange(dyn_.q_hat_)) {
     kin_.st_ = kin_saved;
     dyn_.st_ = dyn_saved;
     sig_ = sig_saved;

@@ -24,12 +24,20 @@
 // held that long) and predicts the filters over round(elapsed / period) periods, at most
 // kMaxCatchUpPeriods; backward differences divide by the elapsed time.
 //
+// Timing: a call between half a period and 1.5 periods after the last counts as one period
+// (jitter); one sooner than half a period is refused (kTooEarly: a duplicate, or calls at twice
+// the rate, would otherwise advance the neurons and filters by a whole period each), and one
+// kMaxGapPeriods periods or more later is refused (kTimeJump: a clock glitch; Reset after a
+// real pause).
+//
 // Real time: everything is allocated and validated at construction; Step, StepDesired and the
 // stages allocate nothing, throw nothing, take no lock and do bounded work. Bad input is
 // refused with a status and changes nothing: a non-finite measurement, desired motion or time,
-// a time that does not advance, Step without a reference. A refused call leaves the torque at
-// the previous command (zero before the first); a call whose result would not be finite (a
-// broken sensor at the edge of double range) is refused after the fact and rolled back.
+// a time that does not advance, comes too early or jumps ahead, Step without a reference. A
+// refused call leaves the torque at the previous command (zero before the first); a call whose
+// result would not be finite or would leave an error, command, estimate or torque beyond
+// kMaxStateMagnitude (a broken sensor at the edge of double range) is refused after the fact
+// and rolled back.
 //
 // The two stages can run apart, as a ROS 2 robot runs them: the kinematic stage in a Nav2
 // controller plugin (pose, velocity -> a Twist of v_r, omega_r) and the dynamic stage in a
@@ -55,11 +63,23 @@ enum class Status : int {
   kNonFiniteDesired = 4,
   kNoReference = 5,
   kNonFiniteResult = 6,
+  // 7 is the C ABI's BIOTRACK_BAD_ARGUMENT (a null pointer), which never reaches this class.
+  kTimeJump = 8,  ///< more than kMaxGapPeriods periods after the last accepted call
+  kTooEarly = 9,  ///< less than half a period after the last accepted call
 };
 /// A short English description of a status, for logs.
 const char* StatusText(Status s);
 
 inline constexpr int kMaxCatchUpPeriods = 10;
+/// A call this many periods or more after the last accepted one is refused (kTimeJump): a clock
+/// glitch, or a pause after which the robot should Reset. Accepting it would drive the reference
+/// that far ahead and, refused or not, every later call at the real time would look like time
+/// running backwards.
+inline constexpr int kMaxGapPeriods = 1000;
+/// What an accepted call may leave in the controller: every error, command, estimate and torque
+/// within this magnitude (a measurement at the edge of double range, DBL_MAX as a sensor driver's
+/// "no reading", would otherwise be accepted and poison every later call).
+inline constexpr double kMaxStateMagnitude = 1e150;
 
 /// One filter: its kind and what it assumes (initial state, P0, W, N, delta_fix, UKF weights).
 template <int N>
