@@ -375,6 +375,40 @@ TEST(ExportCheck, UnreadableInputExitsOne) {
   EXPECT_EQ(RunBiotrack("export --check " + dir + "/bad.json --disturbance-bound 1").exit_code, 1);
 }
 
+// A repeated key is refused by name, in both file formats (JSON and yaml-cpp keep one of the
+// two silently: k4 = 1.0 then 0.05 deployed 0.05), as a config refuses it.
+TEST(ExportCheck, ARepeatedKeyIsRefusedNamingIt) {
+  const std::string dir = TempDir("export-check-dup");
+  const std::string config = WriteConfig(dir);
+  ASSERT_EQ(RunBiotrack("export " + config + " --format json --out " + dir + "/ok.json").exit_code,
+            0);
+  ASSERT_EQ(RunBiotrack("export " + config + " --format ros2 --out " + dir + "/ok.yaml").exit_code,
+            0);
+  EXPECT_EQ(RunBiotrack("export --check " + dir + "/ok.json").exit_code, 0);
+  EXPECT_EQ(RunBiotrack("export --check " + dir + "/ok.yaml").exit_code, 0);
+  // JSON: a second "k4" right after the first one inside "dynamic".
+  std::string json = ReadFile(dir + "/ok.json");
+  const auto at = json.find("\"k4\"");
+  ASSERT_NE(at, std::string::npos);
+  json.insert(at, "\"k4\": 0.05, ");
+  WriteFileAtomically(dir + "/dup.json", json);
+  const auto rj = RunBiotrack("export --check " + dir + "/dup.json");
+  EXPECT_EQ(rj.exit_code, 1) << rj.output;
+  EXPECT_NE(rj.output.find("parameters.controller.dynamic.k4: given twice"), std::string::npos)
+      << rj.output;
+  // ROS 2 YAML: the same key twice in one block.
+  std::string yaml = ReadFile(dir + "/ok.yaml");
+  const auto line = yaml.find("k4:");
+  ASSERT_NE(line, std::string::npos);
+  const auto bol = yaml.rfind('\n', line) + 1;
+  const std::string indent = yaml.substr(bol, line - bol);
+  yaml.insert(bol, indent + "k4: 0.05\n");
+  WriteFileAtomically(dir + "/dup.yaml", yaml);
+  const auto ry = RunBiotrack("export --check " + dir + "/dup.yaml");
+  EXPECT_EQ(ry.exit_code, 1) << ry.output;
+  EXPECT_NE(ry.output.find("k4: given twice"), std::string::npos) << ry.output;
+}
+
 TEST(ExportCheck, ConditionsCoverEveryGain) {
   SimConfig c;
   const DeploymentCheck r = CheckDeployment(c, {0.5, 0.5});

@@ -512,8 +512,29 @@ std::string WriteHeader(const ParamValue& params, const ExportOptions& o) {
   throw InputError(file + (line > 0 ? ":" + std::to_string(line) : "") + ": " + what);
 }
 
+// yaml-cpp keeps both entries of a repeated key and a lookup sees one of them: refuse it, as a
+// config does (every map of the file, at any depth).
+void RefuseDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& path,
+                         int depth = 0) {
+  if (depth > 64) return;  // deeper than any deployment file; LoadYamlText bounds the size
+  if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = KeyText(it->first);
+      if (!seen.insert(key).second)
+        Fail(file, it->first.Mark().is_null() ? 0 : it->first.Mark().line + 1,
+             path + key + ": given twice in the same map; expected each key once");
+      RefuseDuplicateKeys(it->second, file, path + key + ".", depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i)
+      RefuseDuplicateKeys(n[i], file, path + "[" + std::to_string(i) + "].", depth + 1);
+  }
+}
+
 DeploymentFile ParseRos2(const std::string& text, const std::string& file) {
   const YAML::Node root = LoadYamlText(text, file);
+  RefuseDuplicateKeys(root, file, "");
   if (!root.IsMap())
     Fail(file, 0, "expected a ROS 2 parameter file (NODE: ros__parameters: ...), found no map");
   DeploymentFile d;

@@ -1,6 +1,9 @@
 #include "biotrack/io/json_fields.h"
 
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "biotrack/core/error.h"
 
@@ -21,8 +24,52 @@ std::string DescribeJson(const nlohmann::json& j) {
 }
 
 nlohmann::json ParseJsonFile(const std::string& text, const std::string& file) {
+  // nlohmann keeps the last of a repeated key silently: refuse it, naming the key's path. One
+  // frame per open object or array: the keys seen in it, and the path it sits at.
+  struct Frame {
+    bool object = false;
+    std::set<std::string> keys;
+    std::string path, last;
+  };
+  std::vector<Frame> stack;
+  // Beyond this depth keys are not tracked (no biotrack file nests so deep, and the readers
+  // refuse such nesting by name): the paths would grow as the square of the depth.
+  constexpr size_t kTrackedDepth = 64;
+  size_t untracked = 0;
+  const auto callback = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    auto here = [&]() {
+      if (stack.empty()) return std::string();
+      const Frame& f = stack.back();
+      return f.path + (f.object ? f.last : std::string("[]"));
+    };
+    if (event == Event::object_start || event == Event::array_start) {
+      if (untracked > 0 || stack.size() >= kTrackedDepth) {
+        ++untracked;
+        return true;
+      }
+      Frame f;
+      f.object = event == Event::object_start;
+      const std::string at = here();
+      f.path = at.empty() ? "" : at + ".";
+      stack.push_back(std::move(f));
+    } else if (event == Event::object_end || event == Event::array_end) {
+      if (untracked > 0)
+        --untracked;
+      else if (!stack.empty())
+        stack.pop_back();
+    } else if (event == Event::key && untracked == 0 && !stack.empty()) {
+      Frame& f = stack.back();
+      const std::string key = parsed.get<std::string>();
+      if (!f.keys.insert(key).second)
+        throw InputError(file + ": " + f.path + key +
+                         ": given twice in the same object; expected each key once");
+      f.last = key;
+    }
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, callback);
   } catch (const nlohmann::json::exception& e) {
     // The library's text starts with its own tag ("[json.exception.parse_error.101] "): keep
     // only what it says about the file.
