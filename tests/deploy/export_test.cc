@@ -11,6 +11,7 @@
 #include <map>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
@@ -407,6 +408,44 @@ TEST(ExportCheck, ARepeatedKeyIsRefusedNamingIt) {
   const auto ry = RunBiotrack("export --check " + dir + "/dup.yaml");
   EXPECT_EQ(ry.exit_code, 1) << ry.output;
   EXPECT_NE(ry.output.find("k4: given twice"), std::string::npos) << ry.output;
+}
+
+// A deployed filter states its covariances (without one the config reader would take the
+// simulator's `noise`, which a robot does not have), and the top level is export's.
+TEST(ExportCheck, AFilterWithoutItsCovarianceOrAForeignTopLevelIsRefused) {
+  const std::string dir = TempDir("export-check-cov");
+  ASSERT_EQ(
+      RunBiotrack("export " + testing::SourcePath("configs/paper/estimation_normal_kf_ukf.yaml") +
+                  " --format json --out " + dir + "/kf.json")
+          .exit_code,
+      0);
+  const nlohmann::json ok = nlohmann::json::parse(ReadFile(dir + "/kf.json"));
+  for (const char* filter : {"velocity_filter", "pose_filter"})
+    for (const char* cov : {"process_cov", "meas_cov"}) {
+      nlohmann::json j = ok;
+      ASSERT_TRUE(j["parameters"]["estimation"][filter].contains(cov)) << filter << cov;
+      j["parameters"]["estimation"][filter].erase(cov);
+      WriteFileAtomically(dir + "/bad.json", j.dump());
+      const auto r = RunBiotrack("export --check " + dir + "/bad.json");
+      EXPECT_EQ(r.exit_code, 1) << r.output;
+      EXPECT_NE(r.output.find(std::string("estimation.") + filter + "." + cov + ": missing"),
+                std::string::npos)
+          << r.output;
+    }
+  // The top level: the format version is 1 (an integer), and nothing else is there.
+  for (const auto& [key, value, word] :
+       std::vector<std::tuple<std::string, nlohmann::json, std::string>>{
+           {"biotrack_deployment", 2, "expected 1"},
+           {"biotrack_deployment", "1", "expected 1"},
+           {"gains", 1.0, "unknown top-level key"},
+           {"node", 3, "expected a string"}}) {
+    nlohmann::json j = ok;
+    j[key] = value;
+    WriteFileAtomically(dir + "/bad.json", j.dump());
+    const auto r = RunBiotrack("export --check " + dir + "/bad.json");
+    EXPECT_EQ(r.exit_code, 1) << key << r.output;
+    EXPECT_NE(r.output.find(word), std::string::npos) << r.output;
+  }
 }
 
 TEST(ExportCheck, ConditionsCoverEveryGain) {

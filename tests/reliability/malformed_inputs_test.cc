@@ -506,8 +506,8 @@ TEST(MalformedInputs, DeploymentFiles) {
        check,
        {"/d", "sample_time"}},
       {"deep_json",
-       {{"d", "{\"parameters\": {\"robot\": " + std::string(200000, '[') +
-                  std::string(200000, ']') + "}}"}},
+       {{"d", "{\"biotrack_deployment\": 1, \"parameters\": {\"robot\": " +
+                  std::string(200000, '[') + std::string(200000, ']') + "}}"}},
        check,
        {"/d", "nested"}},
       {"binary", {{"d", std::string("\x01\x02\0\x03", 4)}}, check, {"/d", "binary"}},

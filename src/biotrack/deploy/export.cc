@@ -677,10 +677,27 @@ DeploymentFile ParseJsonDeployment(const std::string& text, const std::string& f
   const nlohmann::json j = ParseJsonFile(text, file);
   if (!j.is_object() || !j.contains("parameters") || !j["parameters"].is_object())
     Fail(file, 0, "expected a biotrack deployment JSON with a \"parameters\" object");
+  // The top level is export's: its format version (1), node, namespace and parameters.
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "biotrack_deployment" && it.key() != "node" && it.key() != "namespace" &&
+        it.key() != "parameters")
+      Fail(file, 0,
+           it.key() +
+               ": unknown top-level key; a deployment JSON has biotrack_deployment, node, "
+               "namespace and parameters");
+  const nlohmann::json& version =
+      j.contains("biotrack_deployment") ? j["biotrack_deployment"] : nlohmann::json();
+  if (!version.is_number_integer() || version.get<long long>() != 1)
+    Fail(file, 0,
+         "biotrack_deployment: expected 1 (the format this biotrack reads), found " +
+             (version.is_null() ? std::string("nothing") : version.dump()));
+  for (const char* key : {"node", "namespace"})
+    if (j.contains(key) && !j[key].is_string())
+      Fail(file, 0, std::string(key) + ": expected a string, found " + j[key].dump());
   DeploymentFile d;
   d.format = ExportFormat::kJson;
-  if (j.contains("node") && j["node"].is_string()) d.node = j["node"];
-  if (j.contains("namespace") && j["namespace"].is_string()) d.ros_namespace = j["namespace"];
+  if (j.contains("node")) d.node = j["node"];
+  if (j.contains("namespace")) d.ros_namespace = j["namespace"];
   d.parameters = FromJson(j["parameters"], file);
   return d;
 }
@@ -1168,6 +1185,19 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
   if (const ParamValue* init = d.parameters.Find("initial_state"))
     root["initial_state"] = ToYaml(*init);
   if (const ParamValue* est = d.parameters.Find("estimation")) {
+    // A filter in a deployment states its own covariances: a robot has no `noise` truth for the
+    // config reader to fall back on (export writes both).
+    for (const char* filter : {"velocity_filter", "pose_filter"}) {
+      const ParamValue* f = est->type == Type::kGroup ? est->Find(filter) : nullptr;
+      const ParamValue* type = f && f->type == Type::kGroup ? f->Find("type") : nullptr;
+      if (!type || (type->type == Type::kString && type->s == "none")) continue;
+      for (const char* cov : {"process_cov", "meas_cov"})
+        if (!f->Find(cov))
+          throw InputError(file + ": " + where + ".estimation." + filter + "." + cov +
+                           ": missing; a deployed filter must state the covariance it assumes "
+                           "(biotrack export writes it; a robot has no simulated noise to take "
+                           "it from)");
+    }
     YAML::Node e = ToYaml(*est);
     if (e.IsMap() && e["velocity_filter"]) UnflattenCovariances(e["velocity_filter"], 2);
     if (e.IsMap() && e["pose_filter"]) UnflattenCovariances(e["pose_filter"], 3);
