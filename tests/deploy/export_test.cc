@@ -448,6 +448,29 @@ TEST(ExportCheck, AFilterWithoutItsCovarianceOrAForeignTopLevelIsRefused) {
   }
 }
 
+// A JSON file saved with a UTF-8 byte order mark is still JSON (it was read as ROS 2 YAML), and a
+// control period too short for the checked run is refused naming sample_time (the message named
+// simulation.duration, a key the file does not have).
+TEST(ExportCheck, AByteOrderMarkIsSkippedAndATinyPeriodIsNamed) {
+  const std::string dir = TempDir("export-check-bom");
+  ASSERT_EQ(RunBiotrack("export " + WriteConfig(dir) + " --format json --out " + dir + "/ok.json")
+                .exit_code,
+            0);
+  const std::string text = ReadFile(dir + "/ok.json");
+  WriteFileAtomically(dir + "/bom.json", "\xEF\xBB\xBF" + text);
+  const auto b = RunBiotrack("export --check " + dir + "/bom.json");
+  EXPECT_EQ(b.exit_code, RunBiotrack("export --check " + dir + "/ok.json").exit_code) << b.output;
+  EXPECT_NE(b.output.find("json deployment"), std::string::npos) << b.output;
+  nlohmann::json j = nlohmann::json::parse(text);
+  j["parameters"]["sample_time"] = 1e-300;
+  WriteFileAtomically(dir + "/tiny.json", j.dump());
+  const auto t = RunBiotrack("export --check " + dir + "/tiny.json");
+  EXPECT_EQ(t.exit_code, 1) << t.output;
+  EXPECT_NE(t.output.find("sample_time: expected a control period >="), std::string::npos)
+      << t.output;
+  EXPECT_EQ(t.output.find("simulation.duration"), std::string::npos) << t.output;
+}
+
 TEST(ExportCheck, ConditionsCoverEveryGain) {
   SimConfig c;
   const DeploymentCheck r = CheckDeployment(c, {0.5, 0.5});

@@ -1045,7 +1045,10 @@ std::string ExportExtension(ExportFormat format) {
 }
 
 DeploymentFile ParseDeployment(const std::string& text, const std::string& file) {
-  const auto first = text.find_first_not_of(" \t\r\n");
+  // A UTF-8 byte order mark (some Windows editors write one) is not part of the content: a JSON
+  // file that starts with one is still JSON.
+  const size_t bom = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
+  const auto first = text.find_first_not_of(" \t\r\n", bom);
   if (first == std::string::npos) Fail(file, 0, "empty file; expected a deployment file");
   try {
     DeploymentFile d;
@@ -1148,6 +1151,16 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
       dt->type == Type::kDouble && dt->d > base.simulation.duration)
     throw InputError(file + ": " + where + ".sample_time: expected a control period <= " +
                      FormatNumber(base.simulation.duration) + " s (the checked run), found " +
+                     FormatNumber(dt->d));
+  // The checked run is sampled at the file's period: name the file's key, not the run's
+  // duration, when the period is too short for a run of at most kMaxOutputSamples samples.
+  if (const ParamValue* dt = d.parameters.Find("sample_time");
+      dt->type == Type::kDouble && dt->d > 0 &&
+      base.simulation.duration / dt->d > kMaxOutputSamples)
+    throw InputError(file + ": " + where + ".sample_time: expected a control period >= " +
+                     FormatNumber(base.simulation.duration / kMaxOutputSamples) +
+                     " s (the checked run of " + FormatNumber(base.simulation.duration) +
+                     " s takes at most " + FormatNumber(kMaxOutputSamples) + " periods), found " +
                      FormatNumber(dt->d));
   YAML::Node root = SimConfigToNode(base);
   root["robot"] = ToYaml(*d.parameters.Find("robot"));
