@@ -471,6 +471,35 @@ TEST(ExportCheck, AByteOrderMarkIsSkippedAndATinyPeriodIsNamed) {
   EXPECT_EQ(t.output.find("simulation.duration"), std::string::npos) << t.output;
 }
 
+// A CSV reference named relative to the deployment file is read from the file's folder (it was
+// read from the working directory of the command).
+TEST(ExportCheck, ARelativeCsvReferenceIsTheFilesNeighbour) {
+  const std::string dir = TempDir("export-check-csv");
+  std::filesystem::create_directories(dir + "/cfg");
+  std::filesystem::create_directories(dir + "/dep");
+  std::string rows = "t,x,y\n";
+  for (int k = 0; k <= 25; ++k) rows += std::to_string(k) + "," + std::to_string(k) + ",0\n";
+  WriteFileAtomically(dir + "/cfg/ref.csv", rows);
+  WriteFileAtomically(dir + "/dep/ref.csv", rows);
+  WriteFileAtomically(dir + "/cfg/c.yaml",
+                      "reference: {type: csv, file: ref.csv}\n"
+                      "simulation: {mode: sampled, duration: 3.0, sample_time: 0.01}\n");
+  ASSERT_EQ(RunBiotrack("export " + dir + "/cfg/c.yaml --format json --out " + dir + "/dep/d.json")
+                .exit_code,
+            0);
+  nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/dep/d.json"));
+  ASSERT_EQ(j["parameters"]["reference"]["file"], dir + "/cfg/ref.csv");  // written absolute
+  j["parameters"]["reference"]["file"] = "ref.csv";                       // edited: relative
+  WriteFileAtomically(dir + "/dep/d.json", j.dump());
+  const auto r = RunBiotrack("export --check " + dir + "/dep/d.json");
+  EXPECT_NE(r.exit_code, 1) << r.output;  // read (0 or 2 is the verdict)
+  EXPECT_EQ(r.output.find("ref.csv"), std::string::npos) << r.output;  // no complaint about it
+  std::filesystem::remove(dir + "/dep/ref.csv");
+  const auto gone = RunBiotrack("export --check " + dir + "/dep/d.json");
+  EXPECT_EQ(gone.exit_code, 1) << gone.output;
+  EXPECT_NE(gone.output.find(dir + "/dep/ref.csv"), std::string::npos) << gone.output;
+}
+
 TEST(ExportCheck, ConditionsCoverEveryGain) {
   SimConfig c;
   const DeploymentCheck r = CheckDeployment(c, {0.5, 0.5});

@@ -1221,7 +1221,14 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
   }
   root.remove("provenance");
   if (const ParamValue* prov = d.parameters.Find("provenance")) root["provenance"] = ToYaml(*prov);
-  return ParseSimConfig(root, file + ": " + where, base.base_dir, {});
+  // A reference the file carries names its CSV (export writes an absolute path) relative to the
+  // file's own folder, as a config's does: not to the working directory of whoever loads it.
+  std::string dir = base.base_dir;
+  if (d.parameters.Find("reference") && !d.file.empty()) {
+    dir = std::filesystem::path(d.file).parent_path().string();
+    if (dir.empty()) dir = ".";
+  }
+  return ParseSimConfig(root, file + ": " + where, dir, {});
 }
 
 }  // namespace
