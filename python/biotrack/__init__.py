@@ -153,6 +153,12 @@ def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None) -
     return Run(_core.simulate(config, overrides, _seed(seed), _base_dir(base_dir), _count(sample, "sample")))
 
 
+def _not_real(v):
+    """A bool or a complex value: numbers to float(), but not gains (True would run as 1.0, and
+    5+3j as 5 with its imaginary part dropped)."""
+    return isinstance(v, (bool, complex, _np.bool_, _np.complexfloating))
+
+
 def _params_json(keys, params):
     if params is None:
         return "{}"
@@ -162,10 +168,16 @@ def _params_json(keys, params):
         items = list(params.items())
     else:
         try:
-            values = _np.asarray(params, dtype=float).ravel()
+            array = _np.asarray(params)
+            # numpy promotes [np.bool_(True), 2.0] to floats: look at the given items too.
+            given = list(params) if isinstance(params, (list, tuple)) else []
+            if (array.dtype.kind in "bcO" and any(_not_real(v) for v in array.ravel().tolist())
+                    or any(_not_real(v) for v in given)):
+                raise TypeError
+            values = array.astype(float).ravel()
         except (TypeError, ValueError):
-            raise InputError(f"params: expected a dict {{key: value}} or {len(keys)} numbers in the "
-                             f"order {keys}, found {params!r}") from None
+            raise InputError(f"params: expected a dict {{key: value}} or {len(keys)} real numbers "
+                             f"in the order {keys}, found {params!r}") from None
         if values.size != len(keys):
             raise InputError(f"params: expected {len(keys)} values in the order {keys} "
                              f"(or a dict), found {values.size}")
@@ -173,6 +185,8 @@ def _params_json(keys, params):
     out = {}
     for k, v in items:
         try:
+            if _not_real(v):
+                raise TypeError
             x = float(v)
         except (TypeError, ValueError):
             raise InputError(f"params[{k!r}]: expected a finite number > 0, found {v!r}") from None

@@ -146,6 +146,20 @@ YAML::Node ToYaml(py::handle h, const std::string& where, int depth = 0) {
   if (h.is_none()) return YAML::Node(YAML::NodeType::Null);
   if (PyBool_Check(h.ptr())) return YAML::Node(h.ptr() == Py_True ? "true" : "false");
   if (py::isinstance<py::str>(h)) return YAML::Node(h.cast<std::string>());
+  // numpy: a 0-d array is its one value; a numpy bool is a bool (not the number 1), and a
+  // complex value, Python's or numpy's, is no config value (float() would drop its imaginary
+  // part with a warning).
+  if (py::isinstance<py::array>(h) && py::reinterpret_borrow<py::array>(h).ndim() == 0)
+    return ToYaml(h.attr("item")(), where, depth + 1);
+  if (PyComplex_Check(h.ptr()) ||
+      (py::hasattr(h, "dtype") && !py::isinstance<py::array>(h) &&
+       py::str(h.attr("dtype").attr("kind")).cast<std::string>() == "c"))
+    throw InputError((where.empty() ? std::string(kDictName) : where) +
+                     ": expected a real number, found the complex value " +
+                     py::repr(h).cast<std::string>());
+  if (py::hasattr(h, "dtype") && !py::isinstance<py::array>(h) &&
+      py::str(h.attr("dtype").attr("kind")).cast<std::string>() == "b")
+    return YAML::Node(py::bool_(h.attr("item")()).cast<bool>() ? "true" : "false");
   if (PyFloat_Check(h.ptr())) return YAML::Node(FormatNumber(PyFloat_AsDouble(h.ptr())));
   if (PyLong_Check(h.ptr()) || (PyIndex_Check(h.ptr()) && !py::isinstance<py::array>(h)))
     return YAML::Node(

@@ -110,6 +110,20 @@ def test_input_errors_carry_the_commands_message(tmp_path):
         biotrack.fit_noise(tmp_path / "log.csv", model="speed")
 
 
+def test_numpy_values_mean_what_python_values_mean():
+    # A complex value is no number of a config (5+3j ran as 5); a numpy bool is a bool, refused
+    # where a number is expected as Python's True is (it ran as 1.0); a 0-d array is its value.
+    for mass in (5 + 3j, np.complex128(5 + 3j)):
+        with pytest.raises(biotrack.InputError, match="complex value"):
+            biotrack.simulate({"robot": {"mass": mass}})
+    for mass in (True, np.bool_(True)):
+        with pytest.raises(biotrack.InputError, match="robot.mass"):
+            biotrack.simulate({"robot": {"mass": mass}, "simulation": {"duration": 0.1}})
+    plain = biotrack.simulate({"robot": {"mass": 6.0}, "simulation": {"duration": 0.5}})
+    zero_d = biotrack.simulate({"robot": {"mass": np.array(6.0)}, "simulation": {"duration": 0.5}})
+    assert zero_d.metrics == plain.metrics
+
+
 def test_error_classes():
     assert issubclass(biotrack.InputError, ValueError)
     assert issubclass(biotrack.SolverError, RuntimeError)
@@ -157,6 +171,12 @@ def test_evaluate_equals_the_commands_json_with_its_gradient(command):
         p.evaluate({"controller.dynamic.k44": 1.0})
     with pytest.raises(biotrack.InputError, match="expected 13 values"):
         p.evaluate([1.0, 2.0])
+    # Gains are real numbers: a complex or a bool vector, or such an entry, is refused.
+    for bad in (np.asarray(x, dtype=complex), [True] * 13, [np.bool_(True)] + list(x)[1:]):
+        with pytest.raises(biotrack.InputError, match="real numbers"):
+            p.evaluate(bad)
+    with pytest.raises(biotrack.InputError, match="controller.dynamic.k4"):
+        p.evaluate({"controller.dynamic.k4": 1 + 2j})
 
 
 MARGIN_PROBLEM = """base: {base}
