@@ -19,12 +19,6 @@ namespace biotrack::analysis {
 
 namespace {
 
-std::string Num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
 // The paper's scenarios built in code (docs/theory.md 6, 3.8-3.9), continuous mode.
 enum class Path { kLine, kCircle, kStepA, kStepC };
 SimConfig Scenario(Path path, bool conventional, double sample_time = 0.01) {
@@ -127,7 +121,8 @@ ClaimResult C1() {
   }
   r.status = worst < 1e-14 ? "confirmed" : "refuted";
   r.finding = "the allocation maps (a_v, a_w) back exactly (to round-off)";
-  r.evidence = "10000 random (a_v, a_w) in [-100, 100]^2: largest relative error " + Num(worst);
+  r.evidence =
+      "10000 random (a_v, a_w) in [-100, 100]^2: largest relative error " + FormatShort(worst);
   r.numbers = {{"max_relative_error", worst}};
   return r;
 }
@@ -155,12 +150,13 @@ ClaimsReport RunClaims(const std::string& dir) {
              "on the line and the circle (v_d != 0; the proof's 'V1 -> 0' step still "
              "needs Barbalat and v_d != 0)"
            : "V1 increases under the assumptions";
-    r.evidence = "line: max V1' " + Num(line.check.max_vdot) + ", " +
+    r.evidence = "line: max V1' " + FormatShort(line.check.max_vdot) + ", " +
                  std::to_string(line.check.violations) + " violations of " +
-                 std::to_string(line.check.evaluated) + ", V1(30 s) = " + Num(line.final_V) +
-                 "; circle: max V1' " + Num(circle.check.max_vdot) + ", " +
+                 std::to_string(line.check.evaluated) +
+                 ", V1(30 s) = " + FormatShort(line.final_V) + "; circle: max V1' " +
+                 FormatShort(circle.check.max_vdot) + ", " +
                  std::to_string(circle.check.violations) +
-                 " violations, V1(30 s) = " + Num(circle.final_V);
+                 " violations, V1(30 s) = " + FormatShort(circle.final_V);
     r.numbers = {{"line", ToJson(line.check)},
                  {"circle", ToJson(circle.check)},
                  {"line_V1_30s", line.final_V},
@@ -181,10 +177,10 @@ ClaimsReport RunClaims(const std::string& dir) {
                      : "V1 does not rise with the ramp";
     r3.evidence =
         "line, ramp 0.5 s, 1 ms grid: " + std::to_string(ramp.check.trajectory_violations) +
-        " trajectory points with V1' > 0 (the last at t = " + Num(ramp.last_increase_time) +
-        " s), largest V1' on the trajectory " + Num(ramp.trajectory_max_vdot) +
-        ", largest rise per 1 ms step " + Num(ramp.max_step_increase) +
-        "; over the box and NLopt max V1' " + Num(ramp.check.max_vdot);
+        " trajectory points with V1' > 0 (the last at t = " + FormatShort(ramp.last_increase_time) +
+        " s), largest V1' on the trajectory " + FormatShort(ramp.trajectory_max_vdot) +
+        ", largest rise per 1 ms step " + FormatShort(ramp.max_step_increase) +
+        "; over the box and NLopt max V1' " + FormatShort(ramp.check.max_vdot);
     r3.numbers = {{"check", ToJson(ramp.check)},
                   {"max_step_increase", ramp.max_step_increase},
                   {"trajectory_max_vdot", ramp.trajectory_max_vdot},
@@ -203,8 +199,9 @@ ClaimsReport RunClaims(const std::string& dir) {
                      ? "with e2 on neuron 2, V1 is not monotone (the printed (47) is a typo)"
                      : "V1 stays monotone with e2 on neuron 2";
     r4.evidence = "line, neuron 2 on e2: " + std::to_string(e2.check.violations) +
-                  " violations, max V1' " + Num(e2.check.max_vdot) + "; position error at 30 s " +
-                  Num(e2.final_error) + " m vs " + Num(line.final_error) + " m with e3";
+                  " violations, max V1' " + FormatShort(e2.check.max_vdot) +
+                  "; position error at 30 s " + FormatShort(e2.final_error) + " m vs " +
+                  FormatShort(line.final_error) + " m with e3";
     r4.numbers = {{"check", ToJson(e2.check)},
                   {"error_30s_e2", e2.final_error},
                   {"error_30s_e3", line.final_error}};
@@ -232,9 +229,10 @@ ClaimsReport RunClaims(const std::string& dir) {
     r5.finding =
         "BB keeps v_r continuous but w_r still jumps at the 1 m lateral step of t = 8 s; "
         "on the circle w_r(0) = w_d(0) != 0";
-    r5.evidence = "step path A, one 1 ms sample across t = 8 s: BB dv_r = " + Num(dvr_bb) +
-                  ", dw_r = " + Num(dwr_bb) + " (k3 v_d de2 = 2); CB dw_r = " + Num(dwr_cb) +
-                  "; BB circle w_r(0) = " + Num(bb_circle.trajectory.rows.front()[kColWr]);
+    r5.evidence = "step path A, one 1 ms sample across t = 8 s: BB dv_r = " + FormatShort(dvr_bb) +
+                  ", dw_r = " + FormatShort(dwr_bb) +
+                  " (k3 v_d de2 = 2); CB dw_r = " + FormatShort(dwr_cb) +
+                  "; BB circle w_r(0) = " + FormatShort(bb_circle.trajectory.rows.front()[kColWr]);
     r5.numbers = {{"bb_dvr_8s", dvr_bb},
                   {"bb_dwr_8s", dwr_bb},
                   {"cb_dwr_8s", dwr_cb},
@@ -254,9 +252,9 @@ ClaimsReport RunClaims(const std::string& dir) {
     r6.finding =
         "CB starts at v_r(0) far from v(0) = 0 and jumps at 8 s when x_d jumps "
         "(variant A), not when x_d is continuous (variant C)";
-    r6.evidence = "CB v_r(0) = " + Num(vr0_line) + " (step path), " + Num(vr0_circle) +
-                  " (circle); dv_r across 8 s: " + Num(dvr_a) + " (variant A), " + Num(dvr_c) +
-                  " (variant C)";
+    r6.evidence = "CB v_r(0) = " + FormatShort(vr0_line) + " (step path), " +
+                  FormatShort(vr0_circle) + " (circle); dv_r across 8 s: " + FormatShort(dvr_a) +
+                  " (variant A), " + FormatShort(dvr_c) + " (variant C)";
     r6.numbers = {{"vr0_step_path", vr0_line},
                   {"vr0_circle", vr0_circle},
                   {"dvr_8s_variant_A", dvr_a},
@@ -271,8 +269,9 @@ ClaimsReport RunClaims(const std::string& dir) {
     r7.status = max_line <= bound_line && max_circle <= bound_circle ? "confirmed" : "refuted";
     r7.finding =
         r7.status == "confirmed" ? "the bound holds on both paths" : "the bound is exceeded";
-    r7.evidence = "max |v_r| " + Num(max_line) + " <= " + Num(bound_line) + " (step path), " +
-                  Num(max_circle) + " <= " + Num(bound_circle) + " (circle)";
+    r7.evidence = "max |v_r| " + FormatShort(max_line) + " <= " + FormatShort(bound_line) +
+                  " (step path), " + FormatShort(max_circle) + " <= " + FormatShort(bound_circle) +
+                  " (circle)";
     r7.numbers = {{"max_vr_step_path", max_line},
                   {"bound_step_path", bound_line},
                   {"max_vr_circle", max_circle},
@@ -311,8 +310,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                    ", the filters this build provides for the configured estimation; BB vs CB "
                    "kinematics as in the configs), std of 10 ms torque "
                    "increments for t >= 5 s: BSMC " +
-                   Num(sb) + " N m, SMC " + Num(ss) + " N m, ratio " + Num(ss / sb) + " (status " +
-                   rb.status + "/" + rs.status + ")";
+                   FormatShort(sb) + " N m, SMC " + FormatShort(ss) + " N m, ratio " +
+                   FormatShort(ss / sb) + " (status " + rb.status + "/" + rs.status + ")";
       r.numbers = {{"bsmc_increment_std", sb}, {"smc_increment_std", ss}, {"ratio", ss / sb}};
     }
     rep.claims.push_back(r);
@@ -339,12 +338,12 @@ ClaimsReport RunClaims(const std::string& dir) {
     r.finding = vp.increases() ? "the paper's V2 increases for B4 = B5 = 4; with B = 1 it does "
                                  "not, and the corrected V2 never does"
                                : "the paper's V2 does not increase";
-    r.evidence = "B = 4: V2_paper max V' " + Num(vp.max_vdot) + ", " +
+    r.evidence = "B = 4: V2_paper max V' " + FormatShort(vp.max_vdot) + ", " +
                  std::to_string(vp.violations) + " violations of " + std::to_string(vp.evaluated) +
                  " (trajectories " + std::to_string(vp.trajectory_violations) +
                  "); B = 1: " + std::to_string(vp1.violations) +
                  " violations; corrected V2: " + std::to_string(v2.violations) +
-                 " violations, max V' " + Num(v2.max_vdot);
+                 " violations, max V' " + FormatShort(v2.max_vdot);
     r.numbers = {{"V2_paper_B4", ToJson(vp)}, {"V2_paper_B1", ToJson(vp1)}, {"V2", ToJson(v2)}};
     rep.claims.push_back(r);
   }
@@ -365,9 +364,10 @@ ClaimsReport RunClaims(const std::string& dir) {
                   ""};
     r.status = m.margin < 5.0 ? "refuted" : "confirmed";
     r.finding = "the velocity loop survives constant disturbances only up to about k4 B4 = 4";
-    r.evidence = "bisection (1 %): settles at " + Num(m.margin) + ", diverges at " +
-                 Num(m.failed_at) + " m/s^2; delta = 5: " + (at5.settled ? "settles" : "diverges") +
-                 " (e4 = " + Num(at5.e) + " at " + Num(at5.t_end) +
+    r.evidence = "bisection (1 %): settles at " + FormatShort(m.margin) + ", diverges at " +
+                 FormatShort(m.failed_at) +
+                 " m/s^2; delta = 5: " + (at5.settled ? "settles" : "diverges") +
+                 " (e4 = " + FormatShort(at5.e) + " at " + FormatShort(at5.t_end) +
                  " s); delta = 15 < 16: " + (at15.settled ? "settles" : "diverges");
     r.numbers = {{"numerical_margin", m.margin},
                  {"failed_at", m.failed_at},
@@ -387,8 +387,8 @@ ClaimsReport RunClaims(const std::string& dir) {
     int bsmc_better = 0, smc_better = 0;
     for (const double d : {0.5, 1.0, 2.0, 3.0}) {
       const DynamicLoopRun a = RunDynamicLoop(bsmc, d), b = RunDynamicLoop(smc, d);
-      ev << " " << Num(d) << ": " << (a.settled ? Num(std::abs(a.e)) : "diverges") << " / "
-         << (b.settled ? Num(std::abs(b.e)) : "diverges") << ";";
+      ev << " " << FormatShort(d) << ": " << (a.settled ? FormatShort(std::abs(a.e)) : "diverges")
+         << " / " << (b.settled ? FormatShort(std::abs(b.e)) : "diverges") << ";";
       if (a.settled && (!b.settled || std::abs(a.e) < std::abs(b.e))) ++bsmc_better;
       if (b.settled && (!a.settled || std::abs(b.e) < std::abs(a.e))) ++smc_better;
       rows.push_back({{"delta", d},
@@ -413,7 +413,8 @@ ClaimsReport RunClaims(const std::string& dir) {
             err[law] =
                 std::max(err[law], std::hypot(row[kColXd] - row[kColX], row[kColYd] - row[kColY]));
       }
-      ev << " " << Num(d) << ": " << Num(err[0]) << " / " << Num(err[1]) << " m;";
+      ev << " " << FormatShort(d) << ": " << FormatShort(err[0]) << " / " << FormatShort(err[1])
+         << " m;";
       pos.push_back({{"delta", d}, {"bsmc", err[0]}, {"smc", err[1]}});
     }
     r11.status =
@@ -491,10 +492,11 @@ ClaimsReport RunClaims(const std::string& dir) {
       for (int i = 0; i < 5; ++i) {
         const double ratio = na[i] / nk[i];
         worst12 = std::max(worst12, std::abs(ratio - 1.0));
-        e12 << (i ? ", " : "") << states[i] << " " << Num(na[i]) << " / " << Num(nk[i]);
+        e12 << (i ? ", " : "") << states[i] << " " << FormatShort(na[i]) << " / "
+            << FormatShort(nk[i]);
         n12[states[i]] = {{"asif_aesif", na[i]}, {"kf_ukf", nk[i]}};
         all_better = all_better && fa[i] < fk[i];
-        e13 << (i ? ", " : "") << states[i] << " " << Num(fk[i] / fa[i]) << "x";
+        e13 << (i ? ", " : "") << states[i] << " " << FormatShort(fk[i] / fa[i]) << "x";
         n13[states[i]] = {{"kf_ukf", fk[i]}, {"asif_aesif", fa[i]}};
         const std::pair<double, double> cells[3] = {
             {nk[i], table1[i]}, {fk[i], table2_kf[i]}, {fa[i], table2_asif[i]}};
@@ -504,7 +506,7 @@ ClaimsReport RunClaims(const std::string& dir) {
           if (q > 0.7 && q < 1.43) {
             ++match;
           } else {
-            off.push_back(std::string(names[j]) + " " + states[i] + " x" + Num(q));
+            off.push_back(std::string(names[j]) + " " + states[i] + " x" + FormatShort(q));
           }
           n14[std::string(names[j]) + " " + states[i]] = {{"ours", cells[j].first},
                                                           {"paper", cells[j].second}};
@@ -512,7 +514,7 @@ ClaimsReport RunClaims(const std::string& dir) {
       }
       r12.status = worst12 < 0.03 ? "confirmed" : "partly";
       r12.finding = "fault-free RMSE of ASIF+AESIF against KF+UKF differs by at most " +
-                    Num(100 * worst12) + " %";
+                    FormatShort(100 * worst12) + " %";
       r12.evidence =
           "estimation_normal_{asif_aesif,kf_ukf}, 5 seeds, RMSE ASIF+AESIF / KF+UKF: " + e12.str();
       r12.numbers = n12;

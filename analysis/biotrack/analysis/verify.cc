@@ -29,12 +29,6 @@ void VerifyOptions::Validate() const {
 
 namespace {
 
-std::string Num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
 // The dynamic loop at +bound and -bound; empty string when both settle, else the
 // counterexample.
 std::string SurvivesBound(const DynamicChannel& c, double bound, const DynamicLoopOptions& o,
@@ -46,17 +40,19 @@ std::string SurvivesBound(const DynamicChannel& c, double bound, const DynamicLo
     if (r.settled) continue;
     if (r.step_limit) {
       if (!counter.empty()) counter += "; ";
-      counter += "constant " + std::string(delta_name) + " = " + Num(sign * bound) +
+      counter += "constant " + std::string(delta_name) + " = " + FormatShort(sign * bound) +
                  ": settling time beyond the horizon (the loop had not settled after " +
-                 std::to_string(r.steps) + " integrator steps, at t = " + Num(r.t_end) + " s)";
+                 std::to_string(r.steps) + " integrator steps, at t = " + FormatShort(r.t_end) +
+                 " s)";
       continue;
     }
     if (!counter.empty()) counter += "; ";
-    counter += "constant " + std::string(delta_name) + " = " + Num(sign * bound) +
-               ": the loop does not settle (|" + e_name + "| > " + Num(o.report_level) +
-               (r.t_exceed >= 0 ? " from t = " + Num(r.t_exceed) + " s" : std::string(" never")) +
-               ", " + e_name + " = " + Num(r.e) + " and " + e_name + "' = " + Num(r.e_rate) +
-               " at t = " + Num(r.t_end) + " s)";
+    counter +=
+        "constant " + std::string(delta_name) + " = " + FormatShort(sign * bound) +
+        ": the loop does not settle (|" + e_name + "| > " + FormatShort(o.report_level) +
+        (r.t_exceed >= 0 ? " from t = " + FormatShort(r.t_exceed) + " s" : std::string(" never")) +
+        ", " + e_name + " = " + FormatShort(r.e) + " and " + e_name +
+        "' = " + FormatShort(r.e_rate) + " at t = " + FormatShort(r.t_end) + " s)";
   }
   return counter;
 }
@@ -219,7 +215,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
     if (r.holds) {
       const std::string counter = SurvivesBound(c, rhs, lo, dname, ename);
       r.sufficient = counter.empty();
-      r.note = counter.empty() ? "holds; the dynamic loop settles at +/-" + Num(rhs)
+      r.note = counter.empty() ? "holds; the dynamic loop settles at +/-" + FormatShort(rhs)
                                : "holds but is not sufficient: " + counter;
     } else {
       r.note = "does not hold";
@@ -250,7 +246,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
                std::string("the ") + name +
                    "-loop margin search stopped: settling time beyond the horizon at "
                    "delta = " +
-                   Num(m->failed_at) +
+                   FormatShort(m->failed_at) +
                    " (the step budget of a run ran "
                    "out); the margin shown is the largest delta seen to settle");
   AnalyseDeployedLoop(config, options, &rep);
@@ -313,38 +309,38 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   }
 
   // Verdict.
-  if (options.dv >= rep.velocity.deployed)
-    rep.Fail("dynamic_margins",
-             "delta_v bound " + Num(options.dv) + " reaches the velocity-loop margin " +
-                 Num(rep.velocity.deployed) +
-                 (rep.velocity.deployed < rep.velocity.numerical
-                      ? " as deployed (nominal " + Num(rep.velocity.numerical) + ")"
-                      : std::string()));
-  if (options.dw >= rep.angular.deployed)
-    rep.Fail("dynamic_margins",
-             "delta_omega bound " + Num(options.dw) + " reaches the angular-loop margin " +
-                 Num(rep.angular.deployed) +
-                 (rep.angular.deployed < rep.angular.numerical
-                      ? " as deployed (nominal " + Num(rep.angular.numerical) + ")"
-                      : std::string()));
+  for (int ch = 0; ch < 2; ++ch) {
+    const double bound = ch == 0 ? options.dv : options.dw;
+    const LoopMargin& m = ch == 0 ? rep.velocity : rep.angular;
+    if (bound >= m.deployed)
+      rep.Fail(
+          "dynamic_margins",
+          std::string(ch == 0 ? "delta_v" : "delta_omega") + " bound " + FormatShort(bound) +
+              " reaches the " + (ch == 0 ? "velocity" : "angular") + "-loop margin " +
+              FormatShort(m.deployed) +
+              (m.deployed < m.numerical ? " as deployed (nominal " + FormatShort(m.numerical) + ")"
+                                        : std::string()));
+  }
   DeployedVerdict(options, &rep);
   for (const ConditionResult& c : rep.conditions)
     if (c.hard && !c.holds)
-      rep.Fail("hard_conditions", "hard condition " + c.id + " (" + c.expression +
-                                      ") fails: " + Num(c.lhs) + " <= " + Num(c.rhs));
+      rep.Fail("hard_conditions", "hard condition " + c.id + " (" + c.expression + ") fails: " +
+                                      FormatShort(c.lhs) + " <= " + FormatShort(c.rhs));
   for (const LyapunovCheck& l : rep.lyapunov)
     if (l.id != "V2_paper" && l.applicable && l.increases())
-      rep.Fail("lyapunov", l.id + " increases (max V-dot " + Num(l.max_vdot) + ", " +
+      rep.Fail("lyapunov", l.id + " increases (max V-dot " + FormatShort(l.max_vdot) + ", " +
                                std::to_string(l.total_violations()) + " violations)");
   if (rep.tracking.computed && rep.tracking.in_verdict) {
     if (options.dv >= rep.tracking.velocity)
-      rep.Fail("tracking_margin", "delta_v bound " + Num(options.dv) +
-                                      " reaches the tracking margin " + Num(rep.tracking.velocity) +
-                                      " for tolerance " + Num(rep.tracking.tolerance) + " m");
+      rep.Fail("tracking_margin", "delta_v bound " + FormatShort(options.dv) +
+                                      " reaches the tracking margin " +
+                                      FormatShort(rep.tracking.velocity) + " for tolerance " +
+                                      FormatShort(rep.tracking.tolerance) + " m");
     if (options.dw >= rep.tracking.angular)
-      rep.Fail("tracking_margin", "delta_omega bound " + Num(options.dw) +
-                                      " reaches the tracking margin " + Num(rep.tracking.angular) +
-                                      " for tolerance " + Num(rep.tracking.tolerance) + " m");
+      rep.Fail("tracking_margin", "delta_omega bound " + FormatShort(options.dw) +
+                                      " reaches the tracking margin " +
+                                      FormatShort(rep.tracking.angular) + " for tolerance " +
+                                      FormatShort(rep.tracking.tolerance) + " m");
   }
   // Tracking at the bound: in every scope's report, in the loop scope's verdict.
   if (options.check_tracking_at_bound) {
@@ -355,12 +351,13 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
       if (c.holds) continue;
       const std::string what =
           "the loop as configured under the constant disturbance " + c.name + " = (" +
-          Num(c.delta[0]) + ", " + Num(c.delta[1]) + ") " +
-          (c.status != "ok" ? "ends with status " + c.status
-                            : "keeps a position error of up to " + Num(c.max_position_error) +
-                                  " m over the last quarter of the run, beyond the tolerance " +
-                                  Num(tb.tolerance) + " m") +
-          " (wheels at their torque limit " + Num(100.0 * c.saturation_fraction) +
+          FormatShort(c.delta[0]) + ", " + FormatShort(c.delta[1]) + ") " +
+          (c.status != "ok"
+               ? "ends with status " + c.status
+               : "keeps a position error of up to " + FormatShort(c.max_position_error) +
+                     " m over the last quarter of the run, beyond the tolerance " +
+                     FormatShort(tb.tolerance) + " m") +
+          " (wheels at their torque limit " + FormatShort(100.0 * c.saturation_fraction) +
           " % of the samples)";
       if (tb.in_verdict) {
         rep.Fail("tracking_at_bound", what);
@@ -480,7 +477,8 @@ std::string FormatSummary(const VerifyReport& r) {
   o << "verdict: " << (r.pass ? "PASS" : "FAIL") << "   (scope " << ScopeName(r.scope)
     << (r.scope == VerifyScope::kLoop ? ": the dynamic loops and tracking at the bound"
                                       : ": the dynamic loops alone, not whether the robot tracks")
-    << "; bound delta_v = " << Num(r.dv) << " m/s^2, delta_omega = " << Num(r.dw) << " rad/s^2)\n";
+    << "; bound delta_v = " << FormatShort(r.dv) << " m/s^2, delta_omega = " << FormatShort(r.dw)
+    << " rad/s^2)\n";
   if (!r.pass) {
     o << "  failed checks:";
     for (const std::string& c : r.FailedChecks()) o << " " << c;
@@ -499,14 +497,15 @@ std::string FormatSummary(const VerifyReport& r) {
     if (c.sufficient && !*c.sufficient) o << "      " << c.note << "\n";
   }
   o << "dynamic-loop margins (analytic / numerical):\n"
-    << "  velocity " << Num(r.velocity.analytic) << " / " << Num(r.velocity.numerical)
-    << " m/s^2   angular " << Num(r.angular.analytic) << " / " << Num(r.angular.numerical)
-    << " rad/s^2\n";
+    << "  velocity " << FormatShort(r.velocity.analytic) << " / "
+    << FormatShort(r.velocity.numerical) << " m/s^2   angular " << FormatShort(r.angular.analytic)
+    << " / " << FormatShort(r.angular.numerical) << " rad/s^2\n";
   DeployedSummary(r, o);
   if (r.tracking.computed)
-    o << "tracking margin (position error <= " << Num(r.tracking.tolerance) << " m"
+    o << "tracking margin (position error <= " << FormatShort(r.tracking.tolerance) << " m"
       << (r.tracking.in_verdict ? "" : ", not in the verdict") << "): velocity "
-      << Num(r.tracking.velocity) << " m/s^2, angular " << Num(r.tracking.angular) << " rad/s^2"
+      << FormatShort(r.tracking.velocity) << " m/s^2, angular " << FormatShort(r.tracking.angular)
+      << " rad/s^2"
       << (r.tracking.undisturbed_within_tolerance
               ? ""
               : " (the undisturbed run already misses the tolerance over the last quarter)")
@@ -514,23 +513,25 @@ std::string FormatSummary(const VerifyReport& r) {
   if (const TrackingAtBound& tb = r.tracking_at_bound; tb.computed) {
     o << "tracking at the bound (the loop as configured" << (tb.sampled ? ", sampled" : "")
       << (tb.stochastic ? ", noise and filters, seed " + std::to_string(tb.seed) : std::string())
-      << "; max position error over t >= " << Num(kTrackingFrom * tb.duration) << " s, tolerance "
-      << Num(tb.tolerance) << " m" << (tb.in_verdict ? "" : ", not in the verdict") << "):\n";
+      << "; max position error over t >= " << FormatShort(kTrackingFrom * tb.duration)
+      << " s, tolerance " << FormatShort(tb.tolerance) << " m"
+      << (tb.in_verdict ? "" : ", not in the verdict") << "):\n";
     for (const CornerTracking& c : tb.corners)
       o << "  " << c.name << ": "
-        << (c.status == "ok" ? Num(c.max_position_error) + " m" : "run " + c.status)
-        << ", wheels saturated " << Num(100.0 * c.saturation_fraction) << " %"
+        << (c.status == "ok" ? FormatShort(c.max_position_error) + " m" : "run " + c.status)
+        << ", wheels saturated " << FormatShort(100.0 * c.saturation_fraction) << " %"
         << ", closed-form steady error "
-        << (std::isfinite(c.steady_error) ? Num(c.steady_error) + " m"
+        << (std::isfinite(c.steady_error) ? FormatShort(c.steady_error) + " m"
                                           : std::string("none (no equilibrium: the robot falls "
                                                         "behind for good)"))
         << (c.holds ? "" : "  -> FAILS") << "\n";
   }
   auto ub = [&](const char* name, const UltimateBound& u) {
-    o << "  " << name << " at " << Num(u.delta) << ": predicted "
-      << (u.predicted ? Num(*u.predicted) : std::string("unbounded")) << ", measured "
-      << (u.measured ? Num(*u.measured) : std::string("does not settle")) << "; full loop at t_end "
-      << (u.closed_loop_final ? Num(*u.closed_loop_final) : std::string("failed")) << "\n";
+    o << "  " << name << " at " << FormatShort(u.delta) << ": predicted "
+      << (u.predicted ? FormatShort(*u.predicted) : std::string("unbounded")) << ", measured "
+      << (u.measured ? FormatShort(*u.measured) : std::string("does not settle"))
+      << "; full loop at t_end "
+      << (u.closed_loop_final ? FormatShort(*u.closed_loop_final) : std::string("failed")) << "\n";
   };
   o << "ultimate bound of the settled |e| (A delta / (k B - delta)):\n";
   ub("|e4|", r.ultimate_velocity);
@@ -541,14 +542,14 @@ std::string FormatSummary(const VerifyReport& r) {
       o << "  " << l.id << ": not applicable (" << l.note << ")\n";
       continue;
     }
-    o << "  " << l.id << ": max V-dot " << Num(l.max_vdot) << ", " << l.total_violations()
+    o << "  " << l.id << ": max V-dot " << FormatShort(l.max_vdot) << ", " << l.total_violations()
       << " violations of " << l.evaluated << " points"
       << (l.increases() ? "  -> INCREASES" : "  -> decreases");
     if (l.id == "V2_paper") o << " (reported only)";
     o << "\n";
     if (l.increases() && l.worst.valid) {
-      o << "      worst (" << l.worst.source << ", t = " << Num(l.worst.t) << "):";
-      for (const auto& [k, v] : l.worst.state) o << " " << k << " = " << Num(v);
+      o << "      worst (" << l.worst.source << ", t = " << FormatShort(l.worst.t) << "):";
+      for (const auto& [k, v] : l.worst.state) o << " " << k << " = " << FormatShort(v);
       o << "\n";
     }
   }

@@ -13,13 +13,6 @@ namespace biotrack::analysis {
 
 namespace {
 
-std::string Num(double x) {
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
 nlohmann::json Finite(double x) {
   if (!std::isfinite(x)) return nullptr;
   return x;
@@ -66,7 +59,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
                   std::string("the ") + kChannel[ch] +
                       "-loop margin search as deployed stopped: settling time beyond "
                       "the horizon at delta = " +
-                      Num(r.failed_at) +
+                      FormatShort(r.failed_at) +
                       " (the step budget of a run ran out); the margin shown is the "
                       "largest delta seen to settle");
       }
@@ -112,8 +105,9 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
       if (authority[static_cast<size_t>(ch)] < rho[static_cast<size_t>(ch)] * m.analytic)
         binds += std::string(binds.empty() ? "" : " and ") + "the " + kChannel[ch] + " margin";
     }
-    warn("torque limit " + Num(limit) + " N m per wheel: the saturated wheels give at most " +
-         Num(authority[0]) + " m/s^2 and " + Num(authority[1]) +
+    warn("torque limit " + FormatShort(limit) +
+         " N m per wheel: the saturated wheels give at most " + FormatShort(authority[0]) +
+         " m/s^2 and " + FormatShort(authority[1]) +
          " rad/s^2 (each channel alone; both at once share them)" +
          (binds.empty() ? "" : "; the limit, not the gains, sets " + binds) +
          ". margins.*.deployed include it");
@@ -122,25 +116,27 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
     const PlantParams p = ResolvedPlant(config);
     std::string text =
         "the plant differs from the controller's model (acceleration ratios rho_v = " +
-        Num(rho[0]) + ", rho_omega = " + Num(rho[1]);
+        FormatShort(rho[0]) + ", rho_omega = " + FormatShort(rho[1]);
     if (p.b_v > 0 || p.b_w > 0)
-      text += ", viscous friction " + Num(p.b_v) + ", " + Num(p.b_w) + " 1/s";
+      text += ", viscous friction " + FormatShort(p.b_v) + ", " + FormatShort(p.b_w) + " 1/s";
     text += "): margins.*.deployed include it";
     if (rep->mismatch.ok)
       text +=
           "; along the nominal run the mismatch and the friction act as a further disturbance "
           "of up to " +
-          Num(rep->mismatch.total[0]) + " m/s^2 and " + Num(rep->mismatch.total[1]) +
+          FormatShort(rep->mismatch.total[0]) + " m/s^2 and " +
+          FormatShort(rep->mismatch.total[1]) +
           " rad/s^2 (reference-dependent, on top of the bound; (1 - rho) x_r' up to " +
-          Num(rep->mismatch.reference[0]) + ", " + Num(rep->mismatch.reference[1]) +
-          ", friction up to " + Num(rep->mismatch.friction[0]) + ", " +
-          Num(rep->mismatch.friction[1]) + ")";
+          FormatShort(rep->mismatch.reference[0]) + ", " + FormatShort(rep->mismatch.reference[1]) +
+          ", friction up to " + FormatShort(rep->mismatch.friction[0]) + ", " +
+          FormatShort(rep->mismatch.friction[1]) + ")";
     warn(text);
   }
   if (rep->sampled && cp.computed)
-    warn("sampled config (control period " + Num(h) +
+    warn("sampled config (control period " + FormatShort(h) +
          " s): the dynamic loops with the torque held over a period are stable up to " +
-         Num(cp.dynamic[0].linear) + " s (velocity) and " + Num(cp.dynamic[1].linear) +
+         FormatShort(cp.dynamic[0].linear) + " s (velocity) and " +
+         FormatShort(cp.dynamic[1].linear) +
          " s (angular); below that they keep the continuous margins, beyond it they have none. "
          "Lyapunov checks and the tracking margin use the continuous loop without filters");
 }
@@ -157,26 +153,26 @@ void DeployedVerdict(const VerifyOptions& options, VerifyReport* rep) {
           "corner " + c.name +
               " of the bound does not hold in the saturated dynamic loops although each channel "
               "alone does (both channels at once: the equilibrium needs " +
-              Num(100.0 * c.torque_share) + " % of the wheel torque limit)");
+              FormatShort(100.0 * c.torque_share) + " % of the wheel torque limit)");
   const ControlPeriod& cp = rep->control_period;
   if (rep->sampled && cp.computed) {
     for (int ch = 0; ch < 2; ++ch)
       if (cp.dynamic[ch].period >= cp.dynamic[ch].linear)
-        rep->Fail("control_period", "control period " + Num(cp.dynamic[ch].period) +
+        rep->Fail("control_period", "control period " + FormatShort(cp.dynamic[ch].period) +
                                         " s reaches the " + kChannel[ch] +
                                         " loop's largest stable period " +
-                                        Num(cp.dynamic[ch].linear) + " s (held torque)");
+                                        FormatShort(cp.dynamic[ch].linear) + " s (held torque)");
     if (cp.tracking_computed && options.tracking_tolerance &&
         cp.dynamic[0].period > cp.tracking.max_period)
       rep->Fail("tracking_period",
-                "control period " + Num(cp.dynamic[0].period) + " s is beyond the largest period " +
-                    Num(cp.tracking.max_period) + " s that keeps the position error within " +
-                    Num(cp.tolerance) + " m");
+                "control period " + FormatShort(cp.dynamic[0].period) +
+                    " s is beyond the largest period " + FormatShort(cp.tracking.max_period) +
+                    " s that keeps the position error within " + FormatShort(cp.tolerance) + " m");
   }
   const TrackingMargin& tm = rep->tracking;
   if (tm.computed && !tm.undisturbed_within_tolerance) {
     const std::string s = "the undisturbed loop already misses the tracking tolerance " +
-                          Num(tm.tolerance) +
+                          FormatShort(tm.tolerance) +
                           " m over the last quarter of the run: a PASS of the dynamic loops does "
                           "not mean the robot tracks";
     rep->warnings.push_back(s);
@@ -187,8 +183,8 @@ void DeployedVerdict(const VerifyOptions& options, VerifyReport* rep) {
       const double t = ch == 0 ? tm.velocity : tm.angular;
       if (std::isfinite(m.deployed) && t < kFarBelow * m.deployed) {
         const std::string s =
-            std::string("the ") + kChannel[ch] + " tracking margin " + Num(t) + " " + kUnit[ch] +
-            " is far below the dynamic loop's " + Num(m.deployed) +
+            std::string("the ") + kChannel[ch] + " tracking margin " + FormatShort(t) + " " +
+            kUnit[ch] + " is far below the dynamic loop's " + FormatShort(m.deployed) +
             ": the loop is lost well before the dynamic loop fails (the torque the kinematic "
             "loop's reaction needs comes on top of the disturbance's)";
         rep->warnings.push_back(s);
@@ -260,31 +256,32 @@ void DeployedSummary(const VerifyReport& r, std::ostream& o) {
     << "; closed form / numerical; torque authority):\n";
   for (int ch = 0; ch < 2; ++ch) {
     const LoopMargin& m = ch == 0 ? r.velocity : r.angular;
-    o << "  " << kChannel[ch] << " " << Num(m.deployed_analytic) << " / " << Num(m.deployed) << " "
-      << kUnit[ch] << "   authority " << Num(m.torque_authority) << "   rho " << Num(m.gain_ratio)
-      << "\n";
+    o << "  " << kChannel[ch] << " " << FormatShort(m.deployed_analytic) << " / "
+      << FormatShort(m.deployed) << " " << kUnit[ch] << "   authority "
+      << FormatShort(m.torque_authority) << "   rho " << FormatShort(m.gain_ratio) << "\n";
   }
   if (!r.corners.empty()) {
     o << "corners of the bound (both channels at once, saturated dynamic loops):\n";
     for (const CornerCheck& c : r.corners)
       o << "  " << c.name << ": "
         << (std::isfinite(r.velocity.torque_authority)
-                ? "wheel torque " + Num(100.0 * c.torque_share) + " % of the limit, "
+                ? "wheel torque " + FormatShort(100.0 * c.torque_share) + " % of the limit, "
                 : std::string("no torque limit, "))
         << (c.holds ? "holds" : "DOES NOT HOLD") << "\n";
   }
   const ControlPeriod& cp = r.control_period;
   if (cp.computed) {
-    o << "control period: dynamic loops stable up to " << Num(cp.dynamic[0].linear)
-      << " s (velocity), " << Num(cp.dynamic[1].linear) << " s (angular)";
+    o << "control period: dynamic loops stable up to " << FormatShort(cp.dynamic[0].linear)
+      << " s (velocity), " << FormatShort(cp.dynamic[1].linear) << " s (angular)";
     if (!cp.dynamic[0].confirmed || !cp.dynamic[1].confirmed)
       o << " (not confirmed on the nonlinear map)";
     if (cp.tracking_computed && cp.tracking.max_period > 0)
-      o << "; tracking within " << Num(cp.tolerance) << " m up to " << Num(cp.tracking.max_period)
-        << " s" << (cp.tracking.bounded ? "" : " (search cap)");
+      o << "; tracking within " << FormatShort(cp.tolerance) << " m up to "
+        << FormatShort(cp.tracking.max_period) << " s"
+        << (cp.tracking.bounded ? "" : " (search cap)");
     else if (cp.tracking_computed)
-      o << "; no period down to " << Num(cp.tracking.failed_at) << " s tracks within "
-        << Num(cp.tolerance) << " m";
+      o << "; no period down to " << FormatShort(cp.tracking.failed_at) << " s tracks within "
+        << FormatShort(cp.tolerance) << " m";
     o << "\n";
   }
 }

@@ -50,6 +50,8 @@ YAML::Node SimConfigToNode(const SimConfig& config);
 
 /// Shortest decimal text that reads back to the same double ("1e-08", "0.1", ".inf").
 std::string FormatNumber(double x);
+/// Four significant digits ("0.04019", "1.2e+06", "inf"): a number in a sentence, not a record.
+std::string FormatShort(double x);
 
 /// How an error message names a YAML value: 'text', "a list of 3", "a map", "nothing".
 std::string DescribeYamlNode(const YAML::Node& node);

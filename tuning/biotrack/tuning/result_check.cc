@@ -14,13 +14,6 @@ namespace biotrack::tuning {
 
 namespace {
 
-// Four significant digits: a position error in a sentence, not a record.
-std::string Short(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
 std::array<double, 2> Bound(const TuningProblem& p) {
   return p.constraints.has_disturbance_bound ? p.constraints.disturbance_bound
                                              : std::array<double, 2>{0.0, 0.0};
@@ -78,10 +71,11 @@ ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double
           if (!k.holds)
             add("tracking_at_bound",
                 "scenario " + name + ", corner " + k.name + ": " +
-                    (k.status != "ok" ? "the run ends with status " + k.status
-                                      : "position error up to " + Short(k.max_position_error) +
-                                            " m over the last quarter, tolerance " +
-                                            FormatNumber(t.tolerance) + " m"));
+                    (k.status != "ok"
+                         ? "the run ends with status " + k.status
+                         : "position error up to " + FormatShort(k.max_position_error) +
+                               " m over the last quarter, tolerance " + FormatNumber(t.tolerance) +
+                               " m"));
         v.scenarios.emplace_back(name, t);
       }
   }
