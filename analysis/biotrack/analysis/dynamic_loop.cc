@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "biotrack/core/error.h"
 #include "biotrack/sim/ode_solver.h"
@@ -99,12 +100,23 @@ double AnalyticMargin(const DynamicChannel& c, int sign) {
   return c.k * std::min(c.neuron.B, c.neuron.D);
 }
 
+double ChannelSteadyError(const DynamicChannel& c, double rho, double demand) {
+  if (c.law == DynamicLawType::kSmc) {
+    const double u = demand / (rho * c.C);
+    return std::abs(u) < 1.0 ? c.phi * u : std::numeric_limits<double>::quiet_NaN();
+  }
+  return ShuntingSteadyInput(c.neuron, demand / (rho * c.k));
+}
+
+double ChannelDemandRatio(const DynamicChannel& c, double rho, double demand) {
+  if (c.law == DynamicLawType::kSmc) return std::abs(demand) / (rho * c.C);
+  return std::abs(demand) / (rho * c.k * (demand >= 0 ? c.neuron.B : c.neuron.D));
+}
+
 std::optional<double> PredictedSettledError(const DynamicChannel& c, double delta) {
-  const double d = std::abs(delta);
-  const double margin = AnalyticMargin(c, delta >= 0 ? 1 : -1);
-  if (d >= margin) return std::nullopt;
-  if (c.law == DynamicLawType::kSmc) return c.phi * d / c.C;
-  return c.neuron.A * d / (margin - d);
+  const double e = ChannelSteadyError(c, 1.0, -delta);
+  if (!std::isfinite(e)) return std::nullopt;
+  return std::abs(e);
 }
 
 MarginResult NumericalMargin(const DynamicChannel& c, int sign, const MarginSearch& o) {

@@ -83,8 +83,16 @@ DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta,
 /// (`sign` = +1 or -1) k D resp. k B; sign 0 = both (the minimum).
 double AnalyticMargin(const DynamicChannel& c, int sign = 0);
 
-/// Closed-form settled |e*| for a constant delta (docs/theory.md 4.3); nullopt at or above the
-/// margin.
+/// The steady error of one channel where rho law(e) = demand (the plant's acceleration ratio rho;
+/// demand = -delta for a constant disturbance alone): BSMC the neuron's steady input at
+/// s = demand / (rho k), SMC phi demand / (rho C); NaN when no e gives it.
+double ChannelSteadyError(const DynamicChannel& c, double rho, double demand);
+/// |demand| / what the channel can give on its side (rho k B or rho k D; SMC rho C): < 1 where
+/// ChannelSteadyError exists.
+double ChannelDemandRatio(const DynamicChannel& c, double rho, double demand);
+
+/// Closed-form settled |e*| for a constant delta (docs/theory.md 4.3), |ChannelSteadyError| at
+/// rho = 1; nullopt at or above the margin.
 std::optional<double> PredictedSettledError(const DynamicChannel& c, double delta);
 
 struct MarginSearch {

@@ -16,14 +16,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kFarError = 1e3;
 constexpr int kMaxIterations = 100;  // Illinois converges in ~10; this only bounds a pathology
 
-// The inverse of the neuron's steady state s = c e / (A + |e|) (c = B for s > 0, D below):
-// e = A s / (c - |s|); NaN where |s| reaches c (no input gives it).
-double InverseShunting(const NeuronGains<double>& n, double s) {
-  const double c = s >= 0 ? n.B : n.D;
-  if (!(std::abs(s) < c)) return kNaN;
-  return n.A * s / (c - std::abs(s));
-}
-
 // The root of f nearest 0 in [-limit, limit]: steps outwards (e = +-1e-4 4^j) to the first sign
 // change, then the Illinois variant of regula falsi on that bracket down to a width of 1e-13 of
 // its end (superlinear, and never leaves the bracket); NaN when there is none or f is NaN first.
@@ -72,19 +64,6 @@ double RootNearZero(const F& f, double limit) {
 }
 
 }  // namespace
-
-double ChannelSteadyError(const DynamicChannel& c, double rho, double demand) {
-  if (c.law == DynamicLawType::kSmc) {
-    const double u = demand / (rho * c.C);
-    return std::abs(u) < 1.0 ? c.phi * u : kNaN;
-  }
-  return InverseShunting(c.neuron, demand / (rho * c.k));
-}
-
-double ChannelDemandRatio(const DynamicChannel& c, double rho, double demand) {
-  if (c.law == DynamicLawType::kSmc) return std::abs(demand) / (rho * c.C);
-  return std::abs(demand) / (rho * c.k * (demand >= 0 ? c.neuron.B : c.neuron.D));
-}
 
 SteadyTrackingSetup SteadyTrackingSetupOf(const SimConfig& config, int samples) {
   SteadyTrackingSetup s;
@@ -147,7 +126,7 @@ SteadyTrackingState SteadyTrackingAt(const SteadyTrackingSetup& s, const Kinemat
   };
   if (std::abs(v) < kMinReferenceSpeed) {
     // A reference at rest: no lateral error is corrected (nor made); the along-track one is.
-    st.e1 = bb ? InverseShunting(k.neuron1, st.e4 / k.k1) : st.e4 / k.k1;
+    st.e1 = bb ? ShuntingSteadyInput(k.neuron1, st.e4 / k.k1) : st.e4 / k.k1;
     st.e2 = 0.0;
     st.e3 = 0.0;
   } else {

@@ -43,12 +43,6 @@ struct SteadyTrackingState {
   double excess = 0;
 };
 
-/// The steady error of one dynamic channel: rho law(e) = demand; NaN when no e gives it.
-double ChannelSteadyError(const DynamicChannel& channel, double rho, double demand);
-/// |demand| / what the channel can give on its side (rho k B or rho k D; SMC rho C): < 1 where
-/// ChannelSteadyError exists.
-double ChannelDemandRatio(const DynamicChannel& channel, double rho, double demand);
-
 /// What the loop of `config` needs besides its gains, for the motions sampled over the last
 /// quarter of its run (t from kTrackingFrom duration to duration, `samples` times).
 struct SteadyTrackingSetup {

@@ -7,6 +7,7 @@
 // A + |e| to v_inf = (B f(e) - D g(e)) / (A + |e|), which for B = D is B e / (A + |e|).
 
 #include <cmath>
+#include <limits>
 
 #include "biotrack/core/math.h"
 
@@ -33,6 +34,14 @@ T ShuntingSteadyState(const NeuronGains<T>& n, const T& e) {
   using std::abs;
   const T bound = Value(e) >= 0.0 ? n.B : n.D;
   return bound * e / (n.A + abs(e));
+}
+
+/// The input that holds a steady state s, the inverse of ShuntingSteadyState: e = A s / (c - |s|)
+/// (c = B for s >= 0, D below); NaN where |s| reaches c (no input gives it).
+inline double ShuntingSteadyInput(const NeuronGains<double>& n, double s) {
+  const double c = s >= 0 ? n.B : n.D;
+  if (!(std::abs(s) < c)) return std::numeric_limits<double>::quiet_NaN();
+  return n.A * s / (c - std::abs(s));
 }
 
 /// Exact update over a hold of length dt with e held constant (docs/theory.md 3.1): the ODE is then
