@@ -80,7 +80,9 @@ set_target_properties(biotrack_core PROPERTIES EXPORT_NAME core)
 set_target_properties(biotrack_tuning PROPERTIES EXPORT_NAME tuning)
 set_target_properties(biotrack_analysis PROPERTIES EXPORT_NAME analysis)
 set_target_properties(biotrack_runtime PROPERTIES EXPORT_NAME runtime)
-install(TARGETS biotrack_core biotrack_tuning biotrack_analysis biotrack_sdk biotrack_runtime
+install(TARGETS biotrack_base biotrack_control biotrack_controller biotrack_config biotrack_deploy
+                biotrack_sim biotrack_campaign biotrack_workflows biotrack_core biotrack_tuning
+                biotrack_analysis biotrack_sdk biotrack_runtime
         EXPORT biotrackTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -2,7 +2,7 @@ file(GLOB_RECURSE BIOTRACK_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SO
 if(BIOTRACK_ANALYSIS_SOURCES)
   biotrack_library(biotrack_analysis
     SOURCES ${BIOTRACK_ANALYSIS_SOURCES}
-    PUBLIC biotrack_core
+    PUBLIC biotrack_sim
     PRIVATE NLopt::nlopt_cxx)
 else()
   add_library(biotrack_analysis INTERFACE)

@@ -11,8 +11,8 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/sim/closed_loop.h"
 #include "biotrack/sim/simulator.h"
 

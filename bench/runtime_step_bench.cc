@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/random.h"
 #include "biotrack/runtime/controller.h"
-#include "biotrack/sim/build.h"
 
 namespace {
 

@@ -63,3 +63,7 @@ add_test(NAME ConfigReferenceUpToDate
 # No tracked text cites a document the repository does not have (the former internal spec), and
 # every "docs/theory.md N" names a section it has; scripts/rewrite_doc_refs.sh fixes the former.
 add_test(NAME DocReferences COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_doc_refs.sh ${CMAKE_SOURCE_DIR})
+
+# The layers point down (no include upward; the runtime library holds no simulator or tuner).
+add_test(NAME Layers COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_layers.sh ${CMAKE_SOURCE_DIR}
+                             $<TARGET_FILE:biotrack_runtime>)

@@ -2,7 +2,7 @@ file(GLOB_RECURSE BIOTRACK_TUNING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOUR
 if(BIOTRACK_TUNING_SOURCES)
   biotrack_library(biotrack_tuning
     SOURCES ${BIOTRACK_TUNING_SOURCES}
-    PUBLIC biotrack_core biotrack_analysis
+    PUBLIC biotrack_analysis biotrack_campaign
     PRIVATE NLopt::nlopt_cxx Ceres::ceres SUNDIALS::cvodes SUNDIALS::nvecserial
             SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense ${MUPARSER_LIBRARY})
   target_include_directories(biotrack_tuning PRIVATE ${MUPARSER_INCLUDE_DIR})

@@ -7,8 +7,8 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
-#include "biotrack/io/run_files.h"
 #include "biotrack/sim/simulator.h"
+#include "biotrack/workflows/run_files.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

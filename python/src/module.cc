@@ -42,13 +42,13 @@
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/result_folder.h"
-#include "biotrack/io/run_files.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/noise_fit.h"
 #include "biotrack/tuning/problem.h"
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
+#include "biotrack/workflows/run_files.h"
 
 namespace py = pybind11;
 using nlohmann::json;

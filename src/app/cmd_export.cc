@@ -10,12 +10,12 @@
 #include <optional>
 
 #include "biotrack/analysis/verify.h"
+#include "biotrack/config/build.h"
 #include "biotrack/core/error.h"
 #include "biotrack/deploy/check.h"
 #include "biotrack/deploy/export.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/runtime/parameter_table.h"
-#include "biotrack/sim/build.h"
 #include "common.h"
 
 namespace biotrack::app {

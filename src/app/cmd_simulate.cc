@@ -4,10 +4,10 @@
 #include <iostream>
 
 #include "biotrack/campaign/campaign.h"
+#include "biotrack/config/build.h"
 #include "biotrack/io/result_folder.h"
-#include "biotrack/io/run_files.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/sim/simulator.h"
+#include "biotrack/workflows/run_files.h"
 #include "common.h"
 #include "count_option.h"
 

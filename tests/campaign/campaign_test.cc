@@ -11,7 +11,7 @@
 
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
-#include "biotrack/io/run_files.h"
+#include "biotrack/workflows/run_files.h"
 #include "test_util.h"
 
 namespace biotrack {

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "biotrack/config/config.h"
+#include "biotrack/config/estimation.h"
 #include "biotrack/core/error.h"
-#include "biotrack/estimation/estimator.h"
 
 namespace biotrack {
 namespace {

@@ -16,11 +16,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
-#include "biotrack/io/run_files.h"
 #include "biotrack/runtime/controller.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/sim/simulator.h"
+#include "biotrack/workflows/run_files.h"
 #include "test_util.h"
 
 namespace biotrack {

@@ -10,10 +10,10 @@
 #include <cstdlib>
 #include <new>
 
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/deploy/from_header.h"
 #include "biotrack/runtime/parameter_table.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/sim/simulator.h"
 #include "runtime/data/waypoints_asif_aesif_gains.h"
 #include "test_util.h"
@@ -52,7 +52,7 @@ SimConfig Paper(const std::string& name) {
   return LoadSimConfig(SourcePath("configs/paper/" + name));
 }
 
-// The filters' order (estimation/estimator.h): the pose filter predicts with the velocity
+// The filters' order (config/estimation.h): the pose filter predicts with the velocity
 // estimate of the previous sample, not the current one. The pose filter trusts its model almost
 // completely (W = 1e-14, N = 1): its gain is about P / N ~ 1e-13, so the estimate is the
 // prediction to ~1e-13 m. The velocity filter is off, so v_hat_k is the measurement z_v,k: 2 at

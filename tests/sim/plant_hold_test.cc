@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "biotrack/sim/disturbance.h"
+#include "biotrack/model/disturbance.h"
 
 namespace biotrack {
 namespace {

@@ -91,8 +91,8 @@ TEST(NoiseFitCli, FullPoseAlsEstimationBlockParses) {
   EXPECT_EQ(c.estimation.pose_filter.type, FilterConfig::Type::kAesif);
 }
 
-// The simulator's own velocity log (io/run_files.cc, VelocityLogCsv) follows the velocity model
-// exactly (held torque, d = 0, process noise once per sample), so the fit must give back the
+// The simulator's own velocity log (workflows/run_files.cc, VelocityLogCsv) follows the velocity
+// model exactly (held torque, d = 0, process noise once per sample), so the fit must give back the
 // config's W = N = diag[1.5e-4, 1e-4] within 4 standard errors (probability 6e-5 per entry of a
 // false failure). 40 s = 4000 samples: relative standard errors of about 5 %.
 TEST(NoiseFitCli, RecoversTheSimulatorsVelocityNoise) {

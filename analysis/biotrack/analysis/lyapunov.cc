@@ -7,10 +7,10 @@
 #include <memory>
 #include <nlopt.hpp>
 
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/sim/ode_solver.h"
 #include "biotrack/sim/simulator.h"
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "biotrack/config/build.h"
 #include "biotrack/core/math.h"
-#include "biotrack/sim/build.h"
 
 namespace biotrack::analysis {
 

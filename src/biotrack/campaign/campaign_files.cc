@@ -8,12 +8,12 @@
 #include <regex>
 #include <set>
 
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/json_fields.h"
-#include "biotrack/sim/build.h"
 
 namespace biotrack {
 

@@ -13,8 +13,8 @@
 #include <Eigen/Core>
 
 #include "biotrack/control/laws.h"
+#include "biotrack/model/disturbance.h"
 #include "biotrack/model/robot.h"
-#include "biotrack/sim/disturbance.h"
 
 namespace biotrack {
 

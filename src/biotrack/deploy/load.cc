@@ -1,6 +1,6 @@
 #include "biotrack/deploy/load.h"
 
-#include "biotrack/sim/build.h"
+#include "biotrack/config/build.h"
 
 namespace biotrack {
 

@@ -13,9 +13,9 @@
 
 #include "biotrack/control/laws.h"
 #include "biotrack/control/stages.h"
+#include "biotrack/model/disturbance.h"
 #include "biotrack/model/robot.h"
 #include "biotrack/reference/reference.h"
-#include "biotrack/sim/disturbance.h"
 
 namespace biotrack {
 

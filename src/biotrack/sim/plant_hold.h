@@ -22,8 +22,8 @@
 
 #include <array>
 
+#include "biotrack/model/disturbance.h"
 #include "biotrack/model/robot.h"
-#include "biotrack/sim/disturbance.h"
 
 namespace biotrack {
 

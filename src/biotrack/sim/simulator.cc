@@ -5,10 +5,10 @@
 #include <chrono>
 #include <cmath>
 
+#include "biotrack/config/build.h"
 #include "biotrack/control/laws.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/sim/closed_loop.h"
 #include "biotrack/sim/ode_solver.h"
 #include "biotrack/sim/plant_hold.h"

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "biotrack/config/config.h"
+#include "biotrack/model/disturbance.h"
 #include "biotrack/reference/reference.h"
-#include "biotrack/sim/disturbance.h"
 
 namespace biotrack {
 

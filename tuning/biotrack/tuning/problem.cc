@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
 
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
 #include "biotrack/io/atomic_file.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/tuning/gains.h"
 #include "biotrack/tuning/problem_schema.h"
 

@@ -14,8 +14,8 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <sundials/sundials_context.hpp>
 
+#include "biotrack/config/build.h"
 #include "biotrack/core/error.h"
-#include "biotrack/sim/build.h"
 #include "biotrack/sim/closed_loop.h"
 #include "biotrack/tuning/dual.h"
 #include "biotrack/tuning/gains.h"

@@ -1,4 +1,4 @@
-#include "biotrack/estimation/estimator.h"
+#include "biotrack/config/estimation.h"
 
 #include <string>
 

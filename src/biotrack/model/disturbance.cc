@@ -1,4 +1,4 @@
-#include "biotrack/sim/disturbance.h"
+#include "biotrack/model/disturbance.h"
 
 #include <algorithm>
 #include <cmath>

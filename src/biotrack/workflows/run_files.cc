@@ -1,4 +1,4 @@
-#include "biotrack/io/run_files.h"
+#include "biotrack/workflows/run_files.h"
 
 #include <charconv>
 

@@ -1,4 +1,4 @@
-#include "biotrack/sim/build.h"
+#include "biotrack/config/build.h"
 #include "biotrack/core/hash.h"
 
 #include <algorithm>
@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "biotrack/config/estimation.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
-#include "biotrack/estimation/estimator.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/csv.h"
 

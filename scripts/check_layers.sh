@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# The tree's layers point down: every `#include "biotrack/<area>/..."` in an area's files names
+# the area itself or one the table below lets it use, and the robot's runtime library
+# (libbiotrack_runtime.so, when given) holds none of the simulator, the tuner or the analysis.
+# usage: scripts/check_layers.sh SOURCE_ROOT [RUNTIME_LIBRARY]
+set -uo pipefail
+root=$1
+lib=${2:-}
+
+# What each area may include, besides itself (the README's "Layers", bottom to top).
+declare -A allowed=(
+  [core]=""
+  [io]="core"
+  [model]="core"
+  [reference]="core"
+  [control]="core model reference"
+  [estimation]="core model"
+  [runtime]="core model reference control estimation"
+  [config]="core io model reference control estimation runtime"
+  [deploy]="core io model reference control estimation runtime config"
+  [sim]="core io model reference control estimation runtime config"
+  [campaign]="core io model reference control estimation runtime config sim"
+  [analysis]="core io model reference control estimation runtime config sim"
+  [tuning]="core io model reference control estimation runtime config sim campaign analysis"
+  [workflows]="core io model reference control estimation runtime config sim campaign analysis tuning"
+  [runtime_c]="core io model reference control estimation runtime config deploy"
+)
+# Where each area's files are.
+declare -A dirs=([analysis]=analysis/biotrack/analysis [tuning]=tuning/biotrack/tuning
+                 [runtime_c]=src/runtime_c)
+
+fail=0
+for area in "${!allowed[@]}"; do
+  dir=$root/${dirs[$area]:-src/biotrack/$area}
+  if [ ! -d "$dir" ]; then
+    echo "FAIL: area $area: no folder $dir"
+    fail=1
+    continue
+  fi
+  while IFS= read -r hit; do
+    file=${hit%%:*}
+    used=$(sed -E 's|.*#include "biotrack/([a-z_]+)/.*|\1|' <<<"$hit")
+    [ "$used" = "$area" ] && continue
+    case " ${allowed[$area]} " in
+      *" $used "*) ;;
+      *) echo "FAIL: ${file#"$root"/} ($area) includes biotrack/$used/, a layer it may not use"
+         fail=1 ;;
+    esac
+  done < <(grep -HE '^#include "biotrack/[a-z_]+/' "$dir"/*.h "$dir"/*.cc 2>/dev/null)
+done
+# Every area under src/biotrack is in the table (a new one must say where it sits).
+for dir in "$root"/src/biotrack/*/; do
+  area=$(basename "$dir")
+  if [ -z "${allowed[$area]+set}" ]; then
+    echo "FAIL: src/biotrack/$area is in no layer of scripts/check_layers.sh"
+    fail=1
+  fi
+done
+
+if [ -n "$lib" ]; then
+  # The runtime library's own code: no simulator, integrator, tuner, campaign or analysis.
+  leaked=$(nm -C --defined-only "$lib" | grep -E 'biotrack::(Simulate|OdeSolver|Evaluator|Tune|RunCampaign|Verify)' | head -5)
+  if [ -n "$leaked" ]; then
+    echo "FAIL: $lib holds code above its layer:"
+    echo "$leaked"
+    fail=1
+  fi
+  needed=$(objdump -p "$lib" | awk '/NEEDED/ {print $2}' | tr '\n' ' ')
+  for dep in sundials nlopt ceres muparser; do
+    case "$needed" in
+      *"$dep"*) echo "FAIL: $lib needs $dep ($needed)"; fail=1 ;;
+    esac
+  done
+fi
+[ $fail -eq 0 ] && echo "layers: every include points down${lib:+; the runtime library holds only the controller and the deployment reader}"
+exit $fail
