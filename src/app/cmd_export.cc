@@ -62,7 +62,7 @@ std::vector<std::string> IntegersWhereDoublesAreDeclared(const SimConfig& config
                                                          const DeploymentFile& d) {
   runtime::ControllerParams params = ControllerParamsFromConfig(config, nullptr);
   std::vector<std::string> out;
-  for (const runtime::ParameterEntry& e : runtime::ParameterTable(&params)) {
+  for (const runtime::ParameterEntry& e : runtime::ParameterTable(params)) {
     const ParamValue* v = &d.parameters;
     size_t start = 0;
     while (v && start <= e.name.size()) {

@@ -17,9 +17,8 @@
 #define BIOTRACK_API extern "C" __attribute__((visibility("default")))
 
 struct biotrack_controller {
-  biotrack::runtime::ControllerParams params;
   std::unique_ptr<biotrack::runtime::Controller> controller;
-  std::vector<biotrack::runtime::ParameterEntry> table;
+  std::vector<biotrack::runtime::ParameterEntry> table;  ///< into the controller's own model
 };
 
 namespace {
@@ -49,9 +48,9 @@ BIOTRACK_API biotrack_controller* biotrack_controller_create(const char* deploym
   }
   try {
     auto c = std::make_unique<biotrack_controller>();
-    c->params = biotrack::LoadControllerParams(deployment_file);
-    c->controller = std::make_unique<biotrack::runtime::Controller>(c->params);
-    c->table = biotrack::runtime::ParameterTable(&c->params);
+    c->controller = std::make_unique<biotrack::runtime::Controller>(
+        biotrack::LoadControllerParams(deployment_file));
+    c->table = biotrack::runtime::ParameterTable(c->controller->params());
     return c.release();
   } catch (const std::bad_alloc&) {
     WriteError(error, error_size, std::string(deployment_file) + ": out of memory");

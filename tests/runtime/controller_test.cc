@@ -260,6 +260,58 @@ TEST(RuntimeController, TheTwoStagesApartGiveTheCombinedTorques) {
   }
 }
 
+// Each stage apart rolls a refused call back whole (its neurons, errors, estimate and filter):
+// with the filters on, the stage fed poisoned calls (DBL_MAX as a "no reading") between good ones
+// gives the outputs of one that never saw them, bit for bit, and Reset gives a fresh stage's.
+TEST(RuntimeController, EachStageApartRollsARefusedCallBackWhole) {
+  SimConfig cfg = Paper("estimation_normal_asif_aesif.yaml");
+  cfg.robot.torque_limit = 20.0;
+  const ControllerParams p = FromConfig(cfg);
+  KinematicStage kin_a(p), kin_b(p);
+  DynamicStage dyn_a(p), dyn_b(p);
+  const double huge = std::numeric_limits<double>::max();
+  auto measured = [](int k) {
+    return Measurement{{0.01 * k, 0.02 * std::sin(0.1 * k), 0.01}, {0.5, 0.05 * std::cos(k)}};
+  };
+  for (int k = 0; k < 150; ++k) {
+    const double t = k * p.sample_time;
+    const Measurement z = measured(k);
+    VelocityCommand ca, cb;
+    WheelTorques<double> ta, tb;
+    if (k == 30 || k == 90) {
+      EXPECT_EQ(kin_b.StepReference(t, {huge, z.pose.y, z.pose.theta}, z.velocity, &cb),
+                Status::kNonFiniteResult);
+      EXPECT_EQ(dyn_b.Step(t, {0.5, 0.0, 0.0, 0.0}, {huge, 0.0}, &tb), Status::kNonFiniteResult);
+    }
+    ASSERT_EQ(kin_a.StepReference(t, z.pose, z.velocity, &ca), Status::kOk);
+    ASSERT_EQ(kin_b.StepReference(t, z.pose, z.velocity, &cb), Status::kOk);
+    ASSERT_EQ(ca.v_r, cb.v_r) << k;
+    ASSERT_EQ(ca.omega_r, cb.omega_r) << k;
+    ASSERT_EQ(kin_a.pose_estimate().x, kin_b.pose_estimate().x) << k;
+    ASSERT_EQ(dyn_a.Step(t, ca, z.velocity, &ta), Status::kOk);
+    ASSERT_EQ(dyn_b.Step(t, ca, z.velocity, &tb), Status::kOk);
+    ASSERT_EQ(ta.left, tb.left) << k;
+    ASSERT_EQ(ta.right, tb.right) << k;
+    ASSERT_EQ(dyn_a.velocity_estimate().v, dyn_b.velocity_estimate().v) << k;
+  }
+  kin_b.Reset();
+  dyn_b.Reset();
+  KinematicStage kin_fresh(p);
+  DynamicStage dyn_fresh(p);
+  for (int k = 0; k < 20; ++k) {
+    const double t = k * p.sample_time;
+    const Measurement z = measured(k);
+    VelocityCommand ca, cb;
+    WheelTorques<double> ta, tb;
+    ASSERT_EQ(kin_fresh.StepReference(t, z.pose, z.velocity, &ca), Status::kOk);
+    ASSERT_EQ(kin_b.StepReference(t, z.pose, z.velocity, &cb), Status::kOk);
+    ASSERT_EQ(ca.v_r, cb.v_r) << k;
+    ASSERT_EQ(dyn_fresh.Step(t, ca, z.velocity, &ta), Status::kOk);
+    ASSERT_EQ(dyn_b.Step(t, ca, z.velocity, &tb), Status::kOk);
+    ASSERT_EQ(ta.left, tb.left) << k;
+  }
+}
+
 TEST(RuntimeController, TenThousandStepsAllocateNothing) {
   for (const char* name : {"estimation_faulty_kf_ukf.yaml", "estimation_normal_asif_aesif.yaml",
                            "circle_cb_smc.yaml"}) {
@@ -289,7 +341,7 @@ TEST(RuntimeController, TenThousandStepsAllocateNothing) {
 
 TEST(RuntimeController, ParameterTableNamesEveryGainAndChecksItsRange) {
   ControllerParams p = FromConfig(Paper("circle_bb_bsmc.yaml"));
-  const std::vector<ParameterEntry> table = ParameterTable(&p);
+  const std::vector<ParameterEntry> table = ParameterTable(p);
   bool found = false;
   for (const ParameterEntry& e : table)
     if (e.name == "controller.dynamic.neuron5.D")

@@ -79,6 +79,13 @@ std::string CheckFilter(const FilterSpec<N>& f, const char* key) {
   return FilterParamsProblem<N>(f.kind, p, k);
 }
 
+// The one validated copy of the parameters both stages of a controller share.
+std::shared_ptr<const ControllerParams> ValidatedModel(const ControllerParams& params) {
+  const std::string problem = params.Validate();
+  if (!problem.empty()) throw InputError(problem);
+  return std::make_shared<const ControllerParams>(params);
+}
+
 }  // namespace
 
 const char* StatusText(Status s) {
@@ -160,25 +167,22 @@ std::string ControllerParams::Validate() const {
 // Kinematic stage
 
 KinematicStage::KinematicStage(const ControllerParams& params, const FilterFaults* faults)
-    : p_(params) {
-  const std::string problem = p_.Validate();
-  if (!problem.empty()) throw InputError(problem);
+    : KinematicStage(ValidatedModel(params), faults) {}
+
+KinematicStage::KinematicStage(std::shared_ptr<const ControllerParams> model,
+                               const FilterFaults* faults)
+    : p_(std::move(model)) {
   filter_ =
-      MakeFilter(p_.pose_filter.kind,
-                 PoseModel(p_.sample_time, faults ? faults->pose : std::vector<ModelFault<3>>{}),
-                 p_.pose_filter.params, "estimation.pose_filter");
-  if (filter_) initial_ = filter_->Save();
+      MakeFilter(p_->pose_filter.kind,
+                 PoseModel(p_->sample_time, faults ? faults->pose : std::vector<ModelFault<3>>{}),
+                 p_->pose_filter.params, "estimation.pose_filter");
+  initial_ = Save();
 }
 
-void KinematicStage::Reset() {
-  st_ = State{};
-  sig_ = ControlSignals<double>{};
-  pose_hat_ = Pose{};
-  if (filter_) filter_->Restore(initial_);
-}
+void KinematicStage::Reset() { Restore(initial_); }
 
 Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocity) const {
-  const Status s = CheckTime(st_.started, st_.t_prev, t, p_.sample_time);
+  const Status s = CheckTime(st_.started, st_.t_prev, t, p_->sample_time);
   if (s != Status::kOk) return s;
   if (!Finite(pose) || !Finite(velocity)) return Status::kNonFiniteMeasurement;
   return Status::kOk;
@@ -189,19 +193,12 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
   const Status s = Check(t, pose, velocity);
   if (s != Status::kOk) return s;
   if (!Finite(desired)) return Status::kNonFiniteDesired;
-  const State saved = st_;
-  const ControlSignals<double> saved_sig = sig_;
-  const Pose saved_hat = pose_hat_;
-  typename Filter<3>::Snapshot snap;
-  if (filter_) snap = filter_->Save();
-  sig_.desired = desired;
+  const Data saved = Save();
+  st_.sig.desired = desired;
   VelocityCommand out;
   Advance(t, pose, velocity, &out);
-  if (!InRange(out) || !InRange(sig_) || !InRange(pose_hat_)) {
-    st_ = saved;
-    sig_ = saved_sig;
-    pose_hat_ = saved_hat;
-    if (filter_) filter_->Restore(snap);
+  if (!InRange(out) || !InRange(st_.sig) || !InRange(st_.pose_hat)) {
+    Restore(saved);
     return Status::kNonFiniteResult;
   }
   *command = out;
@@ -210,18 +207,18 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
 
 Status KinematicStage::StepReference(double t, const Pose& pose, const Velocity& velocity,
                                      VelocityCommand* command) {
-  if (!p_.reference) return Status::kNoReference;
+  if (!p_->reference) return Status::kNoReference;
   const Status s = Check(t, pose, velocity);
   if (s != Status::kOk) return s;
   const double t_rel = st_.started ? t - st_.t0 : 0.0;
-  return Step(t, pose, velocity, ComputeDesiredMotion(p_.reference->Evaluate(t_rel)), command);
+  return Step(t, pose, velocity, ComputeDesiredMotion(p_->reference->Evaluate(t_rel)), command);
 }
 
-// Expects sig_.desired set and the inputs checked.
+// Expects st_.sig.desired set and the inputs checked.
 void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocity,
                              VelocityCommand* command) {
-  const double dt = p_.sample_time;
-  const bool bb = p_.structure.kinematic == KinematicLawType::kBioinspired;
+  const double dt = p_->sample_time;
+  const bool bb = p_->structure.kinematic == KinematicLawType::kBioinspired;
   const bool first = !st_.started;
   Elapsed el;
   if (first) {
@@ -230,8 +227,8 @@ void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocit
   } else {
     el = ElapsedSince(st_.t_prev, t, dt);
     if (bb) {
-      st_.s1 = ShuntingHoldUpdate(p_.gains.kinematic.neuron1, st_.s1, st_.u1, el.hold);
-      st_.s2 = ShuntingHoldUpdate(p_.gains.kinematic.neuron2, st_.s2, st_.u2, el.hold);
+      st_.s1 = ShuntingHoldUpdate(p_->gains.kinematic.neuron1, st_.s1, st_.u1, el.hold);
+      st_.s2 = ShuntingHoldUpdate(p_->gains.kinematic.neuron2, st_.s2, st_.u2, el.hold);
     }
   }
   const double t_rel = t - st_.t0;
@@ -242,61 +239,58 @@ void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocit
     filter_->Update(p);
     p = filter_->state();
   }
-  pose_hat_ = {p[0], p[1], p[2]};
-  ComputeKinematicStage(p_.structure, p_.gains.kinematic, t_rel, p[0], p[1], p[2], velocity.v,
-                        velocity.omega, st_.s1, st_.s2, &sig_);
-  if (p_.backward_difference) {
-    sig_.kin.v_r_dot = first ? 0.0 : (sig_.kin.v_r - st_.vr_prev) / el.hold;
-    sig_.kin.omega_r_dot = first ? 0.0 : (sig_.kin.omega_r - st_.wr_prev) / el.hold;
+  st_.pose_hat = {p[0], p[1], p[2]};
+  ComputeKinematicStage(p_->structure, p_->gains.kinematic, t_rel, p[0], p[1], p[2], velocity.v,
+                        velocity.omega, st_.s1, st_.s2, &st_.sig);
+  if (p_->backward_difference) {
+    st_.sig.kin.v_r_dot = first ? 0.0 : (st_.sig.kin.v_r - st_.vr_prev) / el.hold;
+    st_.sig.kin.omega_r_dot = first ? 0.0 : (st_.sig.kin.omega_r - st_.wr_prev) / el.hold;
   }
-  st_.vr_prev = sig_.kin.v_r;
-  st_.wr_prev = sig_.kin.omega_r;
-  st_.u1 = sig_.e.e1;
-  st_.u2 = p_.structure.neuron2_input == Neuron2Input::kE3 ? sig_.e.e3 : sig_.e.e2;
+  st_.vr_prev = st_.sig.kin.v_r;
+  st_.wr_prev = st_.sig.kin.omega_r;
+  st_.u1 = st_.sig.e.e1;
+  st_.u2 = p_->structure.neuron2_input == Neuron2Input::kE3 ? st_.sig.e.e3 : st_.sig.e.e2;
   st_.t_prev = t;
   st_.velocity_prev = velocity;
-  *command = {sig_.kin.v_r, sig_.kin.omega_r, sig_.kin.v_r_dot, sig_.kin.omega_r_dot};
+  *command = {st_.sig.kin.v_r, st_.sig.kin.omega_r, st_.sig.kin.v_r_dot, st_.sig.kin.omega_r_dot};
 }
 
 // ---------------------------------------------------------------------------------------------
 // Dynamic stage
 
 DynamicStage::DynamicStage(const ControllerParams& params, const FilterFaults* faults)
-    : p_(params) {
-  const std::string problem = p_.Validate();
-  if (!problem.empty()) throw InputError(problem);
-  filter_ = MakeFilter(p_.velocity_filter.kind,
-                       VelocityModel(p_.robot, p_.sample_time,
+    : DynamicStage(ValidatedModel(params), faults) {}
+
+DynamicStage::DynamicStage(std::shared_ptr<const ControllerParams> model,
+                           const FilterFaults* faults)
+    : p_(std::move(model)) {
+  filter_ = MakeFilter(p_->velocity_filter.kind,
+                       VelocityModel(p_->robot, p_->sample_time,
                                      faults ? faults->velocity : std::vector<ModelFault<2>>{}),
-                       p_.velocity_filter.params, "estimation.velocity_filter");
-  if (filter_) initial_ = filter_->Save();
+                       p_->velocity_filter.params, "estimation.velocity_filter");
+  initial_ = Save();
 }
 
-void DynamicStage::Reset() {
-  st_ = State{};
-  sig_ = ControlSignals<double>{};
-  q_hat_ = Velocity{};
-  if (filter_) filter_->Restore(initial_);
-}
+void DynamicStage::Reset() { Restore(initial_); }
 
 Status DynamicStage::Check(double t, const Velocity& velocity) const {
-  const Status s = CheckTime(st_.started, st_.t_prev, t, p_.sample_time);
+  const Status s = CheckTime(st_.started, st_.t_prev, t, p_->sample_time);
   if (s != Status::kOk) return s;
   if (!Finite(velocity)) return Status::kNonFiniteMeasurement;
   return Status::kOk;
 }
 
 void DynamicStage::Estimate(double t, const Velocity& velocity) {
-  const double dt = p_.sample_time;
+  const double dt = p_->sample_time;
   Elapsed el;
   if (!st_.started) {
     st_.started = true;
     st_.t0 = t;
   } else {
     el = ElapsedSince(st_.t_prev, t, dt);
-    if (p_.structure.dynamic == DynamicLawType::kBioinspiredSmc) {
-      st_.s4 = ShuntingHoldUpdate(p_.gains.dynamic.neuron4, st_.s4, st_.u4, el.hold);
-      st_.s5 = ShuntingHoldUpdate(p_.gains.dynamic.neuron5, st_.s5, st_.u5, el.hold);
+    if (p_->structure.dynamic == DynamicLawType::kBioinspiredSmc) {
+      st_.s4 = ShuntingHoldUpdate(p_->gains.dynamic.neuron4, st_.s4, st_.u4, el.hold);
+      st_.s5 = ShuntingHoldUpdate(p_->gains.dynamic.neuron5, st_.s5, st_.u5, el.hold);
     }
   }
   const double t_rel = t - st_.t0;
@@ -307,7 +301,7 @@ void DynamicStage::Estimate(double t, const Velocity& velocity) {
     filter_->Update(q);
     q = filter_->state();
   }
-  q_hat_ = {q[0], q[1]};
+  st_.q_hat = {q[0], q[1]};
   st_.t_prev = t;
 }
 
@@ -316,12 +310,12 @@ void DynamicStage::Command(const VelocityCommand& c, ControlSignals<double>* sig
   sig->kin.omega_r = c.omega_r;
   sig->kin.v_r_dot = c.v_r_dot;
   sig->kin.omega_r_dot = c.omega_r_dot;
-  ComputeDynamicStage(p_.robot, p_.structure, p_.gains.dynamic, q_hat_.v, q_hat_.omega, st_.s4,
-                      st_.s5, sig);
+  ComputeDynamicStage(p_->robot, p_->structure, p_->gains.dynamic, st_.q_hat.v, st_.q_hat.omega,
+                      st_.s4, st_.s5, sig);
   st_.u4 = sig->e4;
   st_.u5 = sig->e5;
   st_.tau_prev = sig->tau;
-  sig_ = *sig;
+  st_.sig = *sig;
 }
 
 Status DynamicStage::Step(double t, const VelocityCommand& command, const Velocity& velocity,
@@ -332,19 +326,12 @@ Status DynamicStage::Step(double t, const VelocityCommand& command, const Veloci
     *torque = st_.tau_prev;
     return s;
   }
-  const State saved = st_;
-  const ControlSignals<double> saved_sig = sig_;
-  const Velocity saved_hat = q_hat_;
-  typename Filter<2>::Snapshot snap;
-  if (filter_) snap = filter_->Save();
+  const Data saved = Save();
   Estimate(t, velocity);
-  ControlSignals<double> sig = sig_;
+  ControlSignals<double> sig = st_.sig;
   Command(command, &sig);
-  if (!InRange(sig) || !InRange(q_hat_)) {
-    st_ = saved;
-    sig_ = saved_sig;
-    q_hat_ = saved_hat;
-    if (filter_) filter_->Restore(snap);
+  if (!InRange(sig) || !InRange(st_.q_hat)) {
+    Restore(saved);
     *torque = st_.tau_prev;
     return Status::kNonFiniteResult;
   }
@@ -356,7 +343,10 @@ Status DynamicStage::Step(double t, const VelocityCommand& command, const Veloci
 // Both stages
 
 Controller::Controller(const ControllerParams& params, const FilterFaults* faults)
-    : kin_(params, faults), dyn_(params, faults) {}
+    : Controller(ValidatedModel(params), faults) {}
+
+Controller::Controller(std::shared_ptr<const ControllerParams> model, const FilterFaults* faults)
+    : kin_(model, faults), dyn_(model, faults) {}
 
 void Controller::Reset() {
   kin_.Reset();
@@ -379,38 +369,27 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
   Status s = kin_.Check(t, z.pose, z.velocity);
   if (s == Status::kOk) s = dyn_.Check(t, z.velocity);
   if (s == Status::kOk && desired && !Finite(*desired)) s = Status::kNonFiniteDesired;
-  if (s == Status::kOk && !desired && !kin_.p_.reference) s = Status::kNoReference;
+  if (s == Status::kOk && !desired && !kin_.p_->reference) s = Status::kNoReference;
   if (s != Status::kOk) {
     *torque = dyn_.st_.tau_prev;
     return s;
   }
-  const KinematicStage::State kin_saved = kin_.st_;
-  const DynamicStage::State dyn_saved = dyn_.st_;
-  const ControlSignals<double> sig_saved = sig_, kin_sig = kin_.sig_, dyn_sig = dyn_.sig_;
-  const Pose pose_saved = kin_.pose_hat_;
-  const Velocity q_saved = dyn_.q_hat_;
-  typename Filter<3>::Snapshot pose_snap;
-  typename Filter<2>::Snapshot vel_snap;
-  if (kin_.filter_) pose_snap = kin_.filter_->Save();
-  if (dyn_.filter_) vel_snap = dyn_.filter_->Save();
+  const KinematicStage::Data kin_saved = kin_.Save();
+  const DynamicStage::Data dyn_saved = dyn_.Save();
+  const ControlSignals<double> sig_saved = sig_;
 
   const double t_rel = kin_.st_.started ? t - kin_.st_.t0 : 0.0;
-  kin_.sig_.desired = desired ? *desired : ComputeDesiredMotion(kin_.p_.reference->Evaluate(t_rel));
+  kin_.st_.sig.desired =
+      desired ? *desired : ComputeDesiredMotion(kin_.p_->reference->Evaluate(t_rel));
   dyn_.Estimate(t, z.velocity);
   VelocityCommand command;
-  kin_.Advance(t, z.pose, dyn_.q_hat_, &command);
-  sig_ = kin_.sig_;
+  kin_.Advance(t, z.pose, dyn_.st_.q_hat, &command);
+  sig_ = kin_.st_.sig;
   dyn_.Command(command, &sig_);
-  if (!InRange(sig_) || !InRange(kin_.pose_hat_) || !InRange(dyn_.q_hat_)) {
-    kin_.st_ = kin_saved;
-    dyn_.st_ = dyn_saved;
+  if (!InRange(sig_) || !InRange(kin_.st_.pose_hat) || !InRange(dyn_.st_.q_hat)) {
+    kin_.Restore(kin_saved);
+    dyn_.Restore(dyn_saved);
     sig_ = sig_saved;
-    kin_.sig_ = kin_sig;
-    dyn_.sig_ = dyn_sig;
-    kin_.pose_hat_ = pose_saved;
-    dyn_.q_hat_ = q_saved;
-    if (kin_.filter_) kin_.filter_->Restore(pose_snap);
-    if (dyn_.filter_) dyn_.filter_->Restore(vel_snap);
     *torque = dyn_.st_.tau_prev;
     return Status::kNonFiniteResult;
   }

@@ -140,8 +140,8 @@ class KinematicStage {
   Status StepReference(double t, const Pose& pose, const Velocity& velocity,
                        VelocityCommand* command);
 
-  const ControlSignals<double>& signals() const { return sig_; }
-  const Pose& pose_estimate() const { return pose_hat_; }
+  const ControlSignals<double>& signals() const { return st_.sig; }
+  const Pose& pose_estimate() const { return st_.pose_hat; }
   double s1() const { return st_.s1; }
   double s2() const { return st_.s2; }
   bool pose_switched() const { return filter_ && filter_->switched(); }
@@ -155,17 +155,29 @@ class KinematicStage {
     double s1 = 0, s2 = 0;  ///< neuron states at the last call
     double u1 = 0, u2 = 0;  ///< their inputs at the last call (e1, e3 or e2)
     double vr_prev = 0, wr_prev = 0;
-    Velocity velocity_prev;  ///< the pose filter's input for the next prediction
+    Velocity velocity_prev;      ///< the pose filter's input for the next prediction
+    ControlSignals<double> sig;  ///< of the last accepted call
+    Pose pose_hat;
   };
+  /// Everything a call changes, as one value (the state and the filter's): Reset and the
+  /// rollback of a refused call are one Restore each.
+  struct Data {
+    State st;
+    typename Filter<3>::Snapshot filter;
+  };
+  KinematicStage(std::shared_ptr<const ControllerParams> model, const FilterFaults* faults);
+  Data Save() const { return {st_, filter_ ? filter_->Save() : typename Filter<3>::Snapshot{}}; }
+  void Restore(const Data& d) {
+    st_ = d.st;
+    if (filter_) filter_->Restore(d.filter);
+  }
   Status Check(double t, const Pose& pose, const Velocity& velocity) const;
   void Advance(double t, const Pose& pose, const Velocity& velocity, VelocityCommand* command);
 
-  ControllerParams p_;
+  std::shared_ptr<const ControllerParams> p_;  ///< the model, shared with the dynamic stage
   std::unique_ptr<Filter<3>> filter_;
-  typename Filter<3>::Snapshot initial_;
+  Data initial_;
   State st_;
-  ControlSignals<double> sig_;
-  Pose pose_hat_;
 };
 
 /// Velocity filter, BSMC neurons s4, s5, the dynamic law and the torque allocation.
@@ -177,12 +189,12 @@ class DynamicStage {
   Status Step(double t, const VelocityCommand& command, const Velocity& velocity,
               WheelTorques<double>* torque);
 
-  const Velocity& velocity_estimate() const { return q_hat_; }
+  const Velocity& velocity_estimate() const { return st_.q_hat; }
   const WheelTorques<double>& torque() const { return st_.tau_prev; }
   double s4() const { return st_.s4; }
   double s5() const { return st_.s5; }
-  double e4() const { return sig_.e4; }
-  double e5() const { return sig_.e5; }
+  double e4() const { return st_.sig.e4; }
+  double e5() const { return st_.sig.e5; }
   bool velocity_switched() const { return filter_ && filter_->switched(); }
 
  private:
@@ -192,30 +204,44 @@ class DynamicStage {
     double t0 = 0, t_prev = 0;
     double s4 = 0, s5 = 0, u4 = 0, u5 = 0;
     WheelTorques<double> tau_prev{0.0, 0.0};
+    ControlSignals<double> sig;  ///< of the last accepted call
+    Velocity q_hat;
   };
+  /// As KinematicStage::Data.
+  struct Data {
+    State st;
+    typename Filter<2>::Snapshot filter;
+  };
+  DynamicStage(std::shared_ptr<const ControllerParams> model, const FilterFaults* faults);
+  Data Save() const { return {st_, filter_ ? filter_->Save() : typename Filter<2>::Snapshot{}}; }
+  void Restore(const Data& d) {
+    st_ = d.st;
+    if (filter_) filter_->Restore(d.filter);
+  }
   Status Check(double t, const Velocity& velocity) const;
-  /// Filter step: advances time, neurons and the filter; sets q_hat_.
+  /// Filter step: advances time, neurons and the filter; sets the velocity estimate.
   void Estimate(double t, const Velocity& velocity);
-  /// Law step on q_hat_ and the command.
+  /// Law step on the velocity estimate and the command.
   void Command(const VelocityCommand& command, ControlSignals<double>* sig);
 
-  ControllerParams p_;
+  std::shared_ptr<const ControllerParams> p_;  ///< the model, shared with the kinematic stage
   std::unique_ptr<Filter<2>> filter_;
-  typename Filter<2>::Snapshot initial_;
+  Data initial_;
   State st_;
-  ControlSignals<double> sig_;
-  Velocity q_hat_;
 };
 
-/// Both stages in the order of the file comment.
+/// Both stages in the order of the file comment. The parameters are one validated, immutable
+/// model both stages share; what a call changes is each stage's Data, so a call refused after
+/// the fact restores both whole.
 class Controller {
  public:
   /// `params` must pass Validate() (InputError otherwise); `faults` is for the simulator.
   explicit Controller(const ControllerParams& params, const FilterFaults* faults = nullptr);
   void Reset();
-  double period() const { return kin_.p_.sample_time; }
-  bool has_reference() const { return kin_.p_.reference != nullptr; }
-  const ControllerParams& params() const { return kin_.p_; }
+  double period() const { return kin_.p_->sample_time; }
+  bool has_reference() const { return kin_.p_->reference != nullptr; }
+  /// The model the controller runs (what its parameter table reads).
+  const ControllerParams& params() const { return *kin_.p_; }
 
   /// Follows the carried reference.
   Status Step(double t, const Measurement& z, WheelTorques<double>* torque);
@@ -236,6 +262,7 @@ class Controller {
   const WheelTorques<double>& torque() const { return dyn_.torque(); }
 
  private:
+  Controller(std::shared_ptr<const ControllerParams> model, const FilterFaults* faults);
   Status Run(double t, const Measurement& z, const DesiredMotion* desired,
              WheelTorques<double>* torque);
   KinematicStage kin_;

@@ -5,9 +5,10 @@
 
 namespace biotrack::runtime {
 
-std::vector<ParameterEntry> ParameterTable(ControllerParams* p) {
+std::vector<ParameterEntry> ParameterTable(const ControllerParams& params) {
+  const ControllerParams* p = &params;
   std::vector<ParameterEntry> t;
-  auto add = [&](const std::string& name, double* v, const char* unit, double min = 0,
+  auto add = [&](const std::string& name, const double* v, const char* unit, double min = 0,
                  bool inclusive = false, double max = std::numeric_limits<double>::infinity()) {
     t.push_back({name, v, unit, min, inclusive, max});
   };
@@ -17,13 +18,13 @@ std::vector<ParameterEntry> ParameterTable(ControllerParams* p) {
   add("robot.wheel_radius", &p->robot.wheel_radius, "m");
   add("robot.torque_limit", &p->robot.torque_limit, "N m (inf = none)");
   add("sample_time", &p->sample_time, "s");
-  ControllerGains<double>& g = p->gains;
+  const ControllerGains<double>& g = p->gains;
   add("controller.kinematic.k1", &g.kinematic.k1, "1/s");
   add("controller.kinematic.k2", &g.kinematic.k2, "1/s");
   add("controller.kinematic.k3", &g.kinematic.k3, "rad/m^2");
   add("controller.kinematic.ramp_time_constant", &p->structure.ramp_time_constant, "s", 0, true,
       std::numeric_limits<double>::max());
-  auto neuron = [&](const std::string& key, NeuronGains<double>* n) {
+  auto neuron = [&](const std::string& key, const NeuronGains<double>* n) {
     add(key + ".A", &n->A, "1/s");
     add(key + ".B", &n->B, "input units");
     add(key + ".D", &n->D, "input units");
