@@ -23,6 +23,9 @@ function(biotrack_layer name)
 endfunction()
 
 biotrack_layer(biotrack_base DIRS core io PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
+# An enum written to JSON must say which word it is (RunStatusName...): nlohmann would otherwise
+# write its number without a word of warning.
+target_compile_definitions(biotrack_base PUBLIC JSON_DISABLE_ENUM_SERIALIZATION=1)
 biotrack_layer(biotrack_control DIRS model reference control estimation
   PUBLIC biotrack_base Eigen3::Eigen)
 biotrack_layer(biotrack_controller DIRS runtime PUBLIC biotrack_control)

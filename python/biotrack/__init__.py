@@ -87,7 +87,8 @@ class Run:
     """The result of ``simulate``: what ``biotrack simulate --out DIR`` writes, in memory.
 
     Attributes:
-        status: "ok", "diverged" or "integrator_failed" (summary.json's ``status``).
+        status: "ok", "diverged", "integrator_failed" or "controller_refused" (summary.json's
+            ``status``).
         message: why a run that is not ok ended ("" when ok).
         metrics: summary.json's ``metrics`` (``ise``, ``iae``, ``final_error``, ``max_abs``,
             ``max_step``, ``torque_total_variation``, ``control_energy``, ``samples``), of the

@@ -315,7 +315,7 @@ py::dict SimulatePy(const py::object& config, const py::object& overrides,
     r = Simulate(c.config);
   }
   py::dict out;
-  out["status"] = r.status;
+  out["status"] = RunStatusName(r.status);
   out["message"] = r.message;
   out["summary"] = FromJson(SummaryJson(r));
   out["trajectory"] = TrajectoryDict(r.trajectory);
@@ -592,7 +592,7 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
         d["total"] = samples;
         d["failed"] = failures;
         d["sample"] = o.draw.sample;
-        d["status"] = o.result.status;
+        d["status"] = RunStatusName(o.result.status);
         progress(d);
       } catch (py::error_already_set& e) {
         cb_error.error = std::move(e);

@@ -93,7 +93,8 @@ const Table kTables[2] = {
 
 struct RunOutcome {
   bool ok = false;
-  std::string status, message;
+  RunStatus status = RunStatus::kOk;
+  std::string message;
   double rmse[5] = {0, 0, 0, 0, 0};
   long velocity_switches = 0, pose_switches = 0;
 };
@@ -200,7 +201,7 @@ int Run(const PaperTablesArgs& args) {
         if (!o.ok) {
           ++failed;
           jc["failures"].push_back(
-              {{"seed", seeds[s]}, {"status", o.status}, {"message", o.message}});
+              {{"seed", seeds[s]}, {"status", RunStatusName(o.status)}, {"message", o.message}});
           continue;
         }
         for (int i = 0; i < 5; ++i) values[i].push_back(o.rmse[i]);

@@ -57,14 +57,14 @@ void RegisterSimulate(CLI::App& root, std::vector<Command>* commands) {
          }
          // A failed run's status line shows even under -q: it is the reason for the exit code.
          if (args->common.quiet() && !r.ok())
-           std::fprintf(stderr, "status %s  t_end %.3f s%s%s\n", r.status.c_str(), r.end_time,
-                        r.message.empty() ? "" : "  ", r.message.c_str());
+           std::fprintf(stderr, "status %s  t_end %.3f s%s%s\n", RunStatusName(r.status),
+                        r.end_time, r.message.empty() ? "" : "  ", r.message.c_str());
          if (!args->common.quiet()) {
            const Metrics& m = r.metrics;
            std::printf(
                "status %s  t_end %.3f s  ISE e1 %.4g e2 %.4g e3 %.4g  "
                "max |vr| %.4g |wr| %.4g |tau| %.4g  (%ld steps, %.3g ms)\n",
-               r.status.c_str(), r.end_time, m.ise.e1, m.ise.e2, m.ise.e3, m.max_abs.vr,
+               RunStatusName(r.status), r.end_time, m.ise.e1, m.ise.e2, m.ise.e3, m.max_abs.vr,
                m.max_abs.wr, std::max(m.max_abs.tau_l, m.max_abs.tau_r), r.solver.steps,
                1e3 * r.solver.wall_seconds);
            if (!r.message.empty()) std::printf("%s\n", r.message.c_str());

@@ -223,7 +223,7 @@ TEST(CampaignSampleConfig, AValueTheKeyRefusesNamesKeyAndSample) {
   // In a run such a sample is a row with status invalid_sample, not an abort.
   const auto out = RunSamples(base, spec, {k, k + 1000}, {});
   ASSERT_EQ(out.size(), 2u);
-  EXPECT_EQ(out[0].result.status, "invalid_sample");
+  EXPECT_EQ(out[0].result.status, RunStatus::kInvalidSample);
   EXPECT_NE(CampaignRow(out[0], false).find(",nan,"), std::string::npos);
 }
 
@@ -247,7 +247,7 @@ TEST(CampaignRun, SerialThreadedAndAnyOrderGiveTheSameRows) {
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].draw.sample, i);
     EXPECT_EQ(CampaignRow(a[i], false), CampaignRow(b[i], false)) << "sample " << i;
-    EXPECT_EQ(a[i].result.status, "ok");
+    EXPECT_EQ(a[i].result.status, RunStatus::kOk);
     distinct.insert(CampaignRow(a[i], false).substr(CampaignRow(a[i], false).find(',')));
   }
   EXPECT_EQ(distinct.size(), 24u);  // the samples really differ

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
+#include <string>
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/ode_solver.h"
@@ -249,7 +251,7 @@ TEST(Simulator, TheUnwrappedHeadingIsNotADivergence) {
     c.reference.angular_rate = 10.0;
     c.simulation.divergence_threshold = 20.0;
     const SimulationResult r = Simulate(c);
-    EXPECT_EQ(r.status, "ok") << r.message;
+    EXPECT_EQ(r.status, RunStatus::kOk) << r.message;
     EXPECT_GT(std::abs(r.trajectory.rows.back()[kColTheta]), 20.0);
   }
 }
@@ -264,10 +266,43 @@ TEST(Simulator, BlowUpEndsWithADivergedStatus) {
     c.disturbance.value = {6.0, 0.0};
     c.simulation.divergence_threshold = 50.0;
     const SimulationResult r = Simulate(c);
-    EXPECT_EQ(r.status, "diverged");
+    EXPECT_EQ(r.status, RunStatus::kDiverged);
     EXPECT_LT(r.end_time, c.simulation.duration);
     EXPECT_FALSE(r.message.empty());
   }
+}
+
+// A sample the deployed controller refuses is its own outcome, not a divergence: a line 1e200 m
+// away gives errors beyond the controller's 1e150 bound at t = 0 while the plant sits at rest.
+TEST(Simulator, ASampleTheControllerRefusesEndsWithControllerRefused) {
+  SimConfig c = Paper("circle_bb_bsmc.yaml");
+  c.simulation.mode = SimulationConfig::Mode::kSampled;
+  c.reference = ReferenceConfig{};
+  c.reference.type = ReferenceConfig::Type::kLine;
+  c.reference.start = {1e200, 0.0};
+  const SimulationResult r = Simulate(c);
+  EXPECT_EQ(r.status, RunStatus::kControllerRefused);
+  EXPECT_EQ(r.end_time, 0.0);
+  EXPECT_NE(r.message.find("exceed 1e150"), std::string::npos) << r.message;
+}
+
+// Every outcome is written as one word and read back as itself; any other word is refused.
+TEST(RunStatus, EachWordNamesOneStatusAndReadsBack) {
+  std::set<std::string> words;
+  for (const RunStatus s :
+       {RunStatus::kOk, RunStatus::kDiverged, RunStatus::kIntegratorFailed,
+        RunStatus::kControllerRefused, RunStatus::kInvalidSample, RunStatus::kCostOverflow}) {
+    const std::string w = RunStatusName(s);
+    EXPECT_TRUE(words.insert(w).second) << w;
+    EXPECT_EQ(w.find_first_of(",\"\n "), std::string::npos) << w;  // a CSV-safe word
+    RunStatus back = RunStatus::kOk;
+    ASSERT_TRUE(ParseRunStatus(w, &back)) << w;
+    EXPECT_EQ(back, s);
+  }
+  RunStatus back = RunStatus::kDiverged;
+  EXPECT_FALSE(ParseRunStatus("OK", &back));
+  EXPECT_FALSE(ParseRunStatus("", &back));
+  EXPECT_EQ(back, RunStatus::kDiverged);
 }
 
 }  // namespace

@@ -65,7 +65,7 @@ TEST_P(SensitivityTest, MetricsAndGradientsMatchThePlainSimulator) {
   const std::vector<std::vector<int>> slots = Slots();
   SensitivitySimulator sens;
   const SensitivityResult r = sens.Run(c, slots, {});
-  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   const SimulationResult plain = Simulate(c);
   ASSERT_TRUE(plain.ok());
   // The two runs integrate the same ODE to rtol 1e-12 under the same error test (on the states;
@@ -216,7 +216,7 @@ TEST_P(SensitivityMethodTest, SmoothMetricGradientsMatchCentralDifferencesToOneP
   const std::vector<std::vector<int>> slots = Slots();
   SensitivitySimulator sens;
   const SensitivityResult r = sens.Run(c, slots, {});
-  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   const SimulationResult plain = Simulate(c);
   ASSERT_TRUE(plain.ok());
   const std::vector<double> pv = MetricVector(plain.metrics);
@@ -275,7 +275,7 @@ TEST(SensitivityStiffGains, DefaultToleranceGradientMatchesTightCentralDifferenc
     c.simulation.atol = 1e-10;
     SensitivitySimulator sens;
     const SensitivityResult r = sens.Run(c, slots, {});
-    ASSERT_EQ(r.status, "ok") << r.message;
+    ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
     SimConfig tight = c;
     tight.simulation.rtol = 1e-11;
     tight.simulation.atol = 1e-13;
@@ -318,19 +318,19 @@ TEST(SensitivityDivergence, TheUnwrappedHeadingIsExemptInBothDrivers) {
                                     {ParseOverride("simulation.duration=60"),
                                      ParseOverride("simulation.divergence_threshold=50")});
   const SimulationResult plain = Simulate(c);
-  ASSERT_EQ(plain.status, "ok") << plain.message;
+  ASSERT_EQ(plain.status, RunStatus::kOk) << plain.message;
   ASSERT_GT(std::abs(plain.trajectory.rows.back()[kColTheta]), 50.0);  // the premise
   SensitivitySimulator sens;
   const SensitivityResult r = sens.Run(c, {{0}}, {});
-  EXPECT_EQ(r.status, "ok") << r.message;
+  EXPECT_EQ(r.status, RunStatus::kOk) << r.message;
   // The same ODE under the same error test at the config's tolerances (rtol 3e-11): the ISE
   // agrees to ~1e-9 relative over 60 s.
   EXPECT_NEAR(r.metrics.ise.e1, plain.metrics.ise.e1, 1e-7 * plain.metrics.ise.e1);
   // A state beyond the threshold still diverges in both: the position soon exceeds 0.5 m.
   const SimConfig low = LoadSimConfig(testing::SourcePath("configs/paper/circle_bb_bsmc.yaml"),
                                       {ParseOverride("simulation.divergence_threshold=0.5")});
-  EXPECT_EQ(Simulate(low).status, "diverged");
-  EXPECT_EQ(sens.Run(low, {{0}}, {}).status, "diverged");
+  EXPECT_EQ(Simulate(low).status, RunStatus::kDiverged);
+  EXPECT_EQ(sens.Run(low, {{0}}, {}).status, RunStatus::kDiverged);
 }
 
 }  // namespace

@@ -305,13 +305,13 @@ ClaimsReport RunClaims(const std::string& dir) {
       r.finding = sb < ss ? "BSMC's torque increments are smaller than the SMC's under the same "
                             "noise and filters"
                           : "BSMC's torque is not smoother than the SMC's";
-      r.evidence = "noisy_line_bb_bsmc vs noisy_line_cb_smc (sampled, seed " +
-                   std::to_string(b.seed) +
-                   ", the filters this build provides for the configured estimation; BB vs CB "
-                   "kinematics as in the configs), std of 10 ms torque "
-                   "increments for t >= 5 s: BSMC " +
-                   FormatShort(sb) + " N m, SMC " + FormatShort(ss) + " N m, ratio " +
-                   FormatShort(ss / sb) + " (status " + rb.status + "/" + rs.status + ")";
+      r.evidence =
+          "noisy_line_bb_bsmc vs noisy_line_cb_smc (sampled, seed " + std::to_string(b.seed) +
+          ", the filters this build provides for the configured estimation; BB vs CB "
+          "kinematics as in the configs), std of 10 ms torque "
+          "increments for t >= 5 s: BSMC " +
+          FormatShort(sb) + " N m, SMC " + FormatShort(ss) + " N m, ratio " + FormatShort(ss / sb) +
+          " (status " + RunStatusName(rb.status) + "/" + RunStatusName(rs.status) + ")";
       r.numbers = {{"bsmc_increment_std", sb}, {"smc_increment_std", ss}, {"ratio", ss / sb}};
     }
     rep.claims.push_back(r);

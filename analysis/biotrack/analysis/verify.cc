@@ -352,8 +352,8 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
       const std::string what =
           "the loop as configured under the constant disturbance " + c.name + " = (" +
           FormatShort(c.delta[0]) + ", " + FormatShort(c.delta[1]) + ") " +
-          (c.status != "ok"
-               ? "ends with status " + c.status
+          (c.status != RunStatus::kOk
+               ? std::string("ends with status ") + RunStatusName(c.status)
                : "keeps a position error of up to " + FormatShort(c.max_position_error) +
                      " m over the last quarter of the run, beyond the tolerance " +
                      FormatShort(tb.tolerance) + " m") +
@@ -452,7 +452,7 @@ nlohmann::json ToJson(const VerifyReport& r) {
     for (const CornerTracking& c : tb.corners)
       corners.push_back({{"corner", c.name},
                          {"delta", {c.delta[0], c.delta[1]}},
-                         {"status", c.status},
+                         {"status", RunStatusName(c.status)},
                          {"max_position_error", Finite(c.max_position_error)},
                          {"saturation_fraction", c.saturation_fraction},
                          {"steady_position_error", Finite(c.steady_error)},
@@ -518,7 +518,8 @@ std::string FormatSummary(const VerifyReport& r) {
       << (tb.in_verdict ? "" : ", not in the verdict") << "):\n";
     for (const CornerTracking& c : tb.corners)
       o << "  " << c.name << ": "
-        << (c.status == "ok" ? FormatShort(c.max_position_error) + " m" : "run " + c.status)
+        << (c.status == RunStatus::kOk ? FormatShort(c.max_position_error) + " m"
+                                       : std::string("run ") + RunStatusName(c.status))
         << ", wheels saturated " << FormatShort(100.0 * c.saturation_fraction) << " %"
         << ", closed-form steady error "
         << (std::isfinite(c.steady_error) ? FormatShort(c.steady_error) + " m"

@@ -136,9 +136,9 @@ struct TrackingMargin {
 
 /// One corner of the bound run through the loop as configured.
 struct CornerTracking {
-  std::string name;               ///< e.g. "(+delta_v, -delta_omega)"
-  std::array<double, 2> delta{};  ///< the constant disturbance
-  std::string status;             ///< the run's status ("ok", "diverged", ...)
+  std::string name;                   ///< e.g. "(+delta_v, -delta_omega)"
+  std::array<double, 2> delta{};      ///< the constant disturbance
+  RunStatus status = RunStatus::kOk;  ///< how the run ended
   /// max |(x_d - x, y_d - y)| over the last quarter of the run [m] (+inf: the run failed)
   double max_position_error = 0;
   double saturation_fraction = 0;  ///< share of the samples with a wheel at its torque limit

@@ -461,7 +461,7 @@ std::vector<SampleOutcome> RunSamples(const SimConfig& base, const CampaignSpec&
                                   out.draw.seed, "campaign sample " + std::to_string(samples[i]));
         } catch (const InputError& e) {
           valid = false;
-          out.result.status = kInvalidSample;
+          out.result.status = RunStatus::kInvalidSample;
           out.result.message = e.what();
         }
         if (valid) out.result = simulator.Run(config, options.run);

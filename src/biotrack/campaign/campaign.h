@@ -89,12 +89,9 @@ std::vector<std::string> VariedColumns(const CampaignSpec& spec);
 /// value is not valid for it (e.g. a normal mass below zero).
 SimConfig SampleConfig(const SimConfig& base, const CampaignSpec& spec, std::uint64_t k);
 
-/// The status of a sample whose drawn values the config refused (it did not run).
-inline constexpr const char* kInvalidSample = "invalid_sample";
-
 /// The outcome of one sample. `result` holds metrics and status, no trajectory. A drawn value the
-/// config refuses gives status kInvalidSample with the loader's message in `result.message`, and
-/// metrics that mean nothing (the row writes nan).
+/// config refuses gives status RunStatus::kInvalidSample with the loader's message in
+/// `result.message`, and metrics that mean nothing (the row writes nan).
 struct SampleOutcome {
   SampleDraw draw;
   SimulationResult result;

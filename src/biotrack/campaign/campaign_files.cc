@@ -148,7 +148,7 @@ std::string CampaignRow(const SampleOutcome& o, bool estimation) {
   for (const auto& c : o.draw.cells) row += "," + c;
   const auto& t = MetricTable();
   // A sample whose config was refused never ran: its metrics are not numbers.
-  const bool ran = o.result.status != kInvalidSample;
+  const bool ran = o.result.status != RunStatus::kInvalidSample;
   for (size_t i = 0; i < t.size() - (estimation ? 0 : kRmseColumns); ++i) {
     row += ',';
     if (ran)
@@ -156,11 +156,7 @@ std::string CampaignRow(const SampleOutcome& o, bool estimation) {
     else
       row += "nan";
   }
-  // A status is a word ("ok", "diverged", ...); keep the cell CSV-safe whatever it says.
-  std::string status = o.result.status;
-  for (char& c : status)
-    if (c == ',' || c == '\n' || c == '\r' || c == '"') c = '_';
-  return row + "," + status;
+  return row + "," + RunStatusName(o.result.status);  // a word: CSV-safe
 }
 
 std::string ConfigHash(const SimConfig& base, std::uint64_t samples) {

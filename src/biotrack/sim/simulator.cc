@@ -226,15 +226,15 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     if (st == OdeSolver::Status::kOk) st = solver.Advance(tk, y);
     if (st != OdeSolver::Status::kOk) {
       const bool blown = StateDiverged(y, kLoopStates, sc.divergence_threshold);
-      res->status =
-          blown || st == OdeSolver::Status::kStoppedByRhs ? "diverged" : "integrator_failed";
+      res->status = blown || st == OdeSolver::Status::kStoppedByRhs ? RunStatus::kDiverged
+                                                                    : RunStatus::kIntegratorFailed;
       res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
       break;
     }
     t_now = tk;
     record(tk);
     if (StateDiverged(y, kLoopStates, sc.divergence_threshold)) {
-      res->status = "diverged";
+      res->status = RunStatus::kDiverged;
       res->message = "at t = " + std::to_string(tk) + " s a state exceeded " +
                      std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
       break;
@@ -340,12 +340,16 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     if (opt.on_row) opt.on_row(row);
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
-    if (StateDiverged(y, kPlantStates, sc.divergence_threshold) || status != runtime::Status::kOk) {
-      res->status = "diverged";
+    if (StateDiverged(y, kPlantStates, sc.divergence_threshold)) {
+      res->status = RunStatus::kDiverged;
       res->message = "at t = " + std::to_string(t) + " s a state exceeded " +
-                     std::to_string(sc.divergence_threshold) +
-                     " (simulation.divergence_threshold) or the controller refused: " +
-                     runtime::StatusText(status);
+                     std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
+      break;
+    }
+    if (status != runtime::Status::kOk) {
+      res->status = RunStatus::kControllerRefused;
+      res->message =
+          "at t = " + std::to_string(t) + " s the controller " + runtime::StatusText(status);
       break;
     }
     if (k == n) break;
@@ -373,8 +377,8 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     if (st != OdeSolver::Status::kOk) {
       res->status = StateDiverged(y, kPlantStates, sc.divergence_threshold) ||
                             st == OdeSolver::Status::kStoppedByRhs
-                        ? "diverged"
-                        : "integrator_failed";
+                        ? RunStatus::kDiverged
+                        : RunStatus::kIntegratorFailed;
       res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
       break;
     }

@@ -11,9 +11,10 @@
 //    errors (the plant's state against the reference and the commanded v_r, omega_r) and
 //    e1_hat..e5_hat, metrics_perceived the errors the controller acted on (its estimates).
 //
-// A run that blows up ends with a status, never an exception: "ok", "diverged" (a state left
-// simulation.divergence_threshold or became non-finite) or "integrator_failed" (CVODES gave up;
-// `message` says why). Bad configs are rejected earlier, by the config loader.
+// A run that blows up ends with a status (sim/run_status.h), never an exception: ok, diverged (a
+// state left simulation.divergence_threshold or became non-finite), integrator_failed (CVODES
+// gave up) or controller_refused (the sampled controller refused a sample); `message` says why.
+// Bad configs are rejected earlier, by the config loader.
 
 #include <functional>
 #include <memory>
@@ -21,6 +22,7 @@
 
 #include "biotrack/config/config.h"
 #include "biotrack/sim/output.h"
+#include "biotrack/sim/run_status.h"
 
 namespace biotrack {
 
@@ -31,7 +33,7 @@ struct SolverStats {
 };
 
 struct SimulationResult {
-  std::string status = "ok";
+  RunStatus status = RunStatus::kOk;
   std::string message;
   double end_time = 0;  ///< last output time reached
   Trajectory trajectory;
@@ -43,7 +45,7 @@ struct SimulationResult {
   long velocity_switches = 0;  ///< samples on which the velocity filter used its fixed boundary
   long pose_switches = 0;
   SolverStats solver;
-  bool ok() const { return status == "ok"; }
+  bool ok() const { return status == RunStatus::kOk; }
 };
 
 struct RunOptions {

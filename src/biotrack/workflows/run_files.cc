@@ -111,7 +111,7 @@ nlohmann::json MetricsJson(const Metrics& m) {
 
 nlohmann::json SummaryJson(const SimulationResult& r) {
   using nlohmann::json;
-  json j{{"status", r.status},
+  json j{{"status", RunStatusName(r.status)},
          {"end_time", r.end_time},
          {"metrics", MetricsJson(r.metrics)},
          {"solver",

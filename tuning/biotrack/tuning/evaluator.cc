@@ -199,7 +199,7 @@ struct Evaluator::Impl {
         } catch (const InputError&) {
           errors[u] = std::current_exception();  // a user error (an unreadable CSV): report it
         } catch (const std::exception& e) {
-          runs[u].outcome.status = "integrator_failed";
+          runs[u].outcome.status = RunStatus::kIntegratorFailed;
           runs[u].outcome.message = e.what();
         }
       }
@@ -249,7 +249,7 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
     for (size_t s = 0; s < base.size(); ++s)
       for (int t = 0; t < kNumTerms; ++t) {
         const double v = base[s].terms[static_cast<size_t>(t)];
-        if (base[s].outcome.status == "ok" && v > 0 && std::isfinite(v))
+        if (base[s].outcome.status == RunStatus::kOk && v > 0 && std::isfinite(v))
           m.norm[s][static_cast<size_t>(t)] = v;
       }
   }
@@ -292,7 +292,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
       const ScenarioRun& r = runs[u];
       ScenarioOutcome& o = outs[k];
       o = r.outcome;
-      if (o.status != "ok") {
+      if (o.status != RunStatus::kOk) {
         ev.all_ok = false;
         const double reached = std::max(0.0, std::min(1.0, r.end_time / r.duration));
         o.cost = kFailurePenalty * (2.0 - reached);
@@ -309,7 +309,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
           // The run ended well but its weighted cost overflowed: say so, rather than pass it
           // for a failed run with status ok.
           ev.all_ok = false;
-          o.status = "cost_overflow";
+          o.status = RunStatus::kCostOverflow;
           o.message =
               "the weighted cost (weights x metrics) is not a finite number; lower the "
               "objective's weights";
@@ -355,11 +355,11 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
     size_t worst = 0;
     for (size_t k = 0; k < nk; ++k) {
       if (costs[k] > costs[worst]) worst = k;
-      if (o.status == "ok" && outs[k].status != "ok") {
+      if (o.status == RunStatus::kOk && outs[k].status != RunStatus::kOk) {
         o.status = outs[k].status;
         o.message = "sample " + std::to_string(k) + ": " + outs[k].message;
       }
-      if (!std::isfinite(outs[k].cost) || outs[k].status != "ok") continue;
+      if (!std::isfinite(outs[k].cost) || outs[k].status != RunStatus::kOk) continue;
       if (gradient)
         for (size_t j = 0; j < n; ++j) ev.gradient[j] += weight[k] * grads[k][j];
     }

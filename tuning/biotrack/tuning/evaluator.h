@@ -67,7 +67,7 @@ struct ConstraintValue {
 };
 
 struct ScenarioOutcome {
-  std::string status = "ok";
+  RunStatus status = RunStatus::kOk;
   std::string message;
   Metrics metrics;  ///< with a campaign: of the sample of largest cost
   double cost = 0;

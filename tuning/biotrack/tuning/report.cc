@@ -103,7 +103,7 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
   for (size_t s = 0; s < p.scenarios.size() && s < r.final.scenarios.size(); ++s) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "name" << YAML::Value << p.scenarios[s].name;
-    out << YAML::Key << "status" << YAML::Value << r.final.scenarios[s].status;
+    out << YAML::Key << "status" << YAML::Value << RunStatusName(r.final.scenarios[s].status);
     out << YAML::Key << "cost" << YAML::Value << FormatNumber(r.final.scenarios[s].cost);
     out << YAML::EndMap;
   }
@@ -180,10 +180,10 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
   for (size_t s = 0; s < p.scenarios.size(); ++s) {
     json e = {{"name", p.scenarios[s].name}};
     if (s < r.initial.scenarios.size())
-      e["initial"] = {{"status", r.initial.scenarios[s].status},
+      e["initial"] = {{"status", RunStatusName(r.initial.scenarios[s].status)},
                       {"cost", Num(r.initial.scenarios[s].cost)}};
     if (s < r.final.scenarios.size()) {
-      e["final"] = {{"status", r.final.scenarios[s].status},
+      e["final"] = {{"status", RunStatusName(r.final.scenarios[s].status)},
                     {"cost", Num(r.final.scenarios[s].cost)},
                     {"message", r.final.scenarios[s].message}};
       if (!r.final.scenarios[s].sample_costs.empty()) {
@@ -312,7 +312,7 @@ std::string EvaluationJson(const TuningProblem& p, const Evaluation& e) {
   json sc = json::array();
   for (size_t s = 0; s < p.scenarios.size() && s < e.scenarios.size(); ++s) {
     json o = {{"name", p.scenarios[s].name},
-              {"status", e.scenarios[s].status},
+              {"status", RunStatusName(e.scenarios[s].status)},
               {"cost", Num(e.scenarios[s].cost)}};
     if (!e.scenarios[s].sample_costs.empty()) {  // robust tuning: each sample's cost
       json k = json::array();

@@ -71,8 +71,8 @@ ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double
           if (!k.holds)
             add("tracking_at_bound",
                 "scenario " + name + ", corner " + k.name + ": " +
-                    (k.status != "ok"
-                         ? "the run ends with status " + k.status
+                    (k.status != RunStatus::kOk
+                         ? std::string("the run ends with status ") + RunStatusName(k.status)
                          : "position error up to " + FormatShort(k.max_position_error) +
                                " m over the last quarter, tolerance " + FormatNumber(t.tolerance) +
                                " m"));
@@ -168,7 +168,7 @@ nlohmann::json ToJson(const ResultVerification& v) {
     for (const analysis::CornerTracking& c : t.corners)
       corners.push_back({{"corner", c.name},
                          {"delta", {c.delta[0], c.delta[1]}},
-                         {"status", c.status},
+                         {"status", RunStatusName(c.status)},
                          {"max_position_error", std::isfinite(c.max_position_error)
                                                     ? nlohmann::json(c.max_position_error)
                                                     : nlohmann::json(nullptr)},

@@ -596,7 +596,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
       const bool blown = StateDiverged(y, kLoopStates, sc.divergence_threshold);
       sunrealtype tcur = 0;
       CVodeGetCurrentTime(m.cvode, &tcur);
-      res.status = blown || by_rhs ? "diverged" : "integrator_failed";
+      res.status = blown || by_rhs ? RunStatus::kDiverged : RunStatus::kIntegratorFailed;
       res.message = "at t = " + std::to_string(tcur) +
                     " s: " + (m.error.empty() ? "CVode flag " + std::to_string(flag) : m.error);
       break;
@@ -604,7 +604,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     t_now = tk;
     record(tk);
     if (StateDiverged(y, kLoopStates, sc.divergence_threshold)) {
-      res.status = "diverged";
+      res.status = RunStatus::kDiverged;
       res.message = "at t = " + std::to_string(tk) + " s a state exceeded " +
                     std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
       break;

@@ -40,7 +40,7 @@ struct SensitivityOptions {
 };
 
 struct SensitivityResult {
-  std::string status = "ok";
+  RunStatus status = RunStatus::kOk;
   std::string message;
   double end_time = 0;
   Metrics metrics;  ///< as summary.json's
@@ -51,7 +51,7 @@ struct SensitivityResult {
   /// Smooth maxima of |v_r| and |v|; |w_r| and |w|; |tau_l| and |tau_r|, with gradients.
   SmoothMax linear, angular, torque;
   SolverStats solver;
-  bool ok() const { return status == "ok"; }
+  bool ok() const { return status == RunStatus::kOk; }
 };
 
 /// Reusable: keeps the CVODES memory between runs with the same size and tolerances. One per

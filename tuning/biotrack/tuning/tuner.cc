@@ -52,7 +52,7 @@ json EvaluationToJson(const Evaluation& e) {
   j["constraints"] = cs;
   json ss = json::array();
   for (const ScenarioOutcome& s : e.scenarios)
-    ss.push_back({{"status", s.status}, {"message", s.message}, {"cost", s.cost}});
+    ss.push_back({{"status", RunStatusName(s.status)}, {"message", s.message}, {"cost", s.cost}});
   j["scenarios"] = ss;
   return j;
 }
@@ -94,7 +94,10 @@ Evaluation EvaluationFromJson(const JsonFields& j, const TuningProblem& p,
   for (size_t i = 0; i < p.scenarios.size(); ++i) {
     const JsonFields js = jss.At(i);
     ScenarioOutcome s;
-    s.status = js.Get("status").String();
+    const JsonFields status = js.Get("status");
+    if (!ParseRunStatus(status.String(), &s.status))
+      status.Fail("expected a run status (ok, diverged, integrator_failed, ...), found '" +
+                  status.String() + "'");
     s.message = js.Get("message").String();
     s.cost = js.Get("cost").Number();
     e.scenarios.push_back(s);
