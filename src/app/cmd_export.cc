@@ -80,30 +80,6 @@ std::vector<std::string> IntegersWhereDoublesAreDeclared(const SimConfig& config
   return out;
 }
 
-// The verifier's summary under --check's own verdict line: without its verdict line and
-// without section titles that have nothing under them.
-std::string WithoutVerdictOrEmptySections(const std::string& summary) {
-  std::vector<std::string> lines;
-  size_t start = 0;
-  while (start < summary.size()) {
-    const size_t end = summary.find('\n', start);
-    lines.push_back(
-        summary.substr(start, end == std::string::npos ? std::string::npos : end - start));
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  std::string out;
-  for (size_t i = 0; i < lines.size(); ++i) {
-    const std::string& l = lines[i];
-    if (l.rfind("verdict:", 0) == 0) continue;
-    const bool title = !l.empty() && l[0] != ' ' && l.back() == ':';
-    if (title && (i + 1 == lines.size() || lines[i + 1].empty() || lines[i + 1][0] != ' '))
-      continue;
-    out += l + "\n";
-  }
-  return out;
-}
-
 // The disturbance bound a tuned config's provenance records (provenance.disturbance_bound, or
 // the limits of its disturbance_margin4/5 constraints); nullopt when it records none.
 std::optional<std::array<double, 2>> ProvenanceBound(const DeploymentFile& d) {
@@ -206,7 +182,7 @@ int RunCheck(const ExportArgs& a) {
   if (!a.common.quiet()) {
     for (const std::string& t : types)
       std::printf("  %-4s %s\n", d.format == ExportFormat::kRos2 ? "FAIL" : "note", t.c_str());
-    std::printf("%s", WithoutVerdictOrEmptySections(analysis::FormatSummary(report)).c_str());
+    std::printf("%s", analysis::FormatSummary(report, /*with_verdict=*/false).c_str());
     if (vo.scope == analysis::VerifyScope::kLoop)
       std::printf(
           "  (tracking at the bound: the file's controller on the plant it models, over %s s%s; "

@@ -15,10 +15,6 @@
 #include "biotrack/core/error.h"
 #include "common.h"
 
-#ifndef BIOTRACK_SCRIPTS_DIR
-#define BIOTRACK_SCRIPTS_DIR ""
-#endif
-
 namespace biotrack::app {
 
 namespace {
@@ -66,8 +62,6 @@ std::string FindScript() {
     candidates.push_back(exe.parent_path() / "biotrack_report.py");
     candidates.push_back(exe.parent_path() / ".." / "share" / "biotrack" / "biotrack_report.py");
   }
-  if (*BIOTRACK_SCRIPTS_DIR)
-    candidates.push_back(fs::path(BIOTRACK_SCRIPTS_DIR) / "biotrack_report.py");
   std::string tried;
   for (const auto& c : candidates) {
     if (fs::is_regular_file(c, ec)) return c.string();

@@ -472,13 +472,14 @@ nlohmann::json ToJson(const VerifyReport& r) {
   return j;
 }
 
-std::string FormatSummary(const VerifyReport& r) {
+std::string FormatSummary(const VerifyReport& r, bool with_verdict) {
   std::ostringstream o;
-  o << "verdict: " << (r.pass ? "PASS" : "FAIL") << "   (scope " << ScopeName(r.scope)
-    << (r.scope == VerifyScope::kLoop ? ": the dynamic loops and tracking at the bound"
-                                      : ": the dynamic loops alone, not whether the robot tracks")
-    << "; bound delta_v = " << FormatShort(r.dv) << " m/s^2, delta_omega = " << FormatShort(r.dw)
-    << " rad/s^2)\n";
+  if (with_verdict)
+    o << "verdict: " << (r.pass ? "PASS" : "FAIL") << "   (scope " << ScopeName(r.scope)
+      << (r.scope == VerifyScope::kLoop ? ": the dynamic loops and tracking at the bound"
+                                        : ": the dynamic loops alone, not whether the robot tracks")
+      << "; bound delta_v = " << FormatShort(r.dv) << " m/s^2, delta_omega = " << FormatShort(r.dw)
+      << " rad/s^2)\n";
   if (!r.pass) {
     o << "  failed checks:";
     for (const std::string& c : r.FailedChecks()) o << " " << c;
@@ -487,7 +488,7 @@ std::string FormatSummary(const VerifyReport& r) {
   for (size_t i = 0; i < r.reasons.size(); ++i)
     o << "  fail (" << r.reason_checks[i] << "): " << r.reasons[i] << "\n";
   for (const std::string& s : r.warnings) o << "  note: " << s << "\n";
-  o << "conditions:\n";
+  if (!r.conditions.empty()) o << "conditions:\n";
   for (const ConditionResult& c : r.conditions) {
     char line[256];
     std::snprintf(line, sizeof line, "  %-17s %-24s %-7s %8.4g > %-8.4g holds %-3s sufficient %-3s",
@@ -537,7 +538,8 @@ std::string FormatSummary(const VerifyReport& r) {
   o << "ultimate bound of the settled |e| (A delta / (k B - delta)):\n";
   ub("|e4|", r.ultimate_velocity);
   ub("|e5|", r.ultimate_angular);
-  o << "Lyapunov (V-dot from the state; trajectories, box samples, NLopt):\n";
+  if (!r.lyapunov.empty())
+    o << "Lyapunov (V-dot from the state; trajectories, box samples, NLopt):\n";
   for (const LyapunovCheck& l : r.lyapunov) {
     if (!l.applicable) {
       o << "  " << l.id << ": not applicable (" << l.note << ")\n";

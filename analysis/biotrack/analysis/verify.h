@@ -230,7 +230,9 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options);
 nlohmann::json ToJson(const VerifyReport& report);
 nlohmann::json ToJson(const LyapunovCheck& check);
 
-/// A readable multi-line summary for stdout.
-std::string FormatSummary(const VerifyReport& report);
+/// A readable multi-line summary for stdout: the verdict line (unless `with_verdict` is false:
+/// `export --check` prints its own), the reasons and notes, then each section that has something
+/// to show.
+std::string FormatSummary(const VerifyReport& report, bool with_verdict = true);
 
 }  // namespace biotrack::analysis
