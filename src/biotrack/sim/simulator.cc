@@ -10,6 +10,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
 #include "biotrack/sim/closed_loop.h"
+#include "biotrack/sim/continuous_driver.h"
 #include "biotrack/sim/ode_solver.h"
 #include "biotrack/sim/plant_hold.h"
 #include "biotrack/sim/time_grid.h"
@@ -177,7 +178,6 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
 
   const long n = OutputCount(sc);
   const std::vector<double> breaks = MergedBreakpoints(*reference, disturbance, sc.duration);
-  size_t next_break = 0;
   double y[kLoopStates] = {c.initial_state.x,
                            c.initial_state.y,
                            c.initial_state.theta,
@@ -202,44 +202,29 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
   };
+  // CVODES on the loop state, as DriveContinuousRun steps it.
+  struct Stepper {
+    OdeSolver& solver;
+    double* y;
+    StepOutcome Advance(double t_out) {
+      switch (solver.Advance(t_out, y)) {
+        case OdeSolver::Status::kOk:
+          return StepOutcome::kOk;
+        case OdeSolver::Status::kStoppedByRhs:
+          return StepOutcome::kStoppedByRhs;
+        case OdeSolver::Status::kFailed:
+          break;
+      }
+      return StepOutcome::kFailed;
+    }
+    void Restart(double t0) { solver.Start(t0, y); }
+    void SetStopTime(double t) { solver.SetStopTime(t); }
+    double Time() const { return solver.time(); }
+    std::string Error() const { return solver.last_error(); }
+  } stepper{solver, y};
 
   const auto start = Clock::now();
-  double t_now = 0.0;
-  solver.Start(0.0, y);
-  double seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
-  solver.SetStopTime(seg_end);
-  record(0.0);
-  const double eps = 1e-9 * sc.sample_time;
-  for (long k = 1; k <= n; ++k) {
-    double tk = OutputTime(sc, k, n);
-    OdeSolver::Status st = OdeSolver::Status::kOk;
-    while (tk > seg_end + eps) {  // cross a breakpoint: stop there, restart with fresh history
-      if (seg_end > t_now) st = solver.Advance(seg_end, y);
-      if (st != OdeSolver::Status::kOk) break;
-      t_now = seg_end;
-      solver.Start(t_now, y);
-      ++next_break;
-      seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
-      solver.SetStopTime(seg_end);
-    }
-    if (std::abs(tk - seg_end) <= eps) tk = seg_end;
-    if (st == OdeSolver::Status::kOk) st = solver.Advance(tk, y);
-    if (st != OdeSolver::Status::kOk) {
-      const bool blown = StateDiverged(y, kLoopStates, sc.divergence_threshold);
-      res->status = blown || st == OdeSolver::Status::kStoppedByRhs ? RunStatus::kDiverged
-                                                                    : RunStatus::kIntegratorFailed;
-      res->message = "at t = " + std::to_string(solver.time()) + " s: " + solver.last_error();
-      break;
-    }
-    t_now = tk;
-    record(tk);
-    if (StateDiverged(y, kLoopStates, sc.divergence_threshold)) {
-      res->status = RunStatus::kDiverged;
-      res->message = "at t = " + std::to_string(tk) + " s a state exceeded " +
-                     std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
-      break;
-    }
-  }
+  DriveContinuousRun(sc, breaks, y, kLoopStates, stepper, record, &res->status, &res->message);
   res->solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   res->solver.steps = solver.total_steps();
   res->solver.rhs_evaluations = solver.total_rhs_evaluations();

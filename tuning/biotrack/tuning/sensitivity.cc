@@ -17,6 +17,7 @@
 #include "biotrack/config/build.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/closed_loop.h"
+#include "biotrack/sim/continuous_driver.h"
 #include "biotrack/tuning/dual.h"
 #include "biotrack/tuning/gains.h"
 
@@ -470,16 +471,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     const double p = std::abs(GainRef(m.gains, slots[static_cast<size_t>(j)].front()));
     pbar[static_cast<size_t>(j)] = p > 1e-3 ? p : 1.0;
   }
-  long steps0 = m.Steps(), rhs0 = m.RhsEvals();
-  long steps_total = 0, rhs_total = 0;
-  auto bank = [&] {  // counters are reset by every ReInit
-    steps_total += m.Steps() - steps0;
-    rhs_total += m.RhsEvals() - rhs0;
-  };
-
-  const long n = OutputCount(sc);
   const std::vector<double> breaks = MergedBreakpoints(*reference, disturbance, sc.duration);
-  size_t next_break = 0;
   double y[kLoopStates] = {c.initial_state.x,
                            c.initial_state.y,
                            c.initial_state.theta,
@@ -554,66 +546,52 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
 
   const auto start = Clock::now();
   m.error.clear();
-  auto advance = [&](double t_out) -> int {
-    sunrealtype t_reached = 0;
-    const int flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
-    const double* yd = N_VGetArrayPointer(m.y);
-    for (int i = 0; i < kLoopStates; ++i) y[i] = yd[i];
-    if (flag >= 0 && ns > 0 && !m.augmented)
-      Impl::Require(CVodeGetSens(m.cvode, &t_reached, m.yS), "CVodeGetSens");
-    return flag;
-  };
-  auto restart = [&](double t0) {
-    bank();
-    m.Start(t0, y, pbar);
-    steps0 = m.Steps();
-    rhs0 = m.RhsEvals();
-  };
-  double t_now = 0.0;
-  restart(0.0);
-  double seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
-  Impl::Require(CVodeSetStopTime(m.cvode, seg_end), "CVodeSetStopTime");
-  record(0.0);
-  const double eps = 1e-9 * sc.sample_time;
-  for (long k = 1; k <= n; ++k) {
-    double tk = OutputTime(sc, k, n);
+  // CVODES with its forward sensitivities, as DriveContinuousRun steps it.
+  struct Stepper {
+    Impl& m;
+    double* y;
+    int ns;
+    const std::vector<double>& pbar;
+    long steps0 = 0, rhs0 = 0, steps_total = 0, rhs_total = 0;
     int flag = 0;
-    while (tk > seg_end + eps) {
-      if (seg_end > t_now) flag = advance(seg_end);
-      if (flag < 0) break;
-      t_now = seg_end;
-      restart(t_now);
-      ++next_break;
-      seg_end = next_break < breaks.size() ? breaks[next_break] : sc.duration;
-      Impl::Require(CVodeSetStopTime(m.cvode, seg_end), "CVodeSetStopTime");
+    void Bank() {  // CVODES's counters are reset by every ReInit
+      steps_total += m.Steps() - steps0;
+      rhs_total += m.RhsEvals() - rhs0;
     }
-    if (std::abs(tk - seg_end) <= eps) tk = seg_end;
-    if (flag >= 0) flag = advance(tk);
-    if (flag < 0) {
+    StepOutcome Advance(double t_out) {
+      sunrealtype t_reached = 0;
+      flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
+      const double* yd = N_VGetArrayPointer(m.y);
+      for (int i = 0; i < kLoopStates; ++i) y[i] = yd[i];
+      if (flag >= 0 && ns > 0 && !m.augmented)
+        Impl::Require(CVodeGetSens(m.cvode, &t_reached, m.yS), "CVodeGetSens");
+      if (flag >= 0) return StepOutcome::kOk;
       const bool by_rhs = flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
                           flag == CV_UNREC_RHSFUNC_ERR || flag == CV_SRHSFUNC_FAIL ||
                           flag == CV_FIRST_SRHSFUNC_ERR || flag == CV_UNREC_SRHSFUNC_ERR;
-      const bool blown = StateDiverged(y, kLoopStates, sc.divergence_threshold);
+      return by_rhs ? StepOutcome::kStoppedByRhs : StepOutcome::kFailed;
+    }
+    void Restart(double t0) {
+      Bank();
+      m.Start(t0, y, pbar);
+      steps0 = m.Steps();
+      rhs0 = m.RhsEvals();
+    }
+    void SetStopTime(double t) { Impl::Require(CVodeSetStopTime(m.cvode, t), "CVodeSetStopTime"); }
+    double Time() const {
       sunrealtype tcur = 0;
       CVodeGetCurrentTime(m.cvode, &tcur);
-      res.status = blown || by_rhs ? RunStatus::kDiverged : RunStatus::kIntegratorFailed;
-      res.message = "at t = " + std::to_string(tcur) +
-                    " s: " + (m.error.empty() ? "CVode flag " + std::to_string(flag) : m.error);
-      break;
+      return tcur;
     }
-    t_now = tk;
-    record(tk);
-    if (StateDiverged(y, kLoopStates, sc.divergence_threshold)) {
-      res.status = RunStatus::kDiverged;
-      res.message = "at t = " + std::to_string(tk) + " s a state exceeded " +
-                    std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
-      break;
+    std::string Error() const {
+      return m.error.empty() ? "CVode flag " + std::to_string(flag) : m.error;
     }
-  }
-  bank();
+  } stepper{m, y, ns, pbar, m.Steps(), m.RhsEvals()};
+  DriveContinuousRun(sc, breaks, y, kLoopStates, stepper, record, &res.status, &res.message);
+  stepper.Bank();
   res.solver.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  res.solver.steps = steps_total;
-  res.solver.rhs_evaluations = rhs_total;
+  res.solver.steps = stepper.steps_total;
+  res.solver.rhs_evaluations = stepper.rhs_total;
   res.metrics = metrics.metrics();
   return res;
 }
