@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <set>
 
 #include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
@@ -351,6 +352,51 @@ TEST(RuntimeController, ParameterTableNamesEveryGainAndChecksItsRange) {
   p.gains.dynamic.k4 = -1.0;
   EXPECT_NE(CheckParameterTable(table).find("controller.dynamic.k4 = -1"), std::string::npos);
   EXPECT_NE(p.Validate().find("controller.dynamic.k4"), std::string::npos);
+}
+
+// The one table: each of the 21 gain slots is one entry, found by its key; GainOf reaches the same
+// field in the config and in the laws' gains (21 distinct values carried through GainsFromConfig);
+// and Validate refuses exactly what the table's ranges refuse, with the table's message.
+TEST(RuntimeParameters, OneTableBehindTheGainSlotsTheConfigAndValidate) {
+  std::set<int> slots;
+  for (const ParameterInfo& p : DeployedParameters()) {
+    EXPECT_EQ(FindParameter(p.key), &p) << p.key;  // keys are unique
+    if (p.gain_slot >= 0) {
+      EXPECT_TRUE(slots.insert(p.gain_slot).second) << p.key;
+    }
+  }
+  EXPECT_EQ(slots.size(), static_cast<size_t>(kNumGainSlots));
+  ControllerConfig c;
+  for (int i = 0; i < kNumGainSlots; ++i) GainOf(c, i) = 1.0 + i;  // all distinct
+  const ControllerGains<double> g = GainsFromConfig(c);
+  for (int i = 0; i < kNumGainSlots; ++i) {
+    EXPECT_EQ(GainOf(g, i), 1.0 + i) << GainParameter(i).key;
+    EXPECT_EQ(GainParameter(i).gain_slot, i);
+  }
+
+  // Every entry a BB + BSMC and a CB + SMC controller use: out of range, both refuse it alike.
+  for (const char* name : {"circle_bb_bsmc.yaml", "circle_cb_smc.yaml"}) {
+    const ControllerParams good = FromConfig(Paper(name));
+    ASSERT_EQ(good.Validate(), "");
+    const std::vector<ParameterEntry> entries = ParameterTable(good);
+    for (size_t i = 0; i < entries.size(); ++i) {
+      const ParameterInfo& info = *entries[i].info;
+      for (const double bad : {info.min_inclusive ? -1e-9 : 0.0, std::nan(""),
+                               info.inf_allowed ? -1.0 : std::numeric_limits<double>::infinity()}) {
+        ControllerParams p = good;
+        *const_cast<double*>(ParameterTable(p)[i].value) = bad;
+        const std::string table = CheckParameterTable(ParameterTable(p));
+        EXPECT_EQ(table.rfind(std::string(info.key) + " = ", 0), 0u) << info.key << " " << bad;
+        EXPECT_EQ(p.Validate(), table) << info.key;
+      }
+    }
+  }
+  // No torque limit is a value; an infinite gain is not.
+  ControllerParams p = FromConfig(Paper("circle_bb_bsmc.yaml"));
+  p.robot.torque_limit = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(p.Validate(), "");
+  p.gains.kinematic.k1 = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(p.Validate(), "controller.kinematic.k1 = inf: must be a finite number > 0");
 }
 
 // The sampled simulator runs this controller: fed the trajectory it recorded (the true state

@@ -1,4 +1,5 @@
 #include "biotrack/analysis/dynamic_loop.h"
+#include "biotrack/control/shunting.h"
 
 #include <algorithm>
 #include <cmath>
@@ -94,10 +95,7 @@ DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta, const Dynam
 
 double AnalyticMargin(const DynamicChannel& c, int sign) {
   if (c.law == DynamicLawType::kSmc) return c.C;
-  // delta > 0 drives e and s negative, towards -D; delta < 0 towards B.
-  if (sign > 0) return c.k * c.neuron.D;
-  if (sign < 0) return c.k * c.neuron.B;
-  return c.k * std::min(c.neuron.B, c.neuron.D);
+  return BsmcMargin(c.k, c.neuron, sign);
 }
 
 double ChannelSteadyError(const DynamicChannel& c, double rho, double demand) {

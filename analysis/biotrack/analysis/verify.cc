@@ -7,6 +7,7 @@
 
 #include "biotrack/analysis/steady_tracking.h"
 #include "biotrack/config/config_io.h"
+#include "biotrack/control/shunting.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/simulator.h"
 
@@ -227,10 +228,10 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
         false, cv, "delta_v", "e4");
     add("paper_angular", "k5*B5^2 > delta5", "paper", g.k5 * g.neuron5.B * g.neuron5.B, options.dw,
         false, cw, "delta_omega", "e5");
-    add("derived_velocity", "k4*min(B4,D4) > delta4", "derived",
-        g.k4 * std::min(g.neuron4.B, g.neuron4.D), options.dv, true, cv, "delta_v", "e4");
-    add("derived_angular", "k5*min(B5,D5) > delta5", "derived",
-        g.k5 * std::min(g.neuron5.B, g.neuron5.D), options.dw, true, cw, "delta_omega", "e5");
+    add("derived_velocity", "k4*min(B4,D4) > delta4", "derived", BsmcMargin(g.k4, g.neuron4),
+        options.dv, true, cv, "delta_v", "e4");
+    add("derived_angular", "k5*min(B5,D5) > delta5", "derived", BsmcMargin(g.k5, g.neuron5),
+        options.dw, true, cw, "delta_omega", "e5");
   } else {
     add("derived_velocity", "C4 > delta4", "derived", g.C4, options.dv, true, cv, "delta_v", "e4");
     add("derived_angular", "C5 > delta5", "derived", g.C5, options.dw, true, cw, "delta_omega",

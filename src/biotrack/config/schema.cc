@@ -7,6 +7,7 @@
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/config/visit.h"
+#include "biotrack/runtime/parameter_table.h"
 
 namespace biotrack {
 
@@ -152,15 +153,10 @@ struct Doc {
   const char* symbol;
 };
 
-// What each key means. Keys repeated per neuron or per filter are documented by pattern below.
+// What each key means, beyond the deployed parameters (runtime/parameter_table.h: the robot, the
+// gains and the neurons). Keys repeated per filter are documented by pattern below.
 const std::map<std::string, Doc>& Docs() {
   static const std::map<std::string, Doc> docs = {
-      {"robot.mass", {"kg", "robot mass", "m"}},
-      {"robot.inertia", {"kg m^2", "moment of inertia about the vertical axis", "I"}},
-      {"robot.half_track", {"m", "half the distance between the wheels", "l"}},
-      {"robot.wheel_radius", {"m", "wheel radius", "r"}},
-      {"robot.torque_limit",
-       {"N m", "per-wheel torque saturation (.inf = none); the report draws it", "tau_max"}},
       {"plant.mass",
        {"kg", "the real robot's mass (absent: robot.mass; robot: stays the controller's model)",
         "m"}},
@@ -209,28 +205,14 @@ const std::map<std::string, Doc>& Docs() {
       {"controller.kinematic.law",
        {"", "kinematic law: bioinspired backstepping (BB) or conventional backstepping (CB)",
         "BB / CB"}},
-      {"controller.kinematic.k1", {"1/s", "gain on e1 in v_r", "k1"}},
-      {"controller.kinematic.k2", {"1/m", "gain on e2 in w_r", "k2"}},
-      {"controller.kinematic.k3", {"1/s", "gain on e3 in w_r", "k3"}},
       {"controller.kinematic.neuron2_input",
        {"",
         "the error neuron 2 is driven by: e3 (the project's default) or e2 (eq. 47 as "
         "printed, which breaks V1; claim C4)",
         ""}},
-      {"controller.kinematic.ramp_time_constant",
-       {"s",
-        "time constant of the initial ramp of the desired speed (0 = none); default 0.5 "
-        "for bioinspired, 0 for backstepping",
-        "tau_r"}},
       {"controller.dynamic.law",
        {"", "torque law: bioinspired sliding mode (BSMC) or conventional sliding mode (SMC)",
         "BSMC / SMC"}},
-      {"controller.dynamic.k4", {"1/s", "gain on the linear-velocity error e4", "k4"}},
-      {"controller.dynamic.k5", {"1/s", "gain on the angular-velocity error e5", "k5"}},
-      {"controller.dynamic.C4", {"m/s^2", "SMC switching gain, linear channel", "C4"}},
-      {"controller.dynamic.C5", {"rad/s^2", "SMC switching gain, angular channel", "C5"}},
-      {"controller.dynamic.phi4", {"m/s", "SMC boundary-layer width, linear channel", "phi4"}},
-      {"controller.dynamic.phi5", {"rad/s", "SMC boundary-layer width, angular channel", "phi5"}},
       {"disturbance.type",
        {"", "the disturbance added to the velocity dynamics (a sin(f t + phase) for sinusoid)",
         "(delta_v, delta_w)"}},
@@ -301,21 +283,9 @@ const std::map<std::string, Doc>& Docs() {
 }
 
 bool FromPattern(const std::string& key, Doc* d) {
-  static const std::regex neuron(R"(controller\.(kinematic|dynamic)\.neuron([1245])\.([ABD]))");
   static const std::regex filter(R"(estimation\.(velocity|pose)_filter\.([a-z_]+))");
   static std::set<std::string> storage;  // keeps the composed texts alive
   std::smatch m;
-  if (std::regex_match(key, m, neuron)) {
-    const std::string i = m[2];
-    const std::string what = m[3] == "A"   ? "passive decay rate"
-                             : m[3] == "B" ? "upper bound (the output stays in (-D, B))"
-                                           : "lower bound (the output stays in (-D, B))";
-    d->unit = "";
-    d->meaning =
-        storage.insert("shunting neuron " + i + " (on e" + i + "): " + what).first->c_str();
-    d->symbol = storage.insert(std::string(m[3]) + i).first->c_str();
-    return true;
-  }
   if (std::regex_match(key, m, filter)) {
     const bool vel = m[1] == "velocity";
     const std::string f = m[2];
@@ -371,7 +341,9 @@ std::string Cell(const std::string& s) {
 bool DocumentSimConfigKey(SchemaEntry* e) {
   Doc d{};
   const auto it = Docs().find(e->key);
-  if (it != Docs().end())
+  if (const runtime::ParameterInfo* p = runtime::FindParameter(e->key))
+    d = {p->unit, p->meaning, p->symbol};  // a deployed parameter: the one table's words
+  else if (it != Docs().end())
     d = it->second;
   else if (!FromPattern(e->key, &d))
     return false;

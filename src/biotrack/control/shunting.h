@@ -44,6 +44,14 @@ inline double ShuntingSteadyInput(const NeuronGains<double>& n, double s) {
   return n.A * s / (c - std::abs(s));
 }
 
+/// The BSMC margin of a channel (docs/theory.md 4.3): the largest constant disturbance its neuron
+/// absorbs, k min(B, D); for one sign only, k D (delta > 0 drives e and s towards -D) or k B.
+inline double BsmcMargin(double k, const NeuronGains<double>& n, int sign = 0) {
+  if (sign > 0) return k * n.D;
+  if (sign < 0) return k * n.B;
+  return k * (n.B < n.D ? n.B : n.D);
+}
+
 /// Exact update over a hold of length dt with e held constant (docs/theory.md 3.1): the ODE is then
 /// linear in v_s, so v_s(dt) = v_inf + (v_s - v_inf) exp(-(A + |e|) dt). It keeps [-D, B]
 /// invariant for every dt, where explicit Euler leaves it once dt (A + |e|) > 1.

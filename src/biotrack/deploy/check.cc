@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/control/shunting.h"
 #include "biotrack/core/error.h"
 
 namespace biotrack {
@@ -40,8 +41,8 @@ DeploymentCheck CheckDeployment(const SimConfig& config, const std::array<double
       positive(std::string("B") + n, cfg->B);
       positive(std::string("D") + n, cfg->D);
     }
-    r.velocity_margin = d.k4 * std::min(d.neuron4.B, d.neuron4.D);
-    r.angular_margin = d.k5 * std::min(d.neuron5.B, d.neuron5.D);
+    r.velocity_margin = BsmcMargin(d.k4, {d.neuron4.A, d.neuron4.B, d.neuron4.D});
+    r.angular_margin = BsmcMargin(d.k5, {d.neuron5.A, d.neuron5.B, d.neuron5.D});
     add("bsmc_margin_velocity", "k4*min(B4,D4) > delta4", r.velocity_margin, bound[0]);
     add("bsmc_margin_angular", "k5*min(B5,D5) > delta5", r.angular_margin, bound[1]);
   } else {

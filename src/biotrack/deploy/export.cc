@@ -21,6 +21,7 @@
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/json_fields.h"
+#include "biotrack/runtime/parameter_table.h"
 
 namespace biotrack {
 
@@ -382,37 +383,18 @@ std::string CppDouble(double x) {
   return FloatText(x);
 }
 
-// Units of the exported keys, for the header's comments (docs/config.md, docs/theory.md 3).
+// Units and meanings of the exported keys, for the header's comments: the deployed parameters'
+// from their one table (runtime/parameter_table.h), the laws' and filters' from here.
 std::string UnitOf(const std::string& path) {
+  if (const runtime::ParameterInfo* p = runtime::FindParameter(path)) return runtime::Describe(*p);
   static const std::map<std::string, std::string> units = {
-      {"robot.mass", "m [kg]"},
-      {"robot.inertia", "I about the vertical axis [kg m^2]"},
-      {"robot.half_track", "l, half the wheel track [m]"},
-      {"robot.wheel_radius", "r [m]"},
-      {"robot.torque_limit", "per-wheel saturation [N m]; inf = none"},
       {"controller.kinematic.law", "bioinspired | backstepping"},
-      {"controller.kinematic.k1", "gain on e1 (CB) or s1 (BB) [1/s]"},
-      {"controller.kinematic.k2", "gain on e3 (CB) or s2 (BB) [1/s]"},
-      {"controller.kinematic.k3", "gain on v_c e2 sinc(e3) [rad/m^2]"},
       {"controller.kinematic.neuron2_input", "e3 | e2"},
-      {"controller.kinematic.ramp_time_constant", "desired-speed ramp [s]; 0 = none"},
       {"controller.dynamic.law", "bioinspired_smc | smc"},
-      {"controller.dynamic.k4", "BSMC gain on s4 [1/s]; k4 min(B4, D4) is the margin [m/s^2]"},
-      {"controller.dynamic.k5", "BSMC gain on s5 [1/s]; k5 min(B5, D5) is the margin [rad/s^2]"},
-      {"controller.dynamic.C4", "SMC switching gain [m/s^2]"},
-      {"controller.dynamic.C5", "SMC switching gain [rad/s^2]"},
-      {"controller.dynamic.phi4", "SMC boundary layer on e4 [m/s]"},
-      {"controller.dynamic.phi5", "SMC boundary layer on e5 [rad/s]"},
-      {"sample_time", "control period [s]"},
   };
   if (auto it = units.find(path); it != units.end()) return it->second;
   const auto dot = path.rfind('.');
   const std::string leaf = dot == std::string::npos ? path : path.substr(dot + 1);
-  if (path.rfind("controller.", 0) == 0 && path.find(".neuron") != std::string::npos) {
-    if (leaf == "A") return "neuron decay rate [1/s]";
-    if (leaf == "B") return "neuron upper bound (of the input's units)";
-    if (leaf == "D") return "neuron lower bound (of the input's units)";
-  }
   if (path.rfind("estimation.velocity_filter.", 0) == 0 &&
       (leaf == "process_cov" || leaf == "meas_cov"))
     return "(v, omega) [m^2/s^2, rad^2/s^2]; diagonal, or row-major 2x2";

@@ -4,6 +4,7 @@
 
 #include "biotrack/control/shunting.h"
 #include "biotrack/core/error.h"
+#include "biotrack/runtime/parameter_table.h"
 
 namespace biotrack::runtime {
 
@@ -118,47 +119,9 @@ const char* StatusText(Status s) {
 }
 
 std::string ControllerParams::Validate() const {
-  auto positive = [](const char* key, double x) -> std::string {
-    if (std::isfinite(x) && x > 0) return "";
-    return std::string(key) + " = " + Number(x) + ": must be a finite number > 0";
-  };
-  std::string m;
-  for (const auto& [key, x] :
-       {std::pair{"robot.mass", robot.mass}, std::pair{"robot.inertia", robot.inertia},
-        std::pair{"robot.half_track", robot.half_track},
-        std::pair{"robot.wheel_radius", robot.wheel_radius}, std::pair{"sample_time", sample_time},
-        std::pair{"controller.kinematic.k1", gains.kinematic.k1},
-        std::pair{"controller.kinematic.k2", gains.kinematic.k2},
-        std::pair{"controller.kinematic.k3", gains.kinematic.k3}})
-    if (!(m = positive(key, x)).empty()) return m;
-  if (!(robot.torque_limit > 0))
-    return "robot.torque_limit = " + Number(robot.torque_limit) + ": must be > 0 (inf = none)";
-  if (!(structure.ramp_time_constant >= 0) || !std::isfinite(structure.ramp_time_constant))
-    return "controller.kinematic.ramp_time_constant = " + Number(structure.ramp_time_constant) +
-           ": must be a finite number >= 0";
-  auto neuron = [&](const char* key, const NeuronGains<double>& n) -> std::string {
-    const std::string k(key);
-    for (const auto& [leaf, x] : {std::pair{".A", n.A}, std::pair{".B", n.B}, std::pair{".D", n.D}})
-      if (!(m = positive((k + leaf).c_str(), x)).empty()) return m;
-    return "";
-  };
-  if (structure.kinematic == KinematicLawType::kBioinspired) {
-    if (!(m = neuron("controller.kinematic.neuron1", gains.kinematic.neuron1)).empty()) return m;
-    if (!(m = neuron("controller.kinematic.neuron2", gains.kinematic.neuron2)).empty()) return m;
-  }
-  const DynamicGains<double>& d = gains.dynamic;
-  if (structure.dynamic == DynamicLawType::kBioinspiredSmc) {
-    if (!(m = positive("controller.dynamic.k4", d.k4)).empty()) return m;
-    if (!(m = positive("controller.dynamic.k5", d.k5)).empty()) return m;
-    if (!(m = neuron("controller.dynamic.neuron4", d.neuron4)).empty()) return m;
-    if (!(m = neuron("controller.dynamic.neuron5", d.neuron5)).empty()) return m;
-  } else {
-    for (const auto& [key, x] :
-         {std::pair{"controller.dynamic.C4", d.C4}, std::pair{"controller.dynamic.C5", d.C5},
-          std::pair{"controller.dynamic.phi4", d.phi4},
-          std::pair{"controller.dynamic.phi5", d.phi5}})
-      if (!(m = positive(key, x)).empty()) return m;
-  }
+  // Every number against its range in the one table (runtime/parameter_table.h).
+  std::string m = CheckParameterTable(ParameterTable(*this));
+  if (!m.empty()) return m;
   if (!(m = CheckFilter(velocity_filter, "estimation.velocity_filter")).empty()) return m;
   return CheckFilter(pose_filter, "estimation.pose_filter");
 }

@@ -2,47 +2,149 @@
 
 #include <cmath>
 #include <cstdio>
+#include <deque>
+
+#include "biotrack/core/error.h"
 
 namespace biotrack::runtime {
 
-std::vector<ParameterEntry> ParameterTable(const ControllerParams& params) {
-  const ControllerParams* p = &params;
-  std::vector<ParameterEntry> t;
-  auto add = [&](const std::string& name, const double* v, const char* unit, double min = 0,
-                 bool inclusive = false, double max = std::numeric_limits<double>::infinity()) {
-    t.push_back({name, v, unit, min, inclusive, max});
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using U = ParameterUse;
+
+ParameterInfo Positive(const char* key, const char* symbol, const char* unit, const char* meaning,
+                       U use = U::kAlways, int slot = -1) {
+  return {key, symbol, unit, meaning, 0.0, false, false, use, slot};
+}
+
+std::vector<ParameterInfo> MakeTable() {
+  std::vector<ParameterInfo> t = {
+      Positive("robot.mass", "m", "kg", "robot mass"),
+      Positive("robot.inertia", "I", "kg m^2", "moment of inertia about the vertical axis"),
+      Positive("robot.half_track", "l", "m", "half the distance between the wheels"),
+      Positive("robot.wheel_radius", "r", "m", "wheel radius"),
+      {"robot.torque_limit", "tau_max", "N m", "per-wheel torque saturation (.inf = none)", 0.0,
+       false, true, U::kAlways, -1},
+      Positive("sample_time", "T", "s", "control period"),
+      Positive("controller.kinematic.k1", "k1", "1/s", "gain on e1 (CB) or s1 (BB) in v_r",
+               U::kAlways, 0),
+      Positive("controller.kinematic.k2", "k2", "1/s", "gain on e3 (CB) or s2 (BB) in w_r",
+               U::kAlways, 1),
+      Positive("controller.kinematic.k3", "k3", "rad/m^2", "gain on v_c e2 sinc(e3) in w_r",
+               U::kAlways, 2),
+      {"controller.kinematic.ramp_time_constant", "tau_r", "s",
+       "time constant of the initial ramp of the desired speed (0 = none); default 0.5 for "
+       "bioinspired, 0 for backstepping",
+       0.0, true, false, U::kAlways, -1},
   };
-  add("robot.mass", &p->robot.mass, "kg");
-  add("robot.inertia", &p->robot.inertia, "kg m^2");
-  add("robot.half_track", &p->robot.half_track, "m");
-  add("robot.wheel_radius", &p->robot.wheel_radius, "m");
-  add("robot.torque_limit", &p->robot.torque_limit, "N m (inf = none)");
-  add("sample_time", &p->sample_time, "s");
-  const ControllerGains<double>& g = p->gains;
-  add("controller.kinematic.k1", &g.kinematic.k1, "1/s");
-  add("controller.kinematic.k2", &g.kinematic.k2, "1/s");
-  add("controller.kinematic.k3", &g.kinematic.k3, "rad/m^2");
-  add("controller.kinematic.ramp_time_constant", &p->structure.ramp_time_constant, "s", 0, true,
-      std::numeric_limits<double>::max());
-  auto neuron = [&](const std::string& key, const NeuronGains<double>* n) {
-    add(key + ".A", &n->A, "1/s");
-    add(key + ".B", &n->B, "input units");
-    add(key + ".D", &n->D, "input units");
+  // The neurons: s1 on e1, s2 on e3 (or e2), s4 on e4, s5 on e5.
+  struct Neuron {
+    const char* group;
+    const char* index;
+    const char* input;
+    const char* unit;
+    U use;
+    int slot;
   };
-  if (p->structure.kinematic == KinematicLawType::kBioinspired) {
-    neuron("controller.kinematic.neuron1", &g.kinematic.neuron1);
-    neuron("controller.kinematic.neuron2", &g.kinematic.neuron2);
+  auto neuron = [&](const Neuron& n) {
+    static std::deque<std::string> texts;  // the composed keys and texts, alive for the table
+    for (int i = 0; i < 3; ++i) {
+      const char* leaf = i == 0 ? "A" : i == 1 ? "B" : "D";
+      texts.push_back(std::string("controller.") + n.group + ".neuron" + n.index + "." + leaf);
+      const char* key = texts.back().c_str();
+      texts.push_back(std::string(leaf) + n.index);
+      const char* symbol = texts.back().c_str();
+      texts.push_back(std::string("shunting neuron ") + n.index + " (on " + n.input + "): " +
+                      (i == 0   ? "passive decay rate"
+                       : i == 1 ? "upper bound (the output stays in (-D, B))"
+                                : "lower bound (the output stays in (-D, B))"));
+      const char* meaning = texts.back().c_str();
+      t.push_back(Positive(key, symbol, i == 0 ? "1/s" : n.unit, meaning, n.use, n.slot + i));
+    }
+  };
+  neuron({"kinematic", "1", "e1", "m", U::kBioinspiredKinematic, 3});
+  neuron({"kinematic", "2", "e3, or e2 with neuron2_input: e2", "rad (m on e2)",
+          U::kBioinspiredKinematic, 6});
+  t.push_back(Positive("controller.dynamic.k4", "k4", "1/s",
+                       "BSMC gain on s4; k4 min(B4, D4) is the velocity margin [m/s^2]",
+                       U::kBioinspiredSmc, 9));
+  t.push_back(Positive("controller.dynamic.k5", "k5", "1/s",
+                       "BSMC gain on s5; k5 min(B5, D5) is the angular margin [rad/s^2]",
+                       U::kBioinspiredSmc, 10));
+  neuron({"dynamic", "4", "e4", "m/s", U::kBioinspiredSmc, 11});
+  neuron({"dynamic", "5", "e5", "rad/s", U::kBioinspiredSmc, 14});
+  t.push_back(Positive("controller.dynamic.C4", "C4", "m/s^2", "SMC switching gain, linear channel",
+                       U::kSmc, 17));
+  t.push_back(Positive("controller.dynamic.C5", "C5", "rad/s^2",
+                       "SMC switching gain, angular channel", U::kSmc, 18));
+  t.push_back(Positive("controller.dynamic.phi4", "phi4", "m/s", "SMC boundary-layer width on e4",
+                       U::kSmc, 19));
+  t.push_back(Positive("controller.dynamic.phi5", "phi5", "rad/s", "SMC boundary-layer width on e5",
+                       U::kSmc, 20));
+  return t;
+}
+
+// The field of a parameter that is not a gain.
+const double* NonGainField(const ControllerParams& p, const std::string& key) {
+  if (key == "robot.mass") return &p.robot.mass;
+  if (key == "robot.inertia") return &p.robot.inertia;
+  if (key == "robot.half_track") return &p.robot.half_track;
+  if (key == "robot.wheel_radius") return &p.robot.wheel_radius;
+  if (key == "robot.torque_limit") return &p.robot.torque_limit;
+  if (key == "sample_time") return &p.sample_time;
+  if (key == "controller.kinematic.ramp_time_constant") return &p.structure.ramp_time_constant;
+  BIOTRACK_CHECK(false);
+  return nullptr;
+}
+
+bool Uses(const ControllerParams& p, ParameterUse use) {
+  switch (use) {
+    case U::kAlways:
+      return true;
+    case U::kBioinspiredKinematic:
+      return p.structure.kinematic == KinematicLawType::kBioinspired;
+    case U::kBioinspiredSmc:
+      return p.structure.dynamic == DynamicLawType::kBioinspiredSmc;
+    case U::kSmc:
+      return p.structure.dynamic != DynamicLawType::kBioinspiredSmc;
   }
-  if (p->structure.dynamic == DynamicLawType::kBioinspiredSmc) {
-    add("controller.dynamic.k4", &g.dynamic.k4, "1/s");
-    add("controller.dynamic.k5", &g.dynamic.k5, "1/s");
-    neuron("controller.dynamic.neuron4", &g.dynamic.neuron4);
-    neuron("controller.dynamic.neuron5", &g.dynamic.neuron5);
-  } else {
-    add("controller.dynamic.C4", &g.dynamic.C4, "m/s^2");
-    add("controller.dynamic.C5", &g.dynamic.C5, "rad/s^2");
-    add("controller.dynamic.phi4", &g.dynamic.phi4, "m/s");
-    add("controller.dynamic.phi5", &g.dynamic.phi5, "rad/s");
+  return true;
+}
+
+}  // namespace
+
+const std::vector<ParameterInfo>& DeployedParameters() {
+  static const std::vector<ParameterInfo> table = MakeTable();
+  return table;
+}
+
+const ParameterInfo* FindParameter(const std::string& key) {
+  for (const ParameterInfo& p : DeployedParameters())
+    if (key == p.key) return &p;
+  return nullptr;
+}
+
+const ParameterInfo& GainParameter(int slot) {
+  BIOTRACK_CHECK(slot >= 0 && slot < kNumGainSlots);
+  for (const ParameterInfo& p : DeployedParameters())
+    if (p.gain_slot == slot) return p;
+  BIOTRACK_CHECK(false);
+  return DeployedParameters().front();
+}
+
+std::string Describe(const ParameterInfo& p) {
+  return *p.unit ? std::string(p.meaning) + " [" + p.unit + "]" : std::string(p.meaning);
+}
+
+std::vector<ParameterEntry> ParameterTable(const ControllerParams& p) {
+  std::vector<ParameterEntry> t;
+  for (const ParameterInfo& info : DeployedParameters()) {
+    if (!Uses(p, info.use)) continue;
+    const double* v =
+        info.gain_slot >= 0 ? &GainOf(p.gains, info.gain_slot) : NonGainField(p, info.key);
+    t.push_back({info.key, v, info.unit, info.min, info.min_inclusive,
+                 info.inf_allowed ? kInf : std::numeric_limits<double>::max(), &info});
   }
   return t;
 }
@@ -53,8 +155,10 @@ std::string CheckParameterTable(const std::vector<ParameterEntry>& table) {
     const bool ok = !std::isnan(x) && (e.min_inclusive ? x >= e.min : x > e.min) && x <= e.max;
     if (ok) continue;
     char buf[160];
-    std::snprintf(buf, sizeof buf, " = %.17g: must be %s %.17g%s", x, e.min_inclusive ? ">=" : ">",
-                  e.min, std::isinf(e.max) ? "" : " and finite");
+    const bool finite = std::isfinite(e.max);
+    std::snprintf(buf, sizeof buf, " = %.17g: must be %s%s %.17g%s", x,
+                  finite ? "a finite number " : "", e.min_inclusive ? ">=" : ">", e.min,
+                  finite ? "" : " (inf = none)");
     return e.name + buf;
   }
   return "";
