@@ -9,7 +9,7 @@
 #   biotrack_deploy      deploy/               deployment files: export, check, load
 #   biotrack_sim         sim/                  the simulator (SUNDIALS)
 #   biotrack_campaign    campaign/             Monte Carlo campaigns and their files
-#   biotrack_workflows   workflows/            run folders
+#   biotrack_workflows   workflows/            run folders, tune into a folder (over tuning)
 #
 # biotrack_core is all of them (what tests, tools and the installed biotrack::core link).
 function(biotrack_layer name)
@@ -36,7 +36,8 @@ biotrack_layer(biotrack_sim DIRS sim
   PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunlinsoldense SUNDIALS::sunnonlinsolfixedpoint)
 biotrack_layer(biotrack_campaign DIRS campaign PUBLIC biotrack_sim)
-biotrack_layer(biotrack_workflows DIRS workflows PUBLIC biotrack_sim)
+# Above tuning (tuning/CMakeLists.txt): the workflows the command and the Python module share.
+biotrack_layer(biotrack_workflows DIRS workflows PUBLIC biotrack_tuning biotrack_sim)
 
 add_library(biotrack_core INTERFACE)
 target_link_libraries(biotrack_core INTERFACE biotrack_workflows biotrack_campaign biotrack_deploy

@@ -49,6 +49,7 @@
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
 #include "biotrack/workflows/run_files.h"
+#include "biotrack/workflows/tune.h"
 
 namespace py = pybind11;
 using nlohmann::json;
@@ -410,22 +411,13 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
     py::gil_scoped_release nogil;
     p = std::make_unique<tuning::TuningProblem>(tuning::LoadTuningProblem(path, ov));
     if (seed) p->optimizer.seed = *seed;
-    const std::string checkpoint = out.empty() ? std::string() : out + "/checkpoint.json";
-    if (resume && (out.empty() || !std::filesystem::exists(checkpoint)))
-      throw InputError((out.empty() ? std::string("resume=True needs out=DIR")
-                                    : checkpoint + ": no checkpoint to resume from") +
-                       " (run without resume)");
-    if (!out.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(out, ec);
-      if (ec) throw InputError("out=" + out + ": cannot create the folder: " + ec.message());
-      RemoveStaleTemporaryFiles(out, "checkpoint.json");  // of a run killed mid-write
-    }
-    tuning::Evaluator evaluator(*p, threads);
-    tuning::TuneOptions o;
-    o.checkpoint_path = checkpoint;
-    o.resume = resume;
-    o.on_progress = [&](const tuning::TuneProgress& pr) {
+    workflows::TuneFolderOptions o;
+    o.out = out;
+    o.out_name = "out=";
+    o.resume_name = "resume=True";
+    o.threads = threads;
+    o.tune.resume = resume;
+    o.tune.on_progress = [&](const tuning::TuneProgress& pr) {
       py::gil_scoped_acquire gil;
       try {
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
@@ -447,18 +439,8 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
       }
     };
     try {
-      r = tuning::Tune(evaluator, o);
+      r = workflows::TuneToFolder(*p, o);  // as `biotrack tune --out`
     } catch (const CallbackAbort&) {
-    }
-    if (!cb_error.error) {
-      if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
-      if (!out.empty()) {  // as `biotrack tune`: the result files replace the old ones whole
-        ResultFolder folder(out, {"tuned.yaml", "tuning.json", "history.csv", "checkpoint.json",
-                                  "scenarios", "report"});
-        tuning::WriteTuneFiles(folder.path(), *p, r);
-        WriteFileAtomically(folder.path() + "/checkpoint.json", ReadFile(checkpoint));
-        folder.Commit();
-      }
     }
   }
   cb_error.Rethrow();

@@ -10,12 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "biotrack/core/error.h"
-#include "biotrack/io/atomic_file.h"
-#include "biotrack/io/result_folder.h"
-#include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/problem.h"
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
+#include "biotrack/workflows/tune.h"
 #include "common.h"
 #include "count_option.h"
 
@@ -84,43 +82,25 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
          tuning::TuningProblem p = tuning::LoadTuningProblem(args->problem, ov);
          if (args->common.seed) p.optimizer.seed = *args->common.seed;
          const std::string dir = args->common.OutDir("tune");
-         const std::string checkpoint = dir + "/checkpoint.json";
-         if (args->resume && !std::filesystem::exists(checkpoint))
-           throw InputError(checkpoint + ": no checkpoint to resume from (run without --resume)");
-         std::error_code ec;
-         std::filesystem::create_directories(dir, ec);
-         if (ec) throw InputError("--out " + dir + ": cannot create the folder: " + ec.message());
-         RemoveStaleTemporaryFiles(dir, "checkpoint.json");  // of a run killed mid-write
-         tuning::Evaluator evaluator(p, ResolveThreads(args->threads));
-         tuning::TuneOptions o;
-         o.checkpoint_path = checkpoint;
-         o.resume = args->resume;
-         o.stop_after = args->stop_after;
+         workflows::TuneFolderOptions o;
+         o.out = dir;
+         o.threads = ResolveThreads(args->threads);
+         o.tune.resume = args->resume;
+         o.tune.stop_after = args->stop_after;
          const bool terminal = isatty(STDERR_FILENO);
          if (!args->common.quiet())
-           o.on_progress = [terminal](const tuning::TuneProgress& pr) {
+           o.tune.on_progress = [terminal](const tuning::TuneProgress& pr) {
              PrintProgress(pr, terminal);
            };
-         const tuning::TuneResult r = tuning::Tune(evaluator, o);
+         const tuning::TuneResult r = workflows::TuneToFolder(p, o);
          if (terminal && !args->common.quiet()) std::fprintf(stderr, "\n");
          if (r.interrupted) {
            std::fprintf(
                stderr,
-               "stopped after %ld evaluations (--stop-after); %s holds them: continue with "
-               "--resume\n",
-               r.evaluations, checkpoint.c_str());
+               "stopped after %ld evaluations (--stop-after); %s/checkpoint.json holds them: "
+               "continue with --resume\n",
+               r.evaluations, dir.c_str());
            return kExitNumericalFailure;
-         }
-         if (r.x_best.empty()) throw NumericalError("the search ended without a single evaluation");
-         // The result files replace the old ones as a whole (the checkpoint, which the search
-         // kept up to date in --out, goes with them).
-         {
-           ResultFolder folder(dir, {"tuned.yaml", "tuning.json", "history.csv", "checkpoint.json",
-                                     "verify.json", "scenarios", "report"});
-           const std::string tmp = folder.path();
-           tuning::WriteTuneFiles(tmp, p, r);
-           WriteFileAtomically(tmp + "/checkpoint.json", ReadFile(checkpoint));
-           folder.Commit();
          }
          if (!args->common.quiet()) {
            std::printf("%s", tuning::SummaryTable(p, r).c_str());

@@ -6,17 +6,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/problem.h"
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
+#include "biotrack/workflows/tune.h"
 #include "test_util.h"
 #include "tuning/tuning_test_util.h"
 
@@ -231,6 +234,48 @@ optimizer: {algorithm: auto, max_evaluations: 12, seed: 1}
   const testing::CommandResult t = testing::RunBiotrack(
       "tune " + path + " -q --out " + testing::TempDir("tuning_search_penalty_out"));
   EXPECT_EQ(t.exit_code, 2) << t.output;  // a tuned result that violates the constraints
+}
+
+// The command's and Python's tune into a folder (workflows/tune.h): a folder holding a previous
+// result, with its verify.json and a scenario file the new result does not have, is replaced as a
+// whole (Python's copy listed no verify.json, so such a folder was written into file by file and
+// kept the stale file); a stopped search writes no result; a resume needs a checkpoint.
+TEST(TuningSearch, TuneToFolderReplacesAPreviousResultWhole) {
+  const std::string path = WriteProblem("tuning_search_folder", kTorqueProblem);
+  const TuningProblem p = LoadTuningProblem(path);
+  const std::string dir = testing::TempDir("tuning_search_folder_out") + "/tune";
+  workflows::TuneFolderOptions o;
+  o.out = dir;
+  const TuneResult first = workflows::TuneToFolder(p, o);
+  ASSERT_FALSE(first.interrupted);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/tuned.yaml"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/verify.json"));
+  std::filesystem::create_directories(dir + "/scenarios");
+  WriteFileAtomically(dir + "/scenarios/stale.yaml", "# from an older result\n");
+
+  const TuneResult second = workflows::TuneToFolder(p, o);
+  EXPECT_EQ(second.final.cost, first.final.cost);  // deterministic: the same search
+  EXPECT_FALSE(std::filesystem::exists(dir + "/scenarios/stale.yaml"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/tuned.yaml"));
+
+  workflows::TuneFolderOptions stop = o;
+  stop.out = testing::TempDir("tuning_search_folder_stop") + "/tune";
+  stop.tune.stop_after = 5;
+  EXPECT_TRUE(workflows::TuneToFolder(p, stop).interrupted);
+  EXPECT_TRUE(std::filesystem::exists(stop.out + "/checkpoint.json"));
+  EXPECT_FALSE(std::filesystem::exists(stop.out + "/tuned.yaml"));
+
+  workflows::TuneFolderOptions resume = o;
+  resume.out = testing::TempDir("tuning_search_folder_none") + "/tune";
+  resume.tune.resume = true;
+  try {
+    workflows::TuneToFolder(p, resume);
+    ADD_FAILURE() << "a resume without a checkpoint ran";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no checkpoint to resume from (run without --resume)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
