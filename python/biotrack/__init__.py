@@ -375,7 +375,10 @@ def campaign(config, samples=None, *, threads=1, overrides=None, seed=None, out=
         threads: worker threads, one simulator each.
         overrides, seed, base_dir: as for ``simulate``.
         out: folder to keep part-0-of-1.csv/.json, campaign.csv and summary.json in (default:
-            a temporary folder, removed afterwards).
+            a temporary folder, removed afterwards). The part files are written as samples
+            finish: a campaign stopped (Ctrl-C, an exception of ``progress``) keeps the samples
+            it finished there, and the same call again runs only the rest, as a re-run of
+            ``biotrack campaign --out`` does.
         progress: called after each sample with {done, total, failed, sample, status}; an
             exception it raises stops the campaign (the samples in flight finish) and
             propagates.

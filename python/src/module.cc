@@ -48,6 +48,7 @@
 #include "biotrack/tuning/problem.h"
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
+#include "biotrack/workflows/campaign_shard.h"
 #include "biotrack/workflows/run_files.h"
 #include "biotrack/workflows/tune.h"
 
@@ -530,47 +531,37 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
   if (threads < 1 || threads > 256)
     throw InputError("threads: must be in 1..256, found " + std::to_string(threads));
   if (out.empty()) throw InputError("out: expected a folder for the part table");
-  const bool estimation = c.config.estimation.enabled;
-  const Shard shard;  // one shard: this process runs every sample
-  PartManifest manifest;
-  manifest.config_hash = ConfigHash(c.config, samples);
-  manifest.tool_version = ToolVersion();
-  manifest.samples = samples;
-  manifest.shard = shard;
-  manifest.samples_in_shard = samples;
-  manifest.columns = CampaignColumns(spec, estimation);
-  manifest.config = c.file;
+  // One shard: this process runs every sample, into out's part files (a second call with the same
+  // config and folder resumes them), as `biotrack campaign --out` does.
+  workflows::ShardOptions so;
+  so.out = out;
+  so.config_file = c.file;
   for (const Override& o : ov)
     if (o.key != "seed") {
-      manifest.arguments.push_back("--set");
+      so.arguments.push_back("--set");
       YAML::Emitter e;
       e << YAML::Flow << o.value;
-      manifest.arguments.push_back(o.key + "=" + e.c_str());
+      so.arguments.push_back(o.key + "=" + e.c_str());
     }
   if (seed) {
-    manifest.arguments.push_back("--seed");
-    manifest.arguments.push_back(std::to_string(*seed));
+    so.arguments.push_back("--seed");
+    so.arguments.push_back(std::to_string(*seed));
   }
+  so.samples = samples;
+  so.threads = threads;
   CallbackError cb_error;
-  MergedCampaign m;
+  workflows::ShardResult result;
   {
     py::gil_scoped_release nogil;
-    std::map<std::uint64_t, std::string> rows;
-    std::uint64_t failures = 0;
     std::atomic<bool> stop{false};
-    RunSamplesOptions opt;
-    opt.threads = threads;
-    opt.should_stop = [&] { return stop.load(); };
-    opt.on_done = [&](const SampleOutcome& o) {  // one call at a time
-      std::string row = CampaignRow(o, estimation);
-      failures += row.compare(row.rfind(',') + 1, std::string::npos, "ok") != 0;
-      rows[o.draw.sample] = std::move(row);
+    so.should_stop = [&] { return stop.load(); };
+    so.on_done = [&](const SampleOutcome& o, std::uint64_t done, std::uint64_t failures) {
       if (progress.is_none()) return;
       py::gil_scoped_acquire gil;
       if (cb_error.error) return;
       try {
         py::dict d;
-        d["done"] = rows.size();
+        d["done"] = done;
         d["total"] = samples;
         d["failed"] = failures;
         d["sample"] = o.draw.sample;
@@ -587,10 +578,9 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
     std::condition_variable done_cv;
     bool done = false;
     std::exception_ptr run_error;
-    const std::vector<std::uint64_t> todo = ShardSamples(samples, shard);
     std::thread runner([&] {
       try {
-        RunSamples(c.config, spec, todo, opt);
+        result = workflows::RunCampaignShard(c.config, spec, so);
       } catch (...) {
         run_error = std::current_exception();
       }
@@ -611,21 +601,13 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
     }
     runner.join();
     if (run_error) std::rethrow_exception(run_error);
-    if (!cb_error.error) {
-      manifest.samples_done = rows.size();
-      manifest.failures = failures;
-      const std::string table = out + "/" + shard.Name() + ".csv";
-      WriteFileAtomically(table, PartTableText(manifest.columns, rows));
-      WriteFileAtomically(out + "/" + shard.Name() + ".json",
-                          ManifestJson(manifest).dump(2) + "\n");
-      m = MergeParts({table});
-      WriteFileAtomically(out + "/campaign.csv", m.csv);
-      WriteFileAtomically(out + "/summary.json", m.summary.dump(2) + "\n");
-    }
   }
   cb_error.Rethrow();
-  py::dict d = FromJson(m.summary);
-  d["campaign_csv"] = m.csv;
+  if (!result.merged)  // stopped without an exception: cannot happen without a callback error
+    throw NumericalError("the campaign stopped before its last sample; its part files in " + out +
+                         " keep the samples done (call again to resume)");
+  py::dict d = FromJson(result.merged->summary);
+  d["campaign_csv"] = result.merged->csv;
   return d;
 }
 

@@ -19,6 +19,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/result_folder.h"
+#include "biotrack/workflows/campaign_shard.h"
 #include "common.h"
 #include "count_option.h"
 
@@ -98,108 +99,6 @@ class Progress {
   Clock::time_point start_, last_;
 };
 
-bool RowFailed(const std::string& row) {
-  return row.compare(row.rfind(',') + 1, std::string::npos, "ok") != 0;
-}
-
-// Writes a shard's part table and manifest on a thread of its own, so that the workers never
-// wait for the disk (WriteFileAtomically syncs each file). Requests coalesce: rows that finish
-// while a write is under way go into the next one. Only one write runs at a time.
-class PartWriter {
- public:
-  PartWriter(std::string table_path, std::string manifest_path, std::vector<std::string> header,
-             PartManifest manifest, std::map<std::uint64_t, std::string> rows)
-      : table_path_(std::move(table_path)),
-        manifest_path_(std::move(manifest_path)),
-        header_(std::move(header)),
-        manifest_(std::move(manifest)),
-        rows_(std::move(rows)) {
-    for (const auto& [k, row] : rows_) failures_ += RowFailed(row);
-    std::unique_lock<std::mutex> lock(mutex_);
-    WriteLocked(lock);  // the manifest exists from the start, so a resume can check it
-    if (error_) std::rethrow_exception(error_);
-    thread_ = std::thread([this] { Loop(); });
-  }
-  ~PartWriter() { StopThread(); }
-
-  /// Adds a finished row; returns (rows done, failures).
-  std::pair<std::uint64_t, std::uint64_t> Add(std::uint64_t k, std::string row) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    failures_ += RowFailed(row);
-    rows_[k] = std::move(row);
-    return {rows_.size(), failures_};
-  }
-  void RequestWrite() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    dirty_ = true;
-    wake_.notify_one();
-  }
-  bool failed() const { return failed_.load(); }
-  /// (rows done, failures)
-  std::pair<std::uint64_t, std::uint64_t> Counts() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return {rows_.size(), failures_};
-  }
-  /// Stops the thread, writes the final state and rethrows a write error.
-  void Finish() {
-    StopThread();
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (!error_) WriteLocked(lock);
-    if (error_) std::rethrow_exception(error_);
-  }
-
- private:
-  void StopThread() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-      wake_.notify_one();
-    }
-    if (thread_.joinable()) thread_.join();
-  }
-  void Loop() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (true) {
-      wake_.wait(lock, [this] { return dirty_ || stop_; });
-      if (stop_ || error_) return;
-      dirty_ = false;
-      WriteLocked(lock);
-    }
-  }
-  // Builds the texts under the lock, writes them without it.
-  void WriteLocked(std::unique_lock<std::mutex>& lock) {
-    manifest_.samples_done = rows_.size();
-    manifest_.failures = failures_;
-    const std::string table = PartTableText(header_, rows_);
-    const std::string manifest = ManifestJson(manifest_).dump(2) + "\n";
-    lock.unlock();
-    std::exception_ptr error;
-    try {
-      WriteFileAtomically(table_path_, table);
-      WriteFileAtomically(manifest_path_, manifest);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    lock.lock();
-    if (error && !error_) {
-      error_ = error;
-      failed_ = true;
-    }
-  }
-
-  const std::string table_path_, manifest_path_;
-  const std::vector<std::string> header_;
-  PartManifest manifest_;
-  std::map<std::uint64_t, std::string> rows_;
-  std::uint64_t failures_ = 0;
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool dirty_ = false, stop_ = false;
-  std::atomic<bool> failed_{false};
-  std::exception_ptr error_;
-  std::thread thread_;
-};
-
 int RunCampaign(const CampaignArgs& a) {
   const SimConfig base = LoadConfigWithOptions(a.config, a.common);
   const CampaignSpec spec = CampaignSpecFromConfig(base, a.config);
@@ -217,116 +116,49 @@ int RunCampaign(const CampaignArgs& a) {
   const Shard shard =
       ResolveShard(a.shard_index, a.shard_count, [](const char* n) { return std::getenv(n); });
   const std::string dir = a.common.OutDir("campaign");
-  const std::string table_path = dir + "/" + shard.Name() + ".csv";
-  const std::string manifest_path = dir + "/" + shard.Name() + ".json";
-  const bool estimation = base.estimation.enabled;
-  const std::vector<std::string> header = CampaignColumns(spec, estimation);
   if (samples / shard.count > kMaxSamplesPerShard)
     throw InputError("--samples " + std::to_string(samples) + " in " + std::to_string(shard.count) +
                      " shard(s) is more than " + std::to_string(kMaxSamplesPerShard) +
                      " samples per shard: use more shards");
-  const std::vector<std::uint64_t> mine = ShardSamples(samples, shard);
-  // A run of this shard killed mid-write left its temporary files: only this shard writes them.
-  RemoveStaleTemporaryFiles(dir, shard.Name() + ".csv");
-  RemoveStaleTemporaryFiles(dir, shard.Name() + ".json");
-
-  PartManifest manifest;
-  manifest.config_hash = ConfigHash(base, samples);
-  manifest.tool_version = ToolVersion();
-  manifest.samples = samples;
-  manifest.shard = shard;
-  manifest.samples_in_shard = mine.size();
-  manifest.columns = header;
-  manifest.config = a.config;
+  workflows::ShardOptions o;
+  o.out = dir;
+  o.config_file = a.config;
   for (const auto& s : a.common.sets) {
-    manifest.arguments.push_back("--set");
-    manifest.arguments.push_back(s);
+    o.arguments.push_back("--set");
+    o.arguments.push_back(s);
   }
   if (a.common.seed) {
-    manifest.arguments.push_back("--seed");
-    manifest.arguments.push_back(std::to_string(*a.common.seed));
+    o.arguments.push_back("--seed");
+    o.arguments.push_back(std::to_string(*a.common.seed));
   }
-
-  // Resume: keep the rows a previous run of this shard finished.
-  std::map<std::uint64_t, std::string> rows;
-  std::error_code ec;
-  if (std::filesystem::exists(table_path, ec)) {
-    if (!std::filesystem::exists(manifest_path, ec))
-      throw InputError(table_path + ": exists without its manifest " + manifest_path +
-                       ", so it cannot be matched to this campaign; delete it to start over");
-    const PartManifest old = ReadManifest(manifest_path);
-    if (old.config_hash != manifest.config_hash)
-      throw InputError(manifest_path + ": belongs to another campaign (config hash " +
-                       old.config_hash + ", this one is " + manifest.config_hash +
-                       "); use another --out, or delete " + shard.Name() +
-                       ".csv/.json to start over");
-    if (old.tool_version != manifest.tool_version)
-      std::fprintf(stderr,
-                   "warning: %s was written by %s, this is %s: the rows kept and the rows run now "
-                   "may differ in the last digits if the simulator changed\n",
-                   manifest_path.c_str(), old.tool_version.c_str(), manifest.tool_version.c_str());
-    PartTable t = ReadPartTable(table_path);
-    if (t.header != header)
-      throw InputError(table_path + ":1: the header differs from this campaign's columns");
-    for (const auto& [k, row] : t.rows)
-      if (k >= samples || k % shard.count != shard.index)
-        throw InputError(table_path + ": sample " + std::to_string(k) + " does not belong to " +
-                         shard.Name() + " of " + std::to_string(samples) + " samples");
-    rows = std::move(t.rows);
-  }
-  std::vector<std::uint64_t> todo;
-  for (std::uint64_t k : mine)
-    if (!rows.count(k)) todo.push_back(k);
-  const size_t already = rows.size();
-  PartWriter writer(table_path, manifest_path, header, manifest, std::move(rows));
-  if (!a.common.quiet())
-    std::fprintf(stderr, "%s: %zu of %zu samples to run (%zu already done), %d thread%s\n",
-                 shard.Name().c_str(), todo.size(), mine.size(), already, threads,
-                 threads == 1 ? "" : "s");
-
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  Progress progress(shard.Name(), mine.size(), already, a.common.quiet());
-  std::uint64_t fresh = 0, since_write = 0;
-  RunSamplesOptions opt;
-  opt.threads = threads;
-  opt.should_stop = [&]() {
-    return g_signal.load() != 0 || writer.failed() || (a.stop_after && fresh >= *a.stop_after);
+  o.samples = samples;
+  o.shard = shard;
+  o.threads = threads;
+  o.batch = a.batch;
+  o.stop_after = a.stop_after;
+  o.warn = [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); };
+  std::unique_ptr<Progress> progress;
+  o.on_start = [&](size_t todo, size_t in_shard, size_t already) {
+    if (!a.common.quiet())
+      std::fprintf(stderr, "%s: %zu of %zu samples to run (%zu already done), %d thread%s\n",
+                   shard.Name().c_str(), todo, in_shard, already, threads, threads == 1 ? "" : "s");
+    progress = std::make_unique<Progress>(shard.Name(), in_shard, already, a.common.quiet());
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
   };
-  opt.on_done = [&](const SampleOutcome& o) {
-    const auto [done, failures] = writer.Add(o.draw.sample, CampaignRow(o, estimation));
-    ++fresh;
-    if (++since_write >= a.batch) {
-      writer.RequestWrite();
-      since_write = 0;
-    }
-    progress.Update(done, failures, false);
+  o.should_stop = [] { return g_signal.load() != 0; };
+  o.on_done = [&](const SampleOutcome&, std::uint64_t done, std::uint64_t failures) {
+    progress->Update(done, failures, false);
   };
-  try {
-    RunSamples(base, spec, todo, opt);
-  } catch (...) {
-    try {
-      writer.Finish();  // keep what finished before the error
-    } catch (...) {
-    }
-    throw;
-  }
-  writer.Finish();
-  const auto [done, failures] = writer.Counts();
-  progress.Update(done, failures, true);
+  const workflows::ShardResult r = workflows::RunCampaignShard(base, spec, o);
+  progress->Update(r.done, r.failures, true);
   if (!a.common.quiet())
     std::printf("%s: %zu/%zu samples done (%llu failed); wrote %s/%s.{csv,json}\n",
-                shard.Name().c_str(), static_cast<size_t>(done), mine.size(),
-                static_cast<unsigned long long>(failures), dir.c_str(), shard.Name().c_str());
-  // One shard that holds every sample is the whole campaign: write what `merge` would.
-  if (shard.count == 1 && done == mine.size() && g_signal.load() == 0) {
-    const MergedCampaign m = MergeParts({table_path});
-    WriteFileAtomically(dir + "/campaign.csv", m.csv);
-    WriteFileAtomically(dir + "/summary.json", m.summary.dump(2) + "\n");
-    if (!a.common.quiet())
-      std::printf("the shard covers all %zu samples: wrote %s/{campaign.csv,summary.json}\n",
-                  mine.size(), dir.c_str());
-  }
+                shard.Name().c_str(), static_cast<size_t>(r.done), static_cast<size_t>(r.in_shard),
+                static_cast<unsigned long long>(r.failures), dir.c_str(), shard.Name().c_str());
+  if (r.merged && !a.common.quiet())
+    std::printf("the shard covers all %zu samples: wrote %s/{campaign.csv,summary.json}\n",
+                static_cast<size_t>(r.in_shard), dir.c_str());
   if (const int sig = g_signal.load()) {
     std::fprintf(stderr, "stopped by signal %d; re-run the same command to finish the shard\n",
                  sig);

@@ -303,6 +303,33 @@ def test_an_exception_in_a_progress_callback_stops_the_run_and_propagates():
                           overrides={"simulation.duration": 1}, progress=progress)
 
 
+def test_a_stopped_campaign_keeps_its_rows_and_resumes(tmp_path):
+    """A campaign a progress callback stops keeps the samples it finished in out's part files;
+    the same call again runs only the rest and gives the table of an uninterrupted run."""
+    config = source("configs/campaign/circle_spread.yaml")
+    kw = dict(samples=6, overrides={"simulation.duration": 1})
+
+    class Stop(Exception):
+        pass
+
+    def progress(p):
+        if p["done"] >= 2:
+            raise Stop()
+
+    with pytest.raises(Stop):
+        biotrack.campaign(config, out=tmp_path / "c", progress=progress, **kw)
+    kept = (tmp_path / "c" / "part-0-of-1.csv").read_text().splitlines()
+    assert 1 + 2 <= len(kept) < 1 + 6  # the header and at least the two done, not all six
+    seen = []
+    resumed = biotrack.campaign(config, out=tmp_path / "c",
+                                progress=lambda p: seen.append(p["sample"]), **kw)
+    assert len(seen) == 6 - (len(kept) - 1)  # only the samples not kept ran
+    fresh = biotrack.campaign(config, out=tmp_path / "f", **kw)
+    assert (tmp_path / "c" / "campaign.csv").read_text() == \
+        (tmp_path / "f" / "campaign.csv").read_text()
+    assert resumed["failures"] == fresh["failures"]
+
+
 # ---- the GIL -------------------------------------------------------------------------------
 
 

@@ -1,0 +1,228 @@
+#include "biotrack/workflows/campaign_shard.h"
+
+#include <atomic>
+#include <condition_variable>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
+#include "biotrack/io/result_folder.h"
+
+namespace biotrack::workflows {
+
+namespace {
+
+// A row's status is its last cell (the rows a previous run wrote are read back as text).
+bool RowFailed(const std::string& row) {
+  RunStatus s = RunStatus::kOk;
+  return !ParseRunStatus(std::string_view(row).substr(row.rfind(',') + 1), &s) ||
+         s != RunStatus::kOk;
+}
+
+// Writes a shard's part table and manifest on a thread of its own, so that the workers never
+// wait for the disk (WriteFileAtomically syncs each file). Requests coalesce: rows that finish
+// while a write is under way go into the next one. Only one write runs at a time.
+class PartWriter {
+ public:
+  PartWriter(std::string table_path, std::string manifest_path, std::vector<std::string> header,
+             PartManifest manifest, std::map<std::uint64_t, std::string> rows)
+      : table_path_(std::move(table_path)),
+        manifest_path_(std::move(manifest_path)),
+        header_(std::move(header)),
+        manifest_(std::move(manifest)),
+        rows_(std::move(rows)) {
+    for (const auto& [k, row] : rows_) failures_ += RowFailed(row);
+    std::unique_lock<std::mutex> lock(mutex_);
+    WriteLocked(lock);  // the manifest exists from the start, so a resume can check it
+    if (error_) std::rethrow_exception(error_);
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~PartWriter() { StopThread(); }
+
+  /// Adds a finished row; returns (rows done, failures).
+  std::pair<std::uint64_t, std::uint64_t> Add(std::uint64_t k, std::string row) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    failures_ += RowFailed(row);
+    rows_[k] = std::move(row);
+    return {rows_.size(), failures_};
+  }
+  void RequestWrite() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dirty_ = true;
+    wake_.notify_one();
+  }
+  bool failed() const { return failed_.load(); }
+  /// (rows done, failures)
+  std::pair<std::uint64_t, std::uint64_t> Counts() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {rows_.size(), failures_};
+  }
+  /// Stops the thread, writes the final state and rethrows a write error.
+  void Finish() {
+    StopThread();
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!error_) WriteLocked(lock);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void StopThread() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+      wake_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+  }
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      wake_.wait(lock, [this] { return dirty_ || stop_; });
+      if (stop_ || error_) return;
+      dirty_ = false;
+      WriteLocked(lock);
+    }
+  }
+  // Builds the texts under the lock, writes them without it.
+  void WriteLocked(std::unique_lock<std::mutex>& lock) {
+    manifest_.samples_done = rows_.size();
+    manifest_.failures = failures_;
+    const std::string table = PartTableText(header_, rows_);
+    const std::string manifest = ManifestJson(manifest_).dump(2) + "\n";
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      WriteFileAtomically(table_path_, table);
+      WriteFileAtomically(manifest_path_, manifest);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    lock.lock();
+    if (error && !error_) {
+      error_ = error;
+      failed_ = true;
+    }
+  }
+
+  const std::string table_path_, manifest_path_;
+  const std::vector<std::string> header_;
+  PartManifest manifest_;
+  std::map<std::uint64_t, std::string> rows_;
+  std::uint64_t failures_ = 0;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool dirty_ = false, stop_ = false;
+  std::atomic<bool> failed_{false};
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
+}  // namespace
+
+ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
+                             const ShardOptions& o) {
+  const std::uint64_t samples = o.samples;
+  const Shard& shard = o.shard;
+  const std::string& dir = o.out;
+  ShardResult res;
+  res.table_path = dir + "/" + shard.Name() + ".csv";
+  res.manifest_path = dir + "/" + shard.Name() + ".json";
+  const std::string& table_path = res.table_path;
+  const std::string& manifest_path = res.manifest_path;
+  const bool estimation = base.estimation.enabled;
+  const std::vector<std::string> header = CampaignColumns(spec, estimation);
+  const std::vector<std::uint64_t> mine = ShardSamples(samples, shard);
+  res.in_shard = mine.size();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create the folder: " + ec.message());
+  // A run of this shard killed mid-write left its temporary files: only this shard writes them.
+  RemoveStaleTemporaryFiles(dir, shard.Name() + ".csv");
+  RemoveStaleTemporaryFiles(dir, shard.Name() + ".json");
+
+  PartManifest manifest;
+  manifest.config_hash = ConfigHash(base, samples);
+  manifest.tool_version = ToolVersion();
+  manifest.samples = samples;
+  manifest.shard = shard;
+  manifest.samples_in_shard = mine.size();
+  manifest.columns = header;
+  manifest.config = o.config_file;
+  manifest.arguments = o.arguments;
+
+  // Resume: keep the rows a previous run of this shard finished.
+  std::map<std::uint64_t, std::string> rows;
+  if (std::filesystem::exists(table_path, ec)) {
+    if (!std::filesystem::exists(manifest_path, ec))
+      throw InputError(table_path + ": exists without its manifest " + manifest_path +
+                       ", so it cannot be matched to this campaign; delete it to start over");
+    const PartManifest old = ReadManifest(manifest_path);
+    if (old.config_hash != manifest.config_hash)
+      throw InputError(manifest_path + ": belongs to another campaign (config hash " +
+                       old.config_hash + ", this one is " + manifest.config_hash +
+                       "); use another --out, or delete " + shard.Name() +
+                       ".csv/.json to start over");
+    if (old.tool_version != manifest.tool_version && o.warn)
+      o.warn(manifest_path + " was written by " + old.tool_version + ", this is " +
+             manifest.tool_version +
+             ": the rows kept and the rows run now may differ in the last digits if the "
+             "simulator changed");
+    PartTable t = ReadPartTable(table_path);
+    if (t.header != header)
+      throw InputError(table_path + ":1: the header differs from this campaign's columns");
+    for (const auto& [k, row] : t.rows)
+      if (k >= samples || k % shard.count != shard.index)
+        throw InputError(table_path + ": sample " + std::to_string(k) + " does not belong to " +
+                         shard.Name() + " of " + std::to_string(samples) + " samples");
+    rows = std::move(t.rows);
+  }
+  std::vector<std::uint64_t> todo;
+  for (std::uint64_t k : mine)
+    if (!rows.count(k)) todo.push_back(k);
+  const size_t already = rows.size();
+  PartWriter writer(table_path, manifest_path, header, manifest, std::move(rows));
+  if (o.on_start) o.on_start(todo.size(), mine.size(), already);
+
+  std::uint64_t fresh = 0, since_write = 0;
+  std::atomic<bool> asked{false};
+  RunSamplesOptions opt;
+  opt.threads = o.threads;
+  opt.should_stop = [&]() {
+    if ((o.should_stop && o.should_stop()) || (o.stop_after && fresh >= *o.stop_after))
+      asked = true;
+    return asked.load() || writer.failed();
+  };
+  opt.on_done = [&](const SampleOutcome& s) {
+    const auto [done, failures] = writer.Add(s.draw.sample, CampaignRow(s, estimation));
+    ++fresh;
+    if (++since_write >= o.batch) {
+      writer.RequestWrite();
+      since_write = 0;
+    }
+    if (o.on_done) o.on_done(s, done, failures);
+  };
+  try {
+    RunSamples(base, spec, todo, opt);
+  } catch (...) {
+    try {
+      writer.Finish();  // keep what finished before the error
+    } catch (...) {
+    }
+    throw;
+  }
+  writer.Finish();
+  std::tie(res.done, res.failures) = writer.Counts();
+  res.stopped = asked.load() && res.done < mine.size();
+  // One shard that holds every sample is the whole campaign: write what `merge` would.
+  if (shard.count == 1 && res.done == mine.size() && !res.stopped) {
+    res.merged = MergeParts({table_path});
+    WriteFileAtomically(dir + "/campaign.csv", res.merged->csv);
+    WriteFileAtomically(dir + "/summary.json", res.merged->summary.dump(2) + "\n");
+  }
+  return res;
+}
+
+}  // namespace biotrack::workflows
