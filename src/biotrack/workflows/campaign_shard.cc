@@ -15,7 +15,7 @@ namespace biotrack::workflows {
 
 namespace {
 
-// A row's status is its last cell (the rows a previous run wrote are read back as text).
+// The status of a row a previous run wrote (read back as text) is its last cell.
 bool RowFailed(const std::string& row) {
   RunStatus s = RunStatus::kOk;
   return !ParseRunStatus(std::string_view(row).substr(row.rfind(',') + 1), &s) ||
@@ -43,9 +43,9 @@ class PartWriter {
   ~PartWriter() { StopThread(); }
 
   /// Adds a finished row; returns (rows done, failures).
-  std::pair<std::uint64_t, std::uint64_t> Add(std::uint64_t k, std::string row) {
+  std::pair<std::uint64_t, std::uint64_t> Add(std::uint64_t k, std::string row, bool failed) {
     std::lock_guard<std::mutex> lock(mutex_);
-    failures_ += RowFailed(row);
+    failures_ += failed;
     rows_[k] = std::move(row);
     return {rows_.size(), failures_};
   }
@@ -196,7 +196,8 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
     return asked.load() || writer.failed();
   };
   opt.on_done = [&](const SampleOutcome& s) {
-    const auto [done, failures] = writer.Add(s.draw.sample, CampaignRow(s, estimation));
+    const auto [done, failures] =
+        writer.Add(s.draw.sample, CampaignRow(s, estimation), s.result.status != RunStatus::kOk);
     ++fresh;
     if (++since_write >= o.batch) {
       writer.RequestWrite();
