@@ -39,6 +39,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
+#include "biotrack/core/threads.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/result_folder.h"
@@ -333,7 +334,7 @@ class Problem {
  public:
   Problem(const std::string& path, const py::object& overrides, std::optional<std::uint64_t> seed,
           int threads)
-      : threads_(threads) {
+      : threads_((ResolveThreads(threads, "threads"), threads)) {  // 0 stays the Evaluator's
     // As `biotrack evaluate`: --set and --seed into every scenario config, the seed also the
     // optimizer's.
     const std::vector<Override> ov = OverridesFrom(overrides, seed);
@@ -416,6 +417,7 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
     o.out = out;
     o.out_name = "out=";
     o.resume_name = "resume=True";
+    ResolveThreads(threads, "threads");  // refuses what is out of range; 0 stays the Evaluator's
     o.threads = threads;
     o.tune.resume = resume;
     o.tune.on_progress = [&](const tuning::TuneProgress& pr) {

@@ -85,6 +85,11 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
              throw InputError("verify --claims takes no CONFIG and no --disturbance-bound");
            if (sub->count("--scope") || args->tracking_tolerance)
              throw InputError("verify --claims takes no --scope and no --tracking-tolerance");
+           // The claims are about the paper's own configs: a --set would be ignored.
+           if (!args->common.sets.empty())
+             throw InputError(
+                 "verify --claims checks the paper's configs as the paper gives them "
+                 "and takes no --set (verify CONFIG --set ... checks a changed one)");
            // A missing folder would turn every claim that reads a config into "not_run" and
            // still exit 0: refuse it, and a folder holding none of the configs the claims read.
            {

@@ -65,14 +65,6 @@ void AddThreadsOption(CLI::App* sub, int* threads) {
       ->type_name("INT");
 }
 
-int ResolveThreads(int requested) {
-  if (requested < 0 || requested > kMaxThreads)
-    throw InputError("--threads: must be in 0.." + std::to_string(kMaxThreads) +
-                     " (0 = one per core), found " + std::to_string(requested));
-  if (requested > 0) return requested;
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
 SimConfig LoadConfigWithOptions(const std::string& path, const CommonOptions& o) {
   return LoadSimConfig(path, o.Overrides());
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/core/threads.h"
 
 namespace biotrack::app {
 
@@ -42,10 +43,7 @@ void AddCommonOptions(CLI::App* sub, CommonOptions* o, unsigned which = kOptAll)
 /// --threads N, the same for every subcommand that runs work in parallel: N worker threads,
 /// 0 (the default) one per core.
 void AddThreadsOption(CLI::App* sub, int* threads);
-/// The thread count --threads asks for: N, or the number of cores for 0 (InputError outside
-/// 0..kMaxThreads).
-int ResolveThreads(int requested);
-inline constexpr int kMaxThreads = 256;
+// The thread count --threads asks for: ResolveThreads (core/threads.h).
 
 /// Loads a simulation config with the --set overrides and --seed applied.
 SimConfig LoadConfigWithOptions(const std::string& path, const CommonOptions& o);

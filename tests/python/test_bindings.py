@@ -104,6 +104,8 @@ def test_input_errors_carry_the_commands_message(tmp_path):
         biotrack.simulate(42)
     with pytest.raises(biotrack.InputError, match="expected a number, string"):
         biotrack.simulate({"robot": {"mass": object()}})
+    with pytest.raises(biotrack.InputError, match="threads: must be in 0..256"):
+        biotrack.Problem(source("configs/tune/paper.yaml"), threads=-3)
     with pytest.raises(biotrack.InputError, match="disturbance_bound"):
         biotrack.verify(CIRCLE, disturbance_bound=(-1, 0.5))
     with pytest.raises(biotrack.InputError, match="model"):

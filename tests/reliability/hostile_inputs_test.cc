@@ -434,6 +434,9 @@ TEST(HostileInputs, MessagesNameWhatIsWrong) {
   ExpectRefused(
       RunCmd("verify --claims --paper-configs " + dir + "/nonexistent -q --out " + dir + "/cl"),
       {"--paper-configs", "no such folder"}, "paper-configs");
+  // verify --claims with a --set it would ignore.
+  ExpectRefused(RunCmd("verify --claims --set robot.mass=-1 -q --out " + dir + "/cl2"),
+                {"takes no --set"}, "claims --set");
   // simulate -q on a diverging run still prints its status line.
   {
     const CommandResult r =

@@ -18,7 +18,7 @@ struct TuneFolderOptions {
   /// How the caller names the folder and the resume switch in messages ("--out", "--resume";
   /// Python: "out=", "resume=True").
   std::string out_name = "--out", resume_name = "--resume";
-  int threads = 1;           ///< evaluation threads (resolved, >= 1)
+  int threads = 1;           ///< evaluation threads (0: one per core, as the Evaluator)
   tuning::TuneOptions tune;  ///< its checkpoint_path is set here: OUT/checkpoint.json
 };
 
