@@ -17,6 +17,24 @@
 
 namespace biotrack::analysis {
 
+const char* ClaimVerdictName(ClaimVerdict v) {
+  switch (v) {
+    case ClaimVerdict::kConfirmed:
+      return "confirmed";
+    case ClaimVerdict::kRefuted:
+      return "refuted";
+    case ClaimVerdict::kPartly:
+      return "partly";
+    case ClaimVerdict::kNotDecidable:
+      return "not_decidable";
+    case ClaimVerdict::kNeedsEstimation:
+      return "needs_estimation";
+    case ClaimVerdict::kNotRun:
+      return "not_run";
+  }
+  return "unknown";
+}
+
 namespace {
 
 // The paper's scenarios built in code (docs/theory.md 6, 3.8-3.9), continuous mode.
@@ -109,7 +127,7 @@ ClaimResult C1() {
                 "exact with Bbar = (1/r)[[1,1],[-l,l]] on (tau_L, tau_R)",
                 "",
                 "",
-                ""};
+                ClaimVerdict::kNotRun};
   RobotParams p;
   SplitMix64 rng(7);
   double worst = 0;
@@ -119,7 +137,7 @@ ClaimResult C1() {
     worst = std::max(worst, std::max(std::abs(a.v - av), std::abs(a.omega - aw)) /
                                 std::max(1.0, std::max(std::abs(av), std::abs(aw))));
   }
-  r.status = worst < 1e-14 ? "confirmed" : "refuted";
+  r.status = worst < 1e-14 ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted;
   r.finding = "the allocation maps (a_v, a_w) back exactly (to round-off)";
   r.evidence =
       "10000 random (a_v, a_w) in [-100, 100]^2: largest relative error " + FormatShort(worst);
@@ -142,9 +160,9 @@ ClaimsReport RunClaims(const std::string& dir) {
                   "V1' <= 0 holds (neuron 2 on e3, no ramp, v = v_r); convergence needs v_d != 0",
                   "",
                   "",
-                  ""};
+                  ClaimVerdict::kNotRun};
     const bool ok = !line.check.increases() && !circle.check.increases();
-    r.status = ok ? "confirmed" : "refuted";
+    r.status = ok ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted;
     r.finding =
         ok ? "V1 never increases under the assumptions of docs/theory.md 4.2; the errors converge "
              "on the line and the circle (v_d != 0; the proof's 'V1 -> 0' step still "
@@ -169,8 +187,9 @@ ClaimsReport RunClaims(const std::string& dir) {
                    "V1 increases during the ramp",
                    "",
                    "",
-                   ""};
-    r3.status = ramp.check.trajectory_violations > 0 ? "refuted" : "confirmed";
+                   ClaimVerdict::kNotRun};
+    r3.status =
+        ramp.check.trajectory_violations > 0 ? ClaimVerdict::kRefuted : ClaimVerdict::kConfirmed;
     r3.finding = ramp.check.trajectory_violations > 0
                      ? "V1 rises along the trajectory while the ramp is active: the proof does "
                        "not cover the first seconds"
@@ -193,8 +212,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                    "the V1 cancellation breaks; slower convergence",
                    "",
                    "",
-                   ""};
-    r4.status = e2.check.increases() ? "refuted" : "confirmed";
+                   ClaimVerdict::kNotRun};
+    r4.status = e2.check.increases() ? ClaimVerdict::kRefuted : ClaimVerdict::kConfirmed;
     r4.finding = e2.check.increases()
                      ? "with e2 on neuron 2, V1 is not monotone (the printed (47) is a typo)"
                      : "V1 stays monotone with e2 on neuron 2";
@@ -224,8 +243,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                    "true for v_r, false for w_r: dw_r = k3 v_d de2 at a lateral step",
                    "",
                    "",
-                   ""};
-    r5.status = std::abs(dwr_bb) > 0.5 ? "partly" : "confirmed";
+                   ClaimVerdict::kNotRun};
+    r5.status = std::abs(dwr_bb) > 0.5 ? ClaimVerdict::kPartly : ClaimVerdict::kConfirmed;
     r5.finding =
         "BB keeps v_r continuous but w_r still jumps at the 1 m lateral step of t = 8 s; "
         "on the circle w_r(0) = w_d(0) != 0";
@@ -247,8 +266,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                    "v_r(0) = k1 e1 + v_d = 5 (step path), 9 (circle); at 8 s only if x_d jumps",
                    "",
                    "",
-                   ""};
-    r6.status = "confirmed";
+                   ClaimVerdict::kNotRun};
+    r6.status = ClaimVerdict::kConfirmed;
     r6.finding =
         "CB starts at v_r(0) far from v(0) = 0 and jumps at 8 s when x_d jumps "
         "(variant A), not when x_d is continuous (variant C)";
@@ -265,10 +284,13 @@ ClaimsReport RunClaims(const std::string& dir) {
     const double bound_line = k.k1 * std::max(k.neuron1.B, k.neuron1.D) + 1.0;
     const double bound_circle = k.k1 * std::max(k.neuron1.B, k.neuron1.D) + 3.0;
     const double max_line = bb.metrics.max_abs.vr, max_circle = bb_circle.metrics.max_abs.vr;
-    ClaimResult r7{"C7", "BB is bounded: |v_r| <= k1 B1 + v_d (Remark 1)", "true", "", "", ""};
-    r7.status = max_line <= bound_line && max_circle <= bound_circle ? "confirmed" : "refuted";
-    r7.finding =
-        r7.status == "confirmed" ? "the bound holds on both paths" : "the bound is exceeded";
+    ClaimResult r7{"C7",   "BB is bounded: |v_r| <= k1 B1 + v_d (Remark 1)",
+                   "true", "",
+                   "",     ClaimVerdict::kNotRun};
+    r7.status = max_line <= bound_line && max_circle <= bound_circle ? ClaimVerdict::kConfirmed
+                                                                     : ClaimVerdict::kRefuted;
+    r7.finding = r7.status == ClaimVerdict::kConfirmed ? "the bound holds on both paths"
+                                                       : "the bound is exceeded";
     r7.evidence = "max |v_r| " + FormatShort(max_line) + " <= " + FormatShort(bound_line) +
                   " (step path), " + FormatShort(max_circle) + " <= " + FormatShort(bound_circle) +
                   " (circle)";
@@ -286,10 +308,10 @@ ClaimsReport RunClaims(const std::string& dir) {
                   "true, as low-pass behaviour (time constant 1/(A + |e|) ~ 0.125 s)",
                   "",
                   "",
-                  ""};
+                  ClaimVerdict::kNotRun};
     const std::string fb = dir + "/noisy_line_bb_bsmc.yaml", fs = dir + "/noisy_line_cb_smc.yaml";
     if (!std::filesystem::exists(fb) || !std::filesystem::exists(fs)) {
-      r.status = "not_run";
+      r.status = ClaimVerdict::kNotRun;
       r.finding = "the noisy line configs were not found in " + dir + " (--paper-configs)";
     } else {
       const SimConfig b = LoadSimConfig(fb), s = LoadSimConfig(fs);
@@ -301,7 +323,7 @@ ClaimsReport RunClaims(const std::string& dir) {
       const double ss =
           std::hypot(StdOfIncrements(rs, kColTauL, t_from), StdOfIncrements(rs, kColTauR, t_from)) /
           std::sqrt(2.0);
-      r.status = sb < ss ? "confirmed" : "refuted";
+      r.status = sb < ss ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted;
       r.finding = sb < ss ? "BSMC's torque increments are smaller than the SMC's under the same "
                             "noise and filters"
                           : "BSMC's torque is not smoother than the SMC's";
@@ -333,8 +355,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                   "false for B != 1: the cross term k (1 - 1/B) e s >= 0 remains",
                   "",
                   "",
-                  ""};
-    r.status = vp.increases() ? "refuted" : "confirmed";
+                  ClaimVerdict::kNotRun};
+    r.status = vp.increases() ? ClaimVerdict::kRefuted : ClaimVerdict::kConfirmed;
     r.finding = vp.increases() ? "the paper's V2 increases for B4 = B5 = 4; with B = 1 it does "
                                  "not, and the corrected V2 never does"
                                : "the paper's V2 does not increase";
@@ -361,8 +383,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                   "the real bound is k4 B4 > delta4 (4, not 16)",
                   "",
                   "",
-                  ""};
-    r.status = m.margin < 5.0 ? "refuted" : "confirmed";
+                  ClaimVerdict::kNotRun};
+    r.status = m.margin < 5.0 ? ClaimVerdict::kRefuted : ClaimVerdict::kConfirmed;
     r.finding = "the velocity loop survives constant disturbances only up to about k4 B4 = 4";
     r.evidence = "bisection (1 %): settles at " + FormatShort(m.margin) + ", diverges at " +
                  FormatShort(m.failed_at) +
@@ -380,7 +402,7 @@ ClaimsReport RunClaims(const std::string& dir) {
                     "doubtful for small or slow disturbances (DC gain 0.5 vs 2)",
                     "",
                     "",
-                    ""};
+                    ClaimVerdict::kNotRun};
     nlohmann::json rows = nlohmann::json::array();
     std::ostringstream ev;
     ev << "settled |e4| under constant delta_v (BSMC / SMC):";
@@ -417,8 +439,9 @@ ClaimsReport RunClaims(const std::string& dir) {
          << " m;";
       pos.push_back({{"delta", d}, {"bsmc", err[0]}, {"smc", err[1]}});
     }
-    r11.status =
-        smc_better > 0 && bsmc_better > 0 ? "partly" : (bsmc_better > 0 ? "confirmed" : "refuted");
+    r11.status = smc_better > 0 && bsmc_better > 0
+                     ? ClaimVerdict::kPartly
+                     : (bsmc_better > 0 ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted);
     r11.finding =
         "for small disturbances the SMC's velocity error is smaller (DC gain 2 vs 0.5); "
         "the BSMC survives larger ones (margin 4 vs 2)";
@@ -427,7 +450,7 @@ ClaimsReport RunClaims(const std::string& dir) {
     rep.claims.push_back(r11);
   }
 
-  auto marked = [&](const char* id, const char* claim, const char* expected, const char* status,
+  auto marked = [&](const char* id, const char* claim, const char* expected, ClaimVerdict status,
                     const char* finding) {
     rep.claims.push_back({id, claim, expected, finding, "", status});
   };
@@ -464,22 +487,19 @@ ClaimsReport RunClaims(const std::string& dir) {
                     "ASIF = KF exactly while not switched; AESIF = EKF ~ UKF",
                     "",
                     "",
-                    ""};
+                    ClaimVerdict::kNotRun};
     ClaimResult r13{"C13",
                     "under faults ASIF/AESIF >> KF/UKF (Table 2)",
                     "ASIF's estimate -> the measurement (RMSE ~ measurement sigma)",
                     "",
                     "",
-                    ""};
-    ClaimResult r14{"C14",
-                    "the numbers of Tables 1-2",
-                    "partly inconsistent with the stated covariances",
-                    "",
-                    "",
-                    ""};
+                    ClaimVerdict::kNotRun};
+    ClaimResult r14{
+        "C14", "the numbers of Tables 1-2", "partly inconsistent with the stated covariances", "",
+        "",    ClaimVerdict::kNotRun};
     if (!have) {
       for (ClaimResult* r : {&r12, &r13, &r14}) {
-        r->status = "not_run";
+        r->status = ClaimVerdict::kNotRun;
         r->finding = "the estimation_* configs were not found in " + dir + " (--paper-configs)";
       }
     } else {
@@ -512,18 +532,19 @@ ClaimsReport RunClaims(const std::string& dir) {
                                                           {"paper", cells[j].second}};
         }
       }
-      r12.status = worst12 < 0.03 ? "confirmed" : "partly";
+      r12.status = worst12 < 0.03 ? ClaimVerdict::kConfirmed : ClaimVerdict::kPartly;
       r12.finding = "fault-free RMSE of ASIF+AESIF against KF+UKF differs by at most " +
                     FormatShort(100 * worst12) + " %";
       r12.evidence =
           "estimation_normal_{asif_aesif,kf_ukf}, 5 seeds, RMSE ASIF+AESIF / KF+UKF: " + e12.str();
       r12.numbers = n12;
-      r13.status = all_better && fk[0] / fa[0] >= 5 ? "confirmed" : "partly";
+      r13.status =
+          all_better && fk[0] / fa[0] >= 5 ? ClaimVerdict::kConfirmed : ClaimVerdict::kPartly;
       r13.finding = all_better ? "the adaptive pair is better on every state under the faults"
                                : "the adaptive pair is not better on every state";
       r13.evidence = "estimation_faulty_*, 5 seeds, RMSE KF+UKF / ASIF+AESIF: " + e13.str();
       r13.numbers = n13;
-      r14.status = off.empty() ? "confirmed" : "partly";
+      r14.status = off.empty() ? ClaimVerdict::kConfirmed : ClaimVerdict::kPartly;
       r14.finding = std::to_string(match) + " of 15 table cells within a factor 1.43 of ours";
       std::string o;
       for (const auto& x : off) o += (o.empty() ? "" : ", ") + x;
@@ -537,7 +558,8 @@ ClaimsReport RunClaims(const std::string& dir) {
     rep.claims.push_back(r13);
     rep.claims.push_back(r14);
   }
-  marked("C15", "overall ISS of the cascade", "unproven (docs/theory.md 4.4)", "not_decidable",
+  marked("C15", "overall ISS of the cascade", "unproven (docs/theory.md 4.4)",
+         ClaimVerdict::kNotDecidable,
          "a proof property for all inputs; simulations can only show bounded runs (see the "
          "tracking margin of biotrack verify)");
   return rep;
@@ -551,7 +573,7 @@ nlohmann::json ToJson(const ClaimsReport& r) {
                  {"expected", c.expected},
                  {"finding", c.finding},
                  {"evidence", c.evidence},
-                 {"status", c.status},
+                 {"status", ClaimVerdictName(c.status)},
                  {"numbers", c.numbers}});
   return {{"claims", j}};
 }
@@ -559,7 +581,7 @@ nlohmann::json ToJson(const ClaimsReport& r) {
 std::string FormatSummary(const ClaimsReport& r) {
   std::ostringstream o;
   for (const ClaimResult& c : r.claims) {
-    o << c.id << " [" << c.status << "]\n"
+    o << c.id << " [" << ClaimVerdictName(c.status) << "]\n"
       << "   paper:    " << c.claim << "\n"
       << "   analysis: " << c.expected << "\n"
       << "   we find:  " << c.finding << "\n";

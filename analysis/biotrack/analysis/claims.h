@@ -11,16 +11,26 @@
 
 namespace biotrack::analysis {
 
+/// What the numbers say about a claim.
+enum class ClaimVerdict {
+  kConfirmed,        ///< the claim holds
+  kRefuted,          ///< the numbers contradict it
+  kPartly,           ///< it holds in part (the finding says where)
+  kNotDecidable,     ///< no number decides it
+  kNeedsEstimation,  ///< it depends on the filters of docs/theory.md 5
+  kNotRun,           ///< its configs are missing
+};
+/// The word claims.json and the summary write: "confirmed", "refuted", "partly",
+/// "not_decidable", "needs_estimation", "not_run".
+const char* ClaimVerdictName(ClaimVerdict v);
+
 struct ClaimResult {
   std::string id;        ///< C1..C15
   std::string claim;     ///< the paper's claim
   std::string expected;  ///< the analysis of docs/theory.md 4 (what it predicts)
   std::string finding;   ///< what the numbers show
   std::string evidence;  ///< the runs behind the finding, with their numbers
-  /// "confirmed" (the claim holds), "refuted" (the numbers contradict it), "partly",
-  /// "not_decidable" (no number decides it), "needs_estimation" (depends on docs/theory.md 5
-  /// filters).
-  std::string status;
+  ClaimVerdict status = ClaimVerdict::kNotRun;
   nlohmann::json numbers = nlohmann::json::object();
 };
 
