@@ -28,7 +28,8 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
       "constant acceleration bias (d_v, d_w) and the velocity process and measurement noise, "
       "by maximum likelihood through the velocity Kalman filter (Ceres, automatic derivatives, "
       "exact discretisation of the held torque), with standard errors. Writes --out/model.yaml "
-      "(robot, plant, disturbance and noise blocks, standard errors, a campaign block of the "
+      "(a robot block with the friction and bias, to paste as the controller's model; the "
+      "noise block, standard errors, a campaign block of the "
       "identified spread for robust tuning, the log-likelihood and an innovation whiteness "
       "test) and --out/model_fit.csv (measured and predicted velocities, for `report`).");
   sub->add_option("log", args->log,
@@ -38,8 +39,9 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
       ->required();
   sub->add_option("--config", args->config,
                   "Simulation config of the robot: half_track and wheel_radius (of plant:, "
-                  "else robot:) are taken as known; mass, inertia, viscous friction, a constant "
-                  "disturbance and noise.velocity give the starting point")
+                  "else robot:) are taken as known; mass, inertia, viscous_friction, "
+                  "accel_bias (plus a constant disturbance) and noise.velocity give the "
+                  "starting point")
       ->required();
   AddCommonOptions(sub, &args->common);
   sub->footer(
@@ -58,10 +60,11 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
          // The robot as the config knows it: plant: where it says, else robot:.
          const PlantParams plant = ResolvedPlant(cfg);
          o.robot = plant.body;
-         o.friction = {plant.b_v, plant.b_w};
+         o.friction = plant.body.viscous_friction;
+         o.bias = plant.body.accel_bias;
          o.source = args->log;
          if (cfg.disturbance.type == DisturbanceParams::Type::kConstant)
-           o.bias = cfg.disturbance.value;
+           for (int i = 0; i < 2; ++i) o.bias[i] += cfg.disturbance.value[i];
          const auto& nv = cfg.noise.velocity;
          for (int i = 0; i < 2; ++i) {
            if (nv.process_cov.rows() == 2) o.process_cov[i] = nv.process_cov(i, i);

@@ -213,6 +213,10 @@ TEST(DeployedLoop, FrictionEquivalentDisturbanceOnALine) {
   EXPECT_GE(m.friction[0], 0.3 - 1e-12);
   EXPECT_NEAR(m.friction[0], 0.3 * vmax, 1e-12);
   EXPECT_EQ(m.reference[0], 0.0);
+  // The same friction in the controller's model is compensated: nothing is left of it.
+  SimConfig compensated = c;
+  compensated.robot.viscous_friction = {0.3, 0.0};
+  EXPECT_EQ(EquivalentDisturbance(compensated).friction[0], 0.0);
 
   c.plant.viscous_friction = {0.0, 0.0};
   c.plant.mass = 8.0;

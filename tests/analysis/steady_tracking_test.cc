@@ -108,6 +108,31 @@ TEST(SteadyTracking, ALongRunOnALineWithAPlantMismatchAndFrictionSettlesWhereItS
   EXPECT_NEAR(e[2], st.e3, 1e-6);
 }
 
+TEST(SteadyTracking, WhatTheModelsCompensationLeavesSettlesWhereItSays) {
+  // The model holds part of the plant's friction and a bias the plant does not quite have: the
+  // loop sees the residual friction b - rho b^ and bias d - rho d^ (analysis/deployed.h). (With
+  // a plant bias that makes the along-track demand negative, these gains circle the equilibrium
+  // instead of settling on it: the closed form gives the equilibrium, not its stability.)
+  const SimConfig c = Load("configs/paper/circle_bb_bsmc.yaml",
+                           {kLineRef, "plant.mass=6.0", "plant.viscous_friction=[0.3, 0.2]",
+                            "robot.viscous_friction=[0.1, 0.05]", "robot.accel_bias=[0.05, -0.02]",
+                            "plant.accel_bias=[0.0, 0.0]"});
+  const SteadyTrackingSetup s = SteadyTrackingSetupOf(c);
+  const double rho = 5.0 / 6.0;
+  EXPECT_NEAR(s.friction[0], 0.3 - rho * 0.1, 1e-15);
+  EXPECT_NEAR(s.bias[0], 0.0 - rho * 0.05, 1e-15);
+  EXPECT_NEAR(s.bias[1], 0.0 - 1.0 * -0.02, 1e-15);  // rho_omega = 1: inertia unchanged
+  const std::array<double, 2> delta{0.2, -0.1};
+  const SteadyTrackingState st =
+      SteadyTrackingAt(s, GainsFromConfig(c.controller).kinematic, s.motions[0], delta);
+  ASSERT_TRUE(st.exists);
+  const std::array<double, 3> e = SettledErrors(c, delta);
+  // As above: 120 s and the integrator's 1e-9 leave 1e-6 m far behind.
+  EXPECT_NEAR(e[0], st.e1, 1e-6);
+  EXPECT_NEAR(e[1], st.e2, 1e-6);
+  EXPECT_NEAR(e[2], st.e3, 1e-6);
+}
+
 // Gains under which the loop on the circle settles to its equilibrium (`biotrack tune
 // configs/tune/paper.yaml`'s result, rounded). The closed form gives the equilibrium, not its
 // stability: with the paper's gains under (0.3, 0.2) the robot circles around it instead.

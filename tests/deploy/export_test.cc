@@ -19,6 +19,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/deploy/check.h"
 #include "biotrack/deploy/export.h"
+#include "biotrack/deploy/load.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/sim/simulator.h"
 #include "test_util.h"
@@ -33,7 +34,8 @@ using testing::TempDir;
 // velocity covariance (exported row-major) and a tuned-style provenance block with a list of
 // maps (which rcl cannot hold and must become a string).
 constexpr const char* kConfig = R"(
-robot: {mass: 4.3, inertia: 0.137, half_track: 0.61, wheel_radius: 0.21, torque_limit: 12.5}
+robot: {mass: 4.3, inertia: 0.137, half_track: 0.61, wheel_radius: 0.21, torque_limit: 12.5,
+        viscous_friction: [0.21, 0.37], accel_bias: [0.05, -0.03]}
 reference: {type: line, start: [0.0, 1.5], velocity: [0.8, 0.1]}
 controller:
   kinematic:
@@ -246,6 +248,7 @@ constexpr auto& p = my_tracker::kParameters;
 static_assert(p.controller.dynamic.k4 == 0.85, "k4");
 static_assert(p.controller.dynamic.neuron4.B == 3.3, "B4");
 static_assert(p.robot.torque_limit == 12.5, "torque limit");
+static_assert(p.robot.viscous_friction[1] == 0.37 && p.robot.accel_bias[1] == -0.03, "drift");
 static_assert(p.estimation.velocity_filter.meas_cov.size() == 4, "full covariance");
 int main() {
   std::printf("%.17g %.17g %.17g %s %s\n", p.controller.kinematic.k1, p.sample_time,
@@ -315,6 +318,40 @@ TEST(Export, EveryFormatReadsBackToAConfigThatSimulatesIdentically) {
     EXPECT_EQ(got.rmse.v, expected.rmse.v);
     EXPECT_EQ(got.metrics.samples, expected.metrics.samples);
   }
+}
+
+// The model's friction and bias reach the runtime through every format; a file without them
+// (written before they existed) still loads, as a model with neither.
+TEST(Export, TheModelsFrictionAndBiasReachTheRuntimeAndMayBeAbsent) {
+  const std::string dir = TempDir("export-drift");
+  const SimConfig original = LoadSimConfig(WriteConfig(dir));
+  for (ExportFormat f : {ExportFormat::kRos2, ExportFormat::kJson, ExportFormat::kHeader}) {
+    ExportOptions o;
+    o.format = f;
+    o.node = "rt";
+    const runtime::ControllerParams p =
+        ControllerParamsFromDeployment(ParseDeployment(ExportConfig(original, o), "drift"));
+    EXPECT_EQ(p.robot.viscous_friction, (std::array<double, 2>{0.21, 0.37}));
+    EXPECT_EQ(p.robot.accel_bias, (std::array<double, 2>{0.05, -0.03}));
+  }
+  ExportOptions o;
+  o.format = ExportFormat::kJson;
+  nlohmann::json j = nlohmann::json::parse(ExportConfig(original, o));
+  nlohmann::json* robot = nullptr;
+  std::function<void(nlohmann::json&)> find = [&](nlohmann::json& n) {
+    if (!n.is_object()) return;
+    if (n.contains("robot") && n["robot"].contains("viscous_friction")) robot = &n["robot"];
+    for (auto& [k, v] : n.items()) find(v);
+  };
+  find(j);
+  ASSERT_NE(robot, nullptr) << j.dump();
+  robot->erase("viscous_friction");
+  robot->erase("accel_bias");
+  const runtime::ControllerParams p =
+      ControllerParamsFromDeployment(ParseDeployment(j.dump(), "old"));
+  EXPECT_EQ(p.robot.viscous_friction, (std::array<double, 2>{0.0, 0.0}));
+  EXPECT_EQ(p.robot.accel_bias, (std::array<double, 2>{0.0, 0.0}));
+  EXPECT_EQ(p.robot.mass, 4.3);
 }
 
 // k4 min(B4, D4) = 0.85 * 3.3 = 2.805 m/s^2, k5 min(B5, D5) = 1.15 * 2.7 = 3.105 rad/s^2. A bound

@@ -414,5 +414,37 @@ TEST(ProcessModels, FaultsFollowEquation79AndTheIncrementReading) {
   EXPECT_LT((vel.Propagate(q, tau, 12.0, nullptr) - (1.5 * q + gtau)).norm(), 1e-15);
 }
 
+// With friction b and a bias d in the model the velocity model is the exact step of
+// q' = Mbar^-1 Bbar tau - b q + d over dt with tau held: per channel
+//   q_k = e^(-b dt) q_(k-1) + (1 - e^(-b dt)) / b (g tau + d),   F = diag(e^(-b dt)),
+// and a state_scale fault multiplies the decayed state. 1e-15: a few roundings of numbers of
+// order 1 (the hold factor is exact to 3e-19 below b dt = 1e-2, expm1 above).
+TEST(ProcessModels, VelocityModelWithFrictionAndBiasIsTheExactHeldStep) {
+  RobotParams robot;
+  robot.viscous_friction = {0.5, 2.0};
+  robot.accel_bias = {0.1, -0.2};
+  const double dt = 0.05;
+  const VelocityModel vel(robot, dt, {ModelFault<2>{1.0, true, Eigen::Vector2d(1.5, 1.5)}});
+  const Eigen::Vector2d q(0.3, -0.4), tau(1.2, 0.7);
+  // g tau for the paper's robot: (tau_l + tau_r) / (m r), l (tau_r - tau_l) / (I r).
+  const Eigen::Vector2d gtau((1.2 + 0.7) / 2.5, (0.7 - 1.2) / 0.05);
+  Eigen::Vector2d expected, decay;
+  for (int c = 0; c < 2; ++c) {
+    const double b = robot.viscous_friction[c];
+    decay[c] = std::exp(-b * dt);
+    expected[c] = decay[c] * q[c] + (1 - decay[c]) / b * (gtau[c] + robot.accel_bias[c]);
+  }
+  Eigen::Matrix2d F;
+  EXPECT_LT((vel.Propagate(q, tau, 0.5, &F) - expected).norm(), 1e-15);
+  EXPECT_LT((F - Eigen::Matrix2d(decay.asDiagonal())).norm(), 1e-15);
+  const Eigen::Vector2d faulty = 1.5 * decay.cwiseProduct(q) + (expected - decay.cwiseProduct(q));
+  EXPECT_LT((vel.Propagate(q, tau, 1.0, &F) - faulty).norm(), 1e-15);
+  EXPECT_LT((F - 1.5 * Eigen::Matrix2d(decay.asDiagonal())).norm(), 1e-15);
+  // Without friction and bias it is the frictionless form q + Gamma tau, bit for bit.
+  const VelocityModel plain(RobotParams{}, dt);
+  EXPECT_EQ(plain.Propagate(q, tau, 0.5, nullptr), Eigen::Vector2d(q + plain.gamma() * tau));
+  EXPECT_LT((plain.gamma() * tau - dt * gtau).norm(), 1e-15);
+}
+
 }  // namespace
 }  // namespace biotrack

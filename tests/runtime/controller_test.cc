@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <new>
 #include <set>
 
@@ -381,15 +382,34 @@ TEST(RuntimeParameters, OneTableBehindTheGainSlotsTheConfigAndValidate) {
     const std::vector<ParameterEntry> entries = ParameterTable(good);
     for (size_t i = 0; i < entries.size(); ++i) {
       const ParameterInfo& info = *entries[i].info;
-      for (const double bad : {info.min_inclusive ? -1e-9 : 0.0, std::nan(""),
-                               info.inf_allowed ? -1.0 : std::numeric_limits<double>::infinity()}) {
+      const double inf = std::numeric_limits<double>::infinity();
+      // Below the bound (an unbounded entry, the bias: -inf), NaN, and +inf unless allowed.
+      const double below = !std::isfinite(info.min) ? -inf
+                           : info.min_inclusive     ? info.min - 1e-9
+                                                    : info.min;
+      for (const double bad : {below, std::nan(""), info.inf_allowed ? -1.0 : inf}) {
         ControllerParams p = good;
         *const_cast<double*>(ParameterTable(p)[i].value) = bad;
         const std::string table = CheckParameterTable(ParameterTable(p));
-        EXPECT_EQ(table.rfind(std::string(info.key) + " = ", 0), 0u) << info.key << " " << bad;
+        EXPECT_EQ(table.rfind(entries[i].name + " = ", 0), 0u) << entries[i].name << " " << bad;
         EXPECT_EQ(p.Validate(), table) << info.key;
       }
     }
+  }
+  // A list parameter is listed entry by entry, NAME[i], pointing at the field.
+  {
+    ControllerParams q = FromConfig(Paper("circle_bb_bsmc.yaml"));
+    q.robot.viscous_friction = {0.4, 0.6};
+    q.robot.accel_bias = {-0.2, 0.1};
+    std::map<std::string, const double*> by_name;
+    for (const ParameterEntry& e : ParameterTable(q)) by_name[e.name] = e.value;
+    EXPECT_EQ(by_name.at("robot.viscous_friction[0]"), &q.robot.viscous_friction[0]);
+    EXPECT_EQ(by_name.at("robot.viscous_friction[1]"), &q.robot.viscous_friction[1]);
+    EXPECT_EQ(*by_name.at("robot.accel_bias[0]"), -0.2);
+    EXPECT_EQ(by_name.count("robot.viscous_friction"), 0u);
+    EXPECT_EQ(q.Validate(), "");
+    q.robot.accel_bias[1] = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(q.Validate(), "robot.accel_bias[1] = inf: must be a finite number");
   }
   // No torque limit is a value; an infinite gain is not.
   ControllerParams p = FromConfig(Paper("circle_bb_bsmc.yaml"));

@@ -1,6 +1,8 @@
 // The `plant:` block (the real robot, apart from the controller's `robot:` model): its config,
 // the exact held-torque hold with viscous friction, and the closed loop's steady state under a
-// mismatch, against closed forms.
+// mismatch, against closed forms; the friction and bias of the controller's model
+// (robot.viscous_friction, robot.accel_bias), which it compensates and its velocity filter
+// predicts with.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,8 +35,8 @@ TEST(PlantConfig, AbsentKeysFallBackToTheRobot) {
   EXPECT_EQ(p.body.inertia, 0.2);
   EXPECT_EQ(p.body.torque_limit, 3.0);
   EXPECT_EQ(p.body.half_track, c.robot.half_track);
-  EXPECT_EQ(p.b_v, 0.3);
-  EXPECT_EQ(p.b_w, 0.1);
+  EXPECT_EQ(p.body.viscous_friction[0], 0.3);
+  EXPECT_EQ(p.body.viscous_friction[1], 0.1);
   EXPECT_TRUE(PlantDiffers(c));
   // The controller's model is untouched.
   EXPECT_EQ(c.robot.mass, 4.0);
@@ -276,6 +278,140 @@ TEST(PlantLoop, SaturatedMismatchedSampledLoopApproachesTheContinuousOne) {
       ASSERT_NEAR(ra.trajectory.rows[k][col], rb.trajectory.rows[k][col],
                   1e-7 * (1 + std::abs(rb.trajectory.rows[k][col])))
           << "row " << k;
+}
+
+TEST(RobotDrift, PlantFrictionAndBiasFallBackToTheModelsAndRoundTrip) {
+  const SimConfig c = FromYaml(
+      "robot: {viscous_friction: [0.4, 0.2], accel_bias: [0.1, -0.05]}\n"
+      "plant: {mass: 6.0}\n");
+  const PlantParams p = ResolvedPlant(c);
+  EXPECT_EQ(p.body.viscous_friction, (std::array<double, 2>{0.4, 0.2}));
+  EXPECT_EQ(p.body.accel_bias, (std::array<double, 2>{0.1, -0.05}));
+  // The model's drift alone is no mismatch: the plant has it too.
+  const SimConfig same = FromYaml("robot: {viscous_friction: [0.4, 0.2], accel_bias: [0.1, 0]}\n");
+  EXPECT_FALSE(PlantDiffers(same));
+  const SimConfig other =
+      FromYaml("robot: {viscous_friction: [0.4, 0.2]}\nplant: {viscous_friction: [0.5, 0.2]}\n");
+  EXPECT_TRUE(PlantDiffers(other));
+  EXPECT_TRUE(PlantDiffers(FromYaml("plant: {accel_bias: [0.0, 0.3]}\n")));
+  // Written back: the model's keys always, the plant's only when given.
+  const YAML::Node n = YAML::Load(SimConfigToYaml(c));
+  EXPECT_EQ(n["robot"]["accel_bias"][1].as<double>(), -0.05);
+  EXPECT_FALSE(n["plant"]["viscous_friction"]);
+  EXPECT_FALSE(n["plant"]["accel_bias"]);
+  for (const char* text : {"robot: {viscous_friction: [-0.1, 0]}\n",
+                           "robot: {accel_bias: [.nan, 0]}\n", "robot: {accel_bias: 0.1}\n"}) {
+    try {
+      FromYaml(text);
+      ADD_FAILURE() << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("robot."), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A robot with friction and a bias that its model holds exactly is, to the controller, the
+// frictionless robot: the law asks for a, the feedforward adds b q - d, the plant takes b q and
+// adds d, so v' = a + delta as without them (claim C1 with drift). The continuous loops must
+// agree to the integrator's tolerance along the whole run.
+TEST(RobotDrift, ACompensatedModelTracksLikeTheFrictionlessRobot) {
+  SimConfig plain = LoadSimConfig(SourcePath("configs/paper/circle_bb_bsmc.yaml"));
+  plain.simulation.duration = 10.0;
+  plain.simulation.rtol = 1e-10;
+  plain.simulation.atol = 1e-12;
+  SimConfig drift = plain;
+  drift.robot.viscous_friction = {0.8, 0.3};
+  drift.robot.accel_bias = {0.25, -0.1};
+  ValidateSimConfig(&plain);
+  ValidateSimConfig(&drift);
+  const SimulationResult a = Simulate(plain), b = Simulate(drift);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  ASSERT_EQ(a.trajectory.rows.size(), b.trajectory.rows.size());
+  double worst = 0, torque_gap = 0;
+  for (size_t k = 0; k < a.trajectory.rows.size(); ++k) {
+    for (int col : {kColX, kColY, kColTheta, kColV, kColOmega, kColE4, kColS4})
+      worst = std::max(worst, std::abs(a.trajectory.rows[k][col] - b.trajectory.rows[k][col]));
+    torque_gap = std::max(
+        torque_gap, std::abs(a.trajectory.rows[k][kColTauL] - b.trajectory.rows[k][kColTauL]));
+  }
+  // rtol 1e-10 over a 10 s run: the two solutions differ by rounding and step choice only.
+  EXPECT_LT(worst, 1e-7);
+  // ... while the torques differ by the compensation itself (m r / 2 (b_v v - d_v) ~ 1 N m).
+  EXPECT_GT(torque_gap, 0.1);
+}
+
+// Partial compensation on the line of LineWithFriction: the model has friction b^ < the plant's
+// b and the plant is heavier (m = rho m^). At steady state (v = V, omega = 0)
+//   0 = (m^/m)(k4 s4 + b^ V) - b V   =>   s4* = (rho b - b^) V / k4
+// and e4*, e1* follow as before; with b^ = rho b the error vanishes. Both modes: the hold is exact
+// for constant inputs and the compensation uses the sampled v = V.
+TEST(RobotDrift, SteadyStateUnderPartialCompensationMatchesTheClosedForm) {
+  const double rho = 1.5, b = 0.2;
+  for (const double b_model : {0.1, rho * b}) {
+    for (auto mode : {SimulationConfig::Mode::kContinuous, SimulationConfig::Mode::kSampled}) {
+      SimConfig c = LineWithFriction(rho, b);
+      c.robot.viscous_friction = {b_model, 0.7};
+      c.simulation.mode = mode;
+      ValidateSimConfig(&c);
+      const DynamicConfig& d = c.controller.dynamic;
+      const double s = (rho * b - b_model) * 1.0 / d.k4;
+      const double e4 = d.neuron4.A * s / (d.neuron4.B - s);
+      const double e1 = e4 / c.controller.kinematic.k1;
+      const SimulationResult r = Simulate(c);
+      ASSERT_TRUE(r.ok()) << r.message;
+      const OutputRow& last = r.trajectory.rows.back();
+      // 1e-3 relative as in SteadyStateUnderFrictionAndMismatchMatchesTheClosedForm; 1e-8
+      // absolute where the closed form is 0 (the slowest mode has decayed by e^-10).
+      EXPECT_NEAR(last[kColE4], e4, 1e-3 * e4 + 1e-8) << b_model << " " << static_cast<int>(mode);
+      EXPECT_NEAR(last[kColE1], e1, 1e-3 * e1 + 1e-8) << b_model << " " << static_cast<int>(mode);
+      EXPECT_NEAR(last[kColS4], s, 1e-3 * s + 1e-8) << b_model << " " << static_cast<int>(mode);
+    }
+  }
+}
+
+// The velocity filter on a robot with friction: a KF whose model lacks it predicts v too high
+// every period by delta = (1 - e^(-b dt)) v, so in steady state its estimate is biased by
+// (1 - K) / K delta, K the steady Kalman gain of W / N = 1/100 (P^- = (W + sqrt(W^2 + 4 W N)) / 2,
+// K = P^- / (P^- + N) = 0.095). With the plant's friction in robot: the prediction is the plant's
+// exact hold and the bias goes. Means over the second half of a 20 s sampled line: the estimate's
+// sd is about 4e-3 m/s with a correlation time of 1/K = 10 periods, so over 1000 samples a mean's
+// standard error is about 4e-4; the unbiased case is held to 2e-3 (5 standard errors), the biased
+// one to the closed form at the run's mean speed within 10 % (v changes slowly, not constant).
+TEST(RobotDrift, TheVelocityFilterIsUnbiasedWithTheModelsFriction) {
+  const double b = 0.8, dt = 0.01, w = 1.5e-6, n_var = 1.5e-4;
+  struct Means {
+    double bias = 0, v = 0;
+  };
+  auto run = [&](bool modelled) {
+    SimConfig c = FromYaml(
+        "robot: {mass: 28.0, inertia: 1.2}\n"
+        "plant: {viscous_friction: [0.8, 0.3]}\n"
+        "reference: {type: line, start: [0, 0], velocity: [1.0, 0.0]}\n"
+        "simulation: {mode: sampled, duration: 20.0, sample_time: 0.01}\n"
+        "noise: {velocity: {process_cov: [1.5e-6, 1.0e-6], meas_cov: [1.5e-4, 1.0e-4]}}\n"
+        "estimation: {velocity_filter: {type: kf}, pose_filter: {type: ekf}}\n");
+    if (modelled) c.robot.viscous_friction = {0.8, 0.3};
+    ValidateSimConfig(&c);
+    const SimulationResult r = Simulate(c);
+    EXPECT_TRUE(r.ok()) << r.message;
+    Means m;
+    int n = 0;
+    for (const OutputRow& row : r.trajectory.rows)
+      if (row[kColT] >= 10.0) {
+        m.bias += row[kColVHat] - row[kColV];
+        m.v += row[kColV];
+        ++n;
+      }
+    m.bias /= n;
+    m.v /= n;
+    return m;
+  };
+  const Means with = run(true), without = run(false);
+  EXPECT_LT(std::abs(with.bias), 2e-3);
+  const double p_minus = (w + std::sqrt(w * w + 4 * w * n_var)) / 2;
+  const double k = p_minus / (p_minus + n_var);
+  const double expected = (1 - k) / k * (1 - std::exp(-b * dt)) * without.v;
+  EXPECT_NEAR(without.bias, expected, 0.1 * expected) << "mean v " << without.v;
 }
 
 }  // namespace

@@ -57,22 +57,24 @@ TEST(ModelFitCli, WritesModelYamlInTheDocumentedFormat) {
   EXPECT_EQ(y["robot"]["half_track"].as<double>(), t.robot.half_track);
   EXPECT_EQ(y["robot"]["wheel_radius"].as<double>(), t.robot.wheel_radius);
   for (int c = 0; c < 2; ++c) {
-    near("friction", y["plant"]["viscous_friction"][c].as<double>(),
-         se["plant.viscous_friction"][c].as<double>(), t.friction[c]);
-    near("bias", y["disturbance"]["value"][c].as<double>(), se["disturbance.value"][c].as<double>(),
+    near("friction", y["robot"]["viscous_friction"][c].as<double>(),
+         se["robot.viscous_friction"][c].as<double>(), t.friction[c]);
+    near("bias", y["robot"]["accel_bias"][c].as<double>(), se["robot.accel_bias"][c].as<double>(),
          t.bias[c]);
     near("W", y["noise"]["velocity"]["process_cov"][c].as<double>(),
          se["noise.velocity.process_cov"][c].as<double>(), t.process_var[c]);
     near("N", y["noise"]["velocity"]["meas_cov"][c].as<double>(),
          se["noise.velocity.meas_cov"][c].as<double>(), t.meas_var[c]);
   }
-  EXPECT_EQ(y["disturbance"]["type"].as<std::string>(), "constant");
+  // The friction and bias are the controller's model now: no plant or disturbance block.
+  EXPECT_FALSE(y["plant"]);
+  EXPECT_FALSE(y["disturbance"]);
   // The campaign block carries (estimate, standard error) of each plant quantity.
   const YAML::Node vary = y["campaign"]["vary"];
   EXPECT_EQ(vary["plant.mass"]["normal"][0].as<double>(), y["robot"]["mass"].as<double>());
   EXPECT_EQ(vary["plant.mass"]["normal"][1].as<double>(), se["robot.mass"].as<double>());
   EXPECT_EQ(vary["plant.inertia"]["normal"][1].as<double>(), se["robot.inertia"].as<double>());
-  EXPECT_EQ(vary["disturbance.value"]["normal"][1].size(), 2u);
+  EXPECT_EQ(vary["plant.accel_bias"]["normal"][1].size(), 2u);
   EXPECT_EQ(vary["plant.viscous_friction"]["normal"][0].size(), 2u);
   EXPECT_TRUE(y["fit"]["log_likelihood"].IsScalar());
   for (const char* ch : {"v", "omega"}) {
@@ -81,12 +83,15 @@ TEST(ModelFitCli, WritesModelYamlInTheDocumentedFormat) {
     EXPECT_GE(w["p_value"].as<double>(), 0.0) << ch;
     EXPECT_LE(w["p_value"].as<double>(), 1.0) << ch;
   }
-  // The robot and disturbance blocks paste into a simulation config.
+  // The robot block pastes into a simulation config as the controller's whole model.
   YAML::Node root(YAML::NodeType::Map);
   root["robot"] = y["robot"];
-  root["disturbance"] = y["disturbance"];
   const SimConfig c = ParseSimConfig(root, "model.yaml", ".", {});
   EXPECT_EQ(c.robot.mass, y["robot"]["mass"].as<double>());
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(c.robot.viscous_friction[i], y["robot"]["viscous_friction"][i].as<double>());
+    EXPECT_EQ(c.robot.accel_bias[i], y["robot"]["accel_bias"][i].as<double>());
+  }
   // model_fit.csv: one row per log row, for `report`.
   std::ifstream csv(dir + "/m/model_fit.csv");
   std::string header, line;
@@ -120,9 +125,9 @@ TEST(ModelFitCli, IdentifiesTheSimulatorsPlant) {
   near("inertia", y["robot"]["inertia"].as<double>(), se["robot.inertia"].as<double>(), 0.13);
   const double friction[2] = {0.3, 0.5}, bias[2] = {0.2, -0.1}, w[2] = {1.5e-4, 1e-4};
   for (int c = 0; c < 2; ++c) {
-    near("friction", y["plant"]["viscous_friction"][c].as<double>(),
-         se["plant.viscous_friction"][c].as<double>(), friction[c]);
-    near("bias", y["disturbance"]["value"][c].as<double>(), se["disturbance.value"][c].as<double>(),
+    near("friction", y["robot"]["viscous_friction"][c].as<double>(),
+         se["robot.viscous_friction"][c].as<double>(), friction[c]);
+    near("bias", y["robot"]["accel_bias"][c].as<double>(), se["robot.accel_bias"][c].as<double>(),
          bias[c]);
     near("W", y["noise"]["velocity"]["process_cov"][c].as<double>(),
          se["noise.velocity.process_cov"][c].as<double>(), w[c]);

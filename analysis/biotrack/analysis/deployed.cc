@@ -31,6 +31,18 @@ std::array<double, 2> GainRatios(const DeployedLoop& d) {
       (p.half_track * r.inertia * r.wheel_radius) / (r.half_track * p.inertia * p.wheel_radius)};
 }
 
+std::array<double, 2> ResidualFriction(const DeployedLoop& d) {
+  const std::array<double, 2> rho = GainRatios(d);
+  return {d.plant.viscous_friction[0] - rho[0] * d.controller.viscous_friction[0],
+          d.plant.viscous_friction[1] - rho[1] * d.controller.viscous_friction[1]};
+}
+
+std::array<double, 2> ResidualBias(const DeployedLoop& d) {
+  const std::array<double, 2> rho = GainRatios(d);
+  return {d.plant.accel_bias[0] - rho[0] * d.controller.accel_bias[0],
+          d.plant.accel_bias[1] - rho[1] * d.controller.accel_bias[1]};
+}
+
 double AppliedLimit(const DeployedLoop& d) {
   return std::min(d.controller.torque_limit, d.plant.torque_limit);
 }
@@ -399,8 +411,7 @@ MismatchDisturbance EquivalentDisturbance(const SimConfig& config) {
   md.ok = r.ok();
   const DeployedLoop d = DeployedLoopOf(config);
   const std::array<double, 2> rho = GainRatios(d);
-  const PlantParams plant = ResolvedPlant(config);
-  const double b[2] = {plant.b_v, plant.b_w};
+  const std::array<double, 2> b = ResidualFriction(d), bias = ResidualBias(d);
   const auto& rows = r.trajectory.rows;
   // x_r' by central differences of the output grid (second order; the ends one-sided).
   for (size_t k = 0; k < rows.size(); ++k) {
@@ -411,8 +422,8 @@ MismatchDisturbance EquivalentDisturbance(const SimConfig& config) {
       const int col = ch == 0 ? kColVr : kColWr;
       const double rate = (rows[z][col] - rows[a][col]) / dt;
       const double ref = (1.0 - rho[static_cast<size_t>(ch)]) * rate;
-      const double fr = b[ch] * rows[k][ch == 0 ? kColV : kColOmega];
       const size_t i = static_cast<size_t>(ch);
+      const double fr = b[i] * rows[k][ch == 0 ? kColV : kColOmega] - bias[i];
       md.reference[i] = std::max(md.reference[i], std::abs(ref));
       md.friction[i] = std::max(md.friction[i], std::abs(fr));
       md.total[i] = std::max(md.total[i], std::abs(ref + fr));

@@ -18,7 +18,11 @@
 //   delta_v / a_v,max + delta_w / a_w,max < 1      (the worst corner; each channel alone is 1 term)
 // Viscous friction is left out of these loops (with v_r = 0 it would be a damping -b e that
 // balances any delta at a huge e); along a run it acts as the disturbance b v, reported with the
-// mismatch's reference-dependent part (1 - rho) v_r'.
+// mismatch's reference-dependent part (1 - rho) v_r'. The controller compensates the friction
+// b^ and bias d^ its model holds (it asks for a + b^ q - d^), so what the plant's (b, d) leave is
+//   residual friction b - rho b^,   residual bias d - rho d^
+// (ResidualFriction, ResidualBias): a model that over-estimates the friction leaves a negative
+// residual, a push rather than a damping, which `verify` names.
 //
 // Control period (held torque over h, exact neuron hold with its input held, v_r' = 0): near
 // e = s = 0 the BSMC loop is the linear map
@@ -50,6 +54,10 @@ DeployedLoop DeployedLoopOf(const SimConfig& config);
 
 /// rho of each channel (unsaturated plant acceleration per acceleration asked for).
 std::array<double, 2> GainRatios(const DeployedLoop& d);
+/// What the controller's compensation leaves of the plant's friction: b - rho b^ [1/s].
+std::array<double, 2> ResidualFriction(const DeployedLoop& d);
+/// What it leaves of the plant's bias: d - rho d^ [m/s^2, rad/s^2].
+std::array<double, 2> ResidualBias(const DeployedLoop& d);
 /// The torque limit the wheels see, min(robot, plant).
 double AppliedLimit(const DeployedLoop& d);
 /// Analytic acceleration the saturated wheels give, each channel alone (+inf without a limit).
@@ -137,7 +145,7 @@ TrackingPeriod MaxTrackingPeriod(const SimConfig& config, double tolerance, doub
 /// disturbance): (1 - rho_v) v_r' + b_v v and (1 - rho_w) omega_r' + b_w omega.
 struct MismatchDisturbance {
   std::array<double, 2> reference{0, 0};  ///< max |(1 - rho) x_r'|
-  std::array<double, 2> friction{0, 0};   ///< max |b x|
+  std::array<double, 2> friction{0, 0};   ///< max |residual friction x - residual bias|
   std::array<double, 2> total{0, 0};      ///< max |sum|
   bool ok = true;                         ///< the nominal run finished
 };

@@ -69,8 +69,8 @@ SteadyTrackingSetup SteadyTrackingSetupOf(const SimConfig& config, int samples) 
   SteadyTrackingSetup s;
   s.law = StructureFromConfig(config.controller);
   s.loop = DeployedLoopOf(config);
-  const PlantParams plant = ResolvedPlant(config);
-  s.friction = {plant.b_v, plant.b_w};
+  s.friction = ResidualFriction(s.loop);
+  s.bias = ResidualBias(s.loop);
   s.tolerance = config.verification.tracking_tolerance;
   const double t_end = config.simulation.duration;
   const std::unique_ptr<Reference> ref =
@@ -99,8 +99,9 @@ SteadyTrackingState SteadyTrackingAt(const SteadyTrackingSetup& s, const Kinemat
                                      const DesiredMotion& m, const std::array<double, 2>& delta) {
   SteadyTrackingState st;
   const std::array<double, 2> rho = GainRatios(s.loop);
-  const double demand4 = (1.0 - rho[0]) * m.v_dot - delta[0] + s.friction[0] * m.v;
-  const double demand5 = (1.0 - rho[1]) * m.omega_dot - delta[1] + s.friction[1] * m.omega;
+  const double demand4 = (1.0 - rho[0]) * m.v_dot - delta[0] + s.friction[0] * m.v - s.bias[0];
+  const double demand5 =
+      (1.0 - rho[1]) * m.omega_dot - delta[1] + s.friction[1] * m.omega - s.bias[1];
   st.e4 = ChannelSteadyError(s.loop.channel[0], rho[0], demand4);
   st.e5 = ChannelSteadyError(s.loop.channel[1], rho[1], demand5);
   if (!std::isfinite(st.e4) || !std::isfinite(st.e5)) {

@@ -4,10 +4,11 @@
 // delta_omega) of the disturbance bound acts for good (docs/theory.md 4.7).
 //
 // Where the reference moves with constant (v_d, omega_d) (a line, a circle) the loop has an
-// equilibrium with constant errors. The plant as deployed (gain ratios rho, viscous friction b)
+// equilibrium with constant errors. The plant as deployed (gain ratios rho, the friction b and
+// bias d the controller's compensation leaves: analysis/deployed.h ResidualFriction, ResidualBias)
 // holds e4' = e5' = 0 where the dynamic law gives
-//   rho_v k4 s4(e4) = (1 - rho_v) v_d' - delta_v + b_v v_d     (BSMC: s(e) = c e / (A + |e|),
-//   rho_w k5 s5(e5) = (1 - rho_w) w_d' - delta_w + b_w w_d      c = B or D; SMC: C sat(e / phi))
+//   rho_v k4 s4(e4) = (1 - rho_v) v_d' - delta_v + b_v v_d - d_v  (BSMC: s(e) = c e / (A + |e|),
+//   rho_w k5 s5(e5) = (1 - rho_w) w_d' - delta_w + b_w w_d - d_w   c = B or D; SMC: C sat(e/phi))
 // and the kinematic errors are constant when omega = omega_d and e1' = e2' = 0:
 //   v_d sin e3 = omega_d e1
 //   k2 H + k3 v_d e2 sinc e3 = e5       (H = s2 at its steady value of e3, or of e2; CB: e3)
@@ -48,7 +49,8 @@ struct SteadyTrackingState {
 struct SteadyTrackingSetup {
   ControllerStructure law;
   DeployedLoop loop;
-  std::array<double, 2> friction{0, 0};  ///< the plant's b_v, b_w [1/s]
+  std::array<double, 2> friction{0, 0};  ///< the residual b_v, b_w [1/s]
+  std::array<double, 2> bias{0, 0};      ///< the residual d_v, d_w [m/s^2, rad/s^2]
   std::vector<DesiredMotion> motions;
   std::vector<double> times;
   double tolerance = 0.1;  ///< the config's verification.tracking_tolerance [m]

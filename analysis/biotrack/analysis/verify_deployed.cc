@@ -114,11 +114,18 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
   }
   if (rep->plant_differs) {
     const PlantParams p = ResolvedPlant(config);
+    const std::array<double, 2> rb = ResidualFriction(d), rd = ResidualBias(d);
+    const auto& pb = p.body.viscous_friction;
+    const auto& mb = config.robot.viscous_friction;
     std::string text =
         "the plant differs from the controller's model (acceleration ratios rho_v = " +
         FormatShort(rho[0]) + ", rho_omega = " + FormatShort(rho[1]);
-    if (p.b_v > 0 || p.b_w > 0)
-      text += ", viscous friction " + FormatShort(p.b_v) + ", " + FormatShort(p.b_w) + " 1/s";
+    if (pb[0] != 0 || pb[1] != 0 || mb[0] != 0 || mb[1] != 0)
+      text += ", viscous friction " + FormatShort(pb[0]) + ", " + FormatShort(pb[1]) +
+              " 1/s against the model's " + FormatShort(mb[0]) + ", " + FormatShort(mb[1]) +
+              ": uncompensated " + FormatShort(rb[0]) + ", " + FormatShort(rb[1]);
+    if (rd[0] != 0 || rd[1] != 0)
+      text += ", uncompensated acceleration bias " + FormatShort(rd[0]) + ", " + FormatShort(rd[1]);
     text += "): margins.*.deployed include it";
     if (rep->mismatch.ok)
       text +=
@@ -131,6 +138,12 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
           ", friction up to " + FormatShort(rep->mismatch.friction[0]) + ", " +
           FormatShort(rep->mismatch.friction[1]) + ")";
     warn(text);
+    if (rb[0] < 0 || rb[1] < 0)
+      warn("the model's friction exceeds the plant's (uncompensated friction " +
+           FormatShort(rb[0]) + ", " + FormatShort(rb[1]) +
+           " 1/s): the compensation pushes the robot instead of damping it; the margins leave "
+           "friction out, so they do not cover this push, which grows with the speed (the "
+           "simulation sees it)");
   }
   if (rep->sampled && cp.computed)
     warn("sampled config (control period " + FormatShort(h) +

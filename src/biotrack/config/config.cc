@@ -18,16 +18,19 @@ PlantParams ResolvedPlant(const SimConfig& c) {
   p.body.half_track = pick(c.plant.half_track, c.robot.half_track);
   p.body.wheel_radius = pick(c.plant.wheel_radius, c.robot.wheel_radius);
   p.body.torque_limit = pick(c.plant.torque_limit, c.robot.torque_limit);
-  p.b_v = c.plant.viscous_friction[0];
-  p.b_w = c.plant.viscous_friction[1];
+  for (int i = 0; i < 2; ++i) {
+    p.body.viscous_friction[i] = pick(c.plant.viscous_friction[i], c.robot.viscous_friction[i]);
+    p.body.accel_bias[i] = pick(c.plant.accel_bias[i], c.robot.accel_bias[i]);
+  }
   return p;
 }
 
 bool PlantDiffers(const SimConfig& c) {
-  const PlantParams p = ResolvedPlant(c);
-  return p.body.mass != c.robot.mass || p.body.inertia != c.robot.inertia ||
-         p.body.half_track != c.robot.half_track || p.body.wheel_radius != c.robot.wheel_radius ||
-         p.body.torque_limit != c.robot.torque_limit || p.b_v != 0.0 || p.b_w != 0.0;
+  const RobotParams& p = ResolvedPlant(c).body;
+  const RobotParams& r = c.robot;
+  return p.mass != r.mass || p.inertia != r.inertia || p.half_track != r.half_track ||
+         p.wheel_radius != r.wheel_radius || p.torque_limit != r.torque_limit ||
+         p.viscous_friction != r.viscous_friction || p.accel_bias != r.accel_bias;
 }
 
 double ResolvedRampTimeConstant(const KinematicConfig& k) {

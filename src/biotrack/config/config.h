@@ -135,7 +135,8 @@ struct PlantConfig {
   static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
   double mass = kUnset, inertia = kUnset, half_track = kUnset, wheel_radius = kUnset,
          torque_limit = kUnset;
-  std::array<double, 2> viscous_friction{0.0, 0.0};  ///< (b_v, b_w) [1/s]
+  std::array<double, 2> viscous_friction{kUnset, kUnset};  ///< (b_v, b_w) [1/s]
+  std::array<double, 2> accel_bias{kUnset, kUnset};        ///< (d_v, d_w) [m/s^2, rad/s^2]
 };
 
 /// The `verification:` block: what `biotrack verify` (and `tune`'s final check) holds the run to.

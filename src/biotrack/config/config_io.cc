@@ -282,6 +282,7 @@ class Writer {
     out_ << YAML::Key << key << YAML::Value << std::to_string(field);
   }
   void Pair(const char* key, std::array<double, 2>& field, const Rule&) {
+    if (std::isnan(field[0]) && std::isnan(field[1])) return;  // unset (plant:)
     out_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq
          << FormatNumber(field[0]) << FormatNumber(field[1]) << YAML::EndSeq;
   }

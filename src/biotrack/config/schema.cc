@@ -44,7 +44,9 @@ class Collector {
     Add(key, "whole number", std::to_string(f), "0 .. 2^64-1");
   }
   void Pair(const char* key, std::array<double, 2>& f, const Rule& r) {
-    Add(key, "[number, number]", "[" + NumberText(f[0]) + ", " + NumberText(f[1]) + "]",
+    const bool unset = std::isnan(f[0]) && std::isnan(f[1]);  // plant: falls back to robot:
+    Add(key, "[number, number]",
+        unset ? "" : "[" + NumberText(f[0]) + ", " + NumberText(f[1]) + "]",
         std::string("each ") + r.text);
   }
   void Vector(const char* key, std::vector<double>& f, const Rule& r) {
@@ -170,7 +172,15 @@ const std::map<std::string, Doc>& Docs() {
         "(absent: robot.torque_limit)",
         "tau_max"}},
       {"plant.viscous_friction",
-       {"1/s", "viscous friction [b_v, b_w]: v' = ... - b_v v, w' = ... - b_w w", "b_v, b_w"}},
+       {"1/s",
+        "the real robot's viscous friction [b_v, b_w]: v' = ... - b_v v, w' = ... - b_w w "
+        "(absent: robot.viscous_friction)",
+        "b_v, b_w"}},
+      {"plant.accel_bias",
+       {"m/s^2, rad/s^2",
+        "the real robot's constant acceleration bias [d_v, d_w]: v' = ... + d_v (absent: "
+        "robot.accel_bias)",
+        "d_v, d_w"}},
       {"reference.type", {"", "the path the robot tracks", ""}},
       {"reference.start", {"m", "line: position at t = 0", "(x_d(0), y_d(0))"}},
       {"reference.velocity", {"m/s", "line: constant velocity (nonzero)", "(xdot_d, ydot_d)"}},

@@ -47,10 +47,12 @@ void Visit(V& v, RobotParams& r) {
   v.Number("half_track", r.half_track, Positive());
   v.Number("wheel_radius", r.wheel_radius, Positive());
   v.Number("torque_limit", r.torque_limit, PositiveOrInf());
+  v.Pair("viscous_friction", r.viscous_friction, NonNegative());
+  v.Pair("accel_bias", r.accel_bias, AnyFinite());
 }
 
-// Every key but viscous_friction falls back to `robot:` when absent (PlantConfig::kUnset,
-// which the writer leaves out).
+// Every key falls back to `robot:` when absent (PlantConfig::kUnset, which the writer leaves
+// out).
 template <class V>
 void Visit(V& v, PlantConfig& p) {
   v.Number("mass", p.mass, Positive());
@@ -59,6 +61,7 @@ void Visit(V& v, PlantConfig& p) {
   v.Number("wheel_radius", p.wheel_radius, Positive());
   v.Number("torque_limit", p.torque_limit, PositiveOrInf());
   v.Pair("viscous_friction", p.viscous_friction, NonNegative());
+  v.Pair("accel_bias", p.accel_bias, AnyFinite());
 }
 
 template <class V>

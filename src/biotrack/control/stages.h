@@ -7,7 +7,8 @@
 //     errors e (paper eq. 8), their rates (eq. 9), the kinematic law (CB / BB, control/laws.h)
 //     -> v_r, omega_r and their analytic rates;
 //   dynamic stage: e4 = v_r - v, e5 = omega_r - omega, the dynamic law (SMC / BSMC) -> body
-//     accelerations, allocated to wheel torques and saturated per wheel (model/robot.h).
+//     accelerations; plus the model's friction, minus its bias (model/robot.h ModelCompensated),
+//     allocated to wheel torques and saturated per wheel (model/robot.h).
 //
 // t is the controller's time (it drives only the speed ramp); the neuron states s1, s2, s4, s5
 // are inputs: the caller integrates them (the continuous ODE, or the exact hold per sample).
@@ -60,7 +61,8 @@ void ComputeDynamicStage(const RobotParams& robot, const ControllerStructure& la
   s->e5 = s->kin.omega_r - omega_seen;
   DynamicInput<T> di{s->e4, s->e5, s->kin.v_r_dot, s->kin.omega_r_dot, s4, s5};
   s->dyn = EvaluateDynamicLaw(law, g, di);
-  s->tau_cmd = AllocateTorques(robot, s->dyn.a_v, s->dyn.a_omega);
+  const BodyAccel<T> a = ModelCompensated(robot, s->dyn.a_v, s->dyn.a_omega, v_seen, omega_seen);
+  s->tau_cmd = AllocateTorques(robot, a.v, a.omega);
   s->tau = SaturateTorques(robot, s->tau_cmd);
 }
 

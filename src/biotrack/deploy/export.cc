@@ -1094,12 +1094,17 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
   for (const char* key : {"robot", "controller", "sample_time"})
     if (!d.parameters.Find(key)) throw InputError(file + ": " + where + ": missing '" + key + "'");
   // A robot runs on what the file holds, so every robot and controller value biotrack writes
-  // must be there: a missing gain must not be checked at biotrack's default.
+  // must be there: a missing gain must not be checked at biotrack's default. The model's
+  // friction and bias may be absent: their default, none, is what files written before they
+  // existed meant.
   const ParamValue expected = DeploymentParameters(base, {});
   std::function<void(const ParamValue&, const ParamValue&, const std::string&)> require =
       [&](const ParamValue& want, const ParamValue& have, const std::string& path) {
         for (const auto& e : want.children) {
           const ParamValue* h = have.type == Type::kGroup ? have.Find(e.key) : nullptr;
+          const bool optional =
+              path == "robot." && (e.key == "viscous_friction" || e.key == "accel_bias");
+          if (!h && optional) continue;
           if (!h)
             throw InputError(file + ": " + where + "." + path + e.key +
                              ": missing; a deployment file must carry every robot and "

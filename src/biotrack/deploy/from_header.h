@@ -135,6 +135,8 @@ BIOTRACK_HEADER_LEAF(fixed_boundary)
 BIOTRACK_HEADER_LEAF(ukf_alpha)
 BIOTRACK_HEADER_LEAF(ukf_beta)
 BIOTRACK_HEADER_LEAF(ukf_kappa)
+BIOTRACK_HEADER_LEAF(viscous_friction)
+BIOTRACK_HEADER_LEAF(accel_bias)
 
 #define BIOTRACK_NEURON \
   Leaf_A(&group, g);    \
@@ -147,7 +149,8 @@ BIOTRACK_HEADER_GROUP(neuron5, BIOTRACK_NEURON)
 #undef BIOTRACK_NEURON
 BIOTRACK_HEADER_GROUP(robot, Leaf_mass(&group, g); Leaf_inertia(&group, g);
                       Leaf_half_track(&group, g); Leaf_wheel_radius(&group, g);
-                      Leaf_torque_limit(&group, g))
+                      Leaf_torque_limit(&group, g); Leaf_viscous_friction(&group, g);
+                      Leaf_accel_bias(&group, g))
 BIOTRACK_HEADER_GROUP(kinematic, Leaf_law(&group, g); Leaf_k1(&group, g); Leaf_k2(&group, g);
                       Leaf_k3(&group, g); Group_neuron1(&group, g); Group_neuron2(&group, g);
                       Leaf_neuron2_input(&group, g); Leaf_ramp_time_constant(&group, g))

@@ -7,6 +7,10 @@
 //     q_k = S q_{k-1} + G (Gamma u),        Gamma = dt Mbar^-1 Bbar
 //                                                 = dt [[1/(m r), 1/(m r)], [-l/(I r), l/(I r)]]
 //     F = d q_k / d q_{k-1} = S
+//   and, when the model has viscous friction b and a bias d (model/robot.h), the exact step of
+//   q' = Mbar^-1 Bbar u - b q + d over dt with u held (core/math.h HoldCoefficients), per channel:
+//     q_k = S (a q_{k-1}) + G (phi (Gamma u) + c d),   a = exp(-b dt), c = dt phi(b dt)
+//     F = S diag(a)                         (b = d = 0: a = phi = 1, c = dt, the form above)
 //   pose (docs/theory.md 5.6, unicycle, forward Euler), p = (x, y, theta), u = (v_hat, omega_hat):
 //     p_k = S p_{k-1} + G d(p_{k-1}, u),    d = (v cos(theta) dt, v sin(theta) dt, omega dt)
 //     F = S + G J_d_p,   J_d_p = [[0, 0, -v sin(theta) dt], [0, 0, v cos(theta) dt], [0, 0, 0]]
@@ -60,18 +64,29 @@ class VelocityModel {
   using Matrix = Eigen::Matrix2d;
 
   VelocityModel(const RobotParams& robot, double dt, std::vector<ModelFault<2>> faults = {})
-      : dt_(dt), faults_(std::move(faults)) {
+      : dt_(dt), faults_(std::move(faults)), drift_(robot.HasDrift()) {
     const double mr = robot.mass * robot.wheel_radius;
     const double ir = robot.inertia * robot.wheel_radius;
     gamma_ << dt / mr, dt / mr, -dt * robot.half_track / ir, dt * robot.half_track / ir;
+    for (int c = 0; c < 2; ++c) {
+      double c_step = dt;
+      HoldCoefficients(robot.viscous_friction[c], dt, &decay_[c], &c_step);
+      phi_[c] = c_step / dt;
+      bias_step_[c] = c_step * robot.accel_bias[c];
+    }
   }
 
   /// q_k from q_{k-1} and tau; F_out (may be null) receives d q_k / d q_{k-1}.
   Vector Propagate(const Vector& q, const Eigen::Vector2d& tau, double t, Matrix* F_out) const {
     Vector s, g;
     ActiveScales(faults_, t, dt_, &s, &g);
-    if (F_out) *F_out = s.asDiagonal();
-    return s.cwiseProduct(q) + g.cwiseProduct(gamma_ * tau);
+    if (!drift_) {
+      if (F_out) *F_out = s.asDiagonal();
+      return s.cwiseProduct(q) + g.cwiseProduct(gamma_ * tau);
+    }
+    if (F_out) *F_out = s.cwiseProduct(decay_).asDiagonal();
+    return s.cwiseProduct(decay_.cwiseProduct(q)) +
+           g.cwiseProduct(phi_.cwiseProduct(gamma_ * tau) + bias_step_);
   }
   static bool IsAngle(int) { return false; }
   const Eigen::Matrix2d& gamma() const { return gamma_; }
@@ -81,6 +96,8 @@ class VelocityModel {
   double dt_;
   Eigen::Matrix2d gamma_;
   std::vector<ModelFault<2>> faults_;
+  bool drift_;                               // friction or bias in the model
+  Eigen::Vector2d decay_, phi_, bias_step_;  // a, phi and c d per channel
 };
 
 /// docs/theory.md 5.6: the unicycle pose model p_k = S p_{k-1} + G d(p_{k-1}, (v_hat, omega_hat)).

@@ -26,6 +26,14 @@ std::vector<ParameterInfo> MakeTable() {
       Positive("robot.wheel_radius", "r", "m", "wheel radius"),
       {"robot.torque_limit", "tau_max", "N m", "per-wheel torque saturation (.inf = none)", 0.0,
        false, true, U::kAlways, -1},
+      {"robot.viscous_friction", "b_v, b_w", "1/s",
+       "viscous friction of the forward speed and the turn rate the controller compensates "
+       "(v' = ... - b_v v); the velocity filter's model has it",
+       0.0, true, false, U::kAlways, -1, 2},
+      {"robot.accel_bias", "d_v, d_w", "m/s^2, rad/s^2",
+       "known constant acceleration bias the controller compensates (v' = ... + d_v: a slope, "
+       "a pulling cable); the velocity filter's model has it",
+       -kInf, true, false, U::kAlways, -1, 2},
       Positive("sample_time", "T", "s", "control period"),
       Positive("controller.kinematic.k1", "k1", "1/s", "gain on e1 (CB) or s1 (BB) in v_r",
                U::kAlways, 0),
@@ -85,8 +93,10 @@ std::vector<ParameterInfo> MakeTable() {
   return t;
 }
 
-// The field of a parameter that is not a gain.
-const double* NonGainField(const ControllerParams& p, const std::string& key) {
+// The field of a parameter that is not a gain (entry `index` of a list parameter).
+const double* NonGainField(const ControllerParams& p, const std::string& key, int index) {
+  if (key == "robot.viscous_friction") return &p.robot.viscous_friction[index];
+  if (key == "robot.accel_bias") return &p.robot.accel_bias[index];
   if (key == "robot.mass") return &p.robot.mass;
   if (key == "robot.inertia") return &p.robot.inertia;
   if (key == "robot.half_track") return &p.robot.half_track;
@@ -141,10 +151,14 @@ std::vector<ParameterEntry> ParameterTable(const ControllerParams& p) {
   std::vector<ParameterEntry> t;
   for (const ParameterInfo& info : DeployedParameters()) {
     if (!Uses(p, info.use)) continue;
-    const double* v =
-        info.gain_slot >= 0 ? &GainOf(p.gains, info.gain_slot) : NonGainField(p, info.key);
-    t.push_back({info.key, v, info.unit, info.min, info.min_inclusive,
-                 info.inf_allowed ? kInf : std::numeric_limits<double>::max(), &info});
+    for (int i = 0; i < info.size; ++i) {
+      const double* v =
+          info.gain_slot >= 0 ? &GainOf(p.gains, info.gain_slot) : NonGainField(p, info.key, i);
+      const std::string name =
+          info.size == 1 ? info.key : std::string(info.key) + "[" + std::to_string(i) + "]";
+      t.push_back({name, v, info.unit, info.min, info.min_inclusive,
+                   info.inf_allowed ? kInf : std::numeric_limits<double>::max(), &info});
+    }
   }
   return t;
 }
@@ -152,10 +166,15 @@ std::vector<ParameterEntry> ParameterTable(const ControllerParams& p) {
 std::string CheckParameterTable(const std::vector<ParameterEntry>& table) {
   for (const ParameterEntry& e : table) {
     const double x = *e.value;
-    const bool ok = !std::isnan(x) && (e.min_inclusive ? x >= e.min : x > e.min) && x <= e.max;
+    const bool ok =
+        !std::isnan(x) && x != -kInf && (e.min_inclusive ? x >= e.min : x > e.min) && x <= e.max;
     if (ok) continue;
     char buf[160];
     const bool finite = std::isfinite(e.max);
+    if (!std::isfinite(e.min)) {
+      std::snprintf(buf, sizeof buf, " = %.17g: must be a finite number", x);
+      return e.name + buf;
+    }
     std::snprintf(buf, sizeof buf, " = %.17g: must be %s%s %.17g%s", x,
                   finite ? "a finite number " : "", e.min_inclusive ? ">=" : ">", e.min,
                   finite ? "" : " (inf = none)");

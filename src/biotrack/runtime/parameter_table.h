@@ -27,6 +27,9 @@ struct ParameterInfo {
   bool inf_allowed;  ///< +inf is a value (robot.torque_limit: none); otherwise finite
   ParameterUse use;
   int gain_slot;  ///< 0..kNumGainSlots-1 for the 21 gains (the tuner's order), else -1
+  /// 2 for a list parameter (robot.viscous_friction: [b_v, b_w]), whose entries the C ABI's
+  /// table lists as NAME[0] and NAME[1]; else 1.
+  int size = 1;
 };
 
 inline constexpr int kNumGainSlots = 21;
@@ -95,7 +98,7 @@ auto& GainOf(G& g, int slot) {
 
 /// One parameter of a ControllerParams: its table entry and the field itself.
 struct ParameterEntry {
-  std::string name;  ///< the table's key
+  std::string name;  ///< the table's key (NAME[i] for entry i of a list parameter)
   const double* value = nullptr;
   std::string unit;
   double min = 0;  ///< lower bound, open unless min_inclusive
@@ -107,8 +110,8 @@ struct ParameterEntry {
 /// The entries `params` uses (its laws decide which), pointing into `params`.
 std::vector<ParameterEntry> ParameterTable(const ControllerParams& params);
 
-/// Empty when every entry lies in its range, else the first violation as "NAME = VALUE: must
-/// be ...".
+/// Empty when every entry lies in its range (and is finite unless +inf is allowed), else the
+/// first violation as "NAME = VALUE: must be ...".
 std::string CheckParameterTable(const std::vector<ParameterEntry>& table);
 
 }  // namespace biotrack::runtime

@@ -34,15 +34,16 @@ inline bool StateDiverged(const double* x, int n, double threshold) {
 
 /// Everything the loop needs besides the gains; immutable during a run. `robot` is the
 /// controller's model (allocation, its own torque limit); `plant` the real robot, which clips
-/// the torques at its own limit and adds viscous friction (model/robot.h PlantParams). Without
-/// a plant the robot is its own plant (no mismatch, no friction).
+/// the torques at its own limit and has its own friction and bias (model/robot.h PlantParams).
+/// Without a plant the robot is its own plant (no mismatch: the friction and bias the model
+/// holds, exactly).
 struct LoopModel {
   RobotParams robot;
   ControllerStructure structure;
   const Reference* reference = nullptr;
   const Disturbance* disturbance = nullptr;
   std::optional<PlantParams> plant = std::nullopt;
-  PlantParams Plant() const { return plant ? *plant : PlantParams{robot, 0.0, 0.0}; }
+  PlantParams Plant() const { return plant ? *plant : PlantParams{robot}; }
 };
 
 /// Every intermediate signal at one time, and the disturbance acting then.

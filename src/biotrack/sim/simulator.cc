@@ -50,8 +50,8 @@ int PlantRhs(double t, const double* y, double* ydot, void* user) {
   ydot[0] = y[3] * std::cos(y[2]);
   ydot[1] = y[3] * std::sin(y[2]);
   ydot[2] = y[4];
-  ydot[3] = d->held.v - d->plant.b_v * y[3] + dist[0];
-  ydot[4] = d->held.omega - d->plant.b_w * y[4] + dist[1];
+  ydot[3] = d->held.v - d->plant.body.viscous_friction[0] * y[3] + dist[0];
+  ydot[4] = d->held.omega - d->plant.body.viscous_friction[1] * y[4] + dist[1];
   for (int i = 0; i < kPlantStates; ++i)
     if (!std::isfinite(ydot[i])) return 1;
   return 0;
@@ -340,14 +340,16 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     if (k == n) break;
 
     // Hold the torque over [t, t + dt] and integrate the plant.
-    // The plant: its own torque limit and Mbar^-1 Bbar; friction acts inside the hold.
+    // The plant: its own torque limit, Mbar^-1 Bbar and bias; friction acts inside the hold.
     plant.held = TorqueToAccel(plant.plant.body, SaturateTorques(plant.plant.body, tau));
+    plant.held.v += plant.plant.body.accel_bias[0];
+    plant.held.omega += plant.plant.body.accel_bias[1];
     const double t_next = OutputTime(sc, k + 1, n);
     OdeSolver::Status st = OdeSolver::Status::kOk;
     if (exact_plant) {
       PlantState ps{y[0], y[1], y[2], y[3], y[4]};
       quadrature_pieces += AdvancePlantHeld(disturbance, plant.held,
-                                            {plant.plant.b_v, plant.plant.b_w}, t, t_next - t, &ps);
+                                            plant.plant.body.viscous_friction, t, t_next - t, &ps);
       y[0] = ps.x;
       y[1] = ps.y;
       y[2] = ps.theta;

@@ -31,9 +31,9 @@ using Mat5 = Eigen::Matrix<double, kP, kP>;
 constexpr double kLog2Pi = 1.8378770664093454836;
 
 const char* const kParamNames[2][kP] = {
-    {"robot.mass", "plant.viscous_friction[0] (b_v)", "disturbance.value[0] (d_v)",
+    {"robot.mass", "robot.viscous_friction[0] (b_v)", "robot.accel_bias[0] (d_v)",
      "noise.velocity.process_cov[0]", "noise.velocity.meas_cov[0]"},
-    {"robot.inertia", "plant.viscous_friction[1] (b_w)", "disturbance.value[1] (d_w)",
+    {"robot.inertia", "robot.viscous_friction[1] (b_w)", "robot.accel_bias[1] (d_w)",
      "noise.velocity.process_cov[1]", "noise.velocity.meas_cov[1]"}};
 const char* const kChannel[2] = {"v", "omega"};
 
@@ -362,10 +362,10 @@ std::string ModelFitOptions::Validate() const {
       return std::string(p.name) + " = " + num(p.value) + ": must be finite and > 0";
   for (int i = 0; i < 2; ++i) {
     if (!std::isfinite(friction[i]))
-      return "plant.viscous_friction[" + std::to_string(i) + "] = " + num(friction[i]) +
+      return "robot.viscous_friction[" + std::to_string(i) + "] = " + num(friction[i]) +
              ": must be finite";
     if (!std::isfinite(bias[i]))
-      return "disturbance.value[" + std::to_string(i) + "] = " + num(bias[i]) + ": must be finite";
+      return "robot.accel_bias[" + std::to_string(i) + "] = " + num(bias[i]) + ": must be finite";
     if (!std::isfinite(process_cov[i]) || !std::isfinite(meas_cov[i]))
       return "noise.velocity: covariances must be finite";
   }
@@ -454,6 +454,8 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
   r.samples = log.samples();
   r.sample_time = log.sample_time;
   r.robot = o.robot;
+  r.robot.viscous_friction = {0.0, 0.0};
+  r.robot.accel_bias = {0.0, 0.0};
   r.measured = log.measurements;
   r.predicted.resize(r.samples, 2);
   r.predicted_sd.resize(r.samples, 2);
@@ -490,6 +492,8 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
       r.inertia_stderr = mi_se;
     }
     r.friction[c] = f.th[1];
+    r.robot.viscous_friction[c] = f.th[1];
+    r.robot.accel_bias[c] = f.th[2];
     r.friction_stderr[c] = std::sqrt(f.cov(1, 1));
     r.bias[c] = f.th[2];
     r.bias_stderr[c] = std::sqrt(f.cov(2, 2));
@@ -528,20 +532,21 @@ std::string ModelFitToYaml(const ModelFitResult& r, const std::string& log_path)
   std::ostringstream y;
   y << "# biotrack fit-model " << log_path << ": maximum likelihood through the velocity Kalman "
     << "filter, " << r.samples << " samples at dt = " << FormatNumber(r.sample_time) << " s\n";
+  y << "# ready to paste as the controller's model: the dynamic law compensates the friction and\n"
+       "# the bias, and the velocity filter predicts with them\n";
   y << "robot: {mass: " << FormatNumber(r.robot.mass)
     << ", inertia: " << FormatNumber(r.robot.inertia)
     << ", half_track: " << FormatNumber(r.robot.half_track)
     << ", wheel_radius: " << FormatNumber(r.robot.wheel_radius)
-    << "}  # ready to paste as the controller's model\n";
-  y << "plant: {viscous_friction: " << Pair(r.friction) << "}\n";
-  y << "disturbance: {type: constant, value: " << Pair(r.bias) << "}\n";
+    << ", torque_limit: " << FormatNumber(r.robot.torque_limit)
+    << ", viscous_friction: " << Pair(r.friction) << ", accel_bias: " << Pair(r.bias) << "}\n";
   y << "noise: {velocity: {process_cov: " << Pair(r.process_cov)
     << ", meas_cov: " << Pair(r.meas_cov) << "}}\n";
   y << "standard_errors:\n";
   y << "  robot.mass: " << FormatNumber(r.mass_stderr) << "\n";
   y << "  robot.inertia: " << FormatNumber(r.inertia_stderr) << "\n";
-  y << "  plant.viscous_friction: " << Pair(r.friction_stderr) << "\n";
-  y << "  disturbance.value: " << Pair(r.bias_stderr) << "\n";
+  y << "  robot.viscous_friction: " << Pair(r.friction_stderr) << "\n";
+  y << "  robot.accel_bias: " << Pair(r.bias_stderr) << "\n";
   y << "  noise.velocity.process_cov: " << Pair(r.process_cov_stderr) << "\n";
   y << "  noise.velocity.meas_cov: " << Pair(r.meas_cov_stderr) << "\n";
   y << "# The identified uncertainty (estimate, standard error), for a campaign or robust tuning\n";
@@ -551,7 +556,7 @@ std::string ModelFitToYaml(const ModelFitResult& r, const std::string& log_path)
   y << "    plant.inertia: {normal: " << Pair(r.robot.inertia, r.inertia_stderr) << "}\n";
   y << "    plant.viscous_friction: {normal: [" << Pair(r.friction) << ", "
     << Pair(r.friction_stderr) << "]}\n";
-  y << "    disturbance.value: {normal: [" << Pair(r.bias) << ", " << Pair(r.bias_stderr) << "]}\n";
+  y << "    plant.accel_bias: {normal: [" << Pair(r.bias) << ", " << Pair(r.bias_stderr) << "]}\n";
   y << "fit:\n";
   y << "  samples: " << r.samples << "\n";
   y << "  sample_time: " << FormatNumber(r.sample_time) << "\n";
@@ -604,10 +609,10 @@ std::string ModelFitSummary(const ModelFitResult& r) {
   };
   line("robot.mass [kg]", r.robot.mass, r.mass_stderr);
   line("robot.inertia [kg m^2]", r.robot.inertia, r.inertia_stderr);
-  line("plant.viscous_friction b_v [1/s]", r.friction[0], r.friction_stderr[0]);
-  line("plant.viscous_friction b_w [1/s]", r.friction[1], r.friction_stderr[1]);
-  line("disturbance.value d_v [m/s^2]", r.bias[0], r.bias_stderr[0]);
-  line("disturbance.value d_w [rad/s^2]", r.bias[1], r.bias_stderr[1]);
+  line("robot.viscous_friction b_v [1/s]", r.friction[0], r.friction_stderr[0]);
+  line("robot.viscous_friction b_w [1/s]", r.friction[1], r.friction_stderr[1]);
+  line("robot.accel_bias d_v [m/s^2]", r.bias[0], r.bias_stderr[0]);
+  line("robot.accel_bias d_w [rad/s^2]", r.bias[1], r.bias_stderr[1]);
   line("noise.velocity.process_cov v", r.process_cov[0], r.process_cov_stderr[0]);
   line("noise.velocity.process_cov omega", r.process_cov[1], r.process_cov_stderr[1]);
   line("noise.velocity.meas_cov v", r.meas_cov[0], r.meas_cov_stderr[0]);

@@ -42,30 +42,6 @@ namespace biotrack {
 /// does not identify the parameter: a 95 % interval wider than +-50 %).
 inline constexpr double kMaxRelativeStderr = 0.25;
 
-/// phi(z) = (1 - exp(-z)) / z with phi(0) = 1, smooth through 0 (double or ceres::Jet).
-/// Below |z| = 1e-2 the Taylor series to z^6 (truncation below 3e-19, and its derivative
-/// below 2e-16); above it -expm1(-z) / z, whose derivative loses at most eps / z^2 = 2e-12.
-template <typename T>
-T HoldFactor(const T& z) {
-  using std::expm1;
-  if (std::abs(Value(z)) < 1e-2)
-    return T(1.0) - z * (T(1.0 / 2) -
-                         z * (T(1.0 / 6) -
-                              z * (T(1.0 / 24) -
-                                   z * (T(1.0 / 120) - z * (T(1.0 / 720) - z * T(1.0 / 5040))))));
-  return -expm1(-z) / z;
-}
-
-/// The held-torque step of x' = g u - b x + d over dt: x_k = a x_{k-1} + c (g u + d) with
-/// a = exp(-b dt), c = (1 - a) / b = dt phi(b dt) (c = dt at b = 0).
-template <typename T>
-void HoldCoefficients(const T& b, double dt, T* a, T* c) {
-  using std::exp;
-  const T z = b * dt;
-  *a = exp(-z);
-  *c = dt * HoldFactor(z);
-}
-
 struct ModelFitOptions {
   RobotParams robot;  ///< half_track, wheel_radius: the geometry; mass, inertia: starting point
   std::array<double, 2> friction{0.0, 0.0};  ///< starting b_v, b_omega [1/s]
