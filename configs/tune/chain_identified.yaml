@@ -25,4 +25,4 @@ campaign:
     plant.mass: {normal: [5.929, 0.152]}
     plant.inertia: {normal: [0.1287, 0.00186]}
     plant.viscous_friction: {normal: [[0.362, 0.472], [0.0409, 0.0184]]}
-    disturbance.value: {normal: [[0.269, -0.0911], [0.0477, 0.0123]]}
+    plant.accel_bias: {normal: [[0.269, -0.0911], [0.0477, 0.0123]]}

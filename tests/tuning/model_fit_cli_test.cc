@@ -117,7 +117,7 @@ TEST(ModelFitCli, IdentifiesTheSimulatorsPlant) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const YAML::Node y = YAML::LoadFile(dir + "/m/model.yaml");
   const YAML::Node se = y["standard_errors"];
-  // The truth: configs/model/real_robot.yaml's plant, disturbance and noise.
+  // The truth: configs/model/real_robot.yaml's plant and noise.
   auto near = [&](const char* name, double est, double s, double truth) {
     EXPECT_LE(std::abs(est - truth), 4.0 * s) << name << " " << est << " vs " << truth;
   };
