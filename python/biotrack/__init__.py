@@ -328,8 +328,10 @@ def fit_noise(log, model, *, config=None, overrides=None, method="mle", full=Fal
         log: the log CSV (velocity: t,tau_l,tau_r,v_meas,omega_meas; pose:
             t,v,omega,x_meas,y_meas,theta_meas), e.g. a noisy run's velocity_log.csv.
         model: "velocity" (KF) or "pose" (EKF).
-        config: a path or config dict whose robot gives the velocity model's input matrix
-            (default: the paper's robot, with ``overrides`` applied).
+        config: a path or config dict of the robot the log was recorded on: its plant
+            (``plant:``, else ``robot:``) gives the velocity model's input matrix, friction and
+            bias. Default: the config.resolved.yaml beside the log (a ``simulate`` run
+            directory has one), as the command; the velocity model requires one of the two.
         method: "mle" (maximum likelihood) or "als" (autocovariance least squares).
         full: fit full covariance matrices (default diagonal).
         false_switch_rate: target fraction of falsely switched samples for the ASIF/AESIF
@@ -339,6 +341,10 @@ def fit_noise(log, model, *, config=None, overrides=None, method="mle", full=Fal
         noise.yaml's mapping (covariances, standard errors, switch threshold, ...).
 
     Raises:
+        InputError: a bad log or options, no robot for the velocity model, or a log that does
+            not determine a variance (no finite standard error, or one above ten times the
+            value: typically a velocity model without the robot's friction; the command exits
+            1 and writes nothing).
         SolverError: the fit did not converge (the command exits 3).
     """
     return _core.fit_noise(_os.fspath(log), str(model), config, overrides, str(method),

@@ -50,6 +50,7 @@
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
 #include "biotrack/workflows/campaign_shard.h"
+#include "biotrack/workflows/fit_noise.h"
 #include "biotrack/workflows/run_files.h"
 #include "biotrack/workflows/tune.h"
 
@@ -487,12 +488,14 @@ py::dict FitNoisePy(const std::string& log_path, const std::string& model_name,
   o.full = full;
   o.false_switch_rate = false_switch_rate;
   const std::vector<Override> ov = OverridesFrom(overrides, std::nullopt);
+  // As the command: the robot the log was recorded on (the config's plant), from config= or
+  // the config.resolved.yaml beside the log; the velocity model has no default robot.
   if (!config.is_none()) {
-    o.robot = LoadConfig(config, ov, base_dir).config.robot;
-  } else {  // as the command: the paper's robot with the overrides applied to the defaults
-    YAML::Node root(YAML::NodeType::Map);
-    for (const Override& x : ov) ApplyOverride(root, x);
-    o.robot = ParseSimConfig(root, "(default config)", ".", ov).robot;
+    o.robot = workflows::LoggedRobot(LoadConfig(config, ov, base_dir).config);
+  } else if (const std::string beside = workflows::ConfigBesideLog(log_path); !beside.empty()) {
+    o.robot = workflows::LoggedRobot(LoadConfig(py::str(beside), ov, base_dir).config);
+  } else if (model_name == "velocity") {
+    throw InputError(workflows::NoRobotForVelocityFit(log_path, "config="));
   }
   std::string yaml;
   {
@@ -501,11 +504,7 @@ py::dict FitNoisePy(const std::string& log_path, const std::string& model_name,
     if (!invalid.empty()) throw InputError(invalid);
     const NoiseModel model = model_name == "pose" ? NoiseModel::kPose : NoiseModel::kVelocity;
     const NoiseLog log = ReadNoiseLog(log_path, model, o.full);
-    const NoiseFitResult r = FitNoise(log, o);
-    if (!r.converged)
-      throw NumericalError("fit-noise: the " + std::string(NoiseFitMethodName(o.method)) +
-                           " fit did not converge: " + r.message);
-    yaml = NoiseFitToYaml(r);
+    yaml = NoiseFitToYaml(workflows::RunNoiseFit(log, o));
   }
   return FromYaml(YAML::Load(yaml));
 }

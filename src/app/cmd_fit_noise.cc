@@ -9,6 +9,7 @@
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/result_folder.h"
 #include "biotrack/tuning/noise_fit.h"
+#include "biotrack/workflows/fit_noise.h"
 #include "common.h"
 
 namespace biotrack::app {
@@ -29,22 +30,16 @@ struct RobotChoice {
   std::string source;  ///< the file it came from
 };
 
-// The velocity model's input matrix depends on the robot: it comes from --config, or from the
-// config.resolved.yaml that `simulate` wrote beside the log; never from a silent default.
+// The velocity model's input matrix and drift depend on the robot the log was recorded on: it
+// comes from --config, or from the config.resolved.yaml that `simulate` wrote beside the log;
+// never from a silent default.
 RobotChoice RobotForVelocityModel(const FitNoiseArgs& a) {
-  if (!a.config.empty()) return {LoadConfigWithOptions(a.config, a.common).robot, a.config};
-  const std::filesystem::path beside =
-      std::filesystem::path(a.log).parent_path() / "config.resolved.yaml";
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(beside, ec))
-    return {LoadConfigWithOptions(beside.string(), a.common).robot, beside.string()};
-  throw InputError(
-      "--config: the velocity model needs the robot the log was recorded on (mass, inertia, "
-      "half_track and wheel_radius give its input matrix), and " +
-      a.log +
-      " has no config.resolved.yaml beside it (a `simulate` run directory has one); expected "
-      "--config CONFIG (a simulation config, or a file holding just its robot: block), found "
-      "none");
+  if (!a.config.empty())
+    return {workflows::LoggedRobot(LoadConfigWithOptions(a.config, a.common)), a.config};
+  const std::string beside = workflows::ConfigBesideLog(a.log);
+  if (!beside.empty())
+    return {workflows::LoggedRobot(LoadConfigWithOptions(beside, a.common)), beside};
+  throw InputError(workflows::NoRobotForVelocityFit(a.log, "--config"));
 }
 }  // namespace
 
@@ -64,9 +59,10 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
       ->required()
       ->check(CLI::IsMember({"velocity", "pose"}));
   sub->add_option("--config", args->config,
-                  "Simulation config (or a file with just a robot: block) whose robot gives the "
-                  "velocity model's input matrix; required for --model velocity unless the log "
-                  "sits in a run directory with its config.resolved.yaml");
+                  "Simulation config (or a file with just a robot: block) of the robot the log was "
+                  "recorded on: its plant (plant:, else robot:) gives the velocity model's input "
+                  "matrix, friction and bias; required for --model velocity unless the log sits "
+                  "in a run directory with its config.resolved.yaml");
   sub->add_option("--method", args->method,
                   "mle (maximum likelihood, default) or als (autocovariance least squares)")
       ->check(CLI::IsMember({"mle", "als"}));
@@ -78,7 +74,11 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
   sub->footer(
       "Example:\n  biotrack simulate configs/paper/noisy_line_bb_bsmc.yaml --out runs/line\n"
       "  biotrack fit-noise runs/line/velocity_log.csv --model velocity --out runs/fit\n"
-      "Exit codes: 0 ok, 1 bad log or options, 3 the optimizer failed.");
+      "A fit that leaves a variance undetermined (no finite standard error, or one above ten "
+      "times the value: typically a velocity model without the robot's friction; run fit-model "
+      "first) is refused and nothing is written.\n"
+      "Exit codes: 0 ok, 1 bad log or options or a log that does not determine the noise, 3 the "
+      "optimizer failed.");
   commands->push_back(
       {sub, [args]() {
          NoiseFitOptions o;
@@ -93,20 +93,11 @@ void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands) {
          if (model == NoiseModel::kVelocity) {
            const RobotChoice rc = RobotForVelocityModel(*args);
            o.robot = rc.robot;
-           char buf[400];
-           std::snprintf(buf, sizeof buf,
-                         "robot (velocity model) from %s: mass %g kg, inertia %g kg m^2, "
-                         "half_track %g m, wheel_radius %g m",
-                         rc.source.c_str(), rc.robot.mass, rc.robot.inertia, rc.robot.half_track,
-                         rc.robot.wheel_radius);
-           robot_line = buf;
+           robot_line = workflows::LoggedRobotLine(rc.robot, rc.source);
            if (!args->common.quiet()) std::printf("%s\n", robot_line.c_str());
          }
-         const NoiseFitResult r = FitNoise(log, o);
+         const NoiseFitResult r = workflows::RunNoiseFit(log, o);
          const std::string dir = args->common.OutDir("fit-noise");
-         if (!r.converged)
-           throw NumericalError("fit-noise: the " + std::string(NoiseFitMethodName(o.method)) +
-                                " fit did not converge: " + r.message);
          ResultFolder folder(dir, {"noise.yaml"});
          WriteFileAtomically(
              folder.path() + "/noise.yaml",

@@ -6,6 +6,7 @@ is the one the command's output format allows."""
 import csv
 import math
 import pathlib
+import shutil
 import threading
 
 import numpy as np
@@ -267,6 +268,28 @@ def test_fit_noise_equals_noise_yaml(tmp_path):
     got = biotrack.fit_noise(log, model="velocity")
     wall = {"seconds", "wall_seconds", "elapsed_seconds"}
     assert drop(got, wall) == drop(expected, wall)
+
+
+def test_fit_noise_uses_the_config_beside_the_log_or_requires_one(tmp_path):
+    # A friction robot's log beside its config.resolved.yaml: the same fit as the command, with
+    # the plant's friction in the velocity model (the paper's robot would be refused: its model
+    # misses the friction). Moved away from its config, the velocity fit needs config=.
+    run_command("simulate", source("configs/model/friction_robot.yaml"), "--set",
+                "simulation.duration=30", "--out", tmp_path / "run", "-q")
+    log = tmp_path / "run" / "velocity_log.csv"
+    run_command("fit-noise", log, "--model", "velocity", "--out", tmp_path / "fit", "-q")
+    with open(tmp_path / "fit" / "noise.yaml") as f:
+        expected = yaml.safe_load(f)
+    wall = {"seconds", "wall_seconds", "elapsed_seconds"}
+    assert drop(biotrack.fit_noise(log, model="velocity"), wall) == drop(expected, wall)
+    alone = tmp_path / "alone.csv"
+    shutil.copy(log, alone)
+    with pytest.raises(biotrack.InputError, match="config="):
+        biotrack.fit_noise(alone, model="velocity")
+    with pytest.raises(biotrack.InputError, match="misses dynamics"):
+        biotrack.fit_noise(alone, model="velocity",
+                           config={"robot": {"mass": 28.0, "inertia": 1.2, "half_track": 0.3,
+                                             "wheel_radius": 0.1}})
 
 
 def test_campaign_equals_campaign_and_merge(tmp_path):

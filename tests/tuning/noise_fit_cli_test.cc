@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/tuning/noise_fit.h"
 #include "noise_log_generator.h"
 #include "test_util.h"
 
@@ -130,6 +131,68 @@ struct BadLog {
   std::string csv;
   std::string expect;  // in the message
 };
+
+// A robot with viscous friction (configs/model/friction_robot.yaml, 60 s = 6000 samples): the
+// run's config.resolved.yaml holds the plant's friction, so the fit beside it uses the model
+// with friction and gives back W = N = diag[1.5e-4, 1e-4] within 4 standard errors. A config
+// without the friction is refused (exit 1, nothing written): fit-model's model explains the log
+// far better (log-likelihood up by hundreds against the 20 a correct model exceeds with
+// probability 1e-6), which the message says, naming fit-model.
+TEST(NoiseFitCli, UsesTheLoggedRobotsFrictionAndRefusesAModelWithout) {
+  const std::string dir = testing::TempDir("fit-noise-friction");
+  const auto sim =
+      RunBiotrack("simulate " + testing::SourcePath("configs/model/friction_robot.yaml") +
+                  " --set simulation.duration=60 --seed 4 -q --out " + dir + "/run");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const std::string log = dir + "/run/velocity_log.csv";
+  const auto r = RunBiotrack("fit-noise " + log + " --model velocity --out " + dir + "/fit");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("viscous_friction [0.8, 0.3]"), std::string::npos) << r.output;
+  const YAML::Node y = YAML::LoadFile(dir + "/fit/noise.yaml");
+  const double truth[2] = {1.5e-4, 1e-4};
+  for (const char* key : {"process_cov", "meas_cov"})
+    for (int i = 0; i < 2; ++i)
+      EXPECT_LE(std::abs(y[key][i].as<double>() - truth[i]),
+                4.0 * y[std::string(key) + "_stderr"][i].as<double>())
+          << key << " " << i;
+  const std::string bare = Write(
+      dir, "bare.yaml", "robot: {mass: 28.0, inertia: 1.2, half_track: 0.3, wheel_radius: 0.1}\n");
+  const auto refused = RunBiotrack("fit-noise " + log + " --model velocity --config " + bare +
+                                   " --out " + dir + "/fit-bare");
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("misses dynamics the log has"), std::string::npos)
+      << refused.output;
+  EXPECT_NE(refused.output.find("fit-model"), std::string::npos) << refused.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/fit-bare/noise.yaml"));
+  // ALS fits the frictionless model only: refused with friction, naming mle.
+  const auto als =
+      RunBiotrack("fit-noise " + log + " --model velocity --method als --out " + dir + "/fit-als");
+  EXPECT_EQ(als.exit_code, 1) << als.output;
+  EXPECT_NE(als.output.find("--method mle"), std::string::npos) << als.output;
+}
+
+// A variance without a finite standard error, or with one beyond ten times itself, is refused
+// by name; a determined fit passes.
+TEST(NoiseFitUnidentified, NamesTheUndeterminedVariance) {
+  NoiseFitResult r;
+  r.model = NoiseModel::kVelocity;
+  r.process_cov = Diag({1e-4, 2e-4});
+  r.meas_cov = Diag({3e-4, 4e-4});
+  r.process_cov_stderr = Diag({1e-5, 2e-5});
+  r.meas_cov_stderr = Diag({3e-5, 4e-5});
+  EXPECT_EQ(NoiseFitUnidentified(r), "");
+  r.meas_cov(0, 0) = 3.78e-10;
+  r.meas_cov_stderr(0, 0) = std::nan("");
+  r.message = "no standard errors: the observed information is not positive definite";
+  const std::string m = NoiseFitUnidentified(r);
+  EXPECT_NE(m.find("meas_cov v = 3.78e-10"), std::string::npos) << m;
+  EXPECT_NE(m.find("not positive definite"), std::string::npos) << m;
+  EXPECT_NE(m.find("fit-model"), std::string::npos) << m;
+  r.meas_cov_stderr(0, 0) = 4e-9;  // finite, but 10.6 times the value
+  EXPECT_NE(NoiseFitUnidentified(r).find("times the value"), std::string::npos);
+  r.meas_cov_stderr(0, 0) = 3.7e-9;  // 9.8 times: still determined
+  EXPECT_EQ(NoiseFitUnidentified(r), "");
+}
 
 TEST(NoiseFitCli, BadLogsExitOneNamingColumnOrLine) {
   const std::string good = GoodVelocityCsv(300);

@@ -83,7 +83,7 @@ void FitAls(const FilterData& data, int dim, bool full, const Eigen::MatrixXd& w
   for (int k = 1; k < data.n; ++k) {
     const double* u = &data.u[2 * k];
     if (!data.pose) {
-      xm << x[0] + u[0], x[1] + u[1];
+      xm << data.decay[0] * x[0] + u[0], data.decay[1] * x[1] + u[1];
     } else {
       xm << x[0] + u[0] * std::cos(x[2]), x[1] + u[0] * std::sin(x[2]), x[2] + u[1];
     }

@@ -4,7 +4,8 @@
 // and on the state dimension D (2: velocity model, 3: pose model; see noise_fit.h for the models).
 //
 // Per sample k = 1..n-1, from the posterior (x, P) at k-1:
-//   predict   x- = f(x, u_k),  P- = F P F' + W          (velocity: f = x + Gamma tau_k, F = I)
+//   predict   x- = f(x, u_k),  P- = F P F' + W          (velocity: f = x + Gamma tau_k, F = I;
+//             with friction f = a x + u_k, F = diag(a), a = exp(-b dt))
 //   innovate  e = z_k - x- (theta wrapped),  S = P- + N = L L'
 //   update    B = L^-1 P-,  a = L^-1 e,  x = x- + B' a,  P = P- - B' B     (K = P- S^-1 = B' L^-T)
 //   -log L   += (2 sum log L_ii + a'a + D log 2 pi) / 2
@@ -29,6 +30,10 @@ struct FilterData {
   std::vector<double> z;  ///< n x D measurements
   std::vector<double>
       u;  ///< n x 2: velocity Gamma tau_k (the increments), pose (v_k dt, omega_k dt)
+  /// Velocity model with friction (model/robot.h): x_k = decay x_(k-1) + u_k per channel, F =
+  /// diag(decay), u the exact held step's increment (noise_fit.cc MakeFilterData).
+  bool decay_on = false;
+  double decay[2] = {1.0, 1.0};
 };
 
 template <typename T, int D>
@@ -86,8 +91,13 @@ T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm, Vis
     const double* u = &data.u[2 * k];
     const double* z = &data.z[D * k];
     if constexpr (D == 2) {
-      x[0] += T(u[0]);
-      x[1] += T(u[1]);
+      if (data.decay_on) {
+        x[0] = data.decay[0] * x[0] + T(u[0]);
+        x[1] = data.decay[1] * x[1] + T(u[1]);
+      } else {
+        x[0] += T(u[0]);
+        x[1] += T(u[1]);
+      }
       if (steady) {
         for (int i = 0; i < D; ++i) e[i] = T(z[i]) - x[i];
         visit(k, e, s, pm);
@@ -97,7 +107,12 @@ T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm, Vis
         nll += logdet + T(0.5) * a.squaredNorm() + T(0.5 * D * kLog2Pi);
         continue;
       }
-      pm = p + w;
+      if (data.decay_on) {
+        for (int i = 0; i < D; ++i)
+          for (int j = 0; j < D; ++j) pm(i, j) = data.decay[i] * data.decay[j] * p(i, j) + w(i, j);
+      } else {
+        pm = p + w;
+      }
     } else {
       using std::cos;
       using std::sin;

@@ -59,6 +59,18 @@ FilterData MakeFilterData(const NoiseLog& log, const RobotParams& robot) {
   d.u.resize(static_cast<size_t>(d.n) * 2);
   const double mr = robot.mass * robot.wheel_radius;
   const double lir = robot.half_track / (robot.inertia * robot.wheel_radius);
+  // With friction and bias, the exact held step (estimation/process_model.h VelocityModel):
+  // x_k = a x_(k-1) + phi Gamma tau_k + c d per channel.
+  double phi[2] = {1.0, 1.0}, bias_step[2] = {0.0, 0.0};
+  if (!d.pose && robot.HasDrift()) {
+    d.decay_on = true;
+    for (int c = 0; c < 2; ++c) {
+      double step = d.dt;
+      HoldCoefficients(robot.viscous_friction[c], d.dt, &d.decay[c], &step);
+      phi[c] = step / d.dt;
+      bias_step[c] = step * robot.accel_bias[c];
+    }
+  }
   for (int k = 0; k < d.n; ++k) {
     for (int i = 0; i < dim; ++i) d.z[dim * k + i] = log.measurements(k, i);
     const double a = log.inputs(k, 0), b = log.inputs(k, 1);
@@ -68,6 +80,8 @@ FilterData MakeFilterData(const NoiseLog& log, const RobotParams& robot) {
     } else {  // Gamma tau = dt [[1/(m r), 1/(m r)], [-l/(I r), l/(I r)]] (tau_l, tau_r)
       d.u[2 * k] = d.dt * (a + b) / mr;
       d.u[2 * k + 1] = d.dt * lir * (b - a);
+      if (d.decay_on)
+        for (int c = 0; c < 2; ++c) d.u[2 * k + c] = phi[c] * d.u[2 * k + c] + bias_step[c];
     }
   }
   return d;
@@ -82,8 +96,8 @@ void MomentGuess(const FilterData& d, int dim, Eigen::MatrixXd* w0, Eigen::Matri
     const double* zp = &d.z[dim * (k - 1)];
     const double* u = &d.u[2 * k];
     if (!d.pose) {
-      y(k - 1, 0) = z[0] - zp[0] - u[0];
-      y(k - 1, 1) = z[1] - zp[1] - u[1];
+      y(k - 1, 0) = z[0] - d.decay[0] * zp[0] - u[0];
+      y(k - 1, 1) = z[1] - d.decay[1] * zp[1] - u[1];
     } else {
       y(k - 1, 0) = z[0] - zp[0] - u[0] * std::cos(zp[2]);
       y(k - 1, 1) = z[1] - zp[1] - u[0] * std::sin(zp[2]);
@@ -342,6 +356,11 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
   r.sample_time = log.sample_time;
   r.false_switch_rate = options.false_switch_rate;
   const FilterData data = MakeFilterData(log, options.robot);
+  if (data.decay_on && options.method == NoiseFitMethod::kAls)
+    throw InputError(
+        "fit-noise: --method als fits the frictionless velocity model (F = I), and the robot "
+        "has viscous friction or a bias (robot.viscous_friction, robot.accel_bias); use "
+        "--method mle, which fits the model with them");
   Eigen::MatrixXd w0, n0;
   MomentGuess(data, d, &w0, &n0);
   if (options.method == NoiseFitMethod::kMle) {
@@ -375,6 +394,43 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
   if (r.converged) d == 2 ? SwitchThreshold<2>(data, &r) : SwitchThreshold<3>(data, &r);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+std::string NoiseFitUnidentified(const NoiseFitResult& r) {
+  const bool vel = r.model == NoiseModel::kVelocity;
+  static const char* const kVel[2] = {"v", "omega"};
+  static const char* const kPose[3] = {"x", "y", "theta"};
+  for (int which = 0; which < 2; ++which) {
+    const Eigen::MatrixXd& m = which == 0 ? r.process_cov : r.meas_cov;
+    const Eigen::MatrixXd& se = which == 0 ? r.process_cov_stderr : r.meas_cov_stderr;
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j <= i; ++j) {
+        if (!r.full && i != j) continue;
+        const double scale = std::sqrt(std::abs(m(i, i) * m(j, j)));
+        if (std::isfinite(se(i, j)) && se(i, j) <= kMaxNoiseRelativeStderr * scale) continue;
+        const std::string name = std::string(which == 0 ? "process_cov" : "meas_cov") + " " +
+                                 (vel ? kVel[i] : kPose[i]) +
+                                 (i == j ? "" : std::string(",") + (vel ? kVel[j] : kPose[j]));
+        std::string why = std::isfinite(se(i, j))
+                              ? "its standard error " + FormatNumber(se(i, j)) + " exceeds " +
+                                    FormatNumber(kMaxNoiseRelativeStderr) + " times the value"
+                              : "it has no standard error (" +
+                                    (r.message.empty() ? std::string("the information at the "
+                                                                     "optimum is singular")
+                                                       : r.message) +
+                                    ")";
+        return "fit-noise: the log does not determine " + name + " = " + FormatNumber(m(i, j)) +
+               ": " + why +
+               (vel ? ". The likely cause: the velocity model lacks dynamics the robot has "
+                      "(viscous friction, a constant bias): run `biotrack fit-model` on the log "
+                      "and give its robot: block (viscous_friction, accel_bias) in --config; "
+                      "else the log does not excite the model (torques that barely change)"
+                    : ". The likely cause: the pose log's velocities do not match its poses "
+                      "(another robot, a lag), or the log does not excite the model") +
+               ". Nothing was written";
+      }
+  }
+  return "";
 }
 
 namespace {

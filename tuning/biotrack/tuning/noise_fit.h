@@ -82,7 +82,7 @@ struct NoiseFitOptions {
   NoiseFitMethod method = NoiseFitMethod::kMle;
   bool full = false;                ///< full covariances (Cholesky factor) instead of diagonal
   double false_switch_rate = 0.01;  ///< target fraction of falsely switched samples, in (0, 0.5)
-  RobotParams robot;                ///< for Gamma (velocity model)
+  RobotParams robot;  ///< for Gamma, and the friction and bias (velocity model): the robot logged
   int max_iterations = 500;
   /// An empty string when valid, else a message naming the field, its value and the rule.
   std::string Validate() const;
@@ -116,6 +116,17 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options);
 /// NaN when a covariance is not positive definite.
 double NoiseLogLikelihood(const NoiseLog& log, const RobotParams& robot,
                           const Eigen::MatrixXd& process_cov, const Eigen::MatrixXd& meas_cov);
+
+/// The largest standard error of a fitted variance, relative to the variance, that a fit
+/// reports: beyond it (or with no finite standard error) the log does not determine the
+/// variance (its likelihood is flat over decades) and the fit is refused.
+inline constexpr double kMaxNoiseRelativeStderr = 10.0;
+
+/// Empty when every fitted variance (the diagonals; every entry of a full fit) has a finite
+/// standard error at most kMaxNoiseRelativeStderr times itself; otherwise a message naming the
+/// first that has not and the likely cause (a velocity model without the log's friction or
+/// bias, a log that does not excite the model). A fit it refuses is not written.
+std::string NoiseFitUnidentified(const NoiseFitResult& r);
 
 /// noise.yaml (the README), with the `estimation:` block for a simulation config.
 std::string NoiseFitToYaml(const NoiseFitResult& r);
