@@ -17,10 +17,13 @@ using biotrack::ModelFitResult;
 using biotrack::NoiseLog;
 using biotrack::testing::ModelTruth;
 
+// range(0): the input delay, -1 = found from the data (four fits, delays 0..3), 0 = pinned to
+// the documented pairing (one fit).
 void BM_FitModel20000(benchmark::State& state) {
   const ModelTruth t = biotrack::testing::DefaultTruth();
   static const NoiseLog log = biotrack::testing::GenerateModelLog(t, 20000, 1);
   ModelFitOptions o;
+  o.input_delay = static_cast<int>(state.range(0));
   o.robot = t.robot;
   o.robot.mass *= 1.3;  // the user's belief: 30 % off, no friction, no bias
   o.robot.inertia *= 0.7;
@@ -56,7 +59,7 @@ void BM_FitModel20000(benchmark::State& state) {
   state.counters["max_abs_z"] = zmax;
 }
 
-BENCHMARK(BM_FitModel20000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitModel20000)->Arg(-1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1019,7 +1019,7 @@ def main():
                 with open(f("model.yaml")) as fh:
                     model = yaml.safe_load(fh) or {}
                 rep.tables.append(("Identified model (model.yaml)", flatten("", {
-                    k: model[k] for k in ("robot", "plant", "disturbance", "noise", "standard_errors", "fit")
+                    k: model[k] for k in ("robot", "partial", "noise", "standard_errors", "fit")
                     if k in model}, [])))
             except Exception as e:  # the figure is still useful without the table
                 rep.notes.append("model.yaml not shown: %s" % e)

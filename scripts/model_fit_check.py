@@ -13,7 +13,7 @@ from the C++ tests').
       error (%) and |error| / standard error, and the share inside 1.96 standard errors.
   python3 scripts/model_fit_check.py log OUT.csv [--mass M --inertia I --half-track L
       --wheel-radius R --friction BV,BW --bias DV,DW --process-cov WV,WW --meas-cov NV,NW
-      --samples N --dt DT --seed S --amplitude A]
+      --samples N --dt DT --seed S --amplitude A --pairing documented|read-commanded]
       writes one log of the given plant (default: the paper robot's geometry, m 6, I 0.13,
       friction [0.3, 0.5], bias [0.2, -0.1]).
 """
@@ -21,7 +21,7 @@ import argparse, math, os, random, re, subprocess, sys
 
 
 def write_log(path, mass, inertia, half_track, wheel_radius, friction, bias, wcov, ncov,
-              samples, dt, seed, amplitude):
+              samples, dt, seed, amplitude, pairing="documented"):
     rng = random.Random(seed)
     if os.path.dirname(path):
         os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -31,8 +31,8 @@ def write_log(path, mass, inertia, half_track, wheel_radius, friction, bias, wco
     freqs = [[0.31, 1.3, 3.7], [0.23, 0.9, 2.9]]
     phases = [[rng.uniform(0, 2 * math.pi) for _ in range(3)] for _ in range(2)]
     x = [0.2, 0.0]
-    with open(path, "w") as f:
-        f.write("t,tau_l,tau_r,v_meas,omega_meas\n")
+    rows = []
+    if True:
         u = [0.0, 0.0]
         for k in range(samples):
             t = k * dt
@@ -48,7 +48,16 @@ def write_log(path, mass, inertia, half_track, wheel_radius, friction, bias, wco
                     x[c] = a * x[c] + hold * (gain[c] * u[c] + bias[c]) + rng.gauss(0.0, math.sqrt(wcov[c]))
             tl, tr = 0.5 * (u[0] - u[1]), 0.5 * (u[0] + u[1])
             z = [x[c] + rng.gauss(0.0, math.sqrt(ncov[c])) for c in range(2)]
-            f.write(f"{t!r},{tl!r},{tr!r},{z[0]!r},{z[1]!r}\n")
+            rows.append([t, tl, tr, z[0], z[1]])
+    if pairing == "read-commanded":
+        # Each row pairs the measurement read at t_k with the torque commanded then, which is
+        # held over [t_k, t_(k+1)]: the documented log's torques one row up (fit-model's
+        # input delay 1).
+        rows = [[r[0], n[1], n[2], r[3], r[4]] for r, n in zip(rows, rows[1:])]
+    with open(path, "w") as f:
+        f.write("t,tau_l,tau_r,v_meas,omega_meas\n")
+        for t, tl, tr, z0, z1 in rows:
+            f.write(f"{t!r},{tl!r},{tr!r},{z0!r},{z1!r}\n")
 
 
 CHECK = dict(mass=12.0, inertia=0.5, half_track=0.3, wheel_radius=0.1, friction=[0.4, 0.8],
@@ -86,11 +95,11 @@ def check(binary, work, seeds):
         rows = [("mass", m["robot"]["mass"], se["robot.mass"], c["mass"]),
                 ("inertia", m["robot"]["inertia"], se["robot.inertia"], c["inertia"])]
         for i, ch in enumerate(("v", "w")):
-            rows += [("friction_" + ch, m["plant"]["viscous_friction"][i], se["plant.viscous_friction"][i], c["friction"][i]),
-                     ("bias_" + ch, m["disturbance"]["value"][i], se["disturbance.value"][i], c["bias"][i]),
+            rows += [("friction_" + ch, m["robot"]["viscous_friction"][i], se["robot.viscous_friction"][i], c["friction"][i]),
+                     ("bias_" + ch, m["robot"]["accel_bias"][i], se["robot.accel_bias"][i], c["bias"][i]),
                      ("W_" + ch, m["noise"]["velocity"]["process_cov"][i], se["noise.velocity.process_cov"][i], c["wcov"][i]),
                      ("N_" + ch, m["noise"]["velocity"]["meas_cov"][i], se["noise.velocity.meas_cov"][i], c["ncov"][i])]
-        line = []
+        line = [f"delay {m['fit']['input_delay']}"]
         for name, est, s, truth in rows:
             rel = 100.0 * abs(est - truth) / abs(truth)
             z = abs(est - truth) / s
@@ -132,9 +141,13 @@ def main():
     ap.add_argument("--dt", type=float, default=0.01)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--amplitude", type=float, default=1.5)
+    ap.add_argument("--pairing", choices=["documented", "read-commanded"], default="documented",
+                    help="documented: row k's torques held over [t_(k-1), t_k]; read-commanded: "
+                         "each row's torque is the one commanded at its measurement, held over "
+                         "[t_k, t_(k+1)]")
     a = ap.parse_args()
     write_log(a.out, a.mass, a.inertia, a.half_track, a.wheel_radius, a.friction, a.bias,
-              a.process_cov, a.meas_cov, a.samples, a.dt, a.seed, a.amplitude)
+              a.process_cov, a.meas_cov, a.samples, a.dt, a.seed, a.amplitude, a.pairing)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ namespace {
 struct FitModelArgs {
   std::string log;
   std::string config;
+  int input_delay = -1;  ///< -1: found from the data
   CommonOptions common;
 };
 }  // namespace
@@ -43,16 +44,26 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
                   "accel_bias (plus a constant disturbance) and noise.velocity give the "
                   "starting point")
       ->required();
+  sub->add_option("--input-delay", args->input_delay,
+                  "Pin the input delay in whole samples (0 = the documented pairing; 1 = rows "
+                  "that pair each torque with the measurement read before it was applied); "
+                  "default: found from the data, the most likely of 0..3")
+      ->check(CLI::Range(0, kMaxInputDelay));
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Example:\n"
       "  biotrack fit-model runs/real/velocity_log.csv --config configs/paper/circle_bb_bsmc.yaml "
       "--out runs/model\n"
       "  biotrack report runs/model\n"
-      "The log must excite both channels (tau_l + tau_r and tau_r - tau_l changing often); a log "
-      "that does not identify a parameter is refused, naming it.\n"
-      "Exit codes: 0 ok, 1 bad log, config or a log that does not identify the model, 3 the "
-      "optimizer failed.");
+      "The log should excite both channels (tau_l + tau_r and tau_r - tau_l changing often): a "
+      "channel the log does not identify is left out of model.yaml's robot: block and named in "
+      "fit.unidentified (exit 0), a variance the log shows none of (no process noise) is held "
+      "at its optimum and named, and a log that identifies neither channel is refused. The "
+      "input delay (which row's torque is held over which interval) is found from the data "
+      "unless --input-delay pins it; model.yaml's fit: block gives it with the likelihood of "
+      "each candidate.\n"
+      "Exit codes: 0 ok (also a partial fit), 1 bad log, config or a log that identifies "
+      "neither channel, 3 the optimizer failed.");
   commands->push_back(
       {sub, [args]() {
          const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
@@ -63,6 +74,7 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
          o.friction = plant.body.viscous_friction;
          o.bias = plant.body.accel_bias;
          o.source = args->log;
+         o.input_delay = args->input_delay;
          if (cfg.disturbance.type == DisturbanceParams::Type::kConstant)
            for (int i = 0; i < 2; ++i) o.bias[i] += cfg.disturbance.value[i];
          const auto& nv = cfg.noise.velocity;

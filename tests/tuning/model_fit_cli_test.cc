@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/tuning/model_fit.h"
 #include "model_log_generator.h"
 #include "noise_log_generator.h"
 #include "test_util.h"
@@ -99,7 +100,17 @@ TEST(ModelFitCli, WritesModelYamlInTheDocumentedFormat) {
   EXPECT_EQ(header, "t,v_meas,v_pred,v_pred_sd,omega_meas,omega_pred,omega_pred_sd");
   int rows = 0;
   while (std::getline(csv, line)) rows += !line.empty();
-  EXPECT_EQ(rows, 3000);
+  EXPECT_EQ(rows, 3000 - kMaxInputDelay);  // the rows a delay search scores
+  EXPECT_EQ(y["fit"]["input_delay"].as<int>(), 0);
+  EXPECT_EQ(y["fit"]["input_delay_log_likelihood"].size(), static_cast<size_t>(kMaxInputDelay + 1));
+  // --input-delay pins it (and scores every row after the first N).
+  const auto pinned = RunBiotrack("fit-model " + log + " --config " + robot +
+                                  " --input-delay 1 -q --out " + dir + "/m1");
+  ASSERT_EQ(pinned.exit_code, 0) << pinned.output;
+  const YAML::Node y1 = YAML::LoadFile(dir + "/m1/model.yaml");
+  EXPECT_EQ(y1["fit"]["input_delay"].as<int>(), 1);
+  EXPECT_FALSE(y1["fit"]["input_delay_found"].as<bool>());
+  EXPECT_EQ(y1["fit"]["samples"].as<int>(), 2999);
 }
 
 // The simulator's own log of a robot with a plant block (mass, inertia, friction) and a bias,
@@ -167,7 +178,6 @@ TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
   } cases[] = {
       {"missing", no_tau, "missing column 'tau_r'"},
       {"jump", jump, ":32: column 't'"},
-      {"no_differential_torque", testing::NoiseLogToCsv(same), "robot.inertia is not identifiable"},
   };
   for (const auto& c : cases) {
     const std::string log = Write(dir, std::string(c.name) + ".csv", c.csv);
@@ -175,6 +185,17 @@ TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
     EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(log), std::string::npos) << c.name << ": " << r.output;
+  }
+  // No differential torque: a partial fit (exit 0) that names the inertia and writes no
+  // inertia into robot:.
+  {
+    const std::string log = Write(dir, "no_differential_torque.csv", testing::NoiseLogToCsv(same));
+    const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/p");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("robot.inertia is not identifiable"), std::string::npos) << r.output;
+    const YAML::Node y = YAML::LoadFile(dir + "/p/model.yaml");
+    EXPECT_FALSE(y["robot"]["inertia"]);
+    EXPECT_TRUE(y["robot"]["mass"]);
   }
   // Malformed files get the reader's messages (file, line, column), never a crash.
   std::string nan_cell = good;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <string>
 
@@ -111,7 +113,12 @@ TEST(ModelFit, FilterLikelihoodEqualsTheDenseGaussianDensity) {
 TEST(ModelFit, RecoversAKnownRobotWithFrictionAndBias) {
   const ModelTruth t = DefaultTruth();
   const NoiseLog log = GenerateModelLog(t, 6000, 11);
-  const ModelFitResult r = FitModel(log, OptionsFor(t));
+  // The documented pairing pinned, so the fit scores every row (the likelihood check below
+  // compares with the truth's over the whole log); the delay search is tested further down.
+  ModelFitOptions o = OptionsFor(t);
+  o.input_delay = 0;
+  const ModelFitResult r = FitModel(log, o);
+  EXPECT_EQ(r.skipped_rows, 0);
   ASSERT_TRUE(r.converged) << r.message;
   // Goals of the issue: mass and inertia within 3 %, friction within 10 %, covariances within
   // 20 %; every error within 4 standard errors.
@@ -195,13 +202,108 @@ std::string RefusalMessage(const NoiseLog& log, const ModelFitOptions& o) {
   return "";
 }
 
-TEST(ModelFit, RefusesALogWithoutDifferentialTorqueNamingTheInertia) {
+// The log of a robot whose torque held over [t_(k-1), t_k] is row k - delay's: the documented
+// log's torque column moved up by `delay` rows (its last rows dropped).
+NoiseLog Delayed(const NoiseLog& log, int delay) {
+  NoiseLog d = log;
+  const int n = log.samples() - delay;
+  d.measurements = log.measurements.topRows(n);
+  d.inputs = log.inputs.bottomRows(n);
+  return d;
+}
+
+// Each delay 0..2 is found from the data (the most likely of 0..3 over the same rows) and the
+// robot identified there within 4 standard errors, as in RecoversAKnownRobotWithFrictionAndBias;
+// every other candidate is less likely over the same rows.
+TEST(ModelFit, FindsTheInputDelayFromTheData) {
+  const ModelTruth t = DefaultTruth();
+  const NoiseLog base = GenerateModelLog(t, 6003, 11);
+  for (int delay = 0; delay <= 2; ++delay) {
+    const NoiseLog log = Delayed(base, delay);
+    const ModelFitResult r = FitModel(log, OptionsFor(t));
+    ASSERT_TRUE(r.converged) << r.message;
+    EXPECT_EQ(r.input_delay, delay);
+    EXPECT_FALSE(r.input_delay_pinned);
+    EXPECT_EQ(r.skipped_rows, kMaxInputDelay);
+    ASSERT_EQ(r.input_delay_log_likelihood.size(), static_cast<size_t>(kMaxInputDelay + 1));
+    EXPECT_EQ(r.input_delay_log_likelihood[delay], r.log_likelihood);
+    for (int d = 0; d <= kMaxInputDelay; ++d) {
+      if (d == delay) continue;
+      EXPECT_LT(r.input_delay_log_likelihood[d], r.log_likelihood) << d;
+    }
+    auto near = [&](const char* name, double est, double se, double truth) {
+      EXPECT_LT(std::abs(est - truth), 4.0 * se) << name << " delay " << delay;
+    };
+    near("mass", r.robot.mass, r.mass_stderr, t.robot.mass);
+    near("inertia", r.robot.inertia, r.inertia_stderr, t.robot.inertia);
+    for (int c = 0; c < 2; ++c) {
+      near("friction", r.friction[c], r.friction_stderr[c], t.friction[c]);
+      near("bias", r.bias[c], r.bias_stderr[c], t.bias[c]);
+    }
+    // Pinned, the delay is the one given (and the first rows after it are scored).
+    ModelFitOptions pinned = OptionsFor(t);
+    pinned.input_delay = delay;
+    const ModelFitResult p = FitModel(log, pinned);
+    EXPECT_TRUE(p.input_delay_pinned);
+    EXPECT_EQ(p.input_delay, delay);
+    EXPECT_EQ(p.skipped_rows, delay);
+    EXPECT_TRUE(p.input_delay_log_likelihood.empty());
+  }
+}
+
+// No differential torque: the heading channel cannot be identified, the forward one is. The
+// fit gives the mass, b_v, d_v and the v noise within 4 standard errors and names the rest.
+TEST(ModelFit, ALogWithoutDifferentialTorqueGivesTheForwardChannelAndNamesTheInertia) {
   const ModelTruth t = DefaultTruth();
   NoiseLog log = GenerateModelLog(t, 2000, 7);
   log.inputs.col(1) = log.inputs.col(0);  // tau_r = tau_l: the heading channel never driven
+  const ModelFitResult r = FitModel(log, OptionsFor(t));
+  EXPECT_TRUE(r.channel_identified[0]);
+  EXPECT_FALSE(r.channel_identified[1]);
+  EXPECT_LT(std::abs(r.robot.mass - t.robot.mass), 4.0 * r.mass_stderr);
+  EXPECT_LT(std::abs(r.friction[0] - t.friction[0]), 4.0 * r.friction_stderr[0]);
+  EXPECT_LT(std::abs(r.bias[0] - t.bias[0]), 4.0 * r.bias_stderr[0]);
+  EXPECT_LT(std::abs(r.meas_cov[0] - t.meas_var[0]), 4.0 * r.meas_cov_stderr[0]);
+  std::string all;
+  for (const std::string& u : r.unidentified) all += u + "\n";
+  EXPECT_NE(all.find("robot.inertia: channel omega is not identified"), std::string::npos) << all;
+  EXPECT_NE(all.find("tau_r - tau_l"), std::string::npos) << all;
+  EXPECT_EQ(all.find("robot.mass"), std::string::npos) << all;
+  // model.yaml leaves the inertia out of robot: and gives the forward channel in partial:.
+  const YAML::Node y = YAML::Load(ModelFitToYaml(r, "log.csv"));
+  EXPECT_TRUE(y["robot"]["mass"]);
+  EXPECT_FALSE(y["robot"]["inertia"]);
+  EXPECT_FALSE(y["robot"]["viscous_friction"]);
+  EXPECT_EQ(y["partial"]["robot.viscous_friction[0]"].as<double>(), r.friction[0]);
+  EXPECT_EQ(y["fit"]["unidentified"].size(), r.unidentified.size());
+  // Neither channel driven: nothing is identifiable, refused naming both.
+  log.inputs.col(0).setConstant(0.5);
+  log.inputs.col(1).setConstant(0.5);
   const std::string m = RefusalMessage(log, OptionsFor(t));
+  EXPECT_NE(m.find("robot.mass is not identifiable"), std::string::npos) << m;
   EXPECT_NE(m.find("robot.inertia is not identifiable"), std::string::npos) << m;
-  EXPECT_NE(m.find("tau_r - tau_l"), std::string::npos) << m;
+  EXPECT_NE(m.find("nothing in this log is identifiable"), std::string::npos) << m;
+}
+
+// No process noise (W = 0): the likelihood is flat as log W -> -inf, so W is held at its value
+// at the optimum and named, and the robot is still identified (within 4 standard errors, which
+// are those with W held there).
+TEST(ModelFit, ALogWithoutProcessNoiseStillGivesTheRobot) {
+  ModelTruth t = DefaultTruth();
+  t.process_var = {0.0, 0.0};
+  const NoiseLog log = GenerateModelLog(t, 4000, 13);
+  const ModelFitResult r = FitModel(log, OptionsFor(t));
+  ASSERT_TRUE(r.channel_identified[0] && r.channel_identified[1]);
+  EXPECT_LT(std::abs(r.robot.mass - t.robot.mass), 4.0 * r.mass_stderr);
+  EXPECT_LT(std::abs(r.robot.inertia - t.robot.inertia), 4.0 * r.inertia_stderr);
+  for (int c = 0; c < 2; ++c) {
+    EXPECT_LT(std::abs(r.friction[c] - t.friction[c]), 4.0 * r.friction_stderr[c]) << c;
+    EXPECT_LT(std::abs(r.meas_cov[c] - t.meas_var[c]), 4.0 * r.meas_cov_stderr[c]) << c;
+  }
+  std::string all;
+  for (const std::string& u : r.unidentified) all += u + "\n";
+  EXPECT_NE(all.find("noise.velocity.process_cov[0]"), std::string::npos) << all;
+  EXPECT_NE(all.find("the log shows no such noise"), std::string::npos) << all;
 }
 
 TEST(ModelFit, RefusesAWeaklyExcitedLogNamingTheMass) {
@@ -218,7 +320,8 @@ TEST(ModelFit, RefusesAWeaklyExcitedLogNamingTheMass) {
 TEST(ModelFit, RefusesTooShortALog) {
   const ModelTruth t = DefaultTruth();
   const std::string m = RefusalMessage(GenerateModelLog(t, 150, 7), OptionsFor(t));
-  EXPECT_NE(m.find("expected at least 200"), std::string::npos) << m;
+  // 200 scored rows (20 per fitted number) after the kMaxInputDelay a delay search skips.
+  EXPECT_NE(m.find("expected at least 203"), std::string::npos) << m;
 }
 
 TEST(ModelFit, LjungBoxTailIsTheChiSquareSurvivalFunction) {

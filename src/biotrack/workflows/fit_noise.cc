@@ -50,13 +50,16 @@ std::string VelocityModelMisses(const NoiseLog& log, const NoiseFitOptions& opti
     mo.meas_cov[i] = r.meas_cov(i, i);
   }
   mo.source = "the log";
+  mo.input_delay = 0;  // the noise fit's pairing: compare like for like
   ModelFitResult m;
   try {
     m = FitModel(log, mo);
   } catch (const std::exception&) {
     return "";  // the log does not identify the plant: nothing to compare with
   }
-  if (!m.converged || !(m.log_likelihood - r.log_likelihood > kModelMissLogLikelihood)) return "";
+  if (!m.converged || !m.channel_identified[0] || !m.channel_identified[1] ||
+      !(m.log_likelihood - r.log_likelihood > kModelMissLogLikelihood))
+    return "";
   char buf[1024];
   std::snprintf(
       buf, sizeof buf,

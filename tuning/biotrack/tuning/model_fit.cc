@@ -43,15 +43,18 @@ struct ChannelData {
   std::vector<double> z, u;  // u[k] is held over [t_{k-1}, t_k]; u[0] unused
 };
 
-ChannelData MakeChannel(const NoiseLog& log, int c) {
+// Rows skip.. of the log, with the torques of `delay` rows earlier: u[k] is the torque of log
+// row skip + k - delay (delay <= skip), held over [t_(k-1), t_k] of the kept rows.
+ChannelData MakeChannel(const NoiseLog& log, int c, int delay = 0, int skip = 0) {
   ChannelData d;
-  d.n = log.samples();
+  d.n = log.samples() - skip;
   d.dt = log.sample_time;
   d.z.resize(d.n);
   d.u.resize(d.n);
   for (int k = 0; k < d.n; ++k) {
-    d.z[k] = log.measurements(k, c);
-    const double tl = log.inputs(k, 0), tr = log.inputs(k, 1);
+    d.z[k] = log.measurements(skip + k, c);
+    const int row = skip + k - delay;
+    const double tl = log.inputs(row, 0), tr = log.inputs(row, 1);
     d.u[k] = c == 0 ? tl + tr : tr - tl;
   }
   return d;
@@ -190,6 +193,11 @@ struct ChannelFit {
   std::string message;
   double worst_conditioning = 1.0;
   int worst = 0;
+  /// Variances (3: W, 4: N) the information does not determine (no such noise in the log):
+  /// kept at their value at the optimum, without a standard error; the others' standard errors
+  /// are those with these held there.
+  bool dropped[kP] = {false, false, false, false, false};
+  std::string dropped_why[kP];
 };
 
 std::string Sig3(double x) {
@@ -289,57 +297,86 @@ ChannelFit FitChannel(const ChannelData& d, int c, const Vec5& config_start,
   const Mat5 tinv = scale.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
   const Mat5 hth = tinv.transpose() * hphi * tinv;
   const Vec5 dh = hth.diagonal();
+  // A variance the log shows none of (no process noise) is held at its value at the optimum,
+  // where the likelihood is flat in it, and named; any other parameter that is not determined
+  // makes the channel unidentifiable.
+  auto drop_variance = [&](int i, const std::string& why) {
+    if (i != 3 && i != 4) return false;
+    f.dropped[i] = true;
+    f.dropped_why[i] = why;
+    return true;
+  };
   for (int i = 0; i < kP; ++i)
-    if (!(dh[i] > 0.0))
+    if (!(dh[i] > 0.0) && !drop_variance(i, "its information at the optimum is not positive"))
       Unidentifiable(o.source, c, i, "its information at the optimum is not positive");
-  const Vec5 sd = dh.cwiseSqrt().cwiseInverse();
-  const Mat5 corr = sd.asDiagonal() * hth * sd.asDiagonal();  // unit diagonal
-  const Eigen::SelfAdjointEigenSolver<Mat5> ceig(corr);
-  if (ceig.eigenvalues()[0] <= 1e-10 * ceig.eigenvalues()[kP - 1]) {
-    int i;
-    ceig.eigenvectors().col(0).cwiseAbs().maxCoeff(&i);
-    Unidentifiable(
-        o.source, c, i,
-        "the information matrix is singular along it (condition number " +
-            FormatNumber(ceig.eigenvalues()[kP - 1] / std::max(ceig.eigenvalues()[0], 1e-300)) +
-            ")");
-  }
-  const Mat5 cinv = corr.inverse();
-  for (int i = 0; i < kP; ++i) {
-    const double r = 1.0 / cinv(i, i);
-    if (r < f.worst_conditioning) {
-      f.worst_conditioning = r;
-      f.worst = i;
+  for (;;) {
+    std::vector<int> keep;
+    for (int i = 0; i < kP; ++i)
+      if (!f.dropped[i]) keep.push_back(i);
+    const int m = static_cast<int>(keep.size());
+    const Eigen::MatrixXd hk = hth(keep, keep);
+    const Eigen::VectorXd sd = hk.diagonal().cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd corr = sd.asDiagonal() * hk * sd.asDiagonal();  // unit diagonal
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ceig(corr);
+    if (ceig.eigenvalues()[0] <= 1e-10 * ceig.eigenvalues()[m - 1]) {
+      int j;
+      ceig.eigenvectors().col(0).cwiseAbs().maxCoeff(&j);
+      const std::string why =
+          "the information matrix is singular along it (condition number " +
+          FormatNumber(ceig.eigenvalues()[m - 1] / std::max(ceig.eigenvalues()[0], 1e-300)) + ")";
+      if (drop_variance(keep[j], why)) continue;
+      Unidentifiable(o.source, c, keep[j], why);
     }
-  }
-  f.cov = sd.asDiagonal() * cinv * sd.asDiagonal();
-  // A parameter whose information is almost all shared with the others (a variance inflation
-  // above 1e6): the log cannot tell it from a combination of them.
-  if (f.worst_conditioning < 1e-6) {
-    int j = 0;
-    double cmax = -1.0;
-    for (int k = 0; k < kP; ++k) {
-      if (k == f.worst) continue;
-      const double cc = std::abs(cinv(f.worst, k)) / std::sqrt(cinv(f.worst, f.worst) * cinv(k, k));
-      if (cc > cmax) {
-        cmax = cc;
-        j = k;
+    const Eigen::MatrixXd cinv = corr.inverse();
+    f.worst_conditioning = 1.0;
+    int worst = 0;
+    for (int i = 0; i < m; ++i) {
+      const double r = 1.0 / cinv(i, i);
+      if (r < f.worst_conditioning) {
+        f.worst_conditioning = r;
+        worst = i;
       }
     }
-    Unidentifiable(o.source, c, f.worst,
-                   "only " + FormatNumber(f.worst_conditioning) +
-                       " of its information is not shared with the other parameters (most "
-                       "correlated with " +
-                       kParamNames[c][j] + ", correlation " + FormatNumber(cmax) + ")");
-  }
-  // Mass, inertia and the variances are positive: a relative standard error (= the standard
-  // error of their log) above kMaxRelativeStderr means the log does not pin them down.
-  for (int i : {0, 3, 4}) {
-    const double rel = std::sqrt(f.cov(i, i));
-    if (rel > kMaxRelativeStderr)
-      Unidentifiable(o.source, c, i,
-                     "its relative standard error is " + Sig3(100.0 * rel) + " % (at most " +
-                         FormatNumber(100.0 * kMaxRelativeStderr) + " % accepted)");
+    f.worst = keep[worst];
+    // A parameter whose information is almost all shared with the others (a variance
+    // inflation above 1e6): the log cannot tell it from a combination of them.
+    if (f.worst_conditioning < 1e-6) {
+      int j = 0;
+      double cmax = -1.0;
+      for (int k = 0; k < m; ++k) {
+        if (k == worst) continue;
+        const double cc = std::abs(cinv(worst, k)) / std::sqrt(cinv(worst, worst) * cinv(k, k));
+        if (cc > cmax) {
+          cmax = cc;
+          j = k;
+        }
+      }
+      const std::string why = "only " + FormatNumber(f.worst_conditioning) +
+                              " of its information is not shared with the other parameters "
+                              "(most correlated with " +
+                              kParamNames[c][keep[j]] + ", correlation " + FormatNumber(cmax) + ")";
+      if (drop_variance(f.worst, why)) continue;
+      Unidentifiable(o.source, c, f.worst, why);
+    }
+    const Eigen::MatrixXd ck = sd.asDiagonal() * cinv * sd.asDiagonal();
+    f.cov = Mat5::Constant(std::nan(""));
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) f.cov(keep[i], keep[j]) = ck(i, j);
+    // Mass, inertia and the variances are positive: a relative standard error (= the standard
+    // error of their log) above kMaxRelativeStderr means the log does not pin them down.
+    bool again = false;
+    for (int i : {0, 3, 4}) {
+      if (f.dropped[i]) continue;
+      const double rel = std::sqrt(f.cov(i, i));
+      if (!(rel > kMaxRelativeStderr)) continue;
+      const std::string why = "its relative standard error is " + Sig3(100.0 * rel) +
+                              " % (at most " + FormatNumber(100.0 * kMaxRelativeStderr) +
+                              " % accepted)";
+      if (!drop_variance(i, why)) Unidentifiable(o.source, c, i, why);
+      again = true;
+      break;
+    }
+    if (!again) break;
   }
   return f;
 }
@@ -439,45 +476,55 @@ WhitenessTest LjungBox(const std::vector<double>& x, int lags) {
   return t;
 }
 
-ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
-  const std::string invalid = o.Validate();
-  if (!invalid.empty()) throw InputError("fit-model options: " + invalid);
-  BIOTRACK_CHECK(log.model == NoiseModel::kVelocity && log.measurements.cols() == 2 &&
-                 log.inputs.cols() == 2 && log.inputs.rows() == log.measurements.rows());
-  constexpr int kMinSamples = 20 * 2 * kP;  // 20 per fitted number, as fit-noise
-  if (log.samples() < kMinSamples)
-    throw InputError(o.source + ": too few samples for fit-model: expected at least " +
-                     std::to_string(kMinSamples) + " data rows, found " +
-                     std::to_string(log.samples()));
+namespace {
+
+// The fit at one input delay, scoring rows skip.. of the log. A channel the log does not
+// identify is left out (named in `unidentified`); InputError only when neither channel is.
+ModelFitResult FitModelAt(const NoiseLog& log, const ModelFitOptions& o, int delay, int skip) {
   const auto start = std::chrono::steady_clock::now();
   ModelFitResult r;
-  r.samples = log.samples();
+  r.samples = log.samples() - skip;
+  r.skipped_rows = skip;
+  r.input_delay = delay;
   r.sample_time = log.sample_time;
   r.robot = o.robot;
   r.robot.viscous_friction = {0.0, 0.0};
   r.robot.accel_bias = {0.0, 0.0};
-  r.measured = log.measurements;
-  r.predicted.resize(r.samples, 2);
-  r.predicted_sd.resize(r.samples, 2);
+  r.measured = log.measurements.bottomRows(r.samples);
+  r.predicted = Eigen::MatrixXd::Constant(r.samples, 2, std::nan(""));
+  r.predicted_sd = Eigen::MatrixXd::Constant(r.samples, 2, std::nan(""));
   r.converged = true;
   static const char* const kInput[2] = {"tau_l + tau_r", "tau_r - tau_l"};
+  std::string failures;
   for (int c = 0; c < 2; ++c) {
-    const ChannelData d = MakeChannel(log, c);
-    // An input that never changes cannot separate the gain from the bias.
-    bool varies = false;
-    for (int k = 2; k < d.n && !varies; ++k) varies = d.u[k] != d.u[1];
-    if (!varies)
-      Unidentifiable(o.source, c, 0,
-                     std::string("the ") + (c ? "differential" : "total") + " torque " + kInput[c] +
-                         " is " + FormatNumber(d.u[1]) +
-                         " on every row, so its effect cannot be told from the bias " +
-                         kParamNames[c][2]);
-    Vec5 start_th;
-    const double w0 = o.process_cov[c] > 0.0 ? o.process_cov[c] : 1e-4;
-    const double n0 = o.meas_cov[c] > 0.0 ? o.meas_cov[c] : 1e-4;
-    start_th << std::log(GainFromRobot(o.robot, c)), o.friction[c], o.bias[c], std::log(w0),
-        std::log(n0);
-    const ChannelFit f = FitChannel(d, c, start_th, o);
+    const ChannelData d = MakeChannel(log, c, delay, skip);
+    ChannelFit f;
+    try {
+      // An input that never changes cannot separate the gain from the bias.
+      bool varies = false;
+      for (int k = 2; k < d.n && !varies; ++k) varies = d.u[k] != d.u[1];
+      if (!varies)
+        Unidentifiable(o.source, c, 0,
+                       std::string("the ") + (c ? "differential" : "total") + " torque " +
+                           kInput[c] + " is " + FormatNumber(d.u[1]) +
+                           " on every row, so its effect cannot be told from the bias " +
+                           kParamNames[c][2]);
+      Vec5 start_th;
+      const double w0 = o.process_cov[c] > 0.0 ? o.process_cov[c] : 1e-4;
+      const double n0 = o.meas_cov[c] > 0.0 ? o.meas_cov[c] : 1e-4;
+      start_th << std::log(GainFromRobot(o.robot, c)), o.friction[c], o.bias[c], std::log(w0),
+          std::log(n0);
+      f = FitChannel(d, c, start_th, o);
+    } catch (const InputError& e) {
+      r.channel_identified[c] = false;
+      r.channel_why[c] = e.what();
+      failures += std::string(failures.empty() ? "" : "; ") + e.what();
+      for (int i = 0; i < kP; ++i)
+        r.unidentified.push_back(std::string(kParamNames[c][i]) + ": channel " + kChannel[c] +
+                                 " is not identified (" + e.what() + ")");
+      r.channel_log_likelihood[c] = 0.0;
+      continue;
+    }
     r.converged = r.converged && f.converged;
     r.iterations += f.iterations;
     r.message += std::string(r.message.empty() ? "" : "; ") + kChannel[c] + ": " + f.message;
@@ -501,6 +548,14 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
     r.process_cov_stderr[c] = r.process_cov[c] * std::sqrt(f.cov(3, 3));
     r.meas_cov[c] = std::exp(f.th[4]);
     r.meas_cov_stderr[c] = r.meas_cov[c] * std::sqrt(f.cov(4, 4));
+    for (int i : {3, 4})
+      if (f.dropped[i]) {
+        r.unidentified.push_back(std::string(kParamNames[c][i]) + ": " + f.dropped_why[i] +
+                                 "; held at its value at the optimum, " +
+                                 FormatNumber(std::exp(f.th[i])) +
+                                 " (the log shows no such noise)");
+        r.variance_identified[c][i - 3] = false;
+      }
     r.channel_log_likelihood[c] = -f.nll;
     r.worst_conditioning[c] = f.worst_conditioning;
     r.worst_conditioned[c] = kParamNames[c][f.worst];
@@ -509,14 +564,76 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
     innov.reserve(d.n);
     r.predicted(0, c) = d.z[0];
     r.predicted_sd(0, c) = std::sqrt(r.meas_cov[c]);
-    ChannelNll(d, f.th.data(), [&](int k, double xm, double s) {
+    ChannelNll(d, f.th.data(), [&](int k, double xm, double sv) {
       r.predicted(k, c) = xm;
-      r.predicted_sd(k, c) = std::sqrt(s);
-      innov.push_back((d.z[k] - xm) / std::sqrt(s));
+      r.predicted_sd(k, c) = std::sqrt(sv);
+      innov.push_back((d.z[k] - xm) / std::sqrt(sv));
     });
     r.whiteness[c] = LjungBox(innov, 20);
   }
+  if (!r.channel_identified[0] && !r.channel_identified[1])
+    throw InputError(failures + " (nothing in this log is identifiable)");
   r.log_likelihood = r.channel_log_likelihood[0] + r.channel_log_likelihood[1];
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+}  // namespace
+
+ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
+  const std::string invalid = o.Validate();
+  if (!invalid.empty()) throw InputError("fit-model options: " + invalid);
+  BIOTRACK_CHECK(log.model == NoiseModel::kVelocity && log.measurements.cols() == 2 &&
+                 log.inputs.cols() == 2 && log.inputs.rows() == log.measurements.rows());
+  constexpr int kMinSamples = 20 * 2 * kP;  // 20 per fitted number, as fit-noise
+  if (log.samples() < kMinSamples + kMaxInputDelay)
+    throw InputError(o.source + ": too few samples for fit-model: expected at least " +
+                     std::to_string(kMinSamples + kMaxInputDelay) + " data rows, found " +
+                     std::to_string(log.samples()));
+  if (o.input_delay >= 0) {
+    ModelFitResult r = FitModelAt(log, o, o.input_delay, o.input_delay);
+    r.input_delay_pinned = true;
+    return r;
+  }
+  // The delay from the data: every candidate scores the same rows (those after the largest
+  // delay), and the most likely wins.
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<ModelFitResult> fits;
+  std::vector<double> ll;
+  std::string first_error;
+  for (int delay = 0; delay <= kMaxInputDelay; ++delay) {
+    try {
+      fits.push_back(FitModelAt(log, o, delay, kMaxInputDelay));
+      // Likelihoods compare only over the same channels: a candidate that loses a channel the
+      // documented pairing fits is not comparable (it is marked NaN below unless it wins).
+      ll.push_back(fits.back().log_likelihood);
+    } catch (const InputError& e) {
+      if (first_error.empty()) first_error = e.what();
+      fits.emplace_back();
+      ll.push_back(std::nan(""));
+    }
+  }
+  int best = -1;
+  for (int d = 0; d <= kMaxInputDelay; ++d) {
+    if (!std::isfinite(ll[d])) continue;
+    if (best < 0) {
+      best = d;
+      continue;
+    }
+    const bool more_channels = fits[d].channel_identified[0] + fits[d].channel_identified[1] >
+                               fits[best].channel_identified[0] + fits[best].channel_identified[1];
+    const bool same_channels = fits[d].channel_identified == fits[best].channel_identified;
+    if (more_channels || (same_channels && ll[d] > ll[best])) best = d;
+  }
+  if (best < 0) throw InputError(first_error);
+  ModelFitResult r = fits[best];
+  r.input_delay_log_likelihood.assign(kMaxInputDelay + 1, std::nan(""));
+  for (int d = 0; d <= kMaxInputDelay; ++d)
+    if (std::isfinite(ll[d]) && fits[d].channel_identified == r.channel_identified)
+      r.input_delay_log_likelihood[d] = ll[d];
+  for (int d = 0; d <= kMaxInputDelay; ++d)
+    if (d != best && r.input_delay_log_likelihood[d] >= ll[best] - kDelayUndecidedLogLikelihood)
+      r.input_delay_rivals.push_back(d);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -530,40 +647,99 @@ std::string Pair(const std::array<double, 2>& a) { return Pair(a[0], a[1]); }
 
 std::string ModelFitToYaml(const ModelFitResult& r, const std::string& log_path) {
   std::ostringstream y;
+  const bool v_ok = r.channel_identified[0], w_ok = r.channel_identified[1];
+  const bool both = v_ok && w_ok;
   y << "# biotrack fit-model " << log_path << ": maximum likelihood through the velocity Kalman "
     << "filter, " << r.samples << " samples at dt = " << FormatNumber(r.sample_time) << " s\n";
+  if (r.input_delay != 0)
+    y << "# input delay " << r.input_delay << " samples: the torque held over [t_(k-1), t_k] is "
+      << "row k - " << r.input_delay << "'s (the documented pairing is 0; see fit.input_delay)\n";
   y << "# ready to paste as the controller's model: the dynamic law compensates the friction and\n"
        "# the bias, and the velocity filter predicts with them\n";
-  y << "robot: {mass: " << FormatNumber(r.robot.mass)
-    << ", inertia: " << FormatNumber(r.robot.inertia)
-    << ", half_track: " << FormatNumber(r.robot.half_track)
+  if (!both)
+    y << "# partial fit: channel " << (v_ok ? "omega" : "v")
+      << " is not identified (fit.unidentified); its parameters are left out here and the "
+         "identified channel's friction, bias and noise are in `partial:`\n";
+  y << "robot: {";
+  if (v_ok) y << "mass: " << FormatNumber(r.robot.mass) << ", ";
+  if (w_ok) y << "inertia: " << FormatNumber(r.robot.inertia) << ", ";
+  y << "half_track: " << FormatNumber(r.robot.half_track)
     << ", wheel_radius: " << FormatNumber(r.robot.wheel_radius)
-    << ", torque_limit: " << FormatNumber(r.robot.torque_limit)
-    << ", viscous_friction: " << Pair(r.friction) << ", accel_bias: " << Pair(r.bias) << "}\n";
-  y << "noise: {velocity: {process_cov: " << Pair(r.process_cov)
-    << ", meas_cov: " << Pair(r.meas_cov) << "}}\n";
+    << ", torque_limit: " << FormatNumber(r.robot.torque_limit);
+  if (both) y << ", viscous_friction: " << Pair(r.friction) << ", accel_bias: " << Pair(r.bias);
+  y << "}\n";
+  if (both)
+    y << "noise: {velocity: {process_cov: " << Pair(r.process_cov)
+      << ", meas_cov: " << Pair(r.meas_cov) << "}}\n";
+  else {
+    const int c = v_ok ? 0 : 1;
+    const std::string i = "[" + std::to_string(c) + "]";
+    y << "partial: {\"robot.viscous_friction" << i << "\": " << FormatNumber(r.friction[c])
+      << ", \"robot.accel_bias" << i << "\": " << FormatNumber(r.bias[c])
+      << ", \"noise.velocity.process_cov" << i << "\": " << FormatNumber(r.process_cov[c])
+      << ", \"noise.velocity.meas_cov" << i << "\": " << FormatNumber(r.meas_cov[c]) << "}\n";
+  }
   y << "standard_errors:\n";
-  y << "  robot.mass: " << FormatNumber(r.mass_stderr) << "\n";
-  y << "  robot.inertia: " << FormatNumber(r.inertia_stderr) << "\n";
-  y << "  robot.viscous_friction: " << Pair(r.friction_stderr) << "\n";
-  y << "  robot.accel_bias: " << Pair(r.bias_stderr) << "\n";
-  y << "  noise.velocity.process_cov: " << Pair(r.process_cov_stderr) << "\n";
-  y << "  noise.velocity.meas_cov: " << Pair(r.meas_cov_stderr) << "\n";
+  if (v_ok) y << "  robot.mass: " << FormatNumber(r.mass_stderr) << "\n";
+  if (w_ok) y << "  robot.inertia: " << FormatNumber(r.inertia_stderr) << "\n";
+  auto se_pair = [&](const char* key, const std::array<double, 2>& v) {
+    if (both) {
+      y << "  " << key << ": " << Pair(v) << "\n";
+    } else {
+      const int c = v_ok ? 0 : 1;
+      y << "  \"" << key << "[" << c << "]\": " << FormatNumber(v[static_cast<size_t>(c)]) << "\n";
+    }
+  };
+  se_pair("robot.viscous_friction", r.friction_stderr);
+  se_pair("robot.accel_bias", r.bias_stderr);
+  se_pair("noise.velocity.process_cov", r.process_cov_stderr);
+  se_pair("noise.velocity.meas_cov", r.meas_cov_stderr);
   y << "# The identified uncertainty (estimate, standard error), for a campaign or robust tuning\n";
   y << "campaign:\n";
   y << "  vary:\n";
-  y << "    plant.mass: {normal: " << Pair(r.robot.mass, r.mass_stderr) << "}\n";
-  y << "    plant.inertia: {normal: " << Pair(r.robot.inertia, r.inertia_stderr) << "}\n";
-  y << "    plant.viscous_friction: {normal: [" << Pair(r.friction) << ", "
-    << Pair(r.friction_stderr) << "]}\n";
-  y << "    plant.accel_bias: {normal: [" << Pair(r.bias) << ", " << Pair(r.bias_stderr) << "]}\n";
+  if (v_ok) y << "    plant.mass: {normal: " << Pair(r.robot.mass, r.mass_stderr) << "}\n";
+  if (w_ok) y << "    plant.inertia: {normal: " << Pair(r.robot.inertia, r.inertia_stderr) << "}\n";
+  if (both) {
+    y << "    plant.viscous_friction: {normal: [" << Pair(r.friction) << ", "
+      << Pair(r.friction_stderr) << "]}\n";
+    y << "    plant.accel_bias: {normal: [" << Pair(r.bias) << ", " << Pair(r.bias_stderr)
+      << "]}\n";
+  }
   y << "fit:\n";
   y << "  samples: " << r.samples << "\n";
+  y << "  skipped_rows: " << r.skipped_rows << "\n";
   y << "  sample_time: " << FormatNumber(r.sample_time) << "\n";
   y << "  log_likelihood: " << FormatNumber(r.log_likelihood) << "\n";
   y << "  converged: " << (r.converged ? "true" : "false") << "\n";
   y << "  iterations: " << r.iterations << "\n";
   y << "  seconds: " << FormatNumber(r.seconds) << "\n";
+  y << "  # whole samples between a torque's row and the interval it is held over (0: the "
+       "documented pairing, row k held over [t_(k-1), t_k]; 1: rows pair a torque with the "
+       "measurement read before it)\n";
+  y << "  input_delay: " << r.input_delay << "\n";
+  y << "  input_delay_documented: 0\n";
+  y << "  input_delay_found: " << (r.input_delay_pinned ? "false" : "true") << "\n";
+  y << "  # delays the log barely tells from the fitted one (log-likelihood within "
+    << FormatNumber(kDelayUndecidedLogLikelihood) << ")\n";
+  y << "  input_delay_rivals: [";
+  for (size_t i = 0; i < r.input_delay_rivals.size(); ++i)
+    y << (i ? ", " : "") << r.input_delay_rivals[i];
+  y << "]\n";
+  if (!r.input_delay_log_likelihood.empty()) {
+    y << "  input_delay_log_likelihood: [";
+    for (size_t d = 0; d < r.input_delay_log_likelihood.size(); ++d)
+      y << (d ? ", " : "") << FormatNumber(r.input_delay_log_likelihood[d]);
+    y << "]  # per delay 0.." << r.input_delay_log_likelihood.size() - 1 << ", same rows\n";
+  }
+  y << "  unidentified: [";
+  for (size_t i = 0; i < r.unidentified.size(); ++i) {
+    std::string e = r.unidentified[i];
+    std::string q;
+    for (char ch : e)
+      q += ch == '"' ? std::string("\\\"") : ch == '\\' ? std::string("\\\\") : std::string(1, ch);
+    y << (i ? ", " : "") << "\"" << q << "\"";
+  }
+  y << "]\n";
   y << "  # Ljung-Box test of the standardised innovations (white at the 5 % level when "
        "p_value > 0.05)\n";
   y << "  whiteness:\n";
@@ -587,40 +763,73 @@ std::string ModelFitToYaml(const ModelFitResult& r, const std::string& log_path)
 std::string ModelFitCsv(const ModelFitResult& r) {
   std::string s = "t,v_meas,v_pred,v_pred_sd,omega_meas,omega_pred,omega_pred_sd\n";
   for (int k = 0; k < r.samples; ++k) {
-    s += FormatNumber(r.start_time + k * r.sample_time);
+    s += FormatNumber(r.start_time + (r.skipped_rows + k) * r.sample_time);
     for (int c = 0; c < 2; ++c)
       for (double x : {r.measured(k, c), r.predicted(k, c), r.predicted_sd(k, c)})
-        s += "," + FormatNumber(x);
+        s += "," + (std::isnan(x) ? std::string("nan") : FormatNumber(x));  // nan: not fitted
     s += "\n";
   }
   return s;
 }
 
 std::string ModelFitSummary(const ModelFitResult& r) {
-  char buf[256];
+  char buf[512];
   std::string s;
   std::snprintf(buf, sizeof buf, "fit-model: %d samples, dt %g s, %s after %d iterations, %.3f s\n",
                 r.samples, r.sample_time, r.converged ? "converged" : "NOT converged", r.iterations,
                 r.seconds);
   s += buf;
-  auto line = [&](const char* name, double v, double se) {
-    std::snprintf(buf, sizeof buf, "  %-34s %12.6g  +- %-10.3g\n", name, v, se);
+  // The input delay, and the likelihood of the others.
+  std::string alternatives;
+  for (size_t d = 0; d < r.input_delay_log_likelihood.size(); ++d) {
+    std::snprintf(buf, sizeof buf, "%s%zu: %.1f", d ? ", " : "", d,
+                  r.input_delay_log_likelihood[d]);
+    alternatives += buf;
+  }
+  std::snprintf(buf, sizeof buf, "  input delay %d sample%s (%s)\n", r.input_delay,
+                r.input_delay == 1 ? "" : "s",
+                r.input_delay_pinned
+                    ? "--input-delay"
+                    : ("found from the data; log-likelihood per delay " + alternatives).c_str());
+  s += buf;
+  if (r.input_delay != 0)
+    s += "  note: not the documented pairing (0: row k's torques held over [t_(k-1), t_k]): the "
+         "torque held over [t_(k-1), t_k] is row k - " +
+         std::to_string(r.input_delay) +
+         "'s (1: rows that pair each torque with the measurement read before it was applied, "
+         "as a controller logging \"what I read, what I commanded\" writes them); the fit uses "
+         "that\n";
+  for (int d : r.input_delay_rivals) {
+    std::snprintf(buf, sizeof buf,
+                  "  note: the log barely tells delay %d from %d (log-likelihoods %.1f and %.1f): "
+                  "its torques change little from one row to the next; pin --input-delay if "
+                  "you know it\n",
+                  r.input_delay, d, r.log_likelihood, r.input_delay_log_likelihood[d]);
+    s += buf;
+  }
+  const bool v_ok = r.channel_identified[0], w_ok = r.channel_identified[1];
+  auto line = [&](bool ok, const char* name, double v, double se) {
+    if (ok)
+      std::snprintf(buf, sizeof buf, "  %-34s %12.6g  +- %-10.3g\n", name, v, se);
+    else
+      std::snprintf(buf, sizeof buf, "  %-34s %12s\n", name, "not identified");
     s += buf;
   };
-  line("robot.mass [kg]", r.robot.mass, r.mass_stderr);
-  line("robot.inertia [kg m^2]", r.robot.inertia, r.inertia_stderr);
-  line("robot.viscous_friction b_v [1/s]", r.friction[0], r.friction_stderr[0]);
-  line("robot.viscous_friction b_w [1/s]", r.friction[1], r.friction_stderr[1]);
-  line("robot.accel_bias d_v [m/s^2]", r.bias[0], r.bias_stderr[0]);
-  line("robot.accel_bias d_w [rad/s^2]", r.bias[1], r.bias_stderr[1]);
-  line("noise.velocity.process_cov v", r.process_cov[0], r.process_cov_stderr[0]);
-  line("noise.velocity.process_cov omega", r.process_cov[1], r.process_cov_stderr[1]);
-  line("noise.velocity.meas_cov v", r.meas_cov[0], r.meas_cov_stderr[0]);
-  line("noise.velocity.meas_cov omega", r.meas_cov[1], r.meas_cov_stderr[1]);
+  line(v_ok, "robot.mass [kg]", r.robot.mass, r.mass_stderr);
+  line(w_ok, "robot.inertia [kg m^2]", r.robot.inertia, r.inertia_stderr);
+  line(v_ok, "robot.viscous_friction b_v [1/s]", r.friction[0], r.friction_stderr[0]);
+  line(w_ok, "robot.viscous_friction b_w [1/s]", r.friction[1], r.friction_stderr[1]);
+  line(v_ok, "robot.accel_bias d_v [m/s^2]", r.bias[0], r.bias_stderr[0]);
+  line(w_ok, "robot.accel_bias d_w [rad/s^2]", r.bias[1], r.bias_stderr[1]);
+  line(v_ok, "noise.velocity.process_cov v", r.process_cov[0], r.process_cov_stderr[0]);
+  line(w_ok, "noise.velocity.process_cov omega", r.process_cov[1], r.process_cov_stderr[1]);
+  line(v_ok, "noise.velocity.meas_cov v", r.meas_cov[0], r.meas_cov_stderr[0]);
+  line(w_ok, "noise.velocity.meas_cov omega", r.meas_cov[1], r.meas_cov_stderr[1]);
   std::snprintf(buf, sizeof buf, "  log_likelihood %.10g\n", r.log_likelihood);
   s += buf;
   static const char* const kName[2] = {"v", "omega"};
   for (int c = 0; c < 2; ++c) {
+    if (!r.channel_identified[c]) continue;
     const WhitenessTest& w = r.whiteness[c];
     std::snprintf(buf, sizeof buf,
                   "  innovations %-5s Ljung-Box Q = %.4g (%d lags), p = %.3g: %s\n", kName[c],
@@ -628,6 +837,13 @@ std::string ModelFitSummary(const ModelFitResult& r) {
                   w.p_value > 0.05 ? "white" : "NOT white at 5 % (the model misses dynamics)");
     s += buf;
   }
+  for (int c = 0; c < 2; ++c)
+    if (!r.channel_identified[c])
+      s += std::string("  note: channel ") + kName[c] +
+           " not identified, its five numbers left out of model.yaml's robot: and noise blocks: " +
+           r.channel_why[c] + "\n";
+  for (const std::string& u : r.unidentified)
+    if (u.find(": channel ") == std::string::npos) s += "  note: not identified: " + u + "\n";
   if (!r.converged) s += "  solver: " + r.message + "\n";
   return s;
 }

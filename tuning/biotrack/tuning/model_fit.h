@@ -18,8 +18,14 @@
 // differences of the exact gradient), mapped to mass, inertia, W and N by the delta method.
 //
 // Identifiability: a channel whose input never changes (u constant) cannot separate g from d,
-// and a log whose information matrix is (nearly) singular or leaves mass or inertia with a
-// relative standard error above kMaxRelativeStderr is refused, naming the parameter.
+// and a channel whose information matrix is (nearly) singular or leaves mass or inertia with a
+// relative standard error above kMaxRelativeStderr is not identified: it is left out and named
+// (a log identifying neither channel is refused). A variance the log shows none of (no process
+// noise: W -> 0, where the likelihood is flat) is held at its value at the optimum and named,
+// the other parameters' standard errors conditional on it.
+//
+// Input timing: the torque held over [t_(k-1), t_k] is that of row k - D, D = 0..kMaxInputDelay
+// found by likelihood over the same rows (or pinned), see kMaxInputDelay.
 //
 // Whiteness: Ljung-Box on the standardised innovations e_k / sqrt(S_k) of each channel.
 //
@@ -42,6 +48,17 @@ namespace biotrack {
 /// does not identify the parameter: a 95 % interval wider than +-50 %).
 inline constexpr double kMaxRelativeStderr = 0.25;
 
+/// The input delays fit-model tries, 0..kMaxInputDelay whole samples: with delay D the torque
+/// held over [t_(k-1), t_k] is row k - D's. D = 0 is the documented pairing (row k's torques
+/// held over [t_(k-1), t_k], as `simulate` writes velocity_log.csv); D = 1 is a log whose rows
+/// pair each torque with the measurement read before it was applied ("what I read, what I
+/// commanded").
+inline constexpr int kMaxInputDelay = 3;
+/// Candidate delays within this much log-likelihood of the best (a likelihood ratio below
+/// e^2 = 7.4) are not told apart by the log: fit-model says so (smooth torques barely change
+/// from one row to the next, so a one-row shift hardly changes the fit).
+inline constexpr double kDelayUndecidedLogLikelihood = 2.0;
+
 struct ModelFitOptions {
   RobotParams robot;  ///< half_track, wheel_radius: the geometry; mass, inertia: starting point
   std::array<double, 2> friction{0.0, 0.0};  ///< starting b_v, b_omega [1/s]
@@ -49,6 +66,10 @@ struct ModelFitOptions {
   /// Starting W and N (diagonal); non-positive entries mean "from the log's moments".
   std::array<double, 2> process_cov{0.0, 0.0}, meas_cov{0.0, 0.0};
   int max_iterations = 500;
+  /// Whole samples (see kMaxInputDelay); -1: found from the data, the most likely of
+  /// 0..kMaxInputDelay over the rows after the first kMaxInputDelay. A pinned delay D scores the
+  /// rows after the first D.
+  int input_delay = -1;
   std::string source = "velocity log";  ///< names the log in messages
   /// An empty string when valid, else a message naming the field, its value and the rule.
   std::string Validate() const;
@@ -64,7 +85,23 @@ struct WhitenessTest {
 };
 
 struct ModelFitResult {
-  int samples = 0;
+  int samples = 0;       ///< rows scored (the log's, less skipped_rows)
+  int skipped_rows = 0;  ///< the first rows, which a candidate delay has no torque for
+  int input_delay = 0;   ///< the delay fitted
+  bool input_delay_pinned = false;
+  /// Per candidate delay 0..kMaxInputDelay, the log-likelihood over the same rows and channels
+  /// (NaN where the candidate identified other channels); empty when pinned.
+  std::vector<double> input_delay_log_likelihood;
+  /// The candidates other than the best within kDelayUndecidedLogLikelihood of it.
+  std::vector<int> input_delay_rivals;
+  /// False for a channel the log does not identify (its torque never changes, ...): its
+  /// parameters are left out of model.yaml's robot: and noise blocks.
+  std::array<bool, 2> channel_identified{true, true};
+  std::array<std::string, 2> channel_why;  ///< why a channel is not identified
+  /// Per channel, false for a variance (process, measurement) the log shows none of.
+  std::array<std::array<bool, 2>, 2> variance_identified{{{true, true}, {true, true}}};
+  /// "NAME: why" for every parameter not identified.
+  std::vector<std::string> unidentified;
   double sample_time = 0.0;
   RobotParams robot;  ///< identified mass and inertia, the config's geometry
   std::array<double, 2> friction{}, bias{}, process_cov{}, meas_cov{};
@@ -87,9 +124,11 @@ struct ModelFitResult {
   Eigen::MatrixXd predicted, predicted_sd;
 };
 
-/// Fits the model to a velocity log (see the top of this file). Throws InputError for invalid
-/// options or a log that does not identify a parameter (the message names it); a solver that
-/// fails returns converged = false with the reason in `message`.
+/// Fits the model to a velocity log (see the top of this file) at the input delay the data
+/// prefer (or options.input_delay). A channel the log does not identify is left out and named
+/// in `unidentified`, as is a variance it shows none of. Throws InputError for invalid options
+/// or a log that identifies neither channel (the message names why); a solver that fails
+/// returns converged = false with the reason in `message`.
 ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& options);
 
 /// -log L of one channel (0: v, 1: omega) at given parameters (for tests).
