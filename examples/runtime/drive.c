@@ -1,8 +1,9 @@
 /* Drives a simulated differential-drive robot with an exported biotrack controller through the
  * C ABI (libbiotrack_runtime.so), following the reference the deployment file carries.
  *   drive_c DEPLOYMENT_FILE [SECONDS]
- * The plant is the controller's own model (mass, inertia, wheel geometry read from the
- * parameter table), integrated with 20 Euler sub-steps per control period; a real robot
+ * The plant is the controller's own model (mass, inertia, wheel geometry, viscous friction and
+ * acceleration bias read from the parameter table), integrated with 20 Euler sub-steps per
+ * control period; a real robot
  * replaces plant_advance() with its sensors and motor drivers. Prints the final tracking error
  * and exits 0 when it is below 0.1 m, 1 on an error, 2 if the robot did not converge. */
 #include <math.h>
@@ -14,6 +15,7 @@
 
 typedef struct {
   double m, inertia, l, r;
+  double b_v, b_w, d_v, d_w; /* viscous friction [1/s], acceleration bias */
   double x, y, theta, v, omega;
 } plant;
 
@@ -29,13 +31,14 @@ static double parameter(const biotrack_controller* c, const char* wanted) {
   return NAN;
 }
 
-/* Torques held over dt: v' = (tau_l + tau_r) / (m r), omega' = l (tau_r - tau_l) / (I r). */
+/* Torques held over dt: v' = (tau_l + tau_r) / (m r) - b_v v + d_v,
+ * omega' = l (tau_r - tau_l) / (I r) - b_w omega + d_w. */
 static void plant_advance(plant* p, const double tau[2], double dt) {
   const int substeps = 20;
   const double h = dt / substeps;
   for (int i = 0; i < substeps; ++i) {
-    p->v += h * (tau[0] + tau[1]) / (p->m * p->r);
-    p->omega += h * p->l * (tau[1] - tau[0]) / (p->inertia * p->r);
+    p->v += h * ((tau[0] + tau[1]) / (p->m * p->r) - p->b_v * p->v + p->d_v);
+    p->omega += h * (p->l * (tau[1] - tau[0]) / (p->inertia * p->r) - p->b_w * p->omega + p->d_w);
     p->x += h * p->v * cos(p->theta);
     p->y += h * p->v * sin(p->theta);
     p->theta += h * p->omega;
@@ -64,6 +67,10 @@ int main(int argc, char** argv) {
              parameter(c, "robot.inertia"),
              parameter(c, "robot.half_track"),
              parameter(c, "robot.wheel_radius"),
+             parameter(c, "robot.viscous_friction[0]"),
+             parameter(c, "robot.viscous_friction[1]"),
+             parameter(c, "robot.accel_bias[0]"),
+             parameter(c, "robot.accel_bias[1]"),
              0,
              0,
              0,

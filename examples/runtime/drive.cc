@@ -2,7 +2,8 @@
 // C++ API (biotrack::runtime::Controller), the desired motion coming from the program's own
 // planner (StepDesired): a straight line y = 1 m at 0.5 m/s, as a Nav2 planner would hand it.
 //   drive_cc DEPLOYMENT_FILE [SECONDS]
-// The plant is the controller's own model, integrated with 20 Euler sub-steps per period.
+// The plant is the controller's own model (friction and bias included), integrated with 20
+// Euler sub-steps per period.
 // Exits 0 when the final position error is below 0.1 m, 1 on an error, 2 otherwise.
 
 #include <cmath>
@@ -41,9 +42,11 @@ int main(int argc, char** argv) {
       }
       const double h = dt / 20;
       for (int i = 0; i < 20; ++i) {
-        v += h * (tau.left + tau.right) / (robot.mass * robot.wheel_radius);
+        v += h * ((tau.left + tau.right) / (robot.mass * robot.wheel_radius) -
+                  robot.viscous_friction[0] * v + robot.accel_bias[0]);
         omega +=
-            h * robot.half_track * (tau.right - tau.left) / (robot.inertia * robot.wheel_radius);
+            h * (robot.half_track * (tau.right - tau.left) / (robot.inertia * robot.wheel_radius) -
+                 robot.viscous_friction[1] * omega + robot.accel_bias[1]);
         x += h * v * std::cos(theta);
         y += h * v * std::sin(theta);
         theta += h * omega;

@@ -63,19 +63,26 @@ std::vector<std::string> IntegersWhereDoublesAreDeclared(const SimConfig& config
   runtime::ControllerParams params = ControllerParamsFromConfig(config, nullptr);
   std::vector<std::string> out;
   for (const runtime::ParameterEntry& e : runtime::ParameterTable(params)) {
+    // A list parameter's entries are NAME[i] in the table, one double array NAME in the file.
+    const std::string name = e.info->key;
+    if (e.info->size > 1 && e.name != name + "[0]") continue;  // the list once
     const ParamValue* v = &d.parameters;
     size_t start = 0;
-    while (v && start <= e.name.size()) {
-      const size_t dot = e.name.find('.', start);
+    while (v && start <= name.size()) {
+      const size_t dot = name.find('.', start);
       const std::string key =
-          e.name.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+          name.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
       v = v->type == ParamValue::Type::kGroup ? v->Find(key) : nullptr;
       if (dot == std::string::npos) break;
       start = dot + 1;
     }
     if (v && v->type == ParamValue::Type::kInteger)
-      out.push_back(e.name + ": an integer (" + std::to_string(v->i) +
+      out.push_back(name + ": an integer (" + std::to_string(v->i) +
                     ") where the runtime declares a double; write " + std::to_string(v->i) + ".0");
+    if (v && v->type == ParamValue::Type::kIntegerList)
+      out.push_back(name +
+                    ": a list of integers where the runtime declares a list of doubles; "
+                    "write each number with a decimal point (0.0, not 0)");
   }
   return out;
 }

@@ -81,6 +81,8 @@ const char* biotrack_status_text(int status);
 
 /* The parameter table: every tunable number the controller uses, with its unit and the open
    or closed range it must lie in (a ROS 2 node declares and validates its parameters from it).
+   A list parameter (robot.viscous_friction, robot.accel_bias: [v, omega]) is listed entry by
+   entry as NAME[0], NAME[1]; the deployment file holds it as one double array NAME.
    Returns 0 and fills the outputs for index < count, nonzero past the end. */
 size_t biotrack_controller_parameter_count(const biotrack_controller* c);
 int biotrack_controller_parameter(const biotrack_controller* c, size_t index, const char** name,

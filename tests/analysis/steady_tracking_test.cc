@@ -91,21 +91,25 @@ std::array<double, 3> SettledErrors(SimConfig c, const std::array<double, 2>& de
   return {row[kColE1], row[kColE2], row[kColE3]};
 }
 
-TEST(SteadyTracking, ALongRunOnALineWithAPlantMismatchAndFrictionSettlesWhereItSays) {
-  // The plant 20 % heavier with viscous friction: rho_v = 5/6 and the demand -delta + b v_d.
-  const SimConfig c = Load("configs/paper/circle_bb_bsmc.yaml",
-                           {kLineRef, "plant.mass=6.0", "plant.viscous_friction=[0.3, 0.2]"});
-  const SteadyTrackingSetup s = SteadyTrackingSetupOf(c);
+// The closed-form equilibrium of a line under delta = (0.2, -0.1) against where 120 s of the
+// loop settle: 120 s is > 30 time constants of the slowest settling in these cases; the
+// integrator's tolerance is 1e-9 of the state, so 1e-6 m leaves both far behind.
+void ExpectSettlesWhereItSays(const SimConfig& c, const SteadyTrackingSetup& s) {
   const std::array<double, 2> delta{0.2, -0.1};
   const SteadyTrackingState st =
       SteadyTrackingAt(s, GainsFromConfig(c.controller).kinematic, s.motions[0], delta);
   ASSERT_TRUE(st.exists);
   const std::array<double, 3> e = SettledErrors(c, delta);
-  // 120 s is > 30 time constants of the slowest settling here; the integrator's tolerance is
-  // 1e-9 of the state, so 1e-6 m leaves both far behind.
   EXPECT_NEAR(e[0], st.e1, 1e-6);
   EXPECT_NEAR(e[1], st.e2, 1e-6);
   EXPECT_NEAR(e[2], st.e3, 1e-6);
+}
+
+TEST(SteadyTracking, ALongRunOnALineWithAPlantMismatchAndFrictionSettlesWhereItSays) {
+  // The plant 20 % heavier with viscous friction: rho_v = 5/6 and the demand -delta + b v_d.
+  const SimConfig c = Load("configs/paper/circle_bb_bsmc.yaml",
+                           {kLineRef, "plant.mass=6.0", "plant.viscous_friction=[0.3, 0.2]"});
+  ExpectSettlesWhereItSays(c, SteadyTrackingSetupOf(c));
 }
 
 TEST(SteadyTracking, WhatTheModelsCompensationLeavesSettlesWhereItSays) {
@@ -122,15 +126,7 @@ TEST(SteadyTracking, WhatTheModelsCompensationLeavesSettlesWhereItSays) {
   EXPECT_NEAR(s.friction[0], 0.3 - rho * 0.1, 1e-15);
   EXPECT_NEAR(s.bias[0], 0.0 - rho * 0.05, 1e-15);
   EXPECT_NEAR(s.bias[1], 0.0 - 1.0 * -0.02, 1e-15);  // rho_omega = 1: inertia unchanged
-  const std::array<double, 2> delta{0.2, -0.1};
-  const SteadyTrackingState st =
-      SteadyTrackingAt(s, GainsFromConfig(c.controller).kinematic, s.motions[0], delta);
-  ASSERT_TRUE(st.exists);
-  const std::array<double, 3> e = SettledErrors(c, delta);
-  // As above: 120 s and the integrator's 1e-9 leave 1e-6 m far behind.
-  EXPECT_NEAR(e[0], st.e1, 1e-6);
-  EXPECT_NEAR(e[1], st.e2, 1e-6);
-  EXPECT_NEAR(e[2], st.e3, 1e-6);
+  ExpectSettlesWhereItSays(c, s);
 }
 
 // Gains under which the loop on the circle settles to its equilibrium (`biotrack tune

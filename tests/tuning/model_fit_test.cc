@@ -276,6 +276,8 @@ TEST(ModelFit, ALogWithoutDifferentialTorqueGivesTheForwardChannelAndNamesTheIne
   EXPECT_FALSE(y["robot"]["viscous_friction"]);
   EXPECT_EQ(y["partial"]["robot.viscous_friction[0]"].as<double>(), r.friction[0]);
   EXPECT_EQ(y["fit"]["unidentified"].size(), r.unidentified.size());
+  EXPECT_FALSE(y["fit"]["whiteness"]["omega"]["fitted"].as<bool>());  // no statistics invented
+  EXPECT_TRUE(y["fit"]["whiteness"]["v"]["p_value"]);
   // Neither channel driven: nothing is identifiable, refused naming both.
   log.inputs.col(0).setConstant(0.5);
   log.inputs.col(1).setConstant(0.5);

@@ -139,11 +139,13 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
           FormatShort(rep->mismatch.friction[1]) + ")";
     warn(text);
     if (rb[0] < 0 || rb[1] < 0)
-      warn("the model's friction exceeds the plant's (uncompensated friction " +
-           FormatShort(rb[0]) + ", " + FormatShort(rb[1]) +
-           " 1/s): the compensation pushes the robot instead of damping it; the margins leave "
-           "friction out, so they do not cover this push, which grows with the speed (the "
-           "simulation sees it)");
+      warn(
+          "the compensation of the model's friction, as the plant receives it (rho b^), "
+          "exceeds the plant's friction (uncompensated friction b - rho b^ = " +
+          FormatShort(rb[0]) + ", " + FormatShort(rb[1]) +
+          " 1/s): the compensation pushes the robot instead of damping it; the margins leave "
+          "friction out, so they do not cover this push, which grows with the speed (the "
+          "simulation sees it)");
   }
   if (rep->sampled && cp.computed)
     warn("sampled config (control period " + FormatShort(h) +

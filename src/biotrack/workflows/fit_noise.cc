@@ -16,7 +16,13 @@ std::string ConfigBesideLog(const std::string& log_path) {
   return std::filesystem::is_regular_file(beside, ec) ? beside.string() : "";
 }
 
-RobotParams LoggedRobot(const SimConfig& config) { return ResolvedPlant(config).body; }
+RobotParams LoggedRobot(const SimConfig& config) {
+  RobotParams r = ResolvedPlant(config).body;
+  if (config.disturbance.type == DisturbanceParams::Type::kConstant &&
+      config.disturbance.level == DisturbanceParams::Level::kAcceleration)
+    for (int i = 0; i < 2; ++i) r.accel_bias[i] += config.disturbance.value[i];
+  return r;
+}
 
 std::string LoggedRobotLine(const RobotParams& r, const std::string& source) {
   char buf[512];
@@ -60,17 +66,18 @@ std::string VelocityModelMisses(const NoiseLog& log, const NoiseFitOptions& opti
   if (!m.converged || !m.channel_identified[0] || !m.channel_identified[1] ||
       !(m.log_likelihood - r.log_likelihood > kModelMissLogLikelihood))
     return "";
-  char buf[1024];
+  char buf[2048];
   std::snprintf(
       buf, sizeof buf,
       "fit-noise: the velocity model misses dynamics the log has: with the robot's mass, "
       "inertia, friction and bias also free (what `biotrack fit-model` fits) the log's "
       "log-likelihood is %.1f higher (%.1f against %.1f; a correct model gains about 3, and "
-      "more than %g happens by chance with probability below 1e-6), at mass %.4g kg, inertia "
+      "more than %g happens by chance with probability below 5e-7), at mass %.4g kg, inertia "
       "%.4g kg m^2, viscous_friction [%.3g, %.3g] 1/s, accel_bias [%.3g, %.3g] against the "
       "config's %.4g, %.4g, [%.3g, %.3g], [%.3g, %.3g]. The noise this model would fit "
-      "absorbs the missing dynamics; run `biotrack fit-model` on the log and give its robot: "
-      "block in --config. Nothing was written",
+      "absorbs the missing dynamics; run `biotrack fit-model` on the log and make its robot: "
+      "block the robot of --config (fit-noise reads plant: where it is set, else robot:). "
+      "Nothing was written",
       m.log_likelihood - r.log_likelihood, m.log_likelihood, r.log_likelihood,
       kModelMissLogLikelihood, m.robot.mass, m.robot.inertia, m.friction[0], m.friction[1],
       m.bias[0], m.bias[1], options.robot.mass, options.robot.inertia,

@@ -19,7 +19,8 @@ namespace biotrack::workflows {
 std::string ConfigBesideLog(const std::string& log_path);
 
 /// The robot a log of `config` was recorded on: its plant (`plant:` where set, else `robot:`),
-/// friction and bias included.
+/// friction and bias included, plus a constant acceleration-level `disturbance:` (a drift the log
+/// has too).
 RobotParams LoggedRobot(const SimConfig& config);
 
 /// One line naming the robot of the velocity model and where it came from.
@@ -30,7 +31,7 @@ std::string NoRobotForVelocityFit(const std::string& log_path, const std::string
 
 /// The log-likelihood gain beyond which the velocity model is refused as missing the log's
 /// dynamics: freeing mass, inertia, friction and bias adds 6 parameters (3 per channel), so a
-/// correct model gains chi-square(6) / 2, mean 3; 2 x 20 = 40 is its 1 - 1e-6 quantile (39.9).
+/// correct model gains chi-square(6) / 2, mean 3; P(chi-square(6) > 2 x 20 = 40) = 4.6e-7.
 inline constexpr double kModelMissLogLikelihood = 20.0;
 
 /// For a diagonal velocity fit: empty when the model (the config's robot) explains the log as

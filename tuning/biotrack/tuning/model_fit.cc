@@ -746,6 +746,10 @@ std::string ModelFitToYaml(const ModelFitResult& r, const std::string& log_path)
   static const char* const kName[2] = {"v", "omega"};
   for (int c = 0; c < 2; ++c) {
     const WhitenessTest& w = r.whiteness[c];
+    if (!r.channel_identified[c]) {
+      y << "    " << kName[c] << ": {fitted: false}\n";
+      continue;
+    }
     y << "    " << kName[c] << ": {lags: " << w.lags << ", statistic: " << FormatNumber(w.statistic)
       << ", dof: " << w.dof << ", p_value: " << FormatNumber(w.p_value)
       << ", max_abs_autocorrelation: " << FormatNumber(w.max_abs_autocorrelation)
@@ -754,9 +758,14 @@ std::string ModelFitToYaml(const ModelFitResult& r, const std::string& log_path)
   y << "  # per channel, the smallest share of a parameter's information not shared with the "
        "others (1 = orthogonal)\n";
   y << "  conditioning:\n";
-  for (int c = 0; c < 2; ++c)
+  for (int c = 0; c < 2; ++c) {
+    if (!r.channel_identified[c]) {
+      y << "    " << kName[c] << ": {fitted: false}\n";
+      continue;
+    }
     y << "    " << kName[c] << ": {worst: " << FormatNumber(r.worst_conditioning[c])
       << ", parameter: \"" << r.worst_conditioned[c] << "\"}\n";
+  }
   return y.str();
 }
 

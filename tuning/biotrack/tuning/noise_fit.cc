@@ -423,7 +423,8 @@ std::string NoiseFitUnidentified(const NoiseFitResult& r) {
                ": " + why +
                (vel ? ". The likely cause: the velocity model lacks dynamics the robot has "
                       "(viscous friction, a constant bias): run `biotrack fit-model` on the log "
-                      "and give its robot: block (viscous_friction, accel_bias) in --config; "
+                      "and make its robot: block (viscous_friction, accel_bias) the robot of "
+                      "--config (plant: where set, else robot:); "
                       "else the log does not excite the model (torques that barely change)"
                     : ". The likely cause: the pose log's velocities do not match its poses "
                       "(another robot, a lag), or the log does not excite the model") +
