@@ -636,6 +636,16 @@ provenance:
   EXPECT_NE(r.output.find("robot.mass: an integer (5) where the runtime declares a double"),
             std::string::npos)
       << r.output;
+  // The same for a list parameter written as integers (a double array in ROS 2).
+  std::string list = ReadFile(dir + "/d.yaml");
+  const auto fr = list.find("viscous_friction: [0.0, 0.0]");
+  ASSERT_NE(fr, std::string::npos) << list;
+  list.replace(fr, 28, "viscous_friction: [0, 0]");
+  WriteFileAtomically(dir + "/intlist.yaml", list);
+  const auto rl = RunBiotrack("export --check " + dir + "/intlist.yaml");
+  EXPECT_EQ(rl.exit_code, 2) << rl.output;
+  EXPECT_NE(rl.output.find("robot.viscous_friction: a list of integers"), std::string::npos)
+      << rl.output;
   const auto ok = RunBiotrack("export --check " + dir + "/d.yaml");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   int verdicts = 0;
