@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <string>
 
 #include "biotrack/control/laws.h"
 #include "biotrack/control/stages.h"
@@ -30,6 +31,12 @@ inline bool StateDiverged(const double* x, int n, double threshold) {
   for (int i = 0; i < n; ++i)
     if (i == kStTheta ? !std::isfinite(x[i]) : !(std::abs(x[i]) <= threshold)) return true;
   return false;
+}
+
+/// The message of a run that StateDiverged stopped at time t: one text for every driver.
+inline std::string DivergenceMessage(double t, double threshold) {
+  return "at t = " + std::to_string(t) + " s a state exceeded " + std::to_string(threshold) +
+         " (simulation.divergence_threshold)";
 }
 
 /// Everything the loop needs besides the gains; immutable during a run. `robot` is the

@@ -65,8 +65,7 @@ void DriveContinuousRun(const SimulationConfig& sc, const std::vector<double>& b
     record(tk);
     if (StateDiverged(y, num_states, sc.divergence_threshold)) {
       *status = RunStatus::kDiverged;
-      *message = "at t = " + std::to_string(tk) + " s a state exceeded " +
-                 std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
+      *message = DivergenceMessage(tk, sc.divergence_threshold);
       return;
     }
   }

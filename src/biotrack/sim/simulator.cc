@@ -327,8 +327,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     res->end_time = t;
     if (StateDiverged(y, kPlantStates, sc.divergence_threshold)) {
       res->status = RunStatus::kDiverged;
-      res->message = "at t = " + std::to_string(t) + " s a state exceeded " +
-                     std::to_string(sc.divergence_threshold) + " (simulation.divergence_threshold)";
+      res->message = DivergenceMessage(t, sc.divergence_threshold);
       break;
     }
     if (status != runtime::Status::kOk) {
