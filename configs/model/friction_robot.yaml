@@ -1,4 +1,4 @@
-# A heavy robot with viscous friction (issue "what fit-model identifies reaches the controller"):
+# A heavy robot with viscous friction, for the friction and bias of the controller's model:
 # 28 kg, friction (0.8, 0.3) 1/s, the paper's circle sampled every 10 ms with the paper's noise,
 # ASIF + AESIF filters in the loop, k4 = k5 = 10. As written, the controller's model (robot:) has the friction:
 # its dynamic law compensates it and its velocity filter predicts with it. `--set
