@@ -1,7 +1,7 @@
 # A heavy robot with viscous friction, for the friction and bias of the controller's model:
-# 28 kg, friction (0.8, 0.3) 1/s, the paper's circle sampled every 10 ms with the paper's noise,
-# ASIF + AESIF filters in the loop, k4 = k5 = 10. As written, the controller's model (robot:) has the friction:
-# its dynamic law compensates it and its velocity filter predicts with it. `--set
+# 28 kg, friction (0.8, 0.3) 1/s, a 2 m circle at 0.5 m/s sampled every 10 ms with the paper's noise,
+# ASIF + AESIF filters in the loop, k4 = k5 = 10. As written, the controller's model (robot:) has the
+# friction: its dynamic law compensates it and its velocity filter predicts with it. `--set
 # robot.viscous_friction=[0,0]` gives the model without friction (the plant keeps it) for
 # comparison: README, "Friction and bias in the controller's model".
 robot: {mass: 28.0, inertia: 1.2, half_track: 0.3, wheel_radius: 0.1, viscous_friction: [0.8, 0.3]}
