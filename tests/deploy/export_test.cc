@@ -59,7 +59,8 @@ controller:
     phi5: 0.45
 simulation: {mode: sampled, duration: 4.0, sample_time: 0.02}
 estimation:
-  velocity_filter: {type: asif, meas_cov: [[1.6e-4, 2.0e-5], [2.0e-5, 1.1e-4]], switch_c: 4.5}
+  velocity_filter: {type: asif, meas_cov: [[1.6e-4, 2.0e-5], [2.0e-5, 1.1e-4]], switch_c: 4.5,
+                    post_switch_c: 3.5}
   pose_filter: {type: aesif}
 seed: 7
 provenance:
@@ -333,6 +334,8 @@ TEST(Export, TheModelsFrictionAndBiasReachTheRuntimeAndMayBeAbsent) {
         ControllerParamsFromDeployment(ParseDeployment(ExportConfig(original, o), "drift"));
     EXPECT_EQ(p.robot.viscous_friction, (std::array<double, 2>{0.21, 0.37}));
     EXPECT_EQ(p.robot.accel_bias, (std::array<double, 2>{0.05, -0.03}));
+    // The velocity filter's boundary after a switch travels with the estimation block.
+    EXPECT_GT(p.velocity_filter.params.switched_boundary[0], 0.0);
   }
   ExportOptions o;
   o.format = ExportFormat::kJson;

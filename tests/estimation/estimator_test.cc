@@ -35,6 +35,27 @@ TEST(StateEstimator, AFilterAssumesItsOwnCovariancesWhenGiven) {
   EXPECT_NEAR(kf->covariance()(1, 1), expected, 1e-12 * expected);
 }
 
+// post_switch_c sets the boundary after a switch to c sqrt(S_ii) of what the filter assumes
+// (S_ii = P-_ii + N_ii at the Riccati steady state); absent, it is the switch's own (0 entries:
+// fixed_boundary is used).
+TEST(StateEstimator, PostSwitchCSetsTheBoundaryAfterASwitch) {
+  NoiseModelConfig truth;
+  truth.process_cov = Eigen::Vector2d(1e-6, 4e-6).asDiagonal();
+  truth.meas_cov = Eigen::Vector2d(1e-4, 2e-4).asDiagonal();
+  FilterConfig f;
+  f.type = FilterConfig::Type::kAsif;
+  EXPECT_EQ(VelocityFilterParams(f, truth, Eigen::Vector2d::Zero()).switched_boundary,
+            Eigen::Vector2d::Zero());
+  f.post_switch_c = 4.0;
+  const FilterParams<2> p = VelocityFilterParams(f, truth, Eigen::Vector2d::Zero());
+  for (int i = 0; i < 2; ++i) {
+    const double w = truth.process_cov(i, i), n = truth.meas_cov(i, i);
+    const double prior = 0.5 * (w + std::sqrt(w * w + 4 * w * n));
+    // A few roundings of numbers of order sqrt(1e-4): 1e-15 relative.
+    EXPECT_NEAR(p.switched_boundary[i], 4.0 * std::sqrt(prior + n), 1e-15 * p.switched_boundary[i]);
+  }
+}
+
 TEST(StateEstimator, FaultsReachOnlyTheirModel) {
   // A velocity fault changes the velocity filter's prediction and leaves the pose filter's.
   std::vector<FaultConfig> faults(1);

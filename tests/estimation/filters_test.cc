@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "biotrack/core/random.h"
+#include "biotrack/estimation/filter_factory.h"
 #include "biotrack/estimation/filters.h"
 #include "biotrack/estimation/process_model.h"
 
@@ -444,6 +445,38 @@ TEST(ProcessModels, VelocityModelWithFrictionAndBiasIsTheExactHeldStep) {
   const VelocityModel plain(RobotParams{}, dt);
   EXPECT_EQ(plain.Propagate(q, tau, 0.5, nullptr), Eigen::Vector2d(q + plain.gamma() * tau));
   EXPECT_LT((plain.gamma() * tau - dt * gtau).norm(), 1e-15);
+}
+
+// After a switch the boundary is switched_boundary where it is set (estimation.*.post_switch_c):
+// each channel's gain is min(|z~_i| / delta_sw,i, 1), so the posterior is x^- + K z~ with that
+// K, and a channel without its own entry keeps delta_fix. One update from a known prior: exact
+// up to rounding (1e-15 of values of order 1).
+TEST(AdaptiveSlidingInnovationFilter, TheBoundaryAfterASwitchIsItsOwnSetting) {
+  const VelocityModel vel(RobotParams{}, kDt);
+  FilterParams<2> p;
+  p.process_cov = kVelocityW;
+  p.meas_cov = kVelocityN;
+  p.initial_state = Eigen::Vector2d(0.3, -0.2);
+  p.initial_cov = kVelocityW;
+  p.fixed_boundary = Eigen::Vector2d(0.05, 0.08);
+  p.switched_boundary = Eigen::Vector2d(0.4, 0.0);  // v: its own; omega: delta_fix
+  auto f = MakeFilter(FilterKind::kAdaptiveSlidingInnovation, vel, p, "test");
+  const Eigen::Vector2d zero_tau(0.0, 0.0);
+  f->Predict(zero_tau, kDt);
+  const Eigen::Vector2d prior = f->state();
+  const Eigen::Vector2d r(0.3, 0.02);  // v far beyond delta_fix / K: switched
+  f->Update(prior + r);
+  ASSERT_TRUE(f->switched());
+  const Eigen::Vector2d k(std::min(0.3 / 0.4, 1.0), std::min(0.02 / 0.08, 1.0));
+  EXPECT_LT((f->state() - (prior + k.cwiseProduct(r))).norm(), 1e-15);
+  // InnovationSdBoundary is c sqrt(S_ii), S_ii = N_ii / (1 - K_ss,i): the innovation's sd.
+  const Eigen::Vector2d d = InnovationSdBoundary<2>(kVelocityW, kVelocityN, 4.0);
+  for (int i = 0; i < 2; ++i) {
+    const double pm =
+        0.5 * (kVelocityW(i, i) + std::sqrt(kVelocityW(i, i) * kVelocityW(i, i) +
+                                            4.0 * kVelocityW(i, i) * kVelocityN(i, i)));
+    EXPECT_NEAR(d[i], 4.0 * std::sqrt(pm + kVelocityN(i, i)), 1e-15) << i;
+  }
 }
 
 }  // namespace

@@ -111,6 +111,9 @@ struct FilterConfig {
   /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; docs/theory.md's 5 sqrt(N) at W = N).
   double switch_c = 3.09;
   std::vector<double> fixed_boundary;  ///< delta_fix per channel; empty = from switch_c
+  /// ASIF/AESIF: the SIF boundary after a switch is post_switch_c sqrt(S_ii) (estimation/
+  /// filters.h); NaN (absent) = the switch's boundary, the paper's filter.
+  double post_switch_c = std::numeric_limits<double>::quiet_NaN();
   double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
 };
 

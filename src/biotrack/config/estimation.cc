@@ -1,5 +1,6 @@
 #include "biotrack/config/estimation.h"
 
+#include <cmath>
 #include <string>
 
 #include "biotrack/config/config.h"
@@ -26,6 +27,8 @@ FilterParams<N> ParamsFromConfigT(const FilterConfig& f, const NoiseModelConfig&
     BIOTRACK_CHECK(f.fixed_boundary.size() == static_cast<size_t>(N));  // ValidateSimConfig
     for (int i = 0; i < N; ++i) p.fixed_boundary[i] = f.fixed_boundary[i];
   }
+  if (!std::isnan(f.post_switch_c))
+    p.switched_boundary = InnovationSdBoundary<N>(p.process_cov, p.meas_cov, f.post_switch_c);
   p.ukf_alpha = f.ukf_alpha;
   p.ukf_beta = f.ukf_beta;
   p.ukf_kappa = f.ukf_kappa;

@@ -317,6 +317,11 @@ bool FromPattern(const std::string& key, Doc* d) {
       symbol = "c";
     else if (f == "fixed_boundary")
       meaning = "the fixed boundary per channel (overrides switch_c)", symbol = "delta_fix";
+    else if (f == "post_switch_c")
+      meaning =
+          "ASIF/AESIF: the SIF boundary after a switch is post_switch_c sqrt(S_ii), an innovation "
+          "of that many standard deviations (absent: the switch's boundary, continuous gain)",
+      symbol = "c_sw";
     else if (f == "alpha")
       meaning = "UKF sigma-point spread", symbol = "alpha";
     else if (f == "beta")

@@ -250,6 +250,8 @@ void Visit(V& v, FilterConfig& f, bool velocity) {
     v.Number("switch_c", f.switch_c, Positive());
     v.Vector("fixed_boundary", f.fixed_boundary, Positive());
   }
+  if (f.type == T::kAsif || f.type == T::kAesif)
+    v.Number("post_switch_c", f.post_switch_c, Positive());
   if (f.type == T::kUkf) {
     v.Number("alpha", f.ukf_alpha, Positive());
     v.Number("beta", f.ukf_beta, NonNegative());

@@ -132,6 +132,7 @@ BIOTRACK_HEADER_LEAF(meas_cov)
 BIOTRACK_HEADER_LEAF(initial_cov_scale)
 BIOTRACK_HEADER_LEAF(switch_c)
 BIOTRACK_HEADER_LEAF(fixed_boundary)
+BIOTRACK_HEADER_LEAF(post_switch_c)
 BIOTRACK_HEADER_LEAF(ukf_alpha)
 BIOTRACK_HEADER_LEAF(ukf_beta)
 BIOTRACK_HEADER_LEAF(ukf_kappa)
@@ -172,6 +173,7 @@ BIOTRACK_HEADER_GROUP(initial_state, Leaf_x(&group, g); Leaf_y(&group, g); Leaf_
   Leaf_initial_cov_scale(&group, g); \
   Leaf_switch_c(&group, g);          \
   Leaf_fixed_boundary(&group, g);    \
+  Leaf_post_switch_c(&group, g);     \
   Leaf_ukf_alpha(&group, g);         \
   Leaf_ukf_beta(&group, g);          \
   Leaf_ukf_kappa(&group, g)

@@ -42,6 +42,13 @@
 // 7 % RMSE against the KF. At the switch the SIF gain min(|z~| / delta_fix, 1) equals K_ss, so
 // the gain is continuous there. A configured fixed_boundary overrides it. The SIF/ESIF use the
 // same delta.
+//
+// The boundary after a switch (ASIF/AESIF, switched_boundary): the SIF gain of a switched update
+// is min(|z~_i| / delta_sw,i, 1) with delta_sw = fixed_boundary by default (the paper's ASIF, the
+// gain continuous at the switch). The switch is global, so a channel whose innovation is small
+// then gets |z~| / delta_fix = K_ss |z~| / (c sqrt(S)), far below its Kalman gain when W << N;
+// delta_sw,i = c_sw sqrt(S_ii) (estimation.*.post_switch_c) gives the switched channels the gain
+// of an innovation that size, at the price of a gain that jumps at the switch.
 
 #include <cmath>
 #include <memory>
@@ -64,6 +71,8 @@ struct FilterParams {
   Vector initial_state = Vector::Zero();
   Matrix initial_cov = Matrix::Identity();  ///< P0
   Vector fixed_boundary = Vector::Ones();   ///< delta_fix (SIF, ESIF, ASIF, AESIF)
+  /// ASIF/AESIF: delta of the SIF gain once switched; an entry <= 0 takes fixed_boundary's.
+  Vector switched_boundary = Vector::Zero();
   double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
 };
 
@@ -72,6 +81,17 @@ struct FilterParams {
 inline double RandomWalkSteadyGain(double w, double n) {
   const double p = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
   return p / (p + n);
+}
+
+/// c sqrt(S_ii) per channel, S_ii = N_ii / (1 - K_ss,i) the steady innovation variance of the
+/// random-walk KF: an innovation of c standard deviations (the boundary after a switch).
+template <int N>
+Eigen::Matrix<double, N, 1> InnovationSdBoundary(const Eigen::Matrix<double, N, N>& W,
+                                                 const Eigen::Matrix<double, N, N>& Nm, double c) {
+  Eigen::Matrix<double, N, 1> d;
+  for (int i = 0; i < N; ++i)
+    d[i] = c * std::sqrt(Nm(i, i) / (1.0 - RandomWalkSteadyGain(W(i, i), Nm(i, i))));
+  return d;
 }
 
 /// The default fixed boundary: c sqrt(S_ii) / K_ss,i per channel (see the top of this file).
@@ -277,9 +297,12 @@ class AdaptiveSlidingInnovationFilter final : public FilterBase<Model> {
         if (A(i, i) * std::abs(r[i]) > this->params_.fixed_boundary[i]) fault = true;
     }
     this->switched_ = fault;
-    if (fault)
-      this->Correct(Base::SlidingGain(r, this->params_.fixed_boundary), r);
-    else
+    if (fault) {
+      Vector delta = this->params_.fixed_boundary;
+      for (int i = 0; i < Base::kN; ++i)
+        if (this->params_.switched_boundary[i] > 0) delta[i] = this->params_.switched_boundary[i];
+      this->Correct(Base::SlidingGain(r, delta), r);
+    } else
       this->Correct(Base::KalmanGain(P_prior, S), r);
   }
 };
