@@ -8,6 +8,7 @@
 #include "biotrack/io/csv.h"
 #include "biotrack/io/result_folder.h"
 #include "biotrack/tuning/model_fit.h"
+#include "biotrack/workflows/fit_noise.h"
 #include "common.h"
 
 namespace biotrack::app {
@@ -68,15 +69,10 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
       {sub, [args]() {
          const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
          ModelFitOptions o;
-         // The robot as the config knows it: plant: where it says, else robot:.
-         const PlantParams plant = ResolvedPlant(cfg);
-         o.robot = plant.body;
-         o.friction = plant.body.viscous_friction;
-         o.bias = plant.body.accel_bias;
+         // The robot the log was recorded on as the config knows it (as fit-noise's).
+         o.robot = workflows::LoggedRobot(cfg);
          o.source = args->log;
          o.input_delay = args->input_delay;
-         if (cfg.disturbance.type == DisturbanceParams::Type::kConstant)
-           for (int i = 0; i < 2; ++i) o.bias[i] += cfg.disturbance.value[i];
          const auto& nv = cfg.noise.velocity;
          for (int i = 0; i < 2; ++i) {
            if (nv.process_cov.rows() == 2) o.process_cov[i] = nv.process_cov(i, i);

@@ -49,8 +49,6 @@ std::string VelocityModelMisses(const NoiseLog& log, const NoiseFitOptions& opti
   if (log.model != NoiseModel::kVelocity || r.full || !std::isfinite(r.log_likelihood)) return "";
   ModelFitOptions mo;
   mo.robot = options.robot;
-  mo.friction = options.robot.viscous_friction;
-  mo.bias = options.robot.accel_bias;
   for (int i = 0; i < 2; ++i) {
     mo.process_cov[i] = r.process_cov(i, i);
     mo.meas_cov[i] = r.meas_cov(i, i);

@@ -398,11 +398,12 @@ std::string ModelFitOptions::Validate() const {
     if (!(p.value > 0.0 && std::isfinite(p.value)))
       return std::string(p.name) + " = " + num(p.value) + ": must be finite and > 0";
   for (int i = 0; i < 2; ++i) {
-    if (!std::isfinite(friction[i]))
-      return "robot.viscous_friction[" + std::to_string(i) + "] = " + num(friction[i]) +
+    if (!std::isfinite(robot.viscous_friction[i]))
+      return "robot.viscous_friction[" + std::to_string(i) +
+             "] = " + num(robot.viscous_friction[i]) + ": must be finite";
+    if (!std::isfinite(robot.accel_bias[i]))
+      return "robot.accel_bias[" + std::to_string(i) + "] = " + num(robot.accel_bias[i]) +
              ": must be finite";
-    if (!std::isfinite(bias[i]))
-      return "robot.accel_bias[" + std::to_string(i) + "] = " + num(bias[i]) + ": must be finite";
     if (!std::isfinite(process_cov[i]) || !std::isfinite(meas_cov[i]))
       return "noise.velocity: covariances must be finite";
   }
@@ -488,8 +489,6 @@ ModelFitResult FitModelAt(const NoiseLog& log, const ModelFitOptions& o, int del
   r.input_delay = delay;
   r.sample_time = log.sample_time;
   r.robot = o.robot;
-  r.robot.viscous_friction = {0.0, 0.0};
-  r.robot.accel_bias = {0.0, 0.0};
   r.measured = log.measurements.bottomRows(r.samples);
   r.predicted = Eigen::MatrixXd::Constant(r.samples, 2, std::nan(""));
   r.predicted_sd = Eigen::MatrixXd::Constant(r.samples, 2, std::nan(""));
@@ -512,8 +511,8 @@ ModelFitResult FitModelAt(const NoiseLog& log, const ModelFitOptions& o, int del
       Vec5 start_th;
       const double w0 = o.process_cov[c] > 0.0 ? o.process_cov[c] : 1e-4;
       const double n0 = o.meas_cov[c] > 0.0 ? o.meas_cov[c] : 1e-4;
-      start_th << std::log(GainFromRobot(o.robot, c)), o.friction[c], o.bias[c], std::log(w0),
-          std::log(n0);
+      start_th << std::log(GainFromRobot(o.robot, c)), o.robot.viscous_friction[c],
+          o.robot.accel_bias[c], std::log(w0), std::log(n0);
       f = FitChannel(d, c, start_th, o);
     } catch (const InputError& e) {
       r.channel_identified[c] = false;
@@ -539,8 +538,6 @@ ModelFitResult FitModelAt(const NoiseLog& log, const ModelFitOptions& o, int del
       r.inertia_stderr = mi_se;
     }
     r.friction[c] = f.th[1];
-    r.robot.viscous_friction[c] = f.th[1];
-    r.robot.accel_bias[c] = f.th[2];
     r.friction_stderr[c] = std::sqrt(f.cov(1, 1));
     r.bias[c] = f.th[2];
     r.bias_stderr[c] = std::sqrt(f.cov(2, 2));
@@ -554,7 +551,6 @@ ModelFitResult FitModelAt(const NoiseLog& log, const ModelFitOptions& o, int del
                                  "; held at its value at the optimum, " +
                                  FormatNumber(std::exp(f.th[i])) +
                                  " (the log shows no such noise)");
-        r.variance_identified[c][i - 3] = false;
       }
     r.channel_log_likelihood[c] = -f.nll;
     r.worst_conditioning[c] = f.worst_conditioning;

@@ -60,9 +60,9 @@ inline constexpr int kMaxInputDelay = 3;
 inline constexpr double kDelayUndecidedLogLikelihood = 2.0;
 
 struct ModelFitOptions {
-  RobotParams robot;  ///< half_track, wheel_radius: the geometry; mass, inertia: starting point
-  std::array<double, 2> friction{0.0, 0.0};  ///< starting b_v, b_omega [1/s]
-  std::array<double, 2> bias{0.0, 0.0};      ///< starting d_v, d_omega [m/s^2, rad/s^2]
+  /// half_track, wheel_radius: the geometry; mass, inertia, viscous_friction, accel_bias: the
+  /// starting point.
+  RobotParams robot;
   /// Starting W and N (diagonal); non-positive entries mean "from the log's moments".
   std::array<double, 2> process_cov{0.0, 0.0}, meas_cov{0.0, 0.0};
   int max_iterations = 500;
@@ -98,12 +98,12 @@ struct ModelFitResult {
   /// parameters are left out of model.yaml's robot: and noise blocks.
   std::array<bool, 2> channel_identified{true, true};
   std::array<std::string, 2> channel_why;  ///< why a channel is not identified
-  /// Per channel, false for a variance (process, measurement) the log shows none of.
-  std::array<std::array<bool, 2>, 2> variance_identified{{{true, true}, {true, true}}};
   /// "NAME: why" for every parameter not identified.
   std::vector<std::string> unidentified;
   double sample_time = 0.0;
-  RobotParams robot;  ///< identified mass and inertia, the config's geometry
+  /// Identified mass and inertia with the config's geometry and torque limit (the fitted
+  /// friction and bias are `friction` and `bias`; robot's own fields for them are the start).
+  RobotParams robot;
   std::array<double, 2> friction{}, bias{}, process_cov{}, meas_cov{};
   double mass_stderr = 0.0, inertia_stderr = 0.0;
   std::array<double, 2> friction_stderr{}, bias_stderr{}, process_cov_stderr{}, meas_cov_stderr{};

@@ -31,7 +31,7 @@ struct FilterData {
   std::vector<double>
       u;  ///< n x 2: velocity Gamma tau_k (the increments), pose (v_k dt, omega_k dt)
   /// Velocity model with friction (model/robot.h): x_k = decay x_(k-1) + u_k per channel, F =
-  /// diag(decay), u the exact held step's increment (noise_fit.cc MakeFilterData).
+  /// diag(decay), u the held step's increment of the filter's VelocityModel (MakeFilterData).
   bool decay_on = false;
   double decay[2] = {1.0, 1.0};
 };

@@ -19,6 +19,7 @@
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
+#include "biotrack/estimation/process_model.h"
 #include "biotrack/tuning/noise_filter.h"
 
 namespace biotrack {
@@ -57,19 +58,16 @@ FilterData MakeFilterData(const NoiseLog& log, const RobotParams& robot) {
   const int dim = log.dim();
   d.z.resize(static_cast<size_t>(d.n) * dim);
   d.u.resize(static_cast<size_t>(d.n) * 2);
-  const double mr = robot.mass * robot.wheel_radius;
-  const double lir = robot.half_track / (robot.inertia * robot.wheel_radius);
-  // With friction and bias, the exact held step (estimation/process_model.h VelocityModel):
-  // x_k = a x_(k-1) + phi Gamma tau_k + c d per channel.
-  double phi[2] = {1.0, 1.0}, bias_step[2] = {0.0, 0.0};
-  if (!d.pose && robot.HasDrift()) {
-    d.decay_on = true;
-    for (int c = 0; c < 2; ++c) {
-      double step = d.dt;
-      HoldCoefficients(robot.viscous_friction[c], d.dt, &d.decay[c], &step);
-      phi[c] = step / d.dt;
-      bias_step[c] = step * robot.accel_bias[c];
-    }
+  // The velocity model is the controller's filter's (estimation/process_model.h VelocityModel):
+  // x_k = a x_(k-1) + u_k with u_k its increment from x = 0 (Gamma tau_k, or with friction and
+  // bias phi Gamma tau_k + c d) and F = diag(a).
+  const VelocityModel velocity(robot, d.dt);
+  if (!d.pose) {
+    Eigen::Matrix2d f;
+    velocity.Propagate(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), 0.0, &f);
+    d.decay_on = robot.HasDrift();
+    d.decay[0] = f(0, 0);
+    d.decay[1] = f(1, 1);
   }
   for (int k = 0; k < d.n; ++k) {
     for (int i = 0; i < dim; ++i) d.z[dim * k + i] = log.measurements(k, i);
@@ -77,11 +75,11 @@ FilterData MakeFilterData(const NoiseLog& log, const RobotParams& robot) {
     if (d.pose) {
       d.u[2 * k] = a * d.dt;
       d.u[2 * k + 1] = b * d.dt;
-    } else {  // Gamma tau = dt [[1/(m r), 1/(m r)], [-l/(I r), l/(I r)]] (tau_l, tau_r)
-      d.u[2 * k] = d.dt * (a + b) / mr;
-      d.u[2 * k + 1] = d.dt * lir * (b - a);
-      if (d.decay_on)
-        for (int c = 0; c < 2; ++c) d.u[2 * k + c] = phi[c] * d.u[2 * k + c] + bias_step[c];
+    } else {
+      const Eigen::Vector2d inc =
+          velocity.Propagate(Eigen::Vector2d::Zero(), Eigen::Vector2d(a, b), 0.0, nullptr);
+      d.u[2 * k] = inc[0];
+      d.u[2 * k + 1] = inc[1];
     }
   }
   return d;
