@@ -41,12 +41,17 @@ def main(args):
         if "v_hat" in rows[0]:
             bias = sum(g(r, "v_hat") - g(r, "v") for r in late) / len(late)
             est = [math.hypot(g(r, "x_hat") - g(r, "x"), g(r, "y_hat") - g(r, "y")) for r in late]
-            meas = [math.hypot(g(r, "x_meas") - g(r, "x"), g(r, "y_meas") - g(r, "y")) for r in late]
+            # A dropout's rows have no reading (nan): the measurement's RMS is over the others.
+            meas = [math.hypot(g(r, "x_meas") - g(r, "x"), g(r, "y_meas") - g(r, "y")) for r in late
+                    if not math.isnan(g(r, "x_meas"))]
             ev = [g(r, "v_hat") - g(r, "v") for r in late]
             ew = [g(r, "omega_hat") - g(r, "omega") for r in late]
             line += (f"; mean v_hat - v {bias:+.4f} m/s; RMS v_hat - v {rms(ev):.3e} m/s, "
                      f"omega_hat - omega {rms(ew):.3e} rad/s; pose estimate RMS "
-                     f"{100 * rms(est):.3f} cm (measurement {100 * rms(meas):.3f} cm)")
+                     f"{100 * rms(est):.3f} cm (measurement "
+                     + (f"{100 * rms(meas):.3f} cm" if meas else "none")
+                     + (f" over {len(meas)} of {len(late)} samples" if len(meas) < len(late) else "")
+                     + ")")
         print(line)
 
 

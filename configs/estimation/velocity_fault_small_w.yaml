@@ -1,8 +1,8 @@
 # The velocity filter's boundary after a switch (estimation.velocity_filter.post_switch_c): the
 # line of configs/paper/estimation_normal_asif_aesif.yaml with process noise a hundredth of the
 # measurement noise (W = N / 100) and a fault in the velocity filter's model, x_k = 1.5 x_(k-1)
-# + ..., from 8 s to 14 s (the second fault cancels the first). The README's table runs it with
-# and without post_switch_c, and with a KF that does not know the fault.
+# + ..., from 8 s to 14 s (faults[].until). The README's table runs it with and without
+# post_switch_c, and with a KF that does not know the fault.
 reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}
 initial_state: {x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0}
 controller:
@@ -16,6 +16,5 @@ estimation:
   velocity_filter: {type: asif}
   pose_filter: {type: aesif}
 faults:
-  - {at: 8.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}
-  - {at: 14.0, model: velocity, kind: state_scale, factors: [0.6666666666666666, 0.6666666666666666]}
+  - {at: 8.0, until: 14.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}
 seed: 1

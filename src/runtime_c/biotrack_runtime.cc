@@ -87,12 +87,17 @@ BIOTRACK_API int biotrack_controller_step(biotrack_controller* c, double t,
   return Finish(s, tau, torque);
 }
 
-BIOTRACK_API int biotrack_controller_step_desired(biotrack_controller* c, double t,
-                                                  const double measurement[5],
-                                                  const double desired[7], double torque[2]) {
-  if (!c || !measurement || !desired || !torque) return BIOTRACK_BAD_ARGUMENT;
-  const biotrack::runtime::Measurement z{{measurement[0], measurement[1], measurement[2]},
-                                         {measurement[3], measurement[4]}};
+BIOTRACK_API int biotrack_controller_step_available(biotrack_controller* c, double t,
+                                                    const double measurement[5], int available,
+                                                    const double desired[7], double torque[2]) {
+  if (!c || !measurement || !torque) return BIOTRACK_BAD_ARGUMENT;
+  biotrack::runtime::Measurement z;
+  z.has_pose = (available & BIOTRACK_HAVE_POSE) != 0;
+  z.has_velocity = (available & BIOTRACK_HAVE_VELOCITY) != 0;
+  if (z.has_pose) z.pose = {measurement[0], measurement[1], measurement[2]};
+  if (z.has_velocity) z.velocity = {measurement[3], measurement[4]};
+  biotrack::WheelTorques<double> tau;
+  if (!desired) return Finish(c->controller->Step(t, z, &tau), tau, torque);
   biotrack::DesiredMotion d;
   d.x = desired[0];
   d.y = desired[1];
@@ -101,9 +106,15 @@ BIOTRACK_API int biotrack_controller_step_desired(biotrack_controller* c, double
   d.omega = desired[4];
   d.v_dot = desired[5];
   d.omega_dot = desired[6];
-  biotrack::WheelTorques<double> tau;
-  const auto s = c->controller->StepDesired(t, z, d, &tau);
-  return Finish(s, tau, torque);
+  return Finish(c->controller->StepDesired(t, z, d, &tau), tau, torque);
+}
+
+BIOTRACK_API int biotrack_controller_step_desired(biotrack_controller* c, double t,
+                                                  const double measurement[5],
+                                                  const double desired[7], double torque[2]) {
+  if (!desired) return BIOTRACK_BAD_ARGUMENT;
+  return biotrack_controller_step_available(
+      c, t, measurement, BIOTRACK_HAVE_POSE | BIOTRACK_HAVE_VELOCITY, desired, torque);
 }
 
 BIOTRACK_API void biotrack_controller_signals(const biotrack_controller* c, double out[16]) {
@@ -120,7 +131,7 @@ BIOTRACK_API void biotrack_controller_signals(const biotrack_controller* c, doub
 
 BIOTRACK_API const char* biotrack_status_text(int status) {
   if (status == BIOTRACK_BAD_ARGUMENT) return "refused: a null pointer argument";
-  if (status < 0 || status > BIOTRACK_TOO_EARLY) return "unknown status";
+  if (status < 0 || status > BIOTRACK_NO_MEASUREMENT) return "unknown status";
   return biotrack::runtime::StatusText(static_cast<biotrack::runtime::Status>(status));
 }
 

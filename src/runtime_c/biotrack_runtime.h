@@ -44,9 +44,14 @@ enum {
   BIOTRACK_BAD_ARGUMENT = 7,      /* a null pointer */
   BIOTRACK_TIME_JUMP = 8,         /* t is 1000 periods or more past the last accepted step's t
                                      (a clock glitch; reset after a real pause) */
-  BIOTRACK_TOO_EARLY = 9          /* t is less than half a period past the last accepted step's
+  BIOTRACK_TOO_EARLY = 9,         /* t is less than half a period past the last accepted step's
                                      (a duplicate; the previous torque holds) */
+  BIOTRACK_NO_MEASUREMENT = 10    /* step_available: the first step after create or reset
+                                     lacks the pose or the velocity */
 };
+
+/* The bits of step_available's `available`. */
+enum { BIOTRACK_HAVE_POSE = 1, BIOTRACK_HAVE_VELOCITY = 2 };
 
 /* Reads and validates a deployment file. On failure returns NULL and writes the reason
    (file, key, expected, found: the same message as `biotrack export --check`) into error
@@ -69,6 +74,15 @@ int biotrack_controller_step(biotrack_controller* c, double t, const double meas
    x_d, y_d, theta_d, v_d, omega_d, v_d_dot, omega_d_dot. */
 int biotrack_controller_step_desired(biotrack_controller* c, double t, const double measurement[5],
                                      const double desired[7], double torque[2]);
+
+/* A step on which a sensor delivered no reading (a dropout): `available` has BIOTRACK_HAVE_POSE
+   when measurement[0..2] holds a pose and BIOTRACK_HAVE_VELOCITY when measurement[3..4] holds a
+   velocity; the entries of a missing group are not read. A missing group's filter predicts
+   without an update; without a filter the value the last accepted step acted on holds. desired
+   as in step_desired, or NULL to follow the carried reference. */
+int biotrack_controller_step_available(biotrack_controller* c, double t,
+                                       const double measurement[5], int available,
+                                       const double desired[7], double torque[2]);
 
 /* What the last accepted step acted on and produced:
    x_hat, y_hat, theta_hat, v_hat, omega_hat (the filters' estimates, or the measurement),

@@ -53,23 +53,25 @@ YAML::Node TreeWith(const std::string& path, const std::map<std::string, std::st
   YAML::Node map(YAML::NodeType::Map);
   for (const auto& [k, v] : leaves) map[k] = v;
   if (path.empty()) return map;
-  YAML::Node node = map;
   std::vector<std::string> parts;
   std::stringstream s(path);
   for (std::string p; std::getline(s, p, '.');) parts.push_back(p);
+  // Built inside out; each level a new node (assigning one YAML::Node to another that is already
+  // defined overwrites what it refers to: `node = up` would turn the leaf map into its parent).
+  std::vector<YAML::Node> levels{map};
   for (size_t i = parts.size(); i-- > 0;) {
-    std::string part = parts[i];
+    const std::string& part = parts[i];
     YAML::Node up(YAML::NodeType::Map);
     if (part.size() > 2 && part.compare(part.size() - 2, 2, "[]") == 0) {
       YAML::Node list(YAML::NodeType::Sequence);
-      list.push_back(node);
+      list.push_back(levels.back());
       up[part.substr(0, part.size() - 2)] = list;
     } else {
-      up[part] = node;
+      up[part] = levels.back();
     }
-    node = up;
+    levels.push_back(up);
   }
-  return node;
+  return levels.back();
 }
 
 std::string ReaderMessage(const YAML::Node& root) {
@@ -92,9 +94,10 @@ std::vector<std::string> Types(const SchemaEntry& type_entry) {
   return out;
 }
 
+// `when` is "type: a, b" (a block's type) or "kind: a, b" (a list item's kind).
 bool AppliesTo(const SchemaEntry& e, const std::string& type) {
   if (e.when.empty()) return true;
-  std::stringstream s(e.when.substr(std::string("type: ").size()));
+  std::stringstream s(e.when.substr(e.when.find(": ") + 2));
   for (std::string t; std::getline(s, t, ',');) {
     while (!t.empty() && t.front() == ' ') t.erase(0, 1);
     if (t == type) return true;
@@ -119,13 +122,14 @@ TEST(ConfigSchema, EveryMapListsExactlyTheKeysTheReaderAccepts) {
   }
   int probed = 0;
   for (const auto& [path, entries] : leaves) {
+    // The key that chooses the others: a block's `type`, a list item's `kind`.
     const SchemaEntry* type = nullptr;
     for (const SchemaEntry& e : entries)
-      if (Leaf(e.key) == "type") type = &e;
+      if (Leaf(e.key) == "type" || Leaf(e.key) == "kind") type = &e;
     const std::vector<std::string> types = type ? Types(*type) : std::vector<std::string>{""};
     for (const std::string& t : types) {
       std::map<std::string, std::string> probe{{"zz_not_a_key", "1"}};
-      if (type) probe["type"] = t;
+      if (type) probe[Leaf(type->key)] = t;
       const std::string message = ReaderMessage(TreeWith(path, probe));
       std::set<std::string> expected = submaps[path];
       for (const SchemaEntry& e : entries)
@@ -134,8 +138,9 @@ TEST(ConfigSchema, EveryMapListsExactlyTheKeysTheReaderAccepts) {
       ++probed;
     }
   }
-  // Every map of the config, and each reference, disturbance and filter type, was probed.
-  EXPECT_GT(probed, 25);
+  // Every map of the config, and each reference, disturbance and filter type and fault kind,
+  // was probed.
+  EXPECT_GT(probed, 30);
 }
 
 TEST(ConfigSchema, EveryKeyIsDocumented) {

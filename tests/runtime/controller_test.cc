@@ -79,6 +79,58 @@ TEST(RuntimeController, PosePredictionUsesTheVelocityEstimateOfThePreviousSample
   EXPECT_NEAR(ctl.estimate().pose.x, 0.02, 1e-12);
 }
 
+// A dropout (Measurement::has_velocity / has_pose false): the KF's estimate is its prediction,
+// q_k = q_(k-1) + Gamma tau_(k-1) with Gamma = dt [[1/(m r), 1/(m r)], [-l/(I r), l/(I r)]] (no
+// friction, no fault), and its covariance grows by W; the pose filter likewise predicts
+// p_k = p_(k-1) + (v cos(theta), v sin(theta), omega) dt; without a filter the last value holds.
+TEST(RuntimeController, ADropoutPredictsWithTheFilterAndHoldsWithout) {
+  SimConfig c;
+  c.simulation.mode = SimulationConfig::Mode::kSampled;
+  c.simulation.sample_time = 0.01;
+  c.estimation.enabled = true;
+  c.estimation.velocity_filter.type = FilterConfig::Type::kKf;
+  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
+  Controller ctl(FromConfig(c));
+  const RobotParams& rb = c.robot;
+  WheelTorques<double> tau;
+  Measurement none;
+  none.has_pose = none.has_velocity = false;
+  EXPECT_EQ(ctl.Step(0.0, none, &tau), Status::kNoMeasurement);  // nothing to start from
+  ASSERT_EQ(ctl.Step(0.0, Measurement{{0.1, 2.0, 0.05}, {0.3, 0.1}}, &tau), Status::kOk);
+  for (int k = 1; k <= 3; ++k) {
+    const Measurement before = ctl.estimate();
+    const WheelTorques<double> held = ctl.torque();
+    none.pose = {1e300, -1e300, 7.0};  // not read: a missing group's values are ignored
+    ASSERT_EQ(ctl.Step(0.01 * k, none, &tau), Status::kOk);
+    const double dt = 0.01, mr = rb.mass * rb.wheel_radius, ir = rb.inertia * rb.wheel_radius;
+    const double v = before.velocity.v + dt * (held.left + held.right) / mr;
+    const double w = before.velocity.omega + dt * rb.half_track * (held.right - held.left) / ir;
+    // Rounding of O(1) sums: a few ulps.
+    EXPECT_NEAR(ctl.estimate().velocity.v, v, 1e-14) << k;
+    EXPECT_NEAR(ctl.estimate().velocity.omega, w, 1e-14) << k;
+    // The pose prediction takes the previous call's velocity estimate.
+    const Pose& p = before.pose;
+    EXPECT_NEAR(ctl.estimate().pose.x, p.x + before.velocity.v * std::cos(p.theta) * dt, 1e-14);
+    EXPECT_NEAR(ctl.estimate().pose.y, p.y + before.velocity.v * std::sin(p.theta) * dt, 1e-14);
+    EXPECT_NEAR(ctl.estimate().pose.theta, p.theta + before.velocity.omega * dt, 1e-14);
+    EXPECT_FALSE(ctl.velocity_switched() || ctl.pose_switched());
+  }
+  // Without filters the estimate is the last value the controller acted on.
+  c.estimation.velocity_filter.type = FilterConfig::Type::kNone;
+  c.estimation.pose_filter.type = FilterConfig::Type::kNone;
+  Controller raw(FromConfig(c));
+  ASSERT_EQ(raw.Step(0.0, Measurement{{0.1, 2.0, 0.05}, {0.3, 0.1}}, &tau), Status::kOk);
+  Measurement half{{0.2, 2.1, 0.06}, {0.0, 0.0}};
+  half.has_velocity = false;
+  ASSERT_EQ(raw.Step(0.01, half, &tau), Status::kOk);
+  EXPECT_EQ(raw.estimate().velocity.v, 0.3);
+  EXPECT_EQ(raw.estimate().velocity.omega, 0.1);
+  EXPECT_EQ(raw.estimate().pose.x, 0.2);
+  // A present group is still checked.
+  half.pose.x = NAN;
+  EXPECT_EQ(raw.Step(0.02, half, &tau), Status::kNonFiniteMeasurement);
+}
+
 // CB + SMC, no saturation, on a line reference: one step by hand from the paper's formulas.
 TEST(RuntimeController, FirstStepOfCbSmcMatchesTheFormulas) {
   ControllerParams p;

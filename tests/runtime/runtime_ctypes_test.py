@@ -194,6 +194,24 @@ lib.biotrack_status_text.restype = ctypes.c_char_p
 check(status == 5 and b"reference" in lib.biotrack_status_text(status), "no reference: step refused")
 check(lib.biotrack_controller_step_desired(c, 0.0, Vec5(0, 0, 0, 0, 0), Vec7(1, 0, 0, 1, 0, 0, 0), tau) == 0,
       "no reference: step_desired served")
+# A dropout through step_available: the first step needs both groups; later a step with only
+# the pose (the velocity's entries unread, NaN here) is served, and desired NULL follows the
+# reference (here: none, so it is refused as step would be).
+lib.biotrack_controller_step_available.argtypes = [ctypes.c_void_p, ctypes.c_double, Vec5,
+                                                   ctypes.c_int, ctypes.c_void_p, Vec2]
+lib.biotrack_controller_reset(c)
+check(lib.biotrack_controller_step_available(c, 0.0, Vec5(0, 0, 0, 0, 0), 1,
+                                             ctypes.cast(Vec7(1, 0, 0, 1, 0, 0, 0), ctypes.c_void_p), tau) == 10,
+      "step_available: first step without the velocity refused (BIOTRACK_NO_MEASUREMENT)")
+check(b"first step" in lib.biotrack_status_text(10), "status 10 has its text")
+check(lib.biotrack_controller_step_desired(c, 0.0, Vec5(0, 0, 0, 0, 0), Vec7(1, 0, 0, 1, 0, 0, 0), tau) == 0,
+      "step_available: the first full step served")
+nan = float("nan")
+check(lib.biotrack_controller_step_available(c, 0.01, Vec5(0.01, 0, 0, nan, nan), 1,
+                                             ctypes.cast(Vec7(1, 0, 0, 1, 0, 0, 0), ctypes.c_void_p), tau) == 0,
+      "step_available: a pose-only step served, the missing velocity not read")
+check(lib.biotrack_controller_step_available(c, 0.02, Vec5(0.02, 0, 0, 0, 0), 3, None, tau) == 5,
+      "step_available: desired NULL follows the (missing) reference")
 lib.biotrack_controller_destroy(c)
 
 # A bad file: NULL and a message naming the file.

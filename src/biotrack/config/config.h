@@ -123,13 +123,28 @@ struct EstimationConfig {
   FilterConfig pose_filter;
 };
 
+/// One entry of `faults:`. Model faults (state_scale, increment_scale) change what a filter's
+/// process model assumes; measurement faults change what a sensor reports (sampled loop with
+/// estimation). Active for samples t with at <= t < until.
 struct FaultConfig {
   enum class Model { kPose, kVelocity };
-  enum class Kind { kStateScale, kIncrementScale };
+  enum class Kind {
+    kStateScale,
+    kIncrementScale,
+    kMeasurementBias,  ///< the sensor adds `bias`
+    kDropout,          ///< no measurement: the filters predict only
+    kStuck,            ///< the sensor repeats its last reading before `at`
+    kOutliers,         ///< with probability `rate` per sample a spike of +-size
+  };
   double at = 0.0;
+  double until = kInf;  ///< [s] end (exclusive); .inf = never ends
   Model model = Model::kPose;
   Kind kind = Kind::kStateScale;
-  std::vector<double> factors;
+  std::vector<double> factors;  ///< state_scale, increment_scale: one per state
+  std::vector<double> bias;     ///< measurement_bias: one per measured component
+  std::vector<double> size;     ///< outliers: spike magnitude per component
+  double rate = 0.1;            ///< outliers: probability of a spike per sample
+  bool on_measurement() const { return kind != Kind::kStateScale && kind != Kind::kIncrementScale; }
 };
 
 /// The `plant:` block: the real robot, which `robot:` (the controller's model) only

@@ -676,14 +676,53 @@ void ValidateWithContext(SimConfig* c,
   if (!pf.fixed_boundary.empty() && pf.fixed_boundary.size() != 3)
     fail("estimation.pose_filter.fixed_boundary",
          "expected 3 entries (x, y, theta), found " + std::to_string(pf.fixed_boundary.size()));
+  if (c->disturbance.type == DisturbanceParams::Type::kStep &&
+      !(c->disturbance.until > c->disturbance.at))
+    fail("disturbance.until", "must be after disturbance.at (" + FormatNumber(c->disturbance.at) +
+                                  " s), found " + FormatNumber(c->disturbance.until));
   for (size_t i = 0; i < c->faults.size(); ++i) {
     const FaultConfig& f = c->faults[i];
+    const std::string key = "faults[" + std::to_string(i) + "]";
     const size_t dim = f.model == FaultConfig::Model::kPose ? 3 : 2;
-    if (f.factors.size() != dim)
-      fail("faults[" + std::to_string(i) + "].factors",
-           "expected " + std::to_string(dim) + " factors for the " +
-               (dim == 3 ? "pose" : "velocity") + " model, found " +
-               std::to_string(f.factors.size()));
+    const std::string what = dim == 3 ? "pose (x, y, theta)" : "velocity (v, omega)";
+    if (!(f.until > f.at))
+      fail(key + ".until",
+           "must be after at (" + FormatNumber(f.at) + " s), found " + FormatNumber(f.until));
+    auto check_dim = [&](const char* name, const std::vector<double>& x, const char* noun) {
+      if (x.size() != dim)
+        fail(key + "." + name, "expected " + std::to_string(dim) + " " + noun + " for the " + what +
+                                   (f.on_measurement() ? " measurement" : " model") + ", found " +
+                                   std::to_string(x.size()));
+    };
+    switch (f.kind) {
+      case FaultConfig::Kind::kStateScale:
+      case FaultConfig::Kind::kIncrementScale:
+        check_dim("factors", f.factors, "factors");
+        break;
+      case FaultConfig::Kind::kMeasurementBias:
+        check_dim("bias", f.bias, "values");
+        break;
+      case FaultConfig::Kind::kOutliers:
+        check_dim("size", f.size, "sizes");
+        break;
+      case FaultConfig::Kind::kDropout:
+        if (!(f.at > 0))
+          fail(key + ".at",
+               "a dropout must start after t = 0 (the controller's first step "
+               "needs both measurements), found " +
+                   FormatNumber(f.at));
+        break;
+      case FaultConfig::Kind::kStuck:
+        break;
+    }
+    // Only the sampled loop with estimation measures anything (the continuous loop and a
+    // sampled loop without an estimation block hand the controller the true state).
+    if (f.on_measurement() &&
+        (s.mode != SimulationConfig::Mode::kSampled || !c->estimation.enabled))
+      fail(key + ".kind",
+           "a measurement fault needs measurements: simulation.mode: sampled and an "
+           "estimation block (noise and filters; a filter of type none passes the measurement "
+           "through)");
   }
 }
 

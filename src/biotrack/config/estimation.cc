@@ -40,10 +40,11 @@ std::vector<ModelFault<N>> FaultsForT(const std::vector<FaultConfig>& faults,
                                       FaultConfig::Model model) {
   std::vector<ModelFault<N>> out;
   for (const FaultConfig& f : faults) {
-    if (f.model != model) continue;
+    if (f.model != model || f.on_measurement()) continue;
     BIOTRACK_CHECK(f.factors.size() == static_cast<size_t>(N));  // ValidateSimConfig
     ModelFault<N> m;
     m.at = f.at;
+    m.until = f.until;
     m.state_scale = f.kind == FaultConfig::Kind::kStateScale;
     for (int i = 0; i < N; ++i) m.factors[i] = f.factors[i];
     out.push_back(m);

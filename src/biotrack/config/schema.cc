@@ -68,7 +68,9 @@ class Collector {
       if (value == field) def = text;
     }
     Add(key, "one of " + options, def, "");
-    if (std::string(key) == "type") {
+    // `type` (of a block) and `kind` (of a list item) choose which other keys exist.
+    if (std::string(key) == "type" || std::string(key) == "kind") {
+      variant_key_ = key;
       type_names_.clear();
       for (const auto& nv : names) type_names_.push_back(nv.first);
       if (force_type_ >= 0 && force_type_ < static_cast<int>(names.size()))
@@ -90,7 +92,27 @@ class Collector {
   }
   template <typename Fn>
   void Group(const char* key, Fn&& fn) {
-    const std::string path = Key(key);
+    Variants(Key(key), fn);
+  }
+  template <typename Fn>
+  void OptionalGroup(const char* key, bool&, Fn&& fn) {
+    Group(key, fn);
+  }
+  template <typename X, typename Fn>
+  void List(const char* key, std::vector<X>&, Fn&& fn) {
+    Add(key, "list of maps", "[]", "");
+    Variants(Key(key) + "[]", [&](Collector& sub) {
+      X item;
+      fn(sub, item);
+    });
+  }
+  void Raw(const char* key, std::string&) { Add(key, "map", "", ""); }
+
+ private:
+  // The keys `fn` visits under `path`, once per value of its variant key (`type` or `kind`)
+  // when it has one; a key read by every variant applies always.
+  template <typename Fn>
+  void Variants(const std::string& path, Fn&& fn) {
     std::vector<SchemaEntry> first;
     Collector probe(path, &first, -1);
     fn(probe);
@@ -98,7 +120,7 @@ class Collector {
       out_->insert(out_->end(), first.begin(), first.end());
       return;
     }
-    // One pass per type value; a key read by every variant applies always.
+    // One pass per variant; a key read by every variant applies always.
     const std::vector<std::string> types = probe.type_names_;
     std::vector<std::string> order;
     std::map<std::string, SchemaEntry> entry;
@@ -115,38 +137,25 @@ class Collector {
         in[e.key].push_back(types[i]);
       }
     }
+    const std::string variant_key = path + "." + probe.variant_key_;
     for (const SchemaEntry& e : first)
-      if (e.key == path + ".type") entry[e.key] = e;  // the default type, not the last forced
+      if (e.key == variant_key) entry[e.key] = e;  // the default, not the last forced
     for (const std::string& k : order) {
       SchemaEntry e = entry[k];
       if (in[k].size() != types.size()) {
         std::string w;
         for (const auto& t : in[k]) w += (w.empty() ? "" : ", ") + t;
-        e.when = "type: " + w;
+        e.when = probe.variant_key_ + ": " + w;
       }
       out_->push_back(e);
     }
   }
-  template <typename Fn>
-  void OptionalGroup(const char* key, bool&, Fn&& fn) {
-    Group(key, fn);
-  }
-  template <typename X, typename Fn>
-  void List(const char* key, std::vector<X>&, Fn&& fn) {
-    Add(key, "list of maps", "[]", "");
-    std::vector<SchemaEntry> items;
-    Collector sub(Key(key) + "[]", &items, -1);
-    X item;
-    fn(sub, item);
-    out_->insert(out_->end(), items.begin(), items.end());
-  }
-  void Raw(const char* key, std::string&) { Add(key, "map", "", ""); }
 
- private:
   std::string path_;
   std::vector<SchemaEntry>* out_;
   int force_type_;
   std::vector<std::string> type_names_;
+  std::string variant_key_ = "type";
 };
 
 struct Doc {
@@ -234,6 +243,8 @@ const std::map<std::string, Doc>& Docs() {
       {"disturbance.value",
        {"m/s^2, rad/s^2 (N m at wheel_torque)", "constant or step value (linear, angular)", ""}},
       {"disturbance.at", {"s", "step: onset time", ""}},
+      {"disturbance.until",
+       {"s", "step: end time, back to 0 from then (.inf: the step stays)", ""}},
       {"disturbance.amplitude", {"m/s^2, rad/s^2", "sinusoid amplitude", "a"}},
       {"disturbance.frequency", {"rad/s", "sinusoid angular frequency", "f"}},
       {"disturbance.phase", {"rad", "sinusoid phase", ""}},
@@ -269,15 +280,34 @@ const std::map<std::string, Doc>& Docs() {
        {"m^2, m^2, rad^2", "process noise added to (x, y, theta) every sample", "W"}},
       {"noise.pose.meas_cov", {"m^2, m^2, rad^2", "measurement noise on (x, y, theta)", "N"}},
       {"faults",
-       {"", "filter-model faults (they change what a filter assumes, never the plant)", ""}},
+       {"",
+        "faults of the filters' models (they change what a filter assumes, never the plant) "
+        "and of the sensors (what the sampled loop measures)",
+        ""}},
       {"faults[].at", {"s", "time the fault starts", ""}},
-      {"faults[].model", {"", "which filter's model the fault changes", ""}},
+      {"faults[].until",
+       {"s", "time the fault ends: active for samples at <= t < until (.inf: never ends)", ""}},
+      {"faults[].model",
+       {"",
+        "which filter's model the fault changes (model faults) or which sensor fails "
+        "(measurement faults): pose (x, y, theta) or velocity (v, omega)",
+        ""}},
       {"faults[].kind",
        {"",
-        "state_scale: the state is scaled (eq. 79 as printed); increment_scale: the "
-        "per-sample increment is scaled",
+        "state_scale: the state is scaled (eq. 79 as printed); increment_scale: the per-sample "
+        "increment is scaled; measurement_bias: the sensor adds `bias`; dropout: no "
+        "measurement (the filters predict only, the logs' *_meas cells are nan); stuck: the "
+        "sensor repeats its last reading before `at`; outliers: with probability `rate` per "
+        "sample each component gets a spike of +-size (random sign)",
         ""}},
       {"faults[].factors", {"", "scale factors, one per state (3 pose, 2 velocity)", "F"}},
+      {"faults[].bias",
+       {"m, m, rad (pose); m/s, rad/s (velocity)",
+        "added to the measurement, one per component (3 pose, 2 velocity)", ""}},
+      {"faults[].size",
+       {"m, m, rad (pose); m/s, rad/s (velocity)",
+        "spike magnitude, one per component (3 pose, 2 velocity)", ""}},
+      {"faults[].rate", {"", "probability of a spike per sample (seeded by `seed`)", ""}},
       {"verification.tracking_tolerance",
        {"m",
         "largest position error over the last quarter of the run that counts as tracking "

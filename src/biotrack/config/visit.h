@@ -181,6 +181,7 @@ void Visit(V& v, DisturbanceParams& d) {
     case T::kStep:
       v.Pair("value", d.value, AnyFinite());
       v.Number("at", d.at, NonNegative());
+      v.Number("until", d.until, PositiveOrInf());
       break;
     case T::kSinusoid:
       v.Pair("amplitude", d.amplitude, AnyFinite());
@@ -267,14 +268,36 @@ void Visit(V& v, EstimationConfig& e) {
 
 template <class V>
 void Visit(V& v, FaultConfig& f) {
+  using K = FaultConfig::Kind;
   v.Number("at", f.at, NonNegative());
+  v.Number("until", f.until, PositiveOrInf());
   v.Enum("model", f.model,
          EnumNames<FaultConfig::Model>{{"pose", FaultConfig::Model::kPose},
                                        {"velocity", FaultConfig::Model::kVelocity}});
+  // `kind` decides which of the keys below the fault has.
   v.Enum("kind", f.kind,
-         EnumNames<FaultConfig::Kind>{{"state_scale", FaultConfig::Kind::kStateScale},
-                                      {"increment_scale", FaultConfig::Kind::kIncrementScale}});
-  v.Vector("factors", f.factors, AnyFinite());
+         EnumNames<K>{{"state_scale", K::kStateScale},
+                      {"increment_scale", K::kIncrementScale},
+                      {"measurement_bias", K::kMeasurementBias},
+                      {"dropout", K::kDropout},
+                      {"stuck", K::kStuck},
+                      {"outliers", K::kOutliers}});
+  switch (f.kind) {
+    case K::kStateScale:
+    case K::kIncrementScale:
+      v.Vector("factors", f.factors, AnyFinite());
+      break;
+    case K::kMeasurementBias:
+      v.Vector("bias", f.bias, AnyFinite());
+      break;
+    case K::kOutliers:
+      v.Vector("size", f.size, NonNegative());
+      v.Number("rate", f.rate, {0.0, 1.0, true, false, false, "a number in (0, 1]"});
+      break;
+    case K::kDropout:
+    case K::kStuck:
+      break;
+  }
 }
 
 template <class V>

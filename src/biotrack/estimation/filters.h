@@ -160,6 +160,12 @@ class Filter {
   virtual void Predict(const Input& u, double t) = 0;
   /// Corrects the prediction with z = x + n.
   virtual void Update(const Vector& z) = 0;
+  /// A sample without a measurement (a dropout): the prediction stands as the estimate, no
+  /// gain is applied (K = 0) and nothing switched.
+  void SkipUpdate() {
+    K_.setZero();
+    switched_ = false;
+  }
   const Vector& state() const { return x_; }
   const Matrix& covariance() const { return P_; }
   /// The gain K of the last Update.

@@ -18,11 +18,13 @@
 // S = diag(state-scale factors) and G = diag(increment-scale factors) are the identity for the
 // correct model. A fault (docs/theory.md 5.9) active at t_k multiplies its factors into S (kind
 // state_scale: the literal reading of paper eq. 79, x_k = 1.5 x_{k-1} + ...) or into G (kind
-// increment_scale). A fault with `at` = a is active for every prediction into a sample t_k >= a,
-// so the first estimate the faulty model produces is the one at t = a. Faults change only these
-// models, never the plant.
+// increment_scale). A fault with `at` = a and `until` = e is active for every prediction into a
+// sample a <= t_k < e, so the first estimate the faulty model produces is the one at t = a and the
+// first the correct model produces again the one at t = e. Faults change only these models,
+// never the plant.
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,9 +36,10 @@ namespace biotrack {
 /// One model fault as the filters see it.
 template <int N>
 struct ModelFault {
-  double at = 0.0;          ///< [s] active for predictions into samples t_k >= at
+  double at = 0.0;          ///< [s] active for predictions into samples at <= t_k < until
   bool state_scale = true;  ///< true: scales S (eq. 79); false: scales G
   Eigen::Matrix<double, N, 1> factors = Eigen::Matrix<double, N, 1>::Ones();
+  double until = std::numeric_limits<double>::infinity();  ///< [s]
 };
 
 /// The S and G diagonals of the faults active at t (products over active faults).
@@ -48,7 +51,7 @@ void ActiveScales(const std::vector<ModelFault<N>>& faults, double t, double dt,
   // A sample time computed as k dt may land a rounding error below `at`.
   const double slack = 1e-9 * dt;
   for (const ModelFault<N>& f : faults) {
-    if (t + slack < f.at) continue;
+    if (t + slack < f.at || t + slack >= f.until) continue;
     if (f.state_scale)
       state->array() *= f.factors.array();
     else

@@ -61,7 +61,7 @@ LagIntegrals LagOfExponential(double lambda, double f, double s) {
 }
 
 Disturbance::Disturbance(const DisturbanceParams& p, const RobotParams& robot, std::uint64_t seed)
-    : type_(p.type), at_(p.at) {
+    : type_(p.type), at_(p.at), until_(p.until) {
   // Acceleration per unit of the given quantity, channel by channel.
   auto to_accel = [&](std::array<double, 2> q) -> std::array<double, 2> {
     if (p.level == DisturbanceParams::Level::kAcceleration) return q;
@@ -139,11 +139,13 @@ Disturbance::Integrals Disturbance::Integrate(double t0, double s) const {
       }
       return out;
     case DisturbanceParams::Type::kStep: {
-      const double on = std::max(0.0, at_ - t0);  // time into the span when the step acts
-      const double r = std::max(0.0, s - on);
+      // The pulse on [at, until) is a step up at `at` less a step up at `until`; a step up at
+      // time a acts over the last r = s - max(0, a - t0) of the span (r >= 0).
+      const double r_on = std::max(0.0, s - std::max(0.0, at_ - t0));
+      const double r_off = std::max(0.0, s - std::max(0.0, until_ - t0));
       for (int c = 0; c < 2; ++c) {
-        out.first[c] = value_[c] * r;
-        out.second[c] = 0.5 * value_[c] * r * r;
+        out.first[c] = value_[c] * (r_on - r_off);
+        out.second[c] = 0.5 * value_[c] * (r_on * r_on - r_off * r_off);
       }
       return out;
     }
@@ -182,14 +184,17 @@ Disturbance::Integrals Disturbance::IntegrateDamped(double t0, double s,
       return out;
     case DisturbanceParams::Type::kConstant:
     case DisturbanceParams::Type::kStep: {
-      // The forcing acts over the last r of the span: first = value r phi1(-b r),
-      // second = value r^2 phi2(-b r).
-      const double on = type_ == DisturbanceParams::Type::kStep ? std::max(0.0, at_ - t0) : 0.0;
-      const double r = std::max(0.0, s - on);
+      // A step up acting over the last r of the span gives first = value r phi1(-b r),
+      // second = value r^2 phi2(-b r); the step's pulse on [at, until) is the one at `at` less
+      // the one at `until` (a constant: a step at the span's start that never ends).
+      const bool step = type_ == DisturbanceParams::Type::kStep;
+      const double r_on = std::max(0.0, s - (step ? std::max(0.0, at_ - t0) : 0.0));
+      const double r_off = step ? std::max(0.0, s - std::max(0.0, until_ - t0)) : 0.0;
       for (int c = 0; c < 2; ++c) {
-        const LagIntegrals li = LagOfExponential(-b[c], 0.0, r);
-        out.first[c] = value_[c] * li.once.real();
-        out.second[c] = value_[c] * li.twice.real();
+        const LagIntegrals on = LagOfExponential(-b[c], 0.0, r_on);
+        const LagIntegrals off = LagOfExponential(-b[c], 0.0, r_off);
+        out.first[c] = value_[c] * (on.once.real() - off.once.real());
+        out.second[c] = value_[c] * (on.twice.real() - off.twice.real());
       }
       return out;
     }
@@ -216,8 +221,11 @@ double Disturbance::MaxFrequency() const {
 }
 
 std::vector<double> Disturbance::Breakpoints(double t_end) const {
-  if (type_ == DisturbanceParams::Type::kStep && at_ > 0.0 && at_ < t_end) return {at_};
-  return {};
+  std::vector<double> out;
+  if (type_ != DisturbanceParams::Type::kStep) return out;
+  for (const double t : {at_, until_})
+    if (t > 0.0 && t < t_end) out.push_back(t);
+  return out;
 }
 
 }  // namespace biotrack

@@ -1,7 +1,8 @@
 #pragma once
 // Matched disturbances added to the plant's accelerations (spec project decisions, 6.3):
 //   v' += delta_v(t),  omega' += delta_omega(t)
-// Forms: none; constant; sinusoid a sin(f t + phase); a step to `value` at time `at`; seeded
+// Forms: none; constant; sinusoid a sin(f t + phase); a step to `value` at time `at` (back to
+// 0 at `until`); seeded
 // band-limited noise (a sum of sinusoids with random frequencies in [0, bandwidth] and random
 // phases, scaled to the requested standard deviation: smooth, so the integrator keeps its
 // accuracy). Level `wheel_torque` takes the values as wheel torques (left, right) [N m] and
@@ -26,6 +27,7 @@ struct DisturbanceParams {
   std::array<double, 2> frequency{1.0, 1.0};  ///< sinusoid [rad/s]
   std::array<double, 2> phase{0.0, 0.0};      ///< sinusoid [rad]
   double at = 0.0;                            ///< step time [s]
+  double until = kInf;                        ///< step end [s]: 0 again from then
   std::array<double, 2> std_dev{0.0, 0.0};    ///< noise
   double bandwidth = 5.0;                     ///< noise [rad/s]
 };
@@ -53,7 +55,7 @@ class Disturbance {
       case DisturbanceParams::Type::kConstant:
         return value_;
       case DisturbanceParams::Type::kStep:
-        return t >= at_ ? value_ : std::array<double, 2>{0.0, 0.0};
+        return t >= at_ && t < until_ ? value_ : std::array<double, 2>{0.0, 0.0};
       default:
         return EvaluateSmooth(t);
     }
@@ -82,7 +84,7 @@ class Disturbance {
   std::array<double, 2> EvaluateSmooth(double t) const;
   DisturbanceParams::Type type_ = DisturbanceParams::Type::kNone;
   std::array<double, 2> value_{0.0, 0.0};
-  double at_ = 0.0;
+  double at_ = 0.0, until_ = kInf;
   // Sum of sinusoids per channel: amp_[c][j] sin(freq_[c][j] t + phase_[c][j]).
   std::array<std::vector<double>, 2> amp_, freq_, phase_;
 };

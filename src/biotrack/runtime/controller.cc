@@ -114,6 +114,9 @@ const char* StatusText(Status s) {
     case Status::kTooEarly:
       return "refused: less than half a period after the last accepted call (the previous "
              "command holds until the next period)";
+    case Status::kNoMeasurement:
+      return "refused: the first step after create or reset needs both the pose and the "
+             "velocity measurement";
   }
   return "unknown status";
 }
@@ -144,10 +147,13 @@ KinematicStage::KinematicStage(std::shared_ptr<const ControllerParams> model,
 
 void KinematicStage::Reset() { Restore(initial_); }
 
-Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocity) const {
+Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocity, bool has_pose,
+                             bool has_velocity) const {
   const Status s = CheckTime(st_.started, st_.t_prev, t, p_->sample_time);
   if (s != Status::kOk) return s;
-  if (!Finite(pose) || !Finite(velocity)) return Status::kNonFiniteMeasurement;
+  if (!st_.started && (!has_pose || !has_velocity)) return Status::kNoMeasurement;
+  if ((has_pose && !Finite(pose)) || (has_velocity && !Finite(velocity)))
+    return Status::kNonFiniteMeasurement;
   return Status::kOk;
 }
 
@@ -179,7 +185,7 @@ Status KinematicStage::StepReference(double t, const Pose& pose, const Velocity&
 
 // Expects st_.sig.desired set and the inputs checked.
 void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocity,
-                             VelocityCommand* command) {
+                             VelocityCommand* command, bool has_pose) {
   const double dt = p_->sample_time;
   const bool bb = p_->structure.kinematic == KinematicLawType::kBioinspired;
   const bool first = !st_.started;
@@ -195,11 +201,16 @@ void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocit
     }
   }
   const double t_rel = t - st_.t0;
-  Eigen::Vector3d p(pose.x, pose.y, pose.theta);
+  Eigen::Vector3d p = has_pose
+                          ? Eigen::Vector3d(pose.x, pose.y, pose.theta)
+                          : Eigen::Vector3d(st_.pose_hat.x, st_.pose_hat.y, st_.pose_hat.theta);
   if (filter_) {
     const Eigen::Vector2d u(st_.velocity_prev.v, st_.velocity_prev.omega);
     for (int i = el.periods - 1; i >= 0; --i) filter_->Predict(u, t_rel - i * dt);
-    filter_->Update(p);
+    if (has_pose)
+      filter_->Update(p);
+    else
+      filter_->SkipUpdate();
     p = filter_->state();
   }
   st_.pose_hat = {p[0], p[1], p[2]};
@@ -236,14 +247,15 @@ DynamicStage::DynamicStage(std::shared_ptr<const ControllerParams> model,
 
 void DynamicStage::Reset() { Restore(initial_); }
 
-Status DynamicStage::Check(double t, const Velocity& velocity) const {
+Status DynamicStage::Check(double t, const Velocity& velocity, bool has_velocity) const {
   const Status s = CheckTime(st_.started, st_.t_prev, t, p_->sample_time);
   if (s != Status::kOk) return s;
-  if (!Finite(velocity)) return Status::kNonFiniteMeasurement;
+  if (!st_.started && !has_velocity) return Status::kNoMeasurement;
+  if (has_velocity && !Finite(velocity)) return Status::kNonFiniteMeasurement;
   return Status::kOk;
 }
 
-void DynamicStage::Estimate(double t, const Velocity& velocity) {
+void DynamicStage::Estimate(double t, const Velocity& velocity, bool has_velocity) {
   const double dt = p_->sample_time;
   Elapsed el;
   if (!st_.started) {
@@ -257,11 +269,15 @@ void DynamicStage::Estimate(double t, const Velocity& velocity) {
     }
   }
   const double t_rel = t - st_.t0;
-  Eigen::Vector2d q(velocity.v, velocity.omega);
+  Eigen::Vector2d q = has_velocity ? Eigen::Vector2d(velocity.v, velocity.omega)
+                                   : Eigen::Vector2d(st_.q_hat.v, st_.q_hat.omega);
   if (filter_) {
     const Eigen::Vector2d u(st_.tau_prev.left, st_.tau_prev.right);
     for (int i = el.periods - 1; i >= 0; --i) filter_->Predict(u, t_rel - i * dt);
-    filter_->Update(q);
+    if (has_velocity)
+      filter_->Update(q);
+    else
+      filter_->SkipUpdate();
     q = filter_->state();
   }
   st_.q_hat = {q[0], q[1]};
@@ -329,8 +345,8 @@ Status Controller::StepDesired(double t, const Measurement& z, const DesiredMoti
 Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desired,
                        WheelTorques<double>* torque) {
   // Every check before anything changes: a refused call leaves the state as it was.
-  Status s = kin_.Check(t, z.pose, z.velocity);
-  if (s == Status::kOk) s = dyn_.Check(t, z.velocity);
+  Status s = kin_.Check(t, z.pose, z.velocity, z.has_pose, z.has_velocity);
+  if (s == Status::kOk) s = dyn_.Check(t, z.velocity, z.has_velocity);
   if (s == Status::kOk && desired && !Finite(*desired)) s = Status::kNonFiniteDesired;
   if (s == Status::kOk && !desired && !kin_.p_->reference) s = Status::kNoReference;
   if (s != Status::kOk) {
@@ -344,9 +360,9 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
   const double t_rel = kin_.st_.started ? t - kin_.st_.t0 : 0.0;
   kin_.st_.sig.desired =
       desired ? *desired : ComputeDesiredMotion(kin_.p_->reference->Evaluate(t_rel));
-  dyn_.Estimate(t, z.velocity);
+  dyn_.Estimate(t, z.velocity, z.has_velocity);
   VelocityCommand command;
-  kin_.Advance(t, z.pose, dyn_.st_.q_hat, &command);
+  kin_.Advance(t, z.pose, dyn_.st_.q_hat, &command, z.has_pose);
   sig_ = kin_.st_.sig;
   dyn_.Command(command, &sig_);
   if (!InRange(sig_) || !InRange(kin_.st_.pose_hat) || !InRange(dyn_.st_.q_hat)) {

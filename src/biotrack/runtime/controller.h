@@ -64,8 +64,9 @@ enum class Status : int {
   kNoReference = 5,
   kNonFiniteResult = 6,
   // 7 is the C ABI's BIOTRACK_BAD_ARGUMENT (a null pointer), which never reaches this class.
-  kTimeJump = 8,  ///< more than kMaxGapPeriods periods after the last accepted call
-  kTooEarly = 9,  ///< less than half a period after the last accepted call
+  kTimeJump = 8,        ///< more than kMaxGapPeriods periods after the last accepted call
+  kTooEarly = 9,        ///< less than half a period after the last accepted call
+  kNoMeasurement = 10,  ///< the first call (after construction or Reset) lacks a measurement
 };
 /// A short English description of a status, for logs.
 const char* StatusText(Status s);
@@ -115,10 +116,15 @@ struct Pose {
 struct Velocity {
   double v = 0, omega = 0;
 };
-/// What the robot sensed.
+/// What the robot sensed. A group flagged absent (a sensor that delivered no reading this
+/// period: a dropout) is not read: its filter predicts without an update, and without a filter
+/// the value the last accepted call acted on holds. The first call after construction or Reset
+/// needs both (kNoMeasurement otherwise).
 struct Measurement {
   Pose pose;
   Velocity velocity;
+  bool has_pose = true;
+  bool has_velocity = true;
 };
 
 /// The kinematic stage's output: what a Nav2 controller plugin returns (as a Twist) and the
@@ -171,8 +177,11 @@ class KinematicStage {
     st_ = d.st;
     if (filter_) filter_->Restore(d.filter);
   }
-  Status Check(double t, const Pose& pose, const Velocity& velocity) const;
-  void Advance(double t, const Pose& pose, const Velocity& velocity, VelocityCommand* command);
+  Status Check(double t, const Pose& pose, const Velocity& velocity, bool has_pose = true,
+               bool has_velocity = true) const;
+  /// `has_pose` false: a dropout (Measurement).
+  void Advance(double t, const Pose& pose, const Velocity& velocity, VelocityCommand* command,
+               bool has_pose = true);
 
   std::shared_ptr<const ControllerParams> p_;  ///< the model, shared with the dynamic stage
   std::unique_ptr<Filter<3>> filter_;
@@ -218,9 +227,10 @@ class DynamicStage {
     st_ = d.st;
     if (filter_) filter_->Restore(d.filter);
   }
-  Status Check(double t, const Velocity& velocity) const;
+  Status Check(double t, const Velocity& velocity, bool has_velocity = true) const;
   /// Filter step: advances time, neurons and the filter; sets the velocity estimate.
-  void Estimate(double t, const Velocity& velocity);
+  /// `has_velocity` false: a dropout (Measurement).
+  void Estimate(double t, const Velocity& velocity, bool has_velocity = true);
   /// Law step on the velocity estimate and the command.
   void Command(const VelocityCommand& command, ControlSignals<double>* sig);
 

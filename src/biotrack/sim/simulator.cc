@@ -13,6 +13,7 @@
 #include "biotrack/sim/continuous_driver.h"
 #include "biotrack/sim/ode_solver.h"
 #include "biotrack/sim/plant_hold.h"
+#include "biotrack/sim/sensor_faults.h"
 #include "biotrack/sim/time_grid.h"
 
 namespace biotrack {
@@ -239,6 +240,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
   const runtime::FilterFaults faults = FilterFaultsFromConfig(c);
   runtime::Controller controller(ControllerParamsFromConfig(c, reference), &faults);
   const SimulationConfig& sc = c.simulation;
+  SensorFaults sensors(c.faults, c.seed, sc.sample_time);  // measurement faults
   plant.plant = ResolvedPlant(c);
   plant.disturbance = &disturbance;
   OdeSolver::Options o;
@@ -279,6 +281,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       const Eigen::Vector2d nv = n_vel.Draw(&rng);
       const Eigen::Vector3d np = n_pose.Draw(&rng);
       z = {{y[0] + np[0], y[1] + np[1], y[2] + np[2]}, {y[3] + nv[0], y[4] + nv[1]}};
+      sensors.Apply(t, &z);
     }
     const runtime::Status status = controller.Step(t, z, &tau);
     const runtime::Measurement seen = controller.estimate();
@@ -314,11 +317,12 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       row[kColXHat] = seen.pose.x;
       row[kColYHat] = seen.pose.y;
       row[kColThetaHat] = seen.pose.theta;
-      row[kColVMeas] = z.velocity.v;
-      row[kColOmegaMeas] = z.velocity.omega;
-      row[kColXMeas] = z.pose.x;
-      row[kColYMeas] = z.pose.y;
-      row[kColThetaMeas] = z.pose.theta;
+      // A dropout's row has no reading: its measurement cells are nan.
+      row[kColVMeas] = z.has_velocity ? z.velocity.v : std::nan("");
+      row[kColOmegaMeas] = z.has_velocity ? z.velocity.omega : std::nan("");
+      row[kColXMeas] = z.has_pose ? z.pose.x : std::nan("");
+      row[kColYMeas] = z.has_pose ? z.pose.y : std::nan("");
+      row[kColThetaMeas] = z.has_pose ? z.pose.theta : std::nan("");
     }
     metrics.Add(row);
     if (estimating) perceived.Add(row);
