@@ -55,6 +55,7 @@ __all__ = [
     "tune",
     "verify",
     "fit_noise",
+    "Filter",
     "campaign",
 ]
 
@@ -349,6 +350,86 @@ def fit_noise(log, model, *, config=None, overrides=None, method="mle", full=Fal
     """
     return _core.fit_noise(_os.fspath(log), str(model), config, overrides, str(method),
                            bool(full), float(false_switch_rate), _base_dir(base_dir))
+
+
+class Filter:
+    """The config's velocity or pose filter, as ``biotrack filter`` and the sampled loop run it.
+
+    ``Filter(config, kind, overrides=None, base_dir=None)``: ``config`` a path or config dict
+    whose ``estimation`` block has the filter (``kind`` "velocity": KF/SIF/ASIF on (v, omega);
+    "pose": EKF/UKF/ESIF/AESIF on (x, y, theta)), with its robot (the velocity model), initial
+    state, ``simulation.sample_time`` (the period of every step) and model faults.
+
+    Conventions (where FilterPy differs): every step predicts, then updates, including the
+    first: the first measurement's prior is P0 + W with P0 = initial_cov_scale W, from the
+    config's initial state. A velocity step's input is the torque (tau_l, tau_r) held over the
+    period before the measurement (velocity_log.csv pairs them so; in trajectory.csv that torque
+    is on the row before); a pose step's input is the (v, omega) used to predict into the
+    measurement's time (pose_log.csv: the velocity estimate of the row before). The estimate
+    after a step is ``state``; the deployment JSON file flattens full covariances row-major.
+
+    Attributes:
+        state: the estimate after the last step (numpy array of 2 or 3).
+        covariance: its covariance P (2 x 2 or 3 x 3).
+        switched: whether the last update used the ASIF/AESIF's switched gain.
+        period, kind, type: the step [s], "velocity"/"pose", the filter's type ("kf", ...).
+    """
+
+    def __init__(self, config, kind, overrides=None, *, base_dir=None):
+        if hasattr(config, "__fspath__"):
+            config = _os.fspath(config)
+        self._f = _core.Filter(config, str(kind), overrides, _base_dir(base_dir))
+
+    def step(self, u, z=None) -> _np.ndarray:
+        """One period: predict with input ``u`` (2 numbers), update with ``z`` (2 or 3 numbers;
+        None or all NaN: no reading, predict only). Returns the estimate.
+
+        Raises:
+            InputError: a non-finite input, or ``z`` partly NaN, infinite or of the wrong size.
+        """
+        return self._f.step(u, z)
+
+    def run(self, t, inputs, measurements) -> dict:
+        """The filter from its initial state over arrays, as ``biotrack filter`` over a log:
+        ``t`` (n, uniform at the config's sample time), ``inputs`` (n x 2), ``measurements``
+        (n x 2 or n x 3; a row of NaN: no reading). Does not change this object's state.
+
+        Returns:
+            {"t", "estimates" (n x d), "variances" (n x d: P's diagonal), "switched" (n bools),
+            "dropouts" (rows without a reading)}.
+        """
+        return self._f.run(t, inputs, measurements)
+
+    def reset(self) -> None:
+        """Back to the initial state and P0."""
+        self._f.reset()
+
+    @property
+    def state(self) -> _np.ndarray:
+        return self._f.state
+
+    @property
+    def covariance(self) -> _np.ndarray:
+        return self._f.covariance
+
+    @property
+    def switched(self) -> bool:
+        return self._f.switched
+
+    @property
+    def period(self) -> float:
+        return self._f.period
+
+    @property
+    def kind(self) -> str:
+        return self._f.kind
+
+    @property
+    def type(self) -> str:
+        return self._f.type
+
+    def __repr__(self):
+        return f"<biotrack.Filter {self.kind} {self.type} period={self.period}>"
 
 
 def _parse_table(text):

@@ -50,6 +50,7 @@
 #include "biotrack/tuning/report.h"
 #include "biotrack/tuning/tuner.h"
 #include "biotrack/workflows/campaign_shard.h"
+#include "biotrack/workflows/filter_log.h"
 #include "biotrack/workflows/fit_noise.h"
 #include "biotrack/workflows/run_files.h"
 #include "biotrack/workflows/tune.h"
@@ -509,6 +510,119 @@ py::dict FitNoisePy(const std::string& log_path, const std::string& model_name,
   return FromYaml(YAML::Load(yaml));
 }
 
+// ---- filter -------------------------------------------------------------------------------
+
+using Rows = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// An n x d array (a 1-D array of length d is one row); `what` names it in messages.
+Eigen::MatrixXd MatrixFrom(const py::object& o, int d, const char* what) {
+  const Rows a = Rows::ensure(o);
+  if (!a) throw InputError(std::string(what) + ": expected an array of numbers");
+  const bool flat = a.ndim() == 1;
+  if (!(flat || a.ndim() == 2) || (flat ? a.shape(0) % d != 0 : a.shape(1) != d))
+    throw InputError(std::string(what) + ": expected " + std::to_string(d) +
+                     " columns, found shape (" +
+                     (a.ndim() >= 1 ? std::to_string(a.shape(0)) : std::string()) +
+                     (a.ndim() >= 2 ? ", " + std::to_string(a.shape(1)) : std::string()) + ")");
+  const py::ssize_t n = flat ? a.shape(0) / d : a.shape(0);
+  Eigen::MatrixXd m(n, d);
+  const double* p = a.data();
+  for (py::ssize_t i = 0; i < n; ++i)
+    for (int j = 0; j < d; ++j) m(i, j) = p[i * d + j];
+  return m;
+}
+
+py::array_t<double> ArrayOf(const Eigen::MatrixXd& m) {
+  py::array_t<double> a({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  auto r = a.mutable_unchecked<2>();
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
+  return a;
+}
+
+py::array_t<double> Array1(const std::vector<double>& x) {
+  py::array_t<double> a(static_cast<py::ssize_t>(x.size()));
+  for (size_t i = 0; i < x.size(); ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = x[i];
+  return a;
+}
+
+// biotrack.Filter: the config's velocity or pose filter (workflows/filter_log.h), stepped one
+// row at a time or run over arrays; `run` is `biotrack filter`'s code on the arrays.
+class FilterPy {
+ public:
+  FilterPy(const py::object& config, const std::string& kind, const py::object& overrides,
+           const std::string& base_dir)
+      : config_(LoadConfig(config, OverridesFrom(overrides, std::nullopt), base_dir).config),
+        filter_(config_, KindOf(kind)) {}
+
+  py::array_t<double> Step(const py::object& u, const py::object& z) {
+    const Eigen::MatrixXd um = MatrixFrom(u, 2, "u");
+    if (um.rows() != 1) throw InputError("u: expected 2 numbers (one row)");
+    Eigen::VectorXd zv = Eigen::VectorXd::Constant(filter_.dim(), NAN);
+    if (!z.is_none()) {
+      const Eigen::MatrixXd zm = MatrixFrom(z, filter_.dim(), "z");
+      if (zm.rows() != 1)
+        throw InputError("z: expected " + std::to_string(filter_.dim()) + " numbers (one row)");
+      zv = zm.row(0).transpose();
+    }
+    filter_.Step(static_cast<double>(k_) * filter_.period(), um.row(0).transpose(), zv);
+    ++k_;
+    return State();
+  }
+
+  py::dict Run(const py::object& t, const py::object& inputs, const py::object& measurements) {
+    workflows::FilterLog log;
+    log.kind = filter_.kind();
+    log.source = "(arrays)";
+    const Eigen::MatrixXd tm = MatrixFrom(t, 1, "t");
+    log.t.assign(tm.data(), tm.data() + tm.rows());
+    log.inputs = MatrixFrom(inputs, 2, "inputs");
+    log.measurements = MatrixFrom(measurements, filter_.dim(), "measurements");
+    if (log.inputs.rows() != tm.rows() || log.measurements.rows() != tm.rows())
+      throw InputError("t, inputs and measurements: expected one row each per time, found " +
+                       std::to_string(tm.rows()) + ", " + std::to_string(log.inputs.rows()) +
+                       " and " + std::to_string(log.measurements.rows()));
+    workflows::FilterEstimates e;
+    {
+      py::gil_scoped_release nogil;
+      e = workflows::RunFilterOnLog(config_, log);
+    }
+    py::dict d;
+    d["t"] = Array1(e.t);
+    d["estimates"] = ArrayOf(e.estimates);
+    d["variances"] = ArrayOf(e.variances);
+    py::array_t<bool> sw(static_cast<py::ssize_t>(e.switched.size()));
+    for (size_t i = 0; i < e.switched.size(); ++i) sw.mutable_at(i) = e.switched[i] != 0;
+    d["switched"] = sw;
+    d["dropouts"] = e.dropouts;
+    return d;
+  }
+
+  void Reset() {
+    filter_.Reset();
+    k_ = 0;
+  }
+  py::array_t<double> State() const {
+    const Eigen::VectorXd x = filter_.state();
+    return Array1(std::vector<double>(x.data(), x.data() + x.size()));
+  }
+  py::array_t<double> Covariance() const { return ArrayOf(filter_.covariance()); }
+  bool Switched() const { return filter_.switched(); }
+  double Period() const { return filter_.period(); }
+  std::string Kind() const { return workflows::LogKindName(filter_.kind()); }
+  std::string Type() const { return filter_.type(); }
+
+ private:
+  static workflows::LogKind KindOf(const std::string& kind) {
+    if (kind == "velocity") return workflows::LogKind::kVelocity;
+    if (kind == "pose") return workflows::LogKind::kPose;
+    throw InputError("kind: expected 'velocity' or 'pose', found '" + kind + "'");
+  }
+  SimConfig config_;
+  workflows::LogFilter filter_;
+  long k_ = 0;
+};
+
 // ---- campaign -----------------------------------------------------------------------------
 
 py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> samples_opt, int threads,
@@ -666,6 +780,18 @@ PYBIND11_MODULE(_core, m) {
   m.def("fit_noise", &FitNoisePy, py::arg("log"), py::arg("model"), py::arg("config"),
         py::arg("overrides"), py::arg("method"), py::arg("full"), py::arg("false_switch_rate"),
         py::arg("base_dir"));
+  py::class_<FilterPy>(m, "Filter")
+      .def(py::init<const py::object&, const std::string&, const py::object&, const std::string&>(),
+           py::arg("config"), py::arg("kind"), py::arg("overrides"), py::arg("base_dir"))
+      .def("step", &FilterPy::Step, py::arg("u"), py::arg("z"))
+      .def("run", &FilterPy::Run, py::arg("t"), py::arg("inputs"), py::arg("measurements"))
+      .def("reset", &FilterPy::Reset)
+      .def_property_readonly("state", &FilterPy::State)
+      .def_property_readonly("covariance", &FilterPy::Covariance)
+      .def_property_readonly("switched", &FilterPy::Switched)
+      .def_property_readonly("period", &FilterPy::Period)
+      .def_property_readonly("kind", &FilterPy::Kind)
+      .def_property_readonly("type", &FilterPy::Type);
   m.def("campaign", &CampaignPy, py::arg("config"), py::arg("samples"), py::arg("threads"),
         py::arg("overrides"), py::arg("seed"), py::arg("out"), py::arg("base_dir"),
         py::arg("progress"));

@@ -59,6 +59,7 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands);
 void RegisterExport(CLI::App& root, std::vector<Command>* commands);
 void RegisterReport(CLI::App& root, std::vector<Command>* commands);
 void RegisterFitNoise(CLI::App& root, std::vector<Command>* commands);
+void RegisterFilter(CLI::App& root, std::vector<Command>* commands);
 void RegisterFitModel(CLI::App& root, std::vector<Command>* commands);
 void RegisterTune(CLI::App& root, std::vector<Command>* commands);
 void RegisterEvaluate(CLI::App& root, std::vector<Command>* commands);

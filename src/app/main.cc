@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   RegisterExport(root, &commands);
   RegisterReport(root, &commands);
   RegisterFitNoise(root, &commands);
+  RegisterFilter(root, &commands);
   RegisterFitModel(root, &commands);
   RegisterTune(root, &commands);
   RegisterEvaluate(root, &commands);

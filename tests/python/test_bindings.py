@@ -292,6 +292,37 @@ def test_fit_noise_uses_the_config_beside_the_log_or_requires_one(tmp_path):
                                              "wheel_radius": 0.1}})
 
 
+def test_filter_steps_and_runs_as_the_command(tmp_path):
+    # A run with sensor faults (a pose dropout among them): Filter.run over its logs' arrays and
+    # Filter.step row by row both give the command's estimates.csv and the run's own estimates,
+    # to the last bit (the same filter code on the same doubles).
+    config = source("configs/estimation/sensor_faults.yaml")
+    run_command("simulate", config, "--set", "simulation.duration=11", "--out", tmp_path / "run",
+                "-q")
+    run_command("filter", tmp_path / "run" / "pose_log.csv", "--out", tmp_path / "f", "-q")
+    expected = np.genfromtxt(tmp_path / "f" / "estimates.csv", delimiter=",", names=True)
+    log = np.genfromtxt(tmp_path / "run" / "pose_log.csv", delimiter=",", names=True)
+    meas = np.column_stack([log["x_meas"], log["y_meas"], log["theta_meas"]])
+    assert np.isnan(meas[:, 0]).sum() == 100  # the pose dropout, 9-10 s
+    f = biotrack.Filter(config, "pose")
+    assert (f.kind, f.type, f.period) == ("pose", "aesif", 0.01)
+    out = f.run(log["t"], np.column_stack([log["v"], log["omega"]]), meas)
+    assert out["dropouts"] == 100
+    assert np.array_equal(out["estimates"][:, 0], expected["x_hat"])
+    assert np.array_equal(out["variances"][:, 2], expected["var_theta"])
+    assert np.array_equal(out["switched"], expected["switched"].astype(bool))
+    for k in range(len(log)):
+        z = None if np.isnan(meas[k, 0]) else meas[k]
+        x = f.step([log["v"][k], log["omega"][k]], z)
+        assert x[1] == expected["y_hat"][k], k
+    f.reset()
+    assert np.array_equal(f.state, [0.0, 0.0, 0.0])
+    with pytest.raises(biotrack.InputError, match="1 of the 3"):
+        f.step([0, 0], [1.0, np.nan, 0.0])
+    with pytest.raises(biotrack.InputError, match="velocity_filter.type is none"):
+        biotrack.Filter(source("configs/paper/circle_bb_bsmc.yaml"), "velocity")
+
+
 def test_campaign_equals_campaign_and_merge(tmp_path):
     config = source("configs/campaign/circle_spread.yaml")
     sets = ["--set", "simulation.duration=2"]

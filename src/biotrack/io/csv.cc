@@ -46,7 +46,8 @@ std::vector<std::string> SplitLine(const std::string& line) {
 }  // namespace
 
 CsvTable ParseCsv(const std::string& text, const std::string& file,
-                  const std::vector<std::string>& required) {
+                  const std::vector<std::string>& required,
+                  const std::vector<std::string>& may_be_missing) {
   if (text.find('\0') != std::string::npos)
     throw InputError(file + ": binary data (a NUL byte); expected a CSV text file");
   {
@@ -110,11 +111,17 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
       if (b != e && *b == '+') ++b;
       auto [ptr, ec] = std::from_chars(b, e, x);
       const bool ok = !c.empty() && ec == std::errc() && ptr == e && std::isfinite(x);
-      bool is_required = false;
+      bool is_required = false, is_gappy = false;
       for (const auto& r : required) is_required = is_required || r == t.header[j];
+      for (const auto& r : may_be_missing) is_gappy = is_gappy || r == t.header[j];
       if (!ok && is_required)
         throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
                          "': expected a finite number, found '" + c + "'");
+      if (!ok && is_gappy && !c.empty() && c != "nan" && c != "NaN" && c != "NAN")
+        throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
+                         "': expected a finite number, or an empty cell or nan for a row "
+                         "without a reading, found '" +
+                         c + "'");
       t.columns[j].push_back(ok ? x : NAN);
     }
     t.lines.push_back(lineno);
@@ -123,7 +130,8 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
   return t;
 }
 
-CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& required) {
+CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& required,
+                 const std::vector<std::string>& may_be_missing) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError(path + ": no such file (or not a regular file)");
@@ -134,7 +142,7 @@ CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& requir
   if (!in) throw InputError(path + ": cannot be read");
   std::stringstream buf;
   buf << in.rdbuf();
-  return ParseCsv(buf.str(), path, required);
+  return ParseCsv(buf.str(), path, required, may_be_missing);
 }
 
 double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file) {

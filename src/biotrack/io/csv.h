@@ -21,11 +21,15 @@ struct CsvTable {
 
 /// Reads a CSV whose header contains every name in `required` (extra columns are kept).
 /// Every cell of a required column must be a finite number.
-CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& required);
+CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& required,
+                 const std::vector<std::string>& may_be_missing = {});
 
-/// The same from text already in memory; `file` names it in messages.
+/// The same from text already in memory; `file` names it in messages. A column in
+/// `may_be_missing` (one that need not be in the header either) holds finite numbers or, for a
+/// row without a reading, an empty cell or `nan` (read as NaN); anything else is refused.
 CsvTable ParseCsv(const std::string& text, const std::string& file,
-                  const std::vector<std::string>& required);
+                  const std::vector<std::string>& required,
+                  const std::vector<std::string>& may_be_missing = {});
 
 /// Checks that `t` is uniformly spaced (relative 1e-6) and returns the step.
 double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file);
