@@ -380,25 +380,30 @@ class Filter:
             config = _os.fspath(config)
         self._f = _core.Filter(config, str(kind), overrides, _base_dir(base_dir))
 
-    def step(self, u, z=None) -> _np.ndarray:
+    def step(self, u, z=None, u_cov=None) -> _np.ndarray:
         """One period: predict with input ``u`` (2 numbers), update with ``z`` (2 or 3 numbers;
-        None or all NaN: no reading, predict only). Returns the estimate.
+        None or all NaN: no reading, predict only). Returns the estimate. ``u_cov`` (2 x 2,
+        default zero): the covariance of a pose filter's input (v, omega), which it propagates
+        when its ``input_uncertainty`` is ``velocity_filter`` (the default); others ignore it.
 
         Raises:
             InputError: a non-finite input, or ``z`` partly NaN, infinite or of the wrong size.
         """
-        return self._f.step(u, z)
+        return self._f.step(u, z, u_cov)
 
-    def run(self, t, inputs, measurements) -> dict:
+    def run(self, t, inputs, measurements, input_cov=None) -> dict:
         """The filter from its initial state over arrays, as ``biotrack filter`` over a log:
         ``t`` (n, uniform at the config's sample time), ``inputs`` (n x 2), ``measurements``
-        (n x 2 or n x 3; a row of NaN: no reading). Does not change this object's state.
+        (n x 2 or n x 3; a row of NaN: no reading), and for a pose filter whose
+        ``input_uncertainty`` is ``velocity_filter`` ``input_cov`` (n x 3: var_v, var_omega,
+        cov_v_omega of each row's input, pose_log.csv's columns). Does not change this object's
+        state.
 
         Returns:
             {"t", "estimates" (n x d), "variances" (n x d: P's diagonal), "switched" (n bools),
             "dropouts" (rows without a reading)}.
         """
-        return self._f.run(t, inputs, measurements)
+        return self._f.run(t, inputs, measurements, input_cov)
 
     def reset(self) -> None:
         """Back to the initial state and P0."""

@@ -555,7 +555,7 @@ class FilterPy {
       : config_(LoadConfig(config, OverridesFrom(overrides, std::nullopt), base_dir).config),
         filter_(config_, KindOf(kind)) {}
 
-  py::array_t<double> Step(const py::object& u, const py::object& z) {
+  py::array_t<double> Step(const py::object& u, const py::object& z, const py::object& u_cov) {
     const Eigen::MatrixXd um = MatrixFrom(u, 2, "u");
     if (um.rows() != 1) throw InputError("u: expected 2 numbers (one row)");
     Eigen::VectorXd zv = Eigen::VectorXd::Constant(filter_.dim(), NAN);
@@ -565,12 +565,19 @@ class FilterPy {
         throw InputError("z: expected " + std::to_string(filter_.dim()) + " numbers (one row)");
       zv = zm.row(0).transpose();
     }
-    filter_.Step(static_cast<double>(k_) * filter_.period(), um.row(0).transpose(), zv);
+    Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+    if (!u_cov.is_none()) {
+      const Eigen::MatrixXd cm = MatrixFrom(u_cov, 2, "u_cov");
+      if (cm.rows() != 2) throw InputError("u_cov: expected a 2 x 2 matrix");
+      c = cm;
+    }
+    filter_.Step(static_cast<double>(k_) * filter_.period(), um.row(0).transpose(), zv, &c);
     ++k_;
     return State();
   }
 
-  py::dict Run(const py::object& t, const py::object& inputs, const py::object& measurements) {
+  py::dict Run(const py::object& t, const py::object& inputs, const py::object& measurements,
+               const py::object& input_cov) {
     workflows::FilterLog log;
     log.kind = filter_.kind();
     log.source = "(arrays)";
@@ -578,6 +585,11 @@ class FilterPy {
     log.t.assign(tm.data(), tm.data() + tm.rows());
     log.inputs = MatrixFrom(inputs, 2, "inputs");
     log.measurements = MatrixFrom(measurements, filter_.dim(), "measurements");
+    if (!input_cov.is_none()) {
+      log.input_cov = MatrixFrom(input_cov, 3, "input_cov");
+      if (log.input_cov.rows() != tm.rows())
+        throw InputError("input_cov: expected one row (var_v, var_omega, cov_v_omega) per time");
+    }
     if (log.inputs.rows() != tm.rows() || log.measurements.rows() != tm.rows())
       throw InputError("t, inputs and measurements: expected one row each per time, found " +
                        std::to_string(tm.rows()) + ", " + std::to_string(log.inputs.rows()) +
@@ -783,8 +795,9 @@ PYBIND11_MODULE(_core, m) {
   py::class_<FilterPy>(m, "Filter")
       .def(py::init<const py::object&, const std::string&, const py::object&, const std::string&>(),
            py::arg("config"), py::arg("kind"), py::arg("overrides"), py::arg("base_dir"))
-      .def("step", &FilterPy::Step, py::arg("u"), py::arg("z"))
-      .def("run", &FilterPy::Run, py::arg("t"), py::arg("inputs"), py::arg("measurements"))
+      .def("step", &FilterPy::Step, py::arg("u"), py::arg("z"), py::arg("u_cov"))
+      .def("run", &FilterPy::Run, py::arg("t"), py::arg("inputs"), py::arg("measurements"),
+           py::arg("input_cov"))
       .def("reset", &FilterPy::Reset)
       .def_property_readonly("state", &FilterPy::State)
       .def_property_readonly("covariance", &FilterPy::Covariance)

@@ -54,7 +54,8 @@ TEST(SimulateCli, EstimationRunWritesLogs) {
   const std::string vlog = Slurp(out + "/velocity_log.csv");
   const std::string plog = Slurp(out + "/pose_log.csv");
   EXPECT_EQ(vlog.substr(0, vlog.find('\n')), "t,tau_l,tau_r,v_meas,omega_meas");
-  EXPECT_EQ(plog.substr(0, plog.find('\n')), "t,v,omega,x_meas,y_meas,theta_meas");
+  EXPECT_EQ(plog.substr(0, plog.find('\n')),
+            "t,v,omega,x_meas,y_meas,theta_meas,var_v,var_omega,cov_v_omega");
   const auto summary = nlohmann::json::parse(Slurp(out + "/summary.json"));
   EXPECT_TRUE(summary.contains("rmse"));
 }

@@ -357,6 +357,38 @@ TEST(Export, TheModelsFrictionAndBiasReachTheRuntimeAndMayBeAbsent) {
   EXPECT_EQ(p.robot.mass, 4.3);
 }
 
+// The pose filter's input_uncertainty travels with the file in every format (the default,
+// velocity_filter); a file without the key, written before it existed, took the input as exact.
+TEST(Export, ThePoseFiltersInputUncertaintyTravelsAndIsNoneWhenAbsent) {
+  const std::string dir = TempDir("export-input-uncertainty");
+  SimConfig original = LoadSimConfig(WriteConfig(dir));
+  ASSERT_NE(original.estimation.pose_filter.type, FilterConfig::Type::kNone);
+  for (ExportFormat f : {ExportFormat::kRos2, ExportFormat::kJson, ExportFormat::kHeader}) {
+    ExportOptions o;
+    o.format = f;
+    o.node = "rt";
+    EXPECT_TRUE(ControllerParamsFromDeployment(ParseDeployment(ExportConfig(original, o), "iu"))
+                    .pose_filter.params.velocity_input_cov);
+  }
+  ExportOptions o;
+  o.format = ExportFormat::kJson;
+  nlohmann::json j = nlohmann::json::parse(ExportConfig(original, o));
+  int erased = 0;
+  std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& n) {
+    if (!n.is_object()) return;
+    if (n.contains("pose_filter") && n["pose_filter"].is_object())
+      erased += static_cast<int>(n["pose_filter"].erase("input_uncertainty"));
+    for (auto& [k, v] : n.items()) strip(v);
+  };
+  strip(j);
+  ASSERT_EQ(erased, 1) << j.dump();
+  EXPECT_FALSE(ControllerParamsFromDeployment(ParseDeployment(j.dump(), "old"))
+                   .pose_filter.params.velocity_input_cov);
+  original.estimation.pose_filter.input_uncertainty = FilterConfig::InputUncertainty::kNone;
+  EXPECT_FALSE(ControllerParamsFromDeployment(ParseDeployment(ExportConfig(original, o), "none"))
+                   .pose_filter.params.velocity_input_cov);
+}
+
 // k4 min(B4, D4) = 0.85 * 3.3 = 2.805 m/s^2, k5 min(B5, D5) = 1.15 * 2.7 = 3.105 rad/s^2. A bound
 // just above a margin must fail. Below it, --check also runs the verifier, whose numerical
 // margin is bisected to 1 % and reported as the bracket's lower end: a bound must be more than

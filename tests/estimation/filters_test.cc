@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -451,6 +452,45 @@ TEST(ProcessModels, VelocityModelWithFrictionAndBiasIsTheExactHeldStep) {
 // each channel's gain is min(|z~_i| / delta_sw,i, 1), so the posterior is x^- + K z~ with that
 // K, and a channel without its own entry keeps delta_fix. One update from a known prior: exact
 // up to rounding (1e-15 of values of order 1).
+// An uncertain input (SetInputCovariance C): the prediction's covariance gains B C B^T with
+// B = d p_k / d u at the estimate before the step, for the EKF's linearised prediction and the
+// UKF's sigma points alike; the mean is unchanged. Pose model: B = dt [[cos th, 0], [sin th, 0],
+// [0, 1]]; velocity model: B = Gamma.
+TEST(EveryFilter, AnUncertainInputAddsItsCovarianceThroughTheInputJacobian) {
+  const Eigen::Vector3d p0(0.3, -0.2, 0.7);
+  const Eigen::Vector2d u(1.2, -0.4);
+  Eigen::Matrix2d C;
+  C << 4e-4, 1e-4, 1e-4, 2e-4;
+  Eigen::Matrix<double, 3, 2> B;
+  B << std::cos(0.7) * kDt, 0.0, std::sin(0.7) * kDt, 0.0, 0.0, kDt;
+  const Eigen::Matrix3d expect = B * C * B.transpose();
+  const PoseModel pose(kDt);
+  for (Kind kind : {Kind::kKalman, Kind::kUnscented, Kind::kAdaptive}) {
+    auto exact = Make(kind, pose, WalkSetup<3>(kPoseW, kPoseN, p0));
+    auto uncertain = Make(kind, pose, WalkSetup<3>(kPoseW, kPoseN, p0));
+    uncertain->SetInputCovariance(C);
+    exact->Predict(u, 0.0);
+    uncertain->Predict(u, 0.0);
+    EXPECT_EQ(uncertain->state(), exact->state());
+    // Rounding of sums of 1e-5-sized entries: far below the 1e-8 entries of B C B^T.
+    EXPECT_LT((uncertain->covariance() - exact->covariance() - expect).cwiseAbs().maxCoeff(), 1e-18)
+        << static_cast<int>(kind);
+  }
+  RobotParams robot;
+  const VelocityModel vel(robot, kDt);
+  auto exact = Make(Kind::kKalman, vel, WalkSetup<2>(kVelocityW, kVelocityN));
+  auto uncertain = Make(Kind::kKalman, vel, WalkSetup<2>(kVelocityW, kVelocityN));
+  uncertain->SetInputCovariance(C);
+  exact->Predict(u, 0.0);
+  uncertain->Predict(u, 0.0);
+  const Eigen::Matrix2d gvel = vel.gamma() * C * vel.gamma().transpose();
+  // A few ulps of P's 2e-3-sized entries, from which the 1e-9-sized term is told apart.
+  EXPECT_LT((uncertain->covariance() - exact->covariance() - gvel).cwiseAbs().maxCoeff(),
+            8 * std::numeric_limits<double>::epsilon() * exact->covariance().maxCoeff());
+  EXPECT_GT(gvel.maxCoeff(),
+            1e3 * 8 * std::numeric_limits<double>::epsilon() * exact->covariance().maxCoeff());
+}
+
 TEST(AdaptiveSlidingInnovationFilter, TheBoundaryAfterASwitchIsItsOwnSetting) {
   const VelocityModel vel(RobotParams{}, kDt);
   FilterParams<2> p;

@@ -130,14 +130,17 @@ TEST(TrueErrors, ColumnsAreTheTrueErrorsAndTheHatColumnsThePerceivedOnes) {
     // (a) e1..e5 from the plant's state, (b) e1_hat..e5_hat from the estimates.
     ExpectErrorColumns(rows, kColE1, TrueErrors, Name(p) + " true");
     ExpectErrorColumns(rows, kColE1Hat, PerceivedErrors, Name(p) + " perceived");
-    // Both written to trajectory.csv, the perceived ones after the estimation columns.
+    // Both written to trajectory.csv, the perceived ones after the estimates and measurements,
+    // then the velocity filter's covariance.
     const std::vector<int> cols = r.trajectory.Columns();
-    ASSERT_GE(cols.size(), 5u);
-    EXPECT_EQ(std::vector<int>(cols.end() - 5, cols.end()),
-              (std::vector<int>{kColE1Hat, kColE2Hat, kColE3Hat, kColE4Hat, kColE5Hat}));
+    ASSERT_GE(cols.size(), 8u);
+    EXPECT_EQ(std::vector<int>(cols.end() - 8, cols.end()),
+              (std::vector<int>{kColE1Hat, kColE2Hat, kColE3Hat, kColE4Hat, kColE5Hat,
+                                kColVVarHat, kColOmegaVarHat, kColVOmegaCovHat}));
     const std::string csv = TrajectoryCsv(r.trajectory);
     const std::string header = csv.substr(0, csv.find('\n'));
-    const std::string tail = ",e1_hat,e2_hat,e3_hat,e4_hat,e5_hat";
+    const std::string tail =
+        ",e1_hat,e2_hat,e3_hat,e4_hat,e5_hat,var_v_hat,var_omega_hat,cov_v_omega_hat";
     ASSERT_GT(header.size(), tail.size());
     EXPECT_EQ(header.substr(header.size() - tail.size()), tail) << Name(p);
     EXPECT_NE(header.find(",e1,e2,e3,e4,e5,"), std::string::npos) << header;

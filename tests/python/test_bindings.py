@@ -306,17 +306,21 @@ def test_filter_steps_and_runs_as_the_command(tmp_path):
     assert np.isnan(meas[:, 0]).sum() == 100  # the pose dropout, 9-10 s
     f = biotrack.Filter(config, "pose")
     assert (f.kind, f.type, f.period) == ("pose", "aesif", 0.01)
-    out = f.run(log["t"], np.column_stack([log["v"], log["omega"]]), meas)
+    cov = np.column_stack([log["var_v"], log["var_omega"], log["cov_v_omega"]])
+    out = f.run(log["t"], np.column_stack([log["v"], log["omega"]]), meas, cov)
     assert out["dropouts"] == 100
     assert np.array_equal(out["estimates"][:, 0], expected["x_hat"])
     assert np.array_equal(out["variances"][:, 2], expected["var_theta"])
     assert np.array_equal(out["switched"], expected["switched"].astype(bool))
     for k in range(len(log)):
         z = None if np.isnan(meas[k, 0]) else meas[k]
-        x = f.step([log["v"][k], log["omega"][k]], z)
+        c = [[cov[k, 0], cov[k, 2]], [cov[k, 2], cov[k, 1]]]
+        x = f.step([log["v"][k], log["omega"][k]], z, c)
         assert x[1] == expected["y_hat"][k], k
     f.reset()
     assert np.array_equal(f.state, [0.0, 0.0, 0.0])
+    with pytest.raises(biotrack.InputError, match="no var_v,var_omega,cov_v_omega"):
+        f.run(log["t"], np.column_stack([log["v"], log["omega"]]), meas)
     with pytest.raises(biotrack.InputError, match="1 of the 3"):
         f.step([0, 0], [1.0, np.nan, 0.0])
     with pytest.raises(biotrack.InputError, match="velocity_filter.type is none"):
@@ -393,30 +397,40 @@ def test_two_threads_run_at_once():
     """While one thread is inside a campaign (C++), another thread's simulations finish: their
     completions interleave with the campaign's progress calls. Were the GIL held by the C++
     code, every one of the other thread's completions would come before the campaign's first
-    call or after its last. No clock is read: only the order of the events."""
-    events = []
-    lock = threading.Lock()
-    done = threading.Event()
+    call or after its last. No clock is read: only the order of the events. On a loaded machine
+    a short campaign can finish while the other thread waits for a core, so up to three
+    campaigns, each longer: with the GIL held, none of them would ever interleave."""
 
-    def campaign():
-        try:
-            biotrack.campaign(source("configs/campaign/circle_spread.yaml"), samples=8,
-                              overrides={"simulation.duration": 4},
-                              progress=lambda p: events.append("campaign"))
-        finally:
-            done.set()
+    def attempt(duration):
+        events = []
+        lock = threading.Lock()
+        done = threading.Event()
 
-    t = threading.Thread(target=campaign)
-    t.start()
-    while not done.is_set():
-        biotrack.simulate(CIRCLE, {"simulation.duration": 1.0})
-        with lock:
-            events.append("simulate")
-    t.join()
-    first = events.index("campaign")
-    last = len(events) - 1 - events[::-1].index("campaign")
-    assert events.count("campaign") == 8
-    assert "simulate" in events[first:last], events
+        def campaign():
+            try:
+                biotrack.campaign(source("configs/campaign/circle_spread.yaml"), samples=8,
+                                  overrides={"simulation.duration": duration},
+                                  progress=lambda p: events.append("campaign"))
+            finally:
+                done.set()
+
+        t = threading.Thread(target=campaign)
+        t.start()
+        while not done.is_set():
+            biotrack.simulate(CIRCLE, {"simulation.duration": 1.0})
+            with lock:
+                events.append("simulate")
+        t.join()
+        assert events.count("campaign") == 8
+        first = events.index("campaign")
+        last = len(events) - 1 - events[::-1].index("campaign")
+        return events, "simulate" in events[first:last]
+
+    for duration in (4, 20, 60):
+        events, interleaved = attempt(duration)
+        if interleaved:
+            return
+    assert interleaved, events
 
 
 def test_tune_reports_progress_and_a_raising_callback_stops_it(tmp_path):

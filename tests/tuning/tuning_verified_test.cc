@@ -174,8 +174,11 @@ controller:
   kinematic: {law: bioinspired, k1: 1.0, k2: 1.0, k3: 2.0}
   dynamic: {law: bioinspired_smc, k4: 1.0, k5: 1.0}
 simulation: {mode: sampled, duration: 30.0, sample_time: 0.02}
-estimation: {velocity_filter: {type: kf}, pose_filter: {type: ekf}}
+estimation: {velocity_filter: {type: kf}, pose_filter: {type: ekf, input_uncertainty: none}}
 )";
+  // The pose filter as the issue's user had it (its input taken as exact, the only filter then):
+  // with the velocity filter's covariance in the pose prediction this problem's free optimum
+  // keeps the period (1.24x), and the test would show nothing.
   const std::string problem = R"(base: robot.yaml
 scenarios:
   - name: eight

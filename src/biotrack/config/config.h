@@ -115,6 +115,11 @@ struct FilterConfig {
   /// filters.h); NaN (absent) = the switch's boundary, the paper's filter.
   double post_switch_c = std::numeric_limits<double>::quiet_NaN();
   double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
+  /// Pose filter: what its input (v_hat, omega_hat) is taken to be: uncertain by the velocity
+  /// filter's covariance (velocity_filter, the default), which the prediction propagates
+  /// (estimation/filters.h SetInputCovariance), or exact (none, the paper's EKF).
+  enum class InputUncertainty { kNone, kVelocityFilter };
+  InputUncertainty input_uncertainty = InputUncertainty::kVelocityFilter;
 };
 
 struct EstimationConfig {

@@ -32,6 +32,7 @@ FilterParams<N> ParamsFromConfigT(const FilterConfig& f, const NoiseModelConfig&
   p.ukf_alpha = f.ukf_alpha;
   p.ukf_beta = f.ukf_beta;
   p.ukf_kappa = f.ukf_kappa;
+  p.velocity_input_cov = f.input_uncertainty == FilterConfig::InputUncertainty::kVelocityFilter;
   return p;
 }
 

@@ -352,6 +352,12 @@ bool FromPattern(const std::string& key, Doc* d) {
           "ASIF/AESIF: the SIF boundary after a switch is post_switch_c sqrt(S_ii), an innovation "
           "of that many standard deviations (absent: the switch's boundary, continuous gain)",
       symbol = "c_sw";
+    else if (f == "input_uncertainty")
+      meaning =
+          "pose filter: its input (v_hat, omega_hat) carries the velocity filter's covariance "
+          "into the prediction, P^- += B P_v B^T with B = d p / d (v, omega) (velocity_filter), "
+          "or is taken as exact (none, the paper's EKF; what deployment files without the key "
+          "mean)";
     else if (f == "alpha")
       meaning = "UKF sigma-point spread", symbol = "alpha";
     else if (f == "beta")

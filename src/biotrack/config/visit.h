@@ -253,6 +253,11 @@ void Visit(V& v, FilterConfig& f, bool velocity) {
   }
   if (f.type == T::kAsif || f.type == T::kAesif)
     v.Number("post_switch_c", f.post_switch_c, Positive());
+  if (!velocity) {
+    using U = FilterConfig::InputUncertainty;
+    v.Enum("input_uncertainty", f.input_uncertainty,
+           EnumNames<U>{{"none", U::kNone}, {"velocity_filter", U::kVelocityFilter}});
+  }
   if (f.type == T::kUkf) {
     v.Number("alpha", f.ukf_alpha, Positive());
     v.Number("beta", f.ukf_beta, NonNegative());

@@ -1201,6 +1201,11 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     YAML::Node e = ToYaml(*est);
     if (e.IsMap() && e["velocity_filter"]) UnflattenCovariances(e["velocity_filter"], 2);
     if (e.IsMap() && e["pose_filter"]) UnflattenCovariances(e["pose_filter"], 3);
+    // A pose filter without input_uncertainty is one written before the key existed, which took
+    // its input as exact: none, not today's default.
+    if (e.IsMap() && e["pose_filter"] && e["pose_filter"].IsMap() &&
+        !e["pose_filter"]["input_uncertainty"])
+      e["pose_filter"]["input_uncertainty"] = "none";
     root["estimation"] = e;
     root["simulation"]["mode"] = "sampled";
   } else {

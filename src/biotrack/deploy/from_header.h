@@ -133,6 +133,7 @@ BIOTRACK_HEADER_LEAF(initial_cov_scale)
 BIOTRACK_HEADER_LEAF(switch_c)
 BIOTRACK_HEADER_LEAF(fixed_boundary)
 BIOTRACK_HEADER_LEAF(post_switch_c)
+BIOTRACK_HEADER_LEAF(input_uncertainty)
 BIOTRACK_HEADER_LEAF(ukf_alpha)
 BIOTRACK_HEADER_LEAF(ukf_beta)
 BIOTRACK_HEADER_LEAF(ukf_kappa)
@@ -174,6 +175,7 @@ BIOTRACK_HEADER_GROUP(initial_state, Leaf_x(&group, g); Leaf_y(&group, g); Leaf_
   Leaf_switch_c(&group, g);          \
   Leaf_fixed_boundary(&group, g);    \
   Leaf_post_switch_c(&group, g);     \
+  Leaf_input_uncertainty(&group, g); \
   Leaf_ukf_alpha(&group, g);         \
   Leaf_ukf_beta(&group, g);          \
   Leaf_ukf_kappa(&group, g)

@@ -74,6 +74,9 @@ struct FilterParams {
   /// ASIF/AESIF: delta of the SIF gain once switched; an entry <= 0 takes fixed_boundary's.
   Vector switched_boundary = Vector::Zero();
   double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
+  /// Pose filter in the controller: its input (the velocity estimate) carries the velocity
+  /// filter's covariance (SetInputCovariance); false: the input is taken as exact.
+  bool velocity_input_cov = false;
 };
 
 /// Steady-state gain of the scalar random-walk KF with process variance w and measurement
@@ -160,6 +163,11 @@ class Filter {
   virtual void Predict(const Input& u, double t) = 0;
   /// Corrects the prediction with z = x + n.
   virtual void Update(const Vector& z) = 0;
+  /// The covariance of the input u of the next Predict calls (default 0: u exact). The
+  /// prediction then adds B C_u B^T to P^-, B = d x_k / d u at the prior estimate: the pose
+  /// filter's input is the velocity filter's estimate, whose error times the period moves the
+  /// pose as process noise would (docs/theory.md 5.6).
+  void SetInputCovariance(const Eigen::Matrix2d& c) { input_cov_ = c; }
   /// A sample without a measurement (a dropout): the prediction stands as the estimate, no
   /// gain is applied (K = 0) and nothing switched.
   void SkipUpdate() {
@@ -194,6 +202,7 @@ class Filter {
   Matrix P_ = Matrix::Identity();
   Matrix K_ = Matrix::Zero();
   bool switched_ = false;
+  Eigen::Matrix2d input_cov_ = Eigen::Matrix2d::Zero();
 };
 
 /// Shared parts: the model, the assumed covariances, the linearised prediction, the updates.
@@ -215,8 +224,16 @@ class FilterBase : public Filter<Model::kDim> {
   /// (docs/theory.md 5.1, 5.4).
   void LinearizedPredict(const Input& u, double t) {
     Matrix F;
+    const Matrix Q = ProcessCov(u, t);
     this->x_ = model_.Propagate(this->x_, u, t, &F);
-    this->P_ = F * this->P_ * F.transpose() + params_.process_cov;
+    this->P_ = F * this->P_ * F.transpose() + Q;
+  }
+  /// W, plus B C_u B^T at the estimate before the prediction when the input is uncertain.
+  Matrix ProcessCov(const Input& u, double t) const {
+    if (this->input_cov_.isZero(0.0)) return params_.process_cov;
+    const Eigen::Matrix<double, kN, 2> B = model_.InputJacobian(this->x_, u, t);
+    const Matrix Q = params_.process_cov + B * this->input_cov_ * B.transpose();
+    return 0.5 * (Q + Q.transpose());
   }
   /// z - x^-, angle channels wrapped.
   Vector Innovation(const Vector& z) const {
@@ -345,7 +362,7 @@ class UnscentedKalmanFilter final : public FilterBase<Model> {
     Vector mean_offset = Vector::Zero();
     for (int j = 1; j <= 2 * kN; ++j) mean_offset += wi_ * Deviation(chi.col(j), chi.col(0));
     const Vector mean = chi.col(0) + mean_offset;
-    Matrix P = this->params_.process_cov;
+    Matrix P = this->ProcessCov(u, t);
     for (int j = 0; j <= 2 * kN; ++j) {
       const Vector d = Deviation(chi.col(j), mean);
       P += (j == 0 ? wc0_ : wi_) * d * d.transpose();

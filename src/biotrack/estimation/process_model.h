@@ -91,6 +91,13 @@ class VelocityModel {
     return s.cwiseProduct(decay_.cwiseProduct(q)) +
            g.cwiseProduct(phi_.cwiseProduct(gamma_ * tau) + bias_step_);
   }
+  /// d q_k / d tau = G diag(phi) Gamma (the input's uncertainty reaches q_k through it).
+  Eigen::Matrix2d InputJacobian(const Vector&, const Eigen::Vector2d&, double t) const {
+    Vector s, g;
+    ActiveScales(faults_, t, dt_, &s, &g);
+    const Vector scale = drift_ ? Vector(g.cwiseProduct(phi_)) : g;
+    return scale.asDiagonal() * gamma_;
+  }
   static bool IsAngle(int) { return false; }
   const Eigen::Matrix2d& gamma() const { return gamma_; }
   double dt() const { return dt_; }
@@ -125,6 +132,15 @@ class PoseModel {
       (*F_out)(1, 2) += g[1] * (u[0] * c * dt_);
     }
     return s.cwiseProduct(p) + g.cwiseProduct(d);
+  }
+  /// d p_k / d u = G [[cos(theta) dt, 0], [sin(theta) dt, 0], [0, dt]] at p = p_{k-1}.
+  Eigen::Matrix<double, 3, 2> InputJacobian(const Vector& p, const Eigen::Vector2d&,
+                                            double t) const {
+    Vector s, g;
+    ActiveScales(faults_, t, dt_, &s, &g);
+    Eigen::Matrix<double, 3, 2> B;
+    B << g[0] * std::cos(p[2]) * dt_, 0.0, g[1] * std::sin(p[2]) * dt_, 0.0, 0.0, g[2] * dt_;
+    return B;
   }
   /// theta (index 2) is an angle: its residuals are wrapped into (-pi, pi].
   static bool IsAngle(int i) { return i == 2; }

@@ -185,7 +185,8 @@ Status KinematicStage::StepReference(double t, const Pose& pose, const Velocity&
 
 // Expects st_.sig.desired set and the inputs checked.
 void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocity,
-                             VelocityCommand* command, bool has_pose) {
+                             VelocityCommand* command, bool has_pose,
+                             const Eigen::Matrix2d& velocity_cov) {
   const double dt = p_->sample_time;
   const bool bb = p_->structure.kinematic == KinematicLawType::kBioinspired;
   const bool first = !st_.started;
@@ -206,6 +207,7 @@ void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocit
                           : Eigen::Vector3d(st_.pose_hat.x, st_.pose_hat.y, st_.pose_hat.theta);
   if (filter_) {
     const Eigen::Vector2d u(st_.velocity_prev.v, st_.velocity_prev.omega);
+    filter_->SetInputCovariance(st_.velocity_cov_prev);
     for (int i = el.periods - 1; i >= 0; --i) filter_->Predict(u, t_rel - i * dt);
     if (has_pose)
       filter_->Update(p);
@@ -226,6 +228,8 @@ void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocit
   st_.u2 = p_->structure.neuron2_input == Neuron2Input::kE3 ? st_.sig.e.e3 : st_.sig.e.e2;
   st_.t_prev = t;
   st_.velocity_prev = velocity;
+  st_.velocity_cov_prev =
+      p_->pose_filter.params.velocity_input_cov ? velocity_cov : Eigen::Matrix2d::Zero();
   *command = {st_.sig.kin.v_r, st_.sig.kin.omega_r, st_.sig.kin.v_r_dot, st_.sig.kin.omega_r_dot};
 }
 
@@ -362,7 +366,7 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
       desired ? *desired : ComputeDesiredMotion(kin_.p_->reference->Evaluate(t_rel));
   dyn_.Estimate(t, z.velocity, z.has_velocity);
   VelocityCommand command;
-  kin_.Advance(t, z.pose, dyn_.st_.q_hat, &command, z.has_pose);
+  kin_.Advance(t, z.pose, dyn_.st_.q_hat, &command, z.has_pose, dyn_.velocity_covariance());
   sig_ = kin_.st_.sig;
   dyn_.Command(command, &sig_);
   if (!InRange(sig_) || !InRange(kin_.st_.pose_hat) || !InRange(dyn_.st_.q_hat)) {

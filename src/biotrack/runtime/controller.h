@@ -161,7 +161,9 @@ class KinematicStage {
     double s1 = 0, s2 = 0;  ///< neuron states at the last call
     double u1 = 0, u2 = 0;  ///< their inputs at the last call (e1, e3 or e2)
     double vr_prev = 0, wr_prev = 0;
-    Velocity velocity_prev;      ///< the pose filter's input for the next prediction
+    Velocity velocity_prev;  ///< the pose filter's input for the next prediction
+    /// Its covariance (the velocity filter's P when it has one and the pose filter takes it).
+    Eigen::Matrix2d velocity_cov_prev = Eigen::Matrix2d::Zero();
     ControlSignals<double> sig;  ///< of the last accepted call
     Pose pose_hat;
   };
@@ -181,7 +183,7 @@ class KinematicStage {
                bool has_velocity = true) const;
   /// `has_pose` false: a dropout (Measurement).
   void Advance(double t, const Pose& pose, const Velocity& velocity, VelocityCommand* command,
-               bool has_pose = true);
+               bool has_pose = true, const Eigen::Matrix2d& velocity_cov = Eigen::Matrix2d::Zero());
 
   std::shared_ptr<const ControllerParams> p_;  ///< the model, shared with the dynamic stage
   std::unique_ptr<Filter<3>> filter_;
@@ -199,6 +201,10 @@ class DynamicStage {
               WheelTorques<double>* torque);
 
   const Velocity& velocity_estimate() const { return st_.q_hat; }
+  /// The velocity filter's covariance after the last call (zero without a filter).
+  Eigen::Matrix2d velocity_covariance() const {
+    return filter_ ? filter_->covariance() : Eigen::Matrix2d::Zero();
+  }
   const WheelTorques<double>& torque() const { return st_.tau_prev; }
   double s4() const { return st_.s4; }
   double s5() const { return st_.s5; }
@@ -267,6 +273,8 @@ class Controller {
   double s4() const { return dyn_.s4(); }
   double s5() const { return dyn_.s5(); }
   Measurement estimate() const { return {kin_.pose_estimate(), dyn_.velocity_estimate()}; }
+  /// The velocity filter's covariance after the last call (zero without a velocity filter).
+  Eigen::Matrix2d velocity_covariance() const { return dyn_.velocity_covariance(); }
   bool velocity_switched() const { return dyn_.velocity_switched(); }
   bool pose_switched() const { return kin_.pose_switched(); }
   const WheelTorques<double>& torque() const { return dyn_.torque(); }

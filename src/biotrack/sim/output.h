@@ -53,6 +53,12 @@ enum Column : int {
   kColE3Hat,
   kColE4Hat,
   kColE5Hat,
+  /// With estimation: the velocity filter's covariance after the sample (zero without one),
+  /// var(v_hat), var(omega_hat), cov(v_hat, omega_hat): the uncertainty the pose filter's next
+  /// prediction takes with its input when its input_uncertainty is velocity_filter.
+  kColVVarHat,
+  kColOmegaVarHat,
+  kColVOmegaCovHat,
   kNumColumns
 };
 using OutputRow = std::array<double, kNumColumns>;

@@ -317,6 +317,10 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       row[kColXHat] = seen.pose.x;
       row[kColYHat] = seen.pose.y;
       row[kColThetaHat] = seen.pose.theta;
+      const Eigen::Matrix2d pv = controller.velocity_covariance();
+      row[kColVVarHat] = pv(0, 0);
+      row[kColOmegaVarHat] = pv(1, 1);
+      row[kColVOmegaCovHat] = pv(0, 1);
       // A dropout's row has no reading: its measurement cells are nan.
       row[kColVMeas] = z.has_velocity ? z.velocity.v : std::nan("");
       row[kColOmegaMeas] = z.has_velocity ? z.velocity.omega : std::nan("");

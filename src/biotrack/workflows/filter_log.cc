@@ -56,6 +56,7 @@ FilterLog ReadFilterLog(const std::string& path) {
   // reading); the header then decides the kind, and the inputs are checked by name below.
   const CsvTable table =
       ReadCsv(path, {"t"}, {"v_meas", "omega_meas", "x_meas", "y_meas", "theta_meas"});
+  // var_v, var_omega, cov_v_omega: optional in a pose log, finite where present (below).
   const bool velocity = table.Find("tau_l") >= 0 || table.Find("v_meas") >= 0;
   const bool pose = table.Find("x_meas") >= 0;
   if (velocity == pose)
@@ -97,6 +98,19 @@ FilterLog ReadFilterLog(const std::string& path) {
     const std::vector<double>& c = table.Column(cols[static_cast<size_t>(3 + j)], path);
     for (int k = 0; k < n; ++k) log.measurements(k, j) = c[static_cast<size_t>(k)];
   }
+  if (log.kind == LogKind::kPose && table.Find("var_v") >= 0) {
+    const char* names[3] = {"var_v", "var_omega", "cov_v_omega"};
+    log.input_cov.resize(n, 3);
+    for (int j = 0; j < 3; ++j) {
+      const std::vector<double>& c = table.Column(names[j], path);
+      for (int k = 0; k < n; ++k) {
+        if (!std::isfinite(c[static_cast<size_t>(k)]))
+          throw InputError(path + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) +
+                           ": column '" + names[j] + "': expected a finite number");
+        log.input_cov(k, j) = c[static_cast<size_t>(k)];
+      }
+    }
+  }
   log.lines = table.lines;
   return log;
 }
@@ -119,6 +133,8 @@ LogFilter::LogFilter(const SimConfig& config, LogKind kind)
                      ".type is none): set it, e.g. --set '" + key +
                      "={type: " + (velocity ? "kf" : "ekf") + "}'");
   type_ = FilterName(fc.type);
+  takes_input_cov_ =
+      !velocity && fc.input_uncertainty == FilterConfig::InputUncertainty::kVelocityFilter;
   const InitialStateConfig& x0 = config.initial_state;
   if (velocity) {
     impl_->velocity = MakeVelocityFilter(fc, config.noise.velocity, config.robot, dt_,
@@ -146,7 +162,8 @@ void StepFilter(Filter<N>& f, double t, const Eigen::Vector2d& u, const Eigen::V
 }
 }  // namespace
 
-void LogFilter::Step(double t, const Eigen::Vector2d& u, const Eigen::VectorXd& z) {
+void LogFilter::Step(double t, const Eigen::Vector2d& u, const Eigen::VectorXd& z,
+                     const Eigen::Matrix2d* u_cov) {
   if (!std::isfinite(t) || !u.allFinite())
     throw InputError("the time and the input must be finite");
   if (z.size() != dim())
@@ -157,6 +174,15 @@ void LogFilter::Step(double t, const Eigen::Vector2d& u, const Eigen::VectorXd& 
     throw InputError(std::to_string(missing) + " of the " + std::to_string(dim()) +
                      " measurements are nan; a row without a reading has none");
   if (missing == 0 && !z.allFinite()) throw InputError("a measurement is infinite");
+  if (takes_input_cov_) {
+    const Eigen::Matrix2d c = u_cov ? *u_cov : Eigen::Matrix2d::Zero();
+    if (!c.allFinite() || c(0, 0) < 0 || c(1, 1) < 0 || std::abs(c(0, 1) - c(1, 0)) > 0 ||
+        c(0, 1) * c(0, 1) > c(0, 0) * c(1, 1) * (1 + 1e-12))
+      throw InputError(
+          "the input covariance must be finite, symmetric and positive "
+          "semidefinite");
+    impl_->pose->SetInputCovariance(c);
+  }
   if (impl_->velocity)
     StepFilter(*impl_->velocity, t, u, z);
   else
@@ -195,6 +221,13 @@ FilterEstimates RunFilterOnLog(const SimConfig& config, const FilterLog& log) {
                                                      : " row " + std::to_string(k)) +
            " (t = " + FormatNumber(log.t[i]) + ")";
   };
+  const bool with_cov = filter.takes_input_cov();
+  if (with_cov && log.input_cov.rows() != n)
+    throw InputError(log.source +
+                     ": the config's pose filter takes its input's uncertainty "
+                     "(estimation.pose_filter.input_uncertainty: velocity_filter) and the log has "
+                     "no var_v,var_omega,cov_v_omega columns (pose_log.csv of simulate has them); "
+                     "add them or --set estimation.pose_filter.input_uncertainty=none");
   const double dt = filter.period();
   if (n > 1) {
     const double h = (log.t.back() - log.t.front()) / (n - 1);
@@ -226,7 +259,11 @@ FilterEstimates RunFilterOnLog(const SimConfig& config, const FilterLog& log) {
     const size_t i = static_cast<size_t>(k);
     const Eigen::VectorXd z = log.measurements.row(k).transpose();
     try {
-      filter.Step(log.t[i] - log.t.front(), log.inputs.row(k).transpose(), z);
+      Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+      if (with_cov)
+        c << log.input_cov(k, 0), log.input_cov(k, 2), log.input_cov(k, 2), log.input_cov(k, 1);
+      filter.Step(log.t[i] - log.t.front(), log.inputs.row(k).transpose(), z,
+                  with_cov ? &c : nullptr);
     } catch (const InputError& e) {
       throw InputError(where(k) + ": " + e.what());
     }

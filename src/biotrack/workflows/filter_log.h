@@ -10,7 +10,9 @@
 // [t_(k-1), t_k] (velocity_log.csv of `simulate` pairs each measurement with the torque applied
 // before it; in trajectory.csv that torque is on row k-1). Pose log t,v,omega,x_meas,y_meas,
 // theta_meas: row k's (v, omega) are the velocity used to predict into t_k (pose_log.csv: the
-// velocity estimate of row k-1). Row 0 predicts from the config's initial state with P0 =
+// velocity estimate of row k-1), and its optional var_v,var_omega,cov_v_omega their covariance
+// (pose_log.csv: the velocity filter's P of row k-1), which a pose filter with
+// input_uncertainty velocity_filter needs. Row 0 predicts from the config's initial state with P0 =
 // initial_cov_scale W (z_0's prior is P0 + W) and its input is normally zero. The filter's time,
 // which a model fault's `at`/`until` read, is t - t_0. On a `simulate` run's own log this
 // reproduces the run's estimates (v_hat .. theta_hat of trajectory.csv).
@@ -33,7 +35,10 @@ struct FilterLog {
   std::vector<double> t;         ///< uniform [s]
   Eigen::MatrixXd inputs;        ///< n x 2: (tau_l, tau_r) [N m] or (v, omega) [m/s, rad/s]
   Eigen::MatrixXd measurements;  ///< n x 2 or n x 3; a row of NaN: no reading
-  std::vector<int> lines;        ///< the file line of each row (0 when not from a file)
+  /// Pose log: n x 3 (var_v, var_omega, cov_v_omega), the covariance of each row's input, for a
+  /// pose filter whose input_uncertainty is velocity_filter; empty when the log has none.
+  Eigen::MatrixXd input_cov;
+  std::vector<int> lines;  ///< the file line of each row (0 when not from a file)
   int dim() const { return kind == LogKind::kVelocity ? 2 : 3; }
 };
 
@@ -65,7 +70,12 @@ class LogFilter {
   /// One row: predict over one period to filter time t (t - t_0: a model fault's at/until read
   /// it) with the input u held since the last row, then update with z (dim() entries; all NaN:
   /// no reading, predict only). InputError for a non-finite u or t, or z partly NaN or infinite.
-  void Step(double t, const Eigen::Vector2d& u, const Eigen::VectorXd& z);
+  /// `u_cov`: the input's covariance, which a pose filter with input_uncertainty
+  /// velocity_filter propagates (null: zero); the others ignore it.
+  void Step(double t, const Eigen::Vector2d& u, const Eigen::VectorXd& z,
+            const Eigen::Matrix2d* u_cov = nullptr);
+  /// Whether Step takes u_cov (a pose filter with input_uncertainty velocity_filter).
+  bool takes_input_cov() const { return takes_input_cov_; }
   /// Back to the initial state and P0, as constructed.
   void Reset();
   Eigen::VectorXd state() const;
@@ -77,6 +87,7 @@ class LogFilter {
   LogKind kind_;
   double dt_;
   std::string type_;
+  bool takes_input_cov_ = false;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -59,14 +59,18 @@ std::string VelocityLogCsv(const Trajectory& tr) {
 }
 
 std::string PoseLogCsv(const Trajectory& tr) {
-  // Row k's (v, omega) are the velocity estimates used to predict from t_k-1 to t_k.
-  std::string out = "t,v,omega,x_meas,y_meas,theta_meas\n";
+  // Row k's (v, omega) are the velocity estimates used to predict from t_k-1 to t_k, and
+  // var_v, var_omega, cov_v_omega their covariance (the velocity filter's P at t_k-1; zero at
+  // k = 0 and without a velocity filter).
+  std::string out = "t,v,omega,x_meas,y_meas,theta_meas,var_v,var_omega,cov_v_omega\n";
   for (size_t k = 0; k < tr.rows.size(); ++k) {
     const OutputRow& r = tr.rows[k];
-    const double v = k ? tr.rows[k - 1][kColVHat] : 0.0;
-    const double w = k ? tr.rows[k - 1][kColOmegaHat] : 0.0;
+    const OutputRow* prev = k ? &tr.rows[k - 1] : nullptr;
+    auto before = [&](int col) { return prev ? (*prev)[col] : 0.0; };
     AppendNumber(&out, r[kColT]);
-    for (double x : {v, w, r[kColXMeas], r[kColYMeas], r[kColThetaMeas]}) {
+    for (double x :
+         {before(kColVHat), before(kColOmegaHat), r[kColXMeas], r[kColYMeas], r[kColThetaMeas],
+          before(kColVVarHat), before(kColOmegaVarHat), before(kColVOmegaCovHat)}) {
       out += ',';
       AppendNumber(&out, x);
     }
