@@ -61,6 +61,29 @@ TEST(NoiseFitRecovery, PoseDiagonalMle) {
   ExpectRecovered(r, w, n, 0.3);
 }
 
+// A pose log whose input is a velocity estimate, with its covariance C in the log (var_v ..):
+// the MLE fit propagates B C B' (B = dt [[cos th, 0], [sin th, 0], [0, 1]]) and recovers the
+// pose's own W; taking the input as exact (the columns dropped) the fit's W absorbs the input's
+// error, dt^2 C_omega on theta (far beyond 4 standard errors), and says which it is.
+TEST(NoiseFitRecovery, PoseMleWithTheInputsCovarianceRecoversThePosesOwnNoise) {
+  const Eigen::MatrixXd w = Diag({2e-8, 1e-8, 4e-9}), n = Diag({1e-7, 2e-7, 4e-8});
+  Eigen::MatrixXd c(2, 2);
+  c << 1e-4, 2e-5, 2e-5, 6e-5;  // dt^2 C_omega = 6e-9 on theta, above W_theta
+  const NoiseLog log = GeneratePoseLog(w, n, 8000, 13, 0.01, &c);
+  ASSERT_EQ(log.input_cov.rows(), 8000);
+  const NoiseFitResult r = FitNoise(log, NoiseFitOptions{});
+  std::printf("%s", NoiseFitSummary(r).c_str());
+  EXPECT_TRUE(r.input_cov);
+  ExpectRecovered(r, w, n, 0.3);
+  EXPECT_NE(NoiseFitToYaml(r).find("input_uncertainty: velocity_filter"), std::string::npos);
+  NoiseLog exact = log;
+  exact.input_cov.resize(0, 3);
+  const NoiseFitResult e = FitNoise(exact, NoiseFitOptions{});
+  EXPECT_FALSE(e.input_cov);
+  EXPECT_GT(e.process_cov(2, 2) - w(2, 2), 4.0 * e.process_cov_stderr(2, 2));
+  EXPECT_NE(NoiseFitToYaml(e).find("input_uncertainty: none"), std::string::npos);
+}
+
 TEST(NoiseFitRecovery, VelocityAls) {
   const RobotParams robot;
   const Eigen::MatrixXd w = Diag({2e-4, 5e-5}), n = Diag({1e-4, 4e-4});

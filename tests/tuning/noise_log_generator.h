@@ -50,9 +50,12 @@ inline NoiseLog GenerateVelocityLog(const RobotParams& robot, const Eigen::Matri
   return log;
 }
 
-/// pose: p_k = f(p_{k-1}, u_k) + w (unicycle Euler step), z_k = p_k + n.
+/// pose: p_k = f(p_{k-1}, u_k) + w (unicycle Euler step), z_k = p_k + n. With `input_cov`
+/// (2 x 2) the log's input is the true (v, omega) plus N(0, input_cov) noise, and its
+/// input_cov columns say so (a velocity estimate's error, as pose_log.csv records it).
 inline NoiseLog GeneratePoseLog(const Eigen::MatrixXd& w, const Eigen::MatrixXd& n, int samples,
-                                std::uint64_t seed, double dt = 0.01) {
+                                std::uint64_t seed, double dt = 0.01,
+                                const Eigen::MatrixXd* input_cov = nullptr) {
   SplitMix64 rng(seed);
   const Eigen::MatrixXd lw = w.llt().matrixL(), ln = n.llt().matrixL();
   NoiseLog log;
@@ -69,8 +72,14 @@ inline NoiseLog GeneratePoseLog(const Eigen::MatrixXd& w, const Eigen::MatrixXd&
       p += Eigen::Vector3d(v * std::cos(p[2]) * dt, v * std::sin(p[2]) * dt, om * dt);
       p += Draw(lw, &rng);
     }
-    log.inputs.row(k) << v, om;
     log.measurements.row(k) = (p + Draw(ln, &rng)).transpose();
+    log.inputs.row(k) << v, om;
+    if (input_cov && k > 0) {  // row 0's input is unused
+      if (log.input_cov.rows() == 0) log.input_cov = Eigen::MatrixXd::Zero(samples, 3);
+      const Eigen::MatrixXd lu = input_cov->llt().matrixL();
+      log.inputs.row(k) += Draw(lu, &rng).transpose();
+      log.input_cov.row(k) << (*input_cov)(0, 0), (*input_cov)(1, 1), (*input_cov)(0, 1);
+    }
   }
   return log;
 }

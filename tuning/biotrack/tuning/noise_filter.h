@@ -5,7 +5,8 @@
 //
 // Per sample k = 1..n-1, from the posterior (x, P) at k-1:
 //   predict   x- = f(x, u_k),  P- = F P F' + W          (velocity: f = x + Gamma tau_k, F = I;
-//             with friction f = a x + u_k, F = diag(a), a = exp(-b dt))
+//             with friction f = a x + u_k, F = diag(a), a = exp(-b dt); pose with the input's
+//             covariance C_k: + B C_k B', B = d f / d u)
 //   innovate  e = z_k - x- (theta wrapped),  S = P- + N = L L'
 //   update    B = L^-1 P-,  a = L^-1 e,  x = x- + B' a,  P = P- - B' B     (K = P- S^-1 = B' L^-T)
 //   -log L   += (2 sum log L_ii + a'a + D log 2 pi) / 2
@@ -34,6 +35,9 @@ struct FilterData {
   /// diag(decay), u the held step's increment of the filter's VelocityModel (MakeFilterData).
   bool decay_on = false;
   double decay[2] = {1.0, 1.0};
+  /// Pose: n x 3, the covariance of (v_k dt, omega_k dt) as (var, var, cov); empty: the input
+  /// is exact. The prediction then adds B C B' with B = [[cos th, 0], [sin th, 0], [0, 1]].
+  std::vector<double> u_cov;
 };
 
 template <typename T, int D>
@@ -134,6 +138,18 @@ T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm, Vis
       pm(1, 2) += g1 * p22;
       pm(2, 1) = pm(1, 2);
       pm += w;
+      if (!data.u_cov.empty()) {  // B C B' at the estimate before the step
+        const double* cu = &data.u_cov[3 * k];
+        pm(0, 0) += c * c * cu[0];
+        pm(1, 1) += sn * sn * cu[0];
+        pm(0, 1) += c * sn * cu[0];
+        pm(1, 0) = pm(0, 1);
+        pm(0, 2) += c * cu[2];
+        pm(2, 0) = pm(0, 2);
+        pm(1, 2) += sn * cu[2];
+        pm(2, 1) = pm(1, 2);
+        pm(2, 2) += T(cu[1]);
+      }
     }
     for (int i = 0; i < D; ++i) e[i] = T(z[i]) - x[i];
     if constexpr (D == 3) e[2] = WrapAngle(e[2]);

@@ -69,6 +69,12 @@ FilterData MakeFilterData(const NoiseLog& log, const RobotParams& robot) {
     d.decay[0] = f(0, 0);
     d.decay[1] = f(1, 1);
   }
+  if (d.pose && log.input_cov.rows() == d.n) {
+    d.u_cov.resize(static_cast<size_t>(d.n) * 3);
+    const double dt2 = d.dt * d.dt;  // the covariance of (v dt, omega dt)
+    for (int k = 0; k < d.n; ++k)
+      for (int j = 0; j < 3; ++j) d.u_cov[3 * k + j] = dt2 * log.input_cov(k, j);
+  }
   for (int k = 0; k < d.n; ++k) {
     for (int i = 0; i < dim; ++i) d.z[dim * k + i] = log.measurements(k, i);
     const double a = log.inputs(k, 0), b = log.inputs(k, 1);
@@ -353,7 +359,11 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
   r.samples = log.samples();
   r.sample_time = log.sample_time;
   r.false_switch_rate = options.false_switch_rate;
-  const FilterData data = MakeFilterData(log, options.robot);
+  FilterData data = MakeFilterData(log, options.robot);
+  // ALS fits a fixed-gain filter's innovations and has no place for a time-varying input
+  // covariance: its W includes the input's error (for input_uncertainty none).
+  if (options.method == NoiseFitMethod::kAls) data.u_cov.clear();
+  r.input_cov = !data.u_cov.empty();
   if (data.decay_on && options.method == NoiseFitMethod::kAls)
     throw InputError(
         "fit-noise: --method als fits the frictionless velocity model (F = I), and the robot "
@@ -493,6 +503,8 @@ std::string NoiseFitToYaml(const NoiseFitResult& r) {
     y << "    switch_c: " << FormatNumber(r.switch_c) << "\n";
     y << "    fixed_boundary: " << ListYaml(r.fixed_boundary) << "\n";
   }
+  // The W above pairs with the filter that treats the input as the fit did.
+  if (!vel) y << "    input_uncertainty: " << (r.input_cov ? "velocity_filter" : "none") << "\n";
   return y.str();
 }
 
@@ -521,6 +533,12 @@ std::string NoiseFitSummary(const NoiseFitResult& r) {
         s += buf;
       }
   };
+  if (!vel)
+    s += r.input_cov
+             ? "  W is the pose's own process noise: the fit propagated the log's input covariance "
+               "(var_v, var_omega, cov_v_omega), for input_uncertainty: velocity_filter\n"
+             : "  W includes the input's error (the fit took the input as exact), for "
+               "input_uncertainty: none\n";
   block("process_cov W (variance  +- standard error)", r.process_cov, r.process_cov_stderr);
   block("meas_cov N", r.meas_cov, r.meas_cov_stderr);
   std::snprintf(buf, sizeof buf, "  log_likelihood %.10g\n", r.log_likelihood);

@@ -61,6 +61,11 @@ struct NoiseLog {
   Eigen::MatrixXd inputs;
   /// n x d: velocity (v_meas, omega_meas), pose (x_meas, y_meas, theta_meas).
   Eigen::MatrixXd measurements;
+  /// Pose log with var_v, var_omega, cov_v_omega (pose_log.csv of `simulate`): n x 3, the
+  /// covariance of each row's input (v, omega), which the MLE fit's EKF propagates so that W is
+  /// the pose's own process noise (what a pose filter with input_uncertainty velocity_filter
+  /// takes); empty otherwise.
+  Eigen::MatrixXd input_cov;
   int samples() const { return static_cast<int>(measurements.rows()); }
   int dim() const { return model == NoiseModel::kVelocity ? 2 : 3; }
 };
@@ -106,6 +111,10 @@ struct NoiseFitResult {
   std::vector<double> fixed_boundary;  ///< delta_fix,i = switch_c sqrt(S_ii) / K_ss,i
   double observed_switch_rate = 0.0;   ///< on this log with switch_c
   double seconds = 0.0;                ///< wall time of the fit
+  /// Pose: the fit propagated the log's input covariance (MLE on a log with var_v ..): W
+  /// excludes the input's error, for a filter with input_uncertainty velocity_filter; false:
+  /// W includes it, for input_uncertainty none.
+  bool input_cov = false;
 };
 
 /// Fits W and N to `log`. Throws InputError for invalid options; a solver that fails returns

@@ -68,6 +68,22 @@ NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseMo
             " is beyond 1e50 in magnitude (the likelihood's powers of it overflow); expected the "
             "log in SI units (m/s, rad/s, N m, m, rad): is it scaled?");
   }
+  // The pose input's covariance, when the log has its three columns.
+  if (model == NoiseModel::kPose && table.Find("var_v") >= 0) {
+    const char* names[3] = {"var_v", "var_omega", "cov_v_omega"};
+    log.input_cov.resize(n, 3);
+    for (int j = 0; j < 3; ++j) {
+      const std::vector<double>& c = table.Column(names[j], file);
+      for (int k = 0; k < n; ++k) {
+        const double x = c[static_cast<size_t>(k)];
+        if (!std::isfinite(x) || (j < 2 && x < 0))
+          throw InputError(file + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) +
+                           ": column '" + names[j] + "': expected a finite number" +
+                           (j < 2 ? " >= 0" : "") + ", found " + FormatNumber(x));
+        log.input_cov(k, j) = x;
+      }
+    }
+  }
   // A channel that never changes carries no noise to fit (and would make every variance 0).
   for (int j = 0; j < d; ++j) {
     bool varies = false;
