@@ -111,9 +111,10 @@ def torque_noise(biotrack, runs, out):
 
 def kf_vs_asif(biotrack, runs, out):
     kf, skf = run(biotrack, "noisy_line_bb_bsmc.yaml", os.path.join(runs, "faults_kf"),
-                  ["estimation.velocity_filter.type=kf", "estimation.pose_filter.type=ukf", FAULTS])
+                  ["estimation.velocity_filter={type: kf}",
+                   "estimation.pose_filter={type: ukf, input_uncertainty: none}", FAULTS])
     asif, sasif = run(biotrack, "noisy_line_bb_bsmc.yaml", os.path.join(runs, "faults_asif"),
-                      ["estimation.velocity_filter.type=asif", "estimation.pose_filter.type=aesif", FAULTS])
+                      [FAULTS])  # the config's filters: the paper's ASIF + AESIF
     if all(np.array_equal(tr["v_hat"], tr["v_meas"]) for tr in (kf, asif)):
         return None, "the filters of this build pass the measurement through; kf_vs_asif.png skipped"
     rows = (("v", "m/s"), ("omega", "rad/s"), ("x", "m"))

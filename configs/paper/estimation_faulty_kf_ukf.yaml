@@ -15,7 +15,7 @@ noise:
   pose: {process_cov: [2.0e-8, 2.0e-8, 1.0e-8], meas_cov: [2.0e-8, 2.0e-8, 1.0e-8]}
 estimation:
   velocity_filter: {type: kf}
-  pose_filter: {type: ukf}
+  pose_filter: {type: ukf, input_uncertainty: none}  # the paper's: its input taken as exact
 faults:
   - {at: 4.0, model: pose, kind: state_scale, factors: [1.5, 1.5, 1.2]}
   - {at: 12.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}

@@ -12,7 +12,9 @@ noise:
   velocity: {process_cov: [1.5e-4, 1.0e-4], meas_cov: [1.5e-4, 1.0e-4]}
   pose: {process_cov: [2.0e-8, 2.0e-8, 1.0e-8], meas_cov: [2.0e-8, 2.0e-8, 1.0e-8]}
 estimation:
-  velocity_filter: {type: asif}
-  pose_filter: {type: aesif}
+  # The paper's filters: switch at 3.09 sigma, the switch's boundary after it, the pose filter's
+  # input taken as exact (biotrack's defaults differ, docs/theory.md 5.3 and 5.6).
+  velocity_filter: {type: asif, switch_c: 3.09, post_switch_c: 0}
+  pose_filter: {type: aesif, switch_c: 3.09, post_switch_c: 0, input_uncertainty: none}
 faults: []
 seed: 1

@@ -13,6 +13,6 @@ noise:
   pose: {process_cov: [2.0e-8, 2.0e-8, 1.0e-8], meas_cov: [2.0e-8, 2.0e-8, 1.0e-8]}
 estimation:
   velocity_filter: {type: kf}
-  pose_filter: {type: ukf}
+  pose_filter: {type: ukf, input_uncertainty: none}  # the paper's: its input taken as exact
 faults: []
 seed: 1

@@ -384,6 +384,22 @@ TEST(Export, ThePoseFiltersInputUncertaintyTravelsAndIsNoneWhenAbsent) {
   ASSERT_EQ(erased, 1) << j.dump();
   EXPECT_FALSE(ControllerParamsFromDeployment(ParseDeployment(j.dump(), "old"))
                    .pose_filter.params.velocity_input_cov);
+  // Likewise an ASIF without post_switch_c (a file from before the default 4) takes the
+  // switch's boundary after a switch: switched_boundary 0.
+  std::function<void(nlohmann::json&)> strip_post = [&](nlohmann::json& n) {
+    if (!n.is_object()) return;
+    if (n.contains("velocity_filter") && n["velocity_filter"].is_object())
+      erased += static_cast<int>(n["velocity_filter"].erase("post_switch_c"));
+    for (auto& [k, v] : n.items()) strip_post(v);
+  };
+  ASSERT_GT(ControllerParamsFromDeployment(ParseDeployment(j.dump(), "new"))
+                .velocity_filter.params.switched_boundary[0],
+            0.0);
+  strip_post(j);
+  ASSERT_EQ(erased, 2) << j.dump();
+  EXPECT_EQ(ControllerParamsFromDeployment(ParseDeployment(j.dump(), "old"))
+                .velocity_filter.params.switched_boundary,
+            Eigen::Vector2d::Zero());
   original.estimation.pose_filter.input_uncertainty = FilterConfig::InputUncertainty::kNone;
   EXPECT_FALSE(ControllerParamsFromDeployment(ParseDeployment(ExportConfig(original, o), "none"))
                    .pose_filter.params.velocity_input_cov);

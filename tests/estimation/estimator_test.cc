@@ -36,18 +36,22 @@ TEST(StateEstimator, AFilterAssumesItsOwnCovariancesWhenGiven) {
 }
 
 // post_switch_c sets the boundary after a switch to c sqrt(S_ii) of what the filter assumes
-// (S_ii = P-_ii + N_ii at the Riccati steady state); absent, it is the switch's own (0 entries:
-// fixed_boundary is used).
+// (S_ii = P-_ii + N_ii at the Riccati steady state); 0 makes it the switch's own (0 entries:
+// fixed_boundary is used); absent, it is the default c = 4.
 TEST(StateEstimator, PostSwitchCSetsTheBoundaryAfterASwitch) {
   NoiseModelConfig truth;
   truth.process_cov = Eigen::Vector2d(1e-6, 4e-6).asDiagonal();
   truth.meas_cov = Eigen::Vector2d(1e-4, 2e-4).asDiagonal();
   FilterConfig f;
   f.type = FilterConfig::Type::kAsif;
+  const FilterParams<2> absent = VelocityFilterParams(f, truth, Eigen::Vector2d::Zero());
+  f.post_switch_c = 0.0;
   EXPECT_EQ(VelocityFilterParams(f, truth, Eigen::Vector2d::Zero()).switched_boundary,
             Eigen::Vector2d::Zero());
   f.post_switch_c = 4.0;
   const FilterParams<2> p = VelocityFilterParams(f, truth, Eigen::Vector2d::Zero());
+  EXPECT_EQ(absent.switched_boundary, p.switched_boundary);
+  EXPECT_EQ(kDefaultPostSwitchC, 4.0);
   for (int i = 0; i < 2; ++i) {
     const double w = truth.process_cov(i, i), n = truth.meas_cov(i, i);
     const double prior = 0.5 * (w + std::sqrt(w * w + 4 * w * n));

@@ -76,19 +76,26 @@ TEST(SampledEstimation, AsifMatchesKalmanWithoutFaults) {
   // Same seed, so the same noise draws: the two runs differ only through the ASIF's rare
   // switches (and the controller's reaction to them). The acceptance bound is 3 %.
   const SimulationResult kf = Simulate(LineConfig("kf", "ekf", 200.0, "[]"), NoTrajectory());
+  // The defaults (switch_c 4, post_switch_c 4) and the paper's filter (3.09, the switch's
+  // boundary after it) both match the KF.
   const SimulationResult asif = Simulate(LineConfig("asif", "aesif", 200.0, "[]"), NoTrajectory());
-  ASSERT_TRUE(kf.ok() && asif.ok());
-  EXPECT_NEAR(asif.rmse.v / kf.rmse.v, 1.0, 0.03);
-  EXPECT_NEAR(asif.rmse.omega / kf.rmse.omega, 1.0, 0.03);
+  const SimulationResult paper = Simulate(
+      LineConfig("asif, switch_c: 3.09, post_switch_c: 0", "aesif", 200.0, "[]"), NoTrajectory());
+  ASSERT_TRUE(kf.ok() && asif.ok() && paper.ok());
+  for (const SimulationResult* r : {&asif, &paper}) {
+    EXPECT_NEAR(r->rmse.v / kf.rmse.v, 1.0, 0.03);
+    EXPECT_NEAR(r->rmse.omega / kf.rmse.omega, 1.0, 0.03);
+  }
   // The switch is alive and as rare as the rule predicts: in steady state channel i fires
   // when |z~_i| > c sqrt(S_i) (estimation/filters.h), with probability erfc(c / sqrt(2)) per
-  // channel whatever W / N is (0.2 % at the default c = 3.09, so about 80 of 20001 samples for
-  // two channels). The binomial spread is about 11 % of that count; allow a factor 2.
-  const double c_default = FilterConfig().switch_c;
-  const double rate = 2.0 * std::erfc(c_default / std::sqrt(2.0));
-  const double expected = rate * static_cast<double>(asif.rmse.samples);
-  EXPECT_GT(asif.velocity_switches, 0.5 * expected);
-  EXPECT_LT(asif.velocity_switches, 2.0 * expected);
+  // channel whatever W / N is (0.2 % at c = 3.09, so about 80 of 20001 samples for two
+  // channels). The binomial spread is about 11 % of that count; allow a factor 2. (At the
+  // default c = 4 the rate is 0.013 %, 2.5 samples: too few to test a rate on.)
+  const double rate = 2.0 * std::erfc(3.09 / std::sqrt(2.0));
+  const double expected = rate * static_cast<double>(paper.rmse.samples);
+  EXPECT_GT(paper.velocity_switches, 0.5 * expected);
+  EXPECT_LT(paper.velocity_switches, 2.0 * expected);
+  EXPECT_LT(asif.velocity_switches, paper.velocity_switches);
 }
 
 TEST(SampledEstimation, AsifBeatsKalmanAfterAVelocityModelFault) {

@@ -50,9 +50,10 @@ const FilterPair kPairs[] = {{"kf", "ukf"}, {"asif", "aesif"}, {"kf", "ekf"}, {"
 // configs/paper/noisy_line_bb_bsmc.yaml (the line x = t, y = 2, noise of docs/theory.md 5.8,
 // sampled every 10 ms, 20 s) with the given filters.
 SimConfig NoisyLine(const FilterPair& p) {
-  return LoadSimConfig(testing::SourcePath("configs/paper/noisy_line_bb_bsmc.yaml"),
-                       {ParseOverride(std::string("estimation.velocity_filter.type=") + p.velocity),
-                        ParseOverride(std::string("estimation.pose_filter.type=") + p.pose)});
+  return LoadSimConfig(
+      testing::SourcePath("configs/paper/noisy_line_bb_bsmc.yaml"),
+      {ParseOverride(std::string("estimation.velocity_filter={type: ") + p.velocity + "}"),
+       ParseOverride(std::string("estimation.pose_filter={type: ") + p.pose + "}")});
 }
 
 std::string Name(const FilterPair& p) { return std::string(p.velocity) + "+" + p.pose; }
@@ -135,8 +136,8 @@ TEST(TrueErrors, ColumnsAreTheTrueErrorsAndTheHatColumnsThePerceivedOnes) {
     const std::vector<int> cols = r.trajectory.Columns();
     ASSERT_GE(cols.size(), 8u);
     EXPECT_EQ(std::vector<int>(cols.end() - 8, cols.end()),
-              (std::vector<int>{kColE1Hat, kColE2Hat, kColE3Hat, kColE4Hat, kColE5Hat,
-                                kColVVarHat, kColOmegaVarHat, kColVOmegaCovHat}));
+              (std::vector<int>{kColE1Hat, kColE2Hat, kColE3Hat, kColE4Hat, kColE5Hat, kColVVarHat,
+                                kColOmegaVarHat, kColVOmegaCovHat}));
     const std::string csv = TrajectoryCsv(r.trajectory);
     const std::string header = csv.substr(0, csv.find('\n'));
     const std::string tail =

@@ -227,6 +227,25 @@ TEST(FaultConfig, EveryNewKeyIsValidated) {
   EXPECT_THROW(ParseSimConfig(n, "test.yaml", ".", {}), InputError);
 }
 
+// The filters' type-dependent defaults are written into a validated config (and so into
+// config.resolved.yaml and the exports): ASIF/AESIF switch at 4 with the boundary 4 sqrt(S) after,
+// SIF/ESIF at 3.09 with no such key; a given value stays.
+TEST(FilterDefaults, ValidationFillsInTheTypesDefaults) {
+  const SimConfig c = Line("");  // asif + aesif
+  EXPECT_EQ(c.estimation.velocity_filter.switch_c, 4.0);
+  EXPECT_EQ(c.estimation.velocity_filter.post_switch_c, 4.0);
+  EXPECT_EQ(c.estimation.pose_filter.switch_c, 4.0);
+  YAML::Node n = YAML::Load(kLine);
+  n["estimation"]["velocity_filter"] = YAML::Load("{type: sif}");
+  n["estimation"]["pose_filter"] = YAML::Load("{type: aesif, switch_c: 3.09, post_switch_c: 0}");
+  const SimConfig s = ParseSimConfig(n, "test.yaml", ".", {});
+  EXPECT_EQ(s.estimation.velocity_filter.switch_c, 3.09);
+  EXPECT_TRUE(std::isnan(s.estimation.velocity_filter.post_switch_c));
+  EXPECT_EQ(s.estimation.pose_filter.switch_c, 3.09);
+  EXPECT_EQ(s.estimation.pose_filter.post_switch_c, 0.0);
+  EXPECT_NE(SimConfigToYaml(c).find("post_switch_c: 4"), std::string::npos);
+}
+
 TEST(FaultConfig, TheSchemaListsEachKindsKeys) {
   std::string bias_when, rate_when, factors_when;
   for (const SchemaEntry& e : SimConfigSchema()) {

@@ -108,11 +108,13 @@ struct FilterConfig {
   Covariance meas_cov;              ///< empty = the truth in `noise`
   double initial_cov_scale = 10.0;  ///< P0 = scale * process_cov (paper: P0 = 10 R)
   /// ASIF/AESIF switch: an innovation beyond switch_c of its standard deviations; fixed
-  /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; docs/theory.md's 5 sqrt(N) at W = N).
-  double switch_c = 3.09;
+  /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; docs/theory.md's 5 sqrt(N) at W = N is
+  /// c = 3.09). NaN (absent): DefaultSwitchC(type), which validation fills in.
+  double switch_c = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> fixed_boundary;  ///< delta_fix per channel; empty = from switch_c
   /// ASIF/AESIF: the SIF boundary after a switch is post_switch_c sqrt(S_ii) (estimation/
-  /// filters.h); NaN (absent) = the switch's boundary, the paper's filter.
+  /// filters.h); 0 = the switch's boundary (the paper's filter); NaN (absent): kDefaultPostSwitchC,
+  /// which validation fills in.
   double post_switch_c = std::numeric_limits<double>::quiet_NaN();
   double ukf_alpha = 1.0, ukf_beta = 2.0, ukf_kappa = 0.0;
   /// Pose filter: what its input (v_hat, omega_hat) is taken to be: uncertain by the velocity
@@ -121,6 +123,13 @@ struct FilterConfig {
   enum class InputUncertainty { kNone, kVelocityFilter };
   InputUncertainty input_uncertainty = InputUncertainty::kVelocityFilter;
 };
+
+/// switch_c's default: 4 for the ASIF/AESIF (measured in the loop at W/N = 1, 1/10, 1/100 under
+/// model faults and disturbance steps, docs/theory.md 5.3), 3.09 for the SIF/ESIF boundary (the
+/// paper's 5 sqrt(N) at W = N; 4 costs the SIF 12-23 % RMSE).
+double DefaultSwitchC(FilterConfig::Type type);
+/// post_switch_c's default for the ASIF/AESIF (docs/theory.md 5.3).
+inline constexpr double kDefaultPostSwitchC = 4.0;
 
 struct EstimationConfig {
   bool enabled = false;  ///< true when the config has an `estimation` block

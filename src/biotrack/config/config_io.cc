@@ -668,6 +668,16 @@ void ValidateWithContext(SimConfig* c,
   check_cov(c->noise.velocity.meas_cov, 2, "noise.velocity.meas_cov");
   check_cov(c->noise.pose.process_cov, 3, "noise.pose.process_cov");
   check_cov(c->noise.pose.meas_cov, 3, "noise.pose.meas_cov");
+  // The filters' type-dependent defaults, written into the config so that config.resolved.yaml
+  // and the exports state them.
+  for (FilterConfig* f : {&c->estimation.velocity_filter, &c->estimation.pose_filter}) {
+    using T = FilterConfig::Type;
+    const bool sliding =
+        f->type == T::kSif || f->type == T::kEsif || f->type == T::kAsif || f->type == T::kAesif;
+    if (sliding && std::isnan(f->switch_c)) f->switch_c = DefaultSwitchC(f->type);
+    if ((f->type == T::kAsif || f->type == T::kAesif) && std::isnan(f->post_switch_c))
+      f->post_switch_c = kDefaultPostSwitchC;
+  }
   const auto& vf = c->estimation.velocity_filter;
   const auto& pf = c->estimation.pose_filter;
   if (!vf.fixed_boundary.empty() && vf.fixed_boundary.size() != 2)

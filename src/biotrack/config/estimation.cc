@@ -11,6 +11,10 @@
 
 namespace biotrack {
 
+double DefaultSwitchC(FilterConfig::Type type) {
+  return type == FilterConfig::Type::kAsif || type == FilterConfig::Type::kAesif ? 4.0 : 3.09;
+}
+
 namespace {
 
 template <int N>
@@ -22,13 +26,18 @@ FilterParams<N> ParamsFromConfigT(const FilterConfig& f, const NoiseModelConfig&
   p.initial_state = initial;
   p.initial_cov = f.initial_cov_scale * p.process_cov;
   if (f.fixed_boundary.empty()) {
-    p.fixed_boundary = DefaultFixedBoundary<N>(p.process_cov, p.meas_cov, f.switch_c);
+    const double c = std::isnan(f.switch_c) ? DefaultSwitchC(f.type) : f.switch_c;
+    p.fixed_boundary = DefaultFixedBoundary<N>(p.process_cov, p.meas_cov, c);
   } else {
     BIOTRACK_CHECK(f.fixed_boundary.size() == static_cast<size_t>(N));  // ValidateSimConfig
     for (int i = 0; i < N; ++i) p.fixed_boundary[i] = f.fixed_boundary[i];
   }
-  if (!std::isnan(f.post_switch_c))
-    p.switched_boundary = InnovationSdBoundary<N>(p.process_cov, p.meas_cov, f.post_switch_c);
+  // post_switch_c 0: the switch's boundary (switched_boundary 0 = fixed_boundary's).
+  const bool adaptive = f.type == FilterConfig::Type::kAsif || f.type == FilterConfig::Type::kAesif;
+  const double c_sw =
+      std::isnan(f.post_switch_c) ? (adaptive ? kDefaultPostSwitchC : 0.0) : f.post_switch_c;
+  if (adaptive && c_sw > 0)
+    p.switched_boundary = InnovationSdBoundary<N>(p.process_cov, p.meas_cov, c_sw);
   p.ukf_alpha = f.ukf_alpha;
   p.ukf_beta = f.ukf_beta;
   p.ukf_kappa = f.ukf_kappa;

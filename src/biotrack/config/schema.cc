@@ -343,14 +343,15 @@ bool FromPattern(const std::string& key, Doc* d) {
     else if (f == "switch_c")
       meaning =
           "SIF/ASIF switch: an innovation beyond c of its standard deviations; fixed "
-          "boundary c sqrt(S_ii) / K_ss",
+          "boundary c sqrt(S_ii) / K_ss (3.09: the paper's 5 sqrt(N) at W = N)",
       symbol = "c";
     else if (f == "fixed_boundary")
       meaning = "the fixed boundary per channel (overrides switch_c)", symbol = "delta_fix";
     else if (f == "post_switch_c")
       meaning =
           "ASIF/AESIF: the SIF boundary after a switch is post_switch_c sqrt(S_ii), an innovation "
-          "of that many standard deviations (absent: the switch's boundary, continuous gain)",
+          "of that many standard deviations; 0: the switch's boundary, the paper's filter with a "
+          "continuous gain (what a deployment file without the key means)",
       symbol = "c_sw";
     else if (f == "input_uncertainty")
       meaning =
@@ -413,6 +414,13 @@ std::vector<SchemaEntry> SimConfigSchema() {
     if (e.key == "controller.kinematic.ramp_time_constant")
       e.default_value = "0.5 (bioinspired), 0 (backstepping)";
     if (e.key == "reference.points" || e.key == "reference.file") e.default_value = "(required)";
+    const auto ends_with = [&](const char* leaf) {
+      const std::string l = std::string(".") + leaf;
+      return e.key.size() > l.size() && e.key.compare(e.key.size() - l.size(), l.size(), l) == 0;
+    };
+    if (e.key.rfind("estimation.", 0) == 0 && ends_with("switch_c"))
+      e.default_value = "4 (asif, aesif), 3.09 (sif, esif)";
+    if (e.key.rfind("estimation.", 0) == 0 && ends_with("post_switch_c")) e.default_value = "4";
     DocumentSimConfigKey(&e);
   }
   return out;

@@ -252,7 +252,8 @@ void Visit(V& v, FilterConfig& f, bool velocity) {
     v.Vector("fixed_boundary", f.fixed_boundary, Positive());
   }
   if (f.type == T::kAsif || f.type == T::kAesif)
-    v.Number("post_switch_c", f.post_switch_c, Positive());
+    v.Number("post_switch_c", f.post_switch_c,
+             {0.0, kInf, false, false, false, "a finite number >= 0 (0: the switch's boundary)"});
   if (!velocity) {
     using U = FilterConfig::InputUncertainty;
     v.Enum("input_uncertainty", f.input_uncertainty,

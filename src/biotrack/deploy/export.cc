@@ -1206,6 +1206,13 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     if (e.IsMap() && e["pose_filter"] && e["pose_filter"].IsMap() &&
         !e["pose_filter"]["input_uncertainty"])
       e["pose_filter"]["input_uncertainty"] = "none";
+    // Likewise an ASIF/AESIF without post_switch_c used the switch's boundary after a switch.
+    for (const char* filter : {"velocity_filter", "pose_filter"}) {
+      if (!e.IsMap() || !e[filter] || !e[filter].IsMap() || !e[filter]["type"]) continue;
+      const std::string type = e[filter]["type"].as<std::string>("");
+      if ((type == "asif" || type == "aesif") && !e[filter]["post_switch_c"])
+        e[filter]["post_switch_c"] = 0;
+    }
     root["estimation"] = e;
     root["simulation"]["mode"] = "sampled";
   } else {

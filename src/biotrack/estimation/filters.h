@@ -37,9 +37,10 @@
 // P_i = (W_ii + sqrt(W_ii^2 + 4 W_ii N_ii)) / 2 its steady prediction variance. As delta_tv =
 // |z~| / K, the ASIF switches when an innovation exceeds c of its standard deviations, a false
 // alarm rate of 2 (1 - Phi(c)) per channel whatever W / N is. docs/theory.md's c sqrt(N_ii) / K_ss
-// with c = 5 is the same rule at W = N (sqrt(S) = 1.618 sqrt(N) there), so the default c is 5
-// / 1.618 = 3.09; at W = 10 N docs/theory.md's form switched on 28 % of fault-free samples and lost
-// 7 % RMSE against the KF. At the switch the SIF gain min(|z~| / delta_fix, 1) equals K_ss, so
+// with c = 5 is the same rule at W = N (sqrt(S) = 1.618 sqrt(N) there), so the paper's c is 5
+// / 1.618 = 3.09 (the SIF/ESIF default; the config's ASIF/AESIF default is 4, measured,
+// docs/theory.md 5.3); at W = 10 N docs/theory.md's form switched on 28 % of fault-free samples and
+// lost 7 % RMSE against the KF. At the switch the SIF gain min(|z~| / delta_fix, 1) equals K_ss, so
 // the gain is continuous there. A configured fixed_boundary overrides it. The SIF/ESIF use the
 // same delta.
 //

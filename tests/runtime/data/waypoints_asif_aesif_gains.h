@@ -1,4 +1,4 @@
-// biotrack deployment parameters, written by biotrack 0.1.0 (08823d4043e5)
+// biotrack deployment parameters, written by biotrack 0.1.0 (fdbd2c4be0c2)
 // from tests/runtime/data/waypoints_asif_aesif.yaml (regenerate with the same command:
 // biotrack export THAT --format header --node rt_waypoints --out THIS)
 // Check with: biotrack export --check FILE --disturbance-bound dv,dw
@@ -81,14 +81,16 @@ struct Parameters {
       std::array<double, 2> process_cov{{2.0e-04, 1.0e-04}};  // (v, omega) [m^2/s^2, rad^2/s^2]; diagonal, or row-major 2x2
       std::array<double, 2> meas_cov{{3.0e-04, 2.0e-04}};  // (v, omega) [m^2/s^2, rad^2/s^2]; diagonal, or row-major 2x2
       double initial_cov_scale = 10.0;
-      double switch_c = 3.09;
+      double switch_c = 4.0;
+      double post_switch_c = 4.0;
     } velocity_filter;
     struct PoseFilterGroup {
       const char* type = "aesif";
       std::array<double, 3> process_cov{{2.0e-06, 3.0e-06, 1.0e-06}};  // (x, y, theta) [m^2, m^2, rad^2]; diagonal, or row-major 3x3
       std::array<double, 3> meas_cov{{4.0e-06, 2.0e-06, 3.0e-06}};  // (x, y, theta) [m^2, m^2, rad^2]; diagonal, or row-major 3x3
       double initial_cov_scale = 10.0;
-      double switch_c = 3.09;
+      double switch_c = 4.0;
+      double post_switch_c = 4.0;
       const char* input_uncertainty = "velocity_filter";
     } pose_filter;
   } estimation;
