@@ -314,6 +314,33 @@ TEST(RuntimeController, TheTwoStagesApartGiveTheCombinedTorques) {
   }
 }
 
+// The kinematic stage apart takes the velocity's covariance with the velocity (a Nav2 plugin
+// has odometry's): its pose filter propagates it from the next call on (input_uncertainty
+// velocity_filter); a zero covariance is the same as none, bit for bit.
+TEST(RuntimeController, TheKinematicStageApartTakesTheVelocitysCovariance) {
+  SimConfig cfg = Paper("estimation_normal_asif_aesif.yaml");
+  cfg.estimation.pose_filter.input_uncertainty = FilterConfig::InputUncertainty::kVelocityFilter;
+  const ControllerParams p = FromConfig(cfg);
+  KinematicStage none(p), zero(p), with(p);
+  Eigen::Matrix2d c;
+  c << 1e-4, 0.0, 0.0, 1e-4;
+  const Eigen::Matrix2d z0 = Eigen::Matrix2d::Zero();
+  for (int k = 0; k < 20; ++k) {
+    const double t = k * 0.01;
+    // The velocity's motion plus a small offset that alternates (innovations of ~1 sigma).
+    const Pose pose{0.01 * k + (k % 2 ? 1e-4 : -1e-4), 2.0, 0.0};
+    const Velocity q{1.0, 0.0};
+    VelocityCommand a, b, d;
+    ASSERT_EQ(none.StepReference(t, pose, q, &a), Status::kOk);
+    ASSERT_EQ(zero.StepReference(t, pose, q, &b, &z0), Status::kOk);
+    ASSERT_EQ(with.StepReference(t, pose, q, &d, &c), Status::kOk);
+    EXPECT_EQ(zero.pose_estimate().x, none.pose_estimate().x) << k;
+    if (k >= 1) {  // the covariance of call k-1's velocity reaches call k's prediction
+      EXPECT_NE(with.pose_estimate().x, none.pose_estimate().x) << k;
+    }
+  }
+}
+
 // Each stage apart rolls a refused call back whole (its neurons, errors, estimate and filter):
 // with the filters on, the stage fed poisoned calls (DBL_MAX as a "no reading") between good ones
 // gives the outputs of one that never saw them, bit for bit, and Reset gives a fresh stage's.

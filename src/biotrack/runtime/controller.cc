@@ -158,14 +158,16 @@ Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocit
 }
 
 Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity,
-                            const DesiredMotion& desired, VelocityCommand* command) {
+                            const DesiredMotion& desired, VelocityCommand* command,
+                            const Eigen::Matrix2d* velocity_cov) {
   const Status s = Check(t, pose, velocity);
   if (s != Status::kOk) return s;
   if (!Finite(desired)) return Status::kNonFiniteDesired;
   const Data saved = Save();
   st_.sig.desired = desired;
   VelocityCommand out;
-  Advance(t, pose, velocity, &out);
+  Advance(t, pose, velocity, &out, true,
+          velocity_cov ? *velocity_cov : Eigen::Matrix2d::Zero().eval());
   if (!InRange(out) || !InRange(st_.sig) || !InRange(st_.pose_hat)) {
     Restore(saved);
     return Status::kNonFiniteResult;
@@ -175,12 +177,14 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
 }
 
 Status KinematicStage::StepReference(double t, const Pose& pose, const Velocity& velocity,
-                                     VelocityCommand* command) {
+                                     VelocityCommand* command,
+                                     const Eigen::Matrix2d* velocity_cov) {
   if (!p_->reference) return Status::kNoReference;
   const Status s = Check(t, pose, velocity);
   if (s != Status::kOk) return s;
   const double t_rel = st_.started ? t - st_.t0 : 0.0;
-  return Step(t, pose, velocity, ComputeDesiredMotion(p_->reference->Evaluate(t_rel)), command);
+  return Step(t, pose, velocity, ComputeDesiredMotion(p_->reference->Evaluate(t_rel)), command,
+              velocity_cov);
 }
 
 // Expects st_.sig.desired set and the inputs checked.

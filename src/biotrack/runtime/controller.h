@@ -139,12 +139,15 @@ class KinematicStage {
   explicit KinematicStage(const ControllerParams& params, const FilterFaults* faults = nullptr);
   void Reset();
   /// `pose` as measured, `velocity` as the controller sees it (filtered by the dynamic stage
-  /// or by odometry), `desired` from a planner or the reference.
+  /// or by odometry), `desired` from a planner or the reference. `velocity_cov`: the covariance
+  /// of `velocity` (the dynamic stage's velocity_covariance(), or odometry's), which the pose
+  /// filter's next prediction propagates when its input_uncertainty is velocity_filter; null:
+  /// the velocity is taken as exact.
   Status Step(double t, const Pose& pose, const Velocity& velocity, const DesiredMotion& desired,
-              VelocityCommand* command);
+              VelocityCommand* command, const Eigen::Matrix2d* velocity_cov = nullptr);
   /// Step with the reference the controller carries (kNoReference without one).
   Status StepReference(double t, const Pose& pose, const Velocity& velocity,
-                       VelocityCommand* command);
+                       VelocityCommand* command, const Eigen::Matrix2d* velocity_cov = nullptr);
 
   const ControlSignals<double>& signals() const { return st_.sig; }
   const Pose& pose_estimate() const { return st_.pose_hat; }
