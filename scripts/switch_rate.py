@@ -5,7 +5,8 @@ usage: scripts/switch_rate.py [--after T] DIR_OR_CSV [...]
 
 Prints per file the switched samples and their fraction over t >= T (default 0), then the pooled
 fraction over all files. The fraction to compare with: 1 - (1 - 2 (1 - Phi(c)))^d for d channels
-at the switch threshold c (0.60 % for the pose filter's 3 channels at the default c = 3.09).
+at the switch threshold c (0.60 % for the pose filter's 3 channels at c = 3.09, the paper's
+threshold; 0.019 % at the ASIF/AESIF default c = 4).
 """
 import csv
 import os

@@ -1,8 +1,9 @@
 # The velocity filter's boundary after a switch (estimation.velocity_filter.post_switch_c): the
 # line of configs/paper/estimation_normal_asif_aesif.yaml with process noise a hundredth of the
 # measurement noise (W = N / 100) and a fault in the velocity filter's model, x_k = 1.5 x_(k-1)
-# + ..., from 8 s to 14 s (faults[].until). The README's table runs it with and without
-# post_switch_c, and with a KF that does not know the fault.
+# + ..., from 8 s to 14 s (faults[].until). The README's table runs it with the defaults
+# (switch_c 4, post_switch_c 4), with the paper's ASIF (3.09, 0), and with a KF that does not
+# know the fault.
 reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}
 initial_state: {x: 0.0, y: 0.0, theta: 0.0, v: 0.0, omega: 0.0}
 controller:

@@ -382,9 +382,10 @@ class Filter:
 
     def step(self, u, z=None, u_cov=None) -> _np.ndarray:
         """One period: predict with input ``u`` (2 numbers), update with ``z`` (2 or 3 numbers;
-        None or all NaN: no reading, predict only). Returns the estimate. ``u_cov`` (2 x 2,
-        default zero): the covariance of a pose filter's input (v, omega), which it propagates
-        when its ``input_uncertainty`` is ``velocity_filter`` (the default); others ignore it.
+        None or all NaN: no reading, predict only). Returns the estimate. ``u_cov`` (2 x 2): the
+        covariance of a pose filter's input (v, omega), which it propagates when its
+        ``input_uncertainty`` is ``velocity_filter`` (the default; then required, as ``run``
+        requires ``input_cov``); other filters ignore it.
 
         Raises:
             InputError: a non-finite input, or ``z`` partly NaN, infinite or of the wrong size.

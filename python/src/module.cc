@@ -566,6 +566,11 @@ class FilterPy {
       zv = zm.row(0).transpose();
     }
     Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+    if (u_cov.is_none() && filter_.takes_input_cov())
+      throw InputError(
+          "u_cov: this pose filter propagates its input's covariance (input_uncertainty: "
+          "velocity_filter); pass u_cov (2 x 2, zeros for an exact input), or configure "
+          "input_uncertainty: none");
     if (!u_cov.is_none()) {
       const Eigen::MatrixXd cm = MatrixFrom(u_cov, 2, "u_cov");
       if (cm.rows() != 2) throw InputError("u_cov: expected a 2 x 2 matrix");

@@ -90,7 +90,9 @@ BIOTRACK_API int biotrack_controller_step(biotrack_controller* c, double t,
 BIOTRACK_API int biotrack_controller_step_available(biotrack_controller* c, double t,
                                                     const double measurement[5], int available,
                                                     const double desired[7], double torque[2]) {
-  if (!c || !measurement || !torque) return BIOTRACK_BAD_ARGUMENT;
+  if (!c || !torque || (available & ~(BIOTRACK_HAVE_POSE | BIOTRACK_HAVE_VELOCITY)) != 0 ||
+      (!measurement && available != 0))
+    return BIOTRACK_BAD_ARGUMENT;
   biotrack::runtime::Measurement z;
   z.has_pose = (available & BIOTRACK_HAVE_POSE) != 0;
   z.has_velocity = (available & BIOTRACK_HAVE_VELOCITY) != 0;

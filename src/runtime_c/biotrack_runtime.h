@@ -41,7 +41,8 @@ enum {
   BIOTRACK_NON_FINITE_RESULT = 6, /* the torque, or an error, command, estimate or torque the
                                      step leaves, would not be finite or would exceed 1e150 in
                                      magnitude (a DBL_MAX "no reading"); rolled back */
-  BIOTRACK_BAD_ARGUMENT = 7,      /* a null pointer */
+  BIOTRACK_BAD_ARGUMENT = 7,      /* a null pointer (or unknown bits of step_available's
+                                     available) */
   BIOTRACK_TIME_JUMP = 8,         /* t is 1000 periods or more past the last accepted step's t
                                      (a clock glitch; reset after a real pause) */
   BIOTRACK_TOO_EARLY = 9,         /* t is less than half a period past the last accepted step's
@@ -77,9 +78,10 @@ int biotrack_controller_step_desired(biotrack_controller* c, double t, const dou
 
 /* A step on which a sensor delivered no reading (a dropout): `available` has BIOTRACK_HAVE_POSE
    when measurement[0..2] holds a pose and BIOTRACK_HAVE_VELOCITY when measurement[3..4] holds a
-   velocity; the entries of a missing group are not read. A missing group's filter predicts
-   without an update; without a filter the value the last accepted step acted on holds. desired
-   as in step_desired, or NULL to follow the carried reference. */
+   velocity; the entries of a missing group are not read (measurement may be NULL when
+   available is 0). A missing group's filter predicts without an update; without a filter the
+   value the last accepted step acted on holds. desired as in step_desired, or NULL to follow the
+   carried reference. Other bits of available: BIOTRACK_BAD_ARGUMENT. */
 int biotrack_controller_step_available(biotrack_controller* c, double t,
                                        const double measurement[5], int available,
                                        const double desired[7], double torque[2]);

@@ -405,6 +405,24 @@ TEST(Export, ThePoseFiltersInputUncertaintyTravelsAndIsNoneWhenAbsent) {
                    .pose_filter.params.velocity_input_cov);
 }
 
+// A deployment with a velocity filter only (the pose filter `none`, which has no
+// input_uncertainty or post_switch_c) loads in every format, and checks.
+TEST(Export, AVelocityFilterOnlyDeploymentLoads) {
+  const std::string dir = TempDir("export-velocity-only");
+  SimConfig c = LoadSimConfig(WriteConfig(dir));
+  c.estimation.pose_filter = FilterConfig{};
+  c.estimation.velocity_filter.type = FilterConfig::Type::kKf;
+  for (ExportFormat f : {ExportFormat::kRos2, ExportFormat::kJson, ExportFormat::kHeader}) {
+    ExportOptions o;
+    o.format = f;
+    o.node = "rt";
+    const runtime::ControllerParams p =
+        ControllerParamsFromDeployment(ParseDeployment(ExportConfig(c, o), "velocity-only"));
+    EXPECT_EQ(p.pose_filter.kind, FilterKind::kNone);
+    EXPECT_EQ(p.velocity_filter.kind, FilterKind::kKalman);
+  }
+}
+
 // k4 min(B4, D4) = 0.85 * 3.3 = 2.805 m/s^2, k5 min(B5, D5) = 1.15 * 2.7 = 3.105 rad/s^2. A bound
 // just above a margin must fail. Below it, --check also runs the verifier, whose numerical
 // margin is bisected to 1 % and reported as the bracket's lower end: a bound must be more than

@@ -90,7 +90,7 @@ TEST(SampledEstimation, AsifMatchesKalmanWithoutFaults) {
   // when |z~_i| > c sqrt(S_i) (estimation/filters.h), with probability erfc(c / sqrt(2)) per
   // channel whatever W / N is (0.2 % at c = 3.09, so about 80 of 20001 samples for two
   // channels). The binomial spread is about 11 % of that count; allow a factor 2. (At the
-  // default c = 4 the rate is 0.013 %, 2.5 samples: too few to test a rate on.)
+  // default c = 4 the rate is 0.013 % for the two channels, 2.5 samples: too few to test.)
   const double rate = 2.0 * std::erfc(3.09 / std::sqrt(2.0));
   const double expected = rate * static_cast<double>(paper.rmse.samples);
   EXPECT_GT(paper.velocity_switches, 0.5 * expected);

@@ -319,10 +319,12 @@ def test_filter_steps_and_runs_as_the_command(tmp_path):
         assert x[1] == expected["y_hat"][k], k
     f.reset()
     assert np.array_equal(f.state, [0.0, 0.0, 0.0])
+    with pytest.raises(biotrack.InputError, match="u_cov"):
+        f.step([1.0, 0.0], meas[1])  # this pose filter takes its input's covariance
     with pytest.raises(biotrack.InputError, match="no var_v,var_omega,cov_v_omega"):
         f.run(log["t"], np.column_stack([log["v"], log["omega"]]), meas)
     with pytest.raises(biotrack.InputError, match="1 of the 3"):
-        f.step([0, 0], [1.0, np.nan, 0.0])
+        f.step([0, 0], [1.0, np.nan, 0.0], np.zeros((2, 2)))
     with pytest.raises(biotrack.InputError, match="velocity_filter.type is none"):
         biotrack.Filter(source("configs/paper/circle_bb_bsmc.yaml"), "velocity")
 

@@ -339,6 +339,18 @@ TEST(RuntimeController, TheKinematicStageApartTakesTheVelocitysCovariance) {
       EXPECT_NE(with.pose_estimate().x, none.pose_estimate().x) << k;
     }
   }
+  // Odometry's "unknown" (NaN, -1) or an asymmetric matrix is refused and changes nothing.
+  Eigen::Matrix2d bad[3];
+  bad[0] << NAN, 0.0, 0.0, 1e-4;
+  bad[1] << -1.0, 0.0, 0.0, -1.0;
+  bad[2] << 1e-4, 1e-5, 0.0, 1e-4;
+  const Pose before = with.pose_estimate();
+  for (const Eigen::Matrix2d& b : bad) {
+    VelocityCommand cmd;
+    EXPECT_EQ(with.StepReference(0.2, Pose{0.2, 2.0, 0.0}, Velocity{1.0, 0.0}, &cmd, &b),
+              Status::kNonFiniteMeasurement);
+    EXPECT_EQ(with.pose_estimate().x, before.x);
+  }
 }
 
 // Each stage apart rolls a refused call back whole (its neurons, errors, estimate and filter):

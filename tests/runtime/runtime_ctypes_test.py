@@ -205,7 +205,9 @@ check(lib.biotrack_controller_step_available(c, 0.0, Vec5(0, 0, 0, 0, 0), 1,
       "step_available: first step without the velocity refused (BIOTRACK_NO_MEASUREMENT)")
 check(b"first step" in lib.biotrack_status_text(10), "status 10 has its text")
 check(lib.biotrack_controller_step_desired(c, 0.0, Vec5(0, 0, 0, 0, 0), Vec7(1, 0, 0, 1, 0, 0, 0), tau) == 0,
-      "step_available: the first full step served")
+      "the first full step (step_desired) served")
+check(lib.biotrack_controller_step_available(c, 0.005, Vec5(0, 0, 0, 0, 0), 4, None, tau) == 7,
+      "step_available: unknown bits of available are a bad argument")
 nan = float("nan")
 check(lib.biotrack_controller_step_available(c, 0.01, Vec5(0.01, 0, 0, nan, nan), 1,
                                              ctypes.cast(Vec7(1, 0, 0, 1, 0, 0, 0), ctypes.c_void_p), tau) == 0,

@@ -224,7 +224,14 @@ TEST(FaultConfig, EveryNewKeyIsValidated) {
   // A measurement fault needs measurements.
   YAML::Node n = YAML::Load(std::string(kLine) + "faults: [{at: 1, model: pose, kind: stuck}]\n");
   n.remove("estimation");
-  EXPECT_THROW(ParseSimConfig(n, "test.yaml", ".", {}), InputError);
+  try {
+    ParseSimConfig(n, "test.yaml", ".", {});
+    ADD_FAILURE() << "a measurement fault without an estimation block was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("faults[0].kind: a measurement fault needs measurements"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // The filters' type-dependent defaults are written into a validated config (and so into

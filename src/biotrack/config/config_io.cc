@@ -716,7 +716,8 @@ void ValidateWithContext(SimConfig* c,
         check_dim("size", f.size, "sizes");
         break;
       case FaultConfig::Kind::kDropout:
-        if (!(f.at > 0))
+        // Within the 1e-9 dt rounding slack of a sample time, t = 0 counts as in the window.
+        if (!(f.at > 1e-6 * s.sample_time))
           fail(key + ".at",
                "a dropout must start after t = 0 (the controller's first step "
                "needs both measurements), found " +

@@ -1201,15 +1201,16 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     YAML::Node e = ToYaml(*est);
     if (e.IsMap() && e["velocity_filter"]) UnflattenCovariances(e["velocity_filter"], 2);
     if (e.IsMap() && e["pose_filter"]) UnflattenCovariances(e["pose_filter"], 3);
-    // A pose filter without input_uncertainty is one written before the key existed, which took
-    // its input as exact: none, not today's default.
-    if (e.IsMap() && e["pose_filter"] && e["pose_filter"].IsMap() &&
-        !e["pose_filter"]["input_uncertainty"])
-      e["pose_filter"]["input_uncertainty"] = "none";
-    // Likewise an ASIF/AESIF without post_switch_c used the switch's boundary after a switch.
+    // Keys a file written before they existed lacks mean what that file meant: a pose filter
+    // without input_uncertainty took its input as exact (none), an ASIF/AESIF without
+    // post_switch_c used the switch's boundary after a switch (0); not today's defaults. A filter
+    // of type none has neither key.
     for (const char* filter : {"velocity_filter", "pose_filter"}) {
       if (!e.IsMap() || !e[filter] || !e[filter].IsMap() || !e[filter]["type"]) continue;
       const std::string type = e[filter]["type"].as<std::string>("");
+      if (type == "none" || type.empty()) continue;
+      if (std::string(filter) == "pose_filter" && !e[filter]["input_uncertainty"])
+        e[filter]["input_uncertainty"] = "none";
       if ((type == "asif" || type == "aesif") && !e[filter]["post_switch_c"])
         e[filter]["post_switch_c"] = 0;
     }

@@ -189,13 +189,15 @@ class Filter {
     Matrix P = Matrix::Zero();
     Matrix K = Matrix::Zero();
     bool switched = false;
+    Eigen::Matrix2d input_cov = Eigen::Matrix2d::Zero();
   };
-  Snapshot Save() const { return {x_, P_, K_, switched_}; }
+  Snapshot Save() const { return {x_, P_, K_, switched_, input_cov_}; }
   void Restore(const Snapshot& s) {
     x_ = s.x;
     P_ = s.P;
     K_ = s.K;
     switched_ = s.switched;
+    input_cov_ = s.input_cov;
   }
 
  protected:

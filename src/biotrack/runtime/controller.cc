@@ -40,6 +40,13 @@ bool InRange(const ControlSignals<double>& s) {
 }
 bool InRange(const Pose& p) { return InRange(p.x) && InRange(p.y) && InRange(p.theta); }
 bool InRange(const Velocity& q) { return InRange(q.v) && InRange(q.omega); }
+// A covariance a caller hands the kinematic stage: finite, symmetric and positive semidefinite
+// (odometry's "unknown" is often NaN or -1: refused, not propagated into the pose filter).
+bool ValidCovariance(const Eigen::Matrix2d& c) {
+  if (!c.allFinite() || !(c(0, 0) >= 0) || !(c(1, 1) >= 0) || c(0, 1) != c(1, 0)) return false;
+  return c(0, 1) * c(0, 1) <= c(0, 0) * c(1, 1) * (1 + 1e-12) && InRange(c(0, 0)) &&
+         InRange(c(1, 1));
+}
 bool InRange(const VelocityCommand& c) {
   return InRange(c.v_r) && InRange(c.omega_r) && InRange(c.v_r_dot) && InRange(c.omega_r_dot);
 }
@@ -163,6 +170,7 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
   const Status s = Check(t, pose, velocity);
   if (s != Status::kOk) return s;
   if (!Finite(desired)) return Status::kNonFiniteDesired;
+  if (velocity_cov && !ValidCovariance(*velocity_cov)) return Status::kNonFiniteMeasurement;
   const Data saved = Save();
   st_.sig.desired = desired;
   VelocityCommand out;
@@ -370,7 +378,7 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
       desired ? *desired : ComputeDesiredMotion(kin_.p_->reference->Evaluate(t_rel));
   dyn_.Estimate(t, z.velocity, z.has_velocity);
   VelocityCommand command;
-  kin_.Advance(t, z.pose, dyn_.st_.q_hat, &command, z.has_pose, dyn_.velocity_covariance());
+  kin_.Advance(t, z.pose, dyn_.st_.q_hat, &command, z.has_pose, velocity_covariance());
   sig_ = kin_.st_.sig;
   dyn_.Command(command, &sig_);
   if (!InRange(sig_) || !InRange(kin_.st_.pose_hat) || !InRange(dyn_.st_.q_hat)) {

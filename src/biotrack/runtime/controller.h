@@ -142,7 +142,8 @@ class KinematicStage {
   /// or by odometry), `desired` from a planner or the reference. `velocity_cov`: the covariance
   /// of `velocity` (the dynamic stage's velocity_covariance(), or odometry's), which the pose
   /// filter's next prediction propagates when its input_uncertainty is velocity_filter; null:
-  /// the velocity is taken as exact.
+  /// the velocity is taken as exact. A covariance that is not finite, symmetric and positive
+  /// semidefinite is refused (kNonFiniteMeasurement).
   Status Step(double t, const Pose& pose, const Velocity& velocity, const DesiredMotion& desired,
               VelocityCommand* command, const Eigen::Matrix2d* velocity_cov = nullptr);
   /// Step with the reference the controller carries (kNoReference without one).
@@ -204,9 +205,12 @@ class DynamicStage {
               WheelTorques<double>* torque);
 
   const Velocity& velocity_estimate() const { return st_.q_hat; }
-  /// The velocity filter's covariance after the last call (zero without a filter).
+  /// The velocity filter's covariance after the last call, symmetrised (zero without a filter):
+  /// what the pose filter propagates and the logs record (cov_v_omega is its one off-diagonal).
   Eigen::Matrix2d velocity_covariance() const {
-    return filter_ ? filter_->covariance() : Eigen::Matrix2d::Zero();
+    if (!filter_) return Eigen::Matrix2d::Zero();
+    const Eigen::Matrix2d& P = filter_->covariance();
+    return 0.5 * (P + P.transpose());
   }
   const WheelTorques<double>& torque() const { return st_.tau_prev; }
   double s4() const { return st_.s4; }
