@@ -79,6 +79,7 @@ def main():
     bars(results, out, "tuning_bench", "Tuning: evaluations and sensitivities")
     bars(results, out, "noise_fit_bench", "Noise fitting, 20 000 samples")
     bars(results, out, "model_fit_bench", "Model fitting (fit-model), 20 000 samples")
+    bars(results, out, "filter_log_bench", "Filtering a log (biotrack filter), 20 000 rows")
     bars(results, out, "campaign_bench", "Monte Carlo campaign")
     bars(results, out, "throughput_bench", "Warm paths against the hand-written loop (20 s circle)")
     for name in sorted(os.listdir(results)):
