@@ -17,10 +17,10 @@
 namespace {
 
 using biotrack::FilterConfig;
+using biotrack::NoiseModel;
 using biotrack::SimConfig;
 using biotrack::testing::Diag;
 using biotrack::workflows::FilterLog;
-using biotrack::workflows::LogKind;
 
 constexpr int kRows = 20000;
 
@@ -40,14 +40,14 @@ SimConfig ConfigWith(FilterConfig::Type velocity, FilterConfig::Type pose) {
   return c;
 }
 
-FilterLog AsFilterLog(const biotrack::NoiseLog& n, LogKind kind) {
+FilterLog AsFilterLog(const biotrack::NoiseLog& n, NoiseModel kind) {
   FilterLog log;
   log.kind = kind;
   log.source = "(bench)";
   for (int k = 0; k < n.samples(); ++k) log.t.push_back(k * n.sample_time);
   log.inputs = n.inputs;
   log.measurements = n.measurements;
-  if (kind == LogKind::kPose) {
+  if (kind == NoiseModel::kPose) {
     log.input_cov = Eigen::MatrixXd::Zero(n.samples(), 3);
     log.input_cov.col(0).setConstant(1e-4);
     log.input_cov.col(1).setConstant(1e-4);
@@ -79,19 +79,19 @@ void Pass(benchmark::State& state, const SimConfig& c, const FilterLog& log) {
 
 using T = FilterConfig::Type;
 void BM_VelocityKf(benchmark::State& s) {
-  Pass(s, ConfigWith(T::kKf, T::kNone), AsFilterLog(VelocityNoiseLog(), LogKind::kVelocity));
+  Pass(s, ConfigWith(T::kKf, T::kNone), AsFilterLog(VelocityNoiseLog(), NoiseModel::kVelocity));
 }
 void BM_VelocityAsif(benchmark::State& s) {
-  Pass(s, ConfigWith(T::kAsif, T::kNone), AsFilterLog(VelocityNoiseLog(), LogKind::kVelocity));
+  Pass(s, ConfigWith(T::kAsif, T::kNone), AsFilterLog(VelocityNoiseLog(), NoiseModel::kVelocity));
 }
 void BM_PoseEkf(benchmark::State& s) {
-  Pass(s, ConfigWith(T::kNone, T::kEkf), AsFilterLog(PoseNoiseLog(), LogKind::kPose));
+  Pass(s, ConfigWith(T::kNone, T::kEkf), AsFilterLog(PoseNoiseLog(), NoiseModel::kPose));
 }
 void BM_PoseUkf(benchmark::State& s) {
-  Pass(s, ConfigWith(T::kNone, T::kUkf), AsFilterLog(PoseNoiseLog(), LogKind::kPose));
+  Pass(s, ConfigWith(T::kNone, T::kUkf), AsFilterLog(PoseNoiseLog(), NoiseModel::kPose));
 }
 void BM_PoseAesif(benchmark::State& s) {
-  Pass(s, ConfigWith(T::kNone, T::kAesif), AsFilterLog(PoseNoiseLog(), LogKind::kPose));
+  Pass(s, ConfigWith(T::kNone, T::kAesif), AsFilterLog(PoseNoiseLog(), NoiseModel::kPose));
 }
 
 // The whole workflow on the velocity log's file: read and validate the CSV, filter, format

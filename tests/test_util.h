@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <unistd.h>
@@ -24,6 +25,14 @@ inline std::string TempDir(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
+}
+
+/// Writes `text` to DIR/NAME and returns the path.
+inline std::string WriteText(const std::string& dir, const std::string& name,
+                             const std::string& text) {
+  const std::string p = dir + "/" + name;
+  std::ofstream(p) << text;
+  return p;
 }
 
 struct CommandResult {

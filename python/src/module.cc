@@ -626,13 +626,13 @@ class FilterPy {
   py::array_t<double> Covariance() const { return ArrayOf(filter_.covariance()); }
   bool Switched() const { return filter_.switched(); }
   double Period() const { return filter_.period(); }
-  std::string Kind() const { return workflows::LogKindName(filter_.kind()); }
+  std::string Kind() const { return NoiseModelName(filter_.kind()); }
   std::string Type() const { return filter_.type(); }
 
  private:
-  static workflows::LogKind KindOf(const std::string& kind) {
-    if (kind == "velocity") return workflows::LogKind::kVelocity;
-    if (kind == "pose") return workflows::LogKind::kPose;
+  static NoiseModel KindOf(const std::string& kind) {
+    if (kind == "velocity") return NoiseModel::kVelocity;
+    if (kind == "pose") return NoiseModel::kPose;
     throw InputError("kind: expected 'velocity' or 'pose', found '" + kind + "'");
   }
   SimConfig config_;

@@ -15,16 +15,12 @@ namespace {
 using testing::SourcePath;
 using testing::TempDir;
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string p = dir + "/" + name;
-  std::ofstream(p) << text;
-  return p;
-}
+using testing::WriteText;
 
 // The message of the InputError that loading `text` throws ("" if none).
 std::string LoadError(const std::string& text, std::vector<std::string> sets = {}) {
   const std::string dir = TempDir("config-errors");
-  const std::string p = Write(dir, "c.yaml", text);
+  const std::string p = WriteText(dir, "c.yaml", text);
   std::vector<Override> o;
   for (const auto& s : sets) o.push_back(ParseOverride(s));
   try {
@@ -39,12 +35,12 @@ TEST(Config, EmptyMapGivesThePaperDefaultsAndAnEmptyFileIsRefused) {
   EXPECT_NE(LoadError("").find("empty"), std::string::npos);  // a failed write, a wrong path
   EXPECT_EQ(LoadError("{}"), "");
   const std::string dir = TempDir("config-defaults");
-  const SimConfig c = LoadSimConfig(Write(dir, "c.yaml", "{}"));
+  const SimConfig c = LoadSimConfig(WriteText(dir, "c.yaml", "{}"));
   EXPECT_EQ(c.robot.mass, 5.0);
   EXPECT_EQ(c.controller.dynamic.neuron4.A, 8.0);
   EXPECT_EQ(c.controller.kinematic.ramp_time_constant, 0.5);  // BB's default ramp
   const SimConfig cb =
-      LoadSimConfig(Write(dir, "cb.yaml", "controller: {kinematic: {law: backstepping}}"));
+      LoadSimConfig(WriteText(dir, "cb.yaml", "controller: {kinematic: {law: backstepping}}"));
   EXPECT_EQ(cb.controller.kinematic.ramp_time_constant, 0.0);  // off for CB (spec decisions)
 }
 
@@ -54,7 +50,7 @@ TEST(Config, ResolvedConfigRoundTripsAndReproducesTheRun) {
        {"circle_bb_bsmc.yaml", "step_path_cb_smc.yaml", "noisy_line_bb_bsmc.yaml"}) {
     const SimConfig a = LoadSimConfig(SourcePath(std::string("configs/paper/") + name));
     const std::string yaml = SimConfigToYaml(a);
-    const SimConfig b = LoadSimConfig(Write(dir, name, yaml));
+    const SimConfig b = LoadSimConfig(WriteText(dir, name, yaml));
     EXPECT_EQ(SimConfigToYaml(b), yaml) << name;
     EXPECT_EQ(Simulate(a).metrics.ise.e1, Simulate(b).metrics.ise.e1) << name;
   }
@@ -62,7 +58,7 @@ TEST(Config, ResolvedConfigRoundTripsAndReproducesTheRun) {
 
 TEST(Config, SetOverridesApplyAfterTheFile) {
   const std::string dir = TempDir("config-set");
-  const std::string p = Write(dir, "c.yaml", "controller: {dynamic: {k4: 1.0}}\n");
+  const std::string p = WriteText(dir, "c.yaml", "controller: {dynamic: {k4: 1.0}}\n");
   const SimConfig c = LoadSimConfig(
       p, {ParseOverride("controller.dynamic.k4=2.5"), ParseOverride("robot.torque_limit=.inf"),
           ParseOverride("reference={type: line, start: [0, 1], velocity: [1, 0]}")});

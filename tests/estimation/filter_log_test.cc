@@ -22,31 +22,27 @@ using testing::RunBiotrack;
 using testing::SourcePath;
 using testing::TempDir;
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string p = dir + "/" + name;
-  std::ofstream(p) << text;
-  return p;
-}
+using testing::WriteText;
 
 // Every estimate of the run, from its own logs through `biotrack filter`: the same filter code
 // on the same doubles (the logs print each double to round trip), so equal to the last bit.
 TEST(FilterLog, ReproducesASampledRunsEstimatesFromItsOwnLogs) {
   const std::string dir = TempDir("filter-log-reproduce");
-  const std::string cfg =
-      Write(dir, "c.yaml",
-            "reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}\n"
-            "simulation: {mode: sampled, duration: 6.0, sample_time: 0.01}\n"
-            "noise:\n"
-            "  velocity: {process_cov: [1.5e-6, 1.0e-6], meas_cov: [1.5e-4, 1.0e-4]}\n"
-            "  pose: {process_cov: [2.0e-8, 2.0e-8, 1.0e-8], meas_cov: [2.0e-8, 2.0e-8, 1.0e-8]}\n"
-            "estimation:\n"
-            "  velocity_filter: {type: asif, post_switch_c: 4}\n"
-            "  pose_filter: {type: aesif}\n"
-            "faults:\n"
-            "  - {at: 2.0, until: 4.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}\n"
-            "  - {at: 1.0, until: 1.3, model: velocity, kind: dropout}\n"
-            "  - {at: 3.0, until: 3.2, model: pose, kind: dropout}\n"
-            "  - {at: 0.0, model: pose, kind: outliers, size: [0.01, 0.01, 0.0], rate: 0.02}\n");
+  const std::string cfg = WriteText(
+      dir, "c.yaml",
+      "reference: {type: line, start: [0.0, 2.0], velocity: [1.0, 0.0]}\n"
+      "simulation: {mode: sampled, duration: 6.0, sample_time: 0.01}\n"
+      "noise:\n"
+      "  velocity: {process_cov: [1.5e-6, 1.0e-6], meas_cov: [1.5e-4, 1.0e-4]}\n"
+      "  pose: {process_cov: [2.0e-8, 2.0e-8, 1.0e-8], meas_cov: [2.0e-8, 2.0e-8, 1.0e-8]}\n"
+      "estimation:\n"
+      "  velocity_filter: {type: asif, post_switch_c: 4}\n"
+      "  pose_filter: {type: aesif}\n"
+      "faults:\n"
+      "  - {at: 2.0, until: 4.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}\n"
+      "  - {at: 1.0, until: 1.3, model: velocity, kind: dropout}\n"
+      "  - {at: 3.0, until: 3.2, model: pose, kind: dropout}\n"
+      "  - {at: 0.0, model: pose, kind: outliers, size: [0.01, 0.01, 0.0], rate: 0.02}\n");
   const CommandResult sim = RunBiotrack("simulate " + cfg + " -q --out " + dir + "/run");
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
   for (const char* log : {"velocity_log.csv", "pose_log.csv"}) {
@@ -88,7 +84,7 @@ TEST(FilterLog, TheKalmanFilterIsItsScalarRiccatiRecursion) {
   c.initial_state.v = 0.2;
   ValidateSimConfig(&c);
   FilterLog log;
-  log.kind = LogKind::kVelocity;
+  log.kind = NoiseModel::kVelocity;
   log.source = "(test)";
   const int n = 12;
   log.inputs = Eigen::MatrixXd::Zero(n, 2);
@@ -121,11 +117,12 @@ TEST(FilterLog, TheKalmanFilterIsItsScalarRiccatiRecursion) {
 
 TEST(FilterLog, RefusesWhatItCannotFilter) {
   const std::string dir = TempDir("filter-log-refuse");
-  const std::string cfg = Write(dir, "c.yaml",
-                                "simulation: {mode: sampled, duration: 1.0, sample_time: 0.01}\n"
-                                "estimation: {velocity_filter: {type: kf}}\n");
+  const std::string cfg =
+      WriteText(dir, "c.yaml",
+                "simulation: {mode: sampled, duration: 1.0, sample_time: 0.01}\n"
+                "estimation: {velocity_filter: {type: kf}}\n");
   auto run = [&](const std::string& log_text, const std::string& extra = "") {
-    const std::string log = Write(dir, "log.csv", log_text);
+    const std::string log = WriteText(dir, "log.csv", log_text);
     return RunBiotrack("filter " + log + " --config " + cfg + " " + extra + " --out " + dir +
                        "/out");
   };

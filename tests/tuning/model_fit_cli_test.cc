@@ -21,11 +21,7 @@ namespace {
 
 using testing::RunBiotrack;
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using testing::WriteText;
 
 // The truth's geometry with a believed mass and inertia 20 % off.
 std::string RobotYaml(const testing::ModelTruth& t) {
@@ -39,8 +35,8 @@ TEST(ModelFitCli, WritesModelYamlInTheDocumentedFormat) {
   const testing::ModelTruth t = testing::DefaultTruth();
   const std::string dir = testing::TempDir("fit-model-good");
   const std::string log =
-      Write(dir, "log.csv", testing::NoiseLogToCsv(testing::GenerateModelLog(t, 3000, 21)));
-  const std::string robot = Write(dir, "robot.yaml", RobotYaml(t));
+      WriteText(dir, "log.csv", testing::NoiseLogToCsv(testing::GenerateModelLog(t, 3000, 21)));
+  const std::string robot = WriteText(dir, "robot.yaml", RobotYaml(t));
   const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/m");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("Ljung-Box"), std::string::npos) << r.output;
@@ -150,8 +146,8 @@ TEST(ModelFitCli, IdentifiesTheSimulatorsPlant) {
 TEST(ModelFitCli, ConfigIsRequired) {
   const std::string dir = testing::TempDir("fit-model-noconfig");
   const std::string log =
-      Write(dir, "log.csv",
-            testing::NoiseLogToCsv(testing::GenerateModelLog(testing::DefaultTruth(), 500, 2)));
+      WriteText(dir, "log.csv",
+                testing::NoiseLogToCsv(testing::GenerateModelLog(testing::DefaultTruth(), 500, 2)));
   const auto r = RunBiotrack("fit-model " + log + " --out " + dir + "/m");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("--config"), std::string::npos) << r.output;
@@ -160,7 +156,7 @@ TEST(ModelFitCli, ConfigIsRequired) {
 TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
   const testing::ModelTruth t = testing::DefaultTruth();
   const std::string dir = testing::TempDir("fit-model-bad");
-  const std::string robot = Write(dir, "robot.yaml", RobotYaml(t));
+  const std::string robot = WriteText(dir, "robot.yaml", RobotYaml(t));
   NoiseLog same = testing::GenerateModelLog(t, 600, 3);
   same.inputs.col(1) = same.inputs.col(0);
   std::string good = testing::NoiseLogToCsv(testing::GenerateModelLog(t, 600, 3));
@@ -180,7 +176,7 @@ TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
       {"jump", jump, ":32: column 't'"},
   };
   for (const auto& c : cases) {
-    const std::string log = Write(dir, std::string(c.name) + ".csv", c.csv);
+    const std::string log = WriteText(dir, std::string(c.name) + ".csv", c.csv);
     const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/m");
     EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
@@ -189,7 +185,8 @@ TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
   // No differential torque: a partial fit (exit 0) that names the inertia and writes no
   // inertia into robot:.
   {
-    const std::string log = Write(dir, "no_differential_torque.csv", testing::NoiseLogToCsv(same));
+    const std::string log =
+        WriteText(dir, "no_differential_torque.csv", testing::NoiseLogToCsv(same));
     const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/p");
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("robot.inertia is not identifiable"), std::string::npos) << r.output;
@@ -215,7 +212,7 @@ TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
        "too few samples"},
   };
   for (const auto& c : files) {
-    const std::string log = Write(dir, std::string(c.name) + ".csv", c.csv);
+    const std::string log = WriteText(dir, std::string(c.name) + ".csv", c.csv);
     const auto r = RunBiotrack("fit-model " + log + " --config " + robot + " --out " + dir + "/m");
     EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
@@ -224,7 +221,7 @@ TEST(ModelFitCli, BadOrNonIdentifyingLogsExitOne) {
   EXPECT_EQ(missing.exit_code, 1) << missing.output;
   EXPECT_NE(missing.output.find("nothing.csv"), std::string::npos) << missing.output;
   // A config with an invalid geometry is refused before the log is read.
-  const std::string bad_robot = Write(dir, "bad_robot.yaml", "robot: {wheel_radius: -0.1}\n");
+  const std::string bad_robot = WriteText(dir, "bad_robot.yaml", "robot: {wheel_radius: -0.1}\n");
   const auto r = RunBiotrack("fit-model " + dir + "/missing.csv --config " + bad_robot);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("wheel_radius"), std::string::npos) << r.output;

@@ -21,11 +21,7 @@ namespace {
 using testing::Diag;
 using testing::RunBiotrack;
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using testing::WriteText;
 
 std::string GoodVelocityCsv(int samples = 1000) {
   return testing::NoiseLogToCsv(testing::GenerateVelocityLog(RobotParams{}, Diag({2e-4, 5e-5}),
@@ -42,7 +38,7 @@ std::string ReplaceRow(const std::string& csv, int row, const std::string& text)
 
 TEST(NoiseFitCli, WritesNoiseYamlWhoseEstimationBlockParses) {
   const std::string dir = testing::TempDir("fit-noise-good");
-  const std::string log = Write(dir, "velocity_log.csv", GoodVelocityCsv());
+  const std::string log = WriteText(dir, "velocity_log.csv", GoodVelocityCsv());
   // Without a robot the velocity model is refused (the log is not in a run directory).
   const auto none = RunBiotrack("fit-noise " + log + " --model velocity --out " + dir + "/fit");
   EXPECT_EQ(none.exit_code, 1) << none.output;
@@ -79,7 +75,7 @@ TEST(NoiseFitCli, FullPoseAlsEstimationBlockParses) {
   const std::string dir = testing::TempDir("fit-noise-pose-full");
   const std::string csv = testing::NoiseLogToCsv(
       testing::GeneratePoseLog(Diag({5e-8, 3e-8, 2e-8}), Diag({1e-7, 2e-7, 5e-8}), 1000, 6));
-  const std::string log = Write(dir, "pose_log.csv", csv);
+  const std::string log = WriteText(dir, "pose_log.csv", csv);
   const auto r = RunBiotrack("fit-noise " + log + " --model pose --full --method als -q --out " +
                              dir + "/fit");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -155,7 +151,7 @@ TEST(NoiseFitCli, UsesTheLoggedRobotsFrictionAndRefusesAModelWithout) {
       EXPECT_LE(std::abs(y[key][i].as<double>() - truth[i]),
                 4.0 * y[std::string(key) + "_stderr"][i].as<double>())
           << key << " " << i;
-  const std::string bare = Write(
+  const std::string bare = WriteText(
       dir, "bare.yaml", "robot: {mass: 28.0, inertia: 1.2, half_track: 0.3, wheel_radius: 0.1}\n");
   const auto refused = RunBiotrack("fit-noise " + log + " --model velocity --config " + bare +
                                    " --out " + dir + "/fit-bare");
@@ -214,15 +210,16 @@ TEST(NoiseFitCli, BadLogsExitOneNamingColumnOrLine) {
   };
   const std::string dir = testing::TempDir("fit-noise-bad");
   for (const BadLog& c : cases) {
-    const std::string log = Write(dir, std::string(c.name) + ".csv", c.csv);
+    const std::string log = WriteText(dir, std::string(c.name) + ".csv", c.csv);
     const auto r = RunBiotrack("fit-noise " + log + " --model velocity --out " + dir + "/out");
     EXPECT_EQ(r.exit_code, 1) << c.name << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
   }
   // A pose log given to the velocity model names the first missing column.
-  const std::string pose = Write(dir, "pose.csv",
-                                 testing::NoiseLogToCsv(testing::GeneratePoseLog(
-                                     Diag({5e-8, 3e-8, 2e-8}), Diag({1e-7, 2e-7, 5e-8}), 200, 1)));
+  const std::string pose =
+      WriteText(dir, "pose.csv",
+                testing::NoiseLogToCsv(testing::GeneratePoseLog(Diag({5e-8, 3e-8, 2e-8}),
+                                                                Diag({1e-7, 2e-7, 5e-8}), 200, 1)));
   const auto r = RunBiotrack("fit-noise " + pose + " --model velocity --out " + dir + "/out");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("missing column 'tau_l'"), std::string::npos) << r.output;

@@ -13,6 +13,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/csv.h"
 #include "biotrack/io/json_fields.h"
 
 namespace biotrack {
@@ -61,12 +62,6 @@ const std::vector<MetricColumn>& MetricTable() {
   return table;
 }
 constexpr size_t kRmseColumns = 5;
-
-void AppendNumber(std::string* out, double x) {
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  out->append(buf, ptr);
-}
 
 std::vector<std::string> SplitCells(const std::string& line) {
   std::vector<std::string> cells;
@@ -152,7 +147,7 @@ std::string CampaignRow(const SampleOutcome& o, bool estimation) {
   for (size_t i = 0; i < t.size() - (estimation ? 0 : kRmseColumns); ++i) {
     row += ',';
     if (ran)
-      AppendNumber(&row, t[i].get(o.result));
+      AppendCsvNumber(&row, t[i].get(o.result));
     else
       row += "nan";
   }

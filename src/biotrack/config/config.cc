@@ -1,5 +1,7 @@
 #include "biotrack/config/config.h"
 
+#include <cmath>
+
 namespace biotrack {
 
 NoiseConfig::NoiseConfig() {
@@ -31,6 +33,22 @@ bool PlantDiffers(const SimConfig& c) {
   return p.mass != r.mass || p.inertia != r.inertia || p.half_track != r.half_track ||
          p.wheel_radius != r.wheel_radius || p.torque_limit != r.torque_limit ||
          p.viscous_friction != r.viscous_friction || p.accel_bias != r.accel_bias;
+}
+
+namespace {
+bool Adaptive(FilterConfig::Type t) {
+  return t == FilterConfig::Type::kAsif || t == FilterConfig::Type::kAesif;
+}
+}  // namespace
+
+double ResolvedSwitchC(const FilterConfig& f) {
+  if (!std::isnan(f.switch_c)) return f.switch_c;
+  return Adaptive(f.type) ? 4.0 : 3.09;
+}
+
+double ResolvedPostSwitchC(const FilterConfig& f) {
+  if (!std::isnan(f.post_switch_c)) return f.post_switch_c;
+  return Adaptive(f.type) ? kDefaultPostSwitchC : 0.0;
 }
 
 double ResolvedRampTimeConstant(const KinematicConfig& k) {

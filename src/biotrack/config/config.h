@@ -109,7 +109,7 @@ struct FilterConfig {
   double initial_cov_scale = 10.0;  ///< P0 = scale * process_cov (paper: P0 = 10 R)
   /// ASIF/AESIF switch: an innovation beyond switch_c of its standard deviations; fixed
   /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; docs/theory.md's 5 sqrt(N) at W = N is
-  /// c = 3.09). NaN (absent): DefaultSwitchC(type), which validation fills in.
+  /// c = 3.09). NaN (absent): ResolvedSwitchC's default, which validation fills in.
   double switch_c = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> fixed_boundary;  ///< delta_fix per channel; empty = from switch_c
   /// ASIF/AESIF: the SIF boundary after a switch is post_switch_c sqrt(S_ii) (estimation/
@@ -124,12 +124,15 @@ struct FilterConfig {
   InputUncertainty input_uncertainty = InputUncertainty::kVelocityFilter;
 };
 
-/// switch_c's default: 4 for the ASIF/AESIF (measured in the loop at W/N = 1, 1/10, 1/100 under
-/// model faults and disturbance steps, docs/theory.md 5.3), 3.09 for the SIF/ESIF boundary (the
-/// paper's 5 sqrt(N) at W = N; 4 costs the SIF 12-23 % RMSE).
-double DefaultSwitchC(FilterConfig::Type type);
 /// post_switch_c's default for the ASIF/AESIF (docs/theory.md 5.3).
 inline constexpr double kDefaultPostSwitchC = 4.0;
+/// switch_c as given, else its default: 4 for the ASIF/AESIF (measured in the loop at W/N = 1,
+/// 1/10, 1/100 under model faults and disturbance steps, docs/theory.md 5.3), 3.09 for the
+/// SIF/ESIF boundary (the paper's 5 sqrt(N) at W = N; 4 costs the SIF 12-23 % RMSE).
+double ResolvedSwitchC(const FilterConfig& f);
+/// post_switch_c as given, else kDefaultPostSwitchC for the ASIF/AESIF and 0 (no boundary of its
+/// own) for the others.
+double ResolvedPostSwitchC(const FilterConfig& f);
 
 struct EstimationConfig {
   bool enabled = false;  ///< true when the config has an `estimation` block

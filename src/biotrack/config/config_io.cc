@@ -674,9 +674,8 @@ void ValidateWithContext(SimConfig* c,
     using T = FilterConfig::Type;
     const bool sliding =
         f->type == T::kSif || f->type == T::kEsif || f->type == T::kAsif || f->type == T::kAesif;
-    if (sliding && std::isnan(f->switch_c)) f->switch_c = DefaultSwitchC(f->type);
-    if ((f->type == T::kAsif || f->type == T::kAesif) && std::isnan(f->post_switch_c))
-      f->post_switch_c = kDefaultPostSwitchC;
+    if (sliding) f->switch_c = ResolvedSwitchC(*f);
+    if (f->type == T::kAsif || f->type == T::kAesif) f->post_switch_c = ResolvedPostSwitchC(*f);
   }
   const auto& vf = c->estimation.velocity_filter;
   const auto& pf = c->estimation.pose_filter;

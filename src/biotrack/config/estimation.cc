@@ -11,10 +11,6 @@
 
 namespace biotrack {
 
-double DefaultSwitchC(FilterConfig::Type type) {
-  return type == FilterConfig::Type::kAsif || type == FilterConfig::Type::kAesif ? 4.0 : 3.09;
-}
-
 namespace {
 
 template <int N>
@@ -26,17 +22,13 @@ FilterParams<N> ParamsFromConfigT(const FilterConfig& f, const NoiseModelConfig&
   p.initial_state = initial;
   p.initial_cov = f.initial_cov_scale * p.process_cov;
   if (f.fixed_boundary.empty()) {
-    const double c = std::isnan(f.switch_c) ? DefaultSwitchC(f.type) : f.switch_c;
-    p.fixed_boundary = DefaultFixedBoundary<N>(p.process_cov, p.meas_cov, c);
+    p.fixed_boundary = DefaultFixedBoundary<N>(p.process_cov, p.meas_cov, ResolvedSwitchC(f));
   } else {
     BIOTRACK_CHECK(f.fixed_boundary.size() == static_cast<size_t>(N));  // ValidateSimConfig
     for (int i = 0; i < N; ++i) p.fixed_boundary[i] = f.fixed_boundary[i];
   }
   // post_switch_c 0: the switch's boundary (switched_boundary 0 = fixed_boundary's).
-  const bool adaptive = f.type == FilterConfig::Type::kAsif || f.type == FilterConfig::Type::kAesif;
-  const double c_sw =
-      std::isnan(f.post_switch_c) ? (adaptive ? kDefaultPostSwitchC : 0.0) : f.post_switch_c;
-  if (adaptive && c_sw > 0)
+  if (const double c_sw = ResolvedPostSwitchC(f); c_sw > 0)
     p.switched_boundary = InnovationSdBoundary<N>(p.process_cov, p.meas_cov, c_sw);
   p.ukf_alpha = f.ukf_alpha;
   p.ukf_beta = f.ukf_beta;

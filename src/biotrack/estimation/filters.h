@@ -208,6 +208,26 @@ class Filter {
   Eigen::Matrix2d input_cov_ = Eigen::Matrix2d::Zero();
 };
 
+/// One sample of a filter in the loop, as the controller's stages and `biotrack filter` run it:
+/// `periods` predictions with the input u held, the last into time t (one period dt apart), then
+/// the update with z, or none (null z: no reading, SkipUpdate).
+template <int N>
+void PredictAndCorrect(Filter<N>& f, const Eigen::Vector2d& u, double t, double dt, int periods,
+                       const Eigen::Matrix<double, N, 1>* z) {
+  for (int i = periods - 1; i >= 0; --i) f.Predict(u, t - i * dt);
+  if (z)
+    f.Update(*z);
+  else
+    f.SkipUpdate();
+}
+
+/// What SetInputCovariance accepts from outside (odometry, a log, Python): finite, exactly
+/// symmetric, positive semidefinite (to 1e-12 on the determinant's terms).
+inline bool IsInputCovariance(const Eigen::Matrix2d& c) {
+  if (!c.allFinite() || !(c(0, 0) >= 0) || !(c(1, 1) >= 0) || c(0, 1) != c(1, 0)) return false;
+  return c(0, 1) * c(0, 1) <= c(0, 0) * c(1, 1) * (1 + 1e-12);
+}
+
 /// Shared parts: the model, the assumed covariances, the linearised prediction, the updates.
 template <class Model>
 class FilterBase : public Filter<Model::kDim> {

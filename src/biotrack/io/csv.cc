@@ -145,6 +145,12 @@ CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& requir
   return ParseCsv(buf.str(), path, required, may_be_missing);
 }
 
+void AppendCsvNumber(std::string* out, double x) {
+  char buf[32];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  out->append(buf, ptr);
+}
+
 double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file) {
   if (t.size() < 2)
     throw InputError(file + ": expected at least two rows, found " + std::to_string(t.size()));

@@ -31,6 +31,10 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
                   const std::vector<std::string>& required,
                   const std::vector<std::string>& may_be_missing = {});
 
+/// Appends x as the shortest text that reads back to the same double (std::to_chars; nan for
+/// NaN): the number format of every CSV biotrack writes.
+void AppendCsvNumber(std::string* out, double x);
+
 /// Checks that `t` is uniformly spaced (relative 1e-6) and returns the step.
 double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file);
 

@@ -40,12 +40,10 @@ bool InRange(const ControlSignals<double>& s) {
 }
 bool InRange(const Pose& p) { return InRange(p.x) && InRange(p.y) && InRange(p.theta); }
 bool InRange(const Velocity& q) { return InRange(q.v) && InRange(q.omega); }
-// A covariance a caller hands the kinematic stage: finite, symmetric and positive semidefinite
-// (odometry's "unknown" is often NaN or -1: refused, not propagated into the pose filter).
+// A covariance a caller hands the kinematic stage (odometry's "unknown" is often NaN or -1:
+// refused, not propagated into the pose filter), within the state's magnitude bound.
 bool ValidCovariance(const Eigen::Matrix2d& c) {
-  if (!c.allFinite() || !(c(0, 0) >= 0) || !(c(1, 1) >= 0) || c(0, 1) != c(1, 0)) return false;
-  return c(0, 1) * c(0, 1) <= c(0, 0) * c(1, 1) * (1 + 1e-12) && InRange(c(0, 0)) &&
-         InRange(c(1, 1));
+  return IsInputCovariance(c) && InRange(c(0, 0)) && InRange(c(1, 1));
 }
 bool InRange(const VelocityCommand& c) {
   return InRange(c.v_r) && InRange(c.omega_r) && InRange(c.v_r_dot) && InRange(c.omega_r_dot);
@@ -220,11 +218,7 @@ void KinematicStage::Advance(double t, const Pose& pose, const Velocity& velocit
   if (filter_) {
     const Eigen::Vector2d u(st_.velocity_prev.v, st_.velocity_prev.omega);
     filter_->SetInputCovariance(st_.velocity_cov_prev);
-    for (int i = el.periods - 1; i >= 0; --i) filter_->Predict(u, t_rel - i * dt);
-    if (has_pose)
-      filter_->Update(p);
-    else
-      filter_->SkipUpdate();
+    PredictAndCorrect<3>(*filter_, u, t_rel, dt, el.periods, has_pose ? &p : nullptr);
     p = filter_->state();
   }
   st_.pose_hat = {p[0], p[1], p[2]};
@@ -289,11 +283,7 @@ void DynamicStage::Estimate(double t, const Velocity& velocity, bool has_velocit
                                    : Eigen::Vector2d(st_.q_hat.v, st_.q_hat.omega);
   if (filter_) {
     const Eigen::Vector2d u(st_.tau_prev.left, st_.tau_prev.right);
-    for (int i = el.periods - 1; i >= 0; --i) filter_->Predict(u, t_rel - i * dt);
-    if (has_velocity)
-      filter_->Update(q);
-    else
-      filter_->SkipUpdate();
+    PredictAndCorrect<2>(*filter_, u, t_rel, dt, el.periods, has_velocity ? &q : nullptr);
     q = filter_->state();
   }
   st_.q_hat = {q[0], q[1]};

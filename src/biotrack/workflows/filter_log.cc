@@ -36,20 +36,7 @@ const char* FilterName(FilterConfig::Type t) {
   return "?";
 }
 
-void AppendNumber(std::string* out, double x) {
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  out->append(buf, ptr);
-}
-
 }  // namespace
-
-std::vector<std::string> FilterLogColumns(LogKind kind) {
-  if (kind == LogKind::kVelocity) return {"t", "tau_l", "tau_r", "v_meas", "omega_meas"};
-  return {"t", "v", "omega", "x_meas", "y_meas", "theta_meas"};
-}
-
-const char* LogKindName(LogKind kind) { return kind == LogKind::kVelocity ? "velocity" : "pose"; }
 
 FilterLog ReadFilterLog(const std::string& path) {
   // One read: `t` strict, the measurement columns of both kinds gappy (empty or nan: no
@@ -66,19 +53,18 @@ FilterLog ReadFilterLog(const std::string& path) {
         ": expected a velocity log (t,tau_l,tau_r,v_meas,omega_meas) or a pose log "
         "(t,v,omega,x_meas,y_meas,theta_meas)");
   FilterLog log;
-  log.kind = velocity ? LogKind::kVelocity : LogKind::kPose;
+  log.kind = velocity ? NoiseModel::kVelocity : NoiseModel::kPose;
   log.source = path;
-  const std::vector<std::string> cols = FilterLogColumns(log.kind);
+  const std::vector<std::string> cols = NoiseLogColumns(log.kind);
   std::string all;
   for (const auto& c : cols) all += (all.empty() ? "" : ",") + c;
   for (const std::string& c : cols)
     if (table.Find(c) < 0)
-      throw InputError(path + ": missing column '" + c + "' (a " + LogKindName(log.kind) +
+      throw InputError(path + ": missing column '" + c + "' (a " + NoiseModelName(log.kind) +
                        " log has " + all + ")");
   const int n = static_cast<int>(table.rows());
   if (n == 0) throw InputError(path + ": no data rows");
-  log.t = table.Column("t", path);
-  if (n > 1) UniformStep(table, log.t, path);
+  log.t = table.Column("t", path);  // uniform: RunFilterOnLog checks it
   log.inputs.resize(n, 2);
   log.measurements.resize(n, log.dim());
   for (int j = 0; j < 2; ++j) {
@@ -98,19 +84,7 @@ FilterLog ReadFilterLog(const std::string& path) {
     const std::vector<double>& c = table.Column(cols[static_cast<size_t>(3 + j)], path);
     for (int k = 0; k < n; ++k) log.measurements(k, j) = c[static_cast<size_t>(k)];
   }
-  if (log.kind == LogKind::kPose && table.Find("var_v") >= 0) {
-    const char* names[3] = {"var_v", "var_omega", "cov_v_omega"};
-    log.input_cov.resize(n, 3);
-    for (int j = 0; j < 3; ++j) {
-      const std::vector<double>& c = table.Column(names[j], path);
-      for (int k = 0; k < n; ++k) {
-        if (!std::isfinite(c[static_cast<size_t>(k)]))
-          throw InputError(path + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) +
-                           ": column '" + names[j] + "': expected a finite number");
-        log.input_cov(k, j) = c[static_cast<size_t>(k)];
-      }
-    }
-  }
+  if (log.kind == NoiseModel::kPose) log.input_cov = ReadPoseInputCov(table, path);
   log.lines = table.lines;
   return log;
 }
@@ -122,14 +96,14 @@ struct LogFilter::Impl {
   Filter<3>::Snapshot pose0;
 };
 
-LogFilter::LogFilter(const SimConfig& config, LogKind kind)
+LogFilter::LogFilter(const SimConfig& config, NoiseModel kind)
     : kind_(kind), dt_(config.simulation.sample_time), impl_(std::make_unique<Impl>()) {
-  const bool velocity = kind == LogKind::kVelocity;
+  const bool velocity = kind == NoiseModel::kVelocity;
   const std::string key = velocity ? "estimation.velocity_filter" : "estimation.pose_filter";
   const FilterConfig& fc =
       velocity ? config.estimation.velocity_filter : config.estimation.pose_filter;
   if (!config.estimation.enabled || fc.type == FilterConfig::Type::kNone)
-    throw InputError("the config has no " + std::string(LogKindName(kind)) + " filter (" + key +
+    throw InputError("the config has no " + std::string(NoiseModelName(kind)) + " filter (" + key +
                      ".type is none): set it, e.g. --set '" + key +
                      "={type: " + (velocity ? "kf" : "ekf") + "}'");
   type_ = FilterName(fc.type);
@@ -152,13 +126,12 @@ LogFilter::LogFilter(LogFilter&&) noexcept = default;
 LogFilter& LogFilter::operator=(LogFilter&&) noexcept = default;
 
 namespace {
+// One row: one period's prediction, then the update (or none for a row without a reading).
 template <int N>
-void StepFilter(Filter<N>& f, double t, const Eigen::Vector2d& u, const Eigen::VectorXd& z) {
-  f.Predict(u, t);
-  if (std::isnan(z[0]))
-    f.SkipUpdate();
-  else
-    f.Update(z.head<N>());
+void StepFilter(Filter<N>& f, double t, double dt, const Eigen::Vector2d& u,
+                const Eigen::VectorXd& z) {
+  const Eigen::Matrix<double, N, 1> zn = z.head<N>();
+  PredictAndCorrect<N>(f, u, t, dt, 1, std::isnan(z[0]) ? nullptr : &zn);
 }
 }  // namespace
 
@@ -176,17 +149,16 @@ void LogFilter::Step(double t, const Eigen::Vector2d& u, const Eigen::VectorXd& 
   if (missing == 0 && !z.allFinite()) throw InputError("a measurement is infinite");
   if (takes_input_cov_) {
     const Eigen::Matrix2d c = u_cov ? *u_cov : Eigen::Matrix2d::Zero();
-    if (!c.allFinite() || c(0, 0) < 0 || c(1, 1) < 0 || std::abs(c(0, 1) - c(1, 0)) > 0 ||
-        c(0, 1) * c(0, 1) > c(0, 0) * c(1, 1) * (1 + 1e-12))
+    if (!IsInputCovariance(c))
       throw InputError(
           "the input covariance must be finite, symmetric and positive "
           "semidefinite");
     impl_->pose->SetInputCovariance(c);
   }
   if (impl_->velocity)
-    StepFilter(*impl_->velocity, t, u, z);
+    StepFilter(*impl_->velocity, t, dt_, u, z);
   else
-    StepFilter(*impl_->pose, t, u, z);
+    StepFilter(*impl_->pose, t, dt_, u, z);
 }
 
 void LogFilter::Reset() {
@@ -230,7 +202,19 @@ FilterEstimates RunFilterOnLog(const SimConfig& config, const FilterLog& log) {
                      "add them or --set estimation.pose_filter.input_uncertainty=none");
   const double dt = filter.period();
   if (n > 1) {
-    const double h = (log.t.back() - log.t.front()) / (n - 1);
+    // The log's rows as the CSV reader's (their file lines, or 1..n for arrays): the same
+    // uniform-step check as every log biotrack reads.
+    CsvTable rows;
+    rows.lines = log.lines;
+    if (rows.lines.size() != log.t.size())
+      for (int k = 0; k < n; ++k) rows.lines.push_back(k + 1);
+    double h = 0;
+    try {
+      h = UniformStep(rows, log.t, log.source);
+    } catch (const InputError& e) {
+      throw InputError(std::string(e.what()) +
+                       " (a missed sample is a row with empty measurement cells)");
+    }
     if (std::abs(h - dt) > 1e-6 * dt)
       throw InputError(log.source + ": its period " + FormatNumber(h) +
                        " s is not simulation.sample_time = " + FormatNumber(dt) +
@@ -238,14 +222,6 @@ FilterEstimates RunFilterOnLog(const SimConfig& config, const FilterLog& log) {
                        "config of the robot the log was recorded on, or --set "
                        "simulation.sample_time=" +
                        FormatNumber(h));
-    for (int k = 1; k < n; ++k) {
-      const double step = log.t[static_cast<size_t>(k)] - log.t[static_cast<size_t>(k - 1)];
-      if (!(std::abs(step - dt) <= 1e-6 * dt + 1e-12 * std::abs(log.t[static_cast<size_t>(k)])))
-        throw InputError(where(k) + ": the step from the row before is " + FormatNumber(step) +
-                         " s, not the period " + FormatNumber(dt) +
-                         " s (the log must be uniform; a missed sample is a row with empty "
-                         "measurement cells)");
-    }
   }
   FilterEstimates out;
   out.kind = log.kind;
@@ -277,21 +253,21 @@ FilterEstimates RunFilterOnLog(const SimConfig& config, const FilterLog& log) {
 }
 
 std::string EstimatesCsv(const FilterEstimates& e) {
-  std::string s = e.kind == LogKind::kVelocity
+  std::string s = e.kind == NoiseModel::kVelocity
                       ? "t,v_hat,omega_hat,var_v,var_omega,switched\n"
                       : "t,x_hat,y_hat,theta_hat,var_x,var_y,var_theta,switched\n";
   const int d = static_cast<int>(e.estimates.cols());
   s.reserve(e.t.size() * static_cast<size_t>(2 * d + 2) * 12);
   for (size_t k = 0; k < e.t.size(); ++k) {
     const int r = static_cast<int>(k);
-    AppendNumber(&s, e.t[k]);
+    AppendCsvNumber(&s, e.t[k]);
     for (int j = 0; j < d; ++j) {
       s += ',';
-      AppendNumber(&s, e.estimates(r, j));
+      AppendCsvNumber(&s, e.estimates(r, j));
     }
     for (int j = 0; j < d; ++j) {
       s += ',';
-      AppendNumber(&s, e.variances(r, j));
+      AppendCsvNumber(&s, e.variances(r, j));
     }
     s += e.switched[k] ? ",1\n" : ",0\n";
   }
@@ -299,7 +275,7 @@ std::string EstimatesCsv(const FilterEstimates& e) {
 }
 
 std::string FilterSummaryLine(const FilterEstimates& e) {
-  return std::string(LogKindName(e.kind)) + " filter " + e.filter + " over " +
+  return std::string(NoiseModelName(e.kind)) + " filter " + e.filter + " over " +
          std::to_string(e.t.size()) + " rows: " + std::to_string(e.dropouts) +
          " without a reading (predicted only), " + std::to_string(e.switches) + " switched";
 }

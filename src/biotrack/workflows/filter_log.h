@@ -24,13 +24,12 @@
 #include <Eigen/Core>
 
 #include "biotrack/config/config.h"
+#include "biotrack/tuning/noise_fit.h"  // NoiseModel, NoiseLogColumns: the logs' two kinds
 
 namespace biotrack::workflows {
 
-enum class LogKind { kVelocity, kPose };
-
 struct FilterLog {
-  LogKind kind = LogKind::kVelocity;
+  NoiseModel kind = NoiseModel::kVelocity;
   std::string source;            ///< the file, for messages
   std::vector<double> t;         ///< uniform [s]
   Eigen::MatrixXd inputs;        ///< n x 2: (tau_l, tau_r) [N m] or (v, omega) [m/s, rad/s]
@@ -39,11 +38,11 @@ struct FilterLog {
   /// pose filter whose input_uncertainty is velocity_filter; empty when the log has none.
   Eigen::MatrixXd input_cov;
   std::vector<int> lines;  ///< the file line of each row (0 when not from a file)
-  int dim() const { return kind == LogKind::kVelocity ? 2 : 3; }
+  int dim() const { return kind == NoiseModel::kVelocity ? 2 : 3; }
 };
 
 struct FilterEstimates {
-  LogKind kind = LogKind::kVelocity;
+  NoiseModel kind = NoiseModel::kVelocity;
   std::vector<double> t;
   Eigen::MatrixXd estimates;  ///< n x d, after each row's update
   Eigen::MatrixXd variances;  ///< n x d: the diagonal of P after each row
@@ -58,13 +57,13 @@ struct FilterEstimates {
 class LogFilter {
  public:
   /// InputError when the config has no such filter (its type is none).
-  LogFilter(const SimConfig& config, LogKind kind);
+  LogFilter(const SimConfig& config, NoiseModel kind);
   ~LogFilter();
   LogFilter(LogFilter&&) noexcept;
   LogFilter& operator=(LogFilter&&) noexcept;
 
-  LogKind kind() const { return kind_; }
-  int dim() const { return kind_ == LogKind::kVelocity ? 2 : 3; }
+  NoiseModel kind() const { return kind_; }
+  int dim() const { return kind_ == NoiseModel::kVelocity ? 2 : 3; }
   double period() const { return dt_; }
   const std::string& type() const { return type_; }
   /// One row: predict over one period to filter time t (t - t_0: a model fault's at/until read
@@ -84,16 +83,12 @@ class LogFilter {
 
  private:
   struct Impl;
-  LogKind kind_;
+  NoiseModel kind_;
   double dt_;
   std::string type_;
   bool takes_input_cov_ = false;
   std::unique_ptr<Impl> impl_;
 };
-
-/// The columns of each kind of log, t first.
-std::vector<std::string> FilterLogColumns(LogKind kind);
-const char* LogKindName(LogKind kind);
 
 /// Reads a velocity or a pose log; its header decides which (InputError when it is neither).
 FilterLog ReadFilterLog(const std::string& path);

@@ -4,14 +4,17 @@
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/io/atomic_file.h"
+#include "biotrack/io/csv.h"
+#include "biotrack/tuning/noise_fit.h"
 
 namespace biotrack {
 
 namespace {
-void AppendNumber(std::string* out, double x) {
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  out->append(buf, ptr);
+// The header row of a log in the format fit-noise, fit-model and `biotrack filter` read.
+std::string Header(const std::vector<std::string>& cols) {
+  std::string s;
+  for (const std::string& c : cols) s += (s.empty() ? "" : ",") + c;
+  return s + "\n";
 }
 std::string Table(const Trajectory& tr, const std::vector<int>& cols,
                   const std::vector<const char*>& names) {
@@ -25,7 +28,7 @@ std::string Table(const Trajectory& tr, const std::vector<int>& cols,
   for (const OutputRow& r : tr.rows) {
     for (size_t j = 0; j < cols.size(); ++j) {
       if (j) out += ',';
-      AppendNumber(&out, r[cols[j]]);
+      AppendCsvNumber(&out, r[cols[j]]);
     }
     out += '\n';
   }
@@ -43,15 +46,15 @@ std::string TrajectoryCsv(const Trajectory& tr) {
 std::string VelocityLogCsv(const Trajectory& tr) {
   // Row k's torque is the one held over [t_k, t_k+1]; the log pairs each measurement with the
   // torque applied before it, which is what a filter's predict step takes.
-  std::string out = "t,tau_l,tau_r,v_meas,omega_meas\n";
+  std::string out = Header(NoiseLogColumns(NoiseModel::kVelocity));
   for (size_t k = 0; k < tr.rows.size(); ++k) {
     const OutputRow& r = tr.rows[k];
     const double tl = k ? tr.rows[k - 1][kColTauL] : 0.0;
     const double trr = k ? tr.rows[k - 1][kColTauR] : 0.0;
-    AppendNumber(&out, r[kColT]);
+    AppendCsvNumber(&out, r[kColT]);
     for (double x : {tl, trr, r[kColVMeas], r[kColOmegaMeas]}) {
       out += ',';
-      AppendNumber(&out, x);
+      AppendCsvNumber(&out, x);
     }
     out += '\n';
   }
@@ -62,17 +65,19 @@ std::string PoseLogCsv(const Trajectory& tr) {
   // Row k's (v, omega) are the velocity estimates used to predict from t_k-1 to t_k, and
   // var_v, var_omega, cov_v_omega their covariance (the velocity filter's P at t_k-1; zero at
   // k = 0 and without a velocity filter).
-  std::string out = "t,v,omega,x_meas,y_meas,theta_meas,var_v,var_omega,cov_v_omega\n";
+  std::vector<std::string> cols = NoiseLogColumns(NoiseModel::kPose);
+  cols.insert(cols.end(), PoseInputCovColumns().begin(), PoseInputCovColumns().end());
+  std::string out = Header(cols);
   for (size_t k = 0; k < tr.rows.size(); ++k) {
     const OutputRow& r = tr.rows[k];
     const OutputRow* prev = k ? &tr.rows[k - 1] : nullptr;
     auto before = [&](int col) { return prev ? (*prev)[col] : 0.0; };
-    AppendNumber(&out, r[kColT]);
+    AppendCsvNumber(&out, r[kColT]);
     for (double x :
          {before(kColVHat), before(kColOmegaHat), r[kColXMeas], r[kColYMeas], r[kColThetaMeas],
           before(kColVVarHat), before(kColOmegaVarHat), before(kColVOmegaCovHat)}) {
       out += ',';
-      AppendNumber(&out, x);
+      AppendCsvNumber(&out, x);
     }
     out += '\n';
   }

@@ -45,6 +45,8 @@
 
 namespace biotrack {
 
+struct CsvTable;
+
 enum class NoiseModel { kVelocity, kPose };
 enum class NoiseFitMethod { kMle, kAls };
 
@@ -72,6 +74,12 @@ struct NoiseLog {
 
 /// The columns a log of `model` must have (the README).
 std::vector<std::string> NoiseLogColumns(NoiseModel model);
+/// A pose log's optional columns var_v, var_omega, cov_v_omega: the covariance of each row's input
+/// (pose_log.csv of `simulate` writes them).
+const std::vector<std::string>& PoseInputCovColumns();
+/// Those columns of `table` as n x 3 when it has them, else 0 x 3; InputError naming the cell
+/// that is not a finite number, or a negative variance.
+Eigen::MatrixXd ReadPoseInputCov(const CsvTable& table, const std::string& file);
 
 /// Reads and validates a log: InputError naming the missing column, the line of a non-uniform
 /// step or of a non-finite value (and its column), or too few samples for the model.

@@ -23,6 +23,31 @@ std::vector<std::string> NoiseLogColumns(NoiseModel model) {
   return {"t", "v", "omega", "x_meas", "y_meas", "theta_meas"};
 }
 
+const std::vector<std::string>& PoseInputCovColumns() {
+  static const std::vector<std::string> names = {"var_v", "var_omega", "cov_v_omega"};
+  return names;
+}
+
+Eigen::MatrixXd ReadPoseInputCov(const CsvTable& table, const std::string& file) {
+  const std::vector<std::string>& names = PoseInputCovColumns();
+  if (table.Find(names[0]) < 0) return Eigen::MatrixXd(0, 3);
+  const int n = static_cast<int>(table.rows());
+  Eigen::MatrixXd out(n, 3);
+  for (int j = 0; j < 3; ++j) {
+    const std::vector<double>& c = table.Column(names[static_cast<size_t>(j)], file);
+    for (int k = 0; k < n; ++k) {
+      const double x = c[static_cast<size_t>(k)];
+      if (!std::isfinite(x) || (j < 2 && x < 0))
+        throw InputError(file + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) +
+                         ": column '" + names[static_cast<size_t>(j)] +
+                         "': expected a finite number" + (j < 2 ? " >= 0" : "") + ", found " +
+                         FormatNumber(x));
+      out(k, j) = x;
+    }
+  }
+  return out;
+}
+
 int MinimumNoiseLogSamples(NoiseModel model, bool full) {
   const int d = model == NoiseModel::kVelocity ? 2 : 3;
   const int fitted = full ? d * (d + 1) : 2 * d;
@@ -68,22 +93,7 @@ NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseMo
             " is beyond 1e50 in magnitude (the likelihood's powers of it overflow); expected the "
             "log in SI units (m/s, rad/s, N m, m, rad): is it scaled?");
   }
-  // The pose input's covariance, when the log has its three columns.
-  if (model == NoiseModel::kPose && table.Find("var_v") >= 0) {
-    const char* names[3] = {"var_v", "var_omega", "cov_v_omega"};
-    log.input_cov.resize(n, 3);
-    for (int j = 0; j < 3; ++j) {
-      const std::vector<double>& c = table.Column(names[j], file);
-      for (int k = 0; k < n; ++k) {
-        const double x = c[static_cast<size_t>(k)];
-        if (!std::isfinite(x) || (j < 2 && x < 0))
-          throw InputError(file + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) +
-                           ": column '" + names[j] + "': expected a finite number" +
-                           (j < 2 ? " >= 0" : "") + ", found " + FormatNumber(x));
-        log.input_cov(k, j) = x;
-      }
-    }
-  }
+  if (model == NoiseModel::kPose) log.input_cov = ReadPoseInputCov(table, file);
   // A channel that never changes carries no noise to fit (and would make every variance 0).
   for (int j = 0; j < d; ++j) {
     bool varies = false;
