@@ -92,6 +92,11 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
            o.tune.on_progress = [terminal](const tuning::TuneProgress& pr) {
              PrintProgress(pr, terminal);
            };
+         if (!args->common.quiet() && p.optimizer.algorithm == "auto" && !p.continuous())
+           std::fprintf(stderr,
+                        "optimizer auto: GN_ISRES, then LN_COBYLA (derivative-free): a scenario "
+                        "runs the sampled loop, and the gradients (CVODES sensitivities) are of "
+                        "the continuous loop only\n");
          const tuning::TuneResult r = workflows::TuneToFolder(p, o);
          if (terminal && !args->common.quiet()) std::fprintf(stderr, "\n");
          if (r.interrupted) {
@@ -111,6 +116,12 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
                r.evaluations, r.gradient_evaluations, r.cached_evaluations, r.seconds,
                r.stop_reason.c_str());
            for (const std::string& ph : r.phases) std::printf("  %s\n", ph.c_str());
+           if (r.rescored &&
+               !tuning::SeedsAgree(tuning::SpreadOf(r.final), tuning::SpreadOf(r.rescore)))
+             std::printf(
+                 "note: the result scores differently on fresh seeds than on its tuning seeds "
+                 "(tuning.json noise_seeds): the search may have fit their noise; raise "
+                 "noise_seeds\n");
            std::printf("wrote %s/{tuned.yaml,tuning.json,history.csv,checkpoint.json%s}\n",
                        dir.c_str(), r.verification.config_verified ? ",verify.json" : "");
          }

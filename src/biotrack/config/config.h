@@ -104,9 +104,13 @@ struct NoiseConfig {
 struct FilterConfig {
   enum class Type { kNone, kKf, kSif, kAsif, kEkf, kUkf, kEsif, kAesif };
   Type type = Type::kNone;
-  Covariance process_cov;           ///< empty = the truth in `noise`
-  Covariance meas_cov;              ///< empty = the truth in `noise`
-  double initial_cov_scale = 10.0;  ///< P0 = scale * process_cov (paper: P0 = 10 R)
+  Covariance process_cov;  ///< empty = the truth in `noise`
+  Covariance meas_cov;     ///< empty = the truth in `noise`
+  /// Multipliers of the covariances above (or of the truth they default to): the filter assumes
+  /// Q = process_cov_scale * process_cov and R = meas_cov_scale * meas_cov. A tuning problem may
+  /// search them (a filter that assumes the datasheet often tracks better trusting its model less).
+  double process_cov_scale = 1.0, meas_cov_scale = 1.0;
+  double initial_cov_scale = 10.0;  ///< P0 = scale * Q (paper: P0 = 10 R)
   /// ASIF/AESIF switch: an innovation beyond switch_c of its standard deviations; fixed
   /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; docs/theory.md's 5 sqrt(N) at W = N is
   /// c = 3.09). NaN (absent): ResolvedSwitchC's default, which validation fills in.

@@ -338,8 +338,17 @@ bool FromPattern(const std::string& key, Doc* d) {
       meaning = "process covariance the filter assumes on " + state, symbol = "Q";
     else if (f == "meas_cov")
       meaning = "measurement covariance the filter assumes on " + state, symbol = "R";
+    else if (f == "process_cov_scale")
+      meaning =
+          "multiplier of process_cov: the filter assumes Q = scale * process_cov (a "
+          "tuning parameter)";
+    else if (f == "meas_cov_scale")
+      meaning =
+          "multiplier of meas_cov: the filter assumes R = scale * meas_cov (a tuning "
+          "parameter)";
     else if (f == "initial_cov_scale")
-      meaning = "initial covariance P0 = scale * process_cov", symbol = "P0";
+      meaning = "initial covariance P0 = scale * Q (Q = process_cov_scale * process_cov)",
+      symbol = "P0";
     else if (f == "switch_c")
       meaning =
           "SIF/ASIF switch: an innovation beyond c of its standard deviations; fixed "

@@ -246,6 +246,8 @@ void Visit(V& v, FilterConfig& f, bool velocity) {
   const int dim = velocity ? 2 : 3;
   v.Covariance("process_cov", f.process_cov, dim, true);
   v.Covariance("meas_cov", f.meas_cov, dim, true);
+  v.Number("process_cov_scale", f.process_cov_scale, Positive());
+  v.Number("meas_cov_scale", f.meas_cov_scale, Positive());
   v.Number("initial_cov_scale", f.initial_cov_scale, Positive());
   if (f.type == T::kSif || f.type == T::kEsif || f.type == T::kAsif || f.type == T::kAesif) {
     v.Number("switch_c", f.switch_c, Positive());

@@ -1,5 +1,6 @@
 #include "biotrack/deploy/export.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -950,11 +951,15 @@ std::string ExportOptions::Validate() const {
 ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& options) {
   SimConfig c = config;
   // A filter without its own covariances assumes the truth in `noise`: on a robot there is no
-  // such truth, so the deployment states the numbers the filter would use.
+  // such truth, so the deployment states the numbers the filter would use, its covariance
+  // scales (a tuned process_cov_scale) multiplied in.
   auto fill = [](FilterConfig* f, const NoiseModelConfig& truth) {
     if (f->type == FilterConfig::Type::kNone) return;
     if (f->process_cov.size() == 0) f->process_cov = truth.process_cov;
     if (f->meas_cov.size() == 0) f->meas_cov = truth.meas_cov;
+    f->process_cov *= f->process_cov_scale;
+    f->meas_cov *= f->meas_cov_scale;
+    f->process_cov_scale = f->meas_cov_scale = 1.0;
   };
   fill(&c.estimation.velocity_filter, c.noise.velocity);
   fill(&c.estimation.pose_filter, c.noise.pose);
@@ -977,6 +982,13 @@ ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& op
         if (e.key == "process_cov") e.value = CovarianceParam(fc->process_cov);
         if (e.key == "meas_cov") e.value = CovarianceParam(fc->meas_cov);
       }
+      // The scales are in the covariances (1 is what a deployment without them means).
+      auto& ch = f.value.children;
+      ch.erase(std::remove_if(ch.begin(), ch.end(),
+                              [](const auto& e) {
+                                return e.key == "process_cov_scale" || e.key == "meas_cov_scale";
+                              }),
+               ch.end());
     }
     Add(&p, "estimation", est);
   }

@@ -132,7 +132,7 @@ struct Evaluator::Impl {
     const TuningProblem& p = *problem;
     const int n = static_cast<int>(x.size());
     SimConfig c = config;
-    ApplyParameters(p, x, &c.controller);
+    ApplyParameters(p, x, &c);
     out->duration = c.simulation.duration;
     out->linear.Reset(rho_linear, gradient ? n : 0);
     out->angular.Reset(rho_angular, gradient ? n : 0);
@@ -234,6 +234,10 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
   m.names = ConstraintNames(problem_);
   for (int i = 0; i < nt; ++i) m.workers.push_back(std::make_unique<Worker>());
   for (const Parameter& q : problem_.parameters) {
+    if (!q.is_gain()) {  // a filter's: its problem is sampled, so never run with gradients
+      m.slots.emplace_back();
+      continue;
+    }
     std::vector<int> s{q.slot};
     s.insert(s.end(), q.tied_slots.begin(), q.tied_slots.end());
     m.slots.push_back(s);
@@ -283,45 +287,82 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   torque.Reset(m.rho_torque, gradient ? static_cast<int>(n) : 0);
   const bool robust = p.robust.enabled;
   for (size_t s = 0; s < p.scenarios.size(); ++s) {
-    const size_t nk = NumRuns(p.scenarios[s]);
-    // Each sample's usual weighted cost and its gradient.
+    const Scenario& scenario = p.scenarios[s];
+    const size_t nk = NumSamples(scenario);
+    const size_t nj = static_cast<size_t>(scenario.noise_seeds);
+    // Each run's usual weighted cost and its gradient; a sample's are their means over its seeds.
     std::vector<ScenarioOutcome> outs(nk);
     std::vector<std::vector<double>> grads(nk, std::vector<double>(gradient ? n : 0, 0.0));
+    std::vector<std::vector<double>> run_costs(nk, std::vector<double>(nj, 0.0));
     for (size_t k = 0; k < nk; ++k) {
-      const size_t u = m.offset[s] + k;
-      const ScenarioRun& r = runs[u];
-      ScenarioOutcome& o = outs[k];
-      o = r.outcome;
-      if (o.status != RunStatus::kOk) {
-        ev.all_ok = false;
-        const double reached = std::max(0.0, std::min(1.0, r.end_time / r.duration));
-        o.cost = kFailurePenalty * (2.0 - reached);
-      } else {
-        for (int t = 0; t < kNumTerms; ++t) {
-          const size_t tt = static_cast<size_t>(t);
-          if (weights[tt] == 0) continue;
-          const double f = weights[tt] / m.norm[u][tt];
-          o.cost += f * r.terms[tt];
-          if (gradient)
-            for (size_t j = 0; j < n; ++j) grads[k][j] += f * r.d_terms[tt][j];
-        }
-        if (!std::isfinite(o.cost)) {
-          // The run ended well but its weighted cost overflowed: say so, rather than pass it
-          // for a failed run with status ok.
+      for (size_t j = 0; j < nj; ++j) {
+        const size_t u = m.offset[s] + k * nj + j;
+        const ScenarioRun& r = runs[u];
+        ScenarioOutcome o = r.outcome;
+        if (o.status != RunStatus::kOk) {
           ev.all_ok = false;
-          o.status = RunStatus::kCostOverflow;
-          o.message =
-              "the weighted cost (weights x metrics) is not a finite number; lower the "
-              "objective's weights";
-          o.cost = kFailurePenalty * 2.0;
+          const double reached = std::max(0.0, std::min(1.0, r.end_time / r.duration));
+          o.cost = kFailurePenalty * (2.0 - reached);
+        } else {
+          for (int t = 0; t < kNumTerms; ++t) {
+            const size_t tt = static_cast<size_t>(t);
+            if (weights[tt] == 0) continue;
+            const double f = weights[tt] / m.norm[u][tt];
+            o.cost += f * r.terms[tt];
+            if (gradient)
+              for (size_t i = 0; i < n; ++i)
+                grads[k][i] += f * r.d_terms[tt][i] / static_cast<double>(nj);
+          }
+          if (!std::isfinite(o.cost)) {
+            // The run ended well but its weighted cost overflowed: say so, rather than pass it
+            // for a failed run with status ok.
+            ev.all_ok = false;
+            o.status = RunStatus::kCostOverflow;
+            o.message =
+                "the weighted cost (weights x metrics) is not a finite number; lower the "
+                "objective's weights";
+            o.cost = kFailurePenalty * 2.0;
+          }
         }
+        run_costs[k][j] = o.cost;
+        // The sample's outcome: seed 0's metrics (the config as `simulate` runs it), the first
+        // failure's status and message.
+        ScenarioOutcome& so = outs[k];
+        if (j == 0) {
+          so = o;
+          so.cost = 0;
+        }
+        if (o.status != RunStatus::kOk && (j == 0 || so.status == RunStatus::kOk)) {
+          so.status = o.status;
+          so.message = nj > 1 ? "seed " + std::to_string(j) + ": " + o.message : o.message;
+        }
+        so.cost += o.cost / static_cast<double>(nj);
+        linear.Merge(r.linear);
+        angular.Merge(r.angular);
+        torque.Merge(r.torque);
+        worst_saturation = std::max(worst_saturation, r.outcome.metrics.saturation_fraction);
       }
-      linear.Merge(r.linear);
-      angular.Merge(r.angular);
-      torque.Merge(r.torque);
-      worst_saturation = std::max(worst_saturation, r.outcome.metrics.saturation_fraction);
     }
+    // Each seed's cost of the scenario: the statistic below over the samples on that seed alone.
+    auto statistic = [&](const std::vector<double>& costs) {
+      if (!robust || p.robust.statistic == RobustSettings::Statistic::kMean) {
+        double v = 0;
+        for (double c : costs) v += c;
+        return v / static_cast<double>(costs.size());
+      }
+      std::vector<double> sorted = costs;
+      std::sort(sorted.begin(), sorted.end());
+      return Quantile(sorted, p.robust.quantile);
+    };
+    std::vector<double> seed_costs;
+    if (nj > 1)
+      for (size_t j = 0; j < nj; ++j) {
+        std::vector<double> on_j(nk);
+        for (size_t k = 0; k < nk; ++k) on_j[k] = run_costs[k][j];
+        seed_costs.push_back(statistic(on_j));
+      }
     if (!robust) {
+      outs[0].seed_costs = seed_costs;
       ev.cost += outs[0].cost;
       if (gradient)
         for (size_t j = 0; j < n; ++j) ev.gradient[j] += grads[0][j];
@@ -366,6 +407,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
     o.metrics = outs[worst].metrics;
     o.cost = value;
     o.sample_costs = costs;
+    o.seed_costs = seed_costs;
     ev.cost += o.cost;
     ev.scenarios.push_back(o);
   }

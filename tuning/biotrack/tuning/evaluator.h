@@ -17,6 +17,11 @@
 // every sample, so a hard constraint holds on every sample. A failed sample is a failed run.
 // A scenario (or a sample) that fails or diverges costs kFailurePenalty x (2 - reached/duration) in
 // place of its terms: large, finite, and smaller the longer the run survived.
+// With noise_seeds K (problem.h) every sample runs on the scenario's K seeds, the same for every
+// candidate (common random numbers, so the cost is a deterministic function of the parameters
+// whatever the order or thread count): a sample's cost is the mean over its seeds (its gradient
+// the mean of theirs), and every maximum below is over every seed too. Scenarios x samples x
+// seeds run in parallel.
 //
 // Constraints, each as an exact value (checked after the solve) and a smooth value the
 // optimizer holds (smooth maxima bound the exact ones from above, tuning/smooth_max.h):
@@ -69,9 +74,13 @@ struct ConstraintValue {
 struct ScenarioOutcome {
   RunStatus status = RunStatus::kOk;
   std::string message;
-  Metrics metrics;  ///< with a campaign: of the sample of largest cost
+  /// Seed 0's (the config as `simulate` runs it); with a campaign, of the sample of largest cost
+  Metrics metrics;
   double cost = 0;
   std::vector<double> sample_costs;  ///< with a campaign: each sample's cost, by sample
+  /// With noise_seeds K > 1: the scenario's cost on each seed alone (the statistic over the
+  /// samples on that seed), by seed; their mean is `cost` (with statistic: mean).
+  std::vector<double> seed_costs;
 };
 
 struct Evaluation {

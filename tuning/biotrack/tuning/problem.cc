@@ -15,6 +15,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
+#include "biotrack/core/random.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/tuning/gains.h"
 #include "biotrack/tuning/problem_schema.h"
@@ -103,9 +104,82 @@ int GainSlot(const Where& w, const std::string& path, const YAML::Node& key_node
   return slot;
 }
 
+struct FilterParameterKey {
+  const char* key;
+  int filter;
+  FilterKnob knob;
+};
+const std::vector<FilterParameterKey>& FilterParameterKeys() {
+  static const std::vector<FilterParameterKey> keys = {
+      {"estimation.velocity_filter.process_cov_scale", 0, FilterKnob::kProcessCovScale},
+      {"estimation.velocity_filter.meas_cov_scale", 0, FilterKnob::kMeasCovScale},
+      {"estimation.velocity_filter.switch_c", 0, FilterKnob::kSwitchC},
+      {"estimation.velocity_filter.post_switch_c", 0, FilterKnob::kPostSwitchC},
+      {"estimation.pose_filter.process_cov_scale", 1, FilterKnob::kProcessCovScale},
+      {"estimation.pose_filter.meas_cov_scale", 1, FilterKnob::kMeasCovScale},
+      {"estimation.pose_filter.switch_c", 1, FilterKnob::kSwitchC},
+      {"estimation.pose_filter.post_switch_c", 1, FilterKnob::kPostSwitchC},
+  };
+  return keys;
+}
+
+// A parameter's key: a gain's slot, or a filter's knob; InputError with the nearest key.
+void ParameterTarget(const Where& w, const YAML::Node& key_node, Parameter* q) {
+  const std::string key = key_node.Scalar();
+  q->slot = GainSlotOfKey(key);
+  if (q->slot >= 0) return;
+  for (const FilterParameterKey& f : FilterParameterKeys())
+    if (key == f.key) {
+      q->filter = f.filter;
+      q->knob = f.knob;
+      return;
+    }
+  std::string hint, all = GainKeyList();
+  int best = 4;
+  auto consider = [&](const std::string& k) {
+    const int d = EditDistance(key, k);
+    if (d < best) {
+      best = d;
+      hint = " (did you mean '" + k + "'?)";
+    }
+  };
+  for (int i = 0; i < kNumGainSlots; ++i) consider(GainKey(i));
+  for (const FilterParameterKey& f : FilterParameterKeys()) {
+    consider(f.key);
+    all += std::string(", ") + f.key;
+  }
+  w.Fail("parameters." + key, key_node,
+         "not a tunable gain or filter parameter" + hint + "; expected one of " + all);
+}
+
+// Why a filter parameter does nothing in config c ("" when it acts).
+std::string FilterParameterInert(const Parameter& q, const SimConfig& c) {
+  const FilterConfig& f = q.filter == 0 ? c.estimation.velocity_filter : c.estimation.pose_filter;
+  const std::string name = q.filter == 0 ? "velocity_filter" : "pose_filter";
+  using T = FilterConfig::Type;
+  if (!c.estimation.enabled)
+    return "has no estimation block (the filters run in the sampled loop with estimation)";
+  if (f.type == T::kNone) return "has estimation." + name + ".type: none";
+  const bool switching =
+      f.type == T::kSif || f.type == T::kEsif || f.type == T::kAsif || f.type == T::kAesif;
+  if (q.knob == FilterKnob::kSwitchC && !switching)
+    return "runs a filter without a switch (switch_c is the SIF/ASIF/ESIF/AESIF threshold)";
+  if (q.knob == FilterKnob::kSwitchC && !f.fixed_boundary.empty())
+    return "gives estimation." + name + ".fixed_boundary, which replaces switch_c";
+  if (q.knob == FilterKnob::kPostSwitchC && f.type != T::kAsif && f.type != T::kAesif)
+    return "runs a filter without a post-switch boundary (post_switch_c is the ASIF/AESIF's)";
+  return "";
+}
+
 std::string DirOf(const std::string& path) {
   const std::string d = std::filesystem::path(path).parent_path().string();
   return d.empty() ? "." : d;
+}
+
+int NoiseSeedCount(const Where& w, const std::string& path, const YAML::Node& n) {
+  return static_cast<int>(Number(
+      w, path.empty() ? "noise_seeds" : path + ".noise_seeds", n, "a whole number in [1, 1000]",
+      [](double x) { return x >= 1 && x <= 1000 && x == std::floor(x); }));
 }
 
 void ReadVerification(const Where& w, const YAML::Node& n, VerificationSettings* v) {
@@ -233,7 +307,66 @@ void ReadCampaign(const Where& w, const YAML::Node& n, TuningProblem* p) {
   }
 }
 
+// The runs of s: each sample (or its config) on each of its noise seeds, sample-major.
+void BuildRuns(Scenario* s, std::uint64_t (*seed)(std::uint64_t, int)) {
+  s->runs.clear();
+  const size_t ns = NumSamples(*s);
+  for (size_t k = 0; k < ns; ++k)
+    for (int j = 0; j < s->noise_seeds; ++j) {
+      SimConfig c = s->samples.empty() ? s->config : s->samples[k];
+      c.seed = seed(c.seed, j);
+      s->runs.push_back(std::move(c));
+    }
+}
+
 }  // namespace
+
+std::uint64_t NoiseSeed(std::uint64_t seed, int j) {
+  // "noise_seeds" and "rescore_seeds" as stream numbers: any fixed constants would do.
+  return j == 0 ? seed
+                : DeriveSeed(DeriveSeed(seed, 0x6e6f697365ULL), static_cast<std::uint64_t>(j));
+}
+std::uint64_t FreshSeed(std::uint64_t seed, int j) {
+  return DeriveSeed(DeriveSeed(seed, 0x6672657368ULL), static_cast<std::uint64_t>(j));
+}
+
+double ToUnit(const Parameter& q, double x) {
+  if (q.log_scale) return std::log(x / q.lower) / std::log(q.upper / q.lower);
+  return (x - q.lower) / (q.upper - q.lower);
+}
+double FromUnit(const Parameter& q, double u) {
+  if (q.log_scale)
+    return std::min(q.upper, std::max(q.lower, q.lower * std::pow(q.upper / q.lower, u)));
+  const double width = q.upper - q.lower;
+  return std::min(q.lower + width, std::max(q.lower, q.lower + u * width));
+}
+double UnitDerivative(const Parameter& q, double x) {
+  return q.log_scale ? x * std::log(q.upper / q.lower) : q.upper - q.lower;
+}
+
+std::string RunName(const Scenario& s, size_t k) {
+  const size_t seeds = static_cast<size_t>(s.noise_seeds);
+  std::string name = s.name;
+  if (!s.samples.empty()) name += " sample " + std::to_string(k / seeds);
+  if (seeds > 1) name += " seed " + std::to_string(k % seeds);
+  return name;
+}
+
+bool Noisy(const Scenario& s) {
+  for (const SimConfig& c : s.runs)
+    if (c.estimation.enabled) return true;
+  return false;
+}
+
+TuningProblem WithFreshSeeds(const TuningProblem& p, int seeds) {
+  BIOTRACK_CHECK(seeds >= 1);
+  TuningProblem f = p;
+  for (Scenario& s : f.scenarios) {
+    s.noise_seeds = seeds;
+    BuildRuns(&s, FreshSeed);
+  }
+  return f;
+}
 
 bool TuningProblem::continuous() const {
   for (const Scenario& s : scenarios)
@@ -275,7 +408,7 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   if (sc && !sc.IsNull() && !sc.IsSequence())
     w.Fail("scenarios", sc, "expected a list of {name, config, set}, found " + Describe(sc));
   if (!sc || sc.IsNull() || sc.size() == 0) {
-    p.scenarios.push_back({"base", p.base, {}});
+    p.scenarios.push_back({"base", p.base, {}, 0, {}});  // noise_seeds: the problem's
   } else {
     for (size_t i = 0; i < sc.size(); ++i) {
       const YAML::Node s = sc[i];
@@ -330,6 +463,8 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
         overrides.push_back(o);
       }
       out.config = ParseSimConfig(tree, file, DirOf(file), overrides);
+      out.noise_seeds = 0;  // the problem's, unless given
+      if (const YAML::Node k = s["noise_seeds"]) out.noise_seeds = NoiseSeedCount(w, key, k);
       p.scenarios.push_back(std::move(out));
     }
   }
@@ -344,22 +479,49 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
     Parameter q;
     q.key = it->first.Scalar();
     const std::string kp = "parameters." + q.key;
-    q.slot = GainSlot(w, "parameters", it->first);
+    ParameterTarget(w, it->first, &q);
     for (const Parameter& other : p.parameters)
-      if (other.slot == q.slot) w.Fail(kp, it->first, "given twice");
-    const YAML::Node b = it->second;
+      if (other.key == q.key) w.Fail(kp, it->first, "given twice");
+    // [lower, upper], or {range: [lower, upper], scale: linear | log}
+    YAML::Node b = it->second;
+    q.log_scale = !q.is_gain() &&
+                  (q.knob == FilterKnob::kProcessCovScale || q.knob == FilterKnob::kMeasCovScale);
+    if (b.IsMap()) {
+      CheckKeys(w, kp, b, {"range", "scale"});
+      if (const YAML::Node scale = b["scale"]) {
+        if (!scale.IsScalar() || (scale.Scalar() != "linear" && scale.Scalar() != "log"))
+          w.Fail(kp + ".scale", scale, "expected linear or log, found " + Describe(scale));
+        q.log_scale = scale.Scalar() == "log";
+      }
+      if (!b["range"])
+        w.Fail(kp + ".range", b, "expected the search range [lower, upper], found none");
+      b = b["range"];
+    }
     if (!b.IsSequence() || b.size() != 2)
-      w.Fail(kp, b, "expected [lower, upper], found " + Describe(b));
+      w.Fail(kp, b,
+             "expected [lower, upper] or {range: [lower, upper], scale: linear | log}, found " +
+                 Describe(b));
     q.lower = Number(w, kp + "[0]", b[0], "a finite number > 0", PositiveFinite);
     q.upper = Number(w, kp + "[1]", b[1], "a finite number > 0", PositiveFinite);
     if (!(q.lower < q.upper))
       w.Fail(kp, b,
              "expected lower < upper, found [" + FormatNumber(q.lower) + ", " +
                  FormatNumber(q.upper) + "]");
-    q.base = GainField(p.base.controller, q.slot);
+    if (q.is_gain()) {
+      q.base = GainField(p.base.controller, q.slot);
+    } else {
+      // Every run must have the filter the parameter sets (else the tuned value is lost).
+      const std::string inert = FilterParameterInert(q, p.base);
+      if (!inert.empty()) w.Fail(kp, it->first, "the base config " + inert);
+      for (const Scenario& other : p.scenarios)
+        if (const std::string why = FilterParameterInert(q, other.config); !why.empty())
+          w.Fail(kp, it->first, "scenario '" + other.name + "' " + why);
+      q.base = FilterParameterField(p.base.estimation, q);
+    }
     p.parameters.push_back(q);
   }
-  if (p.parameters.size() > 21) w.Fail("parameters", params, "at most 21 gains");
+  if (p.parameters.size() > 29)
+    w.Fail("parameters", params, "at most 29 parameters (21 gains and 8 filter parameters)");
 
   // ties
   if (const YAML::Node tie = root["tie"]) {
@@ -373,10 +535,10 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
       const int target = GainSlotOfKey(it->second.Scalar());
       Parameter* owner = nullptr;
       for (Parameter& q : p.parameters)
-        if (q.slot == target) owner = &q;
+        if (q.is_gain() && q.slot == target) owner = &q;
       if (!owner)
         w.Fail(kp, it->second,
-               "expected the key of one of the parameters, found " + Describe(it->second));
+               "expected the key of one of the gain parameters, found " + Describe(it->second));
       for (const Parameter& q : p.parameters) {
         if (q.slot == slot)
           w.Fail(kp, it->first, "is a parameter itself; a tied gain cannot be searched");
@@ -502,6 +664,17 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
   ReadOptimizer(w, root["optimizer"], &p.optimizer);
   ReadCampaign(w, root["campaign"], &p);
   ReadVerification(w, root["verification"], &p.verification);
+  int noise_seeds = 1;
+  if (const YAML::Node k = root["noise_seeds"]) noise_seeds = NoiseSeedCount(w, "", k);
+  if (const YAML::Node k = root["rescore_seeds"])
+    p.rescore_seeds =
+        static_cast<int>(Number(w, "rescore_seeds", k, "a whole number in [0, 1000]", [](double x) {
+          return x >= 0 && x <= 1000 && x == std::floor(x);
+        }));
+  for (Scenario& s : p.scenarios) {
+    if (s.noise_seeds == 0) s.noise_seeds = noise_seeds;
+    BuildRuns(&s, NoiseSeed);
+  }
 
   // Every corner of the box must give a valid config, so no evaluation can fail validation.
   for (int corner = 0; corner < 2; ++corner) {
@@ -510,14 +683,13 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
     for (const Scenario& s : p.scenarios)
       for (size_t k = 0; k < NumRuns(s); ++k) {
         SimConfig c = RunConfig(s, k);
-        ApplyParameters(p, x, &c.controller);
+        ApplyParameters(p, x, &c);
         try {
           ValidateSimConfig(&c, path);
         } catch (const InputError& e) {
           w.Fail("parameters", params,
                  std::string("the ") + (corner ? "upper" : "lower") +
-                     " bounds give an invalid config for scenario '" + s.name + "'" +
-                     (s.samples.empty() ? "" : " sample " + std::to_string(k)) + ": " + e.what());
+                     " bounds give an invalid config for '" + RunName(s, k) + "': " + e.what());
         }
       }
   }
@@ -550,14 +722,38 @@ std::vector<double> BaseParameters(const TuningProblem& p) {
 void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, ControllerConfig* c) {
   for (size_t j = 0; j < p.parameters.size(); ++j) {
     const Parameter& q = p.parameters[j];
+    if (!q.is_gain()) continue;
     GainField(*c, q.slot) = x[j];
     for (int t : q.tied_slots) GainField(*c, t) = x[j];
   }
 }
 
+void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, SimConfig* c) {
+  ApplyParameters(p, x, &c->controller);
+  for (size_t j = 0; j < p.parameters.size(); ++j)
+    if (!p.parameters[j].is_gain()) FilterParameterField(c->estimation, p.parameters[j]) = x[j];
+}
+
+double& FilterParameterField(EstimationConfig& e, const Parameter& q) {
+  BIOTRACK_CHECK(q.filter == 0 || q.filter == 1);
+  FilterConfig& f = q.filter == 0 ? e.velocity_filter : e.pose_filter;
+  switch (q.knob) {
+    case FilterKnob::kProcessCovScale:
+      return f.process_cov_scale;
+    case FilterKnob::kMeasCovScale:
+      return f.meas_cov_scale;
+    case FilterKnob::kSwitchC:
+      return f.switch_c;
+    case FilterKnob::kPostSwitchC:
+      return f.post_switch_c;
+  }
+  BIOTRACK_CHECK(false);
+  return f.switch_c;
+}
+
 SimConfig TunedConfig(const TuningProblem& p, const std::vector<double>& x) {
   SimConfig c = p.base;
-  ApplyParameters(p, x, &c.controller);
+  ApplyParameters(p, x, &c);
   ValidateSimConfig(&c, p.file);
   return c;
 }

@@ -20,19 +20,46 @@ namespace biotrack::tuning {
 
 struct Scenario {
   std::string name;
-  SimConfig config;  ///< validated; the parameters are written over its gains per evaluation
+  SimConfig config;  ///< validated; the parameters are written over it per evaluation
   /// With a `campaign:` block: the K sample configs SampleConfig(config, spec, k), k = 0..K-1
   /// (validated; the parameters are written over them as over `config`). Empty without one.
   std::vector<SimConfig> samples;
+  /// Noise realisations per sample (`noise_seeds`, the problem's or the scenario's own): every
+  /// candidate runs each sample on the same noise_seeds seeds (common random numbers).
+  int noise_seeds = 1;
+  /// Every run: each sample (or the config) on each noise seed, sample-major (run k *
+  /// noise_seeds + j is sample k on seed j); seed 0 is the config's own (NoiseSeed).
+  std::vector<SimConfig> runs;
 };
 
+/// The seed of noise realisation j of a config whose seed is `seed`: j = 0 the seed itself (one
+/// realisation is the config as `simulate` runs it), j >= 1 a seed derived from it on a stream of
+/// its own; FreshSeed the seeds of the re-score after tuning, on another stream, so that no
+/// fresh seed is a tuning seed whatever noise_seeds is.
+std::uint64_t NoiseSeed(std::uint64_t seed, int j);
+std::uint64_t FreshSeed(std::uint64_t seed, int j);
+
+/// What a filter parameter sets (`estimation.velocity_filter.KNOB` / `pose_filter.KNOB`).
+enum class FilterKnob { kProcessCovScale, kMeasCovScale, kSwitchC, kPostSwitchC };
+
 struct Parameter {
-  std::string key;  ///< dotted config key of a gain
-  int slot = -1;    ///< tuning/gains.h
+  std::string key;  ///< dotted config key of a gain or a filter parameter
+  int slot = -1;    ///< a gain's slot (tuning/gains.h); -1 for a filter parameter
+  int filter = -1;  ///< a filter parameter's filter: 0 velocity_filter, 1 pose_filter
+  FilterKnob knob = FilterKnob::kProcessCovScale;
   double lower = 0, upper = 0;
+  /// Searched in log(x) (`scale: log`; the default of the covariance scales, whose ranges span
+  /// decades): the unit box maps to lower (upper / lower)^u.
+  bool log_scale = false;
   double base = 0;              ///< its value in the base config
   std::vector<int> tied_slots;  ///< gains set equal to it (`tie`)
+  bool is_gain() const { return slot >= 0; }
 };
+
+/// x in the parameter's box to the unit box [0, 1] and back (linear, or in log x), and dx/du.
+double ToUnit(const Parameter& q, double x);
+double FromUnit(const Parameter& q, double u);
+double UnitDerivative(const Parameter& q, double x);
 
 /// Weights of the cost terms (docs/config.md); every term is summed over scenarios.
 struct Objective {
@@ -131,15 +158,23 @@ struct TuningProblem {
   OptimizerSettings optimizer;
   RobustSettings robust;
   VerificationSettings verification;
+  /// Fresh noise seeds the result is re-scored on after tuning (`rescore_seeds`; 0: none), when
+  /// a scenario is noisy (a sampled loop with estimation).
+  int rescore_seeds = 8;
   /// Whether every scenario runs the continuous loop (gradients are available).
   bool continuous() const;
 };
 
-/// The runs of one scenario: its K samples with a campaign, else 1 (its config).
-inline size_t NumRuns(const Scenario& s) { return s.samples.empty() ? 1 : s.samples.size(); }
-inline const SimConfig& RunConfig(const Scenario& s, size_t k) {
-  return s.samples.empty() ? s.config : s.samples[k];
-}
+/// The runs of one scenario: its samples (1 without a campaign) x its noise seeds.
+inline size_t NumRuns(const Scenario& s) { return s.runs.size(); }
+inline size_t NumSamples(const Scenario& s) { return s.samples.empty() ? 1 : s.samples.size(); }
+inline const SimConfig& RunConfig(const Scenario& s, size_t k) { return s.runs[k]; }
+/// "NAME", "NAME sample K", "NAME seed J", "NAME sample K seed J".
+std::string RunName(const Scenario& s, size_t k);
+/// Whether a run of `s` draws noise (a sampled loop with estimation): only then do seeds matter.
+bool Noisy(const Scenario& s);
+/// `p` with every scenario's runs on `seeds` fresh seeds (FreshSeed) in place of its tuning seeds.
+TuningProblem WithFreshSeeds(const TuningProblem& p, int seeds);
 
 /// `overrides` (the command's --set) apply to every scenario's config after its own `set`.
 TuningProblem LoadTuningProblem(const std::string& path,
@@ -147,12 +182,16 @@ TuningProblem LoadTuningProblem(const std::string& path,
 
 /// The parameter values of the base config (clamped into their bounds).
 std::vector<double> BaseParameters(const TuningProblem& p);
-/// Writes parameters (and their ties) into a controller config.
+/// Writes the gain parameters (and their ties) into a controller config.
 void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, ControllerConfig* c);
+/// Writes every parameter, the gains and the filters', into a config.
+void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, SimConfig* c);
+/// The config field a filter parameter sets.
+double& FilterParameterField(EstimationConfig& e, const Parameter& q);
 /// The base config with the parameters applied, validated.
 SimConfig TunedConfig(const TuningProblem& p, const std::vector<double>& x);
 /// Parameters from a JSON object {key: value}; unnamed ones keep the base values. InputError
-/// names an unknown key or a gain that is not a finite number > 0 (values outside the search
+/// names an unknown key or a value that is not a finite number > 0 (values outside the search
 /// bounds are accepted).
 std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string& json_text);
 

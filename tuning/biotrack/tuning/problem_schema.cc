@@ -29,11 +29,27 @@ const std::vector<SchemaEntry>& TuningProblemSchema() {
         "the scenario's config (relative to the problem file) instead of base"),
       E("scenarios[].set", "map {dotted.key: value}", "{}", "config keys", "",
         "overrides on the scenario's config; a key may name a whole subtree"),
-      E("parameters", "map {gain key: [lower, upper]}", "(required)",
-        "1 to 21 gains; 0 < lower < upper", "",
-        "the gains searched and their box; keys: controller.kinematic.k1..k3, neuron1/2 A B D, "
-        "controller.dynamic.k4, k5, neuron4/5 A B D, C4, C5, phi4, phi5",
+      E("scenarios[].noise_seeds", "whole number", "the problem's", "1 .. 1000", "",
+        "noise realisations of this scenario (its own noise_seeds)"),
+      E("parameters", "map {key: [lower, upper] or {range: [lower, upper], scale}}", "(required)",
+        "1 to 29 parameters; 0 < lower < upper", "",
+        "the gains and filter parameters searched and their box; gain keys: "
+        "controller.kinematic.k1..k3, neuron1/2 A B D, controller.dynamic.k4, k5, neuron4/5 A B "
+        "D, C4, C5, phi4, phi5; filter keys (sampled loop with estimation): "
+        "estimation.velocity_filter / pose_filter .process_cov_scale, .meas_cov_scale, "
+        ".switch_c, .post_switch_c",
         "k_i, A_i, B_i, D_i"),
+      E("parameters.KEY.range", "[number, number]", "(required in the map form)",
+        "0 < lower < upper", "", "the search range"),
+      E("parameters.KEY.scale", "linear | log", "log for *_cov_scale, else linear", "", "",
+        "search in x or in log x (for a range that spans decades)"),
+      E("noise_seeds", "whole number", "1", "1 .. 1000", "",
+        "K: every candidate runs each scenario (and sample) on K noise realisations, the same "
+        "for every candidate (common random numbers): seed 0 is the config's own, the others "
+        "derived from it; the scenario's cost is their mean and every constraint holds on each"),
+      E("rescore_seeds", "whole number", "8", "0 .. 1000", "",
+        "fresh seeds (none of them a tuning seed) the result is re-scored on after tuning, "
+        "reported beside the tuning seeds' score (noisy problems; 0: no re-score)"),
       E("tie", "map {gain key: parameter key}", "{}", "", "",
         "gains set equal to a parameter (e.g. keep D = B)"),
       E("objective", "map", "(required)", "at least one weight > 0", "",

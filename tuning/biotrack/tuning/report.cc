@@ -68,6 +68,19 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
   out << YAML::Key << "initial_cost" << YAML::Value << FormatNumber(r.initial.cost);
   out << YAML::Key << "final_cost" << YAML::Value << FormatNumber(r.final.cost);
   out << YAML::Key << "evaluations" << YAML::Value << r.evaluations;
+  if (r.rescored) {
+    // The cost's spread over the tuning seeds and its re-score on fresh ones (tuning.json has
+    // the per-seed costs).
+    const SeedSpread a = SpreadOf(r.final), b = SpreadOf(r.rescore);
+    out << YAML::Key << "noise_seeds" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "tuning_cost" << YAML::Value << FormatNumber(a.cost);
+    out << YAML::Key << "tuning_standard_error" << YAML::Value << FormatNumber(a.standard_error);
+    out << YAML::Key << "fresh_seeds" << YAML::Value << p.rescore_seeds;
+    out << YAML::Key << "fresh_cost" << YAML::Value << FormatNumber(b.cost);
+    out << YAML::Key << "fresh_standard_error" << YAML::Value << FormatNumber(b.standard_error);
+    out << YAML::Key << "agree" << YAML::Value << SeedsAgree(a, b);
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "feasible" << YAML::Value << r.Feasible();
   // What the final phase verified it against: `export --check` repeats it with these numbers.
   if (r.verification.run) {
@@ -116,7 +129,7 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
 
 std::string ScenarioYaml(const TuningProblem& p, const TuneResult& r, size_t s) {
   SimConfig c = p.scenarios[s].config;
-  ApplyParameters(p, r.x_best, &c.controller);
+  ApplyParameters(p, r.x_best, &c);
   ValidateSimConfig(&c, p.file);
   return "# Scenario '" + p.scenarios[s].name + "' of " + p.file + " with the tuned gains.\n" +
          SimConfigToYaml(c);
@@ -143,6 +156,41 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
       c["quantile"] = p.robust.quantile;
     c["vary"] = VariedColumns(p.robust.spec);
     j["campaign"] = c;
+  }
+  bool noisy = false;
+  for (const Scenario& sc : p.scenarios) noisy = noisy || Noisy(sc);
+  if (noisy) {
+    // The noise seeds: the result's spread over the tuning seeds and, re-scored, fresh ones.
+    auto spread = [&](const Evaluation& e, bool fresh) {
+      const SeedSpread sp = SpreadOf(e);
+      json sc = json::array();
+      for (size_t s = 0; s < sp.scenarios.size() && s < p.scenarios.size(); ++s) {
+        const SeedSpread::Scenario& x = sp.scenarios[s];
+        json costs = json::array();
+        for (double c : x.costs) costs.push_back(Num(c));
+        sc.push_back({{"name", p.scenarios[s].name},
+                      {"seeds", fresh ? p.rescore_seeds : p.scenarios[s].noise_seeds},
+                      {"costs", costs},
+                      {"mean", Num(x.mean)},
+                      {"sd", Num(x.sd)},
+                      {"standard_error", Num(x.standard_error)}});
+      }
+      return json{
+          {"cost", Num(sp.cost)}, {"standard_error", Num(sp.standard_error)}, {"scenarios", sc}};
+    };
+    json ns = {{"tuning", spread(r.final, false)}};
+    if (r.rescored) {
+      ns["fresh"] = spread(r.rescore, true);
+      const bool agree = SeedsAgree(SpreadOf(r.final), SpreadOf(r.rescore));
+      ns["agree"] = agree;
+      ns["agreement_rule"] = "|tuning cost - fresh cost| <= " + FormatNumber(kSeedAgreement) +
+                             " sqrt(se_tuning^2 + se_fresh^2)";
+      if (!agree)
+        ns["note"] =
+            "the result scores differently on fresh seeds than on its tuning seeds: the search "
+            "may have fit the tuning seeds' noise; raise noise_seeds";
+    }
+    j["noise_seeds"] = ns;
   }
   j["feasible"] = r.Feasible();
   j["constraints_feasible"] = r.final.feasible;
@@ -268,11 +316,11 @@ void WriteTuneFiles(const std::string& dir, const TuningProblem& p, const TuneRe
 std::vector<BoundHit> ParametersOnBounds(const TuningProblem& p, const std::vector<double>& x) {
   std::vector<BoundHit> hits;
   for (size_t k = 0; k < p.parameters.size() && k < x.size(); ++k) {
-    const Parameter& q = p.parameters[k];
-    const double tol = kOnBoundTolerance * (q.upper - q.lower);
-    if (x[k] >= q.upper - tol)
+    // Within the tolerance of a bound in the unit box (in log x for a log-scale parameter).
+    const double u = ToUnit(p.parameters[k], x[k]);
+    if (u >= 1 - kOnBoundTolerance)
       hits.push_back({k, true});
-    else if (x[k] <= q.lower + tol)
+    else if (u <= kOnBoundTolerance)
       hits.push_back({k, false});
   }
   return hits;
@@ -287,8 +335,11 @@ std::string BoundReport(const TuningProblem& p, const std::vector<double>& x) {
   for (const BoundHit& h : hits) {
     const Parameter& q = p.parameters[h.index];
     const double width = q.upper - q.lower;
-    const double lo = h.upper ? q.lower : std::max(q.lower / 2, q.lower - width / 2);
-    const double hi = h.upper ? q.upper + width : q.upper;
+    // A log-scale range widens by a decade, a linear one by its width (half below: it stays > 0).
+    const double lo =
+        h.upper ? q.lower
+                : (q.log_scale ? q.lower / 10 : std::max(q.lower / 2, q.lower - width / 2));
+    const double hi = h.upper ? (q.log_scale ? q.upper * 10 : q.upper + width) : q.upper;
     o << "  " << q.key << " = " << Fmt(x[h.index]) << " is on its " << (h.upper ? "upper" : "lower")
       << " bound " << Fmt(h.upper ? q.upper : q.lower) << ": widen parameters." << q.key
       << " (e.g. to [" << Fmt(lo) << ", " << Fmt(hi) << "]) and tune again\n";

@@ -62,9 +62,8 @@ ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double
     for (const Scenario& s : p.scenarios)
       for (size_t run = 0; run < NumRuns(s); ++run) {
         SimConfig c = RunConfig(s, run);
-        ApplyParameters(p, x, &c.controller);
-        const std::string name =
-            s.samples.empty() ? s.name : s.name + " sample " + std::to_string(run);
+        ApplyParameters(p, x, &c);
+        const std::string name = RunName(s, run);
         const analysis::TrackingAtBound t = analysis::CheckTrackingAtBound(
             c, v.bound[0], v.bound[1], c.verification.tracking_tolerance);
         for (const analysis::CornerTracking& k : t.corners)
@@ -91,7 +90,7 @@ ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double
         for (size_t run = 0; run < NumRuns(s); ++run, ++i) {
           if (same) continue;
           SimConfig c = RunConfig(s, run);
-          ApplyParameters(p, x, &c.controller);
+          ApplyParameters(p, x, &c);
           if (SimConfigToYaml(c) == text) same = &v.scenarios[i].second;
         }
     }
@@ -119,8 +118,7 @@ void CheckBoundWithinAuthority(const TuningProblem& p) {
   for (const Scenario& s : p.scenarios)
     for (size_t k = 0; k < NumRuns(s); ++k) {
       const analysis::DeployedLoop d = analysis::DeployedLoopOf(RunConfig(s, k));
-      const std::string where = p.file + ": scenario " + s.name +
-                                (s.samples.empty() ? "" : " sample " + std::to_string(k));
+      const std::string where = p.file + ": scenario " + RunName(s, k);
       const std::array<double, 2> authority = analysis::TorqueAuthority(d);
       if (!p.verification.Skips("deployed_margins"))
         for (int ch = 0; ch < 2; ++ch)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <limits>
@@ -124,10 +125,6 @@ class Search {
  public:
   Search(Evaluator& ev, const TuneOptions& o) : ev_(ev), p_(ev.problem()), o_(o) {
     start_ = Clock::now();
-    for (const Parameter& q : p_.parameters) {
-      lo_.push_back(q.lower);
-      width_.push_back(q.upper - q.lower);
-    }
   }
 
   void LoadRecord() {
@@ -230,16 +227,19 @@ class Search {
     }
   }
 
+  // The unit box of the search and the parameters' boxes (linear, or in log x: problem.h).
   std::vector<double> ToX(const double* u) const {
-    std::vector<double> x(lo_.size());
-    for (size_t j = 0; j < x.size(); ++j)
-      x[j] = std::min(lo_[j] + width_[j], std::max(lo_[j], lo_[j] + u[j] * width_[j]));
+    std::vector<double> x(p_.parameters.size());
+    for (size_t j = 0; j < x.size(); ++j) x[j] = FromUnit(p_.parameters[j], u[j]);
     return x;
   }
   std::vector<double> ToU(const std::vector<double>& x) const {
     std::vector<double> u(x.size());
-    for (size_t j = 0; j < x.size(); ++j) u[j] = (x[j] - lo_[j]) / width_[j];
+    for (size_t j = 0; j < x.size(); ++j) u[j] = ToUnit(p_.parameters[j], x[j]);
     return u;
+  }
+  double Dxdu(size_t j, const std::vector<double>& x) const {
+    return UnitDerivative(p_.parameters[j], x[j]);
   }
 
   // NLopt callbacks: no exception leaves them (style.md habit 5).
@@ -252,7 +252,7 @@ class Search {
     try {
       const Evaluation& e = cb->self->EvalAt(u, grad != nullptr);
       if (grad)
-        for (unsigned j = 0; j < n; ++j) grad[j] = e.gradient[j] * cb->self->width_[j];
+        for (unsigned j = 0; j < n; ++j) grad[j] = e.gradient[j] * cb->self->Dxdu(j, e.x);
       return e.cost;
     } catch (const StopSearch&) {
     } catch (...) {
@@ -273,7 +273,7 @@ class Search {
         result[i] = c.Scaled();
         if (grad)
           for (unsigned j = 0; j < n; ++j)
-            grad[i * n + j] = c.ScaleFactor() * c.smooth_gradient[j] * cb->self->width_[j];
+            grad[i * n + j] = c.ScaleFactor() * c.smooth_gradient[j] * cb->self->Dxdu(j, e.x);
       }
       return;
     } catch (const StopSearch&) {
@@ -299,7 +299,7 @@ class Search {
   std::string RunOpt(nlopt::opt& opt, const std::string& name, const std::vector<double>& x0,
                      long budget) {
     phase_ = name;
-    const unsigned n = static_cast<unsigned>(lo_.size());
+    const unsigned n = static_cast<unsigned>(p_.parameters.size());
     opt.set_lower_bounds(std::vector<double>(n, 0.0));
     opt.set_upper_bounds(std::vector<double>(n, 1.0));
     Callback cb{this, &opt};
@@ -372,7 +372,6 @@ class Search {
   const TuningProblem& p_;
   const TuneOptions& o_;
   Clock::time_point start_;
-  std::vector<double> lo_, width_;
   std::map<std::string, Evaluation> record_;
   std::vector<HistoryEntry> history_;
   long best_ = -1;
@@ -538,8 +537,59 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
                          (verified == 1 ? " candidate, " : " candidates, ") +
                          (res.verification.pass ? "pass" : "none passed"));
   }
+  // Against overfitting the tuning seeds: the result on fresh ones (a noise-free problem's runs
+  // are the same on every seed).
+  bool noisy = false;
+  for (const Scenario& sc : p.scenarios) noisy = noisy || Noisy(sc);
+  if (!res.interrupted && s.best_ >= 0 && noisy && p.rescore_seeds > 0) {
+    if (options.on_progress) {
+      TuneProgress pr;
+      pr.evaluations = res.evaluations;
+      pr.max_evaluations = p.optimizer.max_evaluations;
+      pr.elapsed = s.Elapsed();
+      pr.phase = "re-score on " + std::to_string(p.rescore_seeds) + " fresh seeds";
+      options.on_progress(pr);
+    }
+    Evaluator fresh(WithFreshSeeds(p, p.rescore_seeds), evaluator.threads());
+    res.rescore = fresh.Evaluate(res.x_best, false);
+    res.rescored = true;
+    const SeedSpread a = SpreadOf(res.final), b = SpreadOf(res.rescore);
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "re-score on %d fresh seeds: cost %.6g +- %.2g (tuning seeds %.6g +- %.2g)%s",
+                  p.rescore_seeds, b.cost, b.standard_error, a.cost, a.standard_error,
+                  SeedsAgree(a, b) ? "" : ", disagree");
+    res.phases.push_back(line);
+  }
   res.seconds = s.Elapsed();
   return res;
+}
+
+SeedSpread SpreadOf(const Evaluation& e) {
+  SeedSpread out;
+  double var = 0;
+  for (const ScenarioOutcome& o : e.scenarios) {
+    SeedSpread::Scenario s;
+    s.costs = o.seed_costs.empty() ? std::vector<double>{o.cost} : o.seed_costs;
+    const double k = static_cast<double>(s.costs.size());
+    for (double c : s.costs) s.mean += c / k;
+    if (s.costs.size() > 1) {
+      double ss = 0;
+      for (double c : s.costs) ss += (c - s.mean) * (c - s.mean);
+      s.sd = std::sqrt(ss / (k - 1));
+      s.standard_error = s.sd / std::sqrt(k);
+    }
+    out.cost += o.cost;
+    var += s.standard_error * s.standard_error;
+    out.scenarios.push_back(std::move(s));
+  }
+  out.standard_error = std::sqrt(var);
+  return out;
+}
+
+bool SeedsAgree(const SeedSpread& tuning, const SeedSpread& fresh) {
+  const double se = std::hypot(tuning.standard_error, fresh.standard_error);
+  return std::abs(tuning.cost - fresh.cost) <= kSeedAgreement * se;
 }
 
 }  // namespace biotrack::tuning

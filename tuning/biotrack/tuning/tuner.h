@@ -62,6 +62,10 @@ struct TuneResult {
   /// The final phase (tuning/result_check.h): the result is the cheapest feasible evaluation
   /// that passes it (up to kMaxVerifiedCandidates distinct ones are tried, in order of cost).
   ResultVerification verification;
+  /// The result re-scored on problem.rescore_seeds fresh seeds (WithFreshSeeds), when a
+  /// scenario is noisy: its cost there against `final`'s on the tuning seeds (SeedSpread).
+  bool rescored = false;
+  Evaluation rescore;
   std::vector<HistoryEntry> history;
   long evaluations = 0, gradient_evaluations = 0, cached_evaluations = 0;
   double seconds = 0;
@@ -71,6 +75,24 @@ struct TuneResult {
   /// The result holds every constraint, ran every scenario and passed the final phase.
   bool Feasible() const { return final.feasible && verification.pass; }
 };
+
+/// The spread over noise seeds of an evaluation's cost: per scenario its per-seed costs
+/// (ScenarioOutcome::seed_costs; its one cost with a single seed), their mean, sample standard
+/// deviation and standard error sd / sqrt(K); the total's standard error sqrt(sum se^2) (the
+/// scenarios' noise is independent).
+struct SeedSpread {
+  struct Scenario {
+    std::vector<double> costs;
+    double mean = 0, sd = 0, standard_error = 0;
+  };
+  std::vector<Scenario> scenarios;
+  double cost = 0, standard_error = 0;
+};
+SeedSpread SpreadOf(const Evaluation& e);
+/// Whether the result's cost on fresh seeds agrees with its tuning seeds': within
+/// kSeedAgreement combined standard errors, sqrt(se_tuning^2 + se_fresh^2).
+inline constexpr double kSeedAgreement = 2.0;
+bool SeedsAgree(const SeedSpread& tuning, const SeedSpread& fresh);
 
 /// Candidates the final phase verifies at most, cheapest first, each at least
 /// kCandidateSpacing apart in the unit box (a local search leaves many near-copies of a point).
