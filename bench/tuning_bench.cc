@@ -8,6 +8,7 @@
 //    box (fixed seed), each scored plain and with gradients on one thread, the two timed in
 //    the same iteration in process CPU time, so that other jobs on the shared machine hit
 //    neither (counters plain_ms and gradient_ms per point, ratio).
+//  - a candidate of the joint controller + filter problem on K noise seeds (BM_JointEvaluation).
 // Run: build/bench/tuning_bench --benchmark_counters_tabular=true
 
 #include <benchmark/benchmark.h>
@@ -123,5 +124,27 @@ BENCHMARK(BM_CircleSensitivities)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// A tuner evaluation of the joint problem (configs/tune/warehouse_joint.yaml: 9 parameters, two
+// 40 s sampled scenarios with KF + EKF in the loop) on K noise seeds (WithFreshSeeds: K per
+// scenario) and 1 or 2 threads: what one candidate of `biotrack tune` costs.
+void BM_JointEvaluation(benchmark::State& state) {
+  static const TuningProblem joint =
+      LoadTuningProblem(std::string(BIOTRACK_SOURCE_DIR) + "/configs/tune/warehouse_joint.yaml");
+  const TuningProblem p = WithFreshSeeds(joint, static_cast<int>(state.range(0)));
+  Evaluator ev(p, static_cast<int>(state.range(1)));
+  const std::vector<double> x = BaseParameters(p);
+  for (auto _ : state) benchmark::DoNotOptimize(ev.Evaluate(x, false).cost);
+  state.counters["runs_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * 2.0 * static_cast<double>(state.range(0)),
+      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_JointEvaluation)
+    ->ArgNames({"seeds", "threads"})
+    ->Args({1, 1})
+    ->Args({4, 1})
+    ->Args({4, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();
