@@ -139,14 +139,31 @@ int RunCheck(const ExportArgs& a) {
   // The tracking at the bound runs the file's controller on the plant it models (a deployment
   // holds no plant), with noise as its filters assume it (it holds no other), over the run
   // length and tolerance tune verified with when the provenance records them.
+  // A tuned filter's covariance scales (export records them) are divided out: the noise is the
+  // one the config assumed, not the inflated covariance the tuned filter runs with.
+  bool scales_divided = false;
   if (config.estimation.enabled) {
-    auto truth = [](const FilterConfig& f, NoiseModelConfig* n) {
+    auto truth = [&](const FilterConfig& f, const char* name, NoiseModelConfig* n) {
       if (f.type == FilterConfig::Type::kNone) return;
-      n->process_cov = f.process_cov;
-      n->meas_cov = f.meas_cov;
+      double q = 1, r = 1;
+      const ParamValue* prov = d.parameters.Find("provenance");
+      const ParamValue* exp = prov ? prov->Find("biotrack_export") : nullptr;
+      const ParamValue* sc = exp ? exp->Find("filter_cov_scales") : nullptr;
+      if (const ParamValue* s = sc ? sc->Find(name) : nullptr) {
+        auto read = [&](const char* key, double* out) {
+          const ParamValue* x = s->Find(key);
+          if (x && x->type == ParamValue::Type::kDouble && x->d > 0 && std::isfinite(x->d))
+            *out = x->d;
+        };
+        read("process_cov_scale", &q);
+        read("meas_cov_scale", &r);
+        scales_divided = true;
+      }
+      n->process_cov = f.process_cov / q;
+      n->meas_cov = f.meas_cov / r;
     };
-    truth(config.estimation.velocity_filter, &config.noise.velocity);
-    truth(config.estimation.pose_filter, &config.noise.pose);
+    truth(config.estimation.velocity_filter, "velocity_filter", &config.noise.velocity);
+    truth(config.estimation.pose_filter, "pose_filter", &config.noise.pose);
   }
   if (const auto tol = ProvenanceVerification(d, "tracking_tolerance"))
     config.verification.tracking_tolerance = *tol;
@@ -195,7 +212,10 @@ int RunCheck(const ExportArgs& a) {
           "  (tracking at the bound: the file's controller on the plant it models, over %s s%s; "
           "a deployment file holds no plant)\n",
           FormatNumber(config.simulation.duration).c_str(),
-          config.estimation.enabled ? ", noise as its filters assume it" : "");
+          !config.estimation.enabled ? ""
+          : scales_divided ? ", noise as its filters assume it, their tuned covariance scales "
+                             "divided out"
+                           : ", noise as its filters assume it");
     std::printf("verdict: %s (scope %s)\n", pass ? "pass" : "fail", analysis::ScopeName(vo.scope));
   }
   return pass ? kExitOk : kExitVerificationFailed;

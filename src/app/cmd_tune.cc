@@ -94,9 +94,10 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
            };
          if (!args->common.quiet() && p.optimizer.algorithm == "auto" && !p.continuous())
            std::fprintf(stderr,
-                        "optimizer auto: GN_ISRES, then LN_COBYLA (derivative-free): a scenario "
-                        "runs the sampled loop, and the gradients (CVODES sensitivities) are of "
-                        "the continuous loop only\n");
+                        "optimizer auto: %sLN_COBYLA (derivative-free): a scenario runs the "
+                        "sampled loop, and the gradients (CVODES sensitivities) are of the "
+                        "continuous loop only\n",
+                        p.optimizer.global_fraction > 0 ? "GN_ISRES, then " : "");
          const tuning::TuneResult r = workflows::TuneToFolder(p, o);
          if (terminal && !args->common.quiet()) std::fprintf(stderr, "\n");
          if (r.interrupted) {

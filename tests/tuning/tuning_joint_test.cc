@@ -143,8 +143,14 @@ TEST(TuningJoint, ExportsCarryTheScaledCovariances) {
   o.format = ExportFormat::kJson;
   const std::string text = ExportConfig(c, o);
   // The deployment states the covariances the filter uses, scales multiplied in.
-  EXPECT_EQ(text.find("process_cov_scale"), std::string::npos) << text;
-  EXPECT_EQ(text.find("meas_cov_scale"), std::string::npos) << text;
+  // The covariances carry the scales, the filter blocks do not; the provenance records them (for
+  // `export --check`, which divides them out of the noise it simulates).
+  const nlohmann::json j = nlohmann::json::parse(text).at("parameters");
+  EXPECT_FALSE(j.at("estimation").at("velocity_filter").contains("process_cov_scale")) << text;
+  EXPECT_FALSE(j.at("estimation").at("pose_filter").contains("meas_cov_scale")) << text;
+  const auto& rec = j.at("provenance").at("biotrack_export").at("filter_cov_scales");
+  EXPECT_EQ(rec.at("velocity_filter").at("process_cov_scale").get<double>(), 40.0);
+  EXPECT_EQ(rec.at("pose_filter").at("meas_cov_scale").get<double>(), 0.5);
   const SimConfig defaults;
   const SimConfig d = ApplyDeployment(defaults, ParseDeployment(text, "d.json"));
   const FilterParams<2> want =
@@ -274,11 +280,25 @@ TEST(TuningJoint, FreshSeedsAreNotTuningSeedsAndReScoreTheResult) {
   EXPECT_NEAR(ns.at("fresh").at("cost").get<double>(), mean, 1e-9 * mean);
   EXPECT_EQ(ns.at("fresh").at("scenarios")[0].at("costs").size(), 3u);
   EXPECT_EQ(ns.at("tuning").at("scenarios")[0].at("costs").size(), 2u);
-  EXPECT_EQ(ns.at("agree").get<bool>(), SeedsAgree(SpreadOf(r.final), SpreadOf(r.rescore)));
+  // The rule by hand: |tuning - fresh| <= 2 sqrt(se_t^2 + se_f^2), with the sample standard
+  // deviations of the two tuning seeds' and the three fresh seeds' costs (one scenario).
+  const std::vector<double> t = r.final.scenarios[0].seed_costs;
+  ASSERT_EQ(t.size(), 2u);
+  const double tm = (t[0] + t[1]) / 2,
+               se_t = std::abs(t[0] - t[1]) / std::sqrt(2.0) / std::sqrt(2.0);
+  double ss = 0;
+  for (double c : costs) ss += (c - mean) * (c - mean);
+  const double se_f = std::sqrt(ss / 2) / std::sqrt(3.0);
+  EXPECT_NEAR(ns.at("tuning").at("standard_error").get<double>(), se_t, 1e-9 * tm);
+  EXPECT_NEAR(ns.at("fresh").at("standard_error").get<double>(), se_f, 1e-9 * mean);
+  EXPECT_EQ(ns.at("agree").get<bool>(),
+            std::abs(tm - mean) <= 2 * std::sqrt(se_t * se_t + se_f * se_f));
 }
 
 TEST(TuningJoint, SeedsAgreeWithinTwoCombinedStandardErrors) {
   SeedSpread a, b;
+  a.scenarios.resize(1);
+  a.scenarios[0].costs = {9.0, 11.0};  // more than one tuning seed: its own standard error
   a.cost = 10.0;
   a.standard_error = 0.3;
   b.standard_error = 0.4;  // combined 0.5: agree within 1.0
@@ -286,6 +306,93 @@ TEST(TuningJoint, SeedsAgreeWithinTwoCombinedStandardErrors) {
   EXPECT_TRUE(SeedsAgree(a, b));
   b.cost = 11.01;
   EXPECT_FALSE(SeedsAgree(a, b));
+}
+
+TEST(TuningJoint, WithOneTuningSeedTheFreshSpreadStandsInForItsError) {
+  // One tuning seed has no spread of its own: the fresh per-seed sd is its standard error (a
+  // single draw of sd sigma), not 0, which would flag an honest draw half the time.
+  SeedSpread t, f;
+  t.scenarios.resize(1);
+  t.scenarios[0].costs = {5.0};
+  t.cost = 5.0;
+  f.scenarios.resize(1);
+  f.scenarios[0].costs = {4.0, 6.0, 4.5, 5.5};
+  f.scenarios[0].sd = 0.9;
+  f.sd = 0.9;
+  f.standard_error = 0.45;
+  f.cost = 6.5;
+  EXPECT_EQ(TuningStandardError(t, f), 0.9);
+  // |5 - 6.5| = 1.5 <= 2 sqrt(0.81 + 0.2025) = 2.01
+  EXPECT_TRUE(SeedsAgree(t, f));
+  f.cost = 7.1;  // 2.1 > 2.01
+  EXPECT_FALSE(SeedsAgree(t, f));
+}
+
+TEST(TuningJoint, TheTotalSpreadIsOverPerSeedTotalsWhenScenariosShareTheirSeeds) {
+  // Two scenarios on the same seeds, perfectly correlated: the total's sd is that of the sums
+  // (2 sd), not sqrt(2) sd.
+  Evaluation e;
+  e.scenarios.resize(2);
+  e.scenarios[0].seed_costs = {1.0, 2.0, 3.0};
+  e.scenarios[1].seed_costs = {1.0, 2.0, 3.0};
+  e.scenarios[0].cost = e.scenarios[1].cost = 2.0;
+  const SeedSpread s = SpreadOf(e);
+  EXPECT_DOUBLE_EQ(s.scenarios[0].sd, 1.0);
+  EXPECT_DOUBLE_EQ(s.sd, 2.0);
+  EXPECT_DOUBLE_EQ(s.standard_error, 2.0 / std::sqrt(3.0));
+  EXPECT_DOUBLE_EQ(s.cost, 4.0);
+}
+
+TEST(TuningJoint, SeedsAndCampaignSamplesRunSampleMajor) {
+  const TuningProblem p = LoadTuningProblem(
+      WriteJointProblem("joint_campaign",
+                        "noise_seeds: 2\nrescore_seeds: 0\ncampaign:\n  samples: 2\n  vary:\n"
+                        "    plant.mass: {uniform: [4.5, 5.5]}\n"));
+  const Scenario& s = p.scenarios[0];
+  ASSERT_EQ(NumRuns(s), 4u);
+  EXPECT_EQ(RunName(s, 3), "line sample 1 seed 1");
+  EXPECT_EQ(RunConfig(s, 3).seed, NoiseSeed(s.samples[1].seed, 1));
+  EXPECT_EQ(RunConfig(s, 2).plant.mass, s.samples[1].plant.mass);
+  const std::vector<double> x{1.2, 30.0};
+  double expected = 0;  // the mean over samples of each sample's mean over its seeds
+  for (size_t k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j) {
+      SimConfig c = s.samples[k];
+      c.seed = NoiseSeed(c.seed, j);
+      expected += PlainCost(c, p, x) / 4;
+    }
+  Evaluator ev(p, 2);
+  const Evaluation e = ev.Evaluate(x, false);
+  EXPECT_NEAR(e.cost, expected, 1e-12 * expected);
+  ASSERT_EQ(e.scenarios[0].sample_costs.size(), 2u);
+  ASSERT_EQ(e.scenarios[0].seed_costs.size(), 2u);
+}
+
+TEST(TuningJoint, NoiseFreeScenariosRunOnceAndUnsetScalesAreNotWritten) {
+  // The circle is continuous and noise-free: a scenario-level noise_seeds is refused, the
+  // problem's applies only where there is noise.
+  std::string m = LoadError(
+      "joint_quiet", "configs/paper/circle_bb_bsmc.yaml",
+      "scenarios:\n  - {name: c, noise_seeds: 3}\nparameters: {controller.dynamic.k4: [0.5, "
+      "2]}\nobjective: {ise: {e1: 1.0}}\n");
+  EXPECT_NE(m.find("scenarios[0].noise_seeds"), std::string::npos) << m;
+  m = LoadError("joint_quiet2", "configs/paper/circle_bb_bsmc.yaml",
+                "noise_seeds: 3\nparameters: {controller.dynamic.k4: [0.5, 2]}\nobjective: {ise: "
+                "{e1: 1.0}}\n");
+  EXPECT_NE(m.find("no scenario draws noise"), std::string::npos) << m;
+  m = LoadError("joint_rescore1", "configs/paper/noisy_line_bb_bsmc.yaml",
+                "rescore_seeds: 1\nparameters: {controller.dynamic.k4: [0.5, 2]}\nobjective: "
+                "{ise: {e1: 1.0}}\n");
+  EXPECT_NE(m.find("rescore_seeds"), std::string::npos) << m;
+  m = LoadError("joint_vary", "configs/paper/noisy_line_bb_bsmc.yaml",
+                "parameters: {controller.dynamic.k4: [0.5, 2]}\nobjective: {ise: {e1: 1.0}}\n"
+                "campaign: {samples: 2, vary: {controller.dynamic.k4: {uniform: [1, 2]}}}\n");
+  EXPECT_NE(m.find("campaign.vary.controller.dynamic.k4"), std::string::npos) << m;
+  // A config that does not set the scales writes none (its text, and so every hash of it, is
+  // what it was before the keys existed).
+  const SimConfig c = LoadSimConfig(testing::SourcePath("configs/paper/noisy_line_bb_bsmc.yaml"));
+  EXPECT_EQ(SimConfigToYaml(c).find("process_cov_scale"), std::string::npos);
+  EXPECT_EQ(SimConfigToYaml(c).find("meas_cov_scale"), std::string::npos);
 }
 
 }  // namespace

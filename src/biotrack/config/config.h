@@ -109,7 +109,9 @@ struct FilterConfig {
   /// Multipliers of the covariances above (or of the truth they default to): the filter assumes
   /// Q = process_cov_scale * process_cov and R = meas_cov_scale * meas_cov. A tuning problem may
   /// search them (a filter that assumes the datasheet often tracks better trusting its model less).
-  double process_cov_scale = 1.0, meas_cov_scale = 1.0;
+  /// NaN (absent, and then not written): 1, CovScale.
+  double process_cov_scale = std::numeric_limits<double>::quiet_NaN();
+  double meas_cov_scale = std::numeric_limits<double>::quiet_NaN();
   double initial_cov_scale = 10.0;  ///< P0 = scale * Q (paper: P0 = 10 R)
   /// ASIF/AESIF switch: an innovation beyond switch_c of its standard deviations; fixed
   /// boundary c sqrt(S_ii) / K_ss (estimation/filters.h; docs/theory.md's 5 sqrt(N) at W = N is
@@ -127,6 +129,9 @@ struct FilterConfig {
   enum class InputUncertainty { kNone, kVelocityFilter };
   InputUncertainty input_uncertainty = InputUncertainty::kVelocityFilter;
 };
+
+/// A covariance scale as given, 1 when absent.
+inline double CovScale(double scale) { return std::isnan(scale) ? 1.0 : scale; }
 
 /// post_switch_c's default for the ASIF/AESIF (docs/theory.md 5.3).
 inline constexpr double kDefaultPostSwitchC = 4.0;

@@ -17,8 +17,9 @@ template <int N>
 FilterParams<N> ParamsFromConfigT(const FilterConfig& f, const NoiseModelConfig& truth,
                                   const Eigen::Matrix<double, N, 1>& initial) {
   FilterParams<N> p;
-  p.process_cov = f.process_cov_scale * (f.process_cov.size() ? f.process_cov : truth.process_cov);
-  p.meas_cov = f.meas_cov_scale * (f.meas_cov.size() ? f.meas_cov : truth.meas_cov);
+  p.process_cov =
+      CovScale(f.process_cov_scale) * (f.process_cov.size() ? f.process_cov : truth.process_cov);
+  p.meas_cov = CovScale(f.meas_cov_scale) * (f.meas_cov.size() ? f.meas_cov : truth.meas_cov);
   p.initial_state = initial;
   p.initial_cov = f.initial_cov_scale * p.process_cov;
   if (f.fixed_boundary.empty()) {

@@ -430,6 +430,9 @@ std::vector<SchemaEntry> SimConfigSchema() {
     if (e.key.rfind("estimation.", 0) == 0 && ends_with("switch_c"))
       e.default_value = "4 (asif, aesif), 3.09 (sif, esif)";
     if (e.key.rfind("estimation.", 0) == 0 && ends_with("post_switch_c")) e.default_value = "4";
+    if (e.key.rfind("estimation.", 0) == 0 && ends_with("_cov_scale") &&
+        !ends_with("initial_cov_scale"))
+      e.default_value = "1";
     DocumentSimConfigKey(&e);
   }
   return out;

@@ -1,11 +1,11 @@
 #include "biotrack/deploy/export.h"
 
-#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <regex>
 #include <set>
@@ -950,16 +950,30 @@ std::string ExportOptions::Validate() const {
 
 ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& options) {
   SimConfig c = config;
+  // The scales a filter's covariances carry (provenance.biotrack_export.filter_cov_scales), so
+  // that `export --check` can simulate the noise the config assumed rather than the inflated one.
+  ParamValue scales = Group();
+  for (const char* name : {"velocity_filter", "pose_filter"}) {
+    const FilterConfig& f = std::string(name) == "velocity_filter" ? c.estimation.velocity_filter
+                                                                   : c.estimation.pose_filter;
+    if (!c.estimation.enabled || f.type == FilterConfig::Type::kNone ||
+        (CovScale(f.process_cov_scale) == 1 && CovScale(f.meas_cov_scale) == 1))
+      continue;
+    ParamValue g = Group();
+    Add(&g, "process_cov_scale", Double(CovScale(f.process_cov_scale)));
+    Add(&g, "meas_cov_scale", Double(CovScale(f.meas_cov_scale)));
+    Add(&scales, name, g);
+  }
   // A filter without its own covariances assumes the truth in `noise`: on a robot there is no
   // such truth, so the deployment states the numbers the filter would use, its covariance
-  // scales (a tuned process_cov_scale) multiplied in.
+  // scales (a tuned process_cov_scale) multiplied in and then left out (absent means 1).
   auto fill = [](FilterConfig* f, const NoiseModelConfig& truth) {
     if (f->type == FilterConfig::Type::kNone) return;
     if (f->process_cov.size() == 0) f->process_cov = truth.process_cov;
     if (f->meas_cov.size() == 0) f->meas_cov = truth.meas_cov;
-    f->process_cov *= f->process_cov_scale;
-    f->meas_cov *= f->meas_cov_scale;
-    f->process_cov_scale = f->meas_cov_scale = 1.0;
+    f->process_cov *= CovScale(f->process_cov_scale);
+    f->meas_cov *= CovScale(f->meas_cov_scale);
+    f->process_cov_scale = f->meas_cov_scale = std::numeric_limits<double>::quiet_NaN();
   };
   fill(&c.estimation.velocity_filter, c.noise.velocity);
   fill(&c.estimation.pose_filter, c.noise.pose);
@@ -982,13 +996,6 @@ ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& op
         if (e.key == "process_cov") e.value = CovarianceParam(fc->process_cov);
         if (e.key == "meas_cov") e.value = CovarianceParam(fc->meas_cov);
       }
-      // The scales are in the covariances (1 is what a deployment without them means).
-      auto& ch = f.value.children;
-      ch.erase(std::remove_if(ch.begin(), ch.end(),
-                              [](const auto& e) {
-                                return e.key == "process_cov_scale" || e.key == "meas_cov_scale";
-                              }),
-               ch.end());
     }
     Add(&p, "estimation", est);
   }
@@ -997,6 +1004,7 @@ ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& op
   Add(&exp, "tool_version", String(kVersion));
   Add(&exp, "git_revision", String(kGitRevision));
   if (!options.source.empty()) Add(&exp, "source", String(options.source));
+  if (!scales.children.empty()) Add(&exp, "filter_cov_scales", scales);
   Add(&prov, "biotrack_export", exp);
   if (!c.provenance_yaml.empty()) {
     const YAML::Node tuned = YAML::Load(c.provenance_yaml);

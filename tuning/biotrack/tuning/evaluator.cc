@@ -224,8 +224,9 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
     m.num_runs += NumRuns(s);
   }
   nt = std::max(1, std::min(nt, static_cast<int>(m.num_runs)));
+  // The closed forms per sample: its seeds share everything the closed forms read.
   for (const Scenario& s : problem_.scenarios)
-    for (size_t k = 0; k < NumRuns(s); ++k) {
+    for (size_t k = 0; k < NumRuns(s); k += static_cast<size_t>(s.noise_seeds)) {
       m.run_configs.push_back(&RunConfig(s, k));
       m.loops.push_back(analysis::DeployedLoopOf(RunConfig(s, k)));
       if (HasSteadyTracking(problem_))
@@ -249,13 +250,27 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
   if (std::isfinite(c.max_torque)) m.rho_torque = k / c.max_torque;
   m.norm.assign(m.num_runs, {1, 1, 1, 1, 1, 1, 1, 1, 1});
   if (problem_.objective.normalize) {
+    // Each sample's terms at the base gains, the mean over its seeds of those that ran and are
+    // > 0 (one seed: its own), divide every run of the sample.
     const std::vector<ScenarioRun> base = m.RunAll(BaseParameters(problem_), false);
-    for (size_t s = 0; s < base.size(); ++s)
-      for (int t = 0; t < kNumTerms; ++t) {
-        const double v = base[s].terms[static_cast<size_t>(t)];
-        if (base[s].outcome.status == RunStatus::kOk && v > 0 && std::isfinite(v))
-          m.norm[s][static_cast<size_t>(t)] = v;
-      }
+    size_t u0 = 0;
+    for (const Scenario& s : problem_.scenarios)
+      for (size_t sample = 0; sample < NumSamples(s);
+           ++sample, u0 += static_cast<size_t>(s.noise_seeds))
+        for (size_t t = 0; t < static_cast<size_t>(kNumTerms); ++t) {
+          double sum = 0;
+          int count = 0;
+          for (size_t u = u0; u < u0 + static_cast<size_t>(s.noise_seeds); ++u) {
+            const double v = base[u].terms[t];
+            if (base[u].outcome.status == RunStatus::kOk && v > 0 && std::isfinite(v)) {
+              sum += v;
+              ++count;
+            }
+          }
+          if (count > 0)
+            for (size_t u = u0; u < u0 + static_cast<size_t>(s.noise_seeds); ++u)
+              m.norm[u][t] = sum / count;
+        }
   }
 }
 

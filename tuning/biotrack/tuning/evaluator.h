@@ -9,7 +9,8 @@
 // With a `campaign:` block (RobustSettings) each scenario runs on its K sample configs (scenarios
 // x samples run in parallel): the scenario's cost is the mean, or the q-quantile (type 7, linear
 // between order statistics, as campaign Quantile), over the samples of the cost above, each
-// sample with `normalize` dividing by its own terms at the base gains. The gradient of the mean
+// sample with `normalize` dividing by its own terms at the base gains (with noise seeds, their
+// mean over its seeds). The gradient of the mean
 // is the mean of the per-sample gradients; that of the quantile is the gradient of the sample(s)
 // at the quantile: (1 - f) g_(i) + f g_(i+1) for the order statistics i, i + 1 it interpolates
 // with weight f (exact wherever the samples' order does not change; f = 0 when q (K - 1) is

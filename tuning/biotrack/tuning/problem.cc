@@ -152,6 +152,12 @@ void ParameterTarget(const Where& w, const YAML::Node& key_node, Parameter* q) {
          "not a tunable gain or filter parameter" + hint + "; expected one of " + all);
 }
 
+// A filter parameter's value in a config: an absent covariance scale is 1.
+double CovScaleOrValue(const Parameter& q, double v) {
+  const bool scale = q.knob == FilterKnob::kProcessCovScale || q.knob == FilterKnob::kMeasCovScale;
+  return scale ? CovScale(v) : v;
+}
+
 // Why a filter parameter does nothing in config c ("" when it acts).
 std::string FilterParameterInert(const Parameter& q, const SimConfig& c) {
   const FilterConfig& f = q.filter == 0 ? c.estimation.velocity_filter : c.estimation.pose_filter;
@@ -352,9 +358,13 @@ std::string RunName(const Scenario& s, size_t k) {
   return name;
 }
 
+bool NoisyConfig(const SimConfig& c) {
+  return c.estimation.enabled || c.disturbance.type == DisturbanceParams::Type::kNoise;
+}
+
 bool Noisy(const Scenario& s) {
   for (const SimConfig& c : s.runs)
-    if (c.estimation.enabled) return true;
+    if (NoisyConfig(c)) return true;
   return false;
 }
 
@@ -362,7 +372,7 @@ TuningProblem WithFreshSeeds(const TuningProblem& p, int seeds) {
   BIOTRACK_CHECK(seeds >= 1);
   TuningProblem f = p;
   for (Scenario& s : f.scenarios) {
-    s.noise_seeds = seeds;
+    s.noise_seeds = Noisy(s) ? seeds : 1;
     BuildRuns(&s, FreshSeed);
   }
   return f;
@@ -510,13 +520,11 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
     if (q.is_gain()) {
       q.base = GainField(p.base.controller, q.slot);
     } else {
-      // Every run must have the filter the parameter sets (else the tuned value is lost).
+      // The base config (tuned.yaml) must have the filter the parameter sets, and so must every
+      // run (checked once the runs are built).
       const std::string inert = FilterParameterInert(q, p.base);
       if (!inert.empty()) w.Fail(kp, it->first, "the base config " + inert);
-      for (const Scenario& other : p.scenarios)
-        if (const std::string why = FilterParameterInert(q, other.config); !why.empty())
-          w.Fail(kp, it->first, "scenario '" + other.name + "' " + why);
-      q.base = FilterParameterField(p.base.estimation, q);
+      q.base = CovScaleOrValue(q, FilterParameterField(p.base.estimation, q));
     }
     p.parameters.push_back(q);
   }
@@ -671,9 +679,53 @@ TuningProblem LoadTuningProblem(const std::string& path, const std::vector<Overr
         static_cast<int>(Number(w, "rescore_seeds", k, "a whole number in [0, 1000]", [](double x) {
           return x >= 0 && x <= 1000 && x == std::floor(x);
         }));
-  for (Scenario& s : p.scenarios) {
-    if (s.noise_seeds == 0) s.noise_seeds = noise_seeds;
+  if (root["noise_seeds"] && noise_seeds > 1) {
+    bool any = false;
+    for (const Scenario& s : p.scenarios) {
+      any = any || NoisyConfig(s.config);
+      for (const SimConfig& c : s.samples) any = any || NoisyConfig(c);
+    }
+    if (!any)
+      w.Fail("noise_seeds", root["noise_seeds"],
+             "no scenario draws noise (no estimation block, no noise disturbance): every seed "
+             "would give the same runs; expected 1 or no noise_seeds");
+  }
+  if (p.rescore_seeds == 1)
+    w.Fail("rescore_seeds", root["rescore_seeds"],
+           "expected 0 (no re-score) or at least 2 fresh seeds (one has no spread to compare "
+           "with), found 1");
+  for (size_t i = 0; i < p.scenarios.size(); ++i) {
+    Scenario& s = p.scenarios[i];
+    bool noisy = NoisyConfig(s.config);
+    for (const SimConfig& c : s.samples) noisy = noisy || NoisyConfig(c);
+    if (!noisy && s.noise_seeds > 1)  // given for this scenario
+      w.Fail("scenarios[" + std::to_string(i) + "].noise_seeds", sc[i]["noise_seeds"],
+             "scenario '" + s.name +
+                 "' draws no noise (no estimation block, no noise disturbance): its runs would "
+                 "be identical on every seed; expected 1 or no noise_seeds");
+    // A noise-free scenario runs once whatever the problem's noise_seeds.
+    s.noise_seeds = !noisy ? 1 : s.noise_seeds == 0 ? noise_seeds : s.noise_seeds;
     BuildRuns(&s, NoiseSeed);
+  }
+  // Every run must have the filters the filter parameters set, and no campaign may vary a key
+  // the search sets (the parameters would overwrite its draws).
+  for (size_t j = 0; j < p.parameters.size(); ++j) {
+    const Parameter& q = p.parameters[j];
+    const std::string kp = "parameters." + q.key;
+    if (p.robust.enabled)
+      for (const auto& v : p.robust.spec.vary) {
+        bool set = v.key == q.key;
+        for (int t : q.tied_slots) set = set || v.key == GainKey(t);
+        if (set)
+          w.Fail("campaign.vary." + v.key, root["campaign"]["vary"],
+                 "is set by the search (" + kp +
+                     "): a campaign may not vary a tuning parameter or a gain tied to one");
+      }
+    if (q.is_gain()) continue;
+    for (const Scenario& s : p.scenarios)
+      for (size_t k = 0; k < NumRuns(s); ++k)
+        if (const std::string why = FilterParameterInert(q, RunConfig(s, k)); !why.empty())
+          w.Fail(kp, params, "'" + RunName(s, k) + "' " + why);
   }
 
   // Every corner of the box must give a valid config, so no evaluation can fail validation.

@@ -171,9 +171,13 @@ inline size_t NumSamples(const Scenario& s) { return s.samples.empty() ? 1 : s.s
 inline const SimConfig& RunConfig(const Scenario& s, size_t k) { return s.runs[k]; }
 /// "NAME", "NAME sample K", "NAME seed J", "NAME sample K seed J".
 std::string RunName(const Scenario& s, size_t k);
-/// Whether a run of `s` draws noise (a sampled loop with estimation): only then do seeds matter.
+/// Whether a config draws noise (a sampled loop with estimation, or a noise disturbance): only
+/// then do seeds matter. A scenario is noisy when one of its runs is; a noise-free scenario runs
+/// on one seed whatever noise_seeds says.
+bool NoisyConfig(const SimConfig& c);
 bool Noisy(const Scenario& s);
-/// `p` with every scenario's runs on `seeds` fresh seeds (FreshSeed) in place of its tuning seeds.
+/// `p` with every noisy scenario's runs on `seeds` fresh seeds (FreshSeed) in place of its
+/// tuning seeds.
 TuningProblem WithFreshSeeds(const TuningProblem& p, int seeds);
 
 /// `overrides` (the command's --set) apply to every scenario's config after its own `set`.

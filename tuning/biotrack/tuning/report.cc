@@ -74,7 +74,8 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
     const SeedSpread a = SpreadOf(r.final), b = SpreadOf(r.rescore);
     out << YAML::Key << "noise_seeds" << YAML::Value << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "tuning_cost" << YAML::Value << FormatNumber(a.cost);
-    out << YAML::Key << "tuning_standard_error" << YAML::Value << FormatNumber(a.standard_error);
+    out << YAML::Key << "tuning_standard_error" << YAML::Value
+        << FormatNumber(TuningStandardError(a, b));
     out << YAML::Key << "fresh_seeds" << YAML::Value << p.rescore_seeds;
     out << YAML::Key << "fresh_cost" << YAML::Value << FormatNumber(b.cost);
     out << YAML::Key << "fresh_standard_error" << YAML::Value << FormatNumber(b.standard_error);
@@ -161,7 +162,7 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
   for (const Scenario& sc : p.scenarios) noisy = noisy || Noisy(sc);
   if (noisy) {
     // The noise seeds: the result's spread over the tuning seeds and, re-scored, fresh ones.
-    auto spread = [&](const Evaluation& e, bool fresh) {
+    auto spread = [&](const Evaluation& e, double standard_error) {
       const SeedSpread sp = SpreadOf(e);
       json sc = json::array();
       for (size_t s = 0; s < sp.scenarios.size() && s < p.scenarios.size(); ++s) {
@@ -169,18 +170,24 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
         json costs = json::array();
         for (double c : x.costs) costs.push_back(Num(c));
         sc.push_back({{"name", p.scenarios[s].name},
-                      {"seeds", fresh ? p.rescore_seeds : p.scenarios[s].noise_seeds},
+                      {"seeds", x.costs.size()},
                       {"costs", costs},
                       {"mean", Num(x.mean)},
                       {"sd", Num(x.sd)},
                       {"standard_error", Num(x.standard_error)}});
       }
-      return json{
-          {"cost", Num(sp.cost)}, {"standard_error", Num(sp.standard_error)}, {"scenarios", sc}};
+      return json{{"cost", Num(sp.cost)},
+                  {"sd", Num(sp.sd)},
+                  {"standard_error", Num(standard_error)},
+                  {"scenarios", sc}};
     };
-    json ns = {{"tuning", spread(r.final, false)}};
+    // With one tuning seed its standard error is the fresh seeds' estimate (TuningStandardError).
+    const SeedSpread tuning = SpreadOf(r.final);
+    json ns = {
+        {"tuning", spread(r.final, r.rescored ? TuningStandardError(tuning, SpreadOf(r.rescore))
+                                              : tuning.standard_error)}};
     if (r.rescored) {
-      ns["fresh"] = spread(r.rescore, true);
+      ns["fresh"] = spread(r.rescore, SpreadOf(r.rescore).standard_error);
       const bool agree = SeedsAgree(SpreadOf(r.final), SpreadOf(r.rescore));
       ns["agree"] = agree;
       ns["agreement_rule"] = "|tuning cost - fresh cost| <= " + FormatNumber(kSeedAgreement) +

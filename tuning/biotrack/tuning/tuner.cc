@@ -557,7 +557,7 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
     char line[256];
     std::snprintf(line, sizeof line,
                   "re-score on %d fresh seeds: cost %.6g +- %.2g (tuning seeds %.6g +- %.2g)%s",
-                  p.rescore_seeds, b.cost, b.standard_error, a.cost, a.standard_error,
+                  p.rescore_seeds, b.cost, b.standard_error, a.cost, TuningStandardError(a, b),
                   SeedsAgree(a, b) ? "" : ", disagree");
     res.phases.push_back(line);
   }
@@ -567,28 +567,65 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
 
 SeedSpread SpreadOf(const Evaluation& e) {
   SeedSpread out;
-  double var = 0;
+  auto stats = [](const std::vector<double>& v, double* mean, double* sd) {
+    const double k = static_cast<double>(v.size());
+    *mean = 0;
+    for (double c : v) *mean += c / k;
+    *sd = 0;
+    if (v.size() > 1) {
+      double ss = 0;
+      for (double c : v) ss += (c - *mean) * (c - *mean);
+      *sd = std::sqrt(ss / (k - 1));
+    }
+  };
+  double var_sd = 0, var_se = 0;
+  bool same_k = true;
   for (const ScenarioOutcome& o : e.scenarios) {
     SeedSpread::Scenario s;
     s.costs = o.seed_costs.empty() ? std::vector<double>{o.cost} : o.seed_costs;
-    const double k = static_cast<double>(s.costs.size());
-    for (double c : s.costs) s.mean += c / k;
-    if (s.costs.size() > 1) {
-      double ss = 0;
-      for (double c : s.costs) ss += (c - s.mean) * (c - s.mean);
-      s.sd = std::sqrt(ss / (k - 1));
-      s.standard_error = s.sd / std::sqrt(k);
-    }
+    stats(s.costs, &s.mean, &s.sd);
+    s.standard_error = s.sd / std::sqrt(static_cast<double>(s.costs.size()));
     out.cost += o.cost;
-    var += s.standard_error * s.standard_error;
+    var_sd += s.sd * s.sd;
+    var_se += s.standard_error * s.standard_error;
+    same_k =
+        same_k && s.costs.size() == e.scenarios.front().seed_costs.size() && s.costs.size() > 1;
     out.scenarios.push_back(std::move(s));
   }
-  out.standard_error = std::sqrt(var);
+  out.sd = std::sqrt(var_sd);
+  out.standard_error = std::sqrt(var_se);
+  if (same_k && !out.scenarios.empty()) {
+    const size_t k = out.scenarios.front().costs.size();
+    std::vector<double> totals(k, 0.0);
+    for (const SeedSpread::Scenario& s : out.scenarios)
+      for (size_t j = 0; j < k; ++j) totals[j] += s.costs[j];
+    double mean = 0;
+    stats(totals, &mean, &out.sd);
+    out.standard_error = out.sd / std::sqrt(static_cast<double>(k));
+  }
   return out;
 }
 
+double TuningStandardError(const SeedSpread& tuning, const SeedSpread& fresh) {
+  bool all_single = true, any_single = false;
+  for (const SeedSpread::Scenario& s : tuning.scenarios) {
+    all_single = all_single && s.costs.size() == 1;
+    any_single = any_single || s.costs.size() == 1;
+  }
+  if (all_single) return fresh.sd;
+  if (!any_single || fresh.scenarios.size() != tuning.scenarios.size())
+    return tuning.standard_error;
+  double var = 0;
+  for (size_t i = 0; i < tuning.scenarios.size(); ++i) {
+    const SeedSpread::Scenario& s = tuning.scenarios[i];
+    const double sd = s.costs.size() == 1 ? fresh.scenarios[i].sd : s.sd;
+    var += sd * sd / static_cast<double>(s.costs.size());
+  }
+  return std::sqrt(var);
+}
+
 bool SeedsAgree(const SeedSpread& tuning, const SeedSpread& fresh) {
-  const double se = std::hypot(tuning.standard_error, fresh.standard_error);
+  const double se = std::hypot(TuningStandardError(tuning, fresh), fresh.standard_error);
   return std::abs(tuning.cost - fresh.cost) <= kSeedAgreement * se;
 }
 

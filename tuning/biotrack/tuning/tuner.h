@@ -78,20 +78,24 @@ struct TuneResult {
 
 /// The spread over noise seeds of an evaluation's cost: per scenario its per-seed costs
 /// (ScenarioOutcome::seed_costs; its one cost with a single seed), their mean, sample standard
-/// deviation and standard error sd / sqrt(K); the total's standard error sqrt(sum se^2) (the
-/// scenarios' noise is independent).
+/// deviation and standard error sd / sqrt(K). The total's: when every scenario has the same
+/// K > 1, the standard deviation of the per-seed totals (scenarios share their seeds' streams,
+/// so their noise is correlated) and sd / sqrt(K); otherwise sqrt(sum sd^2) and sqrt(sum se^2).
 struct SeedSpread {
   struct Scenario {
     std::vector<double> costs;
     double mean = 0, sd = 0, standard_error = 0;
   };
   std::vector<Scenario> scenarios;
-  double cost = 0, standard_error = 0;
+  double cost = 0, sd = 0, standard_error = 0;
 };
 SeedSpread SpreadOf(const Evaluation& e);
 /// Whether the result's cost on fresh seeds agrees with its tuning seeds': within
-/// kSeedAgreement combined standard errors, sqrt(se_tuning^2 + se_fresh^2).
+/// kSeedAgreement combined standard errors, sqrt(se_tuning^2 + se_fresh^2). A scenario tuned on
+/// one seed has no spread of its own: the fresh seeds' standard deviation stands in for it (so
+/// with one tuning seed everywhere, se_tuning = the fresh per-seed total's sd).
 inline constexpr double kSeedAgreement = 2.0;
+double TuningStandardError(const SeedSpread& tuning, const SeedSpread& fresh);
 bool SeedsAgree(const SeedSpread& tuning, const SeedSpread& fresh);
 
 /// Candidates the final phase verifies at most, cheapest first, each at least
