@@ -111,6 +111,10 @@ py::object FromYamlScalar(const YAML::Node& n) {
     std::int64_t v = 0;
     const auto [end, ec] = std::from_chars(b, s.data() + s.size(), v);
     if (ec == std::errc() && end == s.data() + s.size()) return py::int_(v);
+    // Beyond int64 (half of all 64-bit seeds): an exact unsigned integer, not a float.
+    std::uint64_t u = 0;
+    const auto [uend, uec] = std::from_chars(b, s.data() + s.size(), u);
+    if (uec == std::errc() && uend == s.data() + s.size()) return py::int_(u);
   }
   {
     double v = 0;

@@ -67,6 +67,16 @@ def test_simulate_on_a_path_with_overrides_and_seed_equals_the_command(tmp_path)
     np.testing.assert_array_equal(again.trajectory["e1"], run.trajectory["e1"])
 
 
+def test_a_seed_beyond_int64_comes_back_as_the_same_integer():
+    # Half of all 64-bit seeds (a campaign's sample seeds among them) exceed 2^63 - 1: the
+    # returned config holds the exact integer, so it can be fed back and runs the same loop.
+    big = 15847914186252977247
+    run = biotrack.simulate(NOISY_LINE, {"simulation.duration": 1.0}, seed=big)
+    assert run.config["seed"] == big and isinstance(run.config["seed"], int)
+    again = biotrack.simulate(run.config)
+    np.testing.assert_array_equal(again.trajectory["e1"], run.trajectory["e1"])
+
+
 def test_a_diverging_run_is_a_status_not_an_exception():
     run = biotrack.simulate(CIRCLE, {"simulation.duration": 5.0, "simulation.divergence_threshold": 1.0})
     assert run.status == "diverged" and not run.ok
