@@ -164,6 +164,14 @@ int RunCampaign(const CampaignArgs& a) {
                  sig);
     return 128 + sig;
   }
+  if (r.stopped) {
+    std::fprintf(stderr,
+                 "%s stopped before its end (--stop-after): %zu of %zu samples done; re-run the "
+                 "same command to finish it (exit %d)\n",
+                 shard.Name().c_str(), static_cast<size_t>(r.done), static_cast<size_t>(r.in_shard),
+                 kExitIncomplete);
+    return kExitIncomplete;
+  }
   return kExitOk;
 }
 
@@ -235,7 +243,9 @@ void RegisterCampaign(CLI::App& root, std::vector<Command>* commands) {
       "Example:\n  biotrack campaign configs/campaign/circle_spread.yaml --samples 240 "
       "--threads 2 --out runs/mc\n"
       "  biotrack merge runs/mc --out runs/mc-merged\n"
-      "Exit codes: 0 ok (failed samples are data, counted in the table), 1 bad input.");
+      "Exit codes: 0 ok (failed samples are data, counted in the table), 1 bad input, 5 the "
+      "shard stopped before its end (--stop-after; re-run to finish), 128+N stopped by signal "
+      "N.");
   commands->push_back({sub, [args]() { return RunCampaign(*args); }});
 }
 

@@ -21,6 +21,10 @@ inline constexpr int kExitNumericalFailure = 3;
 /// A broken invariant of biotrack itself (a std::logic_error escaped): a bug to report, not a
 /// property of the user's input or of the numerics.
 inline constexpr int kExitInternalError = 4;
+/// A campaign shard stopped before its last sample (--stop-after: a wall-time budget); what is
+/// done is kept and the same command finishes it. Distinct from 0 so that a scheduler's
+/// `afterok` dependency does not start the merge early.
+inline constexpr int kExitIncomplete = 5;
 
 struct CommonOptions {
   std::string out;

@@ -3,6 +3,10 @@
 // merge refuses what is not exactly one campaign.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -139,7 +143,11 @@ TEST(CampaignCli, AStoppedShardResumesToTheSameTable) {
   const std::string full = Read(dir + "/full/part-0-of-1.csv");
   // Stopped after a batch: the part file holds what finished and the manifest says so.
   // One thread: --stop-after stops exactly there (more threads finish the samples in flight).
-  Campaign(dir + "/r", "--batch 4 --stop-after 8 --threads 1 -q");
+  // It exits 5, not 0: a scheduler's afterok dependency must not start the merge yet.
+  const auto stopped = RunBiotrack("campaign " + kConfig + kShort + "--samples 48 --out " + dir +
+                                   "/r --batch 4 --stop-after 8 --threads 1 -q");
+  EXPECT_EQ(stopped.exit_code, 5) << stopped.output;
+  EXPECT_NE(stopped.output.find("stopped before its end"), std::string::npos) << stopped.output;
   EXPECT_EQ(ReadPartTable(dir + "/r/part-0-of-1.csv").rows.size(), 8u);
   auto manifest = nlohmann::json::parse(Read(dir + "/r/part-0-of-1.json"));
   EXPECT_EQ(manifest["samples_done"], 8);
@@ -235,9 +243,10 @@ TEST(CampaignCli, ShardFromSchedulerEnvironment) {
       RunWithEnv("SLURM_ARRAY_TASK_ID=2 SLURM_ARRAY_TASK_MIN=1 SLURM_ARRAY_TASK_COUNT=3", args);
   ASSERT_EQ(slurm.exit_code, 0) << slurm.output;
   EXPECT_EQ(ReadPartTable(dir + "/part-1-of-3.csv").rows.size(), 4u);
-  auto k8s = RunWithEnv("JOB_COMPLETION_INDEX=0 BIOTRACK_SHARD_COUNT=2", args);
+  // Another shard count needs another folder (the parts of one campaign share one count).
+  auto k8s = RunWithEnv("JOB_COMPLETION_INDEX=0 BIOTRACK_SHARD_COUNT=2", args + "/k8s");
   ASSERT_EQ(k8s.exit_code, 0) << k8s.output;
-  EXPECT_EQ(ReadPartTable(dir + "/part-0-of-2.csv").rows.size(), 6u);
+  EXPECT_EQ(ReadPartTable(dir + "/k8s/part-0-of-2.csv").rows.size(), 6u);
   auto bad = RunWithEnv("JOB_COMPLETION_INDEX=0", args);
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.output.find("BIOTRACK_SHARD_COUNT"), std::string::npos) << bad.output;
@@ -289,6 +298,57 @@ TEST(CampaignCli, TheGnuParallelExampleOfTheDocsRuns) {
   ASSERT_EQ(serial.exit_code, 0) << serial.output;
   EXPECT_EQ(Read(dir + "/runs/mc/campaign.csv"), Read(dir + "/serial/part-0-of-1.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/runs/mc/summary.json"));
+}
+
+TEST(CampaignCli, RecoveryNamesEveryLostShardAndRefusesTheTraps) {
+  const std::string dir = TempDir("campaign-recovery");
+  const std::string out = dir + "/parts";
+  auto shard = [&](int i, const std::string& extra) {
+    return RunBiotrack("campaign " + kConfig + kShort + "--samples 48 --shard-index " +
+                       std::to_string(i) + " --shard-count 4 --out " + out + " -q " + extra);
+  };
+  ASSERT_EQ(shard(1, "").exit_code, 0);
+  ASSERT_EQ(shard(3, "").exit_code, 0);
+  ASSERT_EQ(shard(0, "--stop-after 4 --batch 1 --threads 1").exit_code, 5);
+  // Parts {0 incomplete, 1, 3}: merge names shard 0 and shard 2, each with its command.
+  const auto m = RunBiotrack("merge " + out + " --out " + dir + "/merged");
+  EXPECT_EQ(m.exit_code, 1);
+  EXPECT_NE(m.output.find("shard 0 of 4 " + out + "/part-0-of-4.csv is incomplete (4 of 12 done)"),
+            std::string::npos)
+      << m.output;
+  EXPECT_NE(m.output.find("shard 2 of 4 has no part files"), std::string::npos) << m.output;
+  // Re-running one lost task as a one-task Slurm array would make it shard 0 of 1 (every sample
+  // again beside the other parts): refused, naming the count to use.
+  const auto trap =
+      RunWithEnv("SLURM_ARRAY_TASK_ID=2 SLURM_ARRAY_TASK_MIN=2 SLURM_ARRAY_TASK_COUNT=1",
+                 "campaign " + kConfig + kShort + "--samples 48 -q --out " + out);
+  EXPECT_EQ(trap.exit_code, 1) << trap.output;
+  EXPECT_NE(trap.output.find("run in 4 shards; this run is part-0-of-1"), std::string::npos)
+      << trap.output;
+  EXPECT_NE(trap.output.find("--shard-count 4"), std::string::npos) << trap.output;
+  // A second run of a shard while one holds its lock refuses instead of computing it twice.
+  {
+    const int fd = ::open((out + "/part-2-of-4.lock").c_str(), O_RDWR | O_CREAT, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+    const auto busy = shard(2, "");
+    EXPECT_EQ(busy.exit_code, 1) << busy.output;
+    EXPECT_NE(busy.output.find("another run of part-2-of-4 is writing into this folder"),
+              std::string::npos)
+        << busy.output;
+    ::close(fd);
+  }
+  // The commands merge printed finish the campaign.
+  for (const std::string& line : Lines(m.output)) {
+    const auto at = line.find(": biotrack campaign ");
+    if (at == std::string::npos) continue;
+    const auto r = RunBiotrack(line.substr(at + std::string(": biotrack ").size()) + " -q");
+    EXPECT_EQ(r.exit_code, 0) << line << "\n" << r.output;
+  }
+  const auto again = RunBiotrack("merge " + out + " --out " + dir + "/merged -q");
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  Campaign(dir + "/one", "-q");
+  EXPECT_EQ(Read(dir + "/merged/campaign.csv"), Read(dir + "/one/campaign.csv"));
 }
 
 }  // namespace

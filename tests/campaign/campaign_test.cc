@@ -367,6 +367,11 @@ TEST(CampaignFiles, ShardComesFromFlagsThenSchedulers) {
       is(ResolveShard({}, {}, env({{"JOB_COMPLETION_INDEX", "2"}, {"BIOTRACK_SHARD_COUNT", "3"}})),
          2, 3));
   EXPECT_TRUE(is(ResolveShard({}, 6, env({{"JOB_COMPLETION_INDEX", "5"}})), 5, 6));
+  EXPECT_TRUE(is(ResolveShard({}, {},
+                              env({{"SLURM_ARRAY_TASK_ID", "3"},
+                                   {"SLURM_ARRAY_TASK_COUNT", "4"},
+                                   {"SLURM_ARRAY_TASK_STEP", "1"}})),
+                 3, 4));
   for (const auto& [fn, expect] : std::vector<std::pair<std::function<void()>, std::string>>{
            {[&] { ResolveShard(1, {}, env({})); }, "needs --shard-count"},
            {[&] { ResolveShard(3, 3, env({})); }, "must be < the shard count 3"},
@@ -380,6 +385,14 @@ TEST(CampaignFiles, ShardComesFromFlagsThenSchedulers) {
             },
             "SLURM_ARRAY_TASK_ID: expected a whole number"},
            {[&] { ResolveShard({}, 2, env({})); }, "needs --shard-index"},
+           // --array=0-30:2 would run every other shard only.
+           {[&] {
+              ResolveShard({}, {},
+                           env({{"SLURM_ARRAY_TASK_ID", "2"},
+                                {"SLURM_ARRAY_TASK_COUNT", "16"},
+                                {"SLURM_ARRAY_TASK_STEP", "2"}}));
+            },
+            "SLURM_ARRAY_TASK_STEP is 2"},
        }) {
     const std::string msg = ErrorOf(fn);
     EXPECT_NE(msg.find(expect), std::string::npos) << msg;

@@ -361,21 +361,41 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
         "merge: the parts must cover samples 0-" + std::to_string(n - 1) + " exactly once";
     if (!missing.empty()) {
       msg += "\n  missing " + std::to_string(missing.size()) + " samples: " + Ranges(missing);
-      // Name the shards that should hold them.
-      std::set<std::string> shards;
-      for (std::uint64_t k : missing)
-        for (const auto& m : manifests)
-          if (k % m.shard.count == m.shard.index)
-            shards.insert(part_tables[&m - &manifests[0]] +
-                          " (incomplete: " + std::to_string(m.samples_done) + " of " +
-                          std::to_string(m.samples_in_shard) + " done)");
-      for (const auto& s : shards) msg += "\n    " + s;
-      if (shards.empty())
-        msg +=
-            "\n    no given part holds them: a shard's files are missing (give every part-<i>-of-" +
-            std::to_string(first.shard.count) + ")";
-      else
-        msg += "\n    re-run those shards: a re-run finishes what is missing";
+      // Every shard that should hold them, by index: the parts given but incomplete, and the
+      // shards of the campaign's count with no part at all, each with the command that runs it
+      // (a re-run finishes what is missing).
+      const std::uint64_t count = first.shard.count;
+      bool one_count = true;
+      for (const auto& m : manifests) one_count = one_count && m.shard.count == count;
+      std::map<std::uint64_t, std::string> shards;  // index -> what is wrong
+      for (std::uint64_t k : missing) {
+        bool held = false;
+        for (size_t i = 0; i < manifests.size(); ++i) {
+          const PartManifest& m = manifests[i];
+          if (k % m.shard.count != m.shard.index) continue;
+          held = true;
+          if (one_count)
+            shards.emplace(m.shard.index, part_tables[i] + " is incomplete (" +
+                                              std::to_string(m.samples_done) + " of " +
+                                              std::to_string(m.samples_in_shard) + " done)");
+        }
+        if (!held && one_count) shards.emplace(k % count, "has no part files");
+      }
+      if (!one_count) {
+        msg += "\n    the parts were run with different shard counts:";
+        for (size_t i = 0; i < manifests.size(); ++i) msg += " " + part_tables[i];
+        msg += "; re-run the campaign with one --shard-count";
+      } else {
+        const std::string dir = std::filesystem::path(part_tables.front()).parent_path().string();
+        for (const auto& [index, what] : shards) {
+          std::string cmd = "biotrack campaign " + first.config;
+          for (const std::string& a : first.arguments) cmd += " " + a;
+          cmd += " --samples " + std::to_string(n) + " --shard-index " + std::to_string(index) +
+                 " --shard-count " + std::to_string(count) + " --out " + (dir.empty() ? "." : dir);
+          msg += "\n    shard " + std::to_string(index) + " of " + std::to_string(count) + " " +
+                 what + ": " + cmd;
+        }
+      }
     }
     if (!duplicated.empty()) {
       msg +=
@@ -514,8 +534,14 @@ Shard ResolveShard(std::optional<std::uint64_t> index, std::optional<std::uint64
     s = {*index, *count};
     source = "--shard-index";
   } else {
-    std::uint64_t id = 0, n = 0, min = 0;
+    std::uint64_t id = 0, n = 0, min = 0, step = 1;
     if (env_number("SLURM_ARRAY_TASK_ID", &id)) {
+      // --array=0-30:2 runs every other shard: the shards between would never run.
+      if (env_number("SLURM_ARRAY_TASK_STEP", &step) && step != 1)
+        throw InputError("SLURM_ARRAY_TASK_STEP is " + std::to_string(step) +
+                         ": the array skips indices, so the shards between would never run; "
+                         "submit a contiguous array (--array=A-B without :step) or give "
+                         "--shard-index and --shard-count per task");
       if (!count && !env_number("SLURM_ARRAY_TASK_COUNT", &n))
         throw InputError(
             "SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not: give --shard-count");

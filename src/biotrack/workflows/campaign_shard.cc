@@ -1,10 +1,17 @@
 #include "biotrack/workflows/campaign_shard.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
 #include <condition_variable>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <regex>
 #include <thread>
 
 #include "biotrack/core/error.h"
@@ -120,6 +127,71 @@ class PartWriter {
   std::thread thread_;
 };
 
+// An exclusive lock on DIR/NAME.lock for the life of the object (flock: released when the
+// process dies, so a killed run leaves no stale lock). A second run of the same shard into the
+// same folder refuses instead of computing everything twice.
+class ShardLock {
+ public:
+  ShardLock(const std::string& path, const std::string& shard, const std::string& dir) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw InputError(path + ": cannot create the shard's lock file: " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int e = errno;
+      ::close(fd_);
+      fd_ = -1;
+      if (e == EWOULDBLOCK)
+        throw InputError(dir + ": another run of " + shard +
+                         " is writing into this folder (it holds " + path +
+                         "); wait for it to end, or give this run another --out");
+      throw InputError(path + ": cannot lock: " + std::strerror(e));
+    }
+  }
+  ~ShardLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  ShardLock(const ShardLock&) = delete;
+  ShardLock& operator=(const ShardLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// Refuses a shard count other than the one the folder's parts of this campaign were run with
+// (re-running one lost Slurm task as `sbatch --array=1` makes it shard 0 of 1, which would run
+// every sample again beside the other parts).
+void CheckShardCount(const std::string& dir, const std::string& hash, const Shard& shard) {
+  static const std::regex part(R"(part-(\d+)-of-(\d+)\.json)");
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    std::smatch m;
+    if (!std::regex_match(name, m, part)) continue;
+    std::uint64_t count = 0;
+    try {
+      count = std::stoull(m[2].str());
+    } catch (const std::exception&) {
+      continue;
+    }
+    if (count == shard.count) continue;
+    PartManifest other;
+    try {
+      other = ReadManifest(entry.path().string());
+    } catch (const InputError&) {
+      continue;  // not a manifest of ours: merge will say so
+    }
+    if (other.config_hash != hash) continue;
+    throw InputError(dir + " holds " + name + " of this campaign, run in " + std::to_string(count) +
+                     " shards; this run is " + shard.Name() +
+                     ". Re-run a lost shard with its own index and count: --shard-index I "
+                     "--shard-count " +
+                     std::to_string(count) +
+                     " (a Slurm array of one task, --array=I, gives index 0 of 1); or give "
+                     "another --out to start the campaign over in " +
+                     std::to_string(shard.count) + " shards");
+  }
+}
+
 }  // namespace
 
 ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
@@ -139,6 +211,8 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the folder: " + ec.message());
+  const ShardLock lock(dir + "/" + shard.Name() + ".lock", shard.Name(), dir);
+  CheckShardCount(dir, ConfigHash(base, samples), shard);
   // A run of this shard killed mid-write left its temporary files: only this shard writes them.
   RemoveStaleTemporaryFiles(dir, shard.Name() + ".csv");
   RemoveStaleTemporaryFiles(dir, shard.Name() + ".json");
