@@ -40,7 +40,7 @@ import tempfile as _tempfile
 import numpy as _np
 
 from . import _core
-from ._core import InputError, SolverError
+from ._core import InputError, SolverError, StepRefused
 
 __version__ = _core.__version__
 git_revision = _core.git_revision
@@ -48,6 +48,8 @@ git_revision = _core.git_revision
 __all__ = [
     "InputError",
     "SolverError",
+    "StepRefused",
+    "Controller",
     "Run",
     "Problem",
     "simulate",
@@ -436,6 +438,82 @@ class Filter:
 
     def __repr__(self):
         return f"<biotrack.Filter {self.kind} {self.type} period={self.period}>"
+
+
+class Controller:
+    """The runtime controller that ships (``libbiotrack_runtime.so``'s class), stepped from
+    Python: the same code, the same numbers as the C ABI and the sampled loop of ``simulate``.
+
+    ``Controller(config, overrides=None, base_dir=None)`` builds it from a config (a path or a
+    config dict): its model of the robot (``robot:``), laws, gains, control period, reference and,
+    with an ``estimation`` block, its two filters. ``Controller.from_export(path)`` builds it from
+    a deployment file ``biotrack export`` wrote (ROS 2 YAML, JSON or C++ header), exactly as the
+    runtime library loads it.
+
+    ``step(t, z)`` takes the measurement ``z = [x, y, theta, v, omega]`` at time ``t`` [s] and
+    returns the wheel torques ``[tau_l, tau_r]`` [N m] (numpy array). The pose's three or the
+    velocity's two numbers all NaN mean no reading (a dropout: the filters predict). A call the
+    controller refuses (a non-finite or partly missing measurement, time not advancing, a call
+    less than half a period after the last, a jump of more than 1000 periods, no reference)
+    raises ``StepRefused`` (an ``InputError``) whose ``status`` and ``status_name`` are the C
+    ABI's; the controller's state is then as it was before the call.
+
+    Attributes:
+        estimate: what the controller acted on at the last accepted call (its filters'
+            estimates, or the measurement without filters): [x, y, theta, v, omega].
+        torque: the torques of the last accepted call.
+        period: the control period [s]; has_reference: whether ``step`` has a reference to
+            follow (``step_desired`` needs none).
+    """
+
+    def __init__(self, config, overrides=None, *, base_dir=None):
+        if hasattr(config, "__fspath__"):
+            config = _os.fspath(config)
+        self._c = _core.Controller.from_config(config, overrides, _base_dir(base_dir))
+
+    @classmethod
+    def from_export(cls, path) -> "Controller":
+        """The controller of a deployment file (``biotrack export``'s ROS 2, JSON or header)."""
+        self = cls.__new__(cls)
+        self._c = _core.Controller.from_export(_os.fspath(path))
+        return self
+
+    def step(self, t, z) -> _np.ndarray:
+        """One control period at time ``t`` with the measurement ``z`` (5 numbers): follows the
+        carried reference. Returns [tau_l, tau_r].
+
+        Raises:
+            StepRefused: the controller refused the call (its ``status`` says why).
+        """
+        return self._c.step(float(t), z)
+
+    def step_desired(self, t, z, desired) -> _np.ndarray:
+        """As ``step``, following ``desired`` = [x_d, y_d, theta_d, v_d, omega_d, v_d', omega_d']
+        (a planner's motion) instead of the reference."""
+        return self._c.step_desired(float(t), z, desired)
+
+    def reset(self) -> None:
+        """Back to the state after construction (neurons, filters, time)."""
+        self._c.reset()
+
+    @property
+    def estimate(self) -> _np.ndarray:
+        return self._c.estimate
+
+    @property
+    def torque(self) -> _np.ndarray:
+        return self._c.torque
+
+    @property
+    def period(self) -> float:
+        return self._c.period
+
+    @property
+    def has_reference(self) -> bool:
+        return self._c.has_reference
+
+    def __repr__(self):
+        return f"<biotrack.Controller period={self.period}>"
 
 
 def _parse_table(text):

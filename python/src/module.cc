@@ -36,13 +36,16 @@
 #include "biotrack/analysis/verify.h"
 #include "biotrack/campaign/campaign.h"
 #include "biotrack/campaign/campaign_files.h"
+#include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
 #include "biotrack/core/threads.h"
 #include "biotrack/core/version.h"
+#include "biotrack/deploy/load.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/result_folder.h"
+#include "biotrack/runtime/controller.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/noise_fit.h"
@@ -747,6 +750,78 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
   return d;
 }
 
+// A call the runtime controller refused: biotrack.StepRefused (an InputError) with its status.
+struct StepRefused : InputError {
+  StepRefused(runtime::Status s, const std::string& what)
+      : InputError(what), status(static_cast<int>(s)), name(runtime::StatusText(s)) {}
+  int status;
+  std::string name;
+};
+
+// biotrack.Controller: the runtime controller that ships (runtime/controller.h, the C ABI's
+// class), from a config or from a deployment file, stepped with measurements.
+class ControllerPy {
+ public:
+  explicit ControllerPy(runtime::ControllerParams params) : c_(params) {}
+
+  static std::unique_ptr<ControllerPy> FromConfig(const py::object& config,
+                                                  const py::object& overrides,
+                                                  const std::string& base_dir) {
+    const SimConfig c = LoadConfig(config, OverridesFrom(overrides, std::nullopt), base_dir).config;
+    std::shared_ptr<const Reference> ref =
+        BuildReference(c.reference, c.base_dir, c.simulation.duration);
+    return std::make_unique<ControllerPy>(ControllerParamsFromConfig(c, ref));
+  }
+  static std::unique_ptr<ControllerPy> FromExport(const std::string& path) {
+    return std::make_unique<ControllerPy>(LoadControllerParams(path));
+  }
+
+  py::array_t<double> Step(double t, const py::object& z) {
+    return Result(c_.Step(t, MeasurementFrom(z), &tau_));
+  }
+  py::array_t<double> StepDesired(double t, const py::object& z, const py::object& desired) {
+    const Eigen::MatrixXd d = MatrixFrom(desired, 7, "desired");
+    if (d.rows() != 1)
+      throw InputError("desired: expected 7 numbers (x, y, theta, v, omega, v_dot, omega_dot)");
+    const DesiredMotion m{d(0, 0), d(0, 1), d(0, 2), d(0, 3), d(0, 4), d(0, 5), d(0, 6)};
+    return Result(c_.StepDesired(t, MeasurementFrom(z), m, &tau_));
+  }
+  void Reset() {
+    c_.Reset();
+    tau_ = {0.0, 0.0};
+  }
+  py::array_t<double> Estimate() const {
+    const runtime::Measurement e = c_.estimate();
+    return Array1({e.pose.x, e.pose.y, e.pose.theta, e.velocity.v, e.velocity.omega});
+  }
+  py::array_t<double> Torque() const { return Array1({tau_.left, tau_.right}); }
+  double Period() const { return c_.period(); }
+  bool HasReference() const { return c_.has_reference(); }
+
+ private:
+  // [x, y, theta, v, omega]; the pose's three (or the velocity's two) all NaN: no reading.
+  static runtime::Measurement MeasurementFrom(const py::object& z) {
+    const Eigen::MatrixXd m = MatrixFrom(z, 5, "z");
+    if (m.rows() != 1) throw InputError("z: expected 5 numbers (x, y, theta, v, omega)");
+    runtime::Measurement out{{m(0, 0), m(0, 1), m(0, 2)}, {m(0, 3), m(0, 4)}};
+    out.has_pose = !(std::isnan(m(0, 0)) && std::isnan(m(0, 1)) && std::isnan(m(0, 2)));
+    out.has_velocity = !(std::isnan(m(0, 3)) && std::isnan(m(0, 4)));
+    if (!out.has_pose) out.pose = {};
+    if (!out.has_velocity) out.velocity = {};
+    return out;
+  }
+  py::array_t<double> Result(runtime::Status s) {
+    if (s != runtime::Status::kOk)
+      throw StepRefused(s, std::string("the controller refused the call (status ") +
+                               std::to_string(static_cast<int>(s)) + ", " + runtime::StatusText(s) +
+                               "); its state is as before the call and it holds the last torque");
+    return Torque();
+  }
+
+  runtime::Controller c_;
+  WheelTorques<double> tau_{0.0, 0.0};
+};
+
 }  // namespace
 
 }  // namespace biotrack::python
@@ -757,6 +832,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "biotrack's C++ core; use the `biotrack` package, which wraps it.";
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<NumericalError> solver_error(m, "SolverError", PyExc_RuntimeError);
+  static py::exception<StepRefused> step_refused(m, "StepRefused", input_error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -764,6 +840,11 @@ PYBIND11_MODULE(_core, m) {
       throw;
     } catch (const py::builtin_exception&) {
       throw;
+    } catch (const StepRefused& e) {
+      py::object exc = py::handle(step_refused.ptr())(e.what());
+      exc.attr("status") = e.status;
+      exc.attr("status_name") = e.name;
+      PyErr_SetObject(step_refused.ptr(), exc.ptr());
     } catch (const InputError& e) {
       PyErr_SetString(input_error.ptr(), e.what());
     } catch (const NumericalError& e) {
@@ -801,6 +882,18 @@ PYBIND11_MODULE(_core, m) {
   m.def("fit_noise", &FitNoisePy, py::arg("log"), py::arg("model"), py::arg("config"),
         py::arg("overrides"), py::arg("method"), py::arg("full"), py::arg("false_switch_rate"),
         py::arg("base_dir"));
+  py::class_<ControllerPy, std::unique_ptr<ControllerPy>>(m, "Controller")
+      .def_static("from_config", &ControllerPy::FromConfig, py::arg("config"), py::arg("overrides"),
+                  py::arg("base_dir"))
+      .def_static("from_export", &ControllerPy::FromExport, py::arg("path"))
+      .def("step", &ControllerPy::Step, py::arg("t"), py::arg("z"))
+      .def("step_desired", &ControllerPy::StepDesired, py::arg("t"), py::arg("z"),
+           py::arg("desired"))
+      .def("reset", &ControllerPy::Reset)
+      .def_property_readonly("estimate", &ControllerPy::Estimate)
+      .def_property_readonly("torque", &ControllerPy::Torque)
+      .def_property_readonly("period", &ControllerPy::Period)
+      .def_property_readonly("has_reference", &ControllerPy::HasReference);
   py::class_<FilterPy>(m, "Filter")
       .def(py::init<const py::object&, const std::string&, const py::object&, const std::string&>(),
            py::arg("config"), py::arg("kind"), py::arg("overrides"), py::arg("base_dir"))

@@ -485,3 +485,61 @@ def test_every_function_raises_the_commands_message(tmp_path):
         with pytest.raises(biotrack.InputError) as e:
             call()
         assert r.stderr.strip() == "error: " + str(e.value), args
+
+
+# ---- the runtime controller ------------------------------------------------------------------
+def _measurements(run):
+    tr = run.trajectory
+    return np.column_stack([tr[k] for k in ("x_meas", "y_meas", "theta_meas", "v_meas",
+                                            "omega_meas")])
+
+
+def test_the_controller_gives_the_sampled_runs_torques():
+    # The loop of `simulate` steps this very class with the noisy measurements it records: fed
+    # the same measurements at the same times, it returns the same torques (the same code and
+    # data: equal up to nothing; 1e-12 N m allows a last-bit difference in the reference times).
+    run = biotrack.simulate(NOISY_LINE, {"simulation.duration": 3.0})
+    z = _measurements(run)
+    t = run.trajectory["t"]
+    c = biotrack.Controller(NOISY_LINE, {"simulation.duration": 3.0})
+    assert c.period == 0.01 and c.has_reference
+    tau = np.array([c.step(t[k], z[k]) for k in range(len(t))])
+    np.testing.assert_allclose(tau[:, 0], run.trajectory["tau_l"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau[:, 1], run.trajectory["tau_r"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(c.estimate[3], run.trajectory["v_hat"][-1], rtol=0, atol=1e-12)
+
+
+def test_the_controller_of_an_export_is_the_configs(tmp_path):
+    out = tmp_path / "tracker.json"
+    run_command("export", NOISY_LINE, "--format", "json", "--out", out, "-q")
+    run = biotrack.simulate(NOISY_LINE, {"simulation.duration": 1.0})
+    z, t = _measurements(run), run.trajectory["t"]
+    a = biotrack.Controller(NOISY_LINE)
+    b = biotrack.Controller.from_export(out)
+    for k in range(len(t)):
+        np.testing.assert_array_equal(a.step(t[k], z[k]), b.step(t[k], z[k]))
+
+
+def test_a_refused_step_raises_with_its_status_and_changes_nothing():
+    run = biotrack.simulate(NOISY_LINE, {"simulation.duration": 0.5})
+    z, t = _measurements(run), run.trajectory["t"]
+    a, b = biotrack.Controller(NOISY_LINE), biotrack.Controller(NOISY_LINE)
+    for k in range(len(t)):
+        if k == 20:
+            bad = z[k].copy()
+            bad[1] = np.nan  # part of the pose missing: not a dropout, a broken reading
+            with pytest.raises(biotrack.StepRefused) as e:
+                a.step(t[k], bad)
+            assert e.value.status == 3 and isinstance(e.value, biotrack.InputError)
+            with pytest.raises(biotrack.StepRefused) as e:
+                a.step(t[k - 1], z[k])  # time not advancing
+            assert e.value.status == 2
+        np.testing.assert_array_equal(a.step(t[k], z[k]), b.step(t[k], z[k]))
+    # A dropout (the pose's three all NaN) is accepted: the pose filter predicts.
+    drop = np.array([np.nan, np.nan, np.nan, z[-1][3], z[-1][4]])
+    assert np.all(np.isfinite(a.step(t[-1] + 0.01, drop)))
+    a.reset()
+    b = biotrack.Controller(NOISY_LINE)
+    np.testing.assert_array_equal(a.step(t[0], z[0]), b.step(t[0], z[0]))
+    with pytest.raises(biotrack.InputError):
+        a.step(0.5, [1.0, 2.0])
