@@ -303,8 +303,10 @@ TEST(CampaignCli, TheGnuParallelExampleOfTheDocsRuns) {
 TEST(CampaignCli, RecoveryNamesEveryLostShardAndRefusesTheTraps) {
   const std::string dir = TempDir("campaign-recovery");
   const std::string out = dir + "/parts";
+  // A --set whose value has spaces: the commands merge prints must quote it to run.
+  const std::string spaced = " --set 'disturbance={type: constant, value: [0.0, 0.0]}' ";
   auto shard = [&](int i, const std::string& extra) {
-    return RunBiotrack("campaign " + kConfig + kShort + "--samples 48 --shard-index " +
+    return RunBiotrack("campaign " + kConfig + kShort + spaced + "--samples 48 --shard-index " +
                        std::to_string(i) + " --shard-count 4 --out " + out + " -q " + extra);
   };
   ASSERT_EQ(shard(1, "").exit_code, 0);
@@ -347,7 +349,7 @@ TEST(CampaignCli, RecoveryNamesEveryLostShardAndRefusesTheTraps) {
   }
   const auto again = RunBiotrack("merge " + out + " --out " + dir + "/merged -q");
   EXPECT_EQ(again.exit_code, 0) << again.output;
-  Campaign(dir + "/one", "-q");
+  Campaign(dir + "/one", spaced + "-q");
   EXPECT_EQ(Read(dir + "/merged/campaign.csv"), Read(dir + "/one/campaign.csv"));
 }
 

@@ -361,40 +361,54 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
         "merge: the parts must cover samples 0-" + std::to_string(n - 1) + " exactly once";
     if (!missing.empty()) {
       msg += "\n  missing " + std::to_string(missing.size()) + " samples: " + Ranges(missing);
-      // Every shard that should hold them, by index: the parts given but incomplete, and the
-      // shards of the campaign's count with no part at all, each with the command that runs it
-      // (a re-run finishes what is missing).
+      // Every shard that should hold them, by index: the parts given whose tables hold fewer
+      // rows than their shard, and the shards of the campaign's count with no part at all, each
+      // with the command that runs it (a re-run finishes what is missing).
       const std::uint64_t count = first.shard.count;
       bool one_count = true;
       for (const auto& m : manifests) one_count = one_count && m.shard.count == count;
-      std::map<std::uint64_t, std::string> shards;  // index -> what is wrong
-      for (std::uint64_t k : missing) {
-        bool held = false;
-        for (size_t i = 0; i < manifests.size(); ++i) {
-          const PartManifest& m = manifests[i];
-          if (k % m.shard.count != m.shard.index) continue;
-          held = true;
-          if (one_count)
-            shards.emplace(m.shard.index, part_tables[i] + " is incomplete (" +
-                                              std::to_string(m.samples_done) + " of " +
-                                              std::to_string(m.samples_in_shard) + " done)");
-        }
-        if (!held && one_count) shards.emplace(k % count, "has no part files");
-      }
       if (!one_count) {
         msg += "\n    the parts were run with different shard counts:";
         for (size_t i = 0; i < manifests.size(); ++i) msg += " " + part_tables[i];
         msg += "; re-run the campaign with one --shard-count";
       } else {
-        const std::string dir = std::filesystem::path(part_tables.front()).parent_path().string();
-        for (const auto& [index, what] : shards) {
-          std::string cmd = "biotrack campaign " + first.config;
-          for (const std::string& a : first.arguments) cmd += " " + a;
-          cmd += " --samples " + std::to_string(n) + " --shard-index " + std::to_string(index) +
-                 " --shard-count " + std::to_string(count) + " --out " + (dir.empty() ? "." : dir);
-          msg += "\n    shard " + std::to_string(index) + " of " + std::to_string(count) + " " +
-                 what + ": " + cmd;
+        auto folder = [](const std::string& table) {
+          const std::string d = std::filesystem::path(table).parent_path().string();
+          return d.empty() ? std::string(".") : d;
+        };
+        std::set<std::string> folders;
+        for (const std::string& t : part_tables) folders.insert(folder(t));
+        auto command = [&](std::uint64_t index, const std::string& out) {
+          std::string cmd = "biotrack campaign " + ShellQuote(first.config);
+          for (const std::string& a : first.arguments) cmd += " " + ShellQuote(a);
+          return cmd + " --samples " + std::to_string(n) + " --shard-index " +
+                 std::to_string(index) + " --shard-count " + std::to_string(count) + " --out " +
+                 ShellQuote(out);
+        };
+        std::map<std::uint64_t, std::string> lines;  // by shard index
+        std::set<std::uint64_t> present;
+        for (size_t i = 0; i < manifests.size(); ++i) {
+          const PartManifest& m = manifests[i];
+          present.insert(m.shard.index);
+          if (tables[i].rows.size() >= m.samples_in_shard) continue;
+          // An incomplete part resumes in its own folder.
+          lines[m.shard.index] = part_tables[i] + " is incomplete (" +
+                                 std::to_string(tables[i].rows.size()) + " of " +
+                                 std::to_string(m.samples_in_shard) +
+                                 " done): " + command(m.shard.index, folder(part_tables[i]));
         }
+        for (std::uint64_t index = 0; index < count && index < n; ++index)
+          if (!present.count(index))
+            lines[index] = "has no part files: " +
+                           (folders.size() == 1
+                                ? command(index, *folders.begin())
+                                : command(index, "DIR") + " (DIR: the folder that should hold it)");
+        for (const auto& [index, line] : lines)
+          msg +=
+              "\n    shard " + std::to_string(index) + " of " + std::to_string(count) + " " + line;
+        msg +=
+            "\n    (the config path is as the shards were given it: run the commands from the "
+            "folder they ran in)";
       }
     }
     if (!duplicated.empty()) {

@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <regex>
@@ -132,7 +133,8 @@ class PartWriter {
 // same folder refuses instead of computing everything twice.
 class ShardLock {
  public:
-  ShardLock(const std::string& path, const std::string& shard, const std::string& dir) {
+  ShardLock(const std::string& path, const std::string& shard, const std::string& dir,
+            const std::function<void(const std::string&)>& warn) {
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0)
       throw InputError(path + ": cannot create the shard's lock file: " + std::strerror(errno));
@@ -144,6 +146,13 @@ class ShardLock {
         throw InputError(dir + ": another run of " + shard +
                          " is writing into this folder (it holds " + path +
                          "); wait for it to end, or give this run another --out");
+      // A file system without flock (Lustre mounted noflock, some NFS): run unlocked, and say so.
+      if (e == ENOSYS || e == EOPNOTSUPP || e == ENOLCK || e == EINVAL) {
+        if (warn)
+          warn(path + ": the file system does not lock files (" + std::strerror(e) +
+               "): nothing stops a second run of " + shard + " into this folder");
+        return;
+      }
       throw InputError(path + ": cannot lock: " + std::strerror(e));
     }
   }
@@ -211,7 +220,7 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the folder: " + ec.message());
-  const ShardLock lock(dir + "/" + shard.Name() + ".lock", shard.Name(), dir);
+  const ShardLock lock(dir + "/" + shard.Name() + ".lock", shard.Name(), dir, o.warn);
   CheckShardCount(dir, ConfigHash(base, samples), shard);
   // A run of this shard killed mid-write left its temporary files: only this shard writes them.
   RemoveStaleTemporaryFiles(dir, shard.Name() + ".csv");
