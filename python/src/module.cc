@@ -676,7 +676,7 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
   so.out = out;
   so.config_file = c.file;
   for (const Override& o : ov)
-    if (o.key != "seed") {
+    if (o.key != "seed" || !seed) {  // seed=: written as --seed below; {"seed": N}: as --set
       so.arguments.push_back("--set");
       YAML::Emitter e;
       e << YAML::Flow << o.value;

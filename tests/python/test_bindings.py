@@ -357,6 +357,16 @@ def test_campaign_equals_campaign_and_merge(tmp_path):
     np.testing.assert_array_equal(table["ise.e1"], np.array(merged["ise.e1"], dtype=float))
 
 
+def test_a_seed_given_as_an_override_stays_in_the_campaigns_commands(tmp_path):
+    # {"seed": N} among the overrides is part of the campaign: the manifest's arguments (from
+    # which merge and the replay commands are written) must carry it, or they name another one.
+    got = biotrack.campaign(source("configs/campaign/circle_spread.yaml"), samples=2,
+                            overrides={"seed": 5, "simulation.duration": 1}, out=tmp_path)
+    manifest = read_json(tmp_path / "part-0-of-1.json")
+    assert "seed=5" in manifest["arguments"], manifest["arguments"]
+    assert "seed=5" in got["worst_samples"][0]["replay"]
+
+
 def read_csv_any(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
