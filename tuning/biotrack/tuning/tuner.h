@@ -1,5 +1,7 @@
 #pragma once
-// The gain search of docs/config.md on NLopt (kept out of this header).
+// The search of docs/config.md on NLopt (kept out of this header): gains and filter parameters,
+// in a unit box (log x for a log-scale parameter); after it the result is verified and, on a
+// noisy problem, re-scored on fresh seeds.
 //
 // `algorithm: auto`: a global phase, GN_ISRES (stochastic ranking evolution, which handles the
 // inequality constraints itself) on global_fraction of the evaluations, seeded by
