@@ -16,7 +16,17 @@ foreach(area ${BIOTRACK_TEST_AREAS})
   endif()
   set(target biotrack_${area}_tests)
   add_executable(${target} ${sources})
+  # A folder's tests compile as one or two translation units (CMake's unity build, 8 files per
+  # unit): they share gtest's, Eigen's and the configs' headers, and compiling those once per
+  # folder takes about a third off the tests' build. Helpers of one file therefore need names
+  # no other file of its folder uses (the shared ones live in test_util.h).
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   target_compile_options(${target} PRIVATE ${BIOTRACK_WARNINGS})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC takes an included .cc's anonymous namespace for a header's and warns on every class
+    # that holds one of its types.
+    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+  endif()
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     BIOTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

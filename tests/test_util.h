@@ -3,10 +3,12 @@
 // the command as a user would.
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -33,6 +35,22 @@ inline std::string WriteText(const std::string& dir, const std::string& name,
   const std::string p = dir + "/" + name;
   std::ofstream(p) << text;
   return p;
+}
+
+/// The whole file at `path` (empty if it cannot be read).
+inline std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Posterior steady state of the scalar random-walk KF with process variance w and measurement
+/// variance n, written from the Riccati equation (not from the filter code it checks):
+/// P- = (w + sqrt(w^2 + 4 w n)) / 2, P = P- n / (P- + n).
+inline double SteadyPosterior(double w, double n) {
+  const double prior = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
+  return prior * n / (prior + n);
 }
 
 struct CommandResult {

@@ -16,7 +16,7 @@
 namespace biotrack::analysis {
 namespace {
 
-SimConfig PaperCircle() {
+SimConfig ScopeCircle() {
   return LoadSimConfig(testing::SourcePath("configs/paper/circle_bb_bsmc.yaml"));
 }
 
@@ -48,7 +48,7 @@ double RecomputedError(SimConfig c, double dv, double dw) {
 TEST(VerifyScope, DynamicLoopsHoldButTheRobotLosesThePath) {
   // The paper's gains hold (1, 1) in the dynamic loops (margin k4 min(B4, D4) = 4 > 1), but the
   // settled velocity error A4 delta / (k4 B4 - delta) = 8/3 m/s loses the circle.
-  const SimConfig c = PaperCircle();
+  const SimConfig c = ScopeCircle();
   const VerifyReport loop = Verify(c, Cheap(1.0, 1.0, VerifyScope::kLoop));
   EXPECT_FALSE(loop.pass);
   ASSERT_EQ(loop.FailedChecks(), std::vector<std::string>{"tracking_at_bound"});
@@ -69,7 +69,7 @@ TEST(VerifyScope, DynamicLoopsHoldButTheRobotLosesThePath) {
 }
 
 TEST(VerifyScope, CornersCollapseWhereTheBoundIsZero) {
-  const SimConfig c = PaperCircle();
+  const SimConfig c = ScopeCircle();
   EXPECT_EQ(CheckTrackingAtBound(c, 0.0, 0.0, 0.1).corners.size(), 1u);
   EXPECT_EQ(CheckTrackingAtBound(c, 0.5, 0.0, 0.1).corners.size(), 2u);
   // Undisturbed, the paper's circle tracks (the ramp's transient is over by t = 15 s).
@@ -78,7 +78,7 @@ TEST(VerifyScope, CornersCollapseWhereTheBoundIsZero) {
 }
 
 TEST(VerifyScope, ToleranceFromTheConfigUnlessGiven) {
-  SimConfig c = PaperCircle();
+  SimConfig c = ScopeCircle();
   // A tolerance beyond the worst corner's error passes the loop scope at (1, 1).
   c.verification.tracking_tolerance = 50.0;
   EXPECT_TRUE(Verify(c, Cheap(1.0, 1.0, VerifyScope::kLoop)).pass);

@@ -21,12 +21,7 @@ const char* kSubcommands[] = {"simulate",     "tune",   "evaluate", "verify",
                               "fit-noise",    "export", "report",   "campaign",
                               "paper-tables", "merge",  "schema"};
 
-std::string Slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::Slurp;
 
 TEST(CliConventions, OptionsASubcommandDoesNotUseAreRefused) {
   const std::string dir = TempDir("cli-refuse");

@@ -19,12 +19,7 @@ using testing::RunBiotrack;
 using testing::SourcePath;
 using testing::TempDir;
 
-std::string Slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::Slurp;
 
 TEST(SimulateCli, WritesTheRunDirectory) {
   const std::string out = TempDir("cli-simulate");

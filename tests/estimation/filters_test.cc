@@ -22,6 +22,7 @@
 #include "biotrack/estimation/filter_factory.h"
 #include "biotrack/estimation/filters.h"
 #include "biotrack/estimation/process_model.h"
+#include "test_util.h"
 
 namespace biotrack {
 namespace {
@@ -133,12 +134,7 @@ Trace RunRandomWalk(Filter<Model::kDim>* filter, bool sliding_kind, const Model&
   return tr;
 }
 
-/// Posterior steady state of the scalar random-walk KF: P- = (W + sqrt(W^2 + 4 W N)) / 2,
-/// P = P- N / (P- + N).
-double SteadyPosterior(double w, double n) {
-  const double prior = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
-  return prior * n / (prior + n);
-}
+using testing::SteadyPosterior;
 
 /// Relative standard deviation of a measured RMSE over n samples of an AR(1) error with
 /// coefficient rho = 1 - K (the steady KF's error recursion e_k = (1 - K)(e_{k-1} - w_k) + K n_k):

@@ -47,10 +47,7 @@ SimConfig LineConfig(const std::string& velocity_filter, const std::string& pose
   return ParseSimConfig(YAML::Load(yaml), "test", ".", {});
 }
 
-double SteadyPosterior(double w, double n) {
-  const double prior = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
-  return prior * n / (prior + n);
-}
+using testing::SteadyPosterior;
 
 /// Four standard deviations of a measured RMSE's sampling spread, relative (see
 /// filters_test.cc: AR(1) error with coefficient 1 - K_ss).

@@ -37,6 +37,7 @@ using testing::TempDir;
 // second on this machine except where a comment says otherwise.
 constexpr int kHangSeconds = 30;
 CommandResult RunCmd(const std::string& args) { return testing::RunBounded(args, kHangSeconds); }
+using testing::kCircle;
 using testing::Slurp;
 using testing::Write;
 
@@ -57,8 +58,6 @@ void ExpectRefused(const CommandResult& r, const std::vector<std::string>& words
   EXPECT_EQ(r.output.find("json.exception"), std::string::npos) << what << ": raw library text";
   EXPECT_EQ(r.output.find("yaml-cpp"), std::string::npos) << what << ": raw library text";
 }
-
-const std::string kCircle = SourcePath("configs/paper/circle_bb_bsmc.yaml");
 
 // A tuning problem of cheap evaluations (one 20 s circle each, a few ms).
 std::string Problem(const std::string& extra = "",

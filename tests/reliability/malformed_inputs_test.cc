@@ -32,12 +32,13 @@ using testing::SourcePath;
 using testing::TempDir;
 
 // Runs `biotrack ARGS` as RunBiotrack does, under coreutils `timeout`: a hang is killed after
-// kHangSeconds (exit 137) instead of stalling the suite. Every case below is refused while
+// kMalformedHangSeconds (exit 137) instead of stalling the suite. Every case below is refused while
 // reading its input, in well under a second on this machine; the bound only catches hangs.
-constexpr int kHangSeconds = 20;
+constexpr int kMalformedHangSeconds = 20;
 CommandResult RunBounded(const std::string& args) {
-  return testing::RunBounded(args, kHangSeconds);
+  return testing::RunBounded(args, kMalformedHangSeconds);
 }
+using testing::kCircle;
 using testing::Slurp;
 using testing::Write;
 
@@ -71,8 +72,6 @@ void RunCases(const std::string& suite, const std::vector<Case>& cases) {
           << r.output;
   }
 }
-
-const std::string kCircle = SourcePath("configs/paper/circle_bb_bsmc.yaml");
 
 // ---------------------------------------------------------------------------------------------
 // Simulation configs
@@ -282,7 +281,7 @@ TEST(MalformedInputs, SetOverrides) {
 // ---------------------------------------------------------------------------------------------
 // Tuning problems (tune, evaluate) and --params
 
-std::string Problem(const std::string& body) {
+std::string ProblemWith(const std::string& body) {
   return "base: " + kCircle + "\nscenarios: [{name: c, set: {simulation.duration: 1.0}}]\n" + body;
 }
 const std::string kParams = "parameters: {controller.dynamic.k4: [0.5, 2.0]}\n";
@@ -299,52 +298,54 @@ TEST(MalformedInputs, TuningProblems) {
        tune,
        {"p.yaml:1", "base", "nowhere.yaml", "no such file"}},
       {"bad_parameter_key",
-       {{"p.yaml", Problem("parameters: {controller.dynamic.k44: [0.5, 2]}\n" + kObjective)}},
+       {{"p.yaml", ProblemWith("parameters: {controller.dynamic.k44: [0.5, 2]}\n" + kObjective)}},
        tune,
        {"p.yaml:3", "parameters.controller.dynamic.k44", "did you mean"}},
       {"not_a_gain",
-       {{"p.yaml", Problem("parameters: {robot.mass: [1, 2]}\n" + kObjective)}},
+       {{"p.yaml", ProblemWith("parameters: {robot.mass: [1, 2]}\n" + kObjective)}},
        eval,
        {"parameters.robot.mass", "not a tunable gain"}},
       {"bounds_reversed",
-       {{"p.yaml", Problem("parameters: {controller.dynamic.k4: [2.0, 0.5]}\n" + kObjective)}},
+       {{"p.yaml", ProblemWith("parameters: {controller.dynamic.k4: [2.0, 0.5]}\n" + kObjective)}},
        tune,
        {"p.yaml:3", "parameters.controller.dynamic.k4", "lower < upper"}},
       {"tie_to_unknown",
-       {{"p.yaml",
-         Problem(kParams + "tie: {controller.dynamic.k5: controller.dynamic.k55}\n" + kObjective)}},
+       {{"p.yaml", ProblemWith(kParams + "tie: {controller.dynamic.k5: controller.dynamic.k55}\n" +
+                               kObjective)}},
        tune,
        {"p.yaml:4", "tie.controller.dynamic.k5", "controller.dynamic.k55"}},
       {"bad_condition",
-       {{"p.yaml", Problem(kParams + kObjective + "constraints: {conditions: [\"k4 >> B4\"]}\n")}},
+       {{"p.yaml",
+         ProblemWith(kParams + kObjective + "constraints: {conditions: [\"k4 >> B4\"]}\n")}},
        tune,
        {"p.yaml:5", "constraints.conditions[0]", "k4 >> B4"}},
       {"condition_unknown_variable",
-       {{"p.yaml", Problem(kParams + kObjective + "constraints: {conditions: [\"k9 > 1\"]}\n")}},
+       {{"p.yaml",
+         ProblemWith(kParams + kObjective + "constraints: {conditions: [\"k9 > 1\"]}\n")}},
        eval,
        {"constraints.conditions[0]", "k9"}},
       {"condition_without_comparison",
-       {{"p.yaml", Problem(kParams + kObjective + "constraints: {conditions: [\"k4*B4\"]}\n")}},
+       {{"p.yaml", ProblemWith(kParams + kObjective + "constraints: {conditions: [\"k4*B4\"]}\n")}},
        tune,
        {"constraints.conditions[0]", "comparison"}},
       {"unknown_objective_term",
-       {{"p.yaml", Problem(kParams + "objective: {ise: {e1: 1.0}, overshoot: 1}\n")}},
+       {{"p.yaml", ProblemWith(kParams + "objective: {ise: {e1: 1.0}, overshoot: 1}\n")}},
        tune,
        {"p.yaml:4", "objective.overshoot", "unknown key"}},
       {"unknown_error_term",
-       {{"p.yaml", Problem(kParams + "objective: {ise: {e4: 1.0}}\n")}},
+       {{"p.yaml", ProblemWith(kParams + "objective: {ise: {e4: 1.0}}\n")}},
        tune,
        {"objective.ise.e4"}},
       {"bad_optimizer",
-       {{"p.yaml", Problem(kParams + kObjective + "optimizer: {algorithm: LD_NOPE}\n")}},
+       {{"p.yaml", ProblemWith(kParams + kObjective + "optimizer: {algorithm: LD_NOPE}\n")}},
        tune,
        {"p.yaml:5", "optimizer.algorithm", "LD_NOPE"}},
       {"zero_evaluations",
-       {{"p.yaml", Problem(kParams + kObjective + "optimizer: {max_evaluations: 0}\n")}},
+       {{"p.yaml", ProblemWith(kParams + kObjective + "optimizer: {max_evaluations: 0}\n")}},
        tune,
        {"optimizer.max_evaluations", "'0'"}},
       {"1e12_evaluations",
-       {{"p.yaml", Problem(kParams + kObjective + "optimizer: {max_evaluations: 1.0e12}\n")}},
+       {{"p.yaml", ProblemWith(kParams + kObjective + "optimizer: {max_evaluations: 1.0e12}\n")}},
        tune,
        {"optimizer.max_evaluations", "1000000"}},
       {"scenario_name_escapes",
@@ -364,19 +365,20 @@ TEST(MalformedInputs, TuningProblems) {
        tune,
        {"scenarios[0].set.simulation.duration"}},
       {"repeated_key",
-       {{"p.yaml", Problem(kParams + kObjective + kObjective)}},
+       {{"p.yaml", ProblemWith(kParams + kObjective + kObjective)}},
        tune,
        {"objective", "twice"}},
       {"out_is_a_file",
-       {{"p.yaml", Problem(kParams + kObjective)}, {"f", ""}},
+       {{"p.yaml", ProblemWith(kParams + kObjective)}, {"f", ""}},
        "tune @/p.yaml -q --out @/f",
        {"--out", "@/f"}},
       {"resume_without_checkpoint",
-       {{"p.yaml", Problem(kParams + kObjective)}},
+       {{"p.yaml", ProblemWith(kParams + kObjective)}},
        "tune @/p.yaml -q --resume --out @/out",
        {"checkpoint.json", "no checkpoint"}},
       {"resume_from_garbage",
-       {{"p.yaml", Problem(kParams + kObjective)}, {"out/checkpoint.json", "{\"evaluations\": ["}},
+       {{"p.yaml", ProblemWith(kParams + kObjective)},
+        {"out/checkpoint.json", "{\"evaluations\": ["}},
        "tune @/p.yaml -q --resume --out @/out",
        {"checkpoint.json", "not a tuning checkpoint"}},
   };
@@ -385,7 +387,7 @@ TEST(MalformedInputs, TuningProblems) {
 
 TEST(MalformedInputs, EvaluateParams) {
   const std::string eval = "evaluate @/p.yaml -q --params ";
-  const std::map<std::string, std::string> files = {{"p.yaml", Problem(kParams + kObjective)}};
+  const std::map<std::string, std::string> files = {{"p.yaml", ProblemWith(kParams + kObjective)}};
   const std::vector<Case> cases = {
       {"not_json", files, eval + "'{k4: 1'", {"--params", "not valid JSON"}},
       {"empty", files, eval + "''", {"--params", "not valid JSON"}},
@@ -607,7 +609,7 @@ TEST(MalformedInputs, AKilledTuneLeavesCompleteFilesAndResumes) {
   const pid_t pid = static_cast<pid_t>(std::stol(Slurp(pid_file)));
   const auto start = std::chrono::steady_clock::now();
   while (!fs::exists(out + "/checkpoint.json") &&
-         std::chrono::steady_clock::now() - start < std::chrono::seconds(kHangSeconds))
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(kMalformedHangSeconds))
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(out + "/checkpoint.json")) << Slurp(dir + "/log");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));

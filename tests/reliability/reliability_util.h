@@ -29,12 +29,8 @@ inline CommandResult RunBounded(const std::string& args, int hang_seconds) {
   return r;
 }
 
-inline std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+/// The paper's circle, the config most reliability cases start from.
+inline const std::string kCircle = SourcePath("configs/paper/circle_bb_bsmc.yaml");
 
 /// Writes `text` to `path`, creating its folder.
 inline void Write(const std::string& path, const std::string& text) {

@@ -42,7 +42,7 @@ std::string WriteJointProblem(const std::string& name, const std::string& extra)
   return path;
 }
 
-double PlainCost(SimConfig c, const TuningProblem& p, const std::vector<double>& x) {
+double SeedRunCost(SimConfig c, const TuningProblem& p, const std::vector<double>& x) {
   ApplyParameters(p, x, &c);
   const SimulationResult r = Simulate(c);
   EXPECT_TRUE(r.ok()) << r.message;
@@ -65,7 +65,7 @@ TEST(TuningJoint, CostIsTheMeanOfPlainRunsOnTheDerivedSeeds) {
   for (int j = 0; j < 3; ++j) {
     SimConfig c = s.config;
     c.seed = NoiseSeed(s.config.seed, j);
-    costs.push_back(PlainCost(c, p, x));
+    costs.push_back(SeedRunCost(c, p, x));
   }
   // The premise: the realisations differ (else the mean would not be tested).
   EXPECT_GT(*std::max_element(costs.begin(), costs.end()),
@@ -108,7 +108,7 @@ TEST(TuningJoint, OneSeedIsTheConfigAsSimulateRunsIt) {
   Evaluator ev(p, 1);
   const double cost = ev.Evaluate(x, false).cost;
   // The identical run: bit-equal.
-  EXPECT_EQ(cost, PlainCost(p.scenarios[0].config, p, x));
+  EXPECT_EQ(cost, SeedRunCost(p.scenarios[0].config, p, x));
 }
 
 TEST(TuningJoint, TheScaleParametersMultiplyTheCovariancesTheFilterAssumes) {
@@ -270,7 +270,7 @@ TEST(TuningJoint, FreshSeedsAreNotTuningSeedsAndReScoreTheResult) {
   for (int j = 0; j < 3; ++j) {
     SimConfig c = p.scenarios[0].config;
     c.seed = FreshSeed(c.seed, j);
-    costs.push_back(PlainCost(c, p, r.x_best));
+    costs.push_back(SeedRunCost(c, p, r.x_best));
   }
   const double mean = (costs[0] + costs[1] + costs[2]) / 3;
   EXPECT_NEAR(r.rescore.cost, mean, 1e-12 * mean);
@@ -359,7 +359,7 @@ TEST(TuningJoint, SeedsAndCampaignSamplesRunSampleMajor) {
     for (int j = 0; j < 2; ++j) {
       SimConfig c = s.samples[k];
       c.seed = NoiseSeed(c.seed, j);
-      expected += PlainCost(c, p, x) / 4;
+      expected += SeedRunCost(c, p, x) / 4;
     }
   Evaluator ev(p, 2);
   const Evaluation e = ev.Evaluate(x, false);
