@@ -365,9 +365,10 @@ bool FromPattern(const std::string& key, Doc* d) {
     else if (f == "input_uncertainty")
       meaning =
           "pose filter: its input (v_hat, omega_hat) carries the velocity filter's covariance "
-          "into the prediction, P^- += B P_v B^T with B = d p / d (v, omega) (velocity_filter), "
-          "or is taken as exact (none, the paper's EKF; what deployment files without the key "
-          "mean)";
+          "into the prediction, P^- += B P_v B^T with B = d p / d (v, omega) (velocity_filter; "
+          "without a velocity filter there is no P_v and the input, the measured velocity, is "
+          "taken as exact), or is taken as exact (none, the paper's EKF; what deployment files "
+          "without the key mean)";
     else if (f == "alpha")
       meaning = "UKF sigma-point spread", symbol = "alpha";
     else if (f == "beta")
