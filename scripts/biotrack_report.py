@@ -25,7 +25,6 @@ import html
 import json
 import math
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -141,23 +140,45 @@ def read_config(run_dir):
     return {}
 
 
+def fault_text(x):
+    """What a faults[] entry does, in words: the sensor or the model, and its kind."""
+    kind = str(x.get("kind", "state_scale"))
+    model = str(x.get("model", ""))
+    sensor = {"measurement_bias": "measurement bias of the %s sensor", "dropout": "%s sensor dropout",
+              "stuck": "stuck %s sensor", "outliers": "outliers on the %s sensor"}
+    if kind in sensor:
+        return sensor[kind] % model
+    return "%s fault of the %s model" % (kind.replace("_", " "), model)
+
+
 def events_of(config):
-    """[(time, label)] of the disturbance onset and the faults of a config."""
+    """[(time, label, kind)] of the disturbance step and the faults of a config: a line where each
+    starts, labelled with its window, and an unlabelled one (label None) where it ends; kind is
+    "fault" or "event"."""
     out = []
     d = config.get("disturbance") if isinstance(config.get("disturbance"), dict) else {}
     kind = str(d.get("type", "none"))
-    if kind == "step":
-        try:
-            out.append((float(d.get("at", 0.0)), "disturbance step at %g s" % float(d.get("at", 0.0))))
-        except (TypeError, ValueError):
-            pass
-    elif kind not in ("none", ""):
-        out.append((0.0, "%s disturbance from t = 0" % kind))
+    try:
+        if kind == "step":
+            at = float(d.get("at", 0.0))
+            if d.get("until") is not None:
+                until = float(d["until"])
+                out += [(at, "disturbance step, %g-%g s" % (at, until), "event"), (until, None, "event")]
+            else:
+                out.append((at, "disturbance step at %g s" % at, "event"))
+        elif kind not in ("none", ""):
+            out.append((0.0, "%s disturbance from t = 0" % kind, "event"))
+    except (TypeError, ValueError):
+        pass
     for x in config.get("faults") or []:
         if isinstance(x, dict):
             try:
-                out.append((float(x.get("at", 0.0)), "fault at %g s (%s model)" % (float(x.get("at", 0.0)),
-                                                                                  x.get("model", ""))))
+                at = float(x.get("at", 0.0))
+                if x.get("until") is not None:
+                    until = float(x["until"])
+                    out += [(at, "%s, %g-%g s" % (fault_text(x), at, until), "fault"), (until, None, "fault")]
+                else:
+                    out.append((at, "%s from %g s" % (fault_text(x), at), "fault"))
             except (TypeError, ValueError):
                 pass
     return out
@@ -169,28 +190,6 @@ def finite_limit(x):
     except (TypeError, ValueError):
         return None
     return v if math.isfinite(v) and v > 0 else None
-
-
-def read_faults(run_dir):
-    """[(time, model)] of the faults in the run's resolved config, if any."""
-    for name in ("config.resolved.yaml", "tuned.yaml"):
-        path = os.path.join(run_dir, name)
-        if not os.path.isfile(path):
-            continue
-        try:
-            import yaml  # python3-yaml; optional
-
-            with open(path) as f:
-                config = yaml.safe_load(f) or {}
-            faults = config.get("faults") or []
-            return [(float(x.get("at", 0.0)), str(x.get("model", ""))) for x in faults if isinstance(x, dict)]
-        except ImportError:
-            text = open(path).read()
-            return [(float(m.group(1)), m.group(2) or "") for m in
-                    re.finditer(r"at:\s*([-+0-9.eE]+)(?:,\s*model:\s*(\w+))?", text)]
-        except Exception:  # an unreadable config only loses the fault marks
-            return []
-    return []
 
 
 def fmt(x):
@@ -250,21 +249,15 @@ class Report:
         self.figures.append((name, title, caption))
 
 
-def mark_faults(ax, faults, label=True):
-    for i, (t, model) in enumerate(faults):
-        ax.axvline(t, color=FAULT, linestyle="--", linewidth=1.2,
-                   label=("fault at %g s (%s model)" % (t, model)) if label else None)
-
-
 EVENT = "#9467bd"  # disturbance onset: purple
 
 
 def mark_events(ax, events, label=True):
-    """Vertical lines at the disturbance onset and the fault times."""
-    for t, text in events:
-        color = FAULT if text.startswith("fault") else EVENT
-        ax.axvline(t, color=color, linestyle="--" if color == FAULT else "-.", linewidth=1.2,
-                   label=text if label else None)
+    """Vertical lines where the disturbance step and the faults start (labelled) and end."""
+    for t, text, kind in events:
+        color = FAULT if kind == "fault" else EVENT
+        ax.axvline(t, color=color, linestyle="--" if kind == "fault" else "-.", linewidth=1.2,
+                   label=text if (label and text) else None)
 
 
 def mark_limit(ax, limit, text, color="#d62728"):
@@ -921,7 +914,7 @@ def main():
         if len(tr["t"]) == 0:
             fail("%s: no data rows" % f("trajectory.csv"))
         with Section(f("summary.json") or f("trajectory.csv")):
-            simulate_figures(rep, tr, summary, read_faults(run_dir), events, limits)
+            simulate_figures(rep, tr, summary, [e for e in events if e[2] == "fault"], events, limits)
     if summary and "metrics" in summary:
         with Section(f("summary.json")):
             rows = [("status", summary.get("status", "?"))]

@@ -53,6 +53,10 @@ if(NOT BIOTRACK_SANITIZE)
   set_tests_properties(ShippedProblemsVerify PROPERTIES TIMEOUT 600)
 endif()
 
+# The report's marks of faults and disturbance steps (Debian's python3 with matplotlib).
+add_test(NAME ReportEvents COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/report_events_test.py
+                                   ${CMAKE_SOURCE_DIR}/scripts/biotrack_report.py)
+
 # The C ABI of libbiotrack_runtime.so through Python's ctypes (Debian's python3, standard
 # library only), against sampled runs of the command. Not in sanitizer builds: an instrumented
 # library cannot load into an uninstrumented interpreter without the sanitizer runtime preloaded;

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""The report's time marks: each fault and step disturbance of a config is named by what it does
+(a sensor fault as the sensor's, a model fault as the model's) with its window, and gets a line
+where it starts and one where it ends.
+
+usage: report_events_test.py SCRIPT (scripts/biotrack_report.py)
+"""
+import importlib.util
+import sys
+
+
+def main(script):
+    spec = importlib.util.spec_from_file_location("biotrack_report", script)
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    config = {
+        "disturbance": {"type": "step", "value": [0.5, 0.5], "at": 8.0, "until": 14.0},
+        "faults": [
+            {"at": 4.0, "until": 7.0, "model": "velocity", "kind": "measurement_bias", "bias": [0.1, 0]},
+            {"at": 9.0, "until": 10.0, "model": "pose", "kind": "dropout"},
+            {"at": 12.0, "model": "pose", "kind": "stuck"},
+            {"at": 15.0, "until": 19.0, "model": "velocity", "kind": "outliers", "size": 0.3, "rate": 0.01},
+            {"at": 2.0, "model": "velocity", "kind": "state_scale", "factors": [1.5, 1.5]},
+        ],
+    }
+    got = report.events_of(config)
+    want = [
+        (8.0, "disturbance step, 8-14 s", "event"), (14.0, None, "event"),
+        (4.0, "measurement bias of the velocity sensor, 4-7 s", "fault"), (7.0, None, "fault"),
+        (9.0, "pose sensor dropout, 9-10 s", "fault"), (10.0, None, "fault"),
+        (12.0, "stuck pose sensor from 12 s", "fault"),
+        (15.0, "outliers on the velocity sensor, 15-19 s", "fault"), (19.0, None, "fault"),
+        (2.0, "state scale fault of the velocity model from 2 s", "fault"),
+    ]
+    if got != want:
+        print("events_of:\n  got  %r\n  want %r" % (got, want))
+        return 1
+    # A malformed entry loses its mark, not the report.
+    if report.events_of({"faults": [{"at": "soon"}], "disturbance": {"type": "step", "at": []}}) != []:
+        print("a malformed fault or step still gave a mark")
+        return 1
+    print("ok: %d marks" % len(got))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1]))
