@@ -314,6 +314,72 @@ TEST(RuntimeController, TheTwoStagesApartGiveTheCombinedTorques) {
   }
 }
 
+// The stages apart take a dropout as the combined controller does: without filters a missing
+// group holds the last value the stage acted on, so dropouts of either group give the combined
+// torques bit for bit; with filters each stage's filter predicts only (the KF's q_k = q_(k-1) +
+// Gamma tau_(k-1), the EKF's p_k = p_(k-1) + (v cos(theta), v sin(theta), omega) dt), and the
+// first call needs its reading (kNoMeasurement).
+TEST(RuntimeController, TheTwoStagesApartTakeADropoutAsTheCombinedController) {
+  const ControllerParams p = FromConfig(Paper("circle_bb_bsmc.yaml"));  // no filters
+  Controller whole(p);
+  KinematicStage kin(p);
+  DynamicStage dyn(p);
+  VelocityCommand cmd;
+  WheelTorques<double> a, b;
+  EXPECT_EQ(kin.StepReference(0.0, {}, {}, &cmd, nullptr, false), Status::kNoMeasurement);
+  EXPECT_EQ(dyn.Step(0.0, cmd, {}, &b, false), Status::kNoMeasurement);
+  const double dt = whole.period();
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * dt;
+    Measurement z{{0.02 * k, 0.01 * k, 0.05}, {0.3 + 0.01 * k, 0.1}};
+    z.has_pose = k == 0 || k % 7 != 3;
+    z.has_velocity = k == 0 || k % 5 != 2;
+    ASSERT_EQ(whole.Step(t, z, &a), Status::kOk) << k;
+    // What the kinematic stage sees of the velocity: the reading, or the dynamic stage's last.
+    const Velocity seen = z.has_velocity ? z.velocity : dyn.velocity_estimate();
+    ASSERT_EQ(kin.StepReference(t, z.pose, seen, &cmd, nullptr, z.has_pose), Status::kOk) << k;
+    ASSERT_EQ(dyn.Step(t, cmd, z.velocity, &b, z.has_velocity), Status::kOk) << k;
+    ASSERT_EQ(a.left, b.left) << k;
+    ASSERT_EQ(a.right, b.right) << k;
+  }
+
+  SimConfig c;
+  c.simulation.mode = SimulationConfig::Mode::kSampled;
+  c.simulation.sample_time = 0.01;
+  c.estimation.enabled = true;
+  c.estimation.velocity_filter.type = FilterConfig::Type::kKf;
+  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
+  const ControllerParams pf = FromConfig(c);
+  KinematicStage fkin(pf);
+  DynamicStage fdyn(pf);
+  const DesiredMotion desired{};
+  ASSERT_EQ(fkin.Step(0.0, {0.1, 2.0, 0.05}, {0.3, 0.1}, desired, &cmd), Status::kOk);
+  ASSERT_EQ(fdyn.Step(0.0, cmd, {0.3, 0.1}, &b), Status::kOk);
+  const RobotParams& rb = c.robot;
+  Velocity given{0.3, 0.1};  // what the kinematic stage was given at the call before
+  for (int k = 1; k <= 3; ++k) {
+    const Pose pose = fkin.pose_estimate();
+    const Velocity q = fdyn.velocity_estimate();
+    const WheelTorques<double> held = fdyn.torque();
+    const Pose unread{1e300, -1e300, 7.0};  // a missing group's values are not read
+    ASSERT_EQ(fkin.Step(0.01 * k, unread, q, desired, &cmd, nullptr, false), Status::kOk);
+    ASSERT_EQ(fdyn.Step(0.01 * k, cmd, {-1e300, 1e300}, &b, false), Status::kOk);
+    const double mr = rb.mass * rb.wheel_radius, ir = rb.inertia * rb.wheel_radius;
+    // Rounding of O(1) sums: a few ulps.
+    EXPECT_NEAR(fdyn.velocity_estimate().v, q.v + 0.01 * (held.left + held.right) / mr, 1e-14);
+    EXPECT_NEAR(fdyn.velocity_estimate().omega,
+                q.omega + 0.01 * rb.half_track * (held.right - held.left) / ir, 1e-14);
+    // The pose prediction takes the velocity the stage was given at the call before.
+    const double dx = given.v * std::cos(pose.theta) * 0.01,
+                 dy = given.v * std::sin(pose.theta) * 0.01;
+    EXPECT_NEAR(fkin.pose_estimate().x, pose.x + dx, 1e-14) << k;
+    EXPECT_NEAR(fkin.pose_estimate().y, pose.y + dy, 1e-14) << k;
+    EXPECT_NEAR(fkin.pose_estimate().theta, pose.theta + given.omega * 0.01, 1e-14) << k;
+    given = q;
+    EXPECT_FALSE(fkin.pose_switched() || fdyn.velocity_switched());
+  }
+}
+
 // The kinematic stage apart takes the velocity's covariance with the velocity (a Nav2 plugin
 // has odometry's): its pose filter propagates it from the next call on (input_uncertainty
 // velocity_filter); a zero covariance is the same as none, bit for bit.

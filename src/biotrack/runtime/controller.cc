@@ -164,15 +164,15 @@ Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocit
 
 Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity,
                             const DesiredMotion& desired, VelocityCommand* command,
-                            const Eigen::Matrix2d* velocity_cov) {
-  const Status s = Check(t, pose, velocity);
+                            const Eigen::Matrix2d* velocity_cov, bool has_pose) {
+  const Status s = Check(t, pose, velocity, has_pose);
   if (s != Status::kOk) return s;
   if (!Finite(desired)) return Status::kNonFiniteDesired;
   if (velocity_cov && !ValidCovariance(*velocity_cov)) return Status::kNonFiniteMeasurement;
   const Data saved = Save();
   st_.sig.desired = desired;
   VelocityCommand out;
-  Advance(t, pose, velocity, &out, true,
+  Advance(t, pose, velocity, &out, has_pose,
           velocity_cov ? *velocity_cov : Eigen::Matrix2d::Zero().eval());
   if (!InRange(out) || !InRange(st_.sig) || !InRange(st_.pose_hat)) {
     Restore(saved);
@@ -183,14 +183,14 @@ Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity
 }
 
 Status KinematicStage::StepReference(double t, const Pose& pose, const Velocity& velocity,
-                                     VelocityCommand* command,
-                                     const Eigen::Matrix2d* velocity_cov) {
+                                     VelocityCommand* command, const Eigen::Matrix2d* velocity_cov,
+                                     bool has_pose) {
   if (!p_->reference) return Status::kNoReference;
-  const Status s = Check(t, pose, velocity);
+  const Status s = Check(t, pose, velocity, has_pose);
   if (s != Status::kOk) return s;
   const double t_rel = st_.started ? t - st_.t0 : 0.0;
   return Step(t, pose, velocity, ComputeDesiredMotion(p_->reference->Evaluate(t_rel)), command,
-              velocity_cov);
+              velocity_cov, has_pose);
 }
 
 // Expects st_.sig.desired set and the inputs checked.
@@ -304,15 +304,15 @@ void DynamicStage::Command(const VelocityCommand& c, ControlSignals<double>* sig
 }
 
 Status DynamicStage::Step(double t, const VelocityCommand& command, const Velocity& velocity,
-                          WheelTorques<double>* torque) {
-  Status s = Check(t, velocity);
+                          WheelTorques<double>* torque, bool has_velocity) {
+  Status s = Check(t, velocity, has_velocity);
   if (s == Status::kOk && !Finite(command)) s = Status::kNonFiniteDesired;
   if (s != Status::kOk) {
     *torque = st_.tau_prev;
     return s;
   }
   const Data saved = Save();
-  Estimate(t, velocity);
+  Estimate(t, velocity, has_velocity);
   ControlSignals<double> sig = st_.sig;
   Command(command, &sig);
   if (!InRange(sig) || !InRange(st_.q_hat)) {

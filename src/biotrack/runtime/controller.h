@@ -143,12 +143,15 @@ class KinematicStage {
   /// of `velocity` (the dynamic stage's velocity_covariance(), or odometry's), which the pose
   /// filter's next prediction propagates when its input_uncertainty is velocity_filter; null:
   /// the velocity is taken as exact. A covariance that is not finite, symmetric and positive
-  /// semidefinite is refused (kNonFiniteMeasurement).
+  /// semidefinite is refused (kNonFiniteMeasurement). `has_pose` false: no pose reading this
+  /// period (a dropout, as Measurement::has_pose), `pose` is not read.
   Status Step(double t, const Pose& pose, const Velocity& velocity, const DesiredMotion& desired,
-              VelocityCommand* command, const Eigen::Matrix2d* velocity_cov = nullptr);
+              VelocityCommand* command, const Eigen::Matrix2d* velocity_cov = nullptr,
+              bool has_pose = true);
   /// Step with the reference the controller carries (kNoReference without one).
   Status StepReference(double t, const Pose& pose, const Velocity& velocity,
-                       VelocityCommand* command, const Eigen::Matrix2d* velocity_cov = nullptr);
+                       VelocityCommand* command, const Eigen::Matrix2d* velocity_cov = nullptr,
+                       bool has_pose = true);
 
   const ControlSignals<double>& signals() const { return st_.sig; }
   const Pose& pose_estimate() const { return st_.pose_hat; }
@@ -200,9 +203,10 @@ class DynamicStage {
  public:
   explicit DynamicStage(const ControllerParams& params, const FilterFaults* faults = nullptr);
   void Reset();
-  /// `velocity` as measured; torque [N m] (left, right).
+  /// `velocity` as measured; torque [N m] (left, right). `has_velocity` false: no velocity
+  /// reading this period (a dropout, as Measurement::has_velocity), `velocity` is not read.
   Status Step(double t, const VelocityCommand& command, const Velocity& velocity,
-              WheelTorques<double>* torque);
+              WheelTorques<double>* torque, bool has_velocity = true);
 
   const Velocity& velocity_estimate() const { return st_.q_hat; }
   /// The velocity filter's covariance after the last call, symmetrised (zero without a filter):
