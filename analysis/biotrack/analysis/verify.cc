@@ -9,6 +9,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/control/shunting.h"
 #include "biotrack/core/error.h"
+#include "biotrack/io/json_fields.h"
 #include "biotrack/sim/simulator.h"
 
 namespace biotrack::analysis {
@@ -121,11 +122,6 @@ nlohmann::json PointJson(const LyapunovPoint& p) {
 nlohmann::json OptionalNumber(const std::optional<double>& x) {
   if (!x || !std::isfinite(*x)) return nullptr;
   return *x;
-}
-
-nlohmann::json Finite(double x) {
-  if (!std::isfinite(x)) return nullptr;
-  return x;
 }
 
 }  // namespace
@@ -388,12 +384,12 @@ nlohmann::json ToJson(const LyapunovCheck& l) {
   nlohmann::json j = {{"id", l.id},
                       {"function", l.function},
                       {"applicable", l.applicable},
-                      {"max_vdot", Finite(l.max_vdot)},
+                      {"max_vdot", FiniteOrNull(l.max_vdot)},
                       {"violations", l.total_violations()},
                       {"evaluated", l.evaluated},
                       {"trajectory_violations", l.trajectory_violations},
                       {"sample_violations", l.sample_violations},
-                      {"nlopt_max_vdot", Finite(l.nlopt_max_vdot)},
+                      {"nlopt_max_vdot", FiniteOrNull(l.nlopt_max_vdot)},
                       {"increases", l.applicable && l.increases()},
                       {"worst", PointJson(l.worst)}};
   if (!l.note.empty()) j["note"] = l.note;
@@ -418,9 +414,9 @@ nlohmann::json ToJson(const VerifyReport& r) {
     j["conditions"].push_back(cj);
   }
   auto margin = [](const LoopMargin& m) {
-    return nlohmann::json{{"analytic", Finite(m.analytic)},
-                          {"numerical", Finite(m.numerical)},
-                          {"failed_at", Finite(m.failed_at)},
+    return nlohmann::json{{"analytic", FiniteOrNull(m.analytic)},
+                          {"numerical", FiniteOrNull(m.numerical)},
+                          {"failed_at", FiniteOrNull(m.failed_at)},
                           {"runs", m.runs},
                           {"settling_beyond_horizon", m.undecided}};
   };
@@ -454,9 +450,9 @@ nlohmann::json ToJson(const VerifyReport& r) {
       corners.push_back({{"corner", c.name},
                          {"delta", {c.delta[0], c.delta[1]}},
                          {"status", RunStatusName(c.status)},
-                         {"max_position_error", Finite(c.max_position_error)},
+                         {"max_position_error", FiniteOrNull(c.max_position_error)},
                          {"saturation_fraction", c.saturation_fraction},
-                         {"steady_position_error", Finite(c.steady_error)},
+                         {"steady_position_error", FiniteOrNull(c.steady_error)},
                          {"holds", c.holds}});
     j["tracking_at_bound"] = {{"holds", tb.holds()},
                               {"in_verdict", tb.in_verdict},

@@ -8,15 +8,11 @@
 
 #include "biotrack/analysis/verify.h"
 #include "biotrack/config/config_io.h"
+#include "biotrack/io/json_fields.h"
 
 namespace biotrack::analysis {
 
 namespace {
-
-nlohmann::json Finite(double x) {
-  if (!std::isfinite(x)) return nullptr;
-  return x;
-}
 
 const char* kChannel[2] = {"velocity", "angular"};
 const char* kUnit[2] = {"m/s^2", "rad/s^2"};
@@ -213,11 +209,11 @@ void DeployedJson(const VerifyReport& r, nlohmann::json* j) {
   for (int ch = 0; ch < 2; ++ch) {
     const LoopMargin& m = ch == 0 ? r.velocity : r.angular;
     nlohmann::json& mj = (*j)["margins"][kChannel[ch]];
-    mj["deployed"] = Finite(m.deployed);
-    mj["deployed_analytic"] = Finite(m.deployed_analytic);
-    mj["deployed_failed_at"] = Finite(m.deployed_failed_at);
+    mj["deployed"] = FiniteOrNull(m.deployed);
+    mj["deployed_analytic"] = FiniteOrNull(m.deployed_analytic);
+    mj["deployed_failed_at"] = FiniteOrNull(m.deployed_failed_at);
     mj["deployed_runs"] = m.deployed_runs;
-    mj["torque_authority"] = Finite(m.torque_authority);
+    mj["torque_authority"] = FiniteOrNull(m.torque_authority);
     mj["gain_ratio"] = m.gain_ratio;
   }
   (*j)["corners"] = nlohmann::json::array();
@@ -232,17 +228,17 @@ void DeployedJson(const VerifyReport& r, nlohmann::json* j) {
     nlohmann::json dyn, detail;
     for (int ch = 0; ch < 2; ++ch) {
       const PeriodLimit& p = cp.dynamic[ch];
-      dyn[kChannel[ch]] = Finite(p.linear);
+      dyn[kChannel[ch]] = FiniteOrNull(p.linear);
       detail[kChannel[ch]] = {{"spectral_radius_at_period", p.radius_at},
                               {"period", p.period},
                               {"confirmed_nonlinear", p.confirmed},
-                              {"nonlinear_ratio_at_0.9", Finite(p.ratio_below)},
-                              {"nonlinear_ratio_at_1.1", Finite(p.ratio_above)}};
+                              {"nonlinear_ratio_at_0.9", FiniteOrNull(p.ratio_below)},
+                              {"nonlinear_ratio_at_1.1", FiniteOrNull(p.ratio_above)}};
     }
     nlohmann::json cj = {{"max_dynamic", dyn}, {"dynamic_detail", detail}};
     if (cp.tracking_computed) {
-      cj["max_tracking"] = Finite(cp.tracking.max_period);
-      cj["tracking_detail"] = {{"failed_at", Finite(cp.tracking.failed_at)},
+      cj["max_tracking"] = FiniteOrNull(cp.tracking.max_period);
+      cj["tracking_detail"] = {{"failed_at", FiniteOrNull(cp.tracking.failed_at)},
                                {"bounded", cp.tracking.bounded},
                                {"tolerance", cp.tolerance},
                                {"runs", cp.tracking.runs}};

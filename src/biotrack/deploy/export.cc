@@ -272,13 +272,7 @@ std::string WriteRos2(const ParamValue& params, const ExportOptions& o) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// JSON
-
-nlohmann::json JsonNumber(double x) {
-  if (std::isfinite(x)) return x;
-  // JSON has no infinity; the only non-finite value biotrack writes is torque_limit's "none".
-  return nullptr;
-}
+// JSON (the only non-finite value a deployment file holds is torque_limit's "none": null)
 
 nlohmann::json ToJson(const ParamValue& v) {
   using nlohmann::json;
@@ -288,7 +282,7 @@ nlohmann::json ToJson(const ParamValue& v) {
     case Type::kInteger:
       return v.i;
     case Type::kDouble:
-      return JsonNumber(v.d);
+      return FiniteOrNull(v.d);
     case Type::kString:
       return v.s;
     case Type::kBoolList: {
@@ -300,7 +294,7 @@ nlohmann::json ToJson(const ParamValue& v) {
       return v.integers;
     case Type::kDoubleList: {
       json a = json::array();
-      for (double d : v.doubles) a.push_back(JsonNumber(d));
+      for (double d : v.doubles) a.push_back(FiniteOrNull(d));
       return a;
     }
     case Type::kStringList:

@@ -4,6 +4,7 @@
 // size and range, and a bad one is an InputError "FILE: FIELD: expected ..., found ..." (never
 // the JSON library's own text, never an out-of-range index later on).
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -44,6 +45,13 @@ class JsonFields {
 
 /// Parses a JSON file's text; InputError "FILE: not valid JSON (line L, column C): ..." otherwise.
 nlohmann::json ParseJsonFile(const std::string& text, const std::string& file);
+
+/// A number as biotrack writes it into JSON: null where it is not finite (JSON has no NaN or
+/// infinity; a reader takes null for "none" or "not computed").
+inline nlohmann::json FiniteOrNull(double x) {
+  if (std::isfinite(x)) return x;
+  return nullptr;
+}
 
 /// How a message names a JSON value: 'text', 12.5, "a list of 3", "an object", "nothing".
 std::string DescribeJson(const nlohmann::json& j);

@@ -25,12 +25,12 @@ namespace biotrack {
 
 namespace {
 
-constexpr int kP = 5;  // per channel: log g, b, d, log W, log N
-using Vec5 = Eigen::Matrix<double, kP, 1>;
-using Mat5 = Eigen::Matrix<double, kP, kP>;
+constexpr int kChannelParams = 5;  // per channel: log g, b, d, log W, log N
+using Vec5 = Eigen::Matrix<double, kChannelParams, 1>;
+using Mat5 = Eigen::Matrix<double, kChannelParams, kChannelParams>;
 constexpr double kLog2Pi = 1.8378770664093454836;
 
-const char* const kParamNames[2][kP] = {
+const char* const kParamNames[2][kChannelParams] = {
     {"robot.mass", "robot.viscous_friction[0] (b_v)", "robot.accel_bias[0] (d_v)",
      "noise.velocity.process_cov[0]", "noise.velocity.meas_cov[0]"},
     {"robot.inertia", "robot.viscous_friction[1] (b_w)", "robot.accel_bias[1] (d_w)",
@@ -68,7 +68,7 @@ double MassOrInertiaFromGain(const RobotParams& r, int c, double g) {
   return c == 0 ? 1.0 / (g * r.wheel_radius) : r.half_track / (g * r.wheel_radius);
 }
 
-struct NoVisit {
+struct NoChannelVisit {
   void operator()(int, double, double) const {}
 };
 
@@ -115,22 +115,22 @@ struct ChannelCost {
   Mat5 tr = Mat5::Identity();
   template <typename J>
   bool operator()(const J* phi, J* cost) const {
-    J th[kP];
-    for (int i = 0; i < kP; ++i) {
+    J th[kChannelParams];
+    for (int i = 0; i < kChannelParams; ++i) {
       th[i] = J(th0[i]);
-      for (int j = 0; j < kP; ++j) th[i] += tr(i, j) * phi[j];
+      for (int j = 0; j < kChannelParams; ++j) th[i] += tr(i, j) * phi[j];
     }
-    const J nll = ChannelNll(*data, th, NoVisit{});
+    const J nll = ChannelNll(*data, th, NoChannelVisit{});
     if (!std::isfinite(Value(nll))) return false;
     *cost = nll;
     return true;
   }
 };
-using CostFn = ceres::AutoDiffFirstOrderFunction<ChannelCost, kP>;
+using CostFn = ceres::AutoDiffFirstOrderFunction<ChannelCost, kChannelParams>;
 
 /// Hessian of the cost in phi by central differences of the exact gradient at phi, step h.
 bool Hessian(const CostFn& fn, const Vec5& phi, const Vec5& step, Mat5* h) {
-  for (int j = 0; j < kP; ++j) {
+  for (int j = 0; j < kChannelParams; ++j) {
     Vec5 p = phi, m = phi;
     p[j] += step[j];
     m[j] -= step[j];
@@ -144,7 +144,9 @@ bool Hessian(const CostFn& fn, const Vec5& phi, const Vec5& step, Mat5* h) {
   return h->allFinite();
 }
 
-double Nll(const ChannelData& d, const Vec5& th) { return ChannelNll(d, th.data(), NoVisit{}); }
+double Nll(const ChannelData& d, const Vec5& th) {
+  return ChannelNll(d, th.data(), NoChannelVisit{});
+}
 
 /// A starting point from the log alone: per channel, instrumental variables for
 /// z_k = alpha z_{k-1} + beta u_k + gamma + (w_k + n_k - alpha n_{k-1}), instruments
@@ -196,8 +198,8 @@ struct ChannelFit {
   /// Variances (3: W, 4: N) the information does not determine (no such noise in the log):
   /// kept at their value at the optimum, without a standard error; the others' standard errors
   /// are those with these held there.
-  bool dropped[kP] = {false, false, false, false, false};
-  std::string dropped_why[kP];
+  bool dropped[kChannelParams] = {false, false, false, false, false};
+  std::string dropped_why[kChannelParams];
 };
 
 std::string Sig3(double x) {
@@ -250,14 +252,14 @@ ChannelFit FitChannel(const ChannelData& d, int c, const Vec5& config_start,
       throw InputError(o.source + ": channel " + kChannel[c] +
                        ": the likelihood could not be evaluated near the starting point");
   }
-  for (int i = 0; i < kP; ++i)
+  for (int i = 0; i < kChannelParams; ++i)
     if (!(std::abs(h0(i, i)) > 0.0))
       Unidentifiable(o.source, c, i, "the likelihood does not depend on it at all");
   const Eigen::SelfAdjointEigenSolver<Mat5> eig(h0);
   const Vec5 lam = eig.eigenvalues().cwiseAbs();
   const double floor = 1e-12 * lam.maxCoeff();
   Vec5 scale;
-  for (int i = 0; i < kP; ++i) scale[i] = 1.0 / std::sqrt(std::max(lam[i], floor));
+  for (int i = 0; i < kChannelParams; ++i) scale[i] = 1.0 / std::sqrt(std::max(lam[i], floor));
   cost.tr = eig.eigenvectors() * scale.asDiagonal();
 
   ceres::GradientProblem problem(new CostFn(new ChannelCost(cost)));
@@ -306,12 +308,12 @@ ChannelFit FitChannel(const ChannelData& d, int c, const Vec5& config_start,
     f.dropped_why[i] = why;
     return true;
   };
-  for (int i = 0; i < kP; ++i)
+  for (int i = 0; i < kChannelParams; ++i)
     if (!(dh[i] > 0.0) && !drop_variance(i, "its information at the optimum is not positive"))
       Unidentifiable(o.source, c, i, "its information at the optimum is not positive");
   for (;;) {
     std::vector<int> keep;
-    for (int i = 0; i < kP; ++i)
+    for (int i = 0; i < kChannelParams; ++i)
       if (!f.dropped[i]) keep.push_back(i);
     const int m = static_cast<int>(keep.size());
     const Eigen::MatrixXd hk = hth(keep, keep);
@@ -518,7 +520,7 @@ ModelFitResult FitModelAt(const NoiseLog& log, const ModelFitOptions& o, int del
       r.channel_identified[c] = false;
       r.channel_why[c] = e.what();
       failures += std::string(failures.empty() ? "" : "; ") + e.what();
-      for (int i = 0; i < kP; ++i)
+      for (int i = 0; i < kChannelParams; ++i)
         r.unidentified.push_back(std::string(kParamNames[c][i]) + ": channel " + kChannel[c] +
                                  " is not identified (" + e.what() + ")");
       r.channel_log_likelihood[c] = 0.0;
@@ -581,7 +583,7 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
   if (!invalid.empty()) throw InputError("fit-model options: " + invalid);
   BIOTRACK_CHECK(log.model == NoiseModel::kVelocity && log.measurements.cols() == 2 &&
                  log.inputs.cols() == 2 && log.inputs.rows() == log.measurements.rows());
-  constexpr int kMinSamples = 20 * 2 * kP;  // 20 per fitted number, as fit-noise
+  constexpr int kMinSamples = 20 * 2 * kChannelParams;  // 20 per fitted number, as fit-noise
   if (log.samples() < kMinSamples + kMaxInputDelay)
     throw InputError(o.source + ": too few samples for fit-model: expected at least " +
                      std::to_string(kMinSamples + kMaxInputDelay) + " data rows, found " +
