@@ -20,6 +20,12 @@ set(BIOTRACK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(BIOTRACK_WERROR)
   list(APPEND BIOTRACK_WARNINGS -Werror)
 endif()
+# A unity build (-DCMAKE_UNITY_BUILD=ON, as scripts/san_build.sh configures) includes the .cc
+# files into one, so GCC takes their anonymous namespaces for a header's and warns on every class
+# that holds one of their types.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND BIOTRACK_WARNINGS -Wno-subobject-linkage)
+endif()
 if(BIOTRACK_FUZZ)
   set(BIOTRACK_SANITIZE ON)
   add_compile_options(-fsanitize=fuzzer-no-link)
