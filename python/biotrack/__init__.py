@@ -9,7 +9,9 @@ The functions run the same C++ code as the ``biotrack`` command and return what 
 - ``tune(problem)`` -> tuning.json's object, like ``biotrack tune``;
 - ``verify(config, disturbance_bound=(dv, dw))`` -> verify.json's object;
 - ``fit_noise(log, model="velocity")`` -> noise.yaml's mapping;
-- ``campaign(config, samples=N)`` -> the summary.json of ``biotrack campaign`` + ``biotrack merge``.
+- ``campaign(config, samples=N)`` -> the summary.json of ``biotrack campaign`` + ``biotrack merge``
+  (one process, one shard of several with ``shard=``, or a dask.distributed cluster with
+  ``client=``); ``merge(folders, out=...)`` merges part files as ``biotrack merge``.
 
 A config is a path (relative paths inside it resolve against its folder, as for the command) or
 a dict in the config schema (relative paths against ``base_dir``, default the current folder).
@@ -59,6 +61,7 @@ __all__ = [
     "fit_noise",
     "Filter",
     "campaign",
+    "merge",
 ]
 
 
@@ -535,33 +538,90 @@ def _parse_table(text):
     return table
 
 
+def _shard_of(shard):
+    try:
+        index, count = shard
+    except (TypeError, ValueError):
+        raise InputError("shard: expected (index, count), found %r" % (shard,)) from None
+    if index is None or count is None:
+        raise InputError("shard: expected (index, count), found %r" % (shard,))
+    return _count(index, "shard index"), _count(count, "shard count")
+
+
+def _campaign_shard(config, samples, index, count, threads, overrides, seed, folder, base_dir):
+    """One shard into ``folder``: what a dask worker runs (a module-level function, so it pickles
+    by name)."""
+    return _core.campaign(config, samples, threads, overrides, seed, folder, base_dir, None, index,
+                          count)
+
+
 def campaign(config, samples=None, *, threads=1, overrides=None, seed=None, out=None,
-             base_dir=None, progress=None) -> dict:
+             base_dir=None, progress=None, shard=None, client=None, shards=None) -> dict:
     """Monte Carlo runs over a config's ``campaign:`` block, as ``biotrack campaign`` followed by
-    ``biotrack merge`` (one shard, every sample).
+    ``biotrack merge``.
 
     Args:
         config: a path or a config dict with a ``campaign: {vary: ...}`` block.
         samples: the number of samples N (default: the block's ``samples``).
-        threads: worker threads, one simulator each.
+        threads: worker threads, one simulator each (per shard with ``client``).
         overrides, seed, base_dir: as for ``simulate``.
-        out: folder to keep part-0-of-1.csv/.json, campaign.csv and summary.json in (default:
-            a temporary folder, removed afterwards). The part files are written as samples
-            finish: a campaign stopped (Ctrl-C, an exception of ``progress``) keeps the samples
-            it finished there, and the same call again runs only the rest, as a re-run of
+        out: folder to keep the part files (part-<i>-of-<n>.csv/.json), campaign.csv and
+            summary.json in (default: a temporary folder, removed afterwards; required with
+            ``shard`` and ``client``). The part files are written as samples finish: a campaign
+            stopped (Ctrl-C, an exception of ``progress``, a killed worker) keeps the samples it
+            finished there, and the same call again runs only the rest, as a re-run of
             ``biotrack campaign --out`` does.
         progress: called after each sample with {done, total, failed, sample, status}; an
             exception it raises stops the campaign (the samples in flight finish) and
-            propagates.
+            propagates. Not with ``client``.
+        shard: ``(index, count)``: run only the samples k with k mod count = index, as
+            ``--shard-index``/``--shard-count``; returns the shard's {shard, samples, failures,
+            part_table, part_manifest} unless it holds every sample. Merge the parts with
+            ``merge``.
+        client: a ``dask.distributed.Client``: the campaign runs as ``shards`` shards (default
+            two per worker), one task each, every shard writing its part files into ``out``,
+            which every worker must see (a shared folder); a task lost with its worker is re-run
+            by the scheduler and resumes from its part files. The parts are then merged into
+            ``out`` (campaign.csv byte-identical to a one-process run's).
+        shards: the number of shards with ``client``.
 
     Returns:
         summary.json's object (per metric count, mean, p05, p50, p95, min, max, worst; failures;
         the worst samples with their replay commands), plus ``table``: campaign.csv as a dict
         column -> numpy array (``status`` a list of strings).
     """
+    n = _count(samples, "samples")
+    if client is not None:
+        if shard is not None or progress is not None:
+            raise InputError("client: runs the whole campaign; give no shard and no progress")
+        if out is None:
+            raise InputError("out: expected a folder every worker sees, for the part files")
+        folder = _os.path.abspath(_os.fspath(out))
+        _os.makedirs(folder, exist_ok=True)
+        if shards is None:
+            shards = 2 * max(1, len(client.scheduler_info().get("workers", {})))
+        count = _count(shards, "shards")
+        if not count:
+            raise InputError("shards: must be >= 1, found %r" % (shards,))
+        if isinstance(config, (str, _os.PathLike)):
+            config = _os.path.abspath(_os.fspath(config))
+        # Paths as every worker resolves them, whatever its working folder.
+        base = _os.path.abspath(_base_dir(base_dir) or _os.curdir)
+        futures = [client.submit(_campaign_shard, config, n, i, count, int(threads), overrides,
+                                 _seed(seed), folder, base, pure=False)
+                   for i in range(count)]
+        client.gather(futures)  # the first failed shard's exception propagates
+        return merge([folder], out=folder)
+    if shard is not None:
+        index, count = _shard_of(shard)
+        if out is None:
+            raise InputError("out: expected a folder for the shard's part files")
+    else:
+        index, count = 0, 1
+
     def run(folder):
-        return _core.campaign(config, _count(samples, "samples"), int(threads), overrides, _seed(seed), folder,
-                              _base_dir(base_dir), progress)
+        return _core.campaign(config, n, int(threads), overrides, _seed(seed), folder,
+                              _base_dir(base_dir), progress, index, count)
 
     if out is None:
         with _tempfile.TemporaryDirectory(prefix="biotrack-campaign-") as folder:
@@ -570,5 +630,21 @@ def campaign(config, samples=None, *, threads=1, overrides=None, seed=None, out=
         folder = _os.fspath(out)
         _os.makedirs(folder, exist_ok=True)
         result = run(folder)
+    if "campaign_csv" in result:
+        result["table"] = _parse_table(result.pop("campaign_csv"))
+    return result
+
+
+def merge(inputs, *, out) -> dict:
+    """``biotrack merge INPUTS --out OUT``: the part tables under ``inputs`` (folders or part
+    files; a path or a list of them) merged into ``out``/campaign.csv and summary.json. Refuses,
+    naming each, parts that are missing or incomplete, and parts of another campaign.
+
+    Returns:
+        summary.json's object plus ``table`` (campaign.csv as columns) and ``parts``.
+    """
+    if isinstance(inputs, (str, _os.PathLike)):
+        inputs = [inputs]
+    result = _core.merge([_os.fspath(p) for p in inputs], _os.fspath(out))
     result["table"] = _parse_table(result.pop("campaign_csv"))
     return result

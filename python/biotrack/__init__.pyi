@@ -157,4 +157,8 @@ def campaign(
     out: Optional[PathLike] = ...,
     base_dir: Optional[PathLike] = ...,
     progress: Optional[Callable[[Json], Any]] = ...,
+    shard: Optional[Tuple[int, int]] = ...,
+    client: Any = ...,
+    shards: Optional[int] = ...,
 ) -> Json: ...
+def merge(inputs: Union[PathLike, Sequence[PathLike]], *, out: PathLike) -> Json: ...

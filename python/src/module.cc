@@ -651,8 +651,8 @@ class FilterPy {
 
 py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> samples_opt, int threads,
                     const py::object& overrides, std::optional<std::uint64_t> seed,
-                    const std::string& out, const std::string& base_dir,
-                    const py::object& progress) {
+                    const std::string& out, const std::string& base_dir, const py::object& progress,
+                    std::uint64_t shard_index, std::uint64_t shard_count) {
   const std::vector<Override> ov = OverridesFrom(overrides, seed);
   const LoadedConfig c = LoadConfig(config, ov, base_dir);
   const CampaignSpec spec = CampaignSpecFromConfig(c.config, c.file);
@@ -662,11 +662,22 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
                                  : "samples: expected the number of samples (or campaign.samples "
                                    "in " +
                                        c.file + "), found none");
-  // One shard runs every sample here: held to what one shard of `biotrack campaign` takes.
-  if (samples > kMaxSamplesPerShard)
-    throw InputError("samples: must be at most " + std::to_string(kMaxSamplesPerShard) +
-                     " in one process, found " + std::to_string(samples) +
-                     " (run more with `biotrack campaign` in shards, then `biotrack merge`)");
+  // As `biotrack campaign --shard-index I --shard-count N` (ResolveShard's and the command's
+  // checks).
+  if (samples > kMaxCampaignSamples)
+    throw InputError("samples: must be <= " + std::to_string(kMaxCampaignSamples) + ", found " +
+                     std::to_string(samples));
+  if (shard_count < 1) throw InputError("shard: the count must be >= 1, found 0");
+  if (shard_index >= shard_count)
+    throw InputError("shard: the index must be in 0.." + std::to_string(shard_count - 1) +
+                     ", found " + std::to_string(shard_index));
+  const Shard shard{shard_index, shard_count};
+  if (samples / shard_count > kMaxSamplesPerShard)
+    throw InputError("samples: " + std::to_string(samples) + " in " + std::to_string(shard_count) +
+                     " shard(s) is more than " + std::to_string(kMaxSamplesPerShard) +
+                     " samples per shard (use more shards, then merge)");
+  const std::uint64_t in_shard =
+      samples / shard_count + (shard_index < samples % shard_count ? 1 : 0);
   if (threads < 1 || threads > 256)
     throw InputError("threads: must be in 1..256, found " + std::to_string(threads));
   if (out.empty()) throw InputError("out: expected a folder for the part table");
@@ -687,6 +698,7 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
     so.arguments.push_back(std::to_string(*seed));
   }
   so.samples = samples;
+  so.shard = shard;
   so.threads = threads;
   CallbackError cb_error;
   workflows::ShardResult result;
@@ -701,7 +713,7 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
       try {
         py::dict d;
         d["done"] = done;
-        d["total"] = samples;
+        d["total"] = in_shard;
         d["failed"] = failures;
         d["sample"] = o.draw.sample;
         d["status"] = RunStatusName(o.result.status);
@@ -742,11 +754,35 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
     if (run_error) std::rethrow_exception(run_error);
   }
   cb_error.Rethrow();
-  if (!result.merged)  // stopped without an exception: cannot happen without a callback error
+  if (result.stopped)  // cannot happen without a callback error
     throw NumericalError("the campaign stopped before its last sample; its part files in " + out +
                          " keep the samples done (call again to resume)");
+  if (!result.merged) {  // one shard of several: its part files are the result
+    py::dict d;
+    d["shard"] = shard.Name();
+    d["samples"] = result.in_shard;
+    d["failures"] = result.failures;
+    d["part_table"] = result.table_path;
+    d["part_manifest"] = result.manifest_path;
+    return d;
+  }
   py::dict d = FromJson(result.merged->summary);
   d["campaign_csv"] = result.merged->csv;
+  return d;
+}
+
+// biotrack merge INPUTS --out OUT.
+py::dict MergePy(const std::vector<std::string>& inputs, const std::string& out) {
+  if (inputs.empty()) throw InputError("merge: expected at least one folder or part file");
+  if (out.empty()) throw InputError("out: expected a folder for campaign.csv and summary.json");
+  workflows::MergeResult r;
+  {
+    py::gil_scoped_release nogil;
+    r = workflows::MergeCampaignParts(inputs, out);
+  }
+  py::dict d = FromJson(r.merged.summary);
+  d["campaign_csv"] = r.merged.csv;
+  d["parts"] = r.parts;
   return d;
 }
 
@@ -909,5 +945,6 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("type", &FilterPy::Type);
   m.def("campaign", &CampaignPy, py::arg("config"), py::arg("samples"), py::arg("threads"),
         py::arg("overrides"), py::arg("seed"), py::arg("out"), py::arg("base_dir"),
-        py::arg("progress"));
+        py::arg("progress"), py::arg("shard_index"), py::arg("shard_count"));
+  m.def("merge", &MergePy, py::arg("inputs"), py::arg("out"));
 }

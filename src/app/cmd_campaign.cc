@@ -17,8 +17,6 @@
 #include "biotrack/campaign/campaign.h"
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
-#include "biotrack/io/atomic_file.h"
-#include "biotrack/io/result_folder.h"
 #include "biotrack/workflows/campaign_shard.h"
 #include "common.h"
 #include "count_option.h"
@@ -176,22 +174,16 @@ int RunCampaign(const CampaignArgs& a) {
 }
 
 int RunMerge(const MergeArgs& a) {
-  const std::vector<std::string> tables = FindPartTables(a.inputs);
-  const MergedCampaign m = MergeParts(tables);
+  const std::string dir = a.common.OutDir("merge");
+  const workflows::MergeResult r = workflows::MergeCampaignParts(a.inputs, dir);
+  const MergedCampaign& m = r.merged;
   if (m.summary["tool_versions"].size() > 1)
     std::fprintf(stderr, "warning: the parts were run by different builds: %s\n",
                  m.summary["tool_versions"].dump().c_str());
-  const std::string dir = a.common.OutDir("merge");
-  {
-    ResultFolder folder(dir, {"campaign.csv", "summary.json", "report"});
-    WriteFileAtomically(folder.path() + "/campaign.csv", m.csv);
-    WriteFileAtomically(folder.path() + "/summary.json", m.summary.dump(2) + "\n");
-    folder.Commit();
-  }
   if (!a.common.quiet()) {
     std::printf(
         "merged %llu samples from %zu part%s (%llu failed); wrote %s/{campaign.csv,summary.json}\n",
-        static_cast<unsigned long long>(m.samples), tables.size(), tables.size() == 1 ? "" : "s",
+        static_cast<unsigned long long>(m.samples), r.parts, r.parts == 1 ? "" : "s",
         static_cast<unsigned long long>(m.failures), dir.c_str());
     for (const auto& w : m.summary["worst_samples"])
       if (w.contains("status"))

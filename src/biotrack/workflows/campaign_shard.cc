@@ -309,4 +309,16 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
   return res;
 }
 
+MergeResult MergeCampaignParts(const std::vector<std::string>& inputs, const std::string& out) {
+  MergeResult r;
+  const std::vector<std::string> tables = FindPartTables(inputs);
+  r.merged = MergeParts(tables);
+  r.parts = tables.size();
+  ResultFolder folder(out, {"campaign.csv", "summary.json", "report"});
+  WriteFileAtomically(folder.path() + "/campaign.csv", r.merged.csv);
+  WriteFileAtomically(folder.path() + "/summary.json", r.merged.summary.dump(2) + "\n");
+  folder.Commit();
+  return r;
+}
+
 }  // namespace biotrack::workflows

@@ -42,6 +42,16 @@ struct ShardResult {
   std::optional<MergedCampaign> merged;  ///< when the shard holds every sample and finished
 };
 
+/// `biotrack merge INPUTS --out OUT`, for the command and Python alike: the part tables found
+/// under `inputs` (folders or part files) merged (MergeParts: InputError naming every missing or
+/// incomplete part), and campaign.csv and summary.json written into `out` as one result (a folder
+/// that also holds other files, such as the parts themselves, keeps them).
+struct MergeResult {
+  MergedCampaign merged;
+  size_t parts = 0;
+};
+MergeResult MergeCampaignParts(const std::vector<std::string>& inputs, const std::string& out);
+
 /// Runs the shard of `base` as above. InputError for part files of another campaign; a write
 /// error or a sample's exception propagates after the rows finished so far are written.
 ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
