@@ -151,6 +151,16 @@ def fault_text(x):
     return "%s fault of the %s model" % (kind.replace("_", " "), model)
 
 
+def end_of(x):
+    """The `until` of a fault or step as a number, or None when it never ends (absent, or the
+    .inf a resolved config writes)."""
+    until = x.get("until")
+    if until is None:
+        return None
+    until = float(until)
+    return until if math.isfinite(until) else None
+
+
 def events_of(config):
     """[(time, label, kind)] of the disturbance step and the faults of a config: a line where each
     starts, labelled with its window, and an unlabelled one (label None) where it ends; kind is
@@ -161,8 +171,8 @@ def events_of(config):
     try:
         if kind == "step":
             at = float(d.get("at", 0.0))
-            if d.get("until") is not None:
-                until = float(d["until"])
+            until = end_of(d)
+            if until is not None:
                 out += [(at, "disturbance step, %g-%g s" % (at, until), "event"), (until, None, "event")]
             else:
                 out.append((at, "disturbance step at %g s" % at, "event"))
@@ -174,8 +184,8 @@ def events_of(config):
         if isinstance(x, dict):
             try:
                 at = float(x.get("at", 0.0))
-                if x.get("until") is not None:
-                    until = float(x["until"])
+                until = end_of(x)
+                if until is not None:
                     out += [(at, "%s, %g-%g s" % (fault_text(x), at, until), "fault"), (until, None, "fault")]
                 else:
                     out.append((at, "%s from %g s" % (fault_text(x), at), "fault"))

@@ -20,7 +20,7 @@ def main(script):
             {"at": 9.0, "until": 10.0, "model": "pose", "kind": "dropout"},
             {"at": 12.0, "model": "pose", "kind": "stuck"},
             {"at": 15.0, "until": 19.0, "model": "velocity", "kind": "outliers", "size": 0.3, "rate": 0.01},
-            {"at": 2.0, "model": "velocity", "kind": "state_scale", "factors": [1.5, 1.5]},
+            {"at": 2.0, "until": float("inf"), "model": "velocity", "kind": "state_scale", "factors": [1.5, 1.5]},
         ],
     }
     got = report.events_of(config)
@@ -34,6 +34,14 @@ def main(script):
     ]
     if got != want:
         print("events_of:\n  got  %r\n  want %r" % (got, want))
+        return 1
+    # What a run folder holds: config.resolved.yaml writes `until: .inf` for a fault without an
+    # end (python3-yaml reads it as inf), and that is one line where the fault starts.
+    import yaml
+    resolved = yaml.safe_load("faults:\n  - {at: 4.0, until: .inf, model: pose, kind: increment_scale, "
+                              "factors: [1.5, 1.5, 1.2]}\n")
+    if report.events_of(resolved) != [(4.0, "increment scale fault of the pose model from 4 s", "fault")]:
+        print("a fault without an end: %r" % (report.events_of(resolved),))
         return 1
     # A malformed entry loses its mark, not the report.
     if report.events_of({"faults": [{"at": "soon"}], "disturbance": {"type": "step", "at": []}}) != []:
