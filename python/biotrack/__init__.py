@@ -581,7 +581,8 @@ def campaign(config, samples=None, *, threads=1, overrides=None, seed=None, out=
         client: a ``dask.distributed.Client``: the campaign runs as ``shards`` shards (default
             two per worker), one task each, every shard writing its part files into ``out``,
             which every worker must see (a shared folder); a task lost with its worker is re-run
-            by the scheduler and resumes from its part files. The parts are then merged into
+            by the scheduler and resumes from its part files (which it writes every 16 rows: the
+            rows a killed worker had not written yet are run again). The parts are then merged into
             ``out`` (campaign.csv byte-identical to a one-process run's).
         shards: the number of shards with ``client``.
 
@@ -612,6 +613,8 @@ def campaign(config, samples=None, *, threads=1, overrides=None, seed=None, out=
                    for i in range(count)]
         client.gather(futures)  # the first failed shard's exception propagates
         return merge([folder], out=folder)
+    if shards is not None:
+        raise InputError("shards: the number of tasks on a cluster; needs client=")
     if shard is not None:
         index, count = _shard_of(shard)
         if out is None:
@@ -645,6 +648,8 @@ def merge(inputs, *, out) -> dict:
     """
     if isinstance(inputs, (str, _os.PathLike)):
         inputs = [inputs]
+    if out is None:
+        raise InputError("out: expected a folder for campaign.csv and summary.json")
     result = _core.merge([_os.fspath(p) for p in inputs], _os.fspath(out))
     result["table"] = _parse_table(result.pop("campaign_csv"))
     return result

@@ -649,6 +649,11 @@ class FilterPy {
 
 // ---- campaign -----------------------------------------------------------------------------
 
+// A warning of the command's, as a Python UserWarning (an exception when warnings are errors).
+void Warn(const std::string& message) {
+  if (PyErr_WarnEx(PyExc_UserWarning, message.c_str(), 1) != 0) throw py::error_already_set();
+}
+
 py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> samples_opt, int threads,
                     const py::object& overrides, std::optional<std::uint64_t> seed,
                     const std::string& out, const std::string& base_dir, const py::object& progress,
@@ -700,6 +705,14 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
   so.samples = samples;
   so.shard = shard;
   so.threads = threads;
+  // The command's warnings (a shard run unlocked on a file system without flock, part files of
+  // another build): collected on the worker thread, raised as Python warnings once it is done.
+  std::mutex warn_mutex;
+  std::vector<std::string> warnings;
+  so.warn = [&](const std::string& w) {
+    std::lock_guard<std::mutex> lock(warn_mutex);
+    warnings.push_back(w);
+  };
   CallbackError cb_error;
   workflows::ShardResult result;
   {
@@ -753,6 +766,7 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
     runner.join();
     if (run_error) std::rethrow_exception(run_error);
   }
+  for (const std::string& w : warnings) Warn(w);
   cb_error.Rethrow();
   if (result.stopped)  // cannot happen without a callback error
     throw NumericalError("the campaign stopped before its last sample; its part files in " + out +
@@ -780,6 +794,8 @@ py::dict MergePy(const std::vector<std::string>& inputs, const std::string& out)
     py::gil_scoped_release nogil;
     r = workflows::MergeCampaignParts(inputs, out);
   }
+  if (r.merged.summary["tool_versions"].size() > 1)
+    Warn("the parts were run by different builds: " + r.merged.summary["tool_versions"].dump());
   py::dict d = FromJson(r.merged.summary);
   d["campaign_csv"] = r.merged.csv;
   d["parts"] = r.parts;

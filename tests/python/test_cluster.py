@@ -1,6 +1,7 @@
 """Campaigns beyond one process from Python: shards and merge as the command's, and a campaign on
 a dask.distributed cluster (a LocalCluster bound to 127.0.0.1 with two worker processes, one of
 them killed midway), each against the command's campaign.csv, byte for byte."""
+import json
 import os
 import signal
 import threading
@@ -26,9 +27,13 @@ def test_shards_and_merge_equal_the_commands(tmp_path):
     expected = one_process(tmp_path, 7, 2)
     parts = tmp_path / "parts"
     for i in range(3):
-        r = biotrack.campaign(CONFIG, 7, overrides={"simulation.duration": 2}, shard=(i, 3), out=parts)
+        seen = []
+        r = biotrack.campaign(CONFIG, 7, overrides={"simulation.duration": 2}, shard=(i, 3), out=parts,
+                              progress=seen.append)
         assert r["shard"] == "part-%d-of-3" % i
         assert r["samples"] == len(range(i, 7, 3))  # k mod 3 = i
+        assert sorted(s["sample"] for s in seen) == list(range(i, 7, 3))
+        assert {s["total"] for s in seen} == {r["samples"]}
         assert os.path.isfile(r["part_table"]) and os.path.isfile(r["part_manifest"])
     # The command merges the Python parts, and Python merges them, to the same bytes.
     run_command("merge", parts, "--out", tmp_path / "cli-merged", "-q")
@@ -36,6 +41,12 @@ def test_shards_and_merge_equal_the_commands(tmp_path):
     got = biotrack.merge(parts, out=tmp_path / "py-merged")
     assert (tmp_path / "py-merged" / "campaign.csv").read_bytes() == expected
     assert got["parts"] == 3 and len(got["table"]["sample"]) == 7
+    # Parts of two builds merge with the command's warning, as a Python warning.
+    manifest = json.loads((parts / "part-2-of-3.json").read_text())
+    manifest["tool_version"] = "biotrack 0.0.9 (another build)"
+    (parts / "part-2-of-3.json").write_text(json.dumps(manifest))
+    with pytest.warns(UserWarning, match="different builds"):
+        biotrack.merge(parts, out=tmp_path / "py-merged")
     # An absent part is named, and so is a shard of another count in the same folder.
     os.remove(parts / "part-1-of-3.csv")
     with pytest.raises(biotrack.InputError, match="shard 1 of 3 has no part files"):
@@ -47,11 +58,15 @@ def test_shards_and_merge_equal_the_commands(tmp_path):
             biotrack.campaign(CONFIG, 7, shard=bad, out=tmp_path / "bad")
     with pytest.raises(biotrack.InputError, match="out"):
         biotrack.campaign(CONFIG, 7, shard=(0, 2))
+    with pytest.raises(biotrack.InputError, match="client"):
+        biotrack.campaign(CONFIG, 7, shards=2, out=tmp_path / "bad")
+    with pytest.raises(biotrack.InputError, match="out"):
+        biotrack.merge(parts, out=None)
 
 
 @pytest.fixture
 def cluster():
-    import distributed  # Debian's python3-distributed (scripts/setup.sh)
+    distributed = pytest.importorskip("distributed")  # Debian's python3-distributed (scripts/setup.sh)
 
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None, silence_logs=40) as c:
@@ -60,40 +75,43 @@ def cluster():
 
 
 def test_a_campaign_on_a_cluster_equals_the_command_and_survives_a_killed_worker(tmp_path, cluster):
-    # 96 samples of 100 s in two shards: each worker writes its part table every 16 rows.
-    expected = one_process(tmp_path, 96, 100)
+    # 96 samples of 200 s (about 40 ms each) in two shards, one per worker: each writes its part
+    # table every 16 rows, so a shard seen with rows has about a second to go.
+    expected = one_process(tmp_path, 96, 200)
     folder = tmp_path / "dask"
     result = {}
 
     def run():
         try:
-            result["summary"] = biotrack.campaign(CONFIG, 96, overrides={"simulation.duration": 100},
+            result["summary"] = biotrack.campaign(CONFIG, 96, overrides={"simulation.duration": 200},
                                                   client=cluster, shards=2, out=folder)
         except Exception as e:  # noqa: BLE001 - handed to the test's thread
             result["error"] = e
 
     t = threading.Thread(target=run)
     t.start()
-    # Wait until a shard has written rows, then kill the worker process running it.
+    # Wait until a shard has written rows, then kill a worker: both run a shard (two tasks, two
+    # workers, one thread each), and the campaign must be unfinished at the kill.
+    tables = [folder / "part-0-of-2.csv", folder / "part-1-of-2.csv"]
+
+    def rows():
+        return sum(max(0, p.read_text().count("\n") - 1) for p in tables if p.is_file())
+
     deadline = time.time() + 120
-    part = None
-    while time.time() < deadline and part is None:
-        for name in ("part-0-of-2.csv", "part-1-of-2.csv"):
-            p = folder / name
-            if p.is_file() and p.read_text().count("\n") > 1:
-                part = name
+    while time.time() < deadline and rows() == 0:
         time.sleep(0.01)
-    assert part is not None, "no shard wrote a row within 120 s"
+    assert rows() > 0, "no shard wrote a row within 120 s"
     pids = cluster.run(os.getpid)
-    killed = list(pids.values())[0]
-    os.kill(killed, signal.SIGKILL)
+    assert len(pids) == 2
+    os.kill(list(pids.values())[0], signal.SIGKILL)
+    assert rows() < 96 and t.is_alive(), "the campaign ended before the kill: nothing was tested"
     t.join(300)
     assert not t.is_alive()
     assert "error" not in result, result.get("error")
     assert (folder / "campaign.csv").read_bytes() == expected
     assert len(result["summary"]["table"]["sample"]) == 96
     # A second call finds every part done and merges the same bytes again.
-    again = biotrack.campaign(CONFIG, 96, overrides={"simulation.duration": 100}, client=cluster,
+    again = biotrack.campaign(CONFIG, 96, overrides={"simulation.duration": 200}, client=cluster,
                               shards=2, out=folder)
     assert (folder / "campaign.csv").read_bytes() == expected
     assert again["failures"] == result["summary"]["failures"]
