@@ -8,5 +8,5 @@ if [ ! -f "$SAN_BUILD/CMakeCache.txt" ] || ! grep -q "BIOTRACK_BUILD_TESTS:BOOL=
    ! grep -q "CMAKE_UNITY_BUILD:BOOL=ON" "$SAN_BUILD/CMakeCache.txt"; then
   cmake -S . -B "$SAN_BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
         -DBIOTRACK_FUZZ=ON -DBIOTRACK_BUILD_TESTS=ON -DBIOTRACK_BUILD_BENCHMARKS=OFF \
-        -DCMAKE_UNITY_BUILD=ON > /dev/null
+        -DCMAKE_UNITY_BUILD:BOOL=ON > /dev/null
 fi

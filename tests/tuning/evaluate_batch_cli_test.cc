@@ -29,12 +29,7 @@ using testing::TempDir;
 
 const std::string kProblem = SourcePath("configs/tune/paper.yaml");
 
-std::string Slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::Slurp;
 
 struct CliRun {
   int exit_code = -1;

@@ -19,12 +19,7 @@ namespace {
 using testing::RunBiotrack;
 using testing::SourcePath;
 
-std::string Slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::Slurp;
 
 TEST(TuningEstimationObjective, CostIsOfTheTrueErrors) {
   const std::string dir = testing::TempDir("tune-true-errors");
