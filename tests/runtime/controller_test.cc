@@ -59,13 +59,20 @@ SimConfig Paper(const std::string& name) {
 // completely (W = 1e-14, N = 1): its gain is about P / N ~ 1e-13, so the estimate is the
 // prediction to ~1e-13 m. The velocity filter is off, so v_hat_k is the measurement z_v,k: 2 at
 // k = 0 and 5 at k = 1.
-TEST(RuntimeController, PosePredictionUsesTheVelocityEstimateOfThePreviousSample) {
+
+// A sampled loop (dt = 0.01 s) with the two filters of the given types, otherwise the defaults.
+SimConfig SampledEstimationConfig(FilterConfig::Type velocity, FilterConfig::Type pose) {
   SimConfig c;
   c.simulation.mode = SimulationConfig::Mode::kSampled;
   c.simulation.sample_time = 0.01;
   c.estimation.enabled = true;
-  c.estimation.velocity_filter.type = FilterConfig::Type::kNone;
-  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
+  c.estimation.velocity_filter.type = velocity;
+  c.estimation.pose_filter.type = pose;
+  return c;
+}
+
+TEST(RuntimeController, PosePredictionUsesTheVelocityEstimateOfThePreviousSample) {
+  SimConfig c = SampledEstimationConfig(FilterConfig::Type::kNone, FilterConfig::Type::kEkf);
   c.estimation.pose_filter.process_cov = Eigen::Matrix3d::Identity() * 1e-14;
   c.estimation.pose_filter.meas_cov = Eigen::Matrix3d::Identity();
   Controller ctl(FromConfig(c));
@@ -84,12 +91,7 @@ TEST(RuntimeController, PosePredictionUsesTheVelocityEstimateOfThePreviousSample
 // friction, no fault), and its covariance grows by W; the pose filter likewise predicts
 // p_k = p_(k-1) + (v cos(theta), v sin(theta), omega) dt; without a filter the last value holds.
 TEST(RuntimeController, ADropoutPredictsWithTheFilterAndHoldsWithout) {
-  SimConfig c;
-  c.simulation.mode = SimulationConfig::Mode::kSampled;
-  c.simulation.sample_time = 0.01;
-  c.estimation.enabled = true;
-  c.estimation.velocity_filter.type = FilterConfig::Type::kKf;
-  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
+  SimConfig c = SampledEstimationConfig(FilterConfig::Type::kKf, FilterConfig::Type::kEkf);
   Controller ctl(FromConfig(c));
   const RobotParams& rb = c.robot;
   WheelTorques<double> tau;
@@ -343,12 +345,7 @@ TEST(RuntimeController, TheTwoStagesApartTakeADropoutAsTheCombinedController) {
     ASSERT_EQ(a.right, b.right) << k;
   }
 
-  SimConfig c;
-  c.simulation.mode = SimulationConfig::Mode::kSampled;
-  c.simulation.sample_time = 0.01;
-  c.estimation.enabled = true;
-  c.estimation.velocity_filter.type = FilterConfig::Type::kKf;
-  c.estimation.pose_filter.type = FilterConfig::Type::kEkf;
+  SimConfig c = SampledEstimationConfig(FilterConfig::Type::kKf, FilterConfig::Type::kEkf);
   const ControllerParams pf = FromConfig(c);
   KinematicStage fkin(pf);
   DynamicStage fdyn(pf);
