@@ -141,3 +141,39 @@ TEST(Config, FormatNumberRoundTripsAndLooksLikeAFloat) {
 
 }  // namespace
 }  // namespace biotrack
+
+namespace biotrack {
+namespace {
+
+// A key of ten million characters (a Python dict's, or a generated file's) is refused with a
+// message of its first 60 characters and its length, not ten megabytes, and "did you mean" does
+// not compare it character by character with every known key (EditDistance is exact up to a
+// length difference of 32 and the difference beyond: a lower bound).
+TEST(Config, AHugeKeyGivesAShortMessage) {
+  const std::string key(10000000, 'k');
+  YAML::Node n;
+  n["robot"][key] = 5.0;
+  try {
+    ParseSimConfig(n, "big.yaml", ".", {});
+    FAIL() << "a key of 10^7 characters was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_LT(what.size(), 1000u);
+    EXPECT_NE(what.find("robot." + std::string(54, 'k') + "... (10000006 characters)"),
+              std::string::npos)
+        << what.substr(0, 300);
+    EXPECT_NE(what.find("unknown key"), std::string::npos);
+  }
+  EXPECT_EQ(EditDistance("mas", "mass"), 1);  // exact when close in length
+  EXPECT_EQ(EditDistance(std::string(40, 'a'), "a"), 39);
+  EXPECT_EQ(ShortForMessage("robot.mass"), "robot.mass");
+  EXPECT_THROW(ParseOverride(std::string(1000000, 'x')), InputError);
+  try {
+    ParseOverride(std::string(1000000, 'x'));
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 300u);
+  }
+}
+
+}  // namespace
+}  // namespace biotrack

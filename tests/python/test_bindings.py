@@ -553,3 +553,10 @@ def test_a_refused_step_raises_with_its_status_and_changes_nothing():
     np.testing.assert_array_equal(a.step(t[0], z[0]), b.step(t[0], z[0]))
     with pytest.raises(biotrack.InputError):
         a.step(0.5, [1.0, 2.0])
+
+
+def test_a_huge_key_gives_a_short_message():
+    # A dict key of ten million characters: the message quotes its start and its length.
+    with pytest.raises(biotrack.InputError, match=r"\(10000006 characters\): unknown key") as e:
+        biotrack.simulate({"robot": {"k" * 10**7: 5.0}})
+    assert len(str(e.value)) < 1000

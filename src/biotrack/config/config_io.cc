@@ -55,7 +55,7 @@ class Reader {
 
   [[noreturn]] void Fail(const std::string& key_path, const YAML::Node& at,
                          const std::string& what) const {
-    throw InputError(ctx_.Where(key_path, at) + ": " + what);
+    throw InputError(ctx_.Where(ShortForMessage(key_path), at) + ": " + what);
   }
 
   YAML::Node Get(const char* key) {
@@ -372,6 +372,11 @@ std::string FormatNumber(double x) {
   return s;
 }
 
+std::string ShortForMessage(const std::string& text, size_t max) {
+  if (text.size() <= max) return text;
+  return text.substr(0, max / 2) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
 std::string FormatShort(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", x);
@@ -379,6 +384,10 @@ std::string FormatShort(double x) {
 }
 
 int EditDistance(const std::string& a, const std::string& b) {
+  // Far apart in length: the length difference is a lower bound, and "did you mean" asks only
+  // whether the distance is small (a key of megabytes must not cost seconds per known key).
+  const size_t diff = a.size() > b.size() ? a.size() - b.size() : b.size() - a.size();
+  if (diff > kEditDistanceExactUpTo) return static_cast<int>(std::min<size_t>(diff, 1 << 30));
   std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
   for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
   for (size_t i = 1; i <= a.size(); ++i) {
@@ -393,10 +402,14 @@ int EditDistance(const std::string& a, const std::string& b) {
 Override ParseOverride(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos)
-    throw InputError("--set " + text + ": expected dotted.key=value, found no '='");
-  if (eq == 0) throw InputError("--set " + text + ": expected dotted.key=value, found no key");
+    throw InputError("--set " + ShortForMessage(text) +
+                     ": expected dotted.key=value, found no '='");
+  if (eq == 0)
+    throw InputError("--set " + ShortForMessage(text) +
+                     ": expected dotted.key=value, found no key");
   if (eq + 1 == text.size())
-    throw InputError("--set " + text + ": expected a value after '=' (write ~ for none)");
+    throw InputError("--set " + ShortForMessage(text) +
+                     ": expected a value after '=' (write ~ for none)");
   Override o;
   o.key = text.substr(0, eq);
   o.origin = "--set " + text;

@@ -56,7 +56,14 @@ std::string FormatShort(double x);
 /// How an error message names a YAML value: 'text', "a list of 3", "a map", "nothing".
 std::string DescribeYamlNode(const YAML::Node& node);
 
-/// Levenshtein distance, for "did you mean".
+/// Levenshtein distance, for "did you mean": exact when the lengths differ by at most
+/// kEditDistanceExactUpTo, else the length difference (a lower bound, above every distance a
+/// hint takes).
+inline constexpr size_t kEditDistanceExactUpTo = 32;
 int EditDistance(const std::string& a, const std::string& b);
+
+/// `text` as an error message quotes it: whole up to `max` characters, else its first max / 2
+/// and "... (N characters)" (a key of megabytes must not make a message of megabytes).
+std::string ShortForMessage(const std::string& text, size_t max = 120);
 
 }  // namespace biotrack
