@@ -20,11 +20,15 @@ set(BIOTRACK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(BIOTRACK_WERROR)
   list(APPEND BIOTRACK_WARNINGS -Werror)
 endif()
-# A unity build (-DCMAKE_UNITY_BUILD=ON, as scripts/san_build.sh configures) includes the .cc
-# files into one, so GCC takes their anonymous namespaces for a header's and warns on every class
-# that holds one of their types.
-if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  list(APPEND BIOTRACK_WARNINGS -Wno-subobject-linkage)
+# A unity build (the tests' always, everything's with -DCMAKE_UNITY_BUILD=ON, as
+# scripts/san_build.sh configures) includes the .cc files into one, so GCC takes their anonymous
+# namespaces for a header's and warns on every class that holds one of their types.
+set(BIOTRACK_UNITY_WARNINGS)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(BIOTRACK_UNITY_WARNINGS -Wno-subobject-linkage)
+endif()
+if(CMAKE_UNITY_BUILD)
+  list(APPEND BIOTRACK_WARNINGS ${BIOTRACK_UNITY_WARNINGS})
 endif()
 if(BIOTRACK_FUZZ)
   set(BIOTRACK_SANITIZE ON)

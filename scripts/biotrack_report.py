@@ -308,7 +308,7 @@ def limit_lines(ax, limits, key, unit):
                        color="#d62728" if source.startswith("robot") else "#e377c2")
 
 
-def simulate_figures(rep, tr, summary, faults, events=(), limits=None, prefix="", label=""):
+def simulate_figures(rep, tr, summary, events=(), limits=None, prefix="", label=""):
     limits = limits or {}
     t = tr["t"]
     status = summary.get("status", "?") if summary else "?"
@@ -432,7 +432,7 @@ def simulate_figures(rep, tr, summary, faults, events=(), limits=None, prefix=""
         sw = (summary or {}).get("filter_switches")
         axes[0].set_title("Estimation errors" + (" (filter switches: velocity %s, pose %s samples)" % (
             sw.get("velocity"), sw.get("pose")) if sw else "") + (
-            "; red dashed: faults" if faults else ""))
+            "; red dashed: faults" if any(kind == "fault" for _, _, kind in events) else ""))
         axes[-1].set_xlabel("t [s]")
         fig.tight_layout()
         rep.save(fig, prefix + "estimates.png", label + "Estimates against the truth",
@@ -924,7 +924,7 @@ def main():
         if len(tr["t"]) == 0:
             fail("%s: no data rows" % f("trajectory.csv"))
         with Section(f("summary.json") or f("trajectory.csv")):
-            simulate_figures(rep, tr, summary, [e for e in events if e[2] == "fault"], events, limits)
+            simulate_figures(rep, tr, summary, events, limits)
     if summary and "metrics" in summary:
         with Section(f("summary.json")):
             rows = [("status", summary.get("status", "?"))]

@@ -21,12 +21,7 @@ foreach(area ${BIOTRACK_TEST_AREAS})
   # folder takes about a third off the tests' build. Helpers of one file therefore need names
   # no other file of its folder uses (the shared ones live in test_util.h).
   set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
-  target_compile_options(${target} PRIVATE ${BIOTRACK_WARNINGS})
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    # GCC takes an included .cc's anonymous namespace for a header's and warns on every class
-    # that holds one of its types.
-    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
-  endif()
+  target_compile_options(${target} PRIVATE ${BIOTRACK_WARNINGS} ${BIOTRACK_UNITY_WARNINGS})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     BIOTRACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

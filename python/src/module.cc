@@ -667,22 +667,14 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
                                  : "samples: expected the number of samples (or campaign.samples "
                                    "in " +
                                        c.file + "), found none");
-  // As `biotrack campaign --shard-index I --shard-count N` (ResolveShard's and the command's
-  // checks).
-  if (samples > kMaxCampaignSamples)
-    throw InputError("samples: must be <= " + std::to_string(kMaxCampaignSamples) + ", found " +
-                     std::to_string(samples));
+  // As `biotrack campaign --shard-index I --shard-count N`.
   if (shard_count < 1) throw InputError("shard: the count must be >= 1, found 0");
   if (shard_index >= shard_count)
     throw InputError("shard: the index must be in 0.." + std::to_string(shard_count - 1) +
                      ", found " + std::to_string(shard_index));
   const Shard shard{shard_index, shard_count};
-  if (samples / shard_count > kMaxSamplesPerShard)
-    throw InputError("samples: " + std::to_string(samples) + " in " + std::to_string(shard_count) +
-                     " shard(s) is more than " + std::to_string(kMaxSamplesPerShard) +
-                     " samples per shard (use more shards, then merge)");
-  const std::uint64_t in_shard =
-      samples / shard_count + (shard_index < samples % shard_count ? 1 : 0);
+  CheckCampaignSamples(samples, shard, "samples");
+  const std::uint64_t in_shard = ShardSize(samples, shard);
   if (threads < 1 || threads > 256)
     throw InputError("threads: must be in 1..256, found " + std::to_string(threads));
   if (out.empty()) throw InputError("out: expected a folder for the part table");
@@ -790,12 +782,13 @@ py::dict MergePy(const std::vector<std::string>& inputs, const std::string& out)
   if (inputs.empty()) throw InputError("merge: expected at least one folder or part file");
   if (out.empty()) throw InputError("out: expected a folder for campaign.csv and summary.json");
   workflows::MergeResult r;
+  std::vector<std::string> warnings;  // raised once the GIL is back
   {
     py::gil_scoped_release nogil;
-    r = workflows::MergeCampaignParts(inputs, out);
+    r = workflows::MergeCampaignParts(inputs, out,
+                                      [&](const std::string& w) { warnings.push_back(w); });
   }
-  if (r.merged.summary["tool_versions"].size() > 1)
-    Warn("the parts were run by different builds: " + r.merged.summary["tool_versions"].dump());
+  for (const std::string& w : warnings) Warn(w);
   py::dict d = FromJson(r.merged.summary);
   d["campaign_csv"] = r.merged.csv;
   d["parts"] = r.parts;

@@ -32,8 +32,6 @@ extern "C" void OnSignal(int sig) {
   std::signal(sig, SIG_DFL);
 }
 
-constexpr std::uint64_t kMaxSamples = kMaxCampaignSamples;
-
 struct CampaignArgs {
   std::string config;
   CommonOptions common;
@@ -106,18 +104,12 @@ int RunCampaign(const CampaignArgs& a) {
                          ? "--samples: must be >= 1, found 0"
                          : "--samples: expected the number of samples (or campaign.samples in " +
                                a.config + "), found none");
-  if (samples > kMaxSamples)
-    throw InputError("--samples: must be <= " + std::to_string(kMaxSamples) + ", found " +
-                     std::to_string(samples));
   const int threads = ResolveThreads(a.threads);
   if (a.batch < 1) throw InputError("--batch: must be >= 1, found 0");
   const Shard shard =
       ResolveShard(a.shard_index, a.shard_count, [](const char* n) { return std::getenv(n); });
+  CheckCampaignSamples(samples, shard, "--samples");
   const std::string dir = a.common.OutDir("campaign");
-  if (samples / shard.count > kMaxSamplesPerShard)
-    throw InputError("--samples " + std::to_string(samples) + " in " + std::to_string(shard.count) +
-                     " shard(s) is more than " + std::to_string(kMaxSamplesPerShard) +
-                     " samples per shard: use more shards");
   workflows::ShardOptions o;
   o.out = dir;
   o.config_file = a.config;
@@ -175,11 +167,10 @@ int RunCampaign(const CampaignArgs& a) {
 
 int RunMerge(const MergeArgs& a) {
   const std::string dir = a.common.OutDir("merge");
-  const workflows::MergeResult r = workflows::MergeCampaignParts(a.inputs, dir);
+  const workflows::MergeResult r = workflows::MergeCampaignParts(
+      a.inputs, dir,
+      [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); });
   const MergedCampaign& m = r.merged;
-  if (m.summary["tool_versions"].size() > 1)
-    std::fprintf(stderr, "warning: the parts were run by different builds: %s\n",
-                 m.summary["tool_versions"].dump().c_str());
   if (!a.common.quiet()) {
     std::printf(
         "merged %llu samples from %zu part%s (%llu failed); wrote %s/{campaign.csv,summary.json}\n",

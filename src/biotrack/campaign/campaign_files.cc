@@ -173,6 +173,21 @@ std::vector<std::uint64_t> ShardSamples(std::uint64_t samples, const Shard& shar
   return ks;
 }
 
+std::uint64_t ShardSize(std::uint64_t samples, const Shard& shard) {
+  BIOTRACK_CHECK(shard.count >= 1 && shard.index < shard.count);
+  return samples / shard.count + (shard.index < samples % shard.count ? 1 : 0);
+}
+
+void CheckCampaignSamples(std::uint64_t samples, const Shard& shard, const std::string& name) {
+  if (samples > kMaxCampaignSamples)
+    throw InputError(name + ": must be <= " + std::to_string(kMaxCampaignSamples) + ", found " +
+                     std::to_string(samples));
+  if (samples / shard.count > kMaxSamplesPerShard)
+    throw InputError(name + " " + std::to_string(samples) + " in " + std::to_string(shard.count) +
+                     " shard(s) is more than " + std::to_string(kMaxSamplesPerShard) +
+                     " samples per shard: use more shards");
+}
+
 std::string ToolVersion() {
   return std::string("biotrack ") + kVersion + " (" + kGitRevision + ")";
 }

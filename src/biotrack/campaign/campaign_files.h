@@ -61,6 +61,12 @@ struct Shard {
 
 /// The samples k < samples with k mod count = index, ascending.
 std::vector<std::uint64_t> ShardSamples(std::uint64_t samples, const Shard& shard);
+/// How many those are, without listing them.
+std::uint64_t ShardSize(std::uint64_t samples, const Shard& shard);
+/// A campaign's size as `biotrack campaign` and Python's campaign() accept it: at most
+/// kMaxCampaignSamples samples and kMaxSamplesPerShard per shard. InputError naming `name` (the
+/// option or argument that gave `samples`) otherwise.
+void CheckCampaignSamples(std::uint64_t samples, const Shard& shard, const std::string& name);
 
 struct PartManifest {
   std::string config_hash;

@@ -309,11 +309,14 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
   return res;
 }
 
-MergeResult MergeCampaignParts(const std::vector<std::string>& inputs, const std::string& out) {
+MergeResult MergeCampaignParts(const std::vector<std::string>& inputs, const std::string& out,
+                               const std::function<void(const std::string&)>& warn) {
   MergeResult r;
   const std::vector<std::string> tables = FindPartTables(inputs);
   r.merged = MergeParts(tables);
   r.parts = tables.size();
+  if (r.merged.summary["tool_versions"].size() > 1)
+    warn("the parts were run by different builds: " + r.merged.summary["tool_versions"].dump());
   ResultFolder folder(out, {"campaign.csv", "summary.json", "report"});
   WriteFileAtomically(folder.path() + "/campaign.csv", r.merged.csv);
   WriteFileAtomically(folder.path() + "/summary.json", r.merged.summary.dump(2) + "\n");

@@ -45,12 +45,14 @@ struct ShardResult {
 /// `biotrack merge INPUTS --out OUT`, for the command and Python alike: the part tables found
 /// under `inputs` (folders or part files) merged (MergeParts: InputError naming every missing or
 /// incomplete part), and campaign.csv and summary.json written into `out` as one result (a folder
-/// that also holds other files, such as the parts themselves, keeps them).
+/// that also holds other files, such as the parts themselves, keeps them). `warn` hears of parts
+/// run by different builds, before anything is written.
 struct MergeResult {
   MergedCampaign merged;
   size_t parts = 0;
 };
-MergeResult MergeCampaignParts(const std::vector<std::string>& inputs, const std::string& out);
+MergeResult MergeCampaignParts(const std::vector<std::string>& inputs, const std::string& out,
+                               const std::function<void(const std::string&)>& warn);
 
 /// Runs the shard of `base` as above. InputError for part files of another campaign; a write
 /// error or a sample's exception propagates after the rows finished so far are written.

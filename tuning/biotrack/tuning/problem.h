@@ -1,8 +1,9 @@
 #pragma once
 // The tuning problem of docs/config.md: a base simulation config, scenarios, the gains and
 // filter parameters to search with their bounds, ties, the noise seeds every candidate runs on,
-// the objective's weights, hard constraints and the optimizer's budget. LoadTuningProblem checks everything before a single run starts; every error is an
-// InputError "FILE:LINE: KEY: expected ..., found ..." as for simulation configs.
+// the objective's weights, hard constraints and the optimizer's budget. LoadTuningProblem checks
+// everything before a single run starts; every error is an InputError "FILE:LINE: KEY: expected
+// ..., found ..." as for simulation configs.
 
 #include <array>
 #include <cstdint>
