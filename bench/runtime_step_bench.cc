@@ -2,16 +2,23 @@
 // sample: BB + BSMC with ASIF + AESIF (the paper's S5 config), and the same without filters.
 // Goal: under 1 us per step. The measurements are a precomputed noisy trajectory, replayed in
 // a loop with time always advancing, so every step is a real one (status counted).
+// BM_LoadDeployment: reading a deployment file whose provenance holds N keys (a long tuning
+// history), parsing to validated parameters; the fitted complexity shows it is linear in N.
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "biotrack/config/build.h"
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/random.h"
+#include "biotrack/deploy/export.h"
+#include "biotrack/deploy/load.h"
+#include "biotrack/io/atomic_file.h"
 #include "biotrack/runtime/controller.h"
 
 namespace {
@@ -48,6 +55,33 @@ void BM_RuntimeStep_BbBsmc_AsifAesif(benchmark::State& state) { RunSteps(state, 
 void BM_RuntimeStep_BbBsmc_NoFilters(benchmark::State& state) { RunSteps(state, false); }
 BENCHMARK(BM_RuntimeStep_BbBsmc_AsifAesif);
 BENCHMARK(BM_RuntimeStep_BbBsmc_NoFilters);
+
+void BM_LoadDeployment(benchmark::State& state) {
+  const SimConfig c =
+      LoadSimConfig(std::string(BIOTRACK_SOURCE_DIR) + "/configs/paper/circle_bb_bsmc.yaml");
+  ExportOptions o;
+  o.format = ExportFormat::kJson;
+  std::string text = ExportConfig(c, o);
+  // The keys go first in the provenance object: "history": {"k0": 0, ...}.
+  std::string keys = "\"history\": {";
+  for (long i = 0; i < state.range(0); ++i)
+    keys += (i ? ", \"k" : "\"k") + std::to_string(i) + "\": " + std::to_string(i);
+  keys += "}, ";
+  const std::string anchor = "\"provenance\": {";
+  text.insert(text.find(anchor) + anchor.size(), keys);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("biotrack-bench-" + std::to_string(state.range(0)) + ".json"))
+                               .string();
+  WriteFileAtomically(path, text);
+  for (auto _ : state) benchmark::DoNotOptimize(LoadControllerParams(path));
+  std::remove(path.c_str());
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_LoadDeployment)
+    ->RangeMultiplier(10)
+    ->Range(1000, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
 
 }  // namespace
 

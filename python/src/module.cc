@@ -185,7 +185,11 @@ YAML::Node ToYaml(py::handle h, const std::string& where, int depth = 0) {
                          ": expected string keys, found the " + TypeName(kv[0]) + " key " +
                          py::repr(kv[0]).cast<std::string>());
       const std::string key = kv[0].cast<std::string>();
-      m[key] = ToYaml(kv[1], where.empty() ? key : where + "." + key, depth + 1);
+      // Appended, not looked up (m[key] searches the map: quadratic in the keys).
+      if (py::isinstance<py::dict>(h))
+        m.force_insert(key, ToYaml(kv[1], where.empty() ? key : where + "." + key, depth + 1));
+      else
+        m[key] = ToYaml(kv[1], where.empty() ? key : where + "." + key, depth + 1);
     }
     return m;
   }

@@ -14,6 +14,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/deploy/check.h"
 #include "biotrack/deploy/export.h"
+#include "biotrack/deploy/load.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/runtime/parameter_table.h"
 #include "common.h"
@@ -132,6 +133,9 @@ std::optional<double> ProvenanceVerification(const DeploymentFile& d, const char
 // the full-loop tracking bisections are verify's own job).
 int RunCheck(const ExportArgs& a) {
   const DeploymentFile d = ReadDeploymentFile(a.check);
+  // What the runtime's create refuses (a value out of its range, no usable trial step), refused
+  // here by the same code, before any analysis.
+  ControllerParamsFromDeployment(d);
   const SimConfig defaults;
   // A deployed controller runs sampled at the file's control period: check that loop.
   SimConfig config = ApplyDeployment(defaults, d);

@@ -133,7 +133,7 @@ BIOTRACK_API void biotrack_controller_signals(const biotrack_controller* c, doub
 
 BIOTRACK_API const char* biotrack_status_text(int status) {
   if (status == BIOTRACK_BAD_ARGUMENT) return "refused: a null pointer argument";
-  if (status < 0 || status > BIOTRACK_NO_MEASUREMENT) return "unknown status";
+  if (status < 0 || status > BIOTRACK_IMPLAUSIBLE_DESIRED) return "unknown status";
   return biotrack::runtime::StatusText(static_cast<biotrack::runtime::Status>(status));
 }
 

@@ -47,8 +47,14 @@ enum {
                                      (a clock glitch; reset after a real pause) */
   BIOTRACK_TOO_EARLY = 9,         /* t is less than half a period past the last accepted step's
                                      (a duplicate; the previous torque holds) */
-  BIOTRACK_NO_MEASUREMENT = 10    /* step_available: the first step after create or reset
+  BIOTRACK_NO_MEASUREMENT = 10,   /* step_available: the first step after create or reset
                                      lacks the pose or the velocity */
+  BIOTRACK_IMPLAUSIBLE_MEASUREMENT = 11, /* beyond the file's controller.measurement_range:
+                                            |x|, |y| <= position, |theta| <= heading,
+                                            |v| <= speed, |omega| <= turn_rate (defaults
+                                            1e6 m, 1e6 rad, 1e3 m/s, 1e3 rad/s) */
+  BIOTRACK_IMPLAUSIBLE_DESIRED = 12      /* step_desired: x_d, y_d, theta_d, v_d or omega_d
+                                            beyond the same range */
 };
 
 /* The bits of step_available's `available`. */

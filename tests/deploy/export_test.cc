@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,11 +13,13 @@
 #include <regex>
 #include <sstream>
 #include <tuple>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/core/error.h"
 #include "biotrack/deploy/check.h"
 #include "biotrack/deploy/export.h"
 #include "biotrack/deploy/load.h"
@@ -57,6 +60,7 @@ controller:
     C5: 1.85
     phi4: 0.6
     phi5: 0.45
+  measurement_range: {position: 80.5, heading: 500.25, speed: 4.5, turn_rate: 6.25}
 simulation: {mode: sampled, duration: 4.0, sample_time: 0.02}
 estimation:
   velocity_filter: {type: asif, meas_cov: [[1.6e-4, 2.0e-5], [2.0e-5, 1.1e-4]], switch_c: 4.5,
@@ -321,9 +325,10 @@ TEST(Export, EveryFormatReadsBackToAConfigThatSimulatesIdentically) {
   }
 }
 
-// The model's friction and bias reach the runtime through every format; a file without them
-// (written before they existed) still loads, as a model with neither.
-TEST(Export, TheModelsFrictionAndBiasReachTheRuntimeAndMayBeAbsent) {
+// The model's friction and bias, and the measurement range, reach the runtime through every
+// format; a file without them (written before they existed) still loads, as a model with
+// neither and the default range.
+TEST(Export, TheModelsFrictionAndBiasAndTheMeasurementRangeReachTheRuntimeAndMayBeAbsent) {
   const std::string dir = TempDir("export-drift");
   const SimConfig original = LoadSimConfig(WriteConfig(dir));
   for (ExportFormat f : {ExportFormat::kRos2, ExportFormat::kJson, ExportFormat::kHeader}) {
@@ -334,6 +339,10 @@ TEST(Export, TheModelsFrictionAndBiasReachTheRuntimeAndMayBeAbsent) {
         ControllerParamsFromDeployment(ParseDeployment(ExportConfig(original, o), "drift"));
     EXPECT_EQ(p.robot.viscous_friction, (std::array<double, 2>{0.21, 0.37}));
     EXPECT_EQ(p.robot.accel_bias, (std::array<double, 2>{0.05, -0.03}));
+    EXPECT_EQ(p.measurement_range.position, 80.5);
+    EXPECT_EQ(p.measurement_range.heading, 500.25);
+    EXPECT_EQ(p.measurement_range.speed, 4.5);
+    EXPECT_EQ(p.measurement_range.turn_rate, 6.25);
     // The velocity filter's boundary after a switch travels with the estimation block.
     EXPECT_GT(p.velocity_filter.params.switched_boundary[0], 0.0);
   }
@@ -350,11 +359,15 @@ TEST(Export, TheModelsFrictionAndBiasReachTheRuntimeAndMayBeAbsent) {
   ASSERT_NE(robot, nullptr) << j.dump();
   robot->erase("viscous_friction");
   robot->erase("accel_bias");
+  ASSERT_EQ(j["parameters"]["controller"].erase("measurement_range"), 1u);
   const runtime::ControllerParams p =
       ControllerParamsFromDeployment(ParseDeployment(j.dump(), "old"));
   EXPECT_EQ(p.robot.viscous_friction, (std::array<double, 2>{0.0, 0.0}));
   EXPECT_EQ(p.robot.accel_bias, (std::array<double, 2>{0.0, 0.0}));
   EXPECT_EQ(p.robot.mass, 4.3);
+  const MeasurementRange defaults;
+  EXPECT_EQ(p.measurement_range.position, defaults.position);
+  EXPECT_EQ(p.measurement_range.speed, defaults.speed);
 }
 
 // The pose filter's input_uncertainty travels with the file in every format (the default,
@@ -514,6 +527,63 @@ TEST(ExportCheck, ARepeatedKeyIsRefusedNamingIt) {
   const auto ry = RunBiotrack("export --check " + dir + "/dup.yaml");
   EXPECT_EQ(ry.exit_code, 1) << ry.output;
   EXPECT_NE(ry.output.find("k4: given twice"), std::string::npos) << ry.output;
+}
+
+// A file whose numbers pass their ranges but leave the controller no finite step is refused
+// when loaded, by export --check and by whatever creates a controller from it: a mass of 5e-324
+// (the allocation 0.5 m r underflows to 0) by the robot model's check, a gain of 1e308 by the
+// trial step (its v_r is 1e307).
+TEST(ExportCheck, AFileOnWhichNoStepRunsIsRefused) {
+  const std::string dir = TempDir("export-check-unsteppable");
+  const SimConfig original = LoadSimConfig(WriteConfig(dir));
+  ExportOptions o;
+  o.format = ExportFormat::kJson;
+  const nlohmann::json good = nlohmann::json::parse(ExportConfig(original, o));
+  EXPECT_NO_THROW(ControllerParamsFromDeployment(ParseDeployment(good.dump(), "good.json")));
+  auto edited = [&](const char* what, const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = good;
+    edit(j["parameters"]);
+    const std::string path = dir + "/" + what + ".json";
+    WriteFileAtomically(path, j.dump());
+    return path;
+  };
+  const std::pair<std::string, const char*> cases[] = {
+      {edited("tiny_mass", [](nlohmann::json& p) { p["robot"]["mass"] = 5e-324; }),
+       "give the torque allocation 0.5 m r = 0"},
+      {edited("huge_gain", [](nlohmann::json& p) { p["controller"]["kinematic"]["k1"] = 1e308; }),
+       "a trial step at the start"}};
+  for (const auto& [path, why] : cases) {
+    const auto r = RunBiotrack("export --check " + path);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find(why), std::string::npos) << r.output;
+    EXPECT_THROW(LoadControllerParams(path), InputError);
+  }
+}
+
+// A provenance block of many keys (a long tuning history) reads back whole and in order: each
+// map is built by appending (it was a lookup per key, quadratic: 30 000 keys took 13.6 s).
+TEST(ExportCheck, AProvenanceOfManyKeysReadsBackWholeAndInOrder) {
+  const std::string dir = TempDir("export-many-keys");
+  const SimConfig original = LoadSimConfig(WriteConfig(dir));
+  ExportOptions o;
+  o.format = ExportFormat::kJson;
+  nlohmann::json j = nlohmann::json::parse(ExportConfig(original, o));
+  constexpr int kKeys = 5000;
+  nlohmann::json& history_out = j["parameters"]["provenance"]["history"];
+  for (int i = 0; i < kKeys; ++i) history_out["key" + std::to_string(i)] = i;
+  const SimConfig back = ApplyDeployment(original, ParseDeployment(j.dump(), "many.json"));
+  const YAML::Node history = YAML::Load(back.provenance_yaml)["history"];
+  ASSERT_TRUE(history.IsMap());
+  ASSERT_EQ(history.size(), static_cast<size_t>(kKeys));
+  // nlohmann::json keeps object keys sorted; the tree is read in that order.
+  std::vector<std::string> sorted;
+  for (int i = 0; i < kKeys; ++i) sorted.push_back("key" + std::to_string(i));
+  std::sort(sorted.begin(), sorted.end());
+  size_t k = 0;
+  for (auto it = history.begin(); it != history.end(); ++it, ++k) {
+    ASSERT_EQ(it->first.Scalar(), sorted[k]);
+    ASSERT_EQ(it->second.as<int>(), std::stoi(sorted[k].substr(3)));
+  }
 }
 
 // A deployed filter states its covariances (without one the config reader would take the

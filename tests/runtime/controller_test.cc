@@ -242,12 +242,20 @@ TEST(RuntimeController, BadInputIsRefusedAndChangesNothing) {
   }
 }
 
+// A measurement range that takes every finite value: the refusal after the fact is then what
+// stops a DBL_MAX (the default range refuses it before anything runs).
+void TakeEveryFiniteReading(SimConfig* cfg) {
+  const double huge = std::numeric_limits<double>::max();
+  cfg->controller.measurement_range = {huge, huge, huge, huge};
+}
+
 // What would poison the state or lock the controller is refused, and the run after it is the run
 // without it, bit for bit: a DBL_MAX "no reading" (finite, but e4 = -1.8e308 would be kept), a
 // clock glitch 1e6 s ahead, a duplicate 1 us after an accepted call, calls at twice the rate.
 TEST(RuntimeController, WhatWouldPoisonOrLockItIsRefusedAndChangesNothing) {
   SimConfig cfg = Paper("estimation_normal_kf_ukf.yaml");
   cfg.robot.torque_limit = 20.0;
+  TakeEveryFiniteReading(&cfg);
   Controller a(FromConfig(cfg)), b(FromConfig(cfg));
   const double dt = a.period();
   const double huge = std::numeric_limits<double>::max();
@@ -279,6 +287,70 @@ TEST(RuntimeController, WhatWouldPoisonOrLockItIsRefusedAndChangesNothing) {
   // A gap just inside the limit is a missed-sample catch-up, accepted.
   EXPECT_EQ(b.Step(299 * dt + (kMaxGapPeriods - 1) * dt, {{3.0, 0.0, 0.0}, {0.5, 0.0}}, &tb),
             Status::kOk);
+}
+
+// A reading beyond the measurement range is refused before anything runs, with the previous
+// torque held and the run after it bit-equal to one without it. Without a torque limit nothing
+// after the fact catches it: x = 1e20 used to command about 1e20 N m with status 0. The bounds
+// are inclusive (a value at the bound is taken, the next double above it is not).
+TEST(RuntimeController, AReadingBeyondTheMeasurementRangeIsRefusedAndChangesNothing) {
+  SimConfig cfg = Paper("circle_bb_bsmc.yaml");
+  ASSERT_FALSE(std::isfinite(cfg.robot.torque_limit));  // no limit: the case at issue
+  {
+    Controller c(FromConfig(cfg));  // the default range
+    WheelTorques<double> tau;
+    EXPECT_EQ(c.Step(0.0, {{1e20, 0.0, 0.0}, {0.0, 0.0}}, &tau), Status::kImplausibleMeasurement);
+    EXPECT_EQ(tau.left, 0.0);
+  }
+  cfg.controller.measurement_range = {50.0, 100.0, 5.0, 4.0};
+  Controller a(FromConfig(cfg)), b(FromConfig(cfg));
+  const double dt = a.period();
+  const double above = [](double x) { return std::nextafter(x, 2 * x); }(50.0);
+  WheelTorques<double> ta{0.0, 0.0}, tb{0.0, 0.0};
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * dt;
+    const Measurement z{{0.01 * k, 0.02 * std::sin(0.1 * k), 0.01}, {0.5, 0.05 * std::cos(k)}};
+    if (k == 0 || k == 40) {
+      const WheelTorques<double> before = tb;
+      for (const Measurement& bad : {Measurement{{1e20, z.pose.y, z.pose.theta}, z.velocity},
+                                     Measurement{{z.pose.x, -above, z.pose.theta}, z.velocity},
+                                     Measurement{{z.pose.x, z.pose.y, 100.5}, z.velocity},
+                                     Measurement{z.pose, {-5.0000001, z.velocity.omega}},
+                                     Measurement{z.pose, {z.velocity.v, 4.5}}})
+        EXPECT_EQ(b.Step(t, bad, &tb), Status::kImplausibleMeasurement) << k;
+      DesiredMotion far;
+      far.x = 1e20;
+      EXPECT_EQ(b.StepDesired(t, z, far, &tb), Status::kImplausibleDesired);
+      DesiredMotion fast;
+      fast.v = 6.0;
+      EXPECT_EQ(b.StepDesired(t, z, fast, &tb), Status::kImplausibleDesired);
+      EXPECT_EQ(tb.left, before.left);
+      EXPECT_EQ(tb.right, before.right);
+    }
+    ASSERT_EQ(a.Step(t, z, &ta), Status::kOk) << k;
+    ASSERT_EQ(b.Step(t, z, &tb), Status::kOk) << k;
+    ASSERT_EQ(ta.left, tb.left) << k;
+    ASSERT_EQ(ta.right, tb.right) << k;
+  }
+  // At the bounds: taken.
+  EXPECT_EQ(b.Step(100 * dt, {{50.0, -50.0, -100.0}, {-5.0, 4.0}}, &tb), Status::kOk);
+  // Each stage apart checks what it reads.
+  const ControllerParams p = FromConfig(cfg);
+  KinematicStage kin(p);
+  DynamicStage dyn(p);
+  VelocityCommand command;
+  EXPECT_EQ(kin.StepReference(0.0, {1e20, 0.0, 0.0}, {0.0, 0.0}, &command),
+            Status::kImplausibleMeasurement);
+  EXPECT_EQ(kin.StepReference(0.0, {0.0, 0.0, 0.0}, {9.0, 0.0}, &command),
+            Status::kImplausibleMeasurement);
+  EXPECT_FALSE(kin.started());
+  DesiredMotion far;
+  far.y = -60.0;
+  EXPECT_EQ(kin.Step(0.0, {0.0, 0.0, 0.0}, {0.0, 0.0}, far, &command), Status::kImplausibleDesired);
+  WheelTorques<double> tau;
+  EXPECT_EQ(dyn.Step(0.0, {0.5, 0.0, 0.0, 0.0}, {0.0, -1e20}, &tau),
+            Status::kImplausibleMeasurement);
+  EXPECT_EQ(dyn.Step(0.0, {0.5, 0.0, 0.0, 0.0}, {0.0, 0.0}, &tau), Status::kOk);
 }
 
 TEST(RuntimeController, WithoutAReferenceStepIsRefusedAndStepDesiredServes) {
@@ -422,6 +494,7 @@ TEST(RuntimeController, TheKinematicStageApartTakesTheVelocitysCovariance) {
 TEST(RuntimeController, EachStageApartRollsARefusedCallBackWhole) {
   SimConfig cfg = Paper("estimation_normal_asif_aesif.yaml");
   cfg.robot.torque_limit = 20.0;
+  TakeEveryFiniteReading(&cfg);
   const ControllerParams p = FromConfig(cfg);
   KinematicStage kin_a(p), kin_b(p);
   DynamicStage dyn_a(p), dyn_b(p);

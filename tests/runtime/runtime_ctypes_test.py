@@ -214,6 +214,16 @@ check(lib.biotrack_controller_step_available(c, 0.01, Vec5(0.01, 0, 0, nan, nan)
       "step_available: a pose-only step served, the missing velocity not read")
 check(lib.biotrack_controller_step_available(c, 0.02, Vec5(0.02, 0, 0, 0, 0), 3, None, tau) == 5,
       "step_available: desired NULL follows the (missing) reference")
+# Beyond the measurement range (the file's default here): refused with its own statuses, and
+# the torque of the last accepted step held.
+held = (tau[0], tau[1])
+check(lib.biotrack_controller_step_desired(c, 0.03, Vec5(1e20, 0, 0, 0, 0), Vec7(1, 0, 0, 1, 0, 0, 0), tau) == 11
+      and (tau[0], tau[1]) == held, "x = 1e20: refused (BIOTRACK_IMPLAUSIBLE_MEASUREMENT), torque held")
+check(lib.biotrack_controller_step_desired(c, 0.03, Vec5(0.03, 0, 0, 0, 0), Vec7(1, 0, 0, 1e20, 0, 0, 0), tau) == 12,
+      "v_d = 1e20: refused (BIOTRACK_IMPLAUSIBLE_DESIRED)")
+check(b"measurement_range" in lib.biotrack_status_text(11) and
+      b"measurement_range" in lib.biotrack_status_text(12), "statuses 11 and 12 have their texts")
+check(lib.biotrack_status_text(13) == b"unknown status", "status 13 is unknown")
 lib.biotrack_controller_destroy(c)
 
 # A bad file: NULL and a message naming the file.

@@ -114,6 +114,7 @@ runtime::ControllerParams ControllerParamsFromConfig(const SimConfig& c,
   p.robot = c.robot;
   p.structure = StructureFromConfig(c.controller);
   p.gains = GainsFromConfig(c.controller);
+  p.measurement_range = c.controller.measurement_range;
   p.sample_time = c.simulation.sample_time;
   p.backward_difference = c.simulation.reference_derivative ==
                           SimulationConfig::ReferenceDerivative::kBackwardDifference;

@@ -66,6 +66,7 @@ struct DynamicConfig {
 struct ControllerConfig {
   KinematicConfig kinematic;
   DynamicConfig dynamic;
+  MeasurementRange measurement_range;  ///< what the deployed controller takes for a reading
 };
 
 struct SimulationConfig {

@@ -156,9 +156,18 @@ void Visit(V& v, DynamicConfig& d) {
 }
 
 template <class V>
+void Visit(V& v, MeasurementRange& r) {
+  v.Number("position", r.position, Positive());
+  v.Number("heading", r.heading, Positive());
+  v.Number("speed", r.speed, Positive());
+  v.Number("turn_rate", r.turn_rate, Positive());
+}
+
+template <class V>
 void Visit(V& v, ControllerConfig& c) {
   v.Group("kinematic", [&](V& g) { Visit(g, c.kinematic); });
   v.Group("dynamic", [&](V& g) { Visit(g, c.dynamic); });
+  v.Group("measurement_range", [&](V& g) { Visit(g, c.measurement_range); });
 }
 
 template <class V>

@@ -66,6 +66,17 @@ struct ControllerStructure {
   double ramp_time_constant = 0.5;  ///< [s]; 0 = no ramp
 };
 
+/// What the deployed controller takes for a reading (runtime/controller.h): a measurement, or a
+/// planner's desired motion, beyond these magnitudes is a broken sensor or driver (1e20, or
+/// DBL_MAX as "no reading"), not a robot, and is refused. The defaults are far beyond any
+/// ground robot; set them to the robot's own limits with a margin.
+struct MeasurementRange {
+  double position = 1e6;   ///< |x|, |y| [m]
+  double heading = 1e6;    ///< |theta| [rad], unwrapped
+  double speed = 1e3;      ///< |v| [m/s]
+  double turn_rate = 1e3;  ///< |omega| [rad/s]
+};
+
 template <typename T>
 struct TrackingErrors {
   T e1{}, e2{}, e3{};

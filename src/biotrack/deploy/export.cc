@@ -840,8 +840,10 @@ YAML::Node ToYaml(const ParamValue& v) {
       for (const auto& s : v.strings) n.push_back(s);
       return n;
     case Type::kGroup:
+      // Appended, not looked up (n[key] searches the map: quadratic in the keys); the
+      // parsers refused duplicate keys, so no key repeats.
       n = YAML::Node(YAML::NodeType::Map);
-      for (const auto& e : v.children) n[e.key] = ToYaml(e.value);
+      for (const auto& e : v.children) n.force_insert(e.key, ToYaml(e.value));
       return n;
   }
   return n;
@@ -1110,14 +1112,16 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
   // A robot runs on what the file holds, so every robot and controller value biotrack writes
   // must be there: a missing gain must not be checked at biotrack's default. The model's
   // friction and bias may be absent: their default, none, is what files written before they
-  // existed meant.
+  // existed meant; so may the measurement range (a reading's plausibility, not the model), which
+  // then has its defaults.
   const ParamValue expected = DeploymentParameters(base, {});
   std::function<void(const ParamValue&, const ParamValue&, const std::string&)> require =
       [&](const ParamValue& want, const ParamValue& have, const std::string& path) {
         for (const auto& e : want.children) {
           const ParamValue* h = have.type == Type::kGroup ? have.Find(e.key) : nullptr;
           const bool optional =
-              path == "robot." && (e.key == "viscous_friction" || e.key == "accel_bias");
+              (path == "robot." && (e.key == "viscous_friction" || e.key == "accel_bias")) ||
+              (path == "controller." && e.key == "measurement_range");
           if (!h && optional) continue;
           if (!h)
             throw InputError(file + ": " + where + "." + path + e.key +

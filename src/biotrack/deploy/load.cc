@@ -10,7 +10,8 @@ runtime::ControllerParams ControllerParamsFromDeployment(const DeploymentFile& d
   std::shared_ptr<const Reference> reference;
   if (d.parameters.Find("reference")) reference = BuildReference(config.reference, config.base_dir);
   runtime::ControllerParams p = ControllerParamsFromConfig(config, std::move(reference));
-  const std::string problem = p.Validate();
+  std::string problem = p.Validate();
+  if (problem.empty()) problem = runtime::TrialStepProblem(p);
   if (!problem.empty()) throw InputError(d.file + ": " + problem);
   return p;
 }

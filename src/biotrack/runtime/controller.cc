@@ -21,6 +21,25 @@ bool Finite(const VelocityCommand& c) {
   return Finite(c.v_r) && Finite(c.omega_r) && Finite(c.v_r_dot) && Finite(c.omega_r_dot);
 }
 
+// Within the deployment's measurement range (and so finite: a NaN fails every comparison).
+bool Plausible(const MeasurementRange& r, const Pose& p) {
+  return std::abs(p.x) <= r.position && std::abs(p.y) <= r.position &&
+         std::abs(p.theta) <= r.heading;
+}
+bool Plausible(const MeasurementRange& r, const Velocity& q) {
+  return std::abs(q.v) <= r.speed && std::abs(q.omega) <= r.turn_rate;
+}
+// A planner's desired pose and speed; its accelerations are bounded by kMaxStateMagnitude only.
+bool Plausible(const MeasurementRange& r, const DesiredMotion& d) {
+  return Plausible(r, Pose{d.x, d.y, d.theta}) && Plausible(r, Velocity{d.v, d.omega});
+}
+// The checks of a given desired motion: finite, then plausible.
+Status CheckDesired(const MeasurementRange& r, const DesiredMotion& d) {
+  if (!Finite(d)) return Status::kNonFiniteDesired;
+  if (!Plausible(r, d)) return Status::kImplausibleDesired;
+  return Status::kOk;
+}
+
 Status CheckTime(bool started, double t_prev, double t, double dt) {
   if (!Finite(t)) return Status::kNonFiniteTime;
   if (!started) return Status::kOk;
@@ -85,6 +104,23 @@ std::string CheckFilter(const FilterSpec<N>& f, const char* key) {
   return FilterParamsProblem<N>(f.kind, p, k);
 }
 
+// The torque allocation's coefficients (0.5 m r, 0.5 I r / l: model/robot.h) and their inverses
+// (Mbar^-1 Bbar) must be normal positive numbers: a mass of 5e-324 passes "> 0" but makes the
+// allocation 0 and its inverse inf, so every step and every closed form would be inf or NaN.
+std::string RobotModelProblem(const RobotParams& r) {
+  const double cv = 0.5 * r.mass * r.wheel_radius;
+  const double cw = 0.5 * r.inertia * r.wheel_radius / r.half_track;
+  for (const double c : {cv, cw, 1.0 / cv, 1.0 / cw})
+    if (!std::isnormal(c))
+      return "robot: mass " + Number(r.mass) + " kg, inertia " + Number(r.inertia) +
+             " kg m^2, half_track " + Number(r.half_track) + " m and wheel_radius " +
+             Number(r.wheel_radius) + " m give the torque allocation 0.5 m r = " + Number(cv) +
+             ", 0.5 I r / l = " + Number(cw) +
+             ": both and their inverses must be normal positive numbers (the values are at the "
+             "edge of double range)";
+  return "";
+}
+
 // The one validated copy of the parameters both stages of a controller share.
 std::shared_ptr<const ControllerParams> ValidatedModel(const ControllerParams& params) {
   const std::string problem = params.Validate();
@@ -122,6 +158,12 @@ const char* StatusText(Status s) {
     case Status::kNoMeasurement:
       return "refused: the first step after create or reset needs both the pose and the "
              "velocity measurement";
+    case Status::kImplausibleMeasurement:
+      return "refused: a measurement lies beyond the deployment's controller.measurement_range "
+             "(a broken sensor or a driver's \"no reading\" value)";
+    case Status::kImplausibleDesired:
+      return "refused: a desired pose or speed lies beyond the deployment's "
+             "controller.measurement_range";
   }
   return "unknown status";
 }
@@ -130,6 +172,7 @@ std::string ControllerParams::Validate() const {
   // Every number against its range in the one table (runtime/parameter_table.h).
   std::string m = CheckParameterTable(ParameterTable(*this));
   if (!m.empty()) return m;
+  if (!(m = RobotModelProblem(robot)).empty()) return m;
   if (!(m = CheckFilter(velocity_filter, "estimation.velocity_filter")).empty()) return m;
   return CheckFilter(pose_filter, "estimation.pose_filter");
 }
@@ -159,15 +202,18 @@ Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocit
   if (!st_.started && (!has_pose || !has_velocity)) return Status::kNoMeasurement;
   if ((has_pose && !Finite(pose)) || (has_velocity && !Finite(velocity)))
     return Status::kNonFiniteMeasurement;
+  const MeasurementRange& r = p_->measurement_range;
+  if ((has_pose && !Plausible(r, pose)) || (has_velocity && !Plausible(r, velocity)))
+    return Status::kImplausibleMeasurement;
   return Status::kOk;
 }
 
 Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity,
                             const DesiredMotion& desired, VelocityCommand* command,
                             const Eigen::Matrix2d* velocity_cov, bool has_pose) {
-  const Status s = Check(t, pose, velocity, has_pose);
+  Status s = Check(t, pose, velocity, has_pose);
+  if (s == Status::kOk) s = CheckDesired(p_->measurement_range, desired);
   if (s != Status::kOk) return s;
-  if (!Finite(desired)) return Status::kNonFiniteDesired;
   if (velocity_cov && !ValidCovariance(*velocity_cov)) return Status::kNonFiniteMeasurement;
   const Data saved = Save();
   st_.sig.desired = desired;
@@ -262,6 +308,8 @@ Status DynamicStage::Check(double t, const Velocity& velocity, bool has_velocity
   if (s != Status::kOk) return s;
   if (!st_.started && !has_velocity) return Status::kNoMeasurement;
   if (has_velocity && !Finite(velocity)) return Status::kNonFiniteMeasurement;
+  if (has_velocity && !Plausible(p_->measurement_range, velocity))
+    return Status::kImplausibleMeasurement;
   return Status::kOk;
 }
 
@@ -353,7 +401,7 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
   // Every check before anything changes: a refused call leaves the state as it was.
   Status s = kin_.Check(t, z.pose, z.velocity, z.has_pose, z.has_velocity);
   if (s == Status::kOk) s = dyn_.Check(t, z.velocity, z.has_velocity);
-  if (s == Status::kOk && desired && !Finite(*desired)) s = Status::kNonFiniteDesired;
+  if (s == Status::kOk && desired) s = CheckDesired(kin_.p_->measurement_range, *desired);
   if (s == Status::kOk && !desired && !kin_.p_->reference) s = Status::kNoReference;
   if (s != Status::kOk) {
     *torque = dyn_.st_.tau_prev;
@@ -380,6 +428,24 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
   }
   *torque = sig_.tau;
   return Status::kOk;
+}
+
+std::string TrialStepProblem(const ControllerParams& params) {
+  Controller c(params);
+  const DesiredMotion d =
+      params.reference ? ComputeDesiredMotion(params.reference->Evaluate(0.0)) : DesiredMotion{};
+  constexpr double kOff = 0.1;
+  const Measurement z{{d.x + kOff, d.y + kOff, d.theta + kOff}, {d.v + kOff, d.omega + kOff}};
+  WheelTorques<double> tau;
+  for (int k = 0; k < 2; ++k) {
+    const double t = k * params.sample_time;
+    const Status s = params.reference ? c.Step(t, z, &tau) : c.StepDesired(t, z, d, &tau);
+    if (s != Status::kOk)
+      return std::string("a trial step ") + (k == 0 ? "at the start" : "one period in") +
+             " (the desired motion at t = 0, each measured state off by 0.1) was " + StatusText(s) +
+             ": the parameters give the controller no usable step";
+  }
+  return "";
 }
 
 }  // namespace biotrack::runtime

@@ -30,6 +30,12 @@
 // kMaxGapPeriods periods or more later is refused (kTimeJump: a clock glitch; Reset after a
 // real pause).
 //
+// Plausibility: a measurement (or a planner's desired pose and speed) beyond the deployment's
+// controller.measurement_range (|x|, |y| <= position, |theta| <= heading, |v| <= speed,
+// |omega| <= turn_rate; defaults 1e6 m, 1e6 rad, 1e3 m/s, 1e3 rad/s) is refused
+// (kImplausibleMeasurement, kImplausibleDesired): a broken sensor's 1e20, which would otherwise
+// be accepted without a torque limit and command a torque of that order.
+//
 // Real time: everything is allocated and validated at construction; Step, StepDesired and the
 // stages allocate nothing, throw nothing, take no lock and do bounded work. Bad input is
 // refused with a status and changes nothing: a non-finite measurement, desired motion or time,
@@ -67,6 +73,8 @@ enum class Status : int {
   kTimeJump = 8,        ///< more than kMaxGapPeriods periods after the last accepted call
   kTooEarly = 9,        ///< less than half a period after the last accepted call
   kNoMeasurement = 10,  ///< the first call (after construction or Reset) lacks a measurement
+  kImplausibleMeasurement = 11,  ///< a measurement beyond ControllerParams::measurement_range
+  kImplausibleDesired = 12,      ///< a given desired pose or speed beyond measurement_range
 };
 /// A short English description of a status, for logs.
 const char* StatusText(Status s);
@@ -94,7 +102,8 @@ struct ControllerParams {
   RobotParams robot;  ///< the controller's model of the robot (allocation, velocity filter)
   ControllerStructure structure;
   ControllerGains<double> gains;
-  double sample_time = 0.01;  ///< control period [s]
+  MeasurementRange measurement_range;  ///< beyond it a reading is refused (kImplausible*)
+  double sample_time = 0.01;           ///< control period [s]
   bool backward_difference = false;
   FilterSpec<2> velocity_filter;               ///< state (v, omega)
   FilterSpec<3> pose_filter;                   ///< state (x, y, theta)
@@ -298,5 +307,12 @@ class Controller {
   DynamicStage dyn_;
   ControlSignals<double> sig_;
 };
+
+/// Empty when a controller of `params` (which pass Validate) takes its first two steps, one
+/// period apart, from the desired motion at t = 0 (the reference's, or rest at the origin
+/// without one) with every measured state off by 0.1 (m, rad, m/s, rad/s); otherwise what
+/// refused them. Parameters at the edge of double range (a mass of 5e-324, gains of 1e308)
+/// pass Validate, yet no step on them gives a finite torque: a deployment is refused on them.
+std::string TrialStepProblem(const ControllerParams& params);
 
 }  // namespace biotrack::runtime

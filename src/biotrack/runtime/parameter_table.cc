@@ -90,6 +90,16 @@ std::vector<ParameterInfo> MakeTable() {
                        U::kSmc, 19));
   t.push_back(Positive("controller.dynamic.phi5", "phi5", "rad/s", "SMC boundary-layer width on e5",
                        U::kSmc, 20));
+  // What the controller takes for a reading (control/laws.h, MeasurementRange).
+  t.push_back(Positive("controller.measurement_range.position", "", "m",
+                       "largest |x|, |y| taken as a measurement or desired pose; beyond it a "
+                       "step is refused (status 11, 12)"));
+  t.push_back(Positive("controller.measurement_range.heading", "", "rad",
+                       "largest |theta| (unwrapped) taken as a measurement or desired heading"));
+  t.push_back(Positive("controller.measurement_range.speed", "", "m/s",
+                       "largest |v| taken as a measurement or desired speed"));
+  t.push_back(Positive("controller.measurement_range.turn_rate", "", "rad/s",
+                       "largest |omega| taken as a measurement or desired turn rate"));
   return t;
 }
 
@@ -104,6 +114,10 @@ const double* NonGainField(const ControllerParams& p, const std::string& key, in
   if (key == "robot.torque_limit") return &p.robot.torque_limit;
   if (key == "sample_time") return &p.sample_time;
   if (key == "controller.kinematic.ramp_time_constant") return &p.structure.ramp_time_constant;
+  if (key == "controller.measurement_range.position") return &p.measurement_range.position;
+  if (key == "controller.measurement_range.heading") return &p.measurement_range.heading;
+  if (key == "controller.measurement_range.speed") return &p.measurement_range.speed;
+  if (key == "controller.measurement_range.turn_rate") return &p.measurement_range.turn_rate;
   BIOTRACK_CHECK(false);
   return nullptr;
 }
