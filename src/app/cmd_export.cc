@@ -252,6 +252,9 @@ int RunExport(const ExportArgs& a) {
                               : a.common.out;
   if (std::filesystem::is_directory(out))
     throw InputError("--out " + out + ": is a folder; expected the deployment file's path");
+  // Nothing is written that the runtime's create would refuse (no usable trial step): the text
+  // is read back as create reads it, by the same code.
+  ControllerParamsFromDeployment(ParseDeployment(text, out));
   WriteFileAtomically(out, text);
   if (!a.common.quiet()) std::printf("wrote %s\n", out.c_str());
   return kExitOk;

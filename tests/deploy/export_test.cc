@@ -359,6 +359,12 @@ TEST(Export, TheModelsFrictionAndBiasAndTheMeasurementRangeReachTheRuntimeAndMay
   ASSERT_NE(robot, nullptr) << j.dump();
   robot->erase("viscous_friction");
   robot->erase("accel_bias");
+  // A group with some of its keys: the others have their defaults.
+  j["parameters"]["controller"]["measurement_range"] = {{"speed", 2.5}};
+  const runtime::ControllerParams partial =
+      ControllerParamsFromDeployment(ParseDeployment(j.dump(), "partial"));
+  EXPECT_EQ(partial.measurement_range.speed, 2.5);
+  EXPECT_EQ(partial.measurement_range.position, MeasurementRange().position);
   ASSERT_EQ(j["parameters"]["controller"].erase("measurement_range"), 1u);
   const runtime::ControllerParams p =
       ControllerParamsFromDeployment(ParseDeployment(j.dump(), "old"));
@@ -527,6 +533,21 @@ TEST(ExportCheck, ARepeatedKeyIsRefusedNamingIt) {
   const auto ry = RunBiotrack("export --check " + dir + "/dup.yaml");
   EXPECT_EQ(ry.exit_code, 1) << ry.output;
   EXPECT_NE(ry.output.find("k4: given twice"), std::string::npos) << ry.output;
+  // The C++ header: a field twice in one struct (a hand edit, or a provenance key).
+  ExportOptions o;
+  o.format = ExportFormat::kHeader;
+  std::string header = ExportConfig(LoadSimConfig(config), o);
+  const auto k4 = header.find("double k4 = ");
+  ASSERT_NE(k4, std::string::npos);
+  const auto k4_line = header.rfind('\n', k4) + 1;
+  header.insert(k4_line, header.substr(k4_line, header.find('\n', k4) + 1 - k4_line));
+  try {
+    ParseDeployment(header, "dup.h");
+    ADD_FAILURE() << "a repeated header field was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("k4: given twice in the same struct"), std::string::npos)
+        << e.what();
+  }
 }
 
 // A file whose numbers pass their ranges but leave the controller no finite step is refused
@@ -558,6 +579,54 @@ TEST(ExportCheck, AFileOnWhichNoStepRunsIsRefused) {
     EXPECT_NE(r.output.find(why), std::string::npos) << r.output;
     EXPECT_THROW(LoadControllerParams(path), InputError);
   }
+}
+
+// Waypoints travel as a flat [x0, y0, x1, y1, ...] list and read back into exactly the config's
+// points through every format (straight into the config, not a YAML node per number), and the
+// reader's checks still name a bad point.
+TEST(ExportCheck, WaypointsReadBackExactlyAndABadPointIsNamed) {
+  const std::string dir = TempDir("export-waypoints");
+  SimConfig original = LoadSimConfig(WriteConfig(dir));
+  original.reference.type = ReferenceConfig::Type::kWaypoints;
+  original.reference.points.clear();
+  for (int i = 0; i < 500; ++i)  // numbers no short decimal holds exactly: a lossy path shows
+    original.reference.points.push_back({0.1 * i + 1.0 / 3.0, std::sin(0.05 * i) / 7.0});
+  for (ExportFormat f : {ExportFormat::kRos2, ExportFormat::kJson, ExportFormat::kHeader}) {
+    ExportOptions o;
+    o.format = f;
+    o.node = "rt";
+    const SimConfig back =
+        ApplyDeployment(original, ParseDeployment(ExportConfig(original, o), "wp"));
+    ASSERT_EQ(static_cast<int>(back.reference.type),
+              static_cast<int>(ReferenceConfig::Type::kWaypoints));
+    EXPECT_EQ(back.reference.points, original.reference.points) << static_cast<int>(f);
+  }
+  ExportOptions o;
+  o.format = ExportFormat::kJson;
+  const nlohmann::json good = nlohmann::json::parse(ExportConfig(original, o));
+  auto refused = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = good;
+    edit(j["parameters"]["reference"]["points"]);
+    try {
+      ApplyDeployment(original, ParseDeployment(j.dump(), "wp.json"));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refused([](nlohmann::json& p) {
+              p[7] = ".nan";
+            }).find("wp.json: parameters: reference.points[7]: expected a finite number"),
+            std::string::npos);
+  EXPECT_NE(refused([](nlohmann::json& p) {
+              p[4] = p[2];
+              p[5] = p[3];
+            }).find("reference.points[2]: repeats the point before it"),
+            std::string::npos);
+  EXPECT_NE(refused([](nlohmann::json& p) {
+              p = nlohmann::json::array({1.0, 2.0});
+            }).find("reference.points: expected at least two points, found 1"),
+            std::string::npos);
 }
 
 // A provenance block of many keys (a long tuning history) reads back whole and in order: each

@@ -302,7 +302,7 @@ TEST(RuntimeController, AReadingBeyondTheMeasurementRangeIsRefusedAndChangesNoth
     EXPECT_EQ(c.Step(0.0, {{1e20, 0.0, 0.0}, {0.0, 0.0}}, &tau), Status::kImplausibleMeasurement);
     EXPECT_EQ(tau.left, 0.0);
   }
-  cfg.controller.measurement_range = {50.0, 100.0, 5.0, 4.0};
+  cfg.controller.measurement_range = {50.0, 100.0, 5.0, 4.0, 30.0, 20.0};
   Controller a(FromConfig(cfg)), b(FromConfig(cfg));
   const double dt = a.period();
   const double above = [](double x) { return std::nextafter(x, 2 * x); }(50.0);
@@ -324,6 +324,12 @@ TEST(RuntimeController, AReadingBeyondTheMeasurementRangeIsRefusedAndChangesNoth
       DesiredMotion fast;
       fast.v = 6.0;
       EXPECT_EQ(b.StepDesired(t, z, fast, &tb), Status::kImplausibleDesired);
+      DesiredMotion jerky;  // a planner's acceleration: 1e20 used to give 1.25e20 N m
+      jerky.v_dot = 1e20;
+      EXPECT_EQ(b.StepDesired(t, z, jerky, &tb), Status::kImplausibleDesired);
+      jerky.v_dot = 0.0;
+      jerky.omega_dot = -20.5;
+      EXPECT_EQ(b.StepDesired(t, z, jerky, &tb), Status::kImplausibleDesired);
       EXPECT_EQ(tb.left, before.left);
       EXPECT_EQ(tb.right, before.right);
     }
@@ -350,7 +356,62 @@ TEST(RuntimeController, AReadingBeyondTheMeasurementRangeIsRefusedAndChangesNoth
   WheelTorques<double> tau;
   EXPECT_EQ(dyn.Step(0.0, {0.5, 0.0, 0.0, 0.0}, {0.0, -1e20}, &tau),
             Status::kImplausibleMeasurement);
+  // A command from another process (the Nav2 stage's Twist) is a reading too.
+  for (const VelocityCommand& bad :
+       {VelocityCommand{1e20, 0.0, 0.0, 0.0}, VelocityCommand{0.5, -4.5, 0.0, 0.0},
+        VelocityCommand{0.5, 0.0, 31.0, 0.0}, VelocityCommand{0.5, 0.0, 0.0, 1e20}})
+    EXPECT_EQ(dyn.Step(0.0, bad, {0.0, 0.0}, &tau), Status::kImplausibleDesired);
   EXPECT_EQ(dyn.Step(0.0, {0.5, 0.0, 0.0, 0.0}, {0.0, 0.0}, &tau), Status::kOk);
+}
+
+// The carried reference's desired motion is the file's own and is not a reading: with a heading
+// range of 1 rad (a robot reporting its heading wrapped), the circle's unwrapped theta_d passes
+// 1 rad after about a second and both the stage apart and the combined step keep serving it,
+// with the same commands.
+TEST(RuntimeController, TheCarriedReferenceIsServedBeyondTheRange) {
+  SimConfig cfg = Paper("circle_bb_bsmc.yaml");
+  cfg.controller.measurement_range.heading = 1.0;
+  const ControllerParams p = FromConfig(cfg);
+  Controller combined(p);
+  KinematicStage kin(p);
+  for (int k = 0; k < 300; ++k) {  // 3 s: theta_d reaches about 3 rad
+    const double t = k * p.sample_time;
+    const Measurement z{{3.0 + 3.0 * std::sin(0.01 * k), 3.0 - 3.0 * std::cos(0.01 * k),
+                         std::remainder(0.01 * k, 1.0)},
+                        {3.0, 1.0}};
+    WheelTorques<double> tau;
+    VelocityCommand command;
+    ASSERT_EQ(combined.Step(t, z, &tau), Status::kOk) << k;
+    ASSERT_EQ(kin.StepReference(t, z.pose, z.velocity, &command), Status::kOk) << k;
+    EXPECT_EQ(command.v_r, combined.signals().kin.v_r) << k;
+  }
+  EXPECT_GT(combined.signals().desired.theta, 2.5);
+}
+
+// The trial step a deployment must pass: a range just above the start's speed (the circle's
+// v_d = 3 m/s) does not refuse it (the trial is 0.1 off toward zero), a controller without a
+// reference is tried at rest, and a gain of 1e308 is refused either way; a robot whose
+// allocation underflows is refused by Validate, naming the coefficient.
+TEST(RuntimeController, TheTrialStepRefusesOnlyParametersWithNoUsableStep) {
+  SimConfig cfg = Paper("circle_bb_bsmc.yaml");
+  cfg.controller.measurement_range.speed = 3.05;
+  ControllerParams p = FromConfig(cfg);
+  EXPECT_EQ(TrialStepProblem(p), "");
+  p.reference = nullptr;
+  EXPECT_EQ(TrialStepProblem(p), "");
+  p.gains.kinematic.k1 = 1e308;
+  EXPECT_NE(TrialStepProblem(p).find("a trial step at the start"), std::string::npos);
+  p = FromConfig(cfg);
+  p.gains.kinematic.k1 = 1e308;
+  EXPECT_NE(TrialStepProblem(p).find("no usable step"), std::string::npos);
+  p = FromConfig(cfg);
+  p.robot.inertia = 1e-320;
+  // 0.5 I r / l = 2.5e-321, subnormal: its inverse overflows.
+  EXPECT_NE(p.Validate().find("0.5 I r / l = 2.49997"), std::string::npos) << p.Validate();
+  p.robot.inertia = 0.1;
+  p.robot.half_track = 1e-310;  // 0.5 I r / l overflows
+  EXPECT_NE(p.Validate().find("must be normal positive numbers"), std::string::npos)
+      << p.Validate();
 }
 
 TEST(RuntimeController, WithoutAReferenceStepIsRefusedAndStepDesiredServes) {

@@ -286,6 +286,35 @@ TEST(Simulator, ASampleTheControllerRefusesEndsWithControllerRefused) {
   EXPECT_NE(r.message.find("exceed 1e150"), std::string::npos) << r.message;
 }
 
+// A plant whose true state leaves the controller's measurement range has diverged (it is not the
+// controller refusing a reading): a constant push of 100 m/s^2, 25 times the BSMC margin, drives
+// the sampled circle's turn rate past 50 rad/s. A sensor fault alone beyond the range (outliers
+// of 1e7 m on a robot well inside it) is the controller's refusal.
+TEST(Simulator, AStateBeyondTheMeasurementRangeHasDivergedAndAFaultyReadingIsRefused) {
+  SimConfig c = Paper("circle_bb_bsmc.yaml");
+  c.simulation.mode = SimulationConfig::Mode::kSampled;
+  c.controller.measurement_range.turn_rate = 50.0;
+  c.disturbance.type = DisturbanceParams::Type::kConstant;
+  c.disturbance.value = {100.0, 0.0};
+  const SimulationResult r = Simulate(c);
+  EXPECT_EQ(r.status, RunStatus::kDiverged) << r.message;
+  EXPECT_LT(r.end_time, c.simulation.duration);
+  EXPECT_NE(r.message.find("left the controller's measurement_range"), std::string::npos)
+      << r.message;
+  // The same push under the 1e6 default divergence threshold and the default range: diverged too.
+  c.controller.measurement_range = MeasurementRange{};
+  EXPECT_EQ(Simulate(c).status, RunStatus::kDiverged);
+
+  YAML::Node root = LoadYamlFile(SourcePath("configs/paper/estimation_normal_kf_ukf.yaml"));
+  root["faults"] =
+      YAML::Load("[{at: 1.0, model: pose, kind: outliers, size: [1e7, 0, 0], rate: 1}]");
+  const SimConfig faulty = ParseSimConfig(root, "faulty", SourcePath("configs/paper"), {});
+  const SimulationResult f = Simulate(faulty);
+  EXPECT_EQ(f.status, RunStatus::kControllerRefused) << f.message;
+  EXPECT_NEAR(f.end_time, 1.0, 1e-9);  // the first faulty sample (1e-9: the output grid's sum)
+  EXPECT_NE(f.message.find("measurement_range"), std::string::npos) << f.message;
+}
+
 // Every outcome is written as one word and read back as itself; any other word is refused.
 TEST(RunStatus, EachWordNamesOneStatusAndReadsBack) {
   std::set<std::string> words;

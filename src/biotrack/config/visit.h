@@ -161,6 +161,8 @@ void Visit(V& v, MeasurementRange& r) {
   v.Number("heading", r.heading, Positive());
   v.Number("speed", r.speed, Positive());
   v.Number("turn_rate", r.turn_rate, Positive());
+  v.Number("acceleration", r.acceleration, Positive());
+  v.Number("angular_acceleration", r.angular_acceleration, Positive());
 }
 
 template <class V>

@@ -1,5 +1,6 @@
 #include "biotrack/deploy/export.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -641,6 +642,21 @@ ParamValue FromJson(const nlohmann::json& j, const std::string& file, int depth 
     if ((s == ".inf" || s == "-.inf" || s == ".nan") && ParseNumber(s, &d)) return Double(d);
     return String(s);
   }
+  // A list of numbers straight into its list (a ParamValue per item cost about 200 bytes each:
+  // 40 MB for 100 000 waypoints), with MakeList's types: integers, or doubles when any is one.
+  const auto is_number = [](const nlohmann::json& x) { return x.is_number(); };
+  if (j.is_array() && !j.empty() && std::all_of(j.begin(), j.end(), is_number)) {
+    const bool integers = std::all_of(
+        j.begin(), j.end(), [](const nlohmann::json& x) { return x.is_number_integer(); });
+    ParamValue list = Scalar(integers ? Type::kIntegerList : Type::kDoubleList);
+    for (const auto& x : j)
+      if (integers)
+        list.integers.push_back(x.get<std::int64_t>());
+      else
+        list.doubles.push_back(x.is_number_integer() ? static_cast<double>(x.get<std::int64_t>())
+                                                     : x.get<double>());
+    return list;
+  }
   if (j.is_array()) {
     std::vector<ParamValue> items;
     for (const auto& item : j) items.push_back(FromJson(item, file, depth + 1));
@@ -757,16 +773,58 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
   DeploymentFile d;
   d.format = ExportFormat::kHeader;
   std::vector<ParamValue> stack;
+  std::vector<std::set<std::string>> names;  // per open struct: a field given twice is refused
   bool done = false;
   std::istringstream in(text);
   std::string l;
   int line = 0;
   std::smatch m;
+  auto add = [&](const std::string& name, ParamValue v) {
+    if (!names.back().insert(name).second)
+      Fail(file, line, name + ": given twice in the same struct; expected each field once");
+    Add(&stack.back(), name, std::move(v));
+  };
+  auto add_list = [&](const std::string& type, const std::string& count, const std::string& name,
+                      const std::string& items_text) {
+    const std::vector<std::string> texts = SplitItems(items_text);
+    size_t n = 0;
+    const auto [end, ec] = std::from_chars(count.data(), count.data() + count.size(), n);
+    if (ec != std::errc() || end != count.data() + count.size() || texts.size() != n)
+      Fail(file, line,
+           "std::array of " + count + " holds " + std::to_string(texts.size()) + " values");
+    ParamValue v;
+    if (type == "double") {  // straight into the list (no ParamValue kept per item)
+      v = Scalar(Type::kDoubleList);
+      for (const auto& item : texts) v.doubles.push_back(HeaderValue(type, item, file, line).d);
+    } else {
+      std::vector<ParamValue> items;
+      for (const auto& item : texts) items.push_back(HeaderValue(type, item, file, line));
+      if (!MakeList(items, &v)) Fail(file, line, "expected a list of one type");
+    }
+    add(name, v);
+  };
   while (std::getline(in, l)) {
     ++line;
-    // libstdc++'s regex recurses per character: refuse lines no export writes.
-    if (l.size() > 20000)
-      Fail(file, line, "a line of " + std::to_string(l.size()) + " characters; expected a field");
+    // libstdc++'s regex recurses per character: a long line (the waypoints of a long path) is
+    // read as a std::array<double, N> whose head (up to "{{") and tail (after "}};") are
+    // matched apart and whose items are split; any other long line is refused.
+    if (l.size() > 20000) {
+      if (done) continue;
+      static const std::regex tail(R"(\s*(//.*)?)");
+      const size_t from = l.find("{{"), to = l.rfind("}};");
+      std::smatch h;
+      const std::string head =
+          from != std::string::npos && from < 200 ? l.substr(0, from + 2) + "}};" : "";
+      if (stack.empty() || to == std::string::npos || to < from || l.size() - to > 1000 ||
+          !std::regex_match(head, h, list) || h[1] != "double" ||
+          !std::regex_match(l.substr(to + 3), tail))
+        Fail(file, line,
+             "a line of " + std::to_string(l.size()) +
+                 " characters; expected a field (a line this long only as a "
+                 "std::array<double, N>)");
+      add_list(h[1], h[2], h[3], l.substr(from + 2, to - from - 2));
+      continue;
+    }
     if (std::regex_match(l, m, node_line)) {
       d.node = m[1];
       d.ros_namespace = m[3];
@@ -777,6 +835,7 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
       if (stack.size() > static_cast<size_t>(kMaxDepth))
         Fail(file, line, "structs nested more than " + std::to_string(kMaxDepth) + " levels");
       stack.push_back(Group());
+      names.emplace_back();
       continue;
     }
     if (stack.empty()) continue;
@@ -789,23 +848,12 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
       if (stack.size() < 2) Fail(file, line, "unbalanced '}'");
       ParamValue g = stack.back();
       stack.pop_back();
-      Add(&stack.back(), m[1], g);
+      names.pop_back();
+      add(m[1], g);
     } else if (std::regex_match(l, m, scalar)) {
-      Add(&stack.back(), m[2], HeaderValue(m[1], m[3], file, line));
+      add(m[2], HeaderValue(m[1], m[3], file, line));
     } else if (std::regex_match(l, m, list)) {
-      std::vector<ParamValue> items;
-      for (const auto& item : SplitItems(m[4]))
-        items.push_back(HeaderValue(m[1], item, file, line));
-      const std::string count = m[2];
-      size_t n = 0;
-      const auto [end, ec] = std::from_chars(count.data(), count.data() + count.size(), n);
-      if (ec != std::errc() || end != count.data() + count.size() || items.size() != n)
-        Fail(file, line,
-             "std::array of " + std::string(m[2]) + " holds " + std::to_string(items.size()) +
-                 " values");
-      ParamValue v;
-      if (!MakeList(items, &v)) Fail(file, line, "expected a list of one type");
-      Add(&stack.back(), m[3], v);
+      add_list(m[1], m[2], m[3], m[4]);
     } else if (l.find_first_not_of(" ") != std::string::npos) {
       Fail(file, line, "expected a field of a biotrack deployment header, found '" + l + "'");
     }
@@ -1112,8 +1160,8 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
   // A robot runs on what the file holds, so every robot and controller value biotrack writes
   // must be there: a missing gain must not be checked at biotrack's default. The model's
   // friction and bias may be absent: their default, none, is what files written before they
-  // existed meant; so may the measurement range (a reading's plausibility, not the model), which
-  // then has its defaults.
+  // existed meant; so may the measurement range or any of its keys (a reading's plausibility,
+  // not the model), which then have their defaults.
   const ParamValue expected = DeploymentParameters(base, {});
   std::function<void(const ParamValue&, const ParamValue&, const std::string&)> require =
       [&](const ParamValue& want, const ParamValue& have, const std::string& path) {
@@ -1121,7 +1169,8 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
           const ParamValue* h = have.type == Type::kGroup ? have.Find(e.key) : nullptr;
           const bool optional =
               (path == "robot." && (e.key == "viscous_friction" || e.key == "accel_bias")) ||
-              (path == "controller." && e.key == "measurement_range");
+              (path == "controller." && e.key == "measurement_range") ||
+              path == "controller.measurement_range.";
           if (!h && optional) continue;
           if (!h)
             throw InputError(file + ": " + where + "." + path + e.key +
@@ -1185,18 +1234,22 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     if (rd->type == Type::kString && rd->s == "backward_difference")
       root["simulation"]["mode"] = "sampled";
   }
+  // Waypoints as the file's flat [x0, y0, x1, y1, ...] list go straight into the config after it
+  // is read (a YAML node per number cost about 2.6 kB a point: 266 MB for 100 000), the reader
+  // seeing two stand-in points; any other shape goes through the reader and its message.
+  const ParamValue* flat_points = nullptr;
   if (const ParamValue* ref = d.parameters.Find("reference")) {
-    YAML::Node r = ToYaml(*ref);
     const ParamValue* pts = ref->type == Type::kGroup ? ref->Find("points") : nullptr;
-    if (pts && pts->type == Type::kDoubleList && pts->doubles.size() % 2 == 0) {
-      YAML::Node rows;
-      for (size_t i = 0; i + 1 < pts->doubles.size(); i += 2) {
-        YAML::Node row;
-        row.push_back(FormatNumber(pts->doubles[i]));
-        row.push_back(FormatNumber(pts->doubles[i + 1]));
-        rows.push_back(row);
-      }
-      r["points"] = rows;
+    if (pts && pts->type == Type::kDoubleList && pts->doubles.size() % 2 == 0) flat_points = pts;
+    YAML::Node r;
+    if (flat_points) {
+      ParamValue without = Group();
+      for (const auto& e : ref->children)
+        if (e.key != "points") without.children.push_back(e);
+      r = ToYaml(without);
+      r["points"] = YAML::Load("[[0, 0], [1, 0]]");
+    } else {
+      r = ToYaml(*ref);
     }
     root["reference"] = r;
   }
@@ -1246,7 +1299,20 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     dir = std::filesystem::path(d.file).parent_path().string();
     if (dir.empty()) dir = ".";
   }
-  return ParseSimConfig(root, file + ": " + where, dir, {});
+  SimConfig config = ParseSimConfig(root, file + ": " + where, dir, {});
+  if (flat_points && config.reference.type == ReferenceConfig::Type::kWaypoints) {
+    const std::vector<double>& xy = flat_points->doubles;
+    config.reference.points.resize(xy.size() / 2);
+    for (size_t i = 0; i < xy.size(); ++i) {
+      if (!std::isfinite(xy[i]))
+        throw InputError(file + ": " + where + ": reference.points[" + std::to_string(i) +
+                         "]: expected a finite number, found " + FormatNumber(xy[i]));
+      config.reference.points[i / 2][i % 2] = xy[i];
+    }
+    // The reader's checks of the points (at least two, no repeats), on the real ones.
+    ValidateSimConfig(&config, file + ": " + where);
+  }
+  return config;
 }
 
 }  // namespace

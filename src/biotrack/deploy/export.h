@@ -9,6 +9,8 @@
 //   controller.kinematic.{law, k1, k2, k3, neuron1.{A,B,D}, neuron2.{A,B,D}, neuron2_input,
 //                         ramp_time_constant}
 //   controller.dynamic.{law, k4, k5, neuron4.{A,B,D}, neuron5.{A,B,D}, C4, C5, phi4, phi5}
+//   controller.measurement_range.{position, heading, speed, turn_rate, acceleration,
+//                                 angular_acceleration}  (optional, each key: its default)
 //   sample_time
 //   reference_derivative                      (analytic | backward_difference)
 //   reference.{type, ...}                     (the config's reference: what the runtime's Step

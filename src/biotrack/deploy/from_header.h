@@ -142,6 +142,8 @@ BIOTRACK_HEADER_LEAF(accel_bias)
 BIOTRACK_HEADER_LEAF(position)
 BIOTRACK_HEADER_LEAF(heading)
 BIOTRACK_HEADER_LEAF(turn_rate)
+BIOTRACK_HEADER_LEAF(acceleration)
+BIOTRACK_HEADER_LEAF(angular_acceleration)
 
 #define BIOTRACK_NEURON \
   Leaf_A(&group, g);    \
@@ -163,7 +165,8 @@ BIOTRACK_HEADER_GROUP(dynamic, Leaf_law(&group, g); Leaf_k4(&group, g); Leaf_k5(
                       Group_neuron4(&group, g); Group_neuron5(&group, g); Leaf_C4(&group, g);
                       Leaf_C5(&group, g); Leaf_phi4(&group, g); Leaf_phi5(&group, g))
 BIOTRACK_HEADER_GROUP(measurement_range, Leaf_position(&group, g); Leaf_heading(&group, g);
-                      Leaf_speed(&group, g); Leaf_turn_rate(&group, g))
+                      Leaf_speed(&group, g); Leaf_turn_rate(&group, g);
+                      Leaf_acceleration(&group, g); Leaf_angular_acceleration(&group, g))
 BIOTRACK_HEADER_GROUP(controller, Group_kinematic(&group, g); Group_dynamic(&group, g);
                       Group_measurement_range(&group, g))
 BIOTRACK_HEADER_GROUP(reference, Leaf_type(&group, g); Leaf_start(&group, g);

@@ -1,5 +1,6 @@
 #include "biotrack/runtime/controller.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "biotrack/control/shunting.h"
@@ -29,9 +30,17 @@ bool Plausible(const MeasurementRange& r, const Pose& p) {
 bool Plausible(const MeasurementRange& r, const Velocity& q) {
   return std::abs(q.v) <= r.speed && std::abs(q.omega) <= r.turn_rate;
 }
-// A planner's desired pose and speed; its accelerations are bounded by kMaxStateMagnitude only.
+bool PlausibleRates(const MeasurementRange& r, double v_dot, double omega_dot) {
+  return std::abs(v_dot) <= r.acceleration && std::abs(omega_dot) <= r.angular_acceleration;
+}
+// A planner's desired motion.
 bool Plausible(const MeasurementRange& r, const DesiredMotion& d) {
-  return Plausible(r, Pose{d.x, d.y, d.theta}) && Plausible(r, Velocity{d.v, d.omega});
+  return Plausible(r, Pose{d.x, d.y, d.theta}) && Plausible(r, Velocity{d.v, d.omega}) &&
+         PlausibleRates(r, d.v_dot, d.omega_dot);
+}
+// A velocity command from another process (the dynamic stage apart).
+bool Plausible(const MeasurementRange& r, const VelocityCommand& c) {
+  return Plausible(r, Velocity{c.v_r, c.omega_r}) && PlausibleRates(r, c.v_r_dot, c.omega_r_dot);
 }
 // The checks of a given desired motion: finite, then plausible.
 Status CheckDesired(const MeasurementRange& r, const DesiredMotion& d) {
@@ -162,7 +171,7 @@ const char* StatusText(Status s) {
       return "refused: a measurement lies beyond the deployment's controller.measurement_range "
              "(a broken sensor or a driver's \"no reading\" value)";
     case Status::kImplausibleDesired:
-      return "refused: a desired pose or speed lies beyond the deployment's "
+      return "refused: a desired motion or velocity command lies beyond the deployment's "
              "controller.measurement_range";
   }
   return "unknown status";
@@ -211,8 +220,18 @@ Status KinematicStage::Check(double t, const Pose& pose, const Velocity& velocit
 Status KinematicStage::Step(double t, const Pose& pose, const Velocity& velocity,
                             const DesiredMotion& desired, VelocityCommand* command,
                             const Eigen::Matrix2d* velocity_cov, bool has_pose) {
+  return Serve(t, pose, velocity, desired, true, command, velocity_cov, has_pose);
+}
+
+Status KinematicStage::Serve(double t, const Pose& pose, const Velocity& velocity,
+                             const DesiredMotion& desired, bool given, VelocityCommand* command,
+                             const Eigen::Matrix2d* velocity_cov, bool has_pose) {
   Status s = Check(t, pose, velocity, has_pose);
-  if (s == Status::kOk) s = CheckDesired(p_->measurement_range, desired);
+  // A given desired motion is a reading (finite and in range); the carried reference's is the
+  // file's own, taken wherever it goes (a looping path's unwrapped heading grows), as the
+  // combined step takes it.
+  if (s == Status::kOk && given) s = CheckDesired(p_->measurement_range, desired);
+  if (s == Status::kOk && !given && !Finite(desired)) s = Status::kNonFiniteDesired;
   if (s != Status::kOk) return s;
   if (velocity_cov && !ValidCovariance(*velocity_cov)) return Status::kNonFiniteMeasurement;
   const Data saved = Save();
@@ -235,8 +254,8 @@ Status KinematicStage::StepReference(double t, const Pose& pose, const Velocity&
   const Status s = Check(t, pose, velocity, has_pose);
   if (s != Status::kOk) return s;
   const double t_rel = st_.started ? t - st_.t0 : 0.0;
-  return Step(t, pose, velocity, ComputeDesiredMotion(p_->reference->Evaluate(t_rel)), command,
-              velocity_cov, has_pose);
+  return Serve(t, pose, velocity, ComputeDesiredMotion(p_->reference->Evaluate(t_rel)), false,
+               command, velocity_cov, has_pose);
 }
 
 // Expects st_.sig.desired set and the inputs checked.
@@ -355,6 +374,9 @@ Status DynamicStage::Step(double t, const VelocityCommand& command, const Veloci
                           WheelTorques<double>* torque, bool has_velocity) {
   Status s = Check(t, velocity, has_velocity);
   if (s == Status::kOk && !Finite(command)) s = Status::kNonFiniteDesired;
+  // A command from another process (a Twist) is a reading: v_r = 1e20 would command 1e20 N m.
+  if (s == Status::kOk && !Plausible(p_->measurement_range, command))
+    s = Status::kImplausibleDesired;
   if (s != Status::kOk) {
     *torque = st_.tau_prev;
     return s;
@@ -430,19 +452,28 @@ Status Controller::Run(double t, const Measurement& z, const DesiredMotion* desi
   return Status::kOk;
 }
 
+bool InMeasurementRange(const MeasurementRange& range, const Pose& pose, const Velocity& velocity) {
+  return Plausible(range, pose) && Plausible(range, velocity);
+}
+
 std::string TrialStepProblem(const ControllerParams& params) {
   Controller c(params);
   const DesiredMotion d =
       params.reference ? ComputeDesiredMotion(params.reference->Evaluate(0.0)) : DesiredMotion{};
-  constexpr double kOff = 0.1;
-  const Measurement z{{d.x + kOff, d.y + kOff, d.theta + kOff}, {d.v + kOff, d.omega + kOff}};
+  // 0.1 off toward zero, within the range (a range close to the start must not refuse it).
+  const auto off = [](double x, double bound) {
+    return std::clamp(x - std::copysign(0.1, x), -bound, bound);
+  };
+  const MeasurementRange& r = params.measurement_range;
+  const Measurement z{{off(d.x, r.position), off(d.y, r.position), off(d.theta, r.heading)},
+                      {off(d.v, r.speed), off(d.omega, r.turn_rate)}};
   WheelTorques<double> tau;
   for (int k = 0; k < 2; ++k) {
     const double t = k * params.sample_time;
     const Status s = params.reference ? c.Step(t, z, &tau) : c.StepDesired(t, z, d, &tau);
     if (s != Status::kOk)
       return std::string("a trial step ") + (k == 0 ? "at the start" : "one period in") +
-             " (the desired motion at t = 0, each measured state off by 0.1) was " + StatusText(s) +
+             " (the desired motion at t = 0, each measured state 0.1 off it) was " + StatusText(s) +
              ": the parameters give the controller no usable step";
   }
   return "";

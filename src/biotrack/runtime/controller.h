@@ -30,11 +30,15 @@
 // kMaxGapPeriods periods or more later is refused (kTimeJump: a clock glitch; Reset after a
 // real pause).
 //
-// Plausibility: a measurement (or a planner's desired pose and speed) beyond the deployment's
-// controller.measurement_range (|x|, |y| <= position, |theta| <= heading, |v| <= speed,
-// |omega| <= turn_rate; defaults 1e6 m, 1e6 rad, 1e3 m/s, 1e3 rad/s) is refused
-// (kImplausibleMeasurement, kImplausibleDesired): a broken sensor's 1e20, which would otherwise
-// be accepted without a torque limit and command a torque of that order.
+// Plausibility: a measurement beyond the deployment's controller.measurement_range (|x|, |y| <=
+// position, |theta| <= heading, |v| <= speed, |omega| <= turn_rate; defaults 1e6 m, 1e6 rad,
+// 1e3 m/s, 1e3 rad/s) is refused (kImplausibleMeasurement), and so is a given desired motion
+// (pose, speeds, and |v'|, |omega'| <= acceleration, angular_acceleration: 1e4 each) or a
+// velocity command handed to the dynamic stage apart (kImplausibleDesired): a broken sensor's
+// or planner's 1e20 would otherwise be accepted without a torque limit and command a torque of
+// that order. The carried reference's desired motion is the file's own and is not checked; nor
+// is the command the combined step computes itself (so the stages apart refuse, where the
+// combined step does not, a command of the kinematic law beyond the range).
 //
 // Real time: everything is allocated and validated at construction; Step, StepDesired and the
 // stages allocate nothing, throw nothing, take no lock and do bounded work. Bad input is
@@ -74,7 +78,7 @@ enum class Status : int {
   kTooEarly = 9,        ///< less than half a period after the last accepted call
   kNoMeasurement = 10,  ///< the first call (after construction or Reset) lacks a measurement
   kImplausibleMeasurement = 11,  ///< a measurement beyond ControllerParams::measurement_range
-  kImplausibleDesired = 12,      ///< a given desired pose or speed beyond measurement_range
+  kImplausibleDesired = 12,      ///< a given desired motion or command beyond measurement_range
 };
 /// A short English description of a status, for logs.
 const char* StatusText(Status s);
@@ -197,6 +201,11 @@ class KinematicStage {
   }
   Status Check(double t, const Pose& pose, const Velocity& velocity, bool has_pose = true,
                bool has_velocity = true) const;
+  /// Step on `desired`: `given` by a caller (a reading, checked against the range) or the
+  /// carried reference's (the file's own, not).
+  Status Serve(double t, const Pose& pose, const Velocity& velocity, const DesiredMotion& desired,
+               bool given, VelocityCommand* command, const Eigen::Matrix2d* velocity_cov,
+               bool has_pose);
   /// `has_pose` false: a dropout (Measurement).
   void Advance(double t, const Pose& pose, const Velocity& velocity, VelocityCommand* command,
                bool has_pose = true, const Eigen::Matrix2d& velocity_cov = Eigen::Matrix2d::Zero());
@@ -308,11 +317,15 @@ class Controller {
   ControlSignals<double> sig_;
 };
 
+/// True when the pose and velocity lie within the range (the check a measurement passes).
+bool InMeasurementRange(const MeasurementRange& range, const Pose& pose, const Velocity& velocity);
+
 /// Empty when a controller of `params` (which pass Validate) takes its first two steps, one
 /// period apart, from the desired motion at t = 0 (the reference's, or rest at the origin
-/// without one) with every measured state off by 0.1 (m, rad, m/s, rad/s); otherwise what
-/// refused them. Parameters at the edge of double range (a mass of 5e-324, gains of 1e308)
-/// pass Validate, yet no step on them gives a finite torque: a deployment is refused on them.
+/// without one) with every measured state 0.1 (m, rad, m/s, rad/s) off it toward zero, within
+/// the measurement range; otherwise what refused them. Parameters at the edge of double range (a
+/// mass of 5e-324, gains of 1e308) pass Validate, yet no step on them gives a finite torque: a
+/// deployment is refused on them.
 std::string TrialStepProblem(const ControllerParams& params);
 
 }  // namespace biotrack::runtime

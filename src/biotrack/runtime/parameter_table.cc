@@ -100,6 +100,10 @@ std::vector<ParameterInfo> MakeTable() {
                        "largest |v| taken as a measurement or desired speed"));
   t.push_back(Positive("controller.measurement_range.turn_rate", "", "rad/s",
                        "largest |omega| taken as a measurement or desired turn rate"));
+  t.push_back(Positive("controller.measurement_range.acceleration", "", "m/s^2",
+                       "largest |v'| taken in a desired motion or a velocity command"));
+  t.push_back(Positive("controller.measurement_range.angular_acceleration", "", "rad/s^2",
+                       "largest |omega'| taken in a desired motion or a velocity command"));
   return t;
 }
 
@@ -118,6 +122,9 @@ const double* NonGainField(const ControllerParams& p, const std::string& key, in
   if (key == "controller.measurement_range.heading") return &p.measurement_range.heading;
   if (key == "controller.measurement_range.speed") return &p.measurement_range.speed;
   if (key == "controller.measurement_range.turn_rate") return &p.measurement_range.turn_rate;
+  if (key == "controller.measurement_range.acceleration") return &p.measurement_range.acceleration;
+  if (key == "controller.measurement_range.angular_acceleration")
+    return &p.measurement_range.angular_acceleration;
   BIOTRACK_CHECK(false);
   return nullptr;
 }

@@ -338,6 +338,17 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       res->message = DivergenceMessage(t, sc.divergence_threshold);
       break;
     }
+    // The plant's own state beyond the controller's measurement range: the robot has left what
+    // it can be, and the run has diverged (a reading made implausible by a sensor fault alone
+    // is the controller's refusal).
+    if (status == runtime::Status::kImplausibleMeasurement &&
+        !runtime::InMeasurementRange(c.controller.measurement_range, {y[0], y[1], y[2]},
+                                     {y[3], y[4]})) {
+      res->status = RunStatus::kDiverged;
+      res->message = "at t = " + std::to_string(t) +
+                     " s the robot's state left the controller's measurement_range (diverged)";
+      break;
+    }
     if (status != runtime::Status::kOk) {
       res->status = RunStatus::kControllerRefused;
       res->message =
