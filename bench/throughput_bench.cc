@@ -7,7 +7,8 @@
 //   BM_CampaignSample    one sample of configs/campaign/circle_spread.yaml through RunSamples
 //                        (the config built from the base text and the draw, then the run);
 //   BM_TunerEvaluation   one evaluation of configs/tune/paper.yaml at its start point (the
-//                        config, the run, the smooth maxima and the constraints).
+//                        config, the run, the smooth maxima and the constraints);
+//   BM_WarehouseTunerEvaluation, BM_LagOfExponential: the sampled plant with friction.
 // Counters: `rhs` right-hand-side calls per run, `steps` integrator steps.
 //   build/bench/throughput_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // bench/throughput.sh measures the same paths as whole commands.
@@ -17,6 +18,7 @@
 
 #include "biotrack/campaign/campaign.h"
 #include "biotrack/config/config_io.h"
+#include "biotrack/model/disturbance.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
 #include "biotrack/tuning/problem.h"
@@ -81,6 +83,35 @@ void BM_TunerEvaluation(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TunerEvaluation)->Unit(benchmark::kMicrosecond);
+
+// One evaluation of configs/tune/warehouse_gains.yaml at its start point: 2 scenarios x 4 noise
+// seeds of a 40 s sampled run with KF + EKF on a plant with viscous friction, whose exact hold
+// takes the friction lag integrals every sample (model/disturbance.cc, LagOfExponential).
+void BM_WarehouseTunerEvaluation(benchmark::State& state) {
+  const tuning::TuningProblem p =
+      tuning::LoadTuningProblem(kSource + "/configs/tune/warehouse_gains.yaml");
+  const std::vector<double> x = tuning::ParametersFromJson(p, "{}");
+  tuning::Evaluator ev(p, 1);
+  for (auto _ : state) {
+    const tuning::Evaluation e = ev.Evaluate(x, false);
+    benchmark::DoNotOptimize(e.cost);
+  }
+}
+BENCHMARK(BM_WarehouseTunerEvaluation)->Unit(benchmark::kMillisecond);
+
+// The friction lag integrals of one held sample (f = 0, the plant's case), and with a forcing
+// frequency (a sinusoidal disturbance's), each for both branches of the divided differences.
+void BM_LagOfExponential(benchmark::State& state) {
+  const double f = static_cast<double>(state.range(0));
+  double lambda = -0.4, acc = 0;
+  for (auto _ : state) {
+    const LagIntegrals l = LagOfExponential(lambda, f, 0.01);
+    acc += l.once.real() + l.twice.real();
+    lambda = lambda < -300 ? -0.4 : lambda * 1.7;  // |lambda s| below and above 1
+  }
+  benchmark::DoNotOptimize(acc);
+}
+BENCHMARK(BM_LagOfExponential)->Arg(0)->Arg(2);
 
 }  // namespace
 }  // namespace biotrack

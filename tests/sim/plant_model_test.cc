@@ -99,6 +99,10 @@ TEST(LagIntegrals, MatchQuadrature) {
     const LagIntegrals li = LagOfExponential(lambda, f, s);
     EXPECT_NEAR(std::abs(li.once - once), 0.0, 1e-11 * s) << lambda << " " << f << " " << s;
     EXPECT_NEAR(std::abs(li.twice - twice), 0.0, 1e-11 * s * s) << lambda << " " << f << " " << s;
+    if (f == 0.0) {  // the real path: no imaginary part at all
+      EXPECT_EQ(li.once.imag(), 0.0);
+      EXPECT_EQ(li.twice.imag(), 0.0);
+    }
   }
 }
 

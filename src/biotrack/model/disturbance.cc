@@ -23,7 +23,8 @@ struct DividedDifferences {
 DividedDifferences ExpDividedDifferences(std::complex<double> x, std::complex<double> y) {
   using C = std::complex<double>;
   if (std::max(std::abs(x), std::abs(y)) <= 1.0) {
-    C h = 1.0, ypow = 1.0, fact1 = 1.0, fact2 = 2.0;  // h_0 = 1; (n + 1)!, (n + 2)! at n = 0
+    C h = 1.0, ypow = 1.0;
+    double fact1 = 1.0, fact2 = 2.0;  // h_0 = 1; (n + 1)!, (n + 2)! at n = 0 (real: no __divdc3)
     C d1 = 0.0, d2 = 0.0;
     for (int n = 0; n < 25; ++n) {
       if (n > 0) {
@@ -52,9 +53,40 @@ DividedDifferences ExpDividedDifferences(std::complex<double> x, std::complex<do
   return {d1, d2};
 }
 
+// The same for y = 0 (no forcing frequency: the plant's friction lag over a held sample), in
+// real arithmetic: every imaginary part of the complex path is then zero and each complex
+// operation reduces to the real one, so the bits are the same, without libgcc's complex
+// division (__divdc3), which took 60 % of a warehouse tuning's time.
+struct RealDividedDifferences {
+  double d1, d2;  // phi1(x), phi2(x)
+};
+RealDividedDifferences ExpDividedDifferencesReal(double x) {
+  if (std::abs(x) <= 1.0) {
+    double h = 1.0, ypow = 1.0, fact1 = 1.0, fact2 = 2.0;
+    double d1 = 0.0, d2 = 0.0;
+    for (int n = 0; n < 25; ++n) {
+      if (n > 0) {
+        ypow *= 0.0;
+        h = x * h + ypow;
+        fact1 *= static_cast<double>(n + 1);
+        fact2 *= static_cast<double>(n + 2);
+      }
+      d1 += h / fact1;
+      d2 += h / fact2;
+    }
+    return {d1, d2};
+  }
+  const double d1 = (std::exp(x) - 1.0) / x;
+  return {d1, (d1 - 1.0) / x};  // phi1(0) = 1
+}
+
 }  // namespace
 
 LagIntegrals LagOfExponential(double lambda, double f, double s) {
+  if (f == 0.0) {
+    const RealDividedDifferences dd = ExpDividedDifferencesReal(lambda * s);
+    return {std::complex<double>(s * dd.d1, 0.0), std::complex<double>(s * s * dd.d2, 0.0)};
+  }
   const DividedDifferences dd = ExpDividedDifferences(std::complex<double>(lambda * s, 0.0),
                                                       std::complex<double>(0.0, f * s));
   return {s * dd.d1, s * s * dd.d2};
