@@ -40,7 +40,7 @@ add_test(NAME ReadmeExamples
 set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # Every shipped tuning problem tunes to a result that verify and export --check pass at its bound
-# (~20 s; not in sanitizer builds, where the same code runs in biotrack_tuning_tests).
+# (67-73 s, most of it the two warehouse tunes; not in sanitizer builds, where the same code runs in biotrack_tuning_tests).
 if(NOT BIOTRACK_SANITIZE)
   add_test(NAME ShippedProblemsVerify
            COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_shipped_problems.sh

@@ -254,7 +254,13 @@ int RunExport(const ExportArgs& a) {
     throw InputError("--out " + out + ": is a folder; expected the deployment file's path");
   // Nothing is written that the runtime's create would refuse (no usable trial step): the text
   // is read back as create reads it, by the same code.
-  ControllerParamsFromDeployment(ParseDeployment(text, out));
+  try {
+    ControllerParamsFromDeployment(ParseDeployment(text, out));
+  } catch (const InputError& e) {
+    throw InputError(
+        "export: " + a.config +
+        " gives a deployment the runtime would refuse, so nothing was written: " + e.what());
+  }
   WriteFileAtomically(out, text);
   if (!a.common.quiet()) std::printf("wrote %s\n", out.c_str());
   return kExitOk;

@@ -53,7 +53,8 @@ enum {
                                             |x|, |y| <= position, |theta| <= heading,
                                             |v| <= speed, |omega| <= turn_rate (defaults
                                             1e6 m, 1e6 rad, 1e3 m/s, 1e3 rad/s) */
-  BIOTRACK_IMPLAUSIBLE_DESIRED = 12      /* step_desired: x_d, y_d, theta_d, v_d, omega_d
+  BIOTRACK_IMPLAUSIBLE_DESIRED = 12      /* step_desired, or step_available with a desired
+                                            motion: x_d, y_d, theta_d, v_d, omega_d
                                             beyond the same range, or v_d_dot, omega_d_dot
                                             beyond acceleration, angular_acceleration
                                             (defaults 1e4 m/s^2, 1e4 rad/s^2); the carried

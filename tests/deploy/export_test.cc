@@ -616,7 +616,7 @@ TEST(ExportCheck, WaypointsReadBackExactlyAndABadPointIsNamed) {
   };
   EXPECT_NE(refused([](nlohmann::json& p) {
               p[7] = ".nan";
-            }).find("wp.json: parameters: reference.points[7]: expected a finite number"),
+            }).find("wp.json: parameters: reference.points[3][1]: expected a finite number"),
             std::string::npos);
   EXPECT_NE(refused([](nlohmann::json& p) {
               p[4] = p[2];

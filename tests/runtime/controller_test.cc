@@ -356,12 +356,16 @@ TEST(RuntimeController, AReadingBeyondTheMeasurementRangeIsRefusedAndChangesNoth
   WheelTorques<double> tau;
   EXPECT_EQ(dyn.Step(0.0, {0.5, 0.0, 0.0, 0.0}, {0.0, -1e20}, &tau),
             Status::kImplausibleMeasurement);
-  // A command from another process (the Nav2 stage's Twist) is a reading too.
-  for (const VelocityCommand& bad :
-       {VelocityCommand{1e20, 0.0, 0.0, 0.0}, VelocityCommand{0.5, -4.5, 0.0, 0.0},
-        VelocityCommand{0.5, 0.0, 31.0, 0.0}, VelocityCommand{0.5, 0.0, 0.0, 1e20}})
-    EXPECT_EQ(dyn.Step(0.0, bad, {0.0, 0.0}, &tau), Status::kImplausibleDesired);
-  EXPECT_EQ(dyn.Step(0.0, {0.5, 0.0, 0.0, 0.0}, {0.0, 0.0}, &tau), Status::kOk);
+  // A velocity command is the kinematic law's output, taken beyond the range as the combined
+  // step takes its own (v_r beyond `speed`, a rate beyond `acceleration`): only what it leaves
+  // beyond 1e150 is refused, after the fact, with the state rolled back.
+  DynamicStage fresh(p);
+  EXPECT_EQ(dyn.Step(0.0, {1e200, 0.0, 0.0, 0.0}, {0.0, 0.0}, &tau), Status::kNonFiniteResult);
+  EXPECT_EQ(dyn.Step(0.0, {6.0, -4.5, 31.0, 0.0}, {0.0, 0.0}, &tau), Status::kOk);
+  WheelTorques<double> tau_fresh;
+  EXPECT_EQ(fresh.Step(0.0, {6.0, -4.5, 31.0, 0.0}, {0.0, 0.0}, &tau_fresh), Status::kOk);
+  EXPECT_EQ(tau.left, tau_fresh.left);
+  EXPECT_EQ(tau.right, tau_fresh.right);
 }
 
 // The carried reference's desired motion is the file's own and is not a reading: with a heading

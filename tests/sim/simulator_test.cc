@@ -309,6 +309,14 @@ TEST(Simulator, AStateBeyondTheMeasurementRangeHasDivergedAndAFaultyReadingIsRef
   root["faults"] =
       YAML::Load("[{at: 1.0, model: pose, kind: outliers, size: [1e7, 0, 0], rate: 1}]");
   const SimConfig faulty = ParseSimConfig(root, "faulty", SourcePath("configs/paper"), {});
+  // An initial state beyond the range is a refusal at t = 0, not a divergence.
+  SimConfig far = Paper("circle_bb_bsmc.yaml");
+  far.simulation.mode = SimulationConfig::Mode::kSampled;
+  far.controller.measurement_range.position = 1.0;
+  far.initial_state.x = 2.0;
+  const SimulationResult refused = Simulate(far);
+  EXPECT_EQ(refused.status, RunStatus::kControllerRefused) << refused.message;
+  EXPECT_EQ(refused.end_time, 0.0);
   const SimulationResult f = Simulate(faulty);
   EXPECT_EQ(f.status, RunStatus::kControllerRefused) << f.message;
   EXPECT_NEAR(f.end_time, 1.0, 1e-9);  // the first faulty sample (1e-9: the output grid's sum)

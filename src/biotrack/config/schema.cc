@@ -272,7 +272,10 @@ const std::map<std::string, Doc>& Docs() {
       {"simulation.plant_integrator",
        {"", "sampled mode: the plant over a held sample in closed form (exact) or by CVODES", ""}},
       {"simulation.divergence_threshold",
-       {"", "a run whose state leaves this bound ends with status diverged", ""}},
+       {"",
+        "a run whose state leaves this bound ends with status diverged (so does a sampled "
+        "run's beyond controller.measurement_range)",
+        ""}},
       {"noise.velocity.process_cov",
        {"(m/s)^2, (rad/s)^2", "process noise added to (v, omega) every sample", "W"}},
       {"noise.velocity.meas_cov", {"(m/s)^2, (rad/s)^2", "measurement noise on (v, omega)", "N"}},

@@ -66,17 +66,16 @@ struct ControllerStructure {
   double ramp_time_constant = 0.5;  ///< [s]; 0 = no ramp
 };
 
-/// What the deployed controller takes for a reading (runtime/controller.h): a measurement, a
-/// planner's desired motion or a velocity command from another process beyond these magnitudes
-/// is a broken sensor or driver (1e20, or DBL_MAX as "no reading"), not a robot, and is
-/// refused. The defaults are far beyond any ground robot; set them to the robot's own limits
-/// with a margin (a command's v_r may exceed the robot's top speed while an error is large).
+/// What the deployed controller takes for a reading (runtime/controller.h): a measurement or a
+/// planner's desired motion beyond these magnitudes is a broken sensor or driver (1e20, or
+/// DBL_MAX as "no reading"), not a robot, and is refused. The defaults are far beyond any
+/// ground robot; set them to the robot's own limits with a margin.
 struct MeasurementRange {
-  double position = 1e6;              ///< |x|, |y| [m]
-  double heading = 1e6;               ///< |theta| [rad], as the robot reports it
-  double speed = 1e3;                 ///< |v| [m/s]
-  double turn_rate = 1e3;             ///< |omega| [rad/s]
-  double acceleration = 1e4;          ///< |v'| of a given desired motion or command [m/s^2]
+  double position = 1e6;      ///< |x|, |y| [m]
+  double heading = 1e6;       ///< |theta| [rad] as measured (a simulation measures it unwrapped)
+  double speed = 1e3;         ///< |v| [m/s]
+  double turn_rate = 1e3;     ///< |omega| [rad/s]
+  double acceleration = 1e4;  ///< |v'| of a given desired motion [m/s^2]
   double angular_acceleration = 1e4;  ///< |omega'| of the same [rad/s^2]
 };
 

@@ -793,6 +793,7 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
       Fail(file, line,
            "std::array of " + count + " holds " + std::to_string(texts.size()) + " values");
     ParamValue v;
+    if (texts.empty()) Fail(file, line, "expected a list of one type");  // as MakeList refuses
     if (type == "double") {  // straight into the list (no ParamValue kept per item)
       v = Scalar(Type::kDoubleList);
       for (const auto& item : texts) v.doubles.push_back(HeaderValue(type, item, file, line).d);
@@ -820,8 +821,8 @@ DeploymentFile ParseHeader(const std::string& text, const std::string& file) {
           !std::regex_match(l.substr(to + 3), tail))
         Fail(file, line,
              "a line of " + std::to_string(l.size()) +
-                 " characters; expected a field (a line this long only as a "
-                 "std::array<double, N>)");
+                 " characters; expected a field (a header holds a line this long only as a "
+                 "std::array<double, N>: export a long text or list as json or ros2)");
       add_list(h[1], h[2], h[3], l.substr(from + 2, to - from - 2));
       continue;
     }
@@ -1305,8 +1306,9 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
     config.reference.points.resize(xy.size() / 2);
     for (size_t i = 0; i < xy.size(); ++i) {
       if (!std::isfinite(xy[i]))
-        throw InputError(file + ": " + where + ": reference.points[" + std::to_string(i) +
-                         "]: expected a finite number, found " + FormatNumber(xy[i]));
+        throw InputError(file + ": " + where + ": reference.points[" + std::to_string(i / 2) +
+                         "][" + std::to_string(i % 2) + "]: expected a finite number, found " +
+                         FormatNumber(xy[i]));
       config.reference.points[i / 2][i % 2] = xy[i];
     }
     // The reader's checks of the points (at least two, no repeats), on the real ones.

@@ -38,10 +38,6 @@ bool Plausible(const MeasurementRange& r, const DesiredMotion& d) {
   return Plausible(r, Pose{d.x, d.y, d.theta}) && Plausible(r, Velocity{d.v, d.omega}) &&
          PlausibleRates(r, d.v_dot, d.omega_dot);
 }
-// A velocity command from another process (the dynamic stage apart).
-bool Plausible(const MeasurementRange& r, const VelocityCommand& c) {
-  return Plausible(r, Velocity{c.v_r, c.omega_r}) && PlausibleRates(r, c.v_r_dot, c.omega_r_dot);
-}
 // The checks of a given desired motion: finite, then plausible.
 Status CheckDesired(const MeasurementRange& r, const DesiredMotion& d) {
   if (!Finite(d)) return Status::kNonFiniteDesired;
@@ -171,7 +167,7 @@ const char* StatusText(Status s) {
       return "refused: a measurement lies beyond the deployment's controller.measurement_range "
              "(a broken sensor or a driver's \"no reading\" value)";
     case Status::kImplausibleDesired:
-      return "refused: a desired motion or velocity command lies beyond the deployment's "
+      return "refused: a given desired motion lies beyond the deployment's "
              "controller.measurement_range";
   }
   return "unknown status";
@@ -373,10 +369,11 @@ void DynamicStage::Command(const VelocityCommand& c, ControlSignals<double>* sig
 Status DynamicStage::Step(double t, const VelocityCommand& command, const Velocity& velocity,
                           WheelTorques<double>* torque, bool has_velocity) {
   Status s = Check(t, velocity, has_velocity);
+  // The command is taken as the kinematic stage produced it (finite; what it leaves is held to
+  // kMaxStateMagnitude after the fact), as the combined step takes its own: a range check here
+  // would refuse, where the combined step does not, a law's v_r beyond the robot's speed while
+  // an error is large, or a backward difference's rate at a path's jump.
   if (s == Status::kOk && !Finite(command)) s = Status::kNonFiniteDesired;
-  // A command from another process (a Twist) is a reading: v_r = 1e20 would command 1e20 N m.
-  if (s == Status::kOk && !Plausible(p_->measurement_range, command))
-    s = Status::kImplausibleDesired;
   if (s != Status::kOk) {
     *torque = st_.tau_prev;
     return s;

@@ -33,12 +33,13 @@
 // Plausibility: a measurement beyond the deployment's controller.measurement_range (|x|, |y| <=
 // position, |theta| <= heading, |v| <= speed, |omega| <= turn_rate; defaults 1e6 m, 1e6 rad,
 // 1e3 m/s, 1e3 rad/s) is refused (kImplausibleMeasurement), and so is a given desired motion
-// (pose, speeds, and |v'|, |omega'| <= acceleration, angular_acceleration: 1e4 each) or a
-// velocity command handed to the dynamic stage apart (kImplausibleDesired): a broken sensor's
-// or planner's 1e20 would otherwise be accepted without a torque limit and command a torque of
-// that order. The carried reference's desired motion is the file's own and is not checked; nor
-// is the command the combined step computes itself (so the stages apart refuse, where the
-// combined step does not, a command of the kinematic law beyond the range).
+// (pose, speeds, and |v'|, |omega'| <= acceleration, angular_acceleration: 1e4 each;
+// kImplausibleDesired): a broken sensor's or planner's 1e20 would otherwise be accepted without
+// a torque limit and command a torque of that order. The carried reference's desired motion is
+// the file's own and is not checked, nor is a velocity command (the kinematic law's output,
+// which may exceed the robot's speed while an error is large), so the two stages apart give the
+// combined step's torques for every input; a command arriving from another process is the
+// caller's to validate.
 //
 // Real time: everything is allocated and validated at construction; Step, StepDesired and the
 // stages allocate nothing, throw nothing, take no lock and do bounded work. Bad input is
@@ -78,7 +79,7 @@ enum class Status : int {
   kTooEarly = 9,        ///< less than half a period after the last accepted call
   kNoMeasurement = 10,  ///< the first call (after construction or Reset) lacks a measurement
   kImplausibleMeasurement = 11,  ///< a measurement beyond ControllerParams::measurement_range
-  kImplausibleDesired = 12,      ///< a given desired motion or command beyond measurement_range
+  kImplausibleDesired = 12,      ///< a given desired motion beyond measurement_range
 };
 /// A short English description of a status, for logs.
 const char* StatusText(Status s);

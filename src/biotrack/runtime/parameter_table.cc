@@ -95,15 +95,16 @@ std::vector<ParameterInfo> MakeTable() {
                        "largest |x|, |y| taken as a measurement or desired pose; beyond it a "
                        "step is refused (status 11, 12)"));
   t.push_back(Positive("controller.measurement_range.heading", "", "rad",
-                       "largest |theta| (unwrapped) taken as a measurement or desired heading"));
+                       "largest |theta| taken as a measurement (a simulation's is unwrapped) or "
+                       "desired heading"));
   t.push_back(Positive("controller.measurement_range.speed", "", "m/s",
                        "largest |v| taken as a measurement or desired speed"));
   t.push_back(Positive("controller.measurement_range.turn_rate", "", "rad/s",
                        "largest |omega| taken as a measurement or desired turn rate"));
   t.push_back(Positive("controller.measurement_range.acceleration", "", "m/s^2",
-                       "largest |v'| taken in a desired motion or a velocity command"));
+                       "largest |v'| taken in a given desired motion"));
   t.push_back(Positive("controller.measurement_range.angular_acceleration", "", "rad/s^2",
-                       "largest |omega'| taken in a desired motion or a velocity command"));
+                       "largest |omega'| taken in a given desired motion"));
   return t;
 }
 

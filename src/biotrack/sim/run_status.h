@@ -9,7 +9,7 @@ namespace biotrack {
 
 enum class RunStatus : int {
   kOk = 0,
-  kDiverged,           ///< a state left simulation.divergence_threshold or became non-finite
+  kDiverged,  ///< a state left divergence_threshold (or the measurement range) or became non-finite
   kIntegratorFailed,   ///< CVODES gave up (the run's message says why)
   kControllerRefused,  ///< the deployed controller refused a sample (the message names why)
   kInvalidSample,      ///< a campaign sample whose drawn values the config refused (not run)

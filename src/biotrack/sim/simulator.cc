@@ -338,10 +338,11 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
       res->message = DivergenceMessage(t, sc.divergence_threshold);
       break;
     }
-    // The plant's own state beyond the controller's measurement range: the robot has left what
-    // it can be, and the run has diverged (a reading made implausible by a sensor fault alone
-    // is the controller's refusal).
-    if (status == runtime::Status::kImplausibleMeasurement &&
+    // The plant's own state beyond the controller's measurement range after the first sample:
+    // the robot has left what it can be, and the run has diverged (a reading made implausible
+    // by a sensor fault alone, or an initial state beyond the range, is the controller's
+    // refusal).
+    if (status == runtime::Status::kImplausibleMeasurement && k > 0 &&
         !runtime::InMeasurementRange(c.controller.measurement_range, {y[0], y[1], y[2]},
                                      {y[3], y[4]})) {
       res->status = RunStatus::kDiverged;

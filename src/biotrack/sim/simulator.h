@@ -12,7 +12,8 @@
 //    e1_hat..e5_hat, metrics_perceived the errors the controller acted on (its estimates).
 //
 // A run that blows up ends with a status (sim/run_status.h), never an exception: ok, diverged (a
-// state left simulation.divergence_threshold or became non-finite), integrator_failed (CVODES
+// state left simulation.divergence_threshold or became non-finite, or in sampled mode after the
+// first sample the controller's measurement range), integrator_failed (CVODES
 // gave up) or controller_refused (the sampled controller refused a sample); `message` says why.
 // Bad configs are rejected earlier, by the config loader.
 
