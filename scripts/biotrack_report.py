@@ -108,6 +108,53 @@ def read_json(path, expect=dict):
     return data
 
 
+def type_name(x):
+    if x is None:
+        return "null"
+    if isinstance(x, bool):
+        return "a boolean (%s)" % json.dumps(x)
+    if isinstance(x, (int, float)):
+        return "a number (%s)" % fmt(x)
+    if isinstance(x, str):
+        return "a string (%s)" % json.dumps(x[:40])
+    return "a list" if isinstance(x, list) else "an object"
+
+
+# What the report reads of verify.json, key by key: the type each must have when present.
+VERIFY_SHAPE = {"verdict": (str, "a string"), "scope": (str, "a string"),
+                "failed_checks": ("list", str, "a list of strings"),
+                "conditions": ("list", dict, "a list of objects"),
+                "lyapunov": ("list", dict, "a list of objects"),
+                "notes": (list, "a list"), "reasons": (list, "a list"),
+                "margins": ("map", dict, "an object of objects (velocity, angular)"),
+                "ultimate_bound": ("map", dict, "an object of objects"),
+                "tracking_margin": ((dict, type(None)), "an object or null"),
+                "tracking_at_bound": ((dict, type(None)), "an object or null"),
+                "disturbance_bound": ((list, dict), "a list [dv, dw] or an object")}
+
+
+def check_shape(path, data, shape):
+    """Names the first key whose value is not of the type the report reads (a hand-edited or
+    truncated file), instead of failing somewhere inside the drawing."""
+    for key, want in shape.items():
+        if key not in data:
+            continue
+        v = data[key]
+        if want[0] in ("list", "map"):
+            kind, item, text = want
+            outer = list if kind == "list" else dict
+            items = v if isinstance(v, list) else list(v.values()) if isinstance(v, dict) else None
+            ok = isinstance(v, outer) and all(isinstance(x, item) for x in items)
+            if not ok and isinstance(v, outer):
+                bad = next(x for x in items if not isinstance(x, item))
+                fail("%s: %s: expected %s, found an item that is %s" % (path, key, text, type_name(bad)))
+        else:
+            ok = isinstance(v, want[0]) and not (isinstance(v, bool) and want[0] is not bool)
+            text = want[1]
+        if not ok:
+            fail("%s: %s: expected %s, found %s" % (path, key, text, type_name(v)))
+
+
 class Section:
     """Turns an unexpected shape of a file's content into a message naming the file."""
 
@@ -962,6 +1009,7 @@ def main():
     if f("verify.json"):
         kinds.append("verify")
         verify = read_json(f("verify.json"))
+        check_shape(f("verify.json"), verify, VERIFY_SHAPE)
         with Section(f("verify.json")):
             verify_figures(rep, verify)
             rows = [("verdict", verify.get("verdict", "?")),

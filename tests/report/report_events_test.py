@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The report's time marks: each fault and step disturbance of a config is named by what it does
 (a sensor fault as the sensor's, a model fault as the model's) with its window, and gets a line
-where it starts and one where it ends.
+where it starts and one where it ends. And a malformed verify.json is named by its key.
 
 usage: report_events_test.py SCRIPT (scripts/biotrack_report.py)
 """
@@ -47,7 +47,32 @@ def main(script):
     if report.events_of({"faults": [{"at": "soon"}], "disturbance": {"type": "step", "at": []}}) != []:
         print("a malformed fault or step still gave a mark")
         return 1
-    print("ok: %d marks" % len(got))
+    # A malformed verify.json is named by its key and what the report expected there, not by a
+    # Python exception's text.
+    import contextlib
+    import io
+    cases = [({"conditions": 5}, "x.json: conditions: expected a list of objects, found a number (5)"),
+             ({"verdict": 3}, "x.json: verdict: expected a string, found a number (3)"),
+             ({"margins": {"velocity": "high"}}, "x.json: margins: expected an object of objects "
+              "(velocity, angular), found an item that is a string (\"high\")"),
+             ({"failed_checks": ["a", None]}, "x.json: failed_checks: expected a list of strings, "
+              "found an item that is null"),
+             ({"scope": True}, "x.json: scope: expected a string, found a boolean (true)")]
+    for data, want in cases:
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            try:
+                report.check_shape("x.json", data, report.VERIFY_SHAPE)
+                print("check_shape took %r" % (data,))
+                return 1
+            except SystemExit:
+                pass
+        if err.getvalue().strip() != "biotrack report: error: " + want:
+            print("check_shape %r:\n  got  %r\n  want %r" % (data, err.getvalue().strip(), want))
+            return 1
+    report.check_shape("x.json", {"verdict": "pass", "tracking_margin": None, "margins": {}},
+                       report.VERIFY_SHAPE)  # what verify writes passes
+    print("ok: %d marks, %d malformed verify.json refused by key" % (len(got), len(cases)))
     return 0
 
 
