@@ -247,6 +247,21 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
                    " (the step budget of a run ran "
                    "out); the margin shown is the largest delta seen to settle");
   AnalyseDeployedLoop(config, options, &rep);
+  // A numerical margin far below the closed form is where the bisection stopped, not a margin:
+  // it counts a run that has not settled within its horizon as failed, so a loop slower than
+  // that (k4 = 1e-8: closed form 4e-8, the search ends near 1e-16) reads as failing at any delta.
+  for (const auto& [name, m] : {std::pair{"velocity", &rep.velocity}, {"angular", &rep.angular}})
+    if (m->analytic > 0 && std::isfinite(m->analytic) && !m->undecided &&
+        m->numerical < 0.5 * m->analytic) {
+      rep.warnings.push_back(
+          std::string("the ") + name + "-loop numerical margin " + FormatShort(m->numerical) +
+          " is far below the closed form " + FormatShort(m->analytic) +
+          ": the bisection counts a run that has not settled within its horizon of " +
+          FormatShort(options.margin_search.loop.horizon) +
+          " s as failed, so a loop that slow (small gains) reads as failing at every delta; the "
+          "numerical figure is where the search stopped, not a measured margin");
+      rep.notes.push_back(rep.warnings.back());
+    }
 
   // Ultimate bounds at +bound.
   auto ultimate = [&](const DynamicChannel& c, double bound) {
