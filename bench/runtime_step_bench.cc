@@ -3,7 +3,8 @@
 // Goal: under 1 us per step. The measurements are a precomputed noisy trajectory, replayed in
 // a loop with time always advancing, so every step is a real one (status counted).
 // BM_LoadDeployment: reading a deployment file whose provenance holds N keys (a long tuning
-// history), parsing to validated parameters; the fitted complexity shows it is linear in N.
+// history), parsing to validated parameters; the fitted complexity is N log N (the parsers'
+// duplicate-key sets), where reading the maps key by key was quadratic.
 
 #include <benchmark/benchmark.h>
 

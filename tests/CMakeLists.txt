@@ -40,7 +40,7 @@ add_test(NAME ReadmeExamples
 set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # Every shipped tuning problem tunes to a result that verify and export --check pass at its bound
-# (67-73 s, most of it the two warehouse tunes; not in sanitizer builds, where the same code runs in biotrack_tuning_tests).
+# (67-73 s for the seven problems; not in sanitizer builds, where the same code runs in biotrack_tuning_tests).
 if(NOT BIOTRACK_SANITIZE)
   add_test(NAME ShippedProblemsVerify
            COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_shipped_problems.sh
@@ -48,7 +48,8 @@ if(NOT BIOTRACK_SANITIZE)
   set_tests_properties(ShippedProblemsVerify PROPERTIES TIMEOUT 600)
 endif()
 
-# The report's marks of faults and disturbance steps (Debian's python3 with matplotlib).
+# The report's marks of faults and disturbance steps, and its messages on a malformed verify.json
+# (Debian's python3 with matplotlib).
 add_test(NAME ReportEvents COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/report_events_test.py
                                    ${CMAKE_SOURCE_DIR}/scripts/biotrack_report.py)
 

@@ -232,27 +232,35 @@ TEST(DeployedLoop, FrictionEquivalentDisturbanceOnALine) {
   EXPECT_EQ(r.friction[0], 0.0);
 }
 
-}  // namespace
 // A loop too slow to settle within the search's horizon (k4 = 1e-8: closed form k4 min(B4, D4) =
 // 4e-8) reads as failing at every delta: its numerical margin ends far below the closed form, and
 // the report says that figure is where the search stopped. The paper's gains (3.969 against 4)
 // get no such note.
 TEST(DeployedLoop, ANumericalMarginFarBelowTheClosedFormIsNamedAsTheSearchsStop) {
   SimConfig c = Paper();
-  auto stop_note = [](const VerifyReport& r) {
+  auto stop_note = [](const VerifyReport& r, const std::string& closed_form) {
     for (const std::string& n : r.notes)
-      if (n.find("velocity-loop numerical margin") != std::string::npos &&
-          n.find("far below the closed form 4e-08") != std::string::npos &&
+      if (n.find("numerical margin") != std::string::npos &&
           n.find("not a measured margin") != std::string::npos)
-        return true;
+        return closed_form.empty() ||
+               n.find("far below the closed form " + closed_form) != std::string::npos;
     return false;
   };
-  EXPECT_FALSE(stop_note(Verify(c, Fast(0.5, 0.5))));
+  EXPECT_FALSE(stop_note(Verify(c, Fast(0.5, 0.5)), ""));  // no such note, whatever its numbers
   c.controller.dynamic.k4 = 1e-8;
   const VerifyReport r = Verify(c, Fast(0.0, 0.0));
   EXPECT_NEAR(r.velocity.analytic, 4e-8, 1e-22);  // k4 min(B4, D4), to rounding
   EXPECT_LT(r.velocity.numerical, 0.5 * r.velocity.analytic);
-  EXPECT_TRUE(stop_note(r));
+  EXPECT_TRUE(stop_note(r, "4e-08"));
+  // A bound the figure "reaches" fails, and the reason says what the figure is.
+  const VerifyReport tiny = Verify(c, Fast(1e-12, 0.0));
+  EXPECT_FALSE(tiny.pass);
+  bool named = false;
+  for (const std::string& why : tiny.reasons)
+    named = named || why.find("where the search stopped, far below the closed form 4e-08") !=
+                         std::string::npos;
+  EXPECT_TRUE(named);
 }
 
+}  // namespace
 }  // namespace biotrack::analysis

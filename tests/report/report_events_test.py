@@ -70,8 +70,16 @@ def main(script):
         if err.getvalue().strip() != "biotrack report: error: " + want:
             print("check_shape %r:\n  got  %r\n  want %r" % (data, err.getvalue().strip(), want))
             return 1
-    report.check_shape("x.json", {"verdict": "pass", "tracking_margin": None, "margins": {}},
-                       report.VERIFY_SHAPE)  # what verify writes passes
+    # The layout verify writes (analysis/verify.cc ToJson), nulls at the leaves and where an
+    # analysis did not run, passes.
+    report.check_shape("x.json", {
+        "verdict": "pass", "scope": "loop", "failed_checks": [], "notes": ["a note"], "reasons": [],
+        "conditions": [{"id": "derived_velocity", "lhs": 4.0, "rhs": 0.5, "holds": True, "sufficient": None}],
+        "lyapunov": [{"id": "V1", "max_vdot": None}],
+        "margins": {"velocity": {"analytic": 4.0, "numerical": None}, "angular": {"analytic": 4.0}},
+        "ultimate_bound": {"velocity": {"delta": 0.5, "predicted": None}, "angular": {}},
+        "tracking_margin": None, "tracking_at_bound": None,
+        "disturbance_bound": {"velocity": 0.5, "angular": 0.5}}, report.VERIFY_SHAPE)
     print("ok: %d marks, %d malformed verify.json refused by key" % (len(got), len(cases)))
     return 0
 

@@ -356,9 +356,9 @@ TEST(RuntimeController, AReadingBeyondTheMeasurementRangeIsRefusedAndChangesNoth
   WheelTorques<double> tau;
   EXPECT_EQ(dyn.Step(0.0, {0.5, 0.0, 0.0, 0.0}, {0.0, -1e20}, &tau),
             Status::kImplausibleMeasurement);
-  // A velocity command is the kinematic law's output, taken beyond the range as the combined
-  // step takes its own (v_r beyond `speed`, a rate beyond `acceleration`): only what it leaves
-  // beyond 1e150 is refused, after the fact, with the state rolled back.
+  // A velocity command is not range-checked (v_r beyond `speed`, a rate beyond `acceleration` are
+  // taken): only what it leaves beyond 1e150 is refused, after the fact, with the state rolled
+  // back (the stage then gives a fresh stage's torques).
   DynamicStage fresh(p);
   EXPECT_EQ(dyn.Step(0.0, {1e200, 0.0, 0.0, 0.0}, {0.0, 0.0}, &tau), Status::kNonFiniteResult);
   EXPECT_EQ(dyn.Step(0.0, {6.0, -4.5, 31.0, 0.0}, {0.0, 0.0}, &tau), Status::kOk);

@@ -31,6 +31,13 @@ void VerifyOptions::Validate() const {
 
 namespace {
 
+// A numerical margin far below the closed form: where the bisection stopped (it counts a run not
+// settled within its horizon as failed), not a measured margin.
+bool SearchStoppedFarBelow(const LoopMargin& m) {
+  return m.analytic > 0 && std::isfinite(m.analytic) && !m.undecided &&
+         m.numerical < 0.5 * m.analytic;
+}
+
 // The dynamic loop at +bound and -bound; empty string when both settle, else the
 // counterexample.
 std::string SurvivesBound(const DynamicChannel& c, double bound, const DynamicLoopOptions& o,
@@ -251,8 +258,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   // it counts a run that has not settled within its horizon as failed, so a loop slower than
   // that (k4 = 1e-8: closed form 4e-8, the search ends near 1e-16) reads as failing at any delta.
   for (const auto& [name, m] : {std::pair{"velocity", &rep.velocity}, {"angular", &rep.angular}})
-    if (m->analytic > 0 && std::isfinite(m->analytic) && !m->undecided &&
-        m->numerical < 0.5 * m->analytic) {
+    if (SearchStoppedFarBelow(*m)) {
       rep.warnings.push_back(
           std::string("the ") + name + "-loop numerical margin " + FormatShort(m->numerical) +
           " is far below the closed form " + FormatShort(m->analytic) +
@@ -331,6 +337,9 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
               " reaches the " + (ch == 0 ? "velocity" : "angular") + "-loop margin " +
               FormatShort(m.deployed) +
               (m.deployed < m.numerical ? " as deployed (nominal " + FormatShort(m.numerical) + ")"
+                                        : std::string()) +
+              (SearchStoppedFarBelow(m) ? " (where the search stopped, far below the closed form " +
+                                              FormatShort(m.analytic) + ": see the notes)"
                                         : std::string()));
   }
   DeployedVerdict(options, &rep);

@@ -251,11 +251,11 @@ std::string Header(const ExportOptions& o, const char* prefix) {
 constexpr const char* kRos2Layout =
     "# One parameter set for the runtime's two stages (libbiotrack_runtime):\n"
     "#   kinematic stage (e.g. inside a Nav2 controller plugin you write; pose, velocity ->\n"
-    "#     v_r, omega_r as a Twist): controller.kinematic, reference, reference_derivative,\n"
-    "#     estimation.pose_filter, initial_state, sample_time\n"
+    "#     v_r, omega_r as a Twist): controller.kinematic, controller.measurement_range,\n"
+    "#     reference, reference_derivative, estimation.pose_filter, initial_state, sample_time\n"
     "#   dynamic stage (e.g. a ros2_control effort controller's update(); v_r, omega_r, their\n"
     "#     rates, measured v, omega -> wheel torques): robot, controller.dynamic,\n"
-    "#     estimation.velocity_filter, initial_state, sample_time\n"
+    "#     controller.measurement_range, estimation.velocity_filter, initial_state, sample_time\n"
     "# Both can load this whole file: biotrack_controller_create(FILE) reads it as it is.\n";
 
 std::string WriteRos2(const ParamValue& params, const ExportOptions& o) {
