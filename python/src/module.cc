@@ -317,6 +317,47 @@ struct CallbackAbort : std::runtime_error {
   CallbackAbort() : std::runtime_error("stopped by the Python callback") {}
 };
 
+// Runs `work` on a worker thread while this thread (holding the GIL on entry) waits without
+// it and checks Python's signals every 100 ms: Ctrl-C sets `stop`, which the work polls and
+// answers by throwing CallbackAbort; the KeyboardInterrupt is raised here once the work has
+// returned. Any other exception of the work is rethrown here.
+template <class Work>
+void RunInterruptibly(std::atomic<bool>* stop, Work&& work) {
+  CallbackError cb_error;
+  std::exception_ptr run_error;
+  {
+    py::gil_scoped_release nogil;
+    std::mutex done_mutex;
+    std::condition_variable done_cv;
+    bool done = false;
+    std::thread runner([&] {
+      try {
+        work();
+      } catch (const CallbackAbort&) {
+      } catch (...) {
+        run_error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(done_mutex);
+      done = true;
+      done_cv.notify_all();
+    });
+    while (true) {
+      {
+        std::unique_lock<std::mutex> lock(done_mutex);
+        if (done_cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; })) break;
+      }
+      py::gil_scoped_acquire gil;
+      if (!cb_error.error && PyErr_CheckSignals() != 0) {
+        cb_error.error = py::error_already_set();
+        stop->store(true);
+      }
+    }
+    runner.join();
+  }
+  cb_error.Rethrow();
+  if (run_error) std::rethrow_exception(run_error);
+}
+
 // ---- simulate -----------------------------------------------------------------------------
 
 py::dict SimulatePy(const py::object& config, const py::object& overrides,
@@ -324,12 +365,17 @@ py::dict SimulatePy(const py::object& config, const py::object& overrides,
                     std::optional<std::uint64_t> sample) {
   LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, seed), base_dir);
   SimulationResult r;
-  {
-    py::gil_scoped_release nogil;
+  // Ctrl-C stops the run at its next output row (a long run would otherwise hold it to the end).
+  std::atomic<bool> stop{false};
+  RunInterruptibly(&stop, [&] {
     if (sample)
       c.config = SampleConfig(c.config, CampaignSpecFromConfig(c.config, c.file), *sample);
-    r = Simulate(c.config);
-  }
+    RunOptions o;
+    o.on_row = [&](const OutputRow&) {
+      if (stop.load(std::memory_order_relaxed)) throw CallbackAbort();
+    };
+    r = Simulate(c.config, o);
+  });
   py::dict out;
   out["status"] = RunStatusName(r.status);
   out["message"] = r.message;

@@ -560,3 +560,21 @@ def test_a_huge_key_gives_a_short_message():
     with pytest.raises(biotrack.InputError, match=r"\(10000006 characters\): unknown key") as e:
         biotrack.simulate({"robot": {"k" * 10**7: 5.0}})
     assert len(str(e.value)) < 1000
+
+
+def test_ctrl_c_stops_a_long_simulate_and_the_next_run_is_clean():
+    """Ctrl-C during simulate raises KeyboardInterrupt at the run's next output row, not when the
+    run ends. The run (the paper circle over 1e6 s, continuous) takes about 38 s uninterrupted on
+    this machine; the bound, half of that, is one it cannot meet by finishing."""
+    import os
+    import signal
+    import time
+    c = yaml.safe_load(open(source("configs/paper/circle_bb_bsmc.yaml")))
+    c["simulation"] = dict(c.get("simulation") or {}, duration=1e6, sample_time=10.0)
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        biotrack.simulate(c)
+    assert time.monotonic() - start < 19.0
+    assert biotrack.simulate(source("configs/paper/circle_bb_bsmc.yaml")).status == "ok"
