@@ -318,12 +318,12 @@ struct CallbackAbort : std::runtime_error {
 };
 
 // Runs `work` on a worker thread while this thread (holding the GIL on entry) waits without
-// it and checks Python's signals every 100 ms: Ctrl-C sets `stop`, which the work polls and
-// answers by throwing CallbackAbort; the KeyboardInterrupt is raised here once the work has
-// returned. Any other exception of the work is rethrown here.
+// it and checks Python's signals every 100 ms (Python handles signals only on its main thread):
+// Ctrl-C goes into `cb_error` (which the work's own callbacks may share) and sets `stop`, which
+// the work polls (answering by returning, or by throwing CallbackAbort). Any other exception of
+// the work is rethrown here; `cb_error` is the caller's to rethrow.
 template <class Work>
-void RunInterruptibly(std::atomic<bool>* stop, Work&& work) {
-  CallbackError cb_error;
+void RunInterruptibly(std::atomic<bool>* stop, CallbackError* cb_error, Work&& work) {
   std::exception_ptr run_error;
   {
     py::gil_scoped_release nogil;
@@ -347,14 +347,13 @@ void RunInterruptibly(std::atomic<bool>* stop, Work&& work) {
         if (done_cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; })) break;
       }
       py::gil_scoped_acquire gil;
-      if (!cb_error.error && PyErr_CheckSignals() != 0) {
-        cb_error.error = py::error_already_set();
+      if (!cb_error->error && PyErr_CheckSignals() != 0) {
+        cb_error->error = py::error_already_set();
         stop->store(true);
       }
     }
     runner.join();
   }
-  cb_error.Rethrow();
   if (run_error) std::rethrow_exception(run_error);
 }
 
@@ -367,7 +366,8 @@ py::dict SimulatePy(const py::object& config, const py::object& overrides,
   SimulationResult r;
   // Ctrl-C stops the run at its next output row (a long run would otherwise hold it to the end).
   std::atomic<bool> stop{false};
-  RunInterruptibly(&stop, [&] {
+  CallbackError cb_error;
+  RunInterruptibly(&stop, &cb_error, [&] {
     if (sample)
       c.config = SampleConfig(c.config, CampaignSpecFromConfig(c.config, c.file), *sample);
     RunOptions o;
@@ -376,6 +376,7 @@ py::dict SimulatePy(const py::object& config, const py::object& overrides,
     };
     r = Simulate(c.config, o);
   });
+  cb_error.Rethrow();
   py::dict out;
   out["status"] = RunStatusName(r.status);
   out["message"] = r.message;
@@ -758,7 +759,6 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
   CallbackError cb_error;
   workflows::ShardResult result;
   {
-    py::gil_scoped_release nogil;
     std::atomic<bool> stop{false};
     so.should_stop = [&] { return stop.load(); };
     so.on_done = [&](const SampleOutcome& o, std::uint64_t done, std::uint64_t failures) {
@@ -779,34 +779,9 @@ py::dict CampaignPy(const py::object& config, std::optional<std::uint64_t> sampl
       }
     };
     // The samples run on a thread of their own while this (the calling) thread looks for
-    // Ctrl-C: Python handles signals only on its main thread.
-    std::mutex done_mutex;
-    std::condition_variable done_cv;
-    bool done = false;
-    std::exception_ptr run_error;
-    std::thread runner([&] {
-      try {
-        result = workflows::RunCampaignShard(c.config, spec, so);
-      } catch (...) {
-        run_error = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(done_mutex);
-      done = true;
-      done_cv.notify_all();
-    });
-    while (true) {
-      {
-        std::unique_lock<std::mutex> lock(done_mutex);
-        if (done_cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; })) break;
-      }
-      py::gil_scoped_acquire gil;
-      if (!cb_error.error && PyErr_CheckSignals() != 0) {
-        cb_error.error = py::error_already_set();
-        stop = true;
-      }
-    }
-    runner.join();
-    if (run_error) std::rethrow_exception(run_error);
+    // Ctrl-C; the shard stops at should_stop.
+    RunInterruptibly(&stop, &cb_error,
+                     [&] { result = workflows::RunCampaignShard(c.config, spec, so); });
   }
   for (const std::string& w : warnings) Warn(w);
   cb_error.Rethrow();

@@ -564,7 +564,7 @@ def test_a_huge_key_gives_a_short_message():
 
 def test_ctrl_c_stops_a_long_simulate_and_the_next_run_is_clean():
     """Ctrl-C during simulate raises KeyboardInterrupt at the run's next output row, not when the
-    run ends. The run (the paper circle over 1e6 s, continuous) takes about 38 s uninterrupted on
+    run ends. The run (the paper circle over 1e6 s, continuous) took 31.9 s uninterrupted (as a command) on
     this machine; the bound, half of that, is one it cannot meet by finishing."""
     import os
     import signal

@@ -17,27 +17,38 @@ namespace {
 // an error below (n + 1) / (n + 2)! ~ 1e-25; otherwise the recursions
 //   e[x, y] = (e^x - e^y) / (x - y),   e[0, x, y] = (e[x, y] - e[0, x]) / y  (or x for y)
 // dividing by the larger of |x|, |y| (> 1), so that no cancellation is amplified beyond 1.
+// The series of both, for a scalar T: std::complex<double> in general, double for y = 0 (no
+// forcing frequency: the plant's friction lag over a held sample). With y = 0 every imaginary
+// part of the complex path is zero and each complex operation reduces to the real one, so the
+// real instantiation gives the same bits without libgcc's complex division (__divdc3), which
+// took 60 % of a warehouse tuning's time; the factorials are real in both (complex / real is
+// inlined).
+template <typename T>
 struct DividedDifferences {
-  std::complex<double> d1, d2;  // e[x, y], e[0, x, y]
+  T d1, d2;  // e[x, y], e[0, x, y]
 };
-DividedDifferences ExpDividedDifferences(std::complex<double> x, std::complex<double> y) {
-  using C = std::complex<double>;
-  if (std::max(std::abs(x), std::abs(y)) <= 1.0) {
-    C h = 1.0, ypow = 1.0;
-    double fact1 = 1.0, fact2 = 2.0;  // h_0 = 1; (n + 1)!, (n + 2)! at n = 0 (real: no __divdc3)
-    C d1 = 0.0, d2 = 0.0;
-    for (int n = 0; n < 25; ++n) {
-      if (n > 0) {
-        ypow *= y;
-        h = x * h + ypow;
-        fact1 *= static_cast<double>(n + 1);
-        fact2 *= static_cast<double>(n + 2);
-      }
-      d1 += h / fact1;
-      d2 += h / fact2;
+template <typename T>
+DividedDifferences<T> ExpDividedDifferencesSeries(T x, T y) {
+  T h = 1.0, ypow = 1.0;
+  double fact1 = 1.0, fact2 = 2.0;  // h_0 = 1; (n + 1)!, (n + 2)! at n = 0
+  T d1 = 0.0, d2 = 0.0;
+  for (int n = 0; n < 25; ++n) {
+    if (n > 0) {
+      ypow *= y;
+      h = x * h + ypow;
+      fact1 *= static_cast<double>(n + 1);
+      fact2 *= static_cast<double>(n + 2);
     }
-    return {d1, d2};
+    d1 += h / fact1;
+    d2 += h / fact2;
   }
+  return {d1, d2};
+}
+
+DividedDifferences<std::complex<double>> ExpDividedDifferences(std::complex<double> x,
+                                                               std::complex<double> y) {
+  using C = std::complex<double>;
+  if (std::max(std::abs(x), std::abs(y)) <= 1.0) return ExpDividedDifferencesSeries(x, y);
   // phi1(z) = e[0, z] = (e^z - 1) / z, by its series where |z| <= 1.
   auto phi1 = [](C z) {
     if (std::abs(z) > 1.0) return (std::exp(z) - 1.0) / z;
@@ -53,42 +64,22 @@ DividedDifferences ExpDividedDifferences(std::complex<double> x, std::complex<do
   return {d1, d2};
 }
 
-// The same for y = 0 (no forcing frequency: the plant's friction lag over a held sample), in
-// real arithmetic: every imaginary part of the complex path is then zero and each complex
-// operation reduces to the real one, so the bits are the same, without libgcc's complex
-// division (__divdc3), which took 60 % of a warehouse tuning's time.
-struct RealDividedDifferences {
-  double d1, d2;  // phi1(x), phi2(x)
-};
-RealDividedDifferences ExpDividedDifferencesReal(double x) {
-  if (std::abs(x) <= 1.0) {
-    double h = 1.0, ypow = 1.0, fact1 = 1.0, fact2 = 2.0;
-    double d1 = 0.0, d2 = 0.0;
-    for (int n = 0; n < 25; ++n) {
-      if (n > 0) {
-        ypow *= 0.0;
-        h = x * h + ypow;
-        fact1 *= static_cast<double>(n + 1);
-        fact2 *= static_cast<double>(n + 2);
-      }
-      d1 += h / fact1;
-      d2 += h / fact2;
-    }
-    return {d1, d2};
-  }
+// y = 0: phi1(x), phi2(x), the same operations in real arithmetic (the recursion's phi1(0) = 1).
+DividedDifferences<double> ExpDividedDifferencesReal(double x) {
+  if (std::abs(x) <= 1.0) return ExpDividedDifferencesSeries(x, 0.0);
   const double d1 = (std::exp(x) - 1.0) / x;
-  return {d1, (d1 - 1.0) / x};  // phi1(0) = 1
+  return {d1, (d1 - 1.0) / x};
 }
 
 }  // namespace
 
 LagIntegrals LagOfExponential(double lambda, double f, double s) {
   if (f == 0.0) {
-    const RealDividedDifferences dd = ExpDividedDifferencesReal(lambda * s);
+    const DividedDifferences<double> dd = ExpDividedDifferencesReal(lambda * s);
     return {std::complex<double>(s * dd.d1, 0.0), std::complex<double>(s * s * dd.d2, 0.0)};
   }
-  const DividedDifferences dd = ExpDividedDifferences(std::complex<double>(lambda * s, 0.0),
-                                                      std::complex<double>(0.0, f * s));
+  const DividedDifferences<std::complex<double>> dd = ExpDividedDifferences(
+      std::complex<double>(lambda * s, 0.0), std::complex<double>(0.0, f * s));
   return {s * dd.d1, s * s * dd.d2};
 }
 
