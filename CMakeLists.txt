@@ -30,6 +30,9 @@ endif()
 if(CMAKE_UNITY_BUILD)
   list(APPEND BIOTRACK_WARNINGS ${BIOTRACK_UNITY_WARNINGS})
 endif()
+# No path of the source tree in what is built (the file of an internal-error message, debug
+# information): files are named from the source root, wherever the tree was cloned.
+add_compile_options(-ffile-prefix-map=${CMAKE_SOURCE_DIR}/=)
 if(BIOTRACK_FUZZ)
   set(BIOTRACK_SANITIZE ON)
   add_compile_options(-fsanitize=fuzzer-no-link)
@@ -75,7 +78,7 @@ endfunction()
 add_subdirectory(src)
 add_subdirectory(tuning)
 add_subdirectory(analysis)
-add_subdirectory(src/app)
+add_subdirectory(app)
 
 # Install: the libraries, their headers (with the generated version.h), the command, the report
 # script beside it, and a CMake package exporting biotrack::biotrack (all libraries),

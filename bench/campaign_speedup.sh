@@ -11,7 +11,7 @@
 set -euo pipefail
 BUILD=${1:-build}
 ROUNDS=${2:-5}
-BIN="$BUILD/src/app/biotrack"
+BIN="$BUILD/app/biotrack"
 CONFIG="$(dirname "$0")/../configs/campaign/circle_spread.yaml"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT

@@ -18,7 +18,7 @@ CONFIG = "configs/campaign/circle_spread.yaml"
 
 if __name__ == "__main__":  # the workers re-import this file
     samples = int(sys.argv[1]) if len(sys.argv) > 1 else 2400
-    binary = sys.argv[2] if len(sys.argv) > 2 else "build/src/app/biotrack"
+    binary = sys.argv[2] if len(sys.argv) > 2 else "build/app/biotrack"
     work = tempfile.mkdtemp(prefix="biotrack-dask-bench-")
     try:
         t = time.time()

@@ -12,7 +12,7 @@ BUILD=${1:-build}
 ROUNDS=${2:-5}
 PROBLEM=${3:-configs/tune/paper.yaml}
 N=${4:-40}
-BIN="$BUILD/src/app/biotrack"
+BIN="$BUILD/app/biotrack"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 python3 "$(dirname "$0")/evaluate_points.py" "$PROBLEM" "$N" 1 > "$TMP/points.jsonl"

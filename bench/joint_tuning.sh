@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 build=${1:-build}
 seeds=${2:-16}
 out=${3:-runs/joint_tuning}
-bin=$build/src/app/biotrack
+bin=$build/app/biotrack
 mkdir -p "$out" bench/results
 for name in warehouse_gains warehouse_joint; do
   if [ ! -f "$out/$name/tuning.json" ]; then

@@ -18,7 +18,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 ROUNDS=${2:-5}
-BIN="$BUILD/src/app/biotrack"
+BIN="$BUILD/app/biotrack"
 HAND="$BUILD/bench/paper_circle_odeint"
 for f in "$BIN" "$HAND"; do
   [ -x "$f" ] || { echo "throughput: $f not built (cmake --build $BUILD)" >&2; exit 1; }

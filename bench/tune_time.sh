@@ -10,7 +10,7 @@ build=${1:-build}
 runs=${2:-5}
 base_bin=${3:-}
 base_src=${4:-}
-/usr/bin/python3 - "$build/src/app/biotrack" "$runs" "$base_bin" "$base_src" <<'PY'
+/usr/bin/python3 - "$build/app/biotrack" "$runs" "$base_bin" "$base_src" <<'PY'
 import glob, os, statistics, subprocess, sys, tempfile, time
 binary, runs, base_bin, base_src = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
 out = tempfile.mkdtemp(prefix="biotrack-tune-time-")

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # The tree's layers point down: every `#include "biotrack/<area>/..."` in an area's files names
 # the area itself or one the table below lets it use, and the robot's runtime library
-# (libbiotrack_runtime.so, when given) holds none of the simulator, the tuner or the analysis.
-# usage: scripts/check_layers.sh SOURCE_ROOT [RUNTIME_LIBRARY]
+# (libbiotrack_runtime.so, when given) holds none of the simulator, the tuner or the analysis;
+# neither it nor the command (when given) holds a path of the source tree (built with
+# -ffile-prefix-map, so an internal error names src/..., not the folder the tree was cloned in).
+# usage: scripts/check_layers.sh SOURCE_ROOT [RUNTIME_LIBRARY [COMMAND]]
 set -uo pipefail
 root=$1
 lib=${2:-}
+cli=${3:-}
 
 # What each area may include, besides itself (the README's "Layers", bottom to top).
 declare -A allowed=(
@@ -72,5 +75,13 @@ if [ -n "$lib" ]; then
     esac
   done
 fi
-[ $fail -eq 0 ] && echo "layers: every include points down${lib:+; the runtime library holds only the controller and the deployment reader}"
+for built in $lib $cli; do
+  paths=$(strings -a "$built" | grep -F -e "$root/" -e "$(cd "$root" && pwd -P)/" | head -3)
+  if [ -n "$paths" ]; then
+    echo "FAIL: $built holds paths of the source tree:"
+    echo "$paths"
+    fail=1
+  fi
+done
+[ $fail -eq 0 ] && echo "layers: every include points down${lib:+; the runtime library holds only the controller and the deployment reader}; no source path in what was given"
 exit $fail

@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
-bin="$build/src/app/biotrack"
+bin="$build/app/biotrack"
 out=runs/demo
 rm -rf "$out"
 "$bin" tune configs/tune/paper.yaml --out "$out/tune"

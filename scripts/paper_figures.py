@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Draws the paper's figures for the README from biotrack runs of configs/paper/*.yaml.
 
-    python3 scripts/paper_figures.py [--biotrack build/src/app/biotrack] [--out docs/figures]
+    python3 scripts/paper_figures.py [--biotrack build/app/biotrack] [--out docs/figures]
                                      [--runs runs/paper-figures]
 
   speed_jump.png    step path (docs/theory.md 6.1, Fig. 3-4): v_r and w_r of BB+BSMC against CB+SMC; CB's
@@ -142,7 +142,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     default_bin = os.path.join(ROOT, "build", "src", "app", "biotrack")
     ap.add_argument("--biotrack", default=default_bin if os.path.exists(default_bin) else shutil.which("biotrack"),
-                    help="the biotrack command (default build/src/app/biotrack, else on PATH)")
+                    help="the biotrack command (default build/app/biotrack, else on PATH)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "figures"))
     ap.add_argument("--runs", default=os.path.join(ROOT, "runs", "paper-figures"))
     args = ap.parse_args()

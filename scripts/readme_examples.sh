@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every command of the README's ```sh blocks (except the make lines, which are this test's
-# callers) from the source root, with `build/src/app/biotrack` replaced by the binary under
+# callers) from the source root, with `build/app/biotrack` replaced by the binary under
 # test. A command must exit 0, or the code its trailing `# exit N` comment states.
 # usage: scripts/readme_examples.sh BIOTRACK_BINARY
 set -uo pipefail

@@ -65,15 +65,16 @@ if(NOT BIOTRACK_SANITIZE)
   set_tests_properties(RuntimeCtypes PROPERTIES TIMEOUT 300)
 endif()
 add_dependencies(biotrack_runtime_tests biotrack_runtime)
-# docs/config.md is `biotrack schema`'s output; regenerate with `build/src/app/biotrack schema >
+# docs/config.md is `biotrack schema`'s output; regenerate with `build/app/biotrack schema >
 # docs/config.md` after adding a config key.
 add_test(NAME ConfigReferenceUpToDate
-         COMMAND bash -c "$<TARGET_FILE:biotrack> schema | diff -u ${CMAKE_SOURCE_DIR}/docs/config.md - || { echo 'docs/config.md is out of date: run build/src/app/biotrack schema > docs/config.md'; exit 1; }")
+         COMMAND bash -c "$<TARGET_FILE:biotrack> schema | diff -u ${CMAKE_SOURCE_DIR}/docs/config.md - || { echo 'docs/config.md is out of date: run build/app/biotrack schema > docs/config.md'; exit 1; }")
 
 # No tracked text cites a document the repository does not have (the former internal spec), and
 # every "docs/theory.md N" names a section it has; scripts/rewrite_doc_refs.sh fixes the former.
 add_test(NAME DocReferences COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_doc_refs.sh ${CMAKE_SOURCE_DIR})
 
-# The layers point down (no include upward; the runtime library holds no simulator or tuner).
+# The layers point down (no include upward; the runtime library holds no simulator or tuner), and
+# neither the runtime library nor the command holds a path of the source tree.
 add_test(NAME Layers COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_layers.sh ${CMAKE_SOURCE_DIR}
-                             $<TARGET_FILE:biotrack_runtime>)
+                             $<TARGET_FILE:biotrack_runtime> $<TARGET_FILE:biotrack>)

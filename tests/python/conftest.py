@@ -10,7 +10,7 @@ import pytest
 
 SOURCE = pathlib.Path(os.environ.get("BIOTRACK_SOURCE_DIR",
                                      pathlib.Path(__file__).resolve().parents[2]))
-BINARY = os.environ.get("BIOTRACK_BINARY", str(SOURCE / "build/src/app/biotrack"))
+BINARY = os.environ.get("BIOTRACK_BINARY", str(SOURCE / "build/app/biotrack"))
 
 
 def source(rel):

@@ -11,7 +11,7 @@
 //         exists only for |Delta_v| < C4).
 // Seam: `biotrack export --check` calls CheckDeployment only; when the analysis library's
 // Verify(config, options) is available, the command can call it instead on the same SimConfig
-// (see src/app/cmd_export.cc, RunCheck).
+// (see app/cmd_export.cc, RunCheck).
 
 #include <array>
 #include <string>
