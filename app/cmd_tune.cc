@@ -115,7 +115,7 @@ void RegisterTune(CLI::App& root, std::vector<Command>* commands) {
                "%ld evaluations (%ld with gradients, %ld from the checkpoint) in %.1f s; "
                "stop: %s\n",
                r.evaluations, r.gradient_evaluations, r.cached_evaluations, r.seconds,
-               r.stop_reason.c_str());
+               tuning::TuningStopName(r.stop));
            for (const std::string& ph : r.phases) std::printf("  %s\n", ph.c_str());
            if (r.rescored &&
                !tuning::SeedsAgree(tuning::SpreadOf(r.final), tuning::SpreadOf(r.rescore)))

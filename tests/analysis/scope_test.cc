@@ -51,7 +51,7 @@ TEST(VerifyScope, DynamicLoopsHoldButTheRobotLosesThePath) {
   const SimConfig c = ScopeCircle();
   const VerifyReport loop = Verify(c, Cheap(1.0, 1.0, VerifyScope::kLoop));
   EXPECT_FALSE(loop.pass);
-  ASSERT_EQ(loop.FailedChecks(), std::vector<std::string>{"tracking_at_bound"});
+  ASSERT_EQ(loop.FailedChecks(), std::vector<VerifyCheck>{VerifyCheck::kTrackingAtBound});
   const VerifyReport dyn = Verify(c, Cheap(1.0, 1.0, VerifyScope::kDynamic));
   EXPECT_TRUE(dyn.pass) << (dyn.reasons.empty() ? "" : dyn.reasons[0]);
   EXPECT_FALSE(dyn.tracking_at_bound.in_verdict);

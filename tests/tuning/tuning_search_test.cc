@@ -153,6 +153,7 @@ TEST(TuningSearch, ResumeEndsWhereAnUninterruptedRunEnds) {
   killed.stop_after = 23;  // inside the local phase of this budget
   const TuneResult part = Tune(ev, killed);
   EXPECT_TRUE(part.interrupted);
+  EXPECT_EQ(part.stop, TuningStop::kInterrupted);
   EXPECT_EQ(part.evaluations, 23);
 
   TuneOptions resume;
@@ -164,6 +165,7 @@ TEST(TuningSearch, ResumeEndsWhereAnUninterruptedRunEnds) {
   ASSERT_EQ(rest.x_best.size(), full.x_best.size());
   for (size_t j = 0; j < full.x_best.size(); ++j) EXPECT_EQ(rest.x_best[j], full.x_best[j]);
   EXPECT_EQ(rest.final.cost, full.final.cost);
+  EXPECT_EQ(rest.stop, full.stop);
 }
 
 TEST(TuningSearch, ResumeThroughTheCommandMatchesAnUninterruptedCommand) {

@@ -216,8 +216,9 @@ optimizer: {max_evaluations: 200, seed: 1}
   EXPECT_LT(period_ratio(free, rf.x_best), 1.0);  // the period reaches the loop's limit
   const analysis::VerifyReport vf =
       analysis::Verify(TunedConfig(free, rf.x_best), ResultVerifyOptions(free));
-  const std::vector<std::string> failed = vf.FailedChecks();
-  EXPECT_NE(std::find(failed.begin(), failed.end(), "control_period"), failed.end());
+  const std::vector<analysis::VerifyCheck> failed = vf.FailedChecks();
+  EXPECT_NE(std::find(failed.begin(), failed.end(), analysis::VerifyCheck::kControlPeriod),
+            failed.end());
 
   std::ofstream(dir + "/held.yaml") << problem;
   const TuningProblem held = LoadTuningProblem(dir + "/held.yaml");
@@ -237,6 +238,27 @@ TEST(TuningVerified, ABoundBeyondTheWheelsIsRefusedBeforeTheSearch) {
   const TuningProblem p = LoadTuningProblem(testing::WriteProblem("verified_auth", text));
   Evaluator ev(p, 1);
   EXPECT_THROW(Tune(ev, {}), InputError);
+}
+
+TEST(TuningVerified, EveryVerifyCheckHasItsOwnWordAndASkipNameTheProblemAccepts) {
+  // The checks from the first to the last enumerator (kTrackingAtBound is the last).
+  std::vector<std::string> words;
+  for (int i = 0; i <= static_cast<int>(analysis::VerifyCheck::kTrackingAtBound); ++i) {
+    const auto c = static_cast<analysis::VerifyCheck>(i);
+    const std::string word = analysis::VerifyCheckName(c);
+    EXPECT_NE(word, "unknown") << i;
+    EXPECT_EQ(std::count(words.begin(), words.end(), word), 0) << word;
+    words.push_back(word);
+    // What tune's verification.skip turns off: a name the problem reader accepts, or nothing
+    // (the paper's corrected conditions, always in the verdict).
+    const std::string skip = SkipNameOf(c);
+    const std::vector<std::string>& accepted = VerificationCheckNames();
+    if (c == analysis::VerifyCheck::kHardConditions)
+      EXPECT_EQ(skip, "");
+    else
+      EXPECT_NE(std::find(accepted.begin(), accepted.end(), skip), accepted.end()) << word;
+  }
+  EXPECT_EQ(words.size(), 9u);
 }
 
 }  // namespace

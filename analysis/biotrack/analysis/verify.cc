@@ -144,9 +144,33 @@ VerifyScope ParseScope(const std::string& name) {
       name + "'");
 }
 
-std::vector<std::string> VerifyReport::FailedChecks() const {
-  std::vector<std::string> out;
-  for (const std::string& c : reason_checks)
+const char* VerifyCheckName(VerifyCheck c) {
+  switch (c) {
+    case VerifyCheck::kMarginSearch:
+      return "margin_search";
+    case VerifyCheck::kDynamicMargins:
+      return "dynamic_margins";
+    case VerifyCheck::kCorners:
+      return "corners";
+    case VerifyCheck::kControlPeriod:
+      return "control_period";
+    case VerifyCheck::kHardConditions:
+      return "hard_conditions";
+    case VerifyCheck::kLyapunov:
+      return "lyapunov";
+    case VerifyCheck::kTrackingMargin:
+      return "tracking_margin";
+    case VerifyCheck::kTrackingPeriod:
+      return "tracking_period";
+    case VerifyCheck::kTrackingAtBound:
+      return "tracking_at_bound";
+  }
+  return "unknown";
+}
+
+std::vector<VerifyCheck> VerifyReport::FailedChecks() const {
+  std::vector<VerifyCheck> out;
+  for (const VerifyCheck c : reason_checks)
     if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
   return out;
 }
@@ -246,7 +270,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   rep.angular = ComputeMargin(cw, options.margin_search);
   for (const auto& [name, m] : {std::pair{"velocity", &rep.velocity}, {"angular", &rep.angular}})
     if (m->undecided)
-      rep.Fail("margin_search",
+      rep.Fail(VerifyCheck::kMarginSearch,
                std::string("the ") + name +
                    "-loop margin search stopped: settling time beyond the horizon at "
                    "delta = " +
@@ -332,7 +356,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
     const LoopMargin& m = ch == 0 ? rep.velocity : rep.angular;
     if (bound >= m.deployed)
       rep.Fail(
-          "dynamic_margins",
+          VerifyCheck::kDynamicMargins,
           std::string(ch == 0 ? "delta_v" : "delta_omega") + " bound " + FormatShort(bound) +
               " reaches the " + (ch == 0 ? "velocity" : "angular") + "-loop margin " +
               FormatShort(m.deployed) +
@@ -345,23 +369,25 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   DeployedVerdict(options, &rep);
   for (const ConditionResult& c : rep.conditions)
     if (c.hard && !c.holds)
-      rep.Fail("hard_conditions", "hard condition " + c.id + " (" + c.expression + ") fails: " +
-                                      FormatShort(c.lhs) + " <= " + FormatShort(c.rhs));
+      rep.Fail(VerifyCheck::kHardConditions, "hard condition " + c.id + " (" + c.expression +
+                                                 ") fails: " + FormatShort(c.lhs) +
+                                                 " <= " + FormatShort(c.rhs));
   for (const LyapunovCheck& l : rep.lyapunov)
     if (l.id != "V2_paper" && l.applicable && l.increases())
-      rep.Fail("lyapunov", l.id + " increases (max V-dot " + FormatShort(l.max_vdot) + ", " +
-                               std::to_string(l.total_violations()) + " violations)");
+      rep.Fail(VerifyCheck::kLyapunov, l.id + " increases (max V-dot " + FormatShort(l.max_vdot) +
+                                           ", " + std::to_string(l.total_violations()) +
+                                           " violations)");
   if (rep.tracking.computed && rep.tracking.in_verdict) {
     if (options.dv >= rep.tracking.velocity)
-      rep.Fail("tracking_margin", "delta_v bound " + FormatShort(options.dv) +
-                                      " reaches the tracking margin " +
-                                      FormatShort(rep.tracking.velocity) + " for tolerance " +
-                                      FormatShort(rep.tracking.tolerance) + " m");
+      rep.Fail(VerifyCheck::kTrackingMargin,
+               "delta_v bound " + FormatShort(options.dv) + " reaches the tracking margin " +
+                   FormatShort(rep.tracking.velocity) + " for tolerance " +
+                   FormatShort(rep.tracking.tolerance) + " m");
     if (options.dw >= rep.tracking.angular)
-      rep.Fail("tracking_margin", "delta_omega bound " + FormatShort(options.dw) +
-                                      " reaches the tracking margin " +
-                                      FormatShort(rep.tracking.angular) + " for tolerance " +
-                                      FormatShort(rep.tracking.tolerance) + " m");
+      rep.Fail(VerifyCheck::kTrackingMargin,
+               "delta_omega bound " + FormatShort(options.dw) + " reaches the tracking margin " +
+                   FormatShort(rep.tracking.angular) + " for tolerance " +
+                   FormatShort(rep.tracking.tolerance) + " m");
   }
   // Tracking at the bound: in every scope's report, in the loop scope's verdict.
   if (options.check_tracking_at_bound) {
@@ -381,7 +407,7 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
           " (wheels at their torque limit " + FormatShort(100.0 * c.saturation_fraction) +
           " % of the samples)";
       if (tb.in_verdict) {
-        rep.Fail("tracking_at_bound", what);
+        rep.Fail(VerifyCheck::kTrackingAtBound, what);
       } else {
         rep.warnings.push_back("scope dynamic leaves the tracking out of the verdict, and " + what);
         rep.notes.push_back(rep.warnings.back());
@@ -424,9 +450,14 @@ nlohmann::json ToJson(const VerifyReport& r) {
   nlohmann::json j;
   j["verdict"] = r.pass ? "pass" : "fail";
   j["scope"] = ScopeName(r.scope);
-  j["failed_checks"] = r.FailedChecks();
+  auto names = [](const std::vector<VerifyCheck>& checks) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const VerifyCheck c : checks) a.push_back(VerifyCheckName(c));
+    return a;
+  };
+  j["failed_checks"] = names(r.FailedChecks());
   j["reasons"] = r.reasons;
-  j["reason_checks"] = r.reason_checks;
+  j["reason_checks"] = names(r.reason_checks);
   j["notes"] = r.notes;
   j["disturbance_bound"] = {{"velocity", r.dv}, {"angular", r.dw}};
   j["conditions"] = nlohmann::json::array();
@@ -503,11 +534,11 @@ std::string FormatSummary(const VerifyReport& r, bool with_verdict) {
       << " rad/s^2)\n";
   if (!r.pass) {
     o << "  failed checks:";
-    for (const std::string& c : r.FailedChecks()) o << " " << c;
+    for (const VerifyCheck c : r.FailedChecks()) o << " " << VerifyCheckName(c);
     o << "\n";
   }
   for (size_t i = 0; i < r.reasons.size(); ++i)
-    o << "  fail (" << r.reason_checks[i] << "): " << r.reasons[i] << "\n";
+    o << "  fail (" << VerifyCheckName(r.reason_checks[i]) << "): " << r.reasons[i] << "\n";
   for (const std::string& s : r.warnings) o << "  note: " << s << "\n";
   if (!r.conditions.empty()) o << "conditions:\n";
   for (const ConditionResult& c : r.conditions) {

@@ -66,6 +66,22 @@ const char* ScopeName(VerifyScope s);
 /// "loop" or "dynamic"; InputError otherwise.
 VerifyScope ParseScope(const std::string& name);
 
+/// The check a verdict's reason comes from (verify.json's reason_checks and failed_checks, the
+/// "fail (<check>)" lines), in the order the verdict adds them.
+enum class VerifyCheck {
+  kMarginSearch,     ///< the numerical margin search did not finish
+  kDynamicMargins,   ///< the bound reaches a dynamic loop's margin as deployed
+  kCorners,          ///< a corner of the bound fails in the saturated dynamic loops
+  kControlPeriod,    ///< the control period exceeds a dynamic loop's largest
+  kHardConditions,   ///< a corrected condition of the paper fails
+  kLyapunov,         ///< V1 or V2 increases
+  kTrackingMargin,   ///< the bound reaches a tracking margin (--tracking-tolerance)
+  kTrackingPeriod,   ///< the control period exceeds the tracking's (--tracking-tolerance)
+  kTrackingAtBound,  ///< the loop at a corner of the bound does not track within tolerance
+};
+/// The word a check is written as ("margin_search", "dynamic_margins", ...).
+const char* VerifyCheckName(VerifyCheck c);
+
 struct VerifyOptions {
   double dv = 0.0;  ///< disturbance bound on Delta_v [m/s^2], >= 0
   double dw = 0.0;  ///< disturbance bound on Delta_omega [rad/s^2], >= 0
@@ -183,13 +199,11 @@ struct VerifyReport {
   bool pass = true;
   VerifyScope scope = VerifyScope::kLoop;
   std::vector<std::string> reasons;  ///< why the verdict failed
-  /// The check each reason comes from, in the same order: "margin_search", "dynamic_margins",
-  /// "corners", "control_period", "hard_conditions", "lyapunov", "tracking_margin",
-  /// "tracking_period", "tracking_at_bound".
-  std::vector<std::string> reason_checks;
+  /// The check each reason comes from, in the same order.
+  std::vector<VerifyCheck> reason_checks;
   /// The distinct checks among reason_checks, in order of first appearance.
-  std::vector<std::string> FailedChecks() const;
-  void Fail(const std::string& check, const std::string& reason) {
+  std::vector<VerifyCheck> FailedChecks() const;
+  void Fail(VerifyCheck check, const std::string& reason) {
     reason_checks.push_back(check);
     reasons.push_back(reason);
   }

@@ -51,7 +51,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
       m.deployed_failed_at = std::min(m.deployed_failed_at, r.failed_at);
       if (r.undecided && !m.undecided) {
         m.undecided = true;
-        rep->Fail("margin_search",
+        rep->Fail(VerifyCheck::kMarginSearch,
                   std::string("the ") + kChannel[ch] +
                       "-loop margin search as deployed stopped: settling time beyond "
                       "the horizon at delta = " +
@@ -160,7 +160,7 @@ void DeployedVerdict(const VerifyOptions& options, VerifyReport* rep) {
   for (const CornerCheck& c : rep->corners)
     if (!c.holds && channels_hold)
       rep->Fail(
-          "corners",
+          VerifyCheck::kCorners,
           "corner " + c.name +
               " of the bound does not hold in the saturated dynamic loops although each channel "
               "alone does (both channels at once: the equilibrium needs " +
@@ -169,13 +169,13 @@ void DeployedVerdict(const VerifyOptions& options, VerifyReport* rep) {
   if (rep->sampled && cp.computed) {
     for (int ch = 0; ch < 2; ++ch)
       if (cp.dynamic[ch].period >= cp.dynamic[ch].linear)
-        rep->Fail("control_period", "control period " + FormatShort(cp.dynamic[ch].period) +
-                                        " s reaches the " + kChannel[ch] +
-                                        " loop's largest stable period " +
-                                        FormatShort(cp.dynamic[ch].linear) + " s (held torque)");
+        rep->Fail(VerifyCheck::kControlPeriod,
+                  "control period " + FormatShort(cp.dynamic[ch].period) + " s reaches the " +
+                      kChannel[ch] + " loop's largest stable period " +
+                      FormatShort(cp.dynamic[ch].linear) + " s (held torque)");
     if (cp.tracking_computed && options.tracking_tolerance &&
         cp.dynamic[0].period > cp.tracking.max_period)
-      rep->Fail("tracking_period",
+      rep->Fail(VerifyCheck::kTrackingPeriod,
                 "control period " + FormatShort(cp.dynamic[0].period) +
                     " s is beyond the largest period " + FormatShort(cp.tracking.max_period) +
                     " s that keeps the position error within " + FormatShort(cp.tolerance) + " m");

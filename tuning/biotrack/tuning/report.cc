@@ -148,7 +148,7 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
   j["gradient_evaluations"] = r.gradient_evaluations;
   j["cached_evaluations"] = r.cached_evaluations;
   j["elapsed_seconds"] = r.seconds;
-  j["stop_reason"] = r.stop_reason;
+  j["stop_reason"] = TuningStopName(r.stop);
   j["phases"] = r.phases;
   if (p.robust.enabled) {
     // Robust tuning: the statistic over the K samples of each scenario (docs/config.md).

@@ -36,12 +36,24 @@ analysis::VerifyOptions ResultVerifyOptions(const TuningProblem& p) {
   return o;
 }
 
-std::string SkipNameOf(const std::string& c) {
-  if (c == "dynamic_margins" || c == "margin_search") return "deployed_margins";
-  if (c == "corners" || c == "control_period" || c == "lyapunov") return c;
-  if (c == "tracking_at_bound" || c == "tracking_margin" || c == "tracking_period")
-    return "tracking";
-  return "";  // hard_conditions: the paper's corrected conditions always count
+std::string SkipNameOf(analysis::VerifyCheck c) {
+  using analysis::VerifyCheck;
+  switch (c) {  // no default: a new check must say whether, and by which name, it is skipped
+    case VerifyCheck::kDynamicMargins:
+    case VerifyCheck::kMarginSearch:
+      return "deployed_margins";
+    case VerifyCheck::kCorners:
+    case VerifyCheck::kControlPeriod:
+    case VerifyCheck::kLyapunov:
+      return analysis::VerifyCheckName(c);
+    case VerifyCheck::kTrackingAtBound:
+    case VerifyCheck::kTrackingMargin:
+    case VerifyCheck::kTrackingPeriod:
+      return "tracking";
+    case VerifyCheck::kHardConditions:  // the paper's corrected conditions always count
+      return "";
+  }
+  return "";
 }
 
 ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double>& x) {
@@ -52,7 +64,7 @@ ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double
   v.skipped = p.verification.skip;
   const analysis::VerifyOptions o = ResultVerifyOptions(p);
   v.scope = o.scope;
-  auto add = [&](const std::string& check, const std::string& text) {
+  auto add = [&](analysis::VerifyCheck check, const std::string& text) {
     const std::string skip = SkipNameOf(check);
     (!skip.empty() && p.verification.Skips(skip) ? v.ignored : v.reasons).emplace_back(check, text);
   };
@@ -68,7 +80,7 @@ ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double
             c, v.bound[0], v.bound[1], c.verification.tracking_tolerance);
         for (const analysis::CornerTracking& k : t.corners)
           if (!k.holds)
-            add("tracking_at_bound",
+            add(analysis::VerifyCheck::kTrackingAtBound,
                 "scenario " + name + ", corner " + k.name + ": " +
                     (k.status != RunStatus::kOk
                          ? std::string("the run ends with status ") + RunStatusName(k.status)
@@ -151,9 +163,10 @@ nlohmann::json ToJson(const ResultVerification& v) {
   j["scope"] = analysis::ScopeName(v.scope);
   j["disturbance_bound"] = {v.bound[0], v.bound[1]};
   j["skipped"] = v.skipped;
-  auto list = [](const std::vector<std::pair<std::string, std::string>>& r) {
+  auto list = [](const std::vector<std::pair<analysis::VerifyCheck, std::string>>& r) {
     nlohmann::json a = nlohmann::json::array();
-    for (const auto& [check, text] : r) a.push_back({{"check", check}, {"reason", text}});
+    for (const auto& [check, text] : r)
+      a.push_back({{"check", analysis::VerifyCheckName(check)}, {"reason", text}});
     return a;
   };
   j["reasons"] = list(v.reasons);
@@ -188,9 +201,11 @@ std::string FormatVerdict(const ResultVerification& v) {
     << ", bound " << FormatNumber(v.bound[0]) << ", " << FormatNumber(v.bound[1]) << "; "
     << v.candidates << (v.candidates == 1 ? " candidate" : " candidates") << " verified in "
     << FormatNumber(std::round(v.seconds * 100) / 100) << " s)\n";
-  for (const auto& [check, text] : v.reasons) o << "  fail (" << check << "): " << text << "\n";
+  for (const auto& [check, text] : v.reasons)
+    o << "  fail (" << analysis::VerifyCheckName(check) << "): " << text << "\n";
   for (const auto& [check, text] : v.ignored)
-    o << "  skipped (" << check << ", verification.skip): " << text << "\n";
+    o << "  skipped (" << analysis::VerifyCheckName(check) << ", verification.skip): " << text
+      << "\n";
   if (!v.skipped.empty()) {
     o << "  not in this verdict (verification.skip):";
     for (const std::string& s : v.skipped) o << " " << s;

@@ -28,7 +28,7 @@ struct ResultVerification {
   std::array<double, 2> bound{0, 0};
   std::vector<std::string> skipped;
   /// The reasons that decide (checks not skipped) and those of skipped checks, with their checks.
-  std::vector<std::pair<std::string, std::string>> reasons, ignored;
+  std::vector<std::pair<analysis::VerifyCheck, std::string>> reasons, ignored;
   bool config_verified = false;   ///< Verify ran on the tuned config (no scenario failed first)
   analysis::VerifyReport report;  ///< of the tuned config
   std::vector<std::pair<std::string, analysis::TrackingAtBound>> scenarios;
@@ -38,8 +38,9 @@ struct ResultVerification {
 
 /// The verification options of the tuned config: verify's defaults at the problem's bound.
 analysis::VerifyOptions ResultVerifyOptions(const TuningProblem& p);
-/// The tune-side name of the check a verify reason comes from ("" if it cannot be skipped).
-std::string SkipNameOf(const std::string& verify_check);
+/// The verification.skip name of the check a verify reason comes from ("" if it cannot be
+/// skipped).
+std::string SkipNameOf(analysis::VerifyCheck verify_check);
 
 /// Verifies the parameters x of p (the scenarios' tracking first: it is the cheap part).
 ResultVerification VerifyResult(const TuningProblem& p, const std::vector<double>& x);

@@ -8,6 +8,7 @@
 #include <exception>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
@@ -17,6 +18,20 @@
 #include "biotrack/io/json_fields.h"
 
 namespace biotrack::tuning {
+
+const char* TuningStopName(TuningStop s) {
+  switch (s) {
+    case TuningStop::kConverged:
+      return "converged";
+    case TuningStop::kMaxEvaluations:
+      return "max_evaluations";
+    case TuningStop::kMaxTime:
+      return "max_time";
+    case TuningStop::kInterrupted:
+      return "interrupted";
+  }
+  return "unknown";
+}
 
 namespace {
 
@@ -189,11 +204,11 @@ class Search {
 
   bool Exhausted() {
     if (static_cast<long>(history_.size()) >= p_.optimizer.max_evaluations) {
-      stop_reason_ = "max_evaluations";
+      budget_stop_ = TuningStop::kMaxEvaluations;
       return true;
     }
     if (Elapsed() >= p_.optimizer.max_time) {
-      stop_reason_ = "max_time";
+      budget_stop_ = TuningStop::kMaxTime;
       return true;
     }
     return false;
@@ -357,7 +372,9 @@ class Search {
     } catch (const nlopt::roundoff_limited&) {
       why = "roundoff_limited";
     } catch (const nlopt::forced_stop&) {
-      why = interrupted_ ? "interrupted" : (stop_reason_.empty() ? "forced_stop" : stop_reason_);
+      why = interrupted_   ? "interrupted"
+            : budget_stop_ ? TuningStopName(*budget_stop_)
+                           : "forced_stop";
     } catch (const std::exception& e) {
       if (pending_) std::rethrow_exception(pending_);
       why = std::string("failure: ") + e.what();
@@ -377,7 +394,7 @@ class Search {
   long best_ = -1;
   long fresh_ = 0, cached_ = 0, gradient_evals_ = 0;
   bool interrupted_ = false;
-  std::string stop_reason_;
+  std::optional<TuningStop> budget_stop_;  ///< the budget that ended the search
   std::string phase_ = "initial";
   std::vector<std::string> phases_;
   std::exception_ptr pending_;
@@ -470,8 +487,9 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
   } catch (const StopSearch&) {
   }
   res.interrupted = s.interrupted_;
-  res.stop_reason =
-      s.interrupted_ ? "interrupted" : (s.stop_reason_.empty() ? "converged" : s.stop_reason_);
+  res.stop = s.interrupted_   ? TuningStop::kInterrupted
+             : s.budget_stop_ ? *s.budget_stop_
+                              : TuningStop::kConverged;
   s.Report(true);
   res.history = std::move(s.history_);
   res.phases = s.phases_;

@@ -57,6 +57,17 @@ struct HistoryEntry {
   Evaluation evaluation;
 };
 
+/// How the search ended (tuning.json's stop_reason, the command's "stop:"). Each phase's own
+/// ending (NLopt's maxeval, ftol, ...) is in TuneResult::phases.
+enum class TuningStop {
+  kConverged,       ///< every phase ended on its own tolerance or budget
+  kMaxEvaluations,  ///< optimizer.max_evaluations reached
+  kMaxTime,         ///< optimizer.max_time reached
+  kInterrupted,     ///< stopped on request (stop_after): the checkpoint continues it
+};
+/// "converged", "max_evaluations", "max_time" or "interrupted".
+const char* TuningStopName(TuningStop s);
+
 struct TuneResult {
   std::vector<double> x_initial, x_best;
   Evaluation initial;  ///< at the base gains
@@ -72,8 +83,8 @@ struct TuneResult {
   long evaluations = 0, gradient_evaluations = 0, cached_evaluations = 0;
   double seconds = 0;
   std::vector<std::string> phases;  ///< e.g. "global GN_ISRES: 480 evaluations, stop: maxeval"
-  std::string stop_reason;
-  bool interrupted = false;  ///< stopped by stop_after
+  TuningStop stop = TuningStop::kConverged;
+  bool interrupted = false;  ///< stopped by stop_after (stop is kInterrupted)
   /// The result holds every constraint, ran every scenario and passed the final phase.
   bool Feasible() const { return final.feasible && verification.pass; }
 };
