@@ -34,7 +34,6 @@ Example::
 
 from __future__ import annotations
 
-import json as _json
 import math as _math
 import os as _os
 import tempfile as _tempfile
@@ -166,9 +165,10 @@ def _not_real(v):
     return isinstance(v, (bool, complex, _np.bool_, _np.complexfloating))
 
 
-def _params_json(keys, params):
+def _params_items(keys, params):
+    """[(key, float), ...] for the library, or the command's --params text as it is."""
     if params is None:
-        return "{}"
+        return []
     if isinstance(params, str):  # the command's --params text, read as the command reads it
         return params
     if hasattr(params, "keys"):
@@ -189,7 +189,7 @@ def _params_json(keys, params):
             raise InputError(f"params: expected {len(keys)} values in the order {keys} "
                              f"(or a dict), found {values.size}")
         items = list(zip(keys, values.tolist()))
-    out = {}
+    out = []
     for k, v in items:
         try:
             if _not_real(v):
@@ -199,8 +199,8 @@ def _params_json(keys, params):
             raise InputError(f"params[{k!r}]: expected a finite number > 0, found {v!r}") from None
         if not _math.isfinite(x):
             raise InputError(f"params[{k!r}]: expected a finite number > 0, found {x!r}")
-        out[str(k)] = x
-    return _json.dumps(out)
+        out.append((str(k), x))
+    return out
 
 
 class Problem:
@@ -236,7 +236,7 @@ class Problem:
 
     def evaluate(self, params=None, gradient=False, *, smooth=False) -> dict:
         """One evaluation; see ``biotrack.evaluate``."""
-        return self._p.evaluate(_params_json(self.parameters, params), bool(gradient),
+        return self._p.evaluate(_params_items(self.parameters, params), bool(gradient),
                                 bool(smooth))
 
     def __repr__(self):

@@ -405,18 +405,25 @@ class Problem {
 
   // The command's JSON object, plus constraint_gradients with a gradient (the gradients of the
   // smooth constraint values the tuner holds) and, with `smooth`, those values.
-  py::dict Evaluate(const std::string& params_json, bool gradient, bool smooth) {
+  // params: the command's --params text (a str), or (key, value) pairs.
+  py::dict Evaluate(const py::object& params, bool gradient, bool smooth) {
+    std::optional<std::string> text;
+    std::vector<std::pair<std::string, double>> values;
+    if (py::isinstance<py::str>(params))
+      text = params.cast<std::string>();
+    else
+      values = params.cast<std::vector<std::pair<std::string, double>>>();
     tuning::Evaluation e;
-    std::string text;
+    json j;
     {
       py::gil_scoped_release nogil;
       std::lock_guard<std::mutex> lock(mutex_);
-      const std::vector<double> x = tuning::ParametersFromJson(problem_, params_json);
+      const std::vector<double> x = text ? tuning::ParametersFromJson(problem_, *text)
+                                         : tuning::ParametersFromValues(problem_, values, "params");
       if (!evaluator_) evaluator_ = std::make_unique<tuning::Evaluator>(problem_, threads_);
       e = evaluator_->Evaluate(x, gradient);
-      text = tuning::EvaluationJson(problem_, e);
+      j = tuning::ToJson(problem_, e);
     }
-    json j = json::parse(text);
     if (e.has_gradient) {
       json g = json::object();
       for (const tuning::ConstraintValue& c : e.constraints) {
@@ -507,7 +514,7 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
     }
   }
   cb_error.Rethrow();
-  py::dict d = FromJson(json::parse(tuning::TuningJson(*p, r)));
+  py::dict d = FromJson(tuning::ToJson(*p, r));
   d["tuned_config_yaml"] = tuning::TunedYaml(*p, r);
   return d;
 }
@@ -937,7 +944,7 @@ PYBIND11_MODULE(_core, m) {
   py::class_<Problem>(m, "Problem")
       .def(py::init<const std::string&, const py::object&, std::optional<std::uint64_t>, int>(),
            py::arg("path"), py::arg("overrides"), py::arg("seed"), py::arg("threads"))
-      .def("evaluate", &Problem::Evaluate, py::arg("params_json"), py::arg("gradient"),
+      .def("evaluate", &Problem::Evaluate, py::arg("params"), py::arg("gradient"),
            py::arg("smooth"))
       .def_property_readonly("parameters", &Problem::Keys)
       .def_property_readonly("lower", &Problem::Lower)

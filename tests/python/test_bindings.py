@@ -180,8 +180,15 @@ def test_evaluate_equals_the_commands_json_with_its_gradient(command):
                                rtol=1e-9, atol=1e-12)
     by_text = p.evaluate(json.dumps(PARAMS), gradient=True)  # the same run as the command's
     assert by_text["cost"] == pytest.approx(expected["cost"], rel=1e-12)
-    with pytest.raises(biotrack.InputError, match="controller.dynamic.k44"):
+    # The values reach the library as numbers, not JSON text: the library's own messages.
+    with pytest.raises(biotrack.InputError,
+                       match=r"^params: controller.dynamic.k44: not a parameter of "):
         p.evaluate({"controller.dynamic.k44": 1.0})
+    with pytest.raises(biotrack.InputError, match=r"^params: controller.dynamic.k4: must be a "
+                                                  r"finite number > 0, found -0.5$"):
+        p.evaluate({"controller.dynamic.k4": -0.5})
+    with pytest.raises(biotrack.InputError, match=r"^--params: controller.dynamic.k44: "):
+        p.evaluate('{"controller.dynamic.k44": 1.0}')  # the command's text, the command's name
     with pytest.raises(biotrack.InputError, match="expected 13 values"):
         p.evaluate([1.0, 2.0])
     # Gains are real numbers: a complex or a bool vector, or such an entry, is refused.

@@ -841,26 +841,38 @@ std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string
     throw InputError("--params: expected a JSON object {\"dotted.key\": value}, found " + Shown(j));
   if (!repeated.empty())
     throw InputError("--params: " + repeated + ": given twice; expected each key once");
+  std::vector<std::pair<std::string, double>> values;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (!it.value().is_number())
+      throw InputError("--params: " + it.key() + ": expected a number, found " + Shown(it.value()));
+    values.emplace_back(it.key(), it.value().get<double>());
+  }
+  return ParametersFromValues(p, values, "--params");
+}
+
+std::vector<double> ParametersFromValues(const TuningProblem& p,
+                                         const std::vector<std::pair<std::string, double>>& values,
+                                         const std::string& what) {
   std::vector<double> x;  // unnamed parameters keep the base config's values, even out of bounds
   for (const Parameter& q : p.parameters) x.push_back(q.base);
-  for (auto it = j.begin(); it != j.end(); ++it) {
+  std::set<std::string> seen;
+  for (const auto& [key, v] : values) {
+    if (!seen.insert(key).second)
+      throw InputError(what + ": " + key + ": given twice; expected each key once");
     size_t idx = p.parameters.size();
     for (size_t k = 0; k < p.parameters.size(); ++k)
-      if (p.parameters[k].key == it.key()) idx = k;
+      if (p.parameters[k].key == key) idx = k;
     if (idx == p.parameters.size()) {
       std::string keys;
       for (const Parameter& q : p.parameters) keys += (keys.empty() ? "" : ", ") + q.key;
-      throw InputError("--params: " + it.key() + ": not a parameter of " + p.file +
-                       "; expected one of " + keys);
+      throw InputError(what + ": " + key + ": not a parameter of " + p.file + "; expected one of " +
+                       keys);
     }
-    if (!it.value().is_number())
-      throw InputError("--params: " + it.key() + ": expected a number, found " + Shown(it.value()));
-    const double v = it.value().get<double>();
     // Values outside the search box are accepted (central differences at a bound step over
     // it); every gain must stay a finite number > 0, as the config reader requires.
     if (!(std::isfinite(v) && v > 0))
-      throw InputError("--params: " + it.key() + ": must be a finite number > 0, found " +
-                       it.value().dump());
+      throw InputError(what + ": " + key + ": must be a finite number > 0, found " +
+                       FormatNumber(v));
     x[idx] = v;
   }
   return x;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "biotrack/campaign/campaign.h"
@@ -195,9 +196,13 @@ void ApplyParameters(const TuningProblem& p, const std::vector<double>& x, SimCo
 double& FilterParameterField(EstimationConfig& e, const Parameter& q);
 /// The base config with the parameters applied, validated.
 SimConfig TunedConfig(const TuningProblem& p, const std::vector<double>& x);
-/// Parameters from a JSON object {key: value}; unnamed ones keep the base values. InputError
-/// names an unknown key or a value that is not a finite number > 0 (values outside the search
-/// bounds are accepted).
+/// Parameters from (key, value) pairs; unnamed ones keep the base values. InputError, prefixed
+/// `what` ("--params", "params"), names an unknown key or a value that is not a finite number > 0
+/// (values outside the search bounds are accepted).
+std::vector<double> ParametersFromValues(const TuningProblem& p,
+                                         const std::vector<std::pair<std::string, double>>& values,
+                                         const std::string& what);
+/// The same from the command's --params text, a JSON object {key: value} (each key once).
 std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string& json_text);
 
 }  // namespace biotrack::tuning

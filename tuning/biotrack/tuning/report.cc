@@ -137,6 +137,10 @@ std::string ScenarioYaml(const TuningProblem& p, const TuneResult& r, size_t s) 
 }
 
 std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
+  return ToJson(p, r).dump(2) + "\n";
+}
+
+json ToJson(const TuningProblem& p, const TuneResult& r) {
   json j;
   j["problem"] = p.file;
   j["problem_hash"] = p.hash;
@@ -251,7 +255,7 @@ std::string TuningJson(const TuningProblem& p, const TuneResult& r) {
   }
   j["scenarios"] = sc;
   j["libraries"] = LibraryVersions();
-  return j.dump(2) + "\n";
+  return j;
 }
 
 std::string HistoryCsv(const TuningProblem& p, const TuneResult& r) {
@@ -355,6 +359,10 @@ std::string BoundReport(const TuningProblem& p, const std::vector<double>& x) {
 }
 
 std::string EvaluationJson(const TuningProblem& p, const Evaluation& e) {
+  return ToJson(p, e).dump();
+}
+
+json ToJson(const TuningProblem& p, const Evaluation& e) {
   json j;
   j["cost"] = Num(e.cost);
   j["constraints"] = ConstraintsJson(e);
@@ -382,7 +390,7 @@ std::string EvaluationJson(const TuningProblem& p, const Evaluation& e) {
   j["scenarios"] = sc;
   if (p.robust.enabled)
     j["campaign"] = {{"samples", p.robust.samples}, {"statistic", p.robust.StatisticName()}};
-  return j.dump();
+  return j;
 }
 
 }  // namespace biotrack::tuning

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "biotrack/tuning/tuner.h"
 
 namespace biotrack::tuning {
@@ -17,7 +19,9 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r);
 /// The tuned config of scenario s (its own config and `set`, the tuned gains), which
 /// `biotrack simulate` runs to that scenario's tuned metrics.
 std::string ScenarioYaml(const TuningProblem& p, const TuneResult& r, size_t s);
-/// tuning.json: "initial_cost", "final_cost", "evaluations", "constraints", parameters, ...
+/// tuning.json's object: "initial_cost", "final_cost", "evaluations", "constraints",
+/// parameters, ... (what Python's tune returns); TuningJson is its text as the file holds it.
+nlohmann::json ToJson(const TuningProblem& p, const TuneResult& r);
 std::string TuningJson(const TuningProblem& p, const TuneResult& r);
 /// history.csv: one row per evaluation.
 std::string HistoryCsv(const TuningProblem& p, const TuneResult& r);
@@ -37,7 +41,9 @@ inline constexpr double kOnBoundTolerance = 1e-4;
 std::vector<BoundHit> ParametersOnBounds(const TuningProblem& p, const std::vector<double>& x);
 /// One line per parameter on a bound, suggesting a wider box ("" if none).
 std::string BoundReport(const TuningProblem& p, const std::vector<double>& x);
-/// The JSON object of `biotrack evaluate`.
+/// The JSON object of `biotrack evaluate` (what Python's evaluate returns); EvaluationJson is
+/// the line the command prints.
+nlohmann::json ToJson(const TuningProblem& p, const Evaluation& e);
 std::string EvaluationJson(const TuningProblem& p, const Evaluation& e);
 
 }  // namespace biotrack::tuning
