@@ -88,45 +88,6 @@ std::vector<std::string> IntegersWhereDoublesAreDeclared(const SimConfig& config
   return out;
 }
 
-// The disturbance bound a tuned config's provenance records (provenance.disturbance_bound, or
-// the limits of its disturbance_margin4/5 constraints); nullopt when it records none.
-std::optional<std::array<double, 2>> ProvenanceBound(const DeploymentFile& d) {
-  const ParamValue* prov = d.parameters.Find("provenance");
-  if (!prov) return std::nullopt;
-  if (const ParamValue* b = prov->Find("disturbance_bound");
-      b && b->type == ParamValue::Type::kDoubleList && b->doubles.size() == 2 &&
-      b->doubles[0] >= 0 && b->doubles[1] >= 0 && std::isfinite(b->doubles[0]) &&
-      std::isfinite(b->doubles[1]))
-    return std::array<double, 2>{b->doubles[0], b->doubles[1]};
-  const ParamValue* cons = prov->Find("constraints");
-  if (!cons) return std::nullopt;
-  std::array<double, 2> out{0.0, 0.0};
-  const char* names[2] = {"disturbance_margin4", "disturbance_margin5"};
-  for (int i = 0; i < 2; ++i) {
-    const ParamValue* c = cons->Find(names[i]);
-    const ParamValue* limit = c ? c->Find("limit") : nullptr;
-    if (!limit || limit->type != ParamValue::Type::kDouble || !(limit->d >= 0) ||
-        !std::isfinite(limit->d))
-      return std::nullopt;
-    out[static_cast<size_t>(i)] = limit->d;
-  }
-  return out;
-}
-
-// A number under provenance.verification (written by `biotrack tune`: the tolerance and the run
-// length its final verification used); nullopt when absent or not a finite number > 0.
-std::optional<double> ProvenanceVerification(const DeploymentFile& d, const char* key) {
-  const ParamValue* prov = d.parameters.Find("provenance");
-  const ParamValue* v = prov ? prov->Find("verification") : nullptr;
-  const ParamValue* x = v ? v->Find(key) : nullptr;
-  if (!x) return std::nullopt;
-  const double value = x->type == ParamValue::Type::kDouble    ? x->d
-                       : x->type == ParamValue::Type::kInteger ? static_cast<double>(x->i)
-                                                               : 0.0;
-  if (!(value > 0) || !std::isfinite(value)) return std::nullopt;
-  return value;
-}
-
 // Reads FILE back into a SimConfig and runs on it the deployment's own checks (every gain
 // positive, the analytic margins) and then the conditions, numerical margins and deployed-loop
 // analysis of `biotrack verify` (torque limit, control period, corners; the Lyapunov checks and
@@ -145,37 +106,29 @@ int RunCheck(const ExportArgs& a) {
   // length and tolerance tune verified with when the provenance records them.
   // A tuned filter's covariance scales (export records them) are divided out: the noise is the
   // one the config assumed, not the inflated covariance the tuned filter runs with.
+  const RecordedProvenance provenance = ReadRecordedProvenance(d);
   bool scales_divided = false;
   if (config.estimation.enabled) {
-    auto truth = [&](const FilterConfig& f, const char* name, NoiseModelConfig* n) {
+    auto truth = [&](const FilterConfig& f,
+                     const std::optional<RecordedProvenance::CovScales>& scales,
+                     NoiseModelConfig* n) {
       if (f.type == FilterConfig::Type::kNone) return;
-      double q = 1, r = 1;
-      const ParamValue* prov = d.parameters.Find("provenance");
-      const ParamValue* exp = prov ? prov->Find("biotrack_export") : nullptr;
-      const ParamValue* sc = exp ? exp->Find("filter_cov_scales") : nullptr;
-      if (const ParamValue* s = sc ? sc->Find(name) : nullptr) {
-        auto read = [&](const char* key, double* out) {
-          const ParamValue* x = s->Find(key);
-          if (x && x->type == ParamValue::Type::kDouble && x->d > 0 && std::isfinite(x->d))
-            *out = x->d;
-        };
-        read("process_cov_scale", &q);
-        read("meas_cov_scale", &r);
-        scales_divided = true;
-      }
-      n->process_cov = f.process_cov / q;
-      n->meas_cov = f.meas_cov / r;
+      const RecordedProvenance::CovScales s = scales.value_or(RecordedProvenance::CovScales{});
+      scales_divided = scales_divided || scales.has_value();
+      n->process_cov = f.process_cov / s.process;
+      n->meas_cov = f.meas_cov / s.meas;
     };
-    truth(config.estimation.velocity_filter, "velocity_filter", &config.noise.velocity);
-    truth(config.estimation.pose_filter, "pose_filter", &config.noise.pose);
+    truth(config.estimation.velocity_filter, provenance.velocity_filter_scales,
+          &config.noise.velocity);
+    truth(config.estimation.pose_filter, provenance.pose_filter_scales, &config.noise.pose);
   }
-  if (const auto tol = ProvenanceVerification(d, "tracking_tolerance"))
-    config.verification.tracking_tolerance = *tol;
-  if (const auto dur = ProvenanceVerification(d, "duration")) {
+  if (provenance.tracking_tolerance)
+    config.verification.tracking_tolerance = *provenance.tracking_tolerance;
+  if (provenance.duration) {
     const double h = config.simulation.sample_time;
-    config.simulation.duration = std::max(h, std::round(*dur / h) * h);
+    config.simulation.duration = std::max(h, std::round(*provenance.duration / h) * h);
   }
-  const std::optional<std::array<double, 2>> recorded = ProvenanceBound(d);
+  const std::optional<std::array<double, 2>> recorded = provenance.disturbance_bound;
   const bool given = a.bound_given;
   const std::array<double, 2> bound =
       given ? ParseBound(a.bound) : recorded.value_or(std::array<double, 2>{0.0, 0.0});

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/config/provenance.h"
 #include "biotrack/config/yaml_text.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
@@ -996,7 +997,8 @@ std::string ExportOptions::Validate() const {
 ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& options) {
   SimConfig c = config;
   // The scales a filter's covariances carry (provenance.biotrack_export.filter_cov_scales), so
-  // that `export --check` can simulate the noise the config assumed rather than the inflated one.
+  // that `export --check` can simulate the noise the config assumed rather than the inflated one
+  // (ReadRecordedProvenance).
   ParamValue scales = Group();
   for (const char* name : {"velocity_filter", "pose_filter"}) {
     const FilterConfig& f = std::string(name) == "velocity_filter" ? c.estimation.velocity_filter
@@ -1005,8 +1007,8 @@ ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& op
         (CovScale(f.process_cov_scale) == 1 && CovScale(f.meas_cov_scale) == 1))
       continue;
     ParamValue g = Group();
-    Add(&g, "process_cov_scale", Double(CovScale(f.process_cov_scale)));
-    Add(&g, "meas_cov_scale", Double(CovScale(f.meas_cov_scale)));
+    Add(&g, provenance::kProcessCovScale, Double(CovScale(f.process_cov_scale)));
+    Add(&g, provenance::kMeasCovScale, Double(CovScale(f.meas_cov_scale)));
     Add(&scales, name, g);
   }
   // A filter without its own covariances assumes the truth in `noise`: on a robot there is no
@@ -1049,13 +1051,13 @@ ParamValue DeploymentParameters(const SimConfig& config, const ExportOptions& op
   Add(&exp, "tool_version", String(kVersion));
   Add(&exp, "git_revision", String(kGitRevision));
   if (!options.source.empty()) Add(&exp, "source", String(options.source));
-  if (!scales.children.empty()) Add(&exp, "filter_cov_scales", scales);
-  Add(&prov, "biotrack_export", exp);
+  if (!scales.children.empty()) Add(&exp, provenance::kFilterCovScales, scales);
+  Add(&prov, provenance::kExport, exp);
   if (!c.provenance_yaml.empty()) {
     const YAML::Node tuned = YAML::Load(c.provenance_yaml);
     if (tuned.IsMap()) {
       for (const auto& e : FromYaml(tuned).children)
-        if (e.key != "biotrack_export") prov.children.push_back(e);
+        if (e.key != provenance::kExport) prov.children.push_back(e);
     } else {
       Add(&prov, "text", String(c.provenance_yaml));
     }
@@ -1318,5 +1320,55 @@ SimConfig ApplyDeploymentUnguarded(const SimConfig& base, const DeploymentFile& 
 }
 
 }  // namespace
+
+RecordedProvenance ReadRecordedProvenance(const DeploymentFile& d) {
+  RecordedProvenance r;
+  const ParamValue* prov = d.parameters.Find("provenance");
+  if (!prov || prov->type != Type::kGroup) return r;
+  auto find = [](const ParamValue* group, const char* key) -> const ParamValue* {
+    return group && group->type == Type::kGroup ? group->Find(key) : nullptr;
+  };
+  auto number = [](const ParamValue* x) -> std::optional<double> {
+    if (x && x->type == Type::kDouble && std::isfinite(x->d)) return x->d;
+    if (x && x->type == Type::kInteger) return static_cast<double>(x->i);
+    return std::nullopt;
+  };
+  if (const ParamValue* b = find(prov, provenance::kDisturbanceBound);
+      b && b->type == Type::kDoubleList && b->doubles.size() == 2 && b->doubles[0] >= 0 &&
+      b->doubles[1] >= 0 && std::isfinite(b->doubles[0]) && std::isfinite(b->doubles[1])) {
+    r.disturbance_bound = std::array<double, 2>{b->doubles[0], b->doubles[1]};
+  } else {  // files written before disturbance_bound: the margin constraints' limits
+    std::array<double, 2> bound{0.0, 0.0};
+    bool both = true;
+    for (size_t i = 0; i < 2; ++i) {
+      const ParamValue* limit =
+          find(find(find(prov, provenance::kConstraints), provenance::kBoundConstraints[i]),
+               provenance::kConstraintLimit);
+      const bool usable =
+          limit && limit->type == Type::kDouble && limit->d >= 0 && std::isfinite(limit->d);
+      both = both && usable;
+      if (usable) bound[i] = limit->d;
+    }
+    if (both) r.disturbance_bound = bound;
+  }
+  const ParamValue* v = find(prov, provenance::kVerification);
+  for (auto [key, out] : {std::pair{provenance::kTrackingTolerance, &r.tracking_tolerance},
+                          std::pair{provenance::kDuration, &r.duration}})
+    if (const std::optional<double> x = number(find(v, key)); x && *x > 0) *out = *x;
+  const ParamValue* scales = find(find(prov, provenance::kExport), provenance::kFilterCovScales);
+  for (auto [name, out] : {std::pair{"velocity_filter", &r.velocity_filter_scales},
+                           std::pair{"pose_filter", &r.pose_filter_scales}}) {
+    const ParamValue* s = find(scales, name);
+    if (!s) continue;
+    RecordedProvenance::CovScales c;
+    for (auto [key, field] : {std::pair{provenance::kProcessCovScale, &c.process},
+                              std::pair{provenance::kMeasCovScale, &c.meas}})
+      if (const ParamValue* x = find(s, key);
+          x && x->type == Type::kDouble && x->d > 0 && std::isfinite(x->d))
+        *field = x->d;
+    *out = c;
+  }
+  return r;
+}
 
 }  // namespace biotrack

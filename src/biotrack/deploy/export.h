@@ -24,7 +24,9 @@
 // a diagonal one the list of its dim diagonal entries. Doubles are always written with a float
 // look ("5.0", "1.0e-08") and round-trip exactly.
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -111,5 +113,22 @@ DeploymentFile ParseDeployment(const std::string& text, const std::string& file)
 /// in place, validated like a config file. The parts a deployment does not carry (reference,
 /// initial state, duration, noise, faults) come from `base`.
 SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& deployment);
+
+/// What a deployment file's provenance records for `export --check` (its layout:
+/// config/provenance.h). Each part is nullopt when absent or not a usable value (a bound not two
+/// finite numbers >= 0, a tolerance or duration not a finite number > 0, a scale not one > 0).
+struct RecordedProvenance {
+  /// provenance.disturbance_bound, else the limits of the disturbance_margin4/5 constraints.
+  std::optional<std::array<double, 2>> disturbance_bound;
+  /// provenance.verification: the final phase's tracking tolerance [m] and run length [s].
+  std::optional<double> tracking_tolerance, duration;
+  /// provenance.biotrack_export.filter_cov_scales: the scales export multiplied into a tuned
+  /// filter's covariances (an absent one is 1).
+  struct CovScales {
+    double process = 1, meas = 1;
+  };
+  std::optional<CovScales> velocity_filter_scales, pose_filter_scales;
+};
+RecordedProvenance ReadRecordedProvenance(const DeploymentFile& deployment);
 
 }  // namespace biotrack

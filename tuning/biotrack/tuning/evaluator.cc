@@ -10,6 +10,7 @@
 #include "biotrack/analysis/deployed.h"
 #include "biotrack/analysis/steady_tracking.h"
 #include "biotrack/campaign/campaign_files.h"
+#include "biotrack/config/provenance.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/gains.h"
@@ -85,8 +86,9 @@ std::vector<std::string> ConstraintNames(const TuningProblem& p) {
   if (std::isfinite(cs.max_torque)) names.push_back("max_torque");
   if (std::isfinite(cs.max_saturation_fraction)) names.push_back("max_saturation_fraction");
   if (cs.has_disturbance_bound) {
-    names.push_back("disturbance_margin4");
-    names.push_back("disturbance_margin5");
+    // provenance.constraints keeps their limits: the bound, for `export --check`.
+    names.push_back(provenance::kBoundConstraints[0]);
+    names.push_back(provenance::kBoundConstraints[1]);
   }
   if (HasPeriodConstraints(p)) {
     names.push_back("control_period4");
@@ -505,7 +507,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
       // verify fails a bound that reaches its numerical margin, the lower end of a bisection to
       // MarginSearch::relative_tolerance, which can lie that much below the closed form: the
       // closed form must clear the bound by the same factor for verify to pass the result.
-      meta.push_back({ch == 0 ? "disturbance_margin4" : "disturbance_margin5",
+      meta.push_back({provenance::kBoundConstraints[ch],
                       cs.disturbance_bound[static_cast<size_t>(ch)] *
                           (1.0 + analysis::MarginSearch{}.relative_tolerance),
                       false});

@@ -12,6 +12,7 @@
 #include <nlopt.hpp>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/config/provenance.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/tuning/gains.h"
@@ -85,12 +86,12 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
   out << YAML::Key << "feasible" << YAML::Value << r.Feasible();
   // What the final phase verified it against: `export --check` repeats it with these numbers.
   if (r.verification.run) {
-    out << YAML::Key << "verification" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << provenance::kVerification << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "verdict" << YAML::Value << (r.verification.pass ? "pass" : "fail");
     out << YAML::Key << "scope" << YAML::Value << analysis::ScopeName(r.verification.scope);
-    out << YAML::Key << "tracking_tolerance" << YAML::Value
+    out << YAML::Key << provenance::kTrackingTolerance << YAML::Value
         << FormatNumber(c.verification.tracking_tolerance);
-    out << YAML::Key << "duration" << YAML::Value << FormatNumber(c.simulation.duration);
+    out << YAML::Key << provenance::kDuration << YAML::Value << FormatNumber(c.simulation.duration);
     if (!r.verification.skipped.empty()) {
       out << YAML::Key << "skipped" << YAML::Value << YAML::Flow << YAML::BeginSeq;
       for (const std::string& k : r.verification.skipped) out << k;
@@ -100,14 +101,14 @@ std::string TunedYaml(const TuningProblem& p, const TuneResult& r) {
   }
   // The bound the margins were tuned against: `export --check` holds a deployment to it.
   if (p.constraints.has_disturbance_bound)
-    out << YAML::Key << "disturbance_bound" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    out << YAML::Key << provenance::kDisturbanceBound << YAML::Value << YAML::Flow << YAML::BeginSeq
         << FormatNumber(p.constraints.disturbance_bound[0])
         << FormatNumber(p.constraints.disturbance_bound[1]) << YAML::EndSeq;
-  out << YAML::Key << "constraints" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << provenance::kConstraints << YAML::Value << YAML::BeginMap;
   for (const ConstraintValue& cv : r.final.constraints) {
     out << YAML::Key << cv.name << YAML::Value << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "value" << YAML::Value << FormatNumber(cv.value);
-    out << YAML::Key << "limit" << YAML::Value << FormatNumber(cv.limit);
+    out << YAML::Key << provenance::kConstraintLimit << YAML::Value << FormatNumber(cv.limit);
     out << YAML::Key << "rule" << YAML::Value << (cv.upper ? "value <= limit" : "value > limit");
     out << YAML::Key << "satisfied" << YAML::Value << cv.satisfied();
     out << YAML::EndMap;
