@@ -32,7 +32,7 @@ if(CMAKE_UNITY_BUILD)
 endif()
 # No path of the source tree in what is built (the file of an internal-error message, debug
 # information): files are named from the source root, wherever the tree was cloned.
-add_compile_options(-ffile-prefix-map=${CMAKE_SOURCE_DIR}/=)
+add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=)
 if(BIOTRACK_FUZZ)
   set(BIOTRACK_SANITIZE ON)
   add_compile_options(-fsanitize=fuzzer-no-link)
@@ -103,8 +103,10 @@ install(TARGETS biotrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS scripts/biotrack_report.py DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(root src tuning analysis)
   if(EXISTS ${CMAKE_SOURCE_DIR}/${root}/biotrack)
+    # The public headers only: those under an area's internal/ are how the libraries are built
+    # (no public header includes one: scripts/check_layers.sh).
     install(DIRECTORY ${root}/biotrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-            FILES_MATCHING PATTERN "*.h")
+            FILES_MATCHING PATTERN "*.h" PATTERN "internal" EXCLUDE)
   endif()
 endforeach()
 install(FILES src/runtime_c/biotrack_runtime.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -20,8 +20,8 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
+#include "biotrack/tuning/internal/sensitivity.h"
 #include "biotrack/tuning/problem.h"
-#include "biotrack/tuning/sensitivity.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "biotrack/config/config_io.h"
-#include "biotrack/config/yaml_text.h"
+#include "biotrack/config/internal/yaml_text.h"
 #include "biotrack/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -3,7 +3,8 @@
 # the area itself or one the table below lets it use, and the robot's runtime library
 # (libbiotrack_runtime.so, when given) holds none of the simulator, the tuner or the analysis;
 # neither it nor the command (when given) holds a path of the source tree (built with
-# -ffile-prefix-map, so an internal error names src/..., not the folder the tree was cloned in).
+# -ffile-prefix-map, so an internal error names src/..., not the folder the tree was cloned in);
+# and no public header includes an internal one (<area>/internal/, not installed).
 # usage: scripts/check_layers.sh SOURCE_ROOT [RUNTIME_LIBRARY [COMMAND]]
 set -uo pipefail
 root=$1
@@ -49,8 +50,18 @@ for area in "${!allowed[@]}"; do
       *) echo "FAIL: ${file#"$root"/} ($area) includes biotrack/$used/, a layer it may not use"
          fail=1 ;;
     esac
-  done < <(grep -HE '^#include "biotrack/[a-z_]+/' "$dir"/*.h "$dir"/*.cc 2>/dev/null)
+  done < <(grep -HE '^#include "biotrack/[a-z_]+/' "$dir"/*.h "$dir"/*.cc "$dir"/internal/*.h \
+             2>/dev/null)
 done
+# A public header (not under an area's internal/) includes no internal one: the internal headers
+# are not installed, so an installed header that needed one would not compile.
+while IFS= read -r hit; do
+  echo "FAIL: ${hit%%:*} is a public header and includes an internal one: ${hit#*:}"
+  fail=1
+done < <(for base in src/biotrack tuning/biotrack analysis/biotrack; do
+           find "$root/$base" -name '*.h' -not -path '*/internal/*' \
+             -exec grep -HE '^#include "biotrack/[a-z_]+/internal/' {} +
+         done | sed "s|^$root/||")
 # Every area under src/biotrack is in the table (a new one must say where it sits).
 for dir in "$root"/src/biotrack/*/; do
   area=$(basename "$dir")
@@ -75,13 +86,30 @@ if [ -n "$lib" ]; then
     esac
   done
 fi
-for built in $lib $cli; do
-  paths=$(strings -a "$built" | grep -F -e "$root/" -e "$(cd "$root" && pwd -P)/" | head -3)
-  if [ -n "$paths" ]; then
-    echo "FAIL: $built holds paths of the source tree:"
-    echo "$paths"
-    fail=1
-  fi
-done
-[ $fail -eq 0 ] && echo "layers: every include points down${lib:+; the runtime library holds only the controller and the deployment reader}; no source path in what was given"
+# A sanitizer build records its sources' paths for its reports (clang does not remap those):
+# the test of such a build sets BIOTRACK_LAYERS_SKIP_PATHS and the path check is left out.
+paths_checked=""
+if [ -z "${BIOTRACK_LAYERS_SKIP_PATHS:-}" ]; then
+  for built in ${lib:+"$lib"} ${cli:+"$cli"}; do
+    if [ ! -f "$built" ] || ! command -v strings > /dev/null; then
+      echo "FAIL: cannot look for source paths in $built (no such file, or no strings(1))"
+      fail=1
+      continue
+    fi
+    # Its library search path (a shared-library build's RUNPATH into the build tree) is no
+    # source path of the code.
+    runpath=$(objdump -p "$built" | awk '/RUNPATH|RPATH/ {print $2}')
+    paths=$(strings -a "$built" | grep -F -e "$root/" -e "$(cd "$root" && pwd -P)/" |
+            { if [ -n "$runpath" ]; then grep -vxF "$runpath"; else cat; fi; } | head -3)
+    if [ -n "$paths" ]; then
+      echo "FAIL: $built holds paths of the source tree:"
+      echo "$paths"
+      fail=1
+    fi
+  done
+  paths_checked="; no source path in what was given"
+else
+  echo "note: source paths not checked (BIOTRACK_LAYERS_SKIP_PATHS: a sanitizer build)"
+fi
+[ $fail -eq 0 ] && echo "layers: every include points down${lib:+; the runtime library holds only the controller and the deployment reader}; no public header includes an internal one${paths_checked}"
 exit $fail

@@ -140,7 +140,7 @@ def kf_vs_asif(biotrack, runs, out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    default_bin = os.path.join(ROOT, "build", "src", "app", "biotrack")
+    default_bin = os.path.join(ROOT, "build", "app", "biotrack")
     ap.add_argument("--biotrack", default=default_bin if os.path.exists(default_bin) else shutil.which("biotrack"),
                     help="the biotrack command (default build/app/biotrack, else on PATH)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "figures"))

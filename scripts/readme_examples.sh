@@ -25,7 +25,7 @@ PY
 while IFS= read -r line; do
   expect=0
   if [[ "$line" =~ \#\ exit\ ([0-9]+) ]]; then expect=${BASH_REMATCH[1]}; fi
-  cmd=${line//build\/src\/app\/biotrack/$bin}
+  cmd=${line//build\/app\/biotrack/$bin}
   count=$((count + 1))
   out=$(bash -c "$cmd" 2>&1)
   rc=$?

@@ -78,3 +78,6 @@ add_test(NAME DocReferences COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_doc_r
 # neither the runtime library nor the command holds a path of the source tree.
 add_test(NAME Layers COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_layers.sh ${CMAKE_SOURCE_DIR}
                              $<TARGET_FILE:biotrack_runtime> $<TARGET_FILE:biotrack>)
+if(BIOTRACK_SANITIZE)  # its binaries record their sources' paths for the sanitizers' reports
+  set_tests_properties(Layers PROPERTIES ENVIRONMENT BIOTRACK_LAYERS_SKIP_PATHS=1)
+endif()

@@ -68,7 +68,7 @@ TEST(ParseNumber, ATuningBoundReadsInfinityAsAConfigDoes) {
 }  // namespace
 }  // namespace biotrack
 
-#include "biotrack/core/hash.h"
+#include "biotrack/core/internal/hash.h"
 
 namespace biotrack {
 namespace {

@@ -21,7 +21,7 @@ using testing::TempDir;
 std::string Export(const std::string& dir, const std::string& extra) {
   const std::string cfg = dir + "/tuned.yaml";
   std::ofstream(cfg) << "controller: {kinematic: {law: bioinspired}, dynamic: {law: "
-                        "bioinspired_smc}}\nsimulation: {mode: sampled}\n"
+                        "bioinspired_smc}}\n"
                      << extra;
   const std::string out = dir + "/node.yaml";
   const auto r = RunBiotrack("export " + cfg + " --format ros2 --out " + out);

@@ -1,5 +1,5 @@
-// The closed-form hold integrator (sim/plant_hold.h) and the disturbance's integrals.
-#include "biotrack/sim/plant_hold.h"
+// The closed-form hold integrator (sim/internal/plant_hold.h) and the disturbance's integrals.
+#include "biotrack/sim/internal/plant_hold.h"
 
 #include <gtest/gtest.h>
 

@@ -11,7 +11,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/model/disturbance.h"
-#include "biotrack/sim/plant_hold.h"
+#include "biotrack/sim/internal/plant_hold.h"
 #include "biotrack/sim/simulator.h"
 #include "test_util.h"
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "biotrack/config/config_io.h"
-#include "biotrack/sim/ode_solver.h"
+#include "biotrack/sim/internal/ode_solver.h"
 #include "test_util.h"
 
 namespace biotrack {

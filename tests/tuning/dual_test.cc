@@ -1,8 +1,8 @@
-// Dual<N> (tuning/dual.h), the forward-mode numbers of the sensitivity solver: every operation
-// against its closed-form derivative, and the value part against the same expression on
+// Dual<N> (tuning/internal/dual.h), the forward-mode numbers of the sensitivity solver: every
+// operation against its closed-form derivative, and the value part against the same expression on
 // doubles.
 
-#include "biotrack/tuning/dual.h"
+#include "biotrack/tuning/internal/dual.h"
 
 #include <gtest/gtest.h>
 

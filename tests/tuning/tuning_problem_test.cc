@@ -11,7 +11,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/tuning/conditions.h"
 #include "biotrack/tuning/evaluator.h"
-#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/internal/gains.h"
 #include "biotrack/tuning/problem.h"
 #include "test_util.h"
 #include "tuning/tuning_test_util.h"

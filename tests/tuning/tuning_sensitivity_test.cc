@@ -1,6 +1,6 @@
-// Sensitivities of the continuous loop (tuning/sensitivity.h): the run reproduces the plain
-// Simulator's metrics, and the gradients of the trapezoid metrics match central differences of
-// the plain Simulator.
+// Sensitivities of the continuous loop (tuning/internal/sensitivity.h): the run reproduces the
+// plain Simulator's metrics, and the gradients of the trapezoid metrics match central differences
+// of the plain Simulator.
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/simulator.h"
 #include "biotrack/tuning/evaluator.h"
-#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/internal/gains.h"
+#include "biotrack/tuning/internal/sensitivity.h"
 #include "biotrack/tuning/problem.h"
-#include "biotrack/tuning/sensitivity.h"
 #include "test_util.h"
 
 namespace biotrack::tuning {

@@ -240,15 +240,16 @@ TEST(TuningVerified, ABoundBeyondTheWheelsIsRefusedBeforeTheSearch) {
   EXPECT_THROW(Tune(ev, {}), InputError);
 }
 
-TEST(TuningVerified, EveryVerifyCheckHasItsOwnWordAndASkipNameTheProblemAccepts) {
-  // The checks from the first to the last enumerator (kTrackingAtBound is the last).
+TEST(TuningVerified, EveryVerifyCheckHasItsWordAndASkipNameTheProblemAccepts) {
+  // The words verify.json, tuning.json and the console have always used, in the enum's order
+  // (kTrackingAtBound last: a check added after it must be added here).
+  const std::vector<std::string> expected = {
+      "margin_search", "dynamic_margins", "corners",         "control_period",   "hard_conditions",
+      "lyapunov",      "tracking_margin", "tracking_period", "tracking_at_bound"};
   std::vector<std::string> words;
   for (int i = 0; i <= static_cast<int>(analysis::VerifyCheck::kTrackingAtBound); ++i) {
     const auto c = static_cast<analysis::VerifyCheck>(i);
-    const std::string word = analysis::VerifyCheckName(c);
-    EXPECT_NE(word, "unknown") << i;
-    EXPECT_EQ(std::count(words.begin(), words.end(), word), 0) << word;
-    words.push_back(word);
+    words.push_back(analysis::VerifyCheckName(c));
     // What tune's verification.skip turns off: a name the problem reader accepts, or nothing
     // (the paper's corrected conditions, always in the verdict).
     const std::string skip = SkipNameOf(c);
@@ -256,9 +257,11 @@ TEST(TuningVerified, EveryVerifyCheckHasItsOwnWordAndASkipNameTheProblemAccepts)
     if (c == analysis::VerifyCheck::kHardConditions)
       EXPECT_EQ(skip, "");
     else
-      EXPECT_NE(std::find(accepted.begin(), accepted.end(), skip), accepted.end()) << word;
+      EXPECT_NE(std::find(accepted.begin(), accepted.end(), skip), accepted.end()) << words.back();
   }
-  EXPECT_EQ(words.size(), 9u);
+  EXPECT_EQ(words, expected);
+  EXPECT_EQ(SkipNameOf(analysis::VerifyCheck::kMarginSearch), "deployed_margins");
+  EXPECT_EQ(SkipNameOf(analysis::VerifyCheck::kTrackingPeriod), "tracking");
 }
 
 }  // namespace

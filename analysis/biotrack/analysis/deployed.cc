@@ -9,7 +9,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/model/robot.h"
-#include "biotrack/sim/ode_solver.h"
+#include "biotrack/sim/internal/ode_solver.h"
 #include "biotrack/sim/simulator.h"
 
 namespace biotrack::analysis {

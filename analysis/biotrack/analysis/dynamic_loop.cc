@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "biotrack/core/error.h"
-#include "biotrack/sim/ode_solver.h"
+#include "biotrack/sim/internal/ode_solver.h"
 
 namespace biotrack::analysis {
 

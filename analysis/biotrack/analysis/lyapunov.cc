@@ -11,7 +11,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
-#include "biotrack/sim/ode_solver.h"
+#include "biotrack/sim/internal/ode_solver.h"
 #include "biotrack/sim/simulator.h"
 
 namespace biotrack::analysis {

@@ -9,7 +9,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/control/shunting.h"
 #include "biotrack/core/error.h"
-#include "biotrack/io/json_fields.h"
+#include "biotrack/io/internal/json_fields.h"
 #include "biotrack/sim/simulator.h"
 
 namespace biotrack::analysis {

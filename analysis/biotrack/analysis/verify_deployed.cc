@@ -8,7 +8,7 @@
 
 #include "biotrack/analysis/verify.h"
 #include "biotrack/config/config_io.h"
-#include "biotrack/io/json_fields.h"
+#include "biotrack/io/internal/json_fields.h"
 
 namespace biotrack::analysis {
 

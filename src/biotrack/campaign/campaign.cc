@@ -1,5 +1,5 @@
 #include "biotrack/campaign/campaign.h"
-#include "biotrack/core/hash.h"
+#include "biotrack/core/internal/hash.h"
 
 #include <algorithm>
 #include <atomic>

@@ -1,5 +1,5 @@
 #include "biotrack/campaign/campaign_files.h"
-#include "biotrack/core/hash.h"
+#include "biotrack/core/internal/hash.h"
 
 #include <algorithm>
 #include <charconv>
@@ -14,7 +14,7 @@
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/csv.h"
-#include "biotrack/io/json_fields.h"
+#include "biotrack/io/internal/json_fields.h"
 
 namespace biotrack {
 

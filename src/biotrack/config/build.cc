@@ -1,5 +1,5 @@
 #include "biotrack/config/build.h"
-#include "biotrack/core/hash.h"
+#include "biotrack/core/internal/hash.h"
 
 #include <algorithm>
 #include <cstdint>

@@ -1,7 +1,7 @@
 #pragma once
 // The simulation config of docs/config.md: plain structs with the paper's defaults.
 // config/config_io.h reads and writes them as YAML through the Visit functions in
-// config/visit.h, so the file format and these structs cannot drift apart.
+// config/internal/visit.h, so the file format and these structs cannot drift apart.
 
 #include <array>
 #include <cmath>
@@ -82,7 +82,7 @@ struct SimulationConfig {
   ReferenceDerivative reference_derivative = ReferenceDerivative::kAnalytic;
   Method method = Method::kAdams;
   /// Sampled mode: the plant over a held sample in closed form + Gauss-Legendre quadrature
-  /// (sim/plant_hold.h), or by CVODES restarted at every sample.
+  /// (sim/internal/plant_hold.h), or by CVODES restarted at every sample.
   PlantIntegrator plant_integrator = PlantIntegrator::kExact;
   /// A run whose |state| exceeds this in any component has diverged.
   double divergence_threshold = 1e6;

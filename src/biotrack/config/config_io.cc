@@ -13,8 +13,8 @@
 
 #include <yaml-cpp/depthguard.h>
 
-#include "biotrack/config/visit.h"
-#include "biotrack/config/yaml_text.h"
+#include "biotrack/config/internal/visit.h"
+#include "biotrack/config/internal/yaml_text.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
 

@@ -6,7 +6,7 @@
 #include <set>
 
 #include "biotrack/config/config_io.h"
-#include "biotrack/config/visit.h"
+#include "biotrack/config/internal/visit.h"
 #include "biotrack/runtime/parameter_table.h"
 
 namespace biotrack {

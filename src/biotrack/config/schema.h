@@ -1,7 +1,7 @@
 #pragma once
 // The config reference: every key a simulation config accepts, collected by a visitor over the
-// same Visit functions (config/visit.h) the YAML reader uses, so the list cannot drift from the
-// reader. `biotrack schema` prints it; docs/config.md is that output.
+// same Visit functions (config/internal/visit.h) the YAML reader uses, so the list cannot drift
+// from the reader. `biotrack schema` prints it; docs/config.md is that output.
 
 #include <string>
 #include <vector>

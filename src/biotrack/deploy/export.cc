@@ -17,13 +17,13 @@
 #include <nlohmann/json.hpp>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/config/internal/yaml_text.h"
 #include "biotrack/config/provenance.h"
-#include "biotrack/config/yaml_text.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
-#include "biotrack/io/json_fields.h"
+#include "biotrack/io/internal/json_fields.h"
 #include "biotrack/runtime/parameter_table.h"
 
 namespace biotrack {

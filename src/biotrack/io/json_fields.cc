@@ -1,4 +1,4 @@
-#include "biotrack/io/json_fields.h"
+#include "biotrack/io/internal/json_fields.h"
 
 #include <cmath>
 #include <set>

@@ -65,7 +65,7 @@ class Disturbance {
   /// First and second integrals from t0 over a span s, per channel c:
   ///   first[c] = int_0^s delta_c(t0 + u) du,  second[c] = int_0^s int_0^u delta_c(t0 + r) dr du.
   /// Closed forms for every type (sums of sinusoids included), so the sampled plant with the
-  /// torque held integrates without an ODE solver (sim/plant_hold.h).
+  /// torque held integrates without an ODE solver (sim/internal/plant_hold.h).
   struct Integrals {
     std::array<double, 2> first{0.0, 0.0}, second{0.0, 0.0};
   };
@@ -73,8 +73,8 @@ class Disturbance {
   /// The same through a first-order lag with viscous friction b[c] >= 0 [1/s]:
   ///   first[c]  = int_0^s exp(-b (s - u)) delta_c(t0 + u) du   (what delta adds to v or omega)
   ///   second[c] = int_0^s first[c](u) du                      (what it adds to theta)
-  /// Closed forms for every type (divided differences of exp, sim/plant_hold.h); b = 0 gives
-  /// Integrate().
+  /// Closed forms for every type (divided differences of exp, sim/internal/plant_hold.h); b = 0
+  /// gives Integrate().
   Integrals IntegrateDamped(double t0, double s, const std::array<double, 2>& b) const;
   /// The largest angular frequency [rad/s] in the disturbance (0 for non-oscillating types).
   double MaxFrequency() const;

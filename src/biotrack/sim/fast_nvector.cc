@@ -1,4 +1,4 @@
-#include "biotrack/sim/fast_nvector.h"
+#include "biotrack/sim/internal/fast_nvector.h"
 
 #include <nvector/nvector_serial.h>
 

@@ -1,4 +1,4 @@
-#include "biotrack/sim/ode_solver.h"
+#include "biotrack/sim/internal/ode_solver.h"
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "biotrack/core/error.h"
-#include "biotrack/sim/fast_nvector.h"
+#include "biotrack/sim/internal/fast_nvector.h"
 
 namespace biotrack {
 

@@ -1,4 +1,4 @@
-#include "biotrack/sim/plant_hold.h"
+#include "biotrack/sim/internal/plant_hold.h"
 
 #include <algorithm>
 #include <cmath>

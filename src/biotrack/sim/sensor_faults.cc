@@ -1,4 +1,4 @@
-#include "biotrack/sim/sensor_faults.h"
+#include "biotrack/sim/internal/sensor_faults.h"
 
 namespace biotrack {
 

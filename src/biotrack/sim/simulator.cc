@@ -10,11 +10,11 @@
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
 #include "biotrack/sim/closed_loop.h"
-#include "biotrack/sim/continuous_driver.h"
-#include "biotrack/sim/ode_solver.h"
-#include "biotrack/sim/plant_hold.h"
-#include "biotrack/sim/sensor_faults.h"
-#include "biotrack/sim/time_grid.h"
+#include "biotrack/sim/internal/continuous_driver.h"
+#include "biotrack/sim/internal/ode_solver.h"
+#include "biotrack/sim/internal/plant_hold.h"
+#include "biotrack/sim/internal/sensor_faults.h"
+#include "biotrack/sim/internal/time_grid.h"
 
 namespace biotrack {
 

@@ -7,7 +7,7 @@
 #include <muParser.h>
 
 #include "biotrack/core/error.h"
-#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/internal/gains.h"
 
 namespace biotrack::tuning {
 

@@ -7,7 +7,7 @@
 // b - a; && gives min, || gives max. A condition holds when its value is > 0 (the optimizer
 // keeps a small positive slack, so >= and > are treated alike). Arithmetic, ^, the functions of
 // muparser (sin, sqrt, min, max, abs, ...) work as usual. Variables: the gain symbols of
-// tuning/gains.h (k1, ..., A4, B4, D4,
+// tuning/internal/gains.h (k1, ..., A4, B4, D4,
 // ..., phi5) and the disturbance bounds delta4, delta5.
 
 #include <memory>

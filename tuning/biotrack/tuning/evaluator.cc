@@ -13,9 +13,9 @@
 #include "biotrack/config/provenance.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/simulator.h"
-#include "biotrack/tuning/gains.h"
-#include "biotrack/tuning/sensitivity.h"
-#include "biotrack/tuning/smooth_max.h"
+#include "biotrack/tuning/internal/gains.h"
+#include "biotrack/tuning/internal/sensitivity.h"
+#include "biotrack/tuning/internal/smooth_max.h"
 
 namespace biotrack::tuning {
 

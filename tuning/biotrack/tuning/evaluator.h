@@ -5,7 +5,7 @@
 //
 // Cost: the plain sum over scenarios and terms of weight x metric, the metrics being those of
 // summary.json (trapezoid on the output grid). With gradients the scenarios run with CVODES
-// forward sensitivities (tuning/sensitivity.h); otherwise the plain Simulator.
+// forward sensitivities (tuning/internal/sensitivity.h); otherwise the plain Simulator.
 // With a `campaign:` block (RobustSettings) each scenario runs on its K sample configs (scenarios
 // x samples run in parallel): the scenario's cost is the mean, or the q-quantile (type 7, linear
 // between order statistics, as campaign Quantile), over the samples of the cost above, each
@@ -25,7 +25,7 @@
 // seeds run in parallel.
 //
 // Constraints, each as an exact value (checked after the solve) and a smooth value the
-// optimizer holds (smooth maxima bound the exact ones from above, tuning/smooth_max.h):
+// optimizer holds (smooth maxima bound the exact ones from above, tuning/internal/smooth_max.h):
 //   max_linear_velocity   max over scenarios and samples of |v_r|, |v|    <= limit
 //   max_angular_velocity  ... |w_r|, |w|                                  <= limit
 //   max_torque            ... |tau_l|, |tau_r|                            <= limit

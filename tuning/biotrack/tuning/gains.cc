@@ -1,4 +1,4 @@
-#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/internal/gains.h"
 
 #include "biotrack/core/error.h"
 

@@ -21,7 +21,7 @@
 #include <glog/logging.h>
 #include <Eigen/Dense>
 
-#include "biotrack/tuning/noise_filter.h"
+#include "biotrack/tuning/internal/noise_filter.h"
 #include "biotrack/tuning/noise_fit.h"
 
 namespace biotrack::noise_internal {

@@ -20,7 +20,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/estimation/process_model.h"
-#include "biotrack/tuning/noise_filter.h"
+#include "biotrack/tuning/internal/noise_filter.h"
 
 namespace biotrack {
 

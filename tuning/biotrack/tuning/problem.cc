@@ -1,5 +1,5 @@
 #include "biotrack/tuning/problem.h"
-#include "biotrack/core/hash.h"
+#include "biotrack/core/internal/hash.h"
 
 #include <algorithm>
 #include <charconv>
@@ -17,7 +17,7 @@
 #include "biotrack/core/number.h"
 #include "biotrack/core/random.h"
 #include "biotrack/io/atomic_file.h"
-#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/internal/gains.h"
 #include "biotrack/tuning/problem_schema.h"
 
 namespace biotrack::tuning {
@@ -818,6 +818,30 @@ std::string Shown(const nlohmann::json& j) {
 }
 }  // namespace
 
+namespace {
+
+// A point's key, checked before its value (the messages name the first fault in that order):
+// its index among the problem's parameters.
+size_t ParameterIndexOf(const TuningProblem& p, const std::string& key, const std::string& what) {
+  for (size_t k = 0; k < p.parameters.size(); ++k)
+    if (p.parameters[k].key == key) return k;
+  std::string keys;
+  for (const Parameter& q : p.parameters) keys += (keys.empty() ? "" : ", ") + q.key;
+  throw InputError(what + ": " + key + ": not a parameter of " + p.file + "; expected one of " +
+                   keys);
+}
+
+// Values outside the search box are accepted (central differences at a bound step over it);
+// every gain must stay a finite number > 0, as the config reader requires. `shown`: the value as
+// the caller wrote it.
+void CheckParameterValue(double v, const std::string& key, const std::string& shown,
+                         const std::string& what) {
+  if (!(std::isfinite(v) && v > 0))
+    throw InputError(what + ": " + key + ": must be a finite number > 0, found " + shown);
+}
+
+}  // namespace
+
 std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string& text) {
   nlohmann::json j;
   std::string repeated;  // a key of the top-level object given twice (the parser keeps one)
@@ -841,38 +865,30 @@ std::vector<double> ParametersFromJson(const TuningProblem& p, const std::string
     throw InputError("--params: expected a JSON object {\"dotted.key\": value}, found " + Shown(j));
   if (!repeated.empty())
     throw InputError("--params: " + repeated + ": given twice; expected each key once");
-  std::vector<std::pair<std::string, double>> values;
+  std::vector<double> x;  // unnamed parameters keep the base config's values, even out of bounds
+  for (const Parameter& q : p.parameters) x.push_back(q.base);
   for (auto it = j.begin(); it != j.end(); ++it) {
+    const size_t idx = ParameterIndexOf(p, it.key(), "--params");
     if (!it.value().is_number())
       throw InputError("--params: " + it.key() + ": expected a number, found " + Shown(it.value()));
-    values.emplace_back(it.key(), it.value().get<double>());
+    const double v = it.value().get<double>();
+    CheckParameterValue(v, it.key(), it.value().dump(), "--params");
+    x[idx] = v;
   }
-  return ParametersFromValues(p, values, "--params");
+  return x;
 }
 
 std::vector<double> ParametersFromValues(const TuningProblem& p,
                                          const std::vector<std::pair<std::string, double>>& values,
                                          const std::string& what) {
-  std::vector<double> x;  // unnamed parameters keep the base config's values, even out of bounds
+  std::vector<double> x;  // as ParametersFromJson
   for (const Parameter& q : p.parameters) x.push_back(q.base);
   std::set<std::string> seen;
   for (const auto& [key, v] : values) {
     if (!seen.insert(key).second)
       throw InputError(what + ": " + key + ": given twice; expected each key once");
-    size_t idx = p.parameters.size();
-    for (size_t k = 0; k < p.parameters.size(); ++k)
-      if (p.parameters[k].key == key) idx = k;
-    if (idx == p.parameters.size()) {
-      std::string keys;
-      for (const Parameter& q : p.parameters) keys += (keys.empty() ? "" : ", ") + q.key;
-      throw InputError(what + ": " + key + ": not a parameter of " + p.file + "; expected one of " +
-                       keys);
-    }
-    // Values outside the search box are accepted (central differences at a bound step over
-    // it); every gain must stay a finite number > 0, as the config reader requires.
-    if (!(std::isfinite(v) && v > 0))
-      throw InputError(what + ": " + key + ": must be a finite number > 0, found " +
-                       FormatNumber(v));
+    const size_t idx = ParameterIndexOf(p, key, what);
+    CheckParameterValue(v, key, FormatNumber(v), what);
     x[idx] = v;
   }
   return x;

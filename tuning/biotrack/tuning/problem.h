@@ -46,7 +46,7 @@ enum class FilterKnob { kProcessCovScale, kMeasCovScale, kSwitchC, kPostSwitchC 
 
 struct Parameter {
   std::string key;  ///< dotted config key of a gain or a filter parameter
-  int slot = -1;    ///< a gain's slot (tuning/gains.h); -1 for a filter parameter
+  int slot = -1;    ///< a gain's slot (tuning/internal/gains.h); -1 for a filter parameter
   int filter = -1;  ///< a filter parameter's filter: 0 velocity_filter, 1 pose_filter
   FilterKnob knob = FilterKnob::kProcessCovScale;
   double lower = 0, upper = 0;
@@ -92,8 +92,8 @@ struct OptimizerSettings {
   double max_time = std::numeric_limits<double>::infinity();  ///< [s]
   std::uint64_t seed = 1;
   double global_fraction = 0.4;  ///< auto: share of the evaluations for the global phase
-  /// rho = sharpness / limit for the smooth maxima (tuning/smooth_max.h): the safety margin is
-  /// at most log(samples) / sharpness of the limit, about 1-2 % in practice.
+  /// rho = sharpness / limit for the smooth maxima (tuning/internal/smooth_max.h): the safety
+  /// margin is at most log(samples) / sharpness of the limit, about 1-2 % in practice.
   double smooth_max_sharpness = 200.0;
 };
 

@@ -15,7 +15,7 @@
 #include "biotrack/config/provenance.h"
 #include "biotrack/core/version.h"
 #include "biotrack/io/atomic_file.h"
-#include "biotrack/tuning/gains.h"
+#include "biotrack/tuning/internal/gains.h"
 
 namespace biotrack::tuning {
 

@@ -1,7 +1,7 @@
-#include "biotrack/tuning/sensitivity.h"
+#include "biotrack/tuning/internal/sensitivity.h"
 
-#include "biotrack/sim/fast_nvector.h"
-#include "biotrack/sim/time_grid.h"
+#include "biotrack/sim/internal/fast_nvector.h"
+#include "biotrack/sim/internal/time_grid.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,9 +17,9 @@
 #include "biotrack/config/build.h"
 #include "biotrack/core/error.h"
 #include "biotrack/sim/closed_loop.h"
-#include "biotrack/sim/continuous_driver.h"
-#include "biotrack/tuning/dual.h"
-#include "biotrack/tuning/gains.h"
+#include "biotrack/sim/internal/continuous_driver.h"
+#include "biotrack/tuning/internal/dual.h"
+#include "biotrack/tuning/internal/gains.h"
 
 namespace biotrack::tuning {
 
@@ -63,8 +63,8 @@ struct SampleSens {
   double d[kNumSig][kMaxSensitivityParameters] = {};
 };
 
-// Forward-mode evaluation of the loop on Dual<N> (tuning/dual.h), N >= the number of parameters
-// (the extra components stay zero).
+// Forward-mode evaluation of the loop on Dual<N> (tuning/internal/dual.h), N >= the number of
+// parameters (the extra components stay zero).
 class JetEngine {
  public:
   virtual ~JetEngine() = default;
@@ -357,7 +357,7 @@ struct SensitivitySimulator::Impl {
     if (!y) throw NumericalError("CVODES: cannot allocate a vector");
     N_VConst(0.0, y);
     N_VEnableFusedOps_Serial(y, SUNTRUE);  // measured: 13 % faster than unfused here
-    InstallFastVectorOps(y);               // and the tight loops of sim/fast_nvector.h
+    InstallFastVectorOps(y);               // and the tight loops of sim/internal/fast_nvector.h
     if (augmented) y->ops->nvlinearcombination = AugmentedLinearCombination;
     if (!augmented) yS = N_VCloneVectorArray(std::max(ns, 1), y);
     cvode = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, context);

@@ -15,7 +15,7 @@
 
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
-#include "biotrack/io/json_fields.h"
+#include "biotrack/io/internal/json_fields.h"
 
 namespace biotrack::tuning {
 

@@ -6,11 +6,11 @@
 //   S' = (df/dx) S + df/dp,   S(0) = 0   (the initial state does not depend on the gains),
 // and an output y = h(t, x, p) (errors, v_r, w_r, torques) has dy/dp = (dh/dx) S + dh/dp.
 // Both products come from one forward-mode pass of the templated ContinuousLoopRhs on
-// dual numbers (tuning/dual.h) whose state parts are seeded with the rows of S and whose gain parts
-// with the unit vectors: no Jacobian is ever formed. With Adams (the default) x and S are one ODE
-// of 9 (1 + n) components for plain CVODE, whose error test and corrector see the states alone
-// (the plain simulator's steps); the sensitivities are not in the error test. With BDF, CVODES's
-// staggered forward sensitivities (also without sensitivity error control).
+// dual numbers (tuning/internal/dual.h) whose state parts are seeded with the rows of S and whose
+// gain parts with the unit vectors: no Jacobian is ever formed. With Adams (the default) x and S
+// are one ODE of 9 (1 + n) components for plain CVODE, whose error test and corrector see the
+// states alone (the plain simulator's steps); the sensitivities are not in the error test. With
+// BDF, CVODES's staggered forward sensitivities (also without sensitivity error control).
 //
 // The run follows Simulator::RunContinuous step for step in its structure (breakpoint restarts,
 // output grid, divergence rules), so its metrics are the same numbers summary.json reports up to
@@ -27,7 +27,7 @@
 #include "biotrack/config/config.h"
 #include "biotrack/sim/output.h"
 #include "biotrack/sim/simulator.h"
-#include "biotrack/tuning/smooth_max.h"
+#include "biotrack/tuning/internal/smooth_max.h"
 
 namespace biotrack::tuning {
 
@@ -64,7 +64,7 @@ class SensitivitySimulator {
   SensitivitySimulator& operator=(const SensitivitySimulator&) = delete;
 
   /// `config` must be validated and continuous. parameter_slots[j] lists the gain slots
-  /// (tuning/gains.h) that parameter j sets (itself and the gains tied to it).
+  /// (tuning/internal/gains.h) that parameter j sets (itself and the gains tied to it).
   SensitivityResult Run(const SimConfig& config,
                         const std::vector<std::vector<int>>& parameter_slots,
                         const SensitivityOptions& options);

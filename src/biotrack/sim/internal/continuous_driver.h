@@ -11,8 +11,8 @@
 
 #include "biotrack/config/config.h"
 #include "biotrack/sim/closed_loop.h"
+#include "biotrack/sim/internal/time_grid.h"
 #include "biotrack/sim/run_status.h"
-#include "biotrack/sim/time_grid.h"
 
 namespace biotrack {
 
