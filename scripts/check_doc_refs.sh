@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fails if a tracked text file cites a document the repository does not have: the project's
 # former internal spec ("spec 4.5", "interfaces section 2", algorithms.md, interfaces.md,
-# ../shared/), or a section of docs/theory.md that does not exist ("docs/theory.md 4.9").
+# style.md and its "habits", ../shared/), or a section of docs/theory.md that does not exist ("docs/theory.md 4.9").
 # Fix with: bash scripts/rewrite_doc_refs.sh (then check the sections it names).
 set -uo pipefail
 cd "${1:-$(dirname "$0")/..}"
@@ -9,7 +9,7 @@ fail=0
 files=$(git ls-files | grep -v -e '^scripts/rewrite_doc_refs.sh$' -e '^scripts/check_doc_refs.sh$' \
   -e '^docs/figures/' -e '\.png$')
 hits=$(printf '%s\n' $files | xargs -r grep -nIH -i -E \
-  '\bspec( sections?)? [0-9]|interfaces sections? [0-9]|algorithms( sections?)? [0-9]|algorithms\.md|interfaces\.md|\.\./shared/' 2>/dev/null)
+  '\bspec( sections?)? [0-9]|interfaces sections? [0-9]|algorithms( sections?)? [0-9]|algorithms\.md|interfaces\.md|style\.md|style habit|\.\./shared/' 2>/dev/null)
 if [ -n "$hits" ]; then
   echo "cites a document the repository does not have (run scripts/rewrite_doc_refs.sh):"
   echo "$hits"

@@ -1,4 +1,4 @@
-// Every filter of docs/theory.md 5 on one linear-Gaussian case (style habit 9), plus the checks
+// Every filter of docs/theory.md 5 on one linear-Gaussian case, plus the checks
 // that only some of them share: the Riccati steady state of the KF-like filters, the ASIF's
 // equality with the KF while unswitched, the EKF/UKF agreement on a nearly linear step, the SIF
 // gains, the fault switch and the angle wrap.

@@ -205,7 +205,10 @@ struct SimConfig {
   std::vector<FaultConfig> faults;
   VerificationConfig verification;
   std::uint64_t seed = 1;
-  /// Free-form blocks carried through unchanged: `provenance` (tuned configs) and `campaign`.
+  /// Free-form blocks carried through unchanged: `provenance` (tuned configs) and `campaign`,
+  /// as YAML text. Text, not a yaml-cpp node: a node keeps its whole document alive (a 60-byte
+  /// campaign block held 140 MB of a 100 000-point reference), and a YAML::Clone, which does not,
+  /// drops the file's line numbers; CampaignSpecFromConfig finds them in the file instead.
   std::string provenance_yaml;
   std::string campaign_yaml;
   /// The folder relative paths in the config (reference.file) resolve against.

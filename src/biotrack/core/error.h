@@ -1,5 +1,5 @@
 #pragma once
-// The three error tiers (style.md habit 4):
+// The three error tiers:
 //  - a broken internal invariant: BIOTRACK_CHECK aborts with a message (a bug in biotrack);
 //  - bad user input: InputError, whose message names the file, key or column, the line where
 //    known, what was expected and what was found (exit code 1);

@@ -111,7 +111,9 @@ DeploymentFile ParseDeployment(const std::string& text, const std::string& file)
 
 /// `base` with the deployment's robot, controller, sample_time, estimation and provenance put
 /// in place, validated like a config file. The parts a deployment does not carry (reference,
-/// initial state, duration, noise, faults) come from `base`.
+/// initial state, duration, noise, faults) come from `base`. The values go through the config
+/// reader (the deployment's tree as a YAML tree in base's, no text in between), so a deployment
+/// is checked by the code and messages that check a config, not by a second reader.
 SimConfig ApplyDeployment(const SimConfig& base, const DeploymentFile& deployment);
 
 /// What a deployment file's provenance records for `export --check` (its layout:

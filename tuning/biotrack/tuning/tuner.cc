@@ -257,7 +257,7 @@ class Search {
     return UnitDerivative(p_.parameters[j], x[j]);
   }
 
-  // NLopt callbacks: no exception leaves them (style.md habit 5).
+  // NLopt callbacks: no exception leaves them (NLopt's C frames cannot unwind one).
   struct Callback {
     Search* self;
     nlopt::opt* opt;

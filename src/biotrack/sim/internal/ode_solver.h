@@ -2,7 +2,7 @@
 // A small RAII wrapper over CVODES for the project's ODEs (internal: SUNDIALS stays out of the
 // public headers). The solver memory is created once and re-initialised with CVodeReInit for
 // every run and every restart at a breakpoint. No exception crosses the C callback: the
-// trampoline stores it and Advance rethrows after CVode returns (style.md habit 5).
+// trampoline stores it and Advance rethrows after CVode returns.
 
 #include <exception>
 #include <memory>
