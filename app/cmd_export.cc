@@ -181,15 +181,7 @@ int RunCheck(const ExportArgs& a) {
 int RunExport(const ExportArgs& a) {
   if (a.config.empty()) throw InputError("export: expected CONFIG (or --check FILE)");
   ExportOptions o;
-  if (a.format == "ros2") {
-    o.format = ExportFormat::kRos2;
-  } else if (a.format == "json") {
-    o.format = ExportFormat::kJson;
-  } else if (a.format == "header") {
-    o.format = ExportFormat::kHeader;
-  } else {
-    throw InputError("--format: expected ros2 | json | header, found '" + a.format + "'");
-  }
+  o.format = ParseExportFormat(a.format, "--format");
   if (!a.template_name.empty() && a.template_name != "nav2")
     throw InputError("--template: expected nav2, found '" + a.template_name + "'");
   o.nav2 = a.template_name == "nav2";
@@ -199,22 +191,13 @@ int RunExport(const ExportArgs& a) {
   const std::string problem = o.Validate();
   if (!problem.empty()) throw InputError(problem);
   const SimConfig config = LoadConfigWithOptions(a.config, a.common);
-  const std::string text = ExportConfig(config, o);
   const std::string out = a.common.out.empty()
                               ? a.common.OutDir("export") + "/" + o.node + ExportExtension(o.format)
                               : a.common.out;
   if (std::filesystem::is_directory(out))
     throw InputError("--out " + out + ": is a folder; expected the deployment file's path");
-  // Nothing is written that the runtime's create would refuse (no usable trial step): the text
-  // is read back as create reads it, by the same code.
-  try {
-    ControllerParamsFromDeployment(ParseDeployment(text, out));
-  } catch (const InputError& e) {
-    throw InputError(
-        "export: " + a.config +
-        " gives a deployment the runtime would refuse, so nothing was written: " + e.what());
-  }
-  WriteFileAtomically(out, text);
+  // Nothing is written that the runtime's create would refuse (no usable trial step).
+  WriteFileAtomically(out, ExportDeployable(config, o, out));
   if (!a.common.quiet()) std::printf("wrote %s\n", out.c_str());
   return kExitOk;
 }

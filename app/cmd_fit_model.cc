@@ -3,12 +3,8 @@
 
 #include <cstdio>
 
-#include "biotrack/core/error.h"
-#include "biotrack/io/atomic_file.h"
-#include "biotrack/io/csv.h"
-#include "biotrack/io/result_folder.h"
 #include "biotrack/tuning/model_fit.h"
-#include "biotrack/workflows/fit_noise.h"
+#include "biotrack/workflows/fit_model.h"
 #include "common.h"
 
 namespace biotrack::app {
@@ -65,42 +61,19 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
       "each candidate.\n"
       "Exit codes: 0 ok (also a partial fit), 1 bad log, config or a log that identifies "
       "neither channel, 3 the optimizer failed.");
-  commands->push_back(
-      {sub, [args]() {
-         const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
-         ModelFitOptions o;
-         // The robot the log was recorded on as the config knows it (as fit-noise's).
-         o.robot = workflows::LoggedRobot(cfg);
-         o.source = args->log;
-         o.input_delay = args->input_delay;
-         const auto& nv = cfg.noise.velocity;
-         for (int i = 0; i < 2; ++i) {
-           if (nv.process_cov.rows() == 2) o.process_cov[i] = nv.process_cov(i, i);
-           if (nv.meas_cov.rows() == 2) o.meas_cov[i] = nv.meas_cov(i, i);
-         }
-         const std::string invalid = o.Validate();
-         if (!invalid.empty()) throw InputError(args->config + ": " + invalid);
-         const std::string text = ReadFile(args->log);
-         const NoiseLog log = ParseNoiseLog(text, args->log, NoiseModel::kVelocity, false);
-         ModelFitResult r = FitModel(log, o);
-         r.start_time = ParseCsv(text, args->log, {"t"}).Column("t", args->log)[0];
-         if (!r.converged)
-           throw NumericalError(
-               "fit-model: the maximum-likelihood fit did not "
-               "converge: " +
-               r.message);
-         const std::string dir = args->common.OutDir("fit-model");
-         // Both files replace the old ones as a whole (as fit-noise, tune).
-         ResultFolder folder(dir, {"model.yaml", "model_fit.csv", "report"});
-         WriteFileAtomically(folder.path() + "/model.yaml", ModelFitToYaml(r, args->log));
-         WriteFileAtomically(folder.path() + "/model_fit.csv", ModelFitCsv(r));
-         folder.Commit();
-         if (!args->common.quiet())
-           std::printf("%swrote %s/model.yaml and %s/model_fit.csv\n", ModelFitSummary(r).c_str(),
-                       dir.c_str(), dir.c_str());
-         if (args->common.verbosity > 0) std::printf("solver: %s\n", r.message.c_str());
-         return kExitOk;
-       }});
+  commands->push_back({sub, [args]() {
+                         const SimConfig cfg = LoadConfigWithOptions(args->config, args->common);
+                         const ModelFitResult r = workflows::RunModelFit(
+                             args->log, cfg, args->input_delay, args->config);
+                         const std::string dir = args->common.OutDir("fit-model");
+                         workflows::WriteModelFitFolder(dir, r, args->log);
+                         if (!args->common.quiet())
+                           std::printf("%swrote %s/model.yaml and %s/model_fit.csv\n",
+                                       ModelFitSummary(r).c_str(), dir.c_str(), dir.c_str());
+                         if (args->common.verbosity > 0)
+                           std::printf("solver: %s\n", r.message.c_str());
+                         return kExitOk;
+                       }});
 }
 
 }  // namespace biotrack::app

@@ -9,6 +9,8 @@ The functions run the same C++ code as the ``biotrack`` command and return what 
 - ``tune(problem)`` -> tuning.json's object, like ``biotrack tune``;
 - ``verify(config, disturbance_bound=(dv, dw))`` -> verify.json's object;
 - ``fit_noise(log, model="velocity")`` -> noise.yaml's mapping;
+- ``fit_model(log, config)`` -> model.yaml's mapping, like ``biotrack fit-model``;
+- ``export(config, format)`` -> the deployment file's text, like ``biotrack export``;
 - ``campaign(config, samples=N)`` -> the summary.json of ``biotrack campaign`` + ``biotrack merge``
   (one process, one shard of several with ``shard=``, or a dask.distributed cluster with
   ``client=``); ``merge(folders, out=...)`` merges part files as ``biotrack merge``.
@@ -58,6 +60,8 @@ __all__ = [
     "tune",
     "verify",
     "fit_noise",
+    "fit_model",
+    "export",
     "Filter",
     "campaign",
     "merge",
@@ -217,6 +221,10 @@ class Problem:
     """
 
     def __init__(self, path, overrides=None, *, seed=None, threads=0):
+        # What it was made from: a pickle (a dask task, a multiprocessing pool) carries these
+        # few values and loads the problem again where it is unpickled, not the loaded problem.
+        self._args = (_os.fspath(path), None if overrides is None else dict(overrides))
+        self._kwargs = {"seed": seed, "threads": int(threads)}
         self._p = _core.Problem(_os.fspath(path), overrides, _seed(seed), int(threads))
         self.file = self._p.file
         self.parameters = list(self._p.parameters)
@@ -239,8 +247,15 @@ class Problem:
         return self._p.evaluate(_params_items(self.parameters, params), bool(gradient),
                                 bool(smooth))
 
+    def __reduce__(self):
+        return (_problem_from_args, (self._args, self._kwargs))
+
     def __repr__(self):
         return f"<biotrack.Problem {self.file!r} parameters={self.parameters}>"
+
+
+def _problem_from_args(args, kwargs):
+    return Problem(*args, **kwargs)
 
 
 def evaluate(problem, params=None, gradient=False, *, smooth=False, overrides=None, seed=None,
@@ -355,6 +370,58 @@ def fit_noise(log, model, *, config=None, overrides=None, method="mle", full=Fal
     """
     return _core.fit_noise(_os.fspath(log), str(model), config, overrides, str(method),
                            bool(full), float(false_switch_rate), _base_dir(base_dir))
+
+
+def fit_model(log, config, *, overrides=None, input_delay=None, out=None, base_dir=None) -> dict:
+    """Identify the robot from a velocity log, as ``biotrack fit-model LOG --config CONFIG``.
+
+    Args:
+        log: the velocity log CSV (t,tau_l,tau_r,v_meas,omega_meas; uniform t, row k's torques
+            held over [t_(k-1), t_k]), e.g. a sampled run's velocity_log.csv.
+        config: a path or config dict of the robot: its plant's half track and wheel radius are
+            known; its mass, inertia, friction, bias and noise.velocity are where the search
+            starts.
+        input_delay: pin the input delay in whole samples (0..3); None finds it from the data.
+        out: a folder to write model.yaml and model_fit.csv into, as the command's ``--out``.
+
+    Returns:
+        model.yaml's mapping (robot, noise, fit with standard errors and the input delay's
+        likelihoods, campaign, whiteness test).
+
+    Raises:
+        InputError: a bad log, config or option, or a log that identifies neither channel.
+        SolverError: the fit did not converge (the command exits 3).
+    """
+    most = _core.MAX_INPUT_DELAY
+    if input_delay is None:
+        delay = -1  # found from the data
+    elif (isinstance(input_delay, bool) or not hasattr(input_delay, "__index__")
+          or not 0 <= input_delay.__index__() <= most):
+        raise InputError(f"input_delay: expected a whole number of samples in 0..{most} or None "
+                         f"(found from the data), found {input_delay!r}")
+    else:
+        delay = input_delay.__index__()
+    return _core.fit_model(_os.fspath(log), config, overrides, delay,
+                           "" if out is None else _os.fspath(out), _base_dir(base_dir))
+
+
+def export(config, format, *, node="biotrack_controller", namespace="", overrides=None, out=None,
+           base_dir=None) -> str:
+    """The deployment file of a config, as ``biotrack export CONFIG --format FORMAT``.
+
+    Args:
+        config: a path or config dict (a tuned.yaml: its provenance is carried into the file).
+        format: "ros2" (ROS 2 parameters YAML), "json" or "header" (a C++17 header).
+        node: the ROS node name; the header's namespace.
+        namespace: a ROS namespace level above the node.
+        out: the file to write (as the command's ``--out``); None writes nothing.
+
+    Returns:
+        the file's text, byte for byte what the command writes. A config on which the runtime's
+        create would refuse every step is refused (InputError) and nothing is written.
+    """
+    return _core.export(config, str(format), str(node), str(namespace), overrides,
+                        "" if out is None else _os.fspath(out), _base_dir(base_dir))
 
 
 class Filter:

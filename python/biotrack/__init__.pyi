@@ -95,6 +95,25 @@ def fit_noise(
     false_switch_rate: float = ...,
     base_dir: Optional[PathLike] = ...,
 ) -> Json: ...
+def fit_model(
+    log: PathLike,
+    config: Config,
+    *,
+    overrides: Overrides = ...,
+    input_delay: Optional[int] = ...,
+    out: Optional[PathLike] = ...,
+    base_dir: Optional[PathLike] = ...,
+) -> Json: ...
+def export(
+    config: Config,
+    format: str,
+    *,
+    node: str = ...,
+    namespace: str = ...,
+    overrides: Overrides = ...,
+    out: Optional[PathLike] = ...,
+    base_dir: Optional[PathLike] = ...,
+) -> str: ...
 class StepRefused(InputError):
     status: int
     status_name: str

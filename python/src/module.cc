@@ -54,6 +54,7 @@
 #include "biotrack/tuning/tuner.h"
 #include "biotrack/workflows/campaign_shard.h"
 #include "biotrack/workflows/filter_log.h"
+#include "biotrack/workflows/fit_model.h"
 #include "biotrack/workflows/fit_noise.h"
 #include "biotrack/workflows/run_files.h"
 #include "biotrack/workflows/tune.h"
@@ -539,6 +540,46 @@ py::dict VerifyPy(const py::object& config, double dv, double dw,
   return FromJson(j);
 }
 
+// ---- fit-model, export -------------------------------------------------------------------
+
+// model.yaml's mapping, as `biotrack fit-model LOG --config CONFIG [--out OUT]` (the same
+// workflow); with `out`, the folder the command writes.
+py::dict FitModelPy(const std::string& log_path, const py::object& config,
+                    const py::object& overrides, int input_delay, const std::string& out,
+                    const std::string& base_dir) {
+  const LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, std::nullopt), base_dir);
+  std::string yaml;
+  {
+    py::gil_scoped_release nogil;
+    const ModelFitResult r = workflows::RunModelFit(log_path, c.config, input_delay, c.file);
+    if (!out.empty()) workflows::WriteModelFitFolder(out, r, log_path);
+    yaml = ModelFitToYaml(r, log_path);
+  }
+  return FromYaml(YAML::Load(yaml));
+}
+
+// The deployment file's text, as `biotrack export CONFIG --format F` writes it (the same code,
+// refusing a file the runtime would refuse); with `out`, written there.
+std::string ExportPy(const py::object& config, const std::string& format, const std::string& node,
+                     const std::string& ros_namespace, const py::object& overrides,
+                     const std::string& out, const std::string& base_dir) {
+  ExportOptions o;
+  o.format = ParseExportFormat(format, "format");
+  o.node = node;
+  o.ros_namespace = ros_namespace;
+  const LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, std::nullopt), base_dir);
+  o.source = c.file;
+  const std::string problem = o.Validate();
+  if (!problem.empty()) throw InputError(problem);
+  py::gil_scoped_release nogil;
+  if (!out.empty() && std::filesystem::is_directory(out))
+    throw InputError("out " + out + ": is a folder; expected the deployment file's path");
+  const std::string text =
+      ExportDeployable(c.config, o, out.empty() ? o.node + ExportExtension(o.format) : out);
+  if (!out.empty()) WriteFileAtomically(out, text);
+  return text;
+}
+
 // ---- fit-noise ----------------------------------------------------------------------------
 
 py::dict FitNoisePy(const std::string& log_path, const std::string& model_name,
@@ -959,6 +1000,11 @@ PYBIND11_MODULE(_core, m) {
   m.def("fit_noise", &FitNoisePy, py::arg("log"), py::arg("model"), py::arg("config"),
         py::arg("overrides"), py::arg("method"), py::arg("full"), py::arg("false_switch_rate"),
         py::arg("base_dir"));
+  m.attr("MAX_INPUT_DELAY") = kMaxInputDelay;
+  m.def("fit_model", &FitModelPy, py::arg("log"), py::arg("config"), py::arg("overrides"),
+        py::arg("input_delay"), py::arg("out"), py::arg("base_dir"));
+  m.def("export", &ExportPy, py::arg("config"), py::arg("format"), py::arg("node"),
+        py::arg("ros_namespace"), py::arg("overrides"), py::arg("out"), py::arg("base_dir"));
   py::class_<ControllerPy, std::unique_ptr<ControllerPy>>(m, "Controller")
       .def_static("from_config", &ControllerPy::FromConfig, py::arg("config"), py::arg("overrides"),
                   py::arg("base_dir"))

@@ -309,6 +309,65 @@ def test_fit_noise_uses_the_config_beside_the_log_or_requires_one(tmp_path):
                                              "wheel_radius": 0.1}})
 
 
+def test_fit_model_equals_model_yaml(tmp_path):
+    # A friction robot's closed-loop log: the command's model.yaml and fit_model's mapping agree
+    # entry for entry and out= writes the command's files (one workflow, RunModelFit).
+    config = source("configs/model/friction_robot.yaml")
+    run_command("simulate", config, "--set", "simulation.duration=30", "--out", tmp_path / "run",
+                "-q")
+    log = tmp_path / "run" / "velocity_log.csv"
+    run_command("fit-model", log, "--config", config, "--out", tmp_path / "fit", "-q")
+    with open(tmp_path / "fit" / "model.yaml") as f:
+        expected = yaml.safe_load(f)
+    got = biotrack.fit_model(log, config, out=tmp_path / "py")
+    assert drop(got, {"seconds"}) == drop(expected, {"seconds"})
+    assert got["fit"]["input_delay_found"] is True
+    with open(tmp_path / "py" / "model.yaml") as f:
+        assert drop(yaml.safe_load(f), {"seconds"}) == drop(expected, {"seconds"})
+    assert ((tmp_path / "py" / "model_fit.csv").read_bytes()
+            == (tmp_path / "fit" / "model_fit.csv").read_bytes())
+    pinned = biotrack.fit_model(log, config, input_delay=1)
+    assert pinned["fit"]["input_delay"] == 1 and pinned["fit"]["input_delay_found"] is False
+    for bad in (-1, 4, 1.5, True):
+        with pytest.raises(biotrack.InputError, match="input.delay"):
+            biotrack.fit_model(log, config, input_delay=bad)
+
+
+def test_export_writes_the_commands_file(tmp_path):
+    # Each format's text is the command's file byte for byte (the provenance names the same
+    # config path); a config on which the runtime's create refuses every step is refused and
+    # nothing is written, as by the command.
+    config = source("configs/paper/circle_bb_bsmc.yaml")
+    for fmt, ext in (("ros2", "yaml"), ("json", "json"), ("header", "h")):
+        cli = tmp_path / f"cli.{ext}"
+        run_command("export", config, "--format", fmt, "--node", "tracker", "--out", cli, "-q")
+        text = biotrack.export(config, fmt, node="tracker", out=tmp_path / f"py.{ext}")
+        assert text == cli.read_text()
+        assert (tmp_path / f"py.{ext}").read_text() == text
+    with pytest.raises(biotrack.InputError, match="^format: expected ros2 | json | header"):
+        biotrack.export(config, "xml")
+    bad = tmp_path / "bad.h"
+    with pytest.raises(biotrack.InputError, match="runtime would refuse, so nothing was written"):
+        biotrack.export(config, "header", overrides={"controller.kinematic.k1": 1e308}, out=bad)
+    assert not bad.exists()
+    with pytest.raises(biotrack.InputError, match="is a folder"):
+        biotrack.export(config, "json", out=tmp_path)
+
+
+def test_problem_pickles_as_what_it_was_made_from():
+    # A dask task or a process pool gets the problem's path, overrides, seed and threads, and
+    # loads it again: the same parameters and the same evaluation.
+    import pickle
+    problem = source("configs/tune/paper.yaml")
+    p = biotrack.Problem(problem, {"simulation.duration": 2}, seed=3)
+    blob = pickle.dumps(p)
+    assert len(blob) < 1000  # the arguments, not the loaded scenarios
+    q = pickle.loads(blob)
+    assert q.parameters == p.parameters and q.file == p.file
+    np.testing.assert_array_equal(q.base, p.base)
+    assert q.evaluate(PARAMS)["cost"] == p.evaluate(PARAMS)["cost"]
+
+
 def test_filter_steps_and_runs_as_the_command(tmp_path):
     # A run with sensor faults (a pose dropout among them): Filter.run over its logs' arrays and
     # Filter.step row by row both give the command's estimates.csv and the run's own estimates,

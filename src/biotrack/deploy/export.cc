@@ -1093,6 +1093,13 @@ std::string ExportExtension(ExportFormat format) {
   return "";
 }
 
+ExportFormat ParseExportFormat(const std::string& name, const std::string& what) {
+  if (name == "ros2") return ExportFormat::kRos2;
+  if (name == "json") return ExportFormat::kJson;
+  if (name == "header") return ExportFormat::kHeader;
+  throw InputError(what + ": expected ros2 | json | header, found '" + name + "'");
+}
+
 DeploymentFile ParseDeployment(const std::string& text, const std::string& file) {
   // A UTF-8 byte order mark (some Windows editors write one) is not part of the content: a JSON
   // file that starts with one is still JSON.

@@ -93,6 +93,8 @@ std::string ExportConfig(const SimConfig& config, const ExportOptions& options);
 
 /// ".yaml", ".json" or ".h".
 std::string ExportExtension(ExportFormat format);
+/// "ros2", "json" or "header"; InputError naming `what` (the option) otherwise.
+ExportFormat ParseExportFormat(const std::string& name, const std::string& what);
 
 /// What a deployment file holds, and which format it was in.
 struct DeploymentFile {

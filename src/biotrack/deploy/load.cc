@@ -20,4 +20,17 @@ runtime::ControllerParams LoadControllerParams(const std::string& path) {
   return ControllerParamsFromDeployment(ReadDeploymentFile(path));
 }
 
+std::string ExportDeployable(const SimConfig& config, const ExportOptions& options,
+                             const std::string& file) {
+  const std::string text = ExportConfig(config, options);
+  try {
+    ControllerParamsFromDeployment(ParseDeployment(text, file));
+  } catch (const InputError& e) {
+    throw InputError(
+        "export: " + options.source +
+        " gives a deployment the runtime would refuse, so nothing was written: " + e.what());
+  }
+  return text;
+}
+
 }  // namespace biotrack

@@ -17,4 +17,10 @@ runtime::ControllerParams ControllerParamsFromDeployment(const DeploymentFile& d
 /// ReadDeploymentFile + ControllerParamsFromDeployment.
 runtime::ControllerParams LoadControllerParams(const std::string& path);
 
+/// What `biotrack export` writes: ExportConfig, read back as the runtime's create reads it (the
+/// same code), so that no file is written that create would refuse (InputError naming
+/// options.source, then the reader's message about `file`, the path it is meant for).
+std::string ExportDeployable(const SimConfig& config, const ExportOptions& options,
+                             const std::string& file);
+
 }  // namespace biotrack
