@@ -353,5 +353,35 @@ TEST(CampaignCli, RecoveryNamesEveryLostShardAndRefusesTheTraps) {
   EXPECT_EQ(Read(dir + "/merged/campaign.csv"), Read(dir + "/one/campaign.csv"));
 }
 
+TEST(CampaignCli, MergeSendsARelativeConfigBackToTheFolderTheShardsRanIn) {
+  // A shard run from the config's own folder with a relative path (as a Slurm script in the
+  // project folder would); merge, run from elsewhere, prints commands that go there first, and
+  // they finish the campaign.
+  const std::string dir = TempDir("campaign-relative");
+  std::filesystem::copy_file(kConfig, dir + "/spread.yaml");
+  const std::string bin = BIOTRACK_BINARY;
+  const std::string one = "cd " + dir + " && " + bin + " campaign spread.yaml" + kShort +
+                          "--samples 12 --shard-index 1 --shard-count 3 --out parts -q";
+  ASSERT_EQ(std::system(one.c_str()), 0);
+  const auto m = RunBiotrack("merge " + dir + "/parts --out " + dir + "/merged");
+  EXPECT_EQ(m.exit_code, 1);
+  EXPECT_NE(m.output.find("cd " + dir + " && biotrack campaign spread.yaml"), std::string::npos)
+      << m.output;
+  EXPECT_EQ(m.output.find("run the commands from the folder they ran in"), std::string::npos)
+      << m.output;
+  int replayed = 0;
+  for (const std::string& line : Lines(m.output)) {
+    const auto at = line.find(": cd ");
+    if (at == std::string::npos) continue;
+    std::string cmd = line.substr(at + 2);
+    cmd.replace(cmd.find("&& biotrack "), std::string("&& biotrack ").size(), "&& " + bin + " ");
+    EXPECT_EQ(std::system(("cd / && " + cmd + " -q").c_str()), 0) << cmd;
+    ++replayed;
+  }
+  EXPECT_EQ(replayed, 2);  // shards 0 and 2
+  const auto again = RunBiotrack("merge " + dir + "/parts --out " + dir + "/merged -q");
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+}
+
 }  // namespace
 }  // namespace biotrack

@@ -4,13 +4,21 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "biotrack/campaign/campaign_files.h"
 #include "biotrack/core/error.h"
+#include "biotrack/workflows/campaign_shard.h"
 #include "biotrack/workflows/run_files.h"
 #include "test_util.h"
 
@@ -282,6 +290,44 @@ TEST(CampaignRun, StopsWhenAsked) {
   o.on_done = [&](const SampleOutcome&) { ++done; };
   o.should_stop = [&] { return done >= 3; };
   EXPECT_EQ(RunSamples(base, spec, {0, 1, 2, 3, 4, 5}, o).size(), 3u);
+}
+
+TEST(CampaignShards, TwoShardCountsStartingAtOnceCannotBothRun) {
+  // Run A (shard 0 of 2) starts while the folder's claim is held (as by a run B of 1 shard that
+  // is between its check and its manifest); B's manifest appears; when the claim is let go, A
+  // sees it and refuses. Without the claim, A would have checked the empty folder at once and
+  // run beside B's parts.
+  const SimConfig base = ExampleConfig();
+  const CampaignSpec spec = CampaignSpecFromConfig(base, "cfg");
+  workflows::ShardOptions one;
+  one.out = testing::TempDir("claim_one");
+  one.samples = 4;
+  one.shard = Shard{0, 1};
+  workflows::RunCampaignShard(base, spec, one);  // B's manifest, made elsewhere
+  const std::string dir = testing::TempDir("claim_race");
+  const int fd = ::open((dir + "/" + workflows::kClaimLockName).c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  workflows::ShardOptions two = one;
+  two.out = dir;
+  two.shard = Shard{0, 2};
+  std::string refused;
+  std::thread a([&] {
+    try {
+      workflows::RunCampaignShard(base, spec, two);
+    } catch (const InputError& e) {
+      refused = e.what();
+    }
+  });
+  // A waits at the claim: a run that did not wait would have written its manifest within a few
+  // milliseconds (its two samples cost about one each), far inside 0.3 s.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/part-0-of-2.json"));
+  std::filesystem::copy_file(one.out + "/part-0-of-1.json", dir + "/part-0-of-1.json");
+  ::close(fd);  // lets A go
+  a.join();
+  EXPECT_NE(refused.find("run in 1 shards; this run is part-0-of-2"), std::string::npos) << refused;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/part-0-of-2.csv"));
 }
 
 TEST(CampaignFiles, MetricColumnsAreSummaryJsonsMetricsFlattened) {

@@ -206,6 +206,7 @@ nlohmann::ordered_json ManifestJson(const PartManifest& m) {
   j["columns"] = m.columns;
   j["config"] = m.config;
   j["arguments"] = m.arguments;
+  if (!m.working_directory.empty()) j["working_directory"] = m.working_directory;
   return j;
 }
 
@@ -239,6 +240,7 @@ PartManifest ReadManifest(const std::string& path) {
   m.columns = f.Get("columns").Strings();
   m.config = f.Get("config").String();
   m.arguments = f.Get("arguments").Strings();
+  if (j.contains("working_directory")) m.working_directory = f.Get("working_directory").String();
   return m;
 }
 
@@ -393,12 +395,20 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
         };
         std::set<std::string> folders;
         for (const std::string& t : part_tables) folders.insert(folder(t));
+        // A relative config resolves in the folder the shards ran in: the command goes there
+        // first (its --out then absolute), where the manifests record it.
+        const bool relative = std::filesystem::path(first.config).is_relative();
+        const bool go_there = relative && !first.working_directory.empty();
         auto command = [&](std::uint64_t index, const std::string& out) {
-          std::string cmd = "biotrack campaign " + ShellQuote(first.config);
+          std::string cmd = go_there ? "cd " + ShellQuote(first.working_directory) + " && " : "";
+          cmd += "biotrack campaign " + ShellQuote(first.config);
           for (const std::string& a : first.arguments) cmd += " " + ShellQuote(a);
+          std::error_code ec;
+          const std::string dest =
+              go_there && out != "DIR" ? std::filesystem::absolute(out, ec).string() : out;
           return cmd + " --samples " + std::to_string(n) + " --shard-index " +
                  std::to_string(index) + " --shard-count " + std::to_string(count) + " --out " +
-                 ShellQuote(out);
+                 ShellQuote(dest);
         };
         std::map<std::uint64_t, std::string> lines;  // by shard index
         std::set<std::uint64_t> present;
@@ -421,9 +431,10 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
         for (const auto& [index, line] : lines)
           msg +=
               "\n    shard " + std::to_string(index) + " of " + std::to_string(count) + " " + line;
-        msg +=
-            "\n    (the config path is as the shards were given it: run the commands from the "
-            "folder they ran in)";
+        if (relative && !go_there)
+          msg +=
+              "\n    (the config path is as the shards were given it: run the commands from the "
+              "folder they ran in)";
       }
     }
     if (!duplicated.empty()) {

@@ -79,6 +79,9 @@ struct PartManifest {
   std::vector<std::string> columns;
   std::string config;                  ///< the CONFIG path as given to `campaign`
   std::vector<std::string> arguments;  ///< --set/--seed arguments, for the replay command
+  /// The folder the shard ran in, where a relative `config` resolves ("" in manifests written
+  /// before biotrack recorded it).
+  std::string working_directory;
 };
 nlohmann::ordered_json ManifestJson(const PartManifest& m);
 /// Reads a part manifest; InputError naming the file and the field.

@@ -166,6 +166,34 @@ class ShardLock {
   int fd_ = -1;
 };
 
+// Held from the shard-count check until this run's manifest exists (PartWriter writes it at
+// once), so two runs of one campaign with different shard counts that start at once cannot both
+// pass the check: the second waits, then sees the first's manifest. Blocking, and held for
+// milliseconds; on a file system without flock it holds nothing (ShardLock has said so).
+class ClaimLock {
+ public:
+  explicit ClaimLock(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw InputError(path + ": cannot create the folder's lock file: " + std::strerror(errno));
+    while (::flock(fd_, LOCK_EX) != 0)
+      if (errno != EINTR) {
+        Release();
+        return;
+      }
+  }
+  ~ClaimLock() { Release(); }
+  ClaimLock(const ClaimLock&) = delete;
+  ClaimLock& operator=(const ClaimLock&) = delete;
+  void Release() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+ private:
+  int fd_ = -1;
+};
+
 // Refuses a shard count other than the one the folder's parts of this campaign were run with
 // (re-running one lost Slurm task as `sbatch --array=1` makes it shard 0 of 1, which would run
 // every sample again beside the other parts).
@@ -221,6 +249,7 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the folder: " + ec.message());
   const ShardLock lock(dir + "/" + shard.Name() + ".lock", shard.Name(), dir, o.warn);
+  ClaimLock claim(dir + "/" + kClaimLockName);
   CheckShardCount(dir, ConfigHash(base, samples), shard);
   // A run of this shard killed mid-write left its temporary files: only this shard writes them.
   RemoveStaleTemporaryFiles(dir, shard.Name() + ".csv");
@@ -235,6 +264,10 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
   manifest.columns = header;
   manifest.config = o.config_file;
   manifest.arguments = o.arguments;
+  {
+    std::error_code cwd_ec;
+    manifest.working_directory = std::filesystem::current_path(cwd_ec).string();
+  }
 
   // Resume: keep the rows a previous run of this shard finished.
   std::map<std::uint64_t, std::string> rows;
@@ -267,6 +300,7 @@ ShardResult RunCampaignShard(const SimConfig& base, const CampaignSpec& spec,
     if (!rows.count(k)) todo.push_back(k);
   const size_t already = rows.size();
   PartWriter writer(table_path, manifest_path, header, manifest, std::move(rows));
+  claim.Release();  // the manifest is there: a run with another count now sees it
   if (o.on_start) o.on_start(todo.size(), mine.size(), already);
 
   std::uint64_t fresh = 0, since_write = 0;

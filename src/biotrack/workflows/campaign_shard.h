@@ -18,6 +18,10 @@
 
 namespace biotrack::workflows {
 
+/// The lock file a shard run holds, in its folder, from checking the folder's shard count until
+/// its manifest exists (a run with another count that starts at the same time waits for it).
+inline constexpr char kClaimLockName[] = "campaign.lock";
+
 struct ShardOptions {
   std::string out;                     ///< the folder
   std::string config_file;             ///< the manifest's config
