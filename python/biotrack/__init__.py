@@ -108,7 +108,8 @@ class Run:
         summary: the whole summary.json object (status, end_time, metrics, solver, ...).
         trajectory: trajectory.csv as a dict: column name -> numpy float64 array, in the
             file's column order (``t``, ``x``, ``y``, ``theta``, ..., ``e1``, ``e2``, ``e3``, ...;
-            with ``estimation`` also ``v_hat`` .. ``theta_meas`` and ``e1_hat`` .. ``e5_hat``).
+            with ``estimation`` also ``v_hat`` .. ``theta_meas`` and ``e1_hat`` .. ``e5_hat``);
+            None with ``simulate(..., trajectory=False)``.
         config: the resolved config (config.resolved.yaml) as a dict; ``simulate(run.config)``
             runs it again.
         config_yaml: the same as YAML text.
@@ -138,7 +139,8 @@ class Run:
                 f"end_time={self.summary.get('end_time')!r}>")
 
 
-def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None) -> Run:
+def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None,
+             trajectory=True) -> Run:
     """Run one closed-loop simulation, as ``biotrack simulate CONFIG``.
 
     Args:
@@ -150,6 +152,9 @@ def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None) -
         base_dir: folder that relative paths in a dict config resolve against (default: the
             current folder); a file config's paths resolve against its own folder.
         sample: replay sample k of the config's campaign block (``--sample k``).
+        trajectory: False keeps the metrics only (``run.trajectory`` is None): the same
+            metrics, bit for bit, a faster run and a Run that pickles in a few kB (to send
+            back from a process pool or a dask task).
 
     Returns:
         a ``Run``; ``run.trajectory[c]`` equals column c of the command's trajectory.csv
@@ -160,7 +165,8 @@ def simulate(config, overrides=None, *, seed=None, base_dir=None, sample=None) -
             key and line, and suggests the key meant for a misspelt one).
         SolverError: a numerical library failed outright.
     """
-    return Run(_core.simulate(config, overrides, _seed(seed), _base_dir(base_dir), _count(sample, "sample")))
+    return Run(_core.simulate(config, overrides, _seed(seed), _base_dir(base_dir),
+                              _count(sample, "sample"), bool(trajectory)))
 
 
 def _not_real(v):

@@ -23,7 +23,7 @@ class Run:
     metrics: Json
     metrics_perceived: Optional[Json]
     summary: Json
-    trajectory: Dict[str, npt.NDArray[np.float64]]
+    trajectory: Optional[Dict[str, npt.NDArray[np.float64]]]
     config: Json
     config_yaml: str
     @property
@@ -36,6 +36,7 @@ def simulate(
     seed: Optional[int] = ...,
     base_dir: Optional[PathLike] = ...,
     sample: Optional[int] = ...,
+    trajectory: bool = ...,
 ) -> Run: ...
 
 Params = Union[None, str, Mapping[str, float], Sequence[float], npt.NDArray[np.float64]]

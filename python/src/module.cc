@@ -362,7 +362,7 @@ void RunInterruptibly(std::atomic<bool>* stop, CallbackError* cb_error, Work&& w
 
 py::dict SimulatePy(const py::object& config, const py::object& overrides,
                     std::optional<std::uint64_t> seed, const std::string& base_dir,
-                    std::optional<std::uint64_t> sample) {
+                    std::optional<std::uint64_t> sample, bool trajectory) {
   LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, seed), base_dir);
   SimulationResult r;
   // Ctrl-C stops the run at its next output row (a long run would otherwise hold it to the end).
@@ -372,6 +372,7 @@ py::dict SimulatePy(const py::object& config, const py::object& overrides,
     if (sample)
       c.config = SampleConfig(c.config, CampaignSpecFromConfig(c.config, c.file), *sample);
     RunOptions o;
+    o.record_trajectory = trajectory;
     o.on_row = [&](const OutputRow&) {
       if (stop.load(std::memory_order_relaxed)) throw CallbackAbort();
     };
@@ -382,7 +383,7 @@ py::dict SimulatePy(const py::object& config, const py::object& overrides,
   out["status"] = RunStatusName(r.status);
   out["message"] = r.message;
   out["summary"] = FromJson(SummaryJson(r));
-  out["trajectory"] = TrajectoryDict(r.trajectory);
+  out["trajectory"] = trajectory ? py::object(TrajectoryDict(r.trajectory)) : py::none();
   out["config"] = FromYaml(SimConfigToNode(c.config));
   out["config_yaml"] = SimConfigToYaml(c.config);
   return out;
@@ -981,7 +982,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("git_revision") = kGitRevision;
 
   m.def("simulate", &SimulatePy, py::arg("config"), py::arg("overrides"), py::arg("seed"),
-        py::arg("base_dir"), py::arg("sample"));
+        py::arg("base_dir"), py::arg("sample"), py::arg("trajectory"));
   py::class_<Problem>(m, "Problem")
       .def(py::init<const std::string&, const py::object&, std::optional<std::uint64_t>, int>(),
            py::arg("path"), py::arg("overrides"), py::arg("seed"), py::arg("threads"))

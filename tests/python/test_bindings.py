@@ -354,6 +354,17 @@ def test_export_writes_the_commands_file(tmp_path):
         biotrack.export(config, "json", out=tmp_path)
 
 
+def test_a_run_without_its_trajectory_has_the_same_metrics_and_pickles_small():
+    import pickle
+    full = biotrack.simulate(CIRCLE, {"simulation.duration": 5})
+    lean = biotrack.simulate(CIRCLE, {"simulation.duration": 5}, trajectory=False)
+    assert lean.trajectory is None and lean.status == full.status
+    wall = {"wall_seconds"}
+    assert drop(lean.summary, wall) == drop(full.summary, wall)  # the same metrics, bit for bit
+    assert len(pickle.dumps(lean)) < 20000 < len(pickle.dumps(full))
+    assert pickle.loads(pickle.dumps(lean)).metrics == full.metrics
+
+
 def test_problem_pickles_as_what_it_was_made_from():
     # A dask task or a process pool gets the problem's path, overrides, seed and threads, and
     # loads it again: the same parameters and the same evaluation.
