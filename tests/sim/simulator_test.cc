@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -78,6 +80,38 @@ TEST(OdeSolver, ZeroOrderHoldRecursion) {
     exact = std::exp(-a * dt) * exact + (1 - std::exp(-a * dt)) / a * in.u;
     ASSERT_NEAR(y[0], exact, 1e-9) << k;
   }
+}
+
+TEST(Simulator, AStiffLoopEndsOnItsStepBudgetNotMinutesLater) {
+  // A plant of 1e-9 kg makes the continuous circle stiff (about 1.2 M steps per simulated
+  // second: 13 s for 7 s of it); the budget, 1e4 steps per simulated second over at least one
+  // second, ends it at the first output row past 1e4 steps.
+  SimConfig c = Paper("circle_bb_bsmc.yaml");
+  c.plant.mass = 1e-9;
+  ASSERT_EQ(c.simulation.max_steps_per_second, 1e4);
+  const SimulationResult r = Simulate(c, NoTrajectory());
+  EXPECT_EQ(r.status, RunStatus::kIntegratorFailed) << r.message;
+  EXPECT_NE(r.message.find("simulation.max_steps_per_second"), std::string::npos) << r.message;
+  EXPECT_GT(r.solver.steps, 10000);
+  EXPECT_LT(r.end_time, 1.0);  // within the first simulated second
+  // The rule is steps > rate * max(t, 1): the paper circle needs a rate of 153 (its first
+  // second's 150 steps or so; bisected with the command, `--set
+  // simulation.max_steps_per_second=N`): it runs to its end under 160 and stops under 145 once
+  // its steps pass 145 max(t, 1).
+  SimConfig paper = Paper("circle_bb_bsmc.yaml");
+  paper.simulation.max_steps_per_second = 160;
+  EXPECT_EQ(Simulate(paper, NoTrajectory()).status, RunStatus::kOk);
+  paper.simulation.max_steps_per_second = 145;
+  const SimulationResult tight = Simulate(paper, NoTrajectory());
+  EXPECT_EQ(tight.status, RunStatus::kIntegratorFailed);
+  EXPECT_GT(static_cast<double>(tight.solver.steps), 145 * std::max(tight.end_time, 1.0));
+  // .inf never stops a run: the stiff one goes on past where the budget stopped it (0.05 s of
+  // it, about 60 000 steps).
+  c.simulation.max_steps_per_second = std::numeric_limits<double>::infinity();
+  c.simulation.duration = 0.05;
+  const SimulationResult free_run = Simulate(c, NoTrajectory());
+  EXPECT_GT(free_run.solver.steps, r.solver.steps);
+  EXPECT_NEAR(free_run.end_time, 0.05, 1e-12);
 }
 
 TEST(Simulator, CsvReferenceFollowsItsPoints) {

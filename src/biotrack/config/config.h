@@ -86,6 +86,11 @@ struct SimulationConfig {
   PlantIntegrator plant_integrator = PlantIntegrator::kExact;
   /// A run whose |state| exceeds this in any component has diverged.
   double divergence_threshold = 1e6;
+  /// A continuous run that has taken more than this many integrator steps per simulated second
+  /// (over at least one second) ends with status integrator_failed: its loop is stiff far beyond
+  /// a robot's time scales. The shipped continuous configs need at most 153; .inf never stops a
+  /// run.
+  double max_steps_per_second = 1e4;
 };
 
 /// A covariance: written as the list of its diagonal or as a list of rows.

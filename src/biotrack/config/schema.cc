@@ -276,6 +276,14 @@ const std::map<std::string, Doc>& Docs() {
         "a run whose state leaves this bound ends with status diverged (so does a sampled "
         "run's beyond controller.measurement_range)",
         ""}},
+      {"simulation.max_steps_per_second",
+       {"1/s",
+        "continuous mode: a run that has taken more integrator steps than this per simulated "
+        "second (over at least one second) ends with status integrator_failed, as a loop stiff "
+        "far beyond a robot's time scales (a plant, gain or noise far out of range) would "
+        "otherwise run for minutes; the shipped continuous configs need at most 153; .inf never "
+        "stops a run",
+        ""}},
       {"noise.velocity.process_cov",
        {"(m/s)^2, (rad/s)^2", "process noise added to (v, omega) every sample", "W"}},
       {"noise.velocity.meas_cov", {"(m/s)^2, (rad/s)^2", "measurement noise on (v, omega)", "N"}},

@@ -39,6 +39,15 @@ inline std::string DivergenceMessage(double t, double threshold) {
          " (simulation.divergence_threshold)";
 }
 
+/// The message of a continuous run that the step budget stopped at time t after `steps` steps.
+inline std::string StepBudgetMessage(double t, long steps, double per_second) {
+  return "at t = " + std::to_string(t) + " s the integrator had taken " + std::to_string(steps) +
+         " steps, more than " + std::to_string(static_cast<long>(per_second)) +
+         " per simulated second (simulation.max_steps_per_second): the loop is stiff far beyond "
+         "a robot's time scales (a plant, gain or noise far out of range?); raise the key to run "
+         "it anyway";
+}
+
 /// Everything the loop needs besides the gains; immutable during a run. `robot` is the
 /// controller's model (allocation, its own torque limit); `plant` the real robot, which clips
 /// the torques at its own limit and has its own friction and bias (model/robot.h PlantParams).

@@ -222,6 +222,7 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     void SetStopTime(double t) { solver.SetStopTime(t); }
     double Time() const { return solver.time(); }
     std::string Error() const { return solver.last_error(); }
+    long Steps() const { return solver.total_steps(); }
   } stepper{solver, y};
 
   const auto start = Clock::now();

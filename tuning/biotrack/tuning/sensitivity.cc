@@ -586,6 +586,7 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
     std::string Error() const {
       return m.error.empty() ? "CVode flag " + std::to_string(flag) : m.error;
     }
+    long Steps() const { return steps_total + m.Steps() - steps0; }
   } stepper{m, y, ns, pbar, m.Steps(), m.RhsEvals()};
   DriveContinuousRun(sc, breaks, y, kLoopStates, stepper, record, &res.status, &res.message);
   stepper.Bank();

@@ -226,6 +226,7 @@ void Visit(V& v, SimulationConfig& s) {
              {"exact", SimulationConfig::PlantIntegrator::kExact},
              {"cvodes", SimulationConfig::PlantIntegrator::kCvodes}});
   v.Number("divergence_threshold", s.divergence_threshold, Positive());
+  v.Number("max_steps_per_second", s.max_steps_per_second, PositiveOrInf());
 }
 
 template <class V>

@@ -5,6 +5,7 @@
 // restarting there with fresh history; record at t = 0 and at each output time reached; end on
 // an integrator failure or when a state diverges (StateDiverged, the one divergence rule).
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@ enum class StepOutcome { kOk, kStoppedByRhs, kFailed };
 ///   void SetStopTime(double t);         never step past t
 ///   double Time() const;                where a failed Advance stopped
 ///   std::string Error() const;          why it failed
+///   long Steps() const;                 integrator steps taken in this run so far
 /// `y` (num_states values) is the loop state the stepper keeps current; `record(t)` is called at
 /// t = 0 and at every output time reached. On failure `*status` and `*message` say how it ended.
 template <class Stepper, class Record>
@@ -66,6 +68,14 @@ void DriveContinuousRun(const SimulationConfig& sc, const std::vector<double>& b
     if (StateDiverged(y, num_states, sc.divergence_threshold)) {
       *status = RunStatus::kDiverged;
       *message = DivergenceMessage(tk, sc.divergence_threshold);
+      return;
+    }
+    // The step budget: a loop this stiff would take minutes (a plant mass of 1e-9 kg: 1.2 M
+    // steps per simulated second, 13 s for 7 s of the paper circle).
+    const long steps = stepper.Steps();
+    if (static_cast<double>(steps) > sc.max_steps_per_second * std::max(tk, 1.0)) {
+      *status = RunStatus::kIntegratorFailed;
+      *message = StepBudgetMessage(tk, steps, sc.max_steps_per_second);
       return;
     }
   }
