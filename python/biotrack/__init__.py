@@ -134,8 +134,11 @@ class Run:
         return self.status == "ok"
 
     def __repr__(self):
-        n = len(next(iter(self.trajectory.values()))) if self.trajectory else 0
-        return (f"<biotrack.Run status={self.status!r} samples={n} "
+        if self.trajectory is None:
+            rows = "trajectory=None"
+        else:
+            rows = f"samples={len(next(iter(self.trajectory.values()))) if self.trajectory else 0}"
+        return (f"<biotrack.Run status={self.status!r} {rows} "
                 f"end_time={self.summary.get('end_time')!r}>")
 
 
@@ -229,7 +232,8 @@ class Problem:
     def __init__(self, path, overrides=None, *, seed=None, threads=0):
         # What it was made from: a pickle (a dask task, a multiprocessing pool) carries these
         # few values and loads the problem again where it is unpickled, not the loaded problem.
-        self._args = (_os.fspath(path), None if overrides is None else dict(overrides))
+        # The path absolute: a worker may run in another folder.
+        self._args = (_os.path.abspath(_os.fspath(path)), overrides)
         self._kwargs = {"seed": seed, "threads": int(threads)}
         self._p = _core.Problem(_os.fspath(path), overrides, _seed(seed), int(threads))
         self.file = self._p.file
@@ -387,8 +391,10 @@ def fit_model(log, config, *, overrides=None, input_delay=None, out=None, base_d
         config: a path or config dict of the robot: its plant's half track and wheel radius are
             known; its mass, inertia, friction, bias and noise.velocity are where the search
             starts.
+        overrides: the command's ``--set`` on the config, a dict of dotted keys.
         input_delay: pin the input delay in whole samples (0..3); None finds it from the data.
         out: a folder to write model.yaml and model_fit.csv into, as the command's ``--out``.
+        base_dir: folder that relative paths in a dict config resolve against.
 
     Returns:
         model.yaml's mapping (robot, noise, fit with standard errors and the input delay's
@@ -420,7 +426,9 @@ def export(config, format, *, node="biotrack_controller", namespace="", override
         format: "ros2" (ROS 2 parameters YAML), "json" or "header" (a C++17 header).
         node: the ROS node name; the header's namespace.
         namespace: a ROS namespace level above the node.
+        overrides: the command's ``--set`` on the config, a dict of dotted keys.
         out: the file to write (as the command's ``--out``); None writes nothing.
+        base_dir: folder that relative paths in a dict config resolve against.
 
     Returns:
         the file's text, byte for byte what the command writes. A config on which the runtime's

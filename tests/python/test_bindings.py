@@ -5,6 +5,7 @@ is the one the command's output format allows."""
 
 import csv
 import math
+import os
 import pathlib
 import shutil
 import threading
@@ -374,7 +375,7 @@ def test_problem_pickles_as_what_it_was_made_from():
     blob = pickle.dumps(p)
     assert len(blob) < 1000  # the arguments, not the loaded scenarios
     q = pickle.loads(blob)
-    assert q.parameters == p.parameters and q.file == p.file
+    assert q.parameters == p.parameters and q.file == os.path.abspath(p.file)
     np.testing.assert_array_equal(q.base, p.base)
     assert q.evaluate(PARAMS)["cost"] == p.evaluate(PARAMS)["cost"]
 

@@ -88,7 +88,10 @@ TEST(Simulator, AStiffLoopEndsOnItsStepBudgetNotMinutesLater) {
   // second, ends it at the first output row past 1e4 steps.
   SimConfig c = Paper("circle_bb_bsmc.yaml");
   c.plant.mass = 1e-9;
-  ASSERT_EQ(c.simulation.max_steps_per_second, 1e4);
+  ASSERT_EQ(MaxStepsPerSecond(c.simulation), 1e4);  // the default: the key is absent
+  // ... and not written, so every config's text, and the campaign and problem hashes made of
+  // it, stay what they were before the key existed.
+  EXPECT_EQ(SimConfigToYaml(c).find("max_steps_per_second"), std::string::npos);
   const SimulationResult r = Simulate(c, NoTrajectory());
   EXPECT_EQ(r.status, RunStatus::kIntegratorFailed) << r.message;
   EXPECT_NE(r.message.find("simulation.max_steps_per_second"), std::string::npos) << r.message;

@@ -398,14 +398,21 @@ MergedCampaign MergeParts(const std::vector<std::string>& part_tables, size_t wo
         // A relative config resolves in the folder the shards ran in: the command goes there
         // first (its --out then absolute), where the manifests record it.
         const bool relative = std::filesystem::path(first.config).is_relative();
-        const bool go_there = relative && !first.working_directory.empty();
+        std::error_code there_ec;
+        const bool go_there =
+            relative && !first.working_directory.empty() &&
+            std::filesystem::is_regular_file(
+                std::filesystem::path(first.working_directory) / first.config, there_ec);
         auto command = [&](std::uint64_t index, const std::string& out) {
           std::string cmd = go_there ? "cd " + ShellQuote(first.working_directory) + " && " : "";
           cmd += "biotrack campaign " + ShellQuote(first.config);
           for (const std::string& a : first.arguments) cmd += " " + ShellQuote(a);
           std::error_code ec;
-          const std::string dest =
-              go_there && out != "DIR" ? std::filesystem::absolute(out, ec).string() : out;
+          std::string dest = out;
+          if (go_there && out != "DIR") {
+            const std::string absolute = std::filesystem::absolute(out, ec).string();
+            if (!ec && !absolute.empty()) dest = absolute;
+          }
           return cmd + " --samples " + std::to_string(n) + " --shard-index " +
                  std::to_string(index) + " --shard-count " + std::to_string(count) + " --out " +
                  ShellQuote(dest);

@@ -87,11 +87,21 @@ struct SimulationConfig {
   /// A run whose |state| exceeds this in any component has diverged.
   double divergence_threshold = 1e6;
   /// A continuous run that has taken more than this many integrator steps per simulated second
-  /// (over at least one second) ends with status integrator_failed: its loop is stiff far beyond
-  /// a robot's time scales. The shipped continuous configs need at most 153; .inf never stops a
-  /// run.
-  double max_steps_per_second = 1e4;
+  /// (over at least one second; each restart at a breakpoint adds kStepsPerRestart) ends with
+  /// status integrator_failed: its loop is stiff far beyond a robot's time scales. The shipped
+  /// continuous configs need at most 153; .inf never stops a run. NaN (absent, and then not
+  /// written, so that a config's text and its campaign and problem hashes stay what they were):
+  /// kDefaultMaxStepsPerSecond, MaxStepsPerSecond.
+  double max_steps_per_second = std::numeric_limits<double>::quiet_NaN();
 };
+
+inline constexpr double kDefaultMaxStepsPerSecond = 1e4;
+/// The step budget's allowance for each restart at a breakpoint (a reference knot, a
+/// disturbance step): CVODES starts again from small steps there.
+inline constexpr double kStepsPerRestart = 100;
+inline double MaxStepsPerSecond(const SimulationConfig& s) {
+  return std::isnan(s.max_steps_per_second) ? kDefaultMaxStepsPerSecond : s.max_steps_per_second;
+}
 
 /// A covariance: written as the list of its diagonal or as a list of rows.
 using Covariance = Eigen::MatrixXd;

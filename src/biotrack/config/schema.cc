@@ -278,8 +278,10 @@ const std::map<std::string, Doc>& Docs() {
         ""}},
       {"simulation.max_steps_per_second",
        {"1/s",
-        "continuous mode: a run that has taken more integrator steps than this per simulated "
-        "second (over at least one second) ends with status integrator_failed, as a loop stiff "
+        "continuous mode (default 10000): a run that has taken more integrator steps than this per "
+        "simulated "
+        "second (over at least one second; 100 more for each restart at a breakpoint) ends with "
+        "status integrator_failed, as a loop stiff "
         "far beyond a robot's time scales (a plant, gain or noise far out of range) would "
         "otherwise run for minutes; the shipped continuous configs need at most 153; .inf never "
         "stops a run",

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "biotrack/control/laws.h"
@@ -41,8 +42,10 @@ inline std::string DivergenceMessage(double t, double threshold) {
 
 /// The message of a continuous run that the step budget stopped at time t after `steps` steps.
 inline std::string StepBudgetMessage(double t, long steps, double per_second) {
+  std::ostringstream rate;
+  rate << per_second;
   return "at t = " + std::to_string(t) + " s the integrator had taken " + std::to_string(steps) +
-         " steps, more than " + std::to_string(static_cast<long>(per_second)) +
+         " steps, more than " + rate.str() +
          " per simulated second (simulation.max_steps_per_second): the loop is stiff far beyond "
          "a robot's time scales (a plant, gain or noise far out of range?); raise the key to run "
          "it anyway";

@@ -6,9 +6,9 @@
 // operators evaluate to their signed slack: a > b and a >= b give a - b, a < b and a <= b give
 // b - a; && gives min, || gives max. A condition holds when its value is > 0 (the optimizer
 // keeps a small positive slack, so >= and > are treated alike). Arithmetic, ^, the functions of
-// muparser (sin, sqrt, min, max, abs, ...) work as usual. Variables: the gain symbols of
-// tuning/internal/gains.h (k1, ..., A4, B4, D4,
-// ..., phi5) and the disturbance bounds delta4, delta5.
+// muparser (sin, sqrt, min, max, abs, ...) work as usual. Variables: the gains' symbols of the
+// parameter table (runtime/parameter_table.h: k1, ..., A4, B4, D4, ..., phi5) and the
+// disturbance bounds delta4, delta5.
 
 #include <memory>
 #include <string>

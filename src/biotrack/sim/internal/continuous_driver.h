@@ -73,9 +73,11 @@ void DriveContinuousRun(const SimulationConfig& sc, const std::vector<double>& b
     // The step budget: a loop this stiff would take minutes (a plant mass of 1e-9 kg: 1.2 M
     // steps per simulated second, 13 s for 7 s of the paper circle).
     const long steps = stepper.Steps();
-    if (static_cast<double>(steps) > sc.max_steps_per_second * std::max(tk, 1.0)) {
+    const double rate = MaxStepsPerSecond(sc);
+    if (static_cast<double>(steps) >
+        rate * std::max(tk, 1.0) + kStepsPerRestart * static_cast<double>(next_break)) {
       *status = RunStatus::kIntegratorFailed;
-      *message = StepBudgetMessage(tk, steps, sc.max_steps_per_second);
+      *message = StepBudgetMessage(tk, steps, rate);
       return;
     }
   }
