@@ -134,9 +134,8 @@ int RunCheck(const ExportArgs& a) {
       given ? ParseBound(a.bound) : recorded.value_or(std::array<double, 2>{0.0, 0.0});
   const DeploymentCheck r = CheckDeployment(config, bound);
   if (!a.common.quiet()) {
-    static const char* names[] = {"ros2", "json", "header"};
     std::printf("%s: %s deployment%s%s, disturbance bound delta4 = %s m/s^2, delta5 = %s rad/s^2\n",
-                a.check.c_str(), names[static_cast<int>(d.format)], d.nav2 ? " (nav2)" : "",
+                a.check.c_str(), ExportFormatName(d.format), d.nav2 ? " (nav2)" : "",
                 d.node.empty() ? "" : (" for node " + d.node).c_str(),
                 FormatNumber(bound[0]).c_str(), FormatNumber(bound[1]).c_str());
     if (!given)

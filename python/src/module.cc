@@ -569,9 +569,7 @@ std::string ExportPy(const py::object& config, const std::string& format, const 
   o.node = node;
   o.ros_namespace = ros_namespace;
   const LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, std::nullopt), base_dir);
-  o.source = c.file;
-  const std::string problem = o.Validate();
-  if (!problem.empty()) throw InputError(problem);
+  o.source = c.file;  // ExportConfig validates the options
   py::gil_scoped_release nogil;
   if (!out.empty() && std::filesystem::is_directory(out))
     throw InputError("out " + out + ": is a folder; expected the deployment file's path");

@@ -1093,10 +1093,21 @@ std::string ExportExtension(ExportFormat format) {
   return "";
 }
 
+const char* ExportFormatName(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::kRos2:
+      return "ros2";
+    case ExportFormat::kJson:
+      return "json";
+    case ExportFormat::kHeader:
+      return "header";
+  }
+  return "";
+}
+
 ExportFormat ParseExportFormat(const std::string& name, const std::string& what) {
-  if (name == "ros2") return ExportFormat::kRos2;
-  if (name == "json") return ExportFormat::kJson;
-  if (name == "header") return ExportFormat::kHeader;
+  for (const ExportFormat f : {ExportFormat::kRos2, ExportFormat::kJson, ExportFormat::kHeader})
+    if (name == ExportFormatName(f)) return f;
   throw InputError(what + ": expected ros2 | json | header, found '" + name + "'");
 }
 

@@ -93,7 +93,9 @@ std::string ExportConfig(const SimConfig& config, const ExportOptions& options);
 
 /// ".yaml", ".json" or ".h".
 std::string ExportExtension(ExportFormat format);
-/// "ros2", "json" or "header"; InputError naming `what` (the option) otherwise.
+/// "ros2", "json" or "header".
+const char* ExportFormatName(ExportFormat format);
+/// The format of ExportFormatName's word; InputError naming `what` (the option) otherwise.
 ExportFormat ParseExportFormat(const std::string& name, const std::string& what);
 
 /// What a deployment file holds, and which format it was in.
