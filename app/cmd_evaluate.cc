@@ -125,7 +125,7 @@ struct LineResult {
 };
 
 // `ev` is made on the first line it serves (a worker of the pool that gets no line costs
-// nothing; with `normalize` each Evaluator scores the base gains once when it is made).
+// nothing; with `normalize` each Evaluator scores the base gains once, at its first evaluation).
 LineResult EvaluateLine(const tuning::TuningProblem& p, std::unique_ptr<tuning::Evaluator>& ev,
                         const Line& line, bool gradient) {
   LineResult r;

@@ -6,7 +6,8 @@ The functions run the same C++ code as the ``biotrack`` command and return what 
   numpy arrays, the resolved config), like ``biotrack simulate``;
 - ``evaluate(problem, params, gradient)`` -> the JSON object of ``biotrack evaluate``, plus each
   constraint's gradient; ``Problem`` keeps a problem loaded between evaluations (for scipy);
-- ``tune(problem)`` -> tuning.json's object, like ``biotrack tune``;
+- ``tune(problem)`` -> tuning.json's object, like ``biotrack tune`` (its runs in this process,
+  or on a dask.distributed cluster with ``client=``);
 - ``verify(config, disturbance_bound=(dv, dw))`` -> verify.json's object;
 - ``fit_noise(log, model="velocity")`` -> noise.yaml's mapping;
 - ``fit_model(log, config)`` -> model.yaml's mapping, like ``biotrack fit-model``;
@@ -38,6 +39,7 @@ from __future__ import annotations
 
 import math as _math
 import os as _os
+import socket as _socket
 import tempfile as _tempfile
 
 import numpy as _np
@@ -299,27 +301,82 @@ def evaluate(problem, params=None, gradient=False, *, smooth=False, overrides=No
     return problem.evaluate(params, gradient, smooth=smooth)
 
 
+# Per worker process of a dask cluster: the problems tune(client=) tasks have loaded, by what
+# they were loaded from (a task of the next evaluation finds its problem here).
+_TUNE_RUNS = {}
+
+
+def _tune_runs(path, overrides, threads, problem_hash, fresh_seeds, x, gradient, first, last):
+    """Runs [first, last) of one evaluation of a tune(client=) search, as run records: what a dask
+    worker runs (a module-level function, so it pickles by name)."""
+    key = (path, repr(overrides), int(fresh_seeds), int(threads))
+    runs = _TUNE_RUNS.get(key)
+    if runs is None or runs.hash != problem_hash:  # new, or the files changed: read them again
+        runs = _core.TuneRuns(path, overrides, int(fresh_seeds), int(threads))
+        if len(_TUNE_RUNS) >= 4:
+            _TUNE_RUNS.clear()
+        _TUNE_RUNS[key] = runs
+    if runs.hash != problem_hash:
+        raise InputError("%s: the worker on %s reads another problem (problem hash %s, the "
+                         "client's is %s): every worker must see the same problem file and scenario "
+                         "configs" % (path, _socket.gethostname(), runs.hash, problem_hash))
+    return runs.runs(x, gradient, first, last)
+
+
 def tune(problem, *, overrides=None, seed=None, threads=0, out=None, resume=False,
-         progress=None) -> dict:
+         progress=None, client=None, tasks=None) -> dict:
     """Search the controller gains of a tuning problem, as ``biotrack tune PROBLEM``.
 
     Args:
         problem: the problem file's path.
         overrides: the ``--set`` (every scenario); seed: the optimizer's seed (``--seed``).
-        threads: scenarios in parallel (0: one per core).
+        threads: scenarios in parallel (0: one per core); with ``client``, per task (0: one).
         out: when given, write tuned.yaml, tuning.json, history.csv, scenarios/ and
             checkpoint.json there, as the command does.
         resume: continue from ``out``'s checkpoint.json.
         progress: called now and then with a dict {evaluations, max_evaluations, best_cost,
             feasible, violation, elapsed, remaining, phase} (the command's progress lines); an
             exception it raises stops the search and propagates.
+        client: a ``dask.distributed.Client``: each evaluation's runs (scenarios x samples x
+            noise seeds, with their sensitivities for a gradient) are made on the cluster, in
+            ``tasks`` tasks, each worker loading the problem from its absolute path (a shared
+            folder: every worker must read the same problem and scenario files; a worker that
+            reads other ones is refused by the problem's hash). The search, its checkpoint and
+            the final phase's verify run here. The result is the one the local search reaches with
+            the same seed, bit for bit; a task lost with its worker is run again by the scheduler;
+            with ``out``, a stopped search continues with ``resume=True``.
+        tasks: tasks per evaluation with ``client`` (default: two per worker thread of the
+            cluster, at most one per run).
 
     Returns:
         tuning.json's object (initial_cost, final_cost, feasible, parameters, constraints, ...),
         plus ``tuned_config_yaml``, the text of tuned.yaml.
     """
-    return _core.tune(_os.fspath(problem), overrides, _seed(seed), int(threads),
-                      "" if out is None else _os.fspath(out), bool(resume), progress)
+    path = _os.fspath(problem)
+    threads = int(threads)
+    dispatch = None
+    if client is not None:
+        # As every worker resolves it, whatever its working folder (the files written here keep
+        # the path as given).
+        worker_path = _os.path.abspath(path)
+        if tasks is None:
+            tasks = 2 * max(1, sum(client.nthreads().values()))
+        count = _count(tasks, "tasks")
+        if not count:
+            raise InputError("tasks: must be >= 1, found %r" % (tasks,))
+        per_task = threads if threads > 0 else 1  # a negative count is refused below
+
+        def dispatch(problem_hash, fresh_seeds, x, gradient, num_runs):
+            k = max(1, min(count, num_runs))
+            edges = [num_runs * i // k for i in range(k + 1)]
+            futures = [client.submit(_tune_runs, worker_path, overrides, per_task, problem_hash,
+                                     fresh_seeds, x, gradient, a, b, pure=False)
+                       for a, b in zip(edges, edges[1:])]
+            return client.gather(futures)  # the first failed task's exception propagates
+    elif tasks is not None:
+        raise InputError("tasks: the tasks per evaluation on a cluster; needs client=")
+    return _core.tune(path, overrides, _seed(seed), threads, "" if out is None else _os.fspath(out),
+                      bool(resume), progress, dispatch)
 
 
 def verify(config, disturbance_bound, *, tracking_tolerance=None, overrides=None, seed=None,

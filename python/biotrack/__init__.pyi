@@ -75,6 +75,8 @@ def tune(
     out: Optional[PathLike] = ...,
     resume: bool = ...,
     progress: Optional[Callable[[Json], Any]] = ...,
+    client: Any = ...,
+    tasks: Optional[int] = ...,
 ) -> Json: ...
 def verify(
     config: Config,

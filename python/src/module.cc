@@ -470,9 +470,40 @@ class Problem {
   int threads_ = 0;
 };
 
+// What a dask task of `tune(client=)` runs: the problem loaded as tune loads it (its overrides,
+// no seed: the runs do not read the optimizer's), with fresh_seeds as the re-score's, making
+// ranges of an evaluation's runs as records for the client's Evaluator (tuning::RunDispatcher).
+class TuneRuns {
+ public:
+  TuneRuns(const std::string& path, const py::object& overrides, int fresh_seeds, int threads) {
+    const std::vector<Override> ov = OverridesFrom(overrides, std::nullopt);
+    ResolveThreads(threads, "threads");
+    py::gil_scoped_release nogil;
+    problem_ = tuning::LoadTuningProblem(path, ov);
+    evaluator_ = std::make_unique<tuning::Evaluator>(problem_, threads);
+    if (fresh_seeds > 0) evaluator_ = evaluator_->FreshSeeds(fresh_seeds);
+  }
+  py::bytes Runs(const std::vector<double>& x, bool gradient, size_t first, size_t last) {
+    std::string record;
+    {
+      py::gil_scoped_release nogil;
+      std::lock_guard<std::mutex> lock(mutex_);
+      record = evaluator_->Runs(x, gradient, first, last);
+    }
+    return py::bytes(record);
+  }
+  const std::string& Hash() const { return problem_.hash; }
+  size_t NumRuns() const { return evaluator_->num_runs(); }
+
+ private:
+  tuning::TuningProblem problem_;
+  std::unique_ptr<tuning::Evaluator> evaluator_;
+  std::mutex mutex_;
+};
+
 py::dict TunePy(const std::string& path, const py::object& overrides,
                 std::optional<std::uint64_t> seed, int threads, const std::string& out, bool resume,
-                const py::object& progress) {
+                const py::object& progress, const py::object& dispatch) {
   // As `biotrack tune`: --set into every scenario, --seed the optimizer's seed only.
   const std::vector<Override> ov = OverridesFrom(overrides, seed, /*seed_as_override=*/false);
   CallbackError cb_error;
@@ -489,6 +520,25 @@ py::dict TunePy(const std::string& path, const py::object& overrides,
     ResolveThreads(threads, "threads");  // refuses what is out of range; 0 stays the Evaluator's
     o.threads = threads;
     o.tune.resume = resume;
+    if (!dispatch.is_none())
+      // dispatch(problem_hash, fresh_seeds, x, gradient, num_runs) -> the records (a list of
+      // bytes); an exception it raises (Ctrl-C in a gather, a task's error) stops the search.
+      o.dispatch = [&](const tuning::RunBatch& b) {
+        py::gil_scoped_acquire gil;
+        try {
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+          const py::object records =
+              dispatch(b.problem_hash, b.fresh_seeds, b.x, b.gradient, b.num_runs);
+          std::vector<std::string> texts;
+          for (const py::handle record : records) texts.push_back(record.cast<std::string>());
+          return texts;
+        } catch (py::error_already_set& e) {
+          cb_error.error = std::move(e);
+          throw CallbackAbort();
+        } catch (const py::cast_error&) {
+          throw InputError("tune: the cluster's tasks returned something other than run records");
+        }
+      };
     o.tune.on_progress = [&](const tuning::TuneProgress& pr) {
       py::gil_scoped_acquire gil;
       try {
@@ -993,7 +1043,14 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("continuous", &Problem::Continuous)
       .def_property_readonly("file", [](const Problem& p) { return p.problem().file; });
   m.def("tune", &TunePy, py::arg("path"), py::arg("overrides"), py::arg("seed"), py::arg("threads"),
-        py::arg("out"), py::arg("resume"), py::arg("progress"));
+        py::arg("out"), py::arg("resume"), py::arg("progress"), py::arg("dispatch"));
+  py::class_<TuneRuns>(m, "TuneRuns")
+      .def(py::init<const std::string&, const py::object&, int, int>(), py::arg("path"),
+           py::arg("overrides"), py::arg("fresh_seeds"), py::arg("threads"))
+      .def("runs", &TuneRuns::Runs, py::arg("x"), py::arg("gradient"), py::arg("first"),
+           py::arg("last"))
+      .def_property_readonly("hash", &TuneRuns::Hash)
+      .def_property_readonly("num_runs", &TuneRuns::NumRuns);
   m.def("verify", &VerifyPy, py::arg("config"), py::arg("dv"), py::arg("dw"),
         py::arg("tracking_tolerance"), py::arg("overrides"), py::arg("seed"), py::arg("base_dir"));
   m.def("fit_noise", &FitNoisePy, py::arg("log"), py::arg("model"), py::arg("config"),

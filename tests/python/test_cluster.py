@@ -1,8 +1,10 @@
-"""Campaigns beyond one process from Python: shards and merge as the command's, and a campaign on
-a dask.distributed cluster (a LocalCluster bound to 127.0.0.1 with two worker processes, one of
-them killed midway), each against the command's campaign.csv, byte for byte."""
+"""Campaigns and robust tuning beyond one process from Python: shards and merge as the command's,
+and a campaign and a robust tuning on a dask.distributed cluster (a LocalCluster bound to
+127.0.0.1 with two worker processes, one of them killed midway), each against the command's
+result, byte for byte."""
 import json
 import os
+import re
 import signal
 import threading
 import time
@@ -10,7 +12,7 @@ import time
 import pytest
 
 import biotrack
-from conftest import run_command, source
+from conftest import read_json, run_command, source
 
 CONFIG = source("configs/campaign/circle_spread.yaml")
 
@@ -122,3 +124,85 @@ def test_a_cluster_campaign_needs_a_shared_folder_and_no_shard(tmp_path, cluster
         biotrack.campaign(CONFIG, 4, client=cluster)
     with pytest.raises(biotrack.InputError, match="shard"):
         biotrack.campaign(CONFIG, 4, client=cluster, shard=(0, 2), out=tmp_path / "x")
+
+
+def robust_problem(tmp_path):
+    """configs/tune/robust_paper.yaml on 3 samples of 10 s with 40 evaluations and no time cut (a
+    max_time cut depends on the machine's speed, so it is not reproducible): about 1.5 s."""
+    text = open(source("configs/tune/robust_paper.yaml")).read()
+    text = text.replace("../paper/", source("configs/paper") + "/").replace("samples: 4", "samples: 3")
+    text = re.sub(r"optimizer: .*", "optimizer: {algorithm: auto, max_evaluations: 40, max_time: 600, "
+                  "seed: 1}", text)
+    path = tmp_path / "robust.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_a_robust_tuning_on_a_cluster_ends_where_the_commands_does_through_a_killed_worker(
+        tmp_path, cluster):
+    problem = robust_problem(tmp_path)
+    r = run_command("tune", problem, "--set", "simulation.duration=10", "--out", tmp_path / "cli",
+                    "-q", check=False)
+    assert r.returncode in (0, 2), r.stderr  # 2: the budget's result fails the final phase
+    expected = read_json(tmp_path / "cli" / "tuning.json")
+    assert expected["gradient_evaluations"] > 0  # the sensitivity runs go to the cluster too
+    seen, result = [], {}
+
+    def run():
+        try:
+            result["tuned"] = biotrack.tune(problem, overrides={"simulation.duration": 10},
+                                            client=cluster, out=tmp_path / "dask",
+                                            progress=seen.append)
+        except Exception as e:  # noqa: BLE001 - handed to the test's thread
+            result["error"] = e
+
+    t = threading.Thread(target=run)
+    t.start()
+    deadline = time.time() + 120
+    while time.time() < deadline and not seen and t.is_alive():
+        time.sleep(0.01)
+    assert seen, "no progress within 120 s"
+    pids = cluster.run(os.getpid)
+    os.kill(list(pids.values())[0], signal.SIGKILL)
+    killed_at = seen[-1]["evaluations"]
+    assert t.is_alive() and killed_at < expected["evaluations"], "the search ended before the kill"
+    t.join(300)
+    assert not t.is_alive()
+    assert "error" not in result, result.get("error")
+    tuned = result["tuned"]
+    for key in ["initial_cost", "final_cost", "evaluations", "gradient_evaluations", "feasible",
+                "parameters", "constraints"]:
+        assert tuned[key] == expected[key], key
+    assert (tmp_path / "dask" / "tuned.yaml").read_bytes() == (tmp_path / "cli" / "tuned.yaml").read_bytes()
+    # A client stopped midway (here by its progress callback) keeps its checkpoint: the search
+    # continues from it to the same end.
+    class Stop(Exception):
+        pass
+
+    def stop(p):
+        if p["evaluations"] > 5:
+            raise Stop()
+
+    with pytest.raises(Stop):
+        biotrack.tune(problem, overrides={"simulation.duration": 10}, client=cluster,
+                      out=tmp_path / "stopped", progress=stop)
+    cached = read_json(tmp_path / "stopped" / "checkpoint.json")["evaluations"]
+    assert 5 < len(cached) < expected["evaluations"]
+    resumed = biotrack.tune(problem, overrides={"simulation.duration": 10}, client=cluster,
+                            out=tmp_path / "stopped", resume=True)
+    assert resumed["final_cost"] == expected["final_cost"]
+    assert resumed["parameters"] == expected["parameters"]
+    with pytest.raises(biotrack.InputError, match="tasks"):
+        biotrack.tune(problem, tasks=2)
+    with pytest.raises(biotrack.InputError, match="tasks"):
+        biotrack.tune(problem, client=cluster, tasks=0)
+
+
+def test_a_worker_that_reads_another_problem_is_refused(tmp_path, cluster):
+    problem = robust_problem(tmp_path)
+    # The client's problem says 40 evaluations; the workers read the file after it changed.
+    runs = biotrack._core.TuneRuns(str(problem), None, 0, 1)
+    problem.write_text(problem.read_text().replace("[0.2, 0.15]", "[0.2, 0.25]"))
+    with pytest.raises(biotrack.InputError, match="another problem"):
+        cluster.submit(biotrack._tune_runs, str(problem), None, 1, runs.hash, 0,
+                       [1.0] * 13, False, 0, 1, pure=False).result()

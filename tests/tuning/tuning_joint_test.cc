@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <set>
 
 #include <yaml-cpp/yaml.h>
@@ -293,6 +295,45 @@ TEST(TuningJoint, FreshSeedsAreNotTuningSeedsAndReScoreTheResult) {
   EXPECT_NEAR(ns.at("fresh").at("standard_error").get<double>(), se_f, 1e-9 * mean);
   EXPECT_EQ(ns.at("agree").get<bool>(),
             std::abs(tm - mean) <= 2 * std::sqrt(se_t * se_t + se_f * se_f));
+}
+
+TEST(TuningJoint, ASearchWhoseRunsAreDispatchedEndsBitForBitWhereTheLocalOneDoes) {
+  // What Python's tune(client=) does, without the cluster: every run is made by another
+  // Evaluator of the same problem (the re-score's by one of its fresh seeds, as a worker builds
+  // it), one record per run, handed back in reverse order.
+  const TuningProblem p = LoadTuningProblem(
+      WriteJointProblem("joint_dispatch",
+                        "noise_seeds: 2\nrescore_seeds: 3\n"
+                        "optimizer: {algorithm: LN_COBYLA, max_evaluations: 4, seed: 1}\n"
+                        "verification: {skip: [tracking, lyapunov]}\n"));
+  std::map<int, std::unique_ptr<Evaluator>> workers;
+  std::map<int, int> batches;  // by fresh_seeds
+  auto dispatch = [&](const RunBatch& b) {
+    EXPECT_EQ(b.problem_hash, p.hash);
+    ++batches[b.fresh_seeds];
+    std::unique_ptr<Evaluator>& w = workers[b.fresh_seeds];
+    if (!w) {
+      w = std::make_unique<Evaluator>(p, 1);
+      if (b.fresh_seeds > 0) w = w->FreshSeeds(b.fresh_seeds);
+    }
+    std::vector<std::string> records;
+    for (size_t u = b.num_runs; u-- > 0;) records.push_back(w->Runs(b.x, b.gradient, u, u + 1));
+    return records;
+  };
+  Evaluator local(p, 2), dispatched(p, 1, dispatch);
+  const TuneResult a = Tune(local, TuneOptions{}), b = Tune(dispatched, TuneOptions{});
+  EXPECT_GE(batches[0], b.evaluations);  // one batch an evaluation (and the result's re-run)
+  EXPECT_EQ(batches[3], 1);              // the re-score, on three fresh seeds
+  ASSERT_TRUE(a.rescored && b.rescored);
+  // Bit for bit: the same runs, summed in the same order.
+  EXPECT_EQ(a.x_best, b.x_best);
+  EXPECT_EQ(a.final.cost, b.final.cost);
+  EXPECT_EQ(a.rescore.cost, b.rescore.cost);
+  EXPECT_EQ(a.final.scenarios[0].seed_costs, b.final.scenarios[0].seed_costs);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (size_t i = 0; i < a.history.size(); ++i)
+    EXPECT_EQ(a.history[i].evaluation.cost, b.history[i].evaluation.cost) << i;
 }
 
 TEST(TuningJoint, SeedsAgreeWithinTwoCombinedStandardErrors) {

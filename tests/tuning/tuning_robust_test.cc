@@ -135,6 +135,93 @@ TEST(TuningRobust, GradientMatchesCentralDifferences) {
     EXPECT_GT(std::abs(gradients[0][j] - gradients[1][j]), 1e-3 * std::abs(gradients[0][j])) << j;
 }
 
+// Every number an evaluation gives, compared bit for bit.
+void ExpectSameEvaluation(const Evaluation& a, const Evaluation& b) {
+  EXPECT_EQ(a.cost, b.cost);
+  EXPECT_EQ(a.gradient, b.gradient);
+  EXPECT_EQ(a.feasible, b.feasible);
+  ASSERT_EQ(a.constraints.size(), b.constraints.size());
+  for (size_t k = 0; k < a.constraints.size(); ++k) {
+    EXPECT_EQ(a.constraints[k].value, b.constraints[k].value) << a.constraints[k].name;
+    EXPECT_EQ(a.constraints[k].smooth, b.constraints[k].smooth) << a.constraints[k].name;
+    EXPECT_EQ(a.constraints[k].smooth_gradient, b.constraints[k].smooth_gradient);
+  }
+  ASSERT_EQ(a.scenarios.size(), b.scenarios.size());
+  for (size_t s = 0; s < a.scenarios.size(); ++s) {
+    EXPECT_EQ(a.scenarios[s].sample_costs, b.scenarios[s].sample_costs);
+    EXPECT_EQ(a.scenarios[s].metrics.ise.e1, b.scenarios[s].metrics.ise.e1);
+    EXPECT_EQ(a.scenarios[s].metrics.max_torque_demand, b.scenarios[s].metrics.max_torque_demand);
+  }
+}
+
+TEST(TuningRobust, RunsMadeElsewhereGiveTheSameEvaluationAndForeignRecordsAreRefused) {
+  // The quantile (its gradient picks samples by order), normalize (the base gains' terms come
+  // through the dispatcher too) and the smooth maxima (their states travel with the runs).
+  std::string text = Problem("  statistic: quantile\n  quantile: 0.9\n",
+                             "constraints: {max_torque: 40.0, max_linear_velocity: 3.0}\n");
+  const std::string plain_objective = "objective: {ise: {e1: 1.0, e2: 1.0, e3: 1.0}}";
+  text.replace(
+      text.find(plain_objective), plain_objective.size(),
+      "objective: {ise: {e1: 1.0, e2: 1.0, e3: 1.0}, control_energy: 0.1, normalize: true}");
+  const TuningProblem p = LoadTuningProblem(WriteProblem("tuning_robust_dispatch", text));
+  Evaluator worker(p, 2);
+  ASSERT_EQ(worker.num_runs(), 5u);
+  // Uneven ranges, handed back last first.
+  auto split = [&](const RunBatch& b) {
+    return std::vector<std::string>{worker.Runs(b.x, b.gradient, 3, 5),
+                                    worker.Runs(b.x, b.gradient, 0, 3)};
+  };
+  Evaluator local(p, 1), dispatched(p, 1, split);
+  const std::vector<double> x{1.3, 2.1};
+  for (bool gradient : {false, true}) {
+    const Evaluation a = local.Evaluate(x, gradient), b = dispatched.Evaluate(x, gradient);
+    ASSERT_TRUE(a.all_ok && b.all_ok);
+    ExpectSameEvaluation(a, b);
+  }
+  // What a dispatcher may not hand back, each named.
+  auto refused = [&](RunDispatcher d) {
+    Evaluator e(p, 1, std::move(d));
+    try {
+      e.Evaluate(x, false);
+    } catch (const InputError& err) {
+      return std::string(err.what());
+    }
+    return std::string("accepted");
+  };
+  auto has = [](const std::string& m, const std::string& what) {
+    return m.find(what) != std::string::npos;
+  };
+  std::string m = refused([&](const RunBatch& b) {
+    return std::vector<std::string>{worker.Runs(b.x, b.gradient, 0, 4)};
+  });
+  EXPECT_TRUE(has(m, "left out run 4 of 5")) << m;
+  m = refused([&](const RunBatch& b) {
+    return std::vector<std::string>{worker.Runs(b.x, b.gradient, 0, 5),
+                                    worker.Runs(b.x, b.gradient, 2, 3)};
+  });
+  EXPECT_TRUE(has(m, "run 2, which another record gave too")) << m;
+  m = refused([&](const RunBatch& b) {  // another point
+    return std::vector<std::string>{worker.Runs({1.3, 2.2}, b.gradient, 0, 5)};
+  });
+  EXPECT_TRUE(has(m, "another point")) << m;
+  m = refused([&](const RunBatch& b) {
+    std::string r = worker.Runs(b.x, b.gradient, 0, 5);
+    r.pop_back();
+    return std::vector<std::string>{r};
+  });
+  EXPECT_TRUE(has(m, "cut short")) << m;
+  // A worker that read another problem file (here: another disturbance spread).
+  std::string other_text = text;
+  other_text.replace(other_text.find("[0.4, 0.2]"), 10, "[0.4, 0.3]");
+  Evaluator other(LoadTuningProblem(WriteProblem("tuning_robust_dispatch_other", other_text)), 1);
+  m = refused([&](const RunBatch& b) {
+    return std::vector<std::string>{other.Runs(b.x, b.gradient, 0, 5)};
+  });
+  EXPECT_TRUE(has(m, "another problem")) << m;
+  EXPECT_THROW(worker.Runs(x, false, 4, 6), InputError);
+  EXPECT_THROW(worker.Runs({1.0}, false, 0, 1), InputError);
+}
+
 TEST(TuningRobust, ConstraintBrokenOnOneSampleOnlyIsInfeasible) {
   const std::vector<double> x{1.3, 2.1};
   const TuningProblem loose = LoadTuningProblem(WriteProblem("tuning_robust_one", Problem("", "")));

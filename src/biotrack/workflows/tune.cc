@@ -33,7 +33,7 @@ tuning::TuneResult TuneToFolder(const tuning::TuningProblem& p, TuneFolderOption
       throw InputError(o.out_name + " " + dir + ": cannot create the folder: " + ec.message());
     RemoveStaleTemporaryFiles(dir, "checkpoint.json");  // of a run killed mid-write
   }
-  tuning::Evaluator evaluator(p, o.threads);
+  tuning::Evaluator evaluator(p, o.threads, o.dispatch);
   o.tune.checkpoint_path = checkpoint;
   tuning::TuneResult r = tuning::Tune(evaluator, o.tune);
   if (r.interrupted) return r;

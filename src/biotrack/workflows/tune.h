@@ -18,7 +18,9 @@ struct TuneFolderOptions {
   /// How the caller names the folder and the resume switch in messages ("--out", "--resume";
   /// Python: "out=", "resume=True").
   std::string out_name = "--out", resume_name = "--resume";
-  int threads = 1;           ///< evaluation threads (0: one per core, as the Evaluator)
+  int threads = 1;  ///< evaluation threads (0: one per core, as the Evaluator)
+  /// Where the evaluations' runs are made (tuning::RunDispatcher); empty: here, on `threads`.
+  tuning::RunDispatcher dispatch;
   tuning::TuneOptions tune;  ///< its checkpoint_path is set here: OUT/checkpoint.json
 };
 

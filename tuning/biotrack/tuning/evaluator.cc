@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <thread>
+#include <type_traits>
 
 #include "biotrack/analysis/deployed.h"
 #include "biotrack/analysis/steady_tracking.h"
@@ -63,6 +66,172 @@ struct Worker {
   Simulator simulator;
   SensitivitySimulator sensitivity;
 };
+
+// ---- run records (Evaluator::Runs, RunDispatcher) ------------------------------------------
+// Binary and exact: a header naming what the runs are of, then each run's outcome, terms,
+// their gradients and its three smooth maxima's states, in run order.
+
+constexpr char kRecordMagic[] = "biotrack runs 1";
+static_assert(std::is_trivially_copyable_v<Metrics>);
+
+class RecordWriter {
+ public:
+  template <class T>
+  void Pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    text_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void Text(const std::string& t) {
+    Pod<std::uint64_t>(t.size());
+    text_ += t;
+  }
+  void Doubles(const std::vector<double>& v) {
+    Pod<std::uint64_t>(v.size());
+    text_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  }
+  void Max(const SmoothMax& m) {
+    const SmoothMax::State s = m.state();
+    Pod(s.rho);
+    Pod(s.peak);
+    Pod(s.sum);
+    Pod(s.count);
+    Doubles(s.grad);
+  }
+  std::string& text() { return text_; }
+
+ private:
+  std::string text_;
+};
+
+class RecordReader {
+ public:
+  explicit RecordReader(const std::string& text) : text_(text) {}
+  template <class T>
+  T Pod() {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Need(sizeof(T));
+    T v;
+    std::memcpy(&v, text_.data() + at_, sizeof v);
+    at_ += sizeof v;
+    return v;
+  }
+  std::string Text() {
+    const auto n = Pod<std::uint64_t>();
+    Need(n);
+    std::string t = text_.substr(at_, static_cast<size_t>(n));
+    at_ += static_cast<size_t>(n);
+    return t;
+  }
+  std::vector<double> Doubles() {
+    const auto n = Pod<std::uint64_t>();
+    if (n > (text_.size() - at_) / sizeof(double)) Short();
+    std::vector<double> v(static_cast<size_t>(n));
+    if (n > 0) std::memcpy(v.data(), text_.data() + at_, v.size() * sizeof(double));
+    at_ += v.size() * sizeof(double);
+    return v;
+  }
+  SmoothMax Max() {
+    SmoothMax::State s;
+    s.rho = Pod<double>();
+    s.peak = Pod<double>();
+    s.sum = Pod<double>();
+    s.count = Pod<long>();
+    s.grad = Doubles();
+    return SmoothMax::FromState(std::move(s));
+  }
+  bool done() const { return at_ == text_.size(); }
+
+ private:
+  void Need(std::uint64_t n) const {
+    if (n > text_.size() - at_) Short();
+  }
+  [[noreturn]] static void Short() {
+    throw InputError("a dispatched run record is cut short (not a whole record of this build)");
+  }
+  const std::string& text_;
+  size_t at_ = 0;
+};
+
+std::string EncodeRuns(const RunBatch& b, size_t first, const std::vector<ScenarioRun>& runs) {
+  RecordWriter w;
+  w.Text(kRecordMagic);
+  w.Text(ToolVersion());
+  w.Pod<std::uint32_t>(sizeof(Metrics));
+  w.Text(b.problem_hash);
+  w.Pod<std::int32_t>(b.fresh_seeds);
+  w.Pod<std::uint8_t>(b.gradient ? 1 : 0);
+  w.Doubles(b.x);
+  w.Pod<std::uint64_t>(b.num_runs);
+  w.Pod<std::uint64_t>(first);
+  w.Pod<std::uint64_t>(runs.size());
+  for (const ScenarioRun& r : runs) {
+    w.Pod<std::int32_t>(static_cast<std::int32_t>(r.outcome.status));
+    w.Text(r.outcome.message);
+    w.Pod(r.outcome.metrics);
+    w.Pod(r.duration);
+    w.Pod(r.end_time);
+    w.Pod(r.terms);
+    for (const std::vector<double>& d : r.d_terms) w.Doubles(d);
+    w.Max(r.linear);
+    w.Max(r.angular);
+    w.Max(r.torque);
+  }
+  return std::move(w.text());
+}
+
+// Places the runs of `record` into *runs (marking *seen), after checking that they are runs of
+// `b`: this build, problem, point, gradient, fresh seeds and run count.
+void DecodeRuns(const std::string& record, const RunBatch& b, std::vector<ScenarioRun>* runs,
+                std::vector<char>* seen) {
+  RecordReader r(record);
+  auto refuse = [](const std::string& why) {
+    throw InputError("a dispatched run record is " + why);
+  };
+  if (r.Text() != kRecordMagic) refuse("not a run record");
+  const std::string version = r.Text();
+  if (version != ToolVersion())
+    refuse("of another build (" + version + "; this one is " + ToolVersion() + ")");
+  if (r.Pod<std::uint32_t>() != sizeof(Metrics)) refuse("of another build (its layout differs)");
+  const std::string hash = r.Text();
+  if (hash != b.problem_hash)
+    refuse("of another problem (problem hash " + hash + ", this one's is " + b.problem_hash +
+           "): every side must read the same problem file and scenario configs");
+  const int fresh = r.Pod<std::int32_t>();
+  if (fresh != b.fresh_seeds)
+    refuse(
+        "of " + (fresh > 0 ? std::to_string(fresh) + " fresh seeds" : "the tuning seeds") +
+        ", not of " +
+        (b.fresh_seeds > 0 ? std::to_string(b.fresh_seeds) + " fresh seeds" : "the tuning seeds"));
+  const bool gradient = r.Pod<std::uint8_t>() != 0;
+  const std::vector<double> x = r.Doubles();
+  if (gradient != b.gradient || x.size() != b.x.size() ||
+      (!x.empty() && std::memcmp(x.data(), b.x.data(), x.size() * sizeof(double)) != 0))
+    refuse("of another point or another kind of evaluation");
+  if (r.Pod<std::uint64_t>() != b.num_runs) refuse("of another number of runs");
+  const auto first = r.Pod<std::uint64_t>();
+  const auto count = r.Pod<std::uint64_t>();
+  if (first > b.num_runs || count > b.num_runs - first) refuse("of runs the evaluation has not");
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const size_t u = static_cast<size_t>(first + i);
+    if ((*seen)[u]) refuse("of run " + std::to_string(u) + ", which another record gave too");
+    (*seen)[u] = 1;
+    ScenarioRun& s = (*runs)[u];
+    const auto status = r.Pod<std::int32_t>();
+    if (status < 0 || status > static_cast<std::int32_t>(RunStatus::kCostOverflow))
+      refuse("of an unknown run status");
+    s.outcome.status = static_cast<RunStatus>(status);
+    s.outcome.message = r.Text();
+    s.outcome.metrics = r.Pod<Metrics>();
+    s.duration = r.Pod<double>();
+    s.end_time = r.Pod<double>();
+    s.terms = r.Pod<std::array<double, kNumTerms>>();
+    for (std::vector<double>& d : s.d_terms) d = r.Doubles();
+    s.linear = r.Max();
+    s.angular = r.Max();
+    s.torque = r.Max();
+  }
+  if (!r.done()) refuse("longer than its runs (not a whole record of this build)");
+}
 
 }  // namespace
 
@@ -180,12 +349,17 @@ struct Evaluator::Impl {
     out->terms = Terms(out->outcome.metrics);
   }
 
-  // Every (scenario, sample) run, scenario-major: run u = offset[s] + k.
+  // Every (scenario, sample, seed) run, scenario-major: run u = offset[s] + k nj + j.
   std::vector<size_t> offset;
   size_t num_runs = 0;
+  RunDispatcher dispatch;
+  int fresh_seeds = 0;      // of the batches: what the other side must build (RunBatch)
+  bool normalized = false;  // norm holds the base gains' terms (objective.normalize)
 
-  std::vector<ScenarioRun> RunAll(const std::vector<double>& x, bool gradient) {
-    const size_t nu = num_runs;
+  // Runs [first, last) here.
+  std::vector<ScenarioRun> RunRange(const std::vector<double>& x, bool gradient, size_t first,
+                                    size_t last) {
+    const size_t nu = last - first;
     std::vector<ScenarioRun> runs(nu);
     std::vector<std::exception_ptr> errors(nu);
     const size_t nt = std::min(workers.size(), nu);
@@ -195,31 +369,77 @@ struct Evaluator::Impl {
         configs.push_back(&RunConfig(problem->scenarios[s], k));
     // A fixed run -> worker map, so every run always uses the same solver memory.
     auto work = [&](size_t wi) {
-      for (size_t u = wi; u < nu; u += nt) {
+      for (size_t i = wi; i < nu; i += nt) {
         try {
-          RunScenario(*workers[wi], *configs[u], x, gradient, &runs[u]);
+          RunScenario(*workers[wi], *configs[first + i], x, gradient, &runs[i]);
         } catch (const InputError&) {
-          errors[u] = std::current_exception();  // a user error (an unreadable CSV): report it
+          errors[i] = std::current_exception();  // a user error (an unreadable CSV): report it
         } catch (const std::exception& e) {
-          runs[u].outcome.status = RunStatus::kIntegratorFailed;
-          runs[u].outcome.message = e.what();
+          runs[i].outcome.status = RunStatus::kIntegratorFailed;
+          runs[i].outcome.message = e.what();
         }
       }
     };
     std::vector<std::thread> threads;
     for (size_t t = 1; t < nt; ++t) threads.emplace_back(work, t);
-    work(0);
+    if (nt > 0) work(0);
     for (auto& t : threads) t.join();
     for (const auto& e : errors)
       if (e) std::rethrow_exception(e);
     return runs;
   }
+
+  std::vector<ScenarioRun> RunAll(const std::vector<double>& x, bool gradient) {
+    if (!dispatch) return RunRange(x, gradient, 0, num_runs);
+    RunBatch batch;
+    batch.x = x;
+    batch.gradient = gradient;
+    batch.num_runs = num_runs;
+    batch.fresh_seeds = fresh_seeds;
+    batch.problem_hash = problem->hash;
+    std::vector<ScenarioRun> runs(num_runs);
+    std::vector<char> seen(num_runs, 0);
+    for (const std::string& record : dispatch(batch)) DecodeRuns(record, batch, &runs, &seen);
+    for (size_t u = 0; u < num_runs; ++u)
+      if (!seen[u])
+        throw InputError("the dispatched runs of an evaluation left out run " + std::to_string(u) +
+                         " of " + std::to_string(num_runs));
+    return runs;
+  }
+
+  // objective.normalize: each sample's terms at the base gains, the mean over its seeds of
+  // those that ran and are > 0 (one seed: its own), divide every run of the sample. Made at
+  // the first evaluation (an evaluator that only makes Runs for another never needs them).
+  void Normalize() {
+    normalized = true;
+    if (!problem->objective.normalize) return;
+    const std::vector<ScenarioRun> base = RunAll(BaseParameters(*problem), false);
+    size_t u0 = 0;
+    for (const Scenario& s : problem->scenarios)
+      for (size_t sample = 0; sample < NumSamples(s);
+           ++sample, u0 += static_cast<size_t>(s.noise_seeds))
+        for (size_t t = 0; t < static_cast<size_t>(kNumTerms); ++t) {
+          double sum = 0;
+          int count = 0;
+          for (size_t u = u0; u < u0 + static_cast<size_t>(s.noise_seeds); ++u) {
+            const double v = base[u].terms[t];
+            if (base[u].outcome.status == RunStatus::kOk && v > 0 && std::isfinite(v)) {
+              sum += v;
+              ++count;
+            }
+          }
+          if (count > 0)
+            for (size_t u = u0; u < u0 + static_cast<size_t>(s.noise_seeds); ++u)
+              norm[u][t] = sum / count;
+        }
+  }
 };
 
-Evaluator::Evaluator(const TuningProblem& problem, int threads)
+Evaluator::Evaluator(const TuningProblem& problem, int threads, RunDispatcher dispatch)
     : problem_(problem), impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.problem = &problem_;
+  m.dispatch = std::move(dispatch);
   int nt = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
   for (const Scenario& s : problem_.scenarios) {
     m.offset.push_back(m.num_runs);
@@ -251,34 +471,37 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads)
   if (std::isfinite(c.max_angular_velocity)) m.rho_angular = k / c.max_angular_velocity;
   if (std::isfinite(c.max_torque)) m.rho_torque = k / c.max_torque;
   m.norm.assign(m.num_runs, {1, 1, 1, 1, 1, 1, 1, 1, 1});
-  if (problem_.objective.normalize) {
-    // Each sample's terms at the base gains, the mean over its seeds of those that ran and are
-    // > 0 (one seed: its own), divide every run of the sample.
-    const std::vector<ScenarioRun> base = m.RunAll(BaseParameters(problem_), false);
-    size_t u0 = 0;
-    for (const Scenario& s : problem_.scenarios)
-      for (size_t sample = 0; sample < NumSamples(s);
-           ++sample, u0 += static_cast<size_t>(s.noise_seeds))
-        for (size_t t = 0; t < static_cast<size_t>(kNumTerms); ++t) {
-          double sum = 0;
-          int count = 0;
-          for (size_t u = u0; u < u0 + static_cast<size_t>(s.noise_seeds); ++u) {
-            const double v = base[u].terms[t];
-            if (base[u].outcome.status == RunStatus::kOk && v > 0 && std::isfinite(v)) {
-              sum += v;
-              ++count;
-            }
-          }
-          if (count > 0)
-            for (size_t u = u0; u < u0 + static_cast<size_t>(s.noise_seeds); ++u)
-              m.norm[u][t] = sum / count;
-        }
-  }
 }
 
 Evaluator::~Evaluator() = default;
 
 int Evaluator::threads() const { return static_cast<int>(impl_->workers.size()); }
+
+size_t Evaluator::num_runs() const { return impl_->num_runs; }
+
+std::string Evaluator::Runs(const std::vector<double>& x, bool gradient, size_t first,
+                            size_t last) {
+  Impl& m = *impl_;
+  if (x.size() != problem_.parameters.size())
+    throw InputError("runs: " + std::to_string(x.size()) + " parameters, the problem has " +
+                     std::to_string(problem_.parameters.size()));
+  if (first > last || last > m.num_runs)
+    throw InputError("runs: the range [" + std::to_string(first) + ", " + std::to_string(last) +
+                     ") is not within the evaluation's " + std::to_string(m.num_runs) + " runs");
+  RunBatch batch;
+  batch.x = x;
+  batch.gradient = gradient;
+  batch.num_runs = m.num_runs;
+  batch.fresh_seeds = m.fresh_seeds;
+  batch.problem_hash = problem_.hash;
+  return EncodeRuns(batch, first, m.RunRange(x, gradient, first, last));
+}
+
+std::unique_ptr<Evaluator> Evaluator::FreshSeeds(int seeds) const {
+  auto e = std::make_unique<Evaluator>(WithFreshSeeds(problem_, seeds), threads(), impl_->dispatch);
+  e->impl_->fresh_seeds = seeds;
+  return e;
+}
 
 Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
   const TuningProblem& p = problem_;
@@ -289,6 +512,7 @@ Evaluation Evaluator::Evaluate(const std::vector<double>& x, bool gradient) {
                      ": gradients need every scenario in simulation.mode: continuous (the "
                      "sensitivities are of the continuous loop)");
   const auto start = Clock::now();
+  if (!m.normalized) m.Normalize();
   const size_t n = x.size();
   Evaluation ev;
   ev.x = x;

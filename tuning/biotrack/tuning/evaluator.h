@@ -42,6 +42,7 @@
 //                         (the optimizer holds it <= verification.steady_tracking_share)
 //   (docs/theory.md 4.3) each condition        its slack (tuning/conditions.h)                 >  0
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -110,19 +111,49 @@ bool HasSteadyTracking(const TuningProblem& p);
 /// The names of the constraints an evaluation of `p` carries, in their order.
 std::vector<std::string> ConstraintNames(const TuningProblem& p);
 
+/// What an evaluation asks of a RunDispatcher: every run (scenario x sample x seed, in that
+/// order) of the problem at x, plain or with sensitivities.
+struct RunBatch {
+  std::vector<double> x;
+  bool gradient = false;
+  size_t num_runs = 0;
+  /// 0: the problem's own runs; n > 0: those of WithFreshSeeds(problem, n) (the re-score).
+  int fresh_seeds = 0;
+  std::string problem_hash;  ///< TuningProblem::hash, for the other side to check
+};
+/// Makes an evaluation's runs somewhere else (Python's `tune(client=)`: tasks on a dask
+/// cluster). It returns records of Evaluator::Runs, each made by an Evaluator of the same problem
+/// (and fresh_seeds) over a range of runs, the ranges covering every run once, in any order and
+/// any split: the evaluation is then bit for bit the one made here. A record of another problem,
+/// build, point or run count, or a run missing or given twice, is an InputError. An exception it
+/// throws propagates out of Evaluate.
+using RunDispatcher = std::function<std::vector<std::string>(const RunBatch&)>;
+
 class Evaluator {
  public:
   /// threads <= 0: min(scenarios, hardware threads).
-  /// Keeps its own copy of `problem` (a temporary may be passed).
-  explicit Evaluator(const TuningProblem& problem, int threads = 0);
+  /// Keeps its own copy of `problem` (a temporary may be passed). With `dispatch`, every run is
+  /// made through it (threads then only sizes what Runs uses here).
+  explicit Evaluator(const TuningProblem& problem, int threads = 0, RunDispatcher dispatch = {});
   ~Evaluator();
   Evaluator(const Evaluator&) = delete;
   Evaluator& operator=(const Evaluator&) = delete;
 
-  /// InputError when a gradient is asked of a sampled-mode problem.
+  /// InputError when a gradient is asked of a sampled-mode problem. With objective.normalize
+  /// the first call also scores the base gains (once).
   Evaluation Evaluate(const std::vector<double>& x, bool gradient);
   const TuningProblem& problem() const { return problem_; }
   int threads() const;
+  /// Runs in one evaluation: scenarios x samples x seeds.
+  size_t num_runs() const;
+  /// Runs [first, last) of the evaluation at x, made here (on threads()), as a record for
+  /// another Evaluator's RunDispatcher: exact (binary), for the same build on the same kind of
+  /// machine. InputError for a range outside [0, num_runs()] or a user error in a run (an
+  /// unreadable CSV).
+  std::string Runs(const std::vector<double>& x, bool gradient, size_t first, size_t last);
+  /// An evaluator of WithFreshSeeds(problem(), seeds) (the re-score), with this one's threads
+  /// and dispatcher (its batches say fresh_seeds = seeds).
+  std::unique_ptr<Evaluator> FreshSeeds(int seeds) const;
 
  private:
   struct Impl;

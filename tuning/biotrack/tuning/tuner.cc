@@ -216,6 +216,16 @@ class Search {
 
   double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
+  // Writes the checkpoint now, unless nothing was evaluated; never throws (it runs while another
+  // exception leaves the search).
+  void SaveCheckpoint() noexcept {
+    if (o_.checkpoint_path.empty() || history_.empty()) return;
+    try {
+      WriteFileAtomically(o_.checkpoint_path, CheckpointJson(p_, history_));
+    } catch (...) {
+    }
+  }
+
   void Report(bool force) {
     const double t = Elapsed();
     if (!o_.checkpoint_path.empty() && (force || t - last_checkpoint_ >= o_.checkpoint_interval)) {
@@ -485,6 +495,11 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
       s.RunOpt(o, p.optimizer.algorithm, res.x_initial, budget);
     }
   } catch (const StopSearch&) {
+  } catch (...) {
+    // Stopped by an exception (a progress callback's, Ctrl-C in Python, a run's user error, a
+    // cluster's): what was evaluated is kept, so a resume continues from it.
+    s.SaveCheckpoint();
+    throw;
   }
   res.interrupted = s.interrupted_;
   res.stop = s.interrupted_   ? TuningStop::kInterrupted
@@ -568,8 +583,7 @@ TuneResult Tune(Evaluator& evaluator, const TuneOptions& options) {
       pr.phase = "re-score on " + std::to_string(p.rescore_seeds) + " fresh seeds";
       options.on_progress(pr);
     }
-    Evaluator fresh(WithFreshSeeds(p, p.rescore_seeds), evaluator.threads());
-    res.rescore = fresh.Evaluate(res.x_best, false);
+    res.rescore = evaluator.FreshSeeds(p.rescore_seeds)->Evaluate(res.x_best, false);
     res.rescored = true;
     const SeedSpread a = SpreadOf(res.final), b = SpreadOf(res.rescore);
     char line[256];

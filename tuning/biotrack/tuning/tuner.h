@@ -20,7 +20,8 @@
 // Every evaluation is kept (parameters -> results) in the checkpoint; `resume` reruns the search
 // from the start answering from that record until it runs out, so a resumed run ends exactly
 // where an uninterrupted one would (when the budget is the evaluation count; a max_time cut
-// depends on the machine's speed and is not reproducible).
+// depends on the machine's speed and is not reproducible). A search an exception stops (one of
+// on_progress, of the runs' dispatcher, a run's user error) writes its checkpoint first.
 
 #include <functional>
 #include <string>

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace biotrack::tuning {
@@ -48,6 +49,23 @@ class SmoothMax {
   double peak() const { return peak_; }
   /// M_rho (>= peak()).
   double Value() const { return count_ == 0 ? 0.0 : peak_ + std::log(sum_) / rho_; }
+  /// Its whole state, to rebuild it elsewhere (Evaluator::Runs carries a run's to another
+  /// process): FromState(state()) accumulates on exactly as this one would.
+  struct State {
+    double rho = 1.0, peak = 0, sum = 0;
+    long count = 0;
+    std::vector<double> grad;
+  };
+  State state() const { return {rho_, peak_, sum_, count_, grad_}; }
+  static SmoothMax FromState(State s) {
+    SmoothMax m;
+    m.rho_ = s.rho;
+    m.peak_ = s.peak;
+    m.sum_ = s.sum;
+    m.count_ = s.count;
+    m.grad_ = std::move(s.grad);
+    return m;
+  }
   std::vector<double> Gradient() const {
     std::vector<double> g(grad_.size(), 0.0);
     if (count_ > 0)
