@@ -189,8 +189,10 @@ struct Tally {
 };
 
 int RunSequential(const tuning::TuningProblem& p, LineReader& in, bool gradient) {
-  // Made before the first line: what is wrong with the problem itself stops the command here.
+  // Made (and the base gains scored, with normalize) before the first line: what is wrong with
+  // the problem itself stops the command here.
   auto ev = std::make_unique<tuning::Evaluator>(p, 1);
+  ev->ScoreBaseGains();
   Tally tally;
   Line line;
   while (in.Next(&line)) {
@@ -207,6 +209,7 @@ int RunParallel(const tuning::TuningProblem& p, LineReader& in, bool gradient, i
   std::vector<std::unique_ptr<tuning::Evaluator>> evaluators(static_cast<size_t>(workers));
   // The first before any line, as in RunSequential; the others on their first line.
   evaluators[0] = std::make_unique<tuning::Evaluator>(p, 1);
+  evaluators[0]->ScoreBaseGains();
 
   std::mutex mu;
   std::condition_variable changed;

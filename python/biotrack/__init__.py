@@ -41,6 +41,7 @@ import math as _math
 import os as _os
 import socket as _socket
 import tempfile as _tempfile
+import threading as _threading
 
 import numpy as _np
 
@@ -301,26 +302,34 @@ def evaluate(problem, params=None, gradient=False, *, smooth=False, overrides=No
     return problem.evaluate(params, gradient, smooth=smooth)
 
 
-# Per worker process of a dask cluster: the problems tune(client=) tasks have loaded, by what
-# they were loaded from (a task of the next evaluation finds its problem here).
+# Per worker process of a dask cluster: the problems tune(client=) tasks have loaded, idle ones
+# by what they were loaded from (a task of the next evaluation takes one here; tasks running at
+# once on a worker's threads each take their own, as one makes one range at a time).
 _TUNE_RUNS = {}
+_TUNE_RUNS_LOCK = _threading.Lock()
 
 
 def _tune_runs(path, overrides, threads, problem_hash, fresh_seeds, x, gradient, first, last):
     """Runs [first, last) of one evaluation of a tune(client=) search, as run records: what a dask
     worker runs (a module-level function, so it pickles by name)."""
-    key = (path, repr(overrides), int(fresh_seeds), int(threads))
-    runs = _TUNE_RUNS.get(key)
-    if runs is None or runs.hash != problem_hash:  # new, or the files changed: read them again
+    key = (path, repr(overrides), int(fresh_seeds), int(threads), problem_hash)
+    with _TUNE_RUNS_LOCK:
+        idle = _TUNE_RUNS.get(key)
+        runs = idle.pop() if idle else None
+    if runs is None:
         runs = _core.TuneRuns(path, overrides, int(fresh_seeds), int(threads))
-        if len(_TUNE_RUNS) >= 4:
-            _TUNE_RUNS.clear()
-        _TUNE_RUNS[key] = runs
-    if runs.hash != problem_hash:
-        raise InputError("%s: the worker on %s reads another problem (problem hash %s, the "
-                         "client's is %s): every worker must see the same problem file and scenario "
-                         "configs" % (path, _socket.gethostname(), runs.hash, problem_hash))
-    return runs.runs(x, gradient, first, last)
+        if runs.hash != problem_hash:
+            raise InputError("%s: the worker on %s reads another problem (problem hash %s, the "
+                             "client's is %s): every worker must see the same problem file and "
+                             "scenario configs" % (path, _socket.gethostname(), runs.hash,
+                                                   problem_hash))
+    try:
+        return runs.runs(x, gradient, first, last)
+    finally:
+        with _TUNE_RUNS_LOCK:
+            if key not in _TUNE_RUNS and len(_TUNE_RUNS) >= 4:
+                _TUNE_RUNS.clear()  # problems of searches that have ended
+            _TUNE_RUNS.setdefault(key, []).append(runs)
 
 
 def tune(problem, *, overrides=None, seed=None, threads=0, out=None, resume=False,
@@ -343,10 +352,12 @@ def tune(problem, *, overrides=None, seed=None, threads=0, out=None, resume=Fals
             folder: every worker must read the same problem and scenario files; a worker that
             reads other ones is refused by the problem's hash). The search, its checkpoint and
             the final phase's verify run here. The result is the one the local search reaches with
-            the same seed, bit for bit; a task lost with its worker is run again by the scheduler;
-            with ``out``, a stopped search continues with ``resume=True``.
+            the same seed, bit for bit, where the budget is the evaluation count (a max_time cut
+            depends on the speed, here as on one machine); a task lost with its worker is run
+            again by the scheduler; with ``out``, a stopped search continues with
+            ``resume=True``.
         tasks: tasks per evaluation with ``client`` (default: two per worker thread of the
-            cluster, at most one per run).
+            cluster when the search starts, divided by ``threads``; at most one per run).
 
     Returns:
         tuning.json's object (initial_cost, final_cost, feasible, parameters, constraints, ...),
@@ -359,12 +370,12 @@ def tune(problem, *, overrides=None, seed=None, threads=0, out=None, resume=Fals
         # As every worker resolves it, whatever its working folder (the files written here keep
         # the path as given).
         worker_path = _os.path.abspath(path)
+        per_task = threads if threads > 0 else 1  # a negative count is refused below
         if tasks is None:
-            tasks = 2 * max(1, sum(client.nthreads().values()))
+            tasks = max(1, 2 * sum(client.nthreads().values()) // per_task)
         count = _count(tasks, "tasks")
         if not count:
             raise InputError("tasks: must be >= 1, found %r" % (tasks,))
-        per_task = threads if threads > 0 else 1  # a negative count is refused below
 
         def dispatch(problem_hash, fresh_seeds, x, gradient, num_runs):
             k = max(1, min(count, num_runs))

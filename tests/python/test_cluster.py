@@ -138,6 +138,35 @@ def robust_problem(tmp_path):
     return path
 
 
+class KillingClient:
+    """The cluster's client, which at the fifth evaluation kills the worker of a task still in
+    flight (the scheduler has it processing), so the search must have it run again."""
+
+    def __init__(self, client):
+        self.client, self.gathers, self.killed = client, 0, None
+
+    def nthreads(self):
+        return self.client.nthreads()
+
+    def submit(self, *args, **kwargs):
+        return self.client.submit(*args, **kwargs)
+
+    def gather(self, futures):
+        self.gathers += 1
+        if self.gathers >= 5 and self.killed is None:
+            keys = {f.key for f in futures}
+            pids = self.client.run(os.getpid)
+            deadline = time.time() + 5
+            while time.time() < deadline and self.killed is None:
+                for worker, processing in self.client.processing().items():
+                    in_flight = keys & set(processing)
+                    if in_flight and not all(f.done() for f in futures):
+                        os.kill(pids[worker], signal.SIGKILL)
+                        self.killed = (self.gathers, len(in_flight))
+                        break
+        return self.client.gather(futures)
+
+
 def test_a_robust_tuning_on_a_cluster_ends_where_the_commands_does_through_a_killed_worker(
         tmp_path, cluster):
     problem = robust_problem(tmp_path)
@@ -146,30 +175,10 @@ def test_a_robust_tuning_on_a_cluster_ends_where_the_commands_does_through_a_kil
     assert r.returncode in (0, 2), r.stderr  # 2: the budget's result fails the final phase
     expected = read_json(tmp_path / "cli" / "tuning.json")
     assert expected["gradient_evaluations"] > 0  # the sensitivity runs go to the cluster too
-    seen, result = [], {}
-
-    def run():
-        try:
-            result["tuned"] = biotrack.tune(problem, overrides={"simulation.duration": 10},
-                                            client=cluster, out=tmp_path / "dask",
-                                            progress=seen.append)
-        except Exception as e:  # noqa: BLE001 - handed to the test's thread
-            result["error"] = e
-
-    t = threading.Thread(target=run)
-    t.start()
-    deadline = time.time() + 120
-    while time.time() < deadline and not seen and t.is_alive():
-        time.sleep(0.01)
-    assert seen, "no progress within 120 s"
-    pids = cluster.run(os.getpid)
-    os.kill(list(pids.values())[0], signal.SIGKILL)
-    killed_at = seen[-1]["evaluations"]
-    assert t.is_alive() and killed_at < expected["evaluations"], "the search ended before the kill"
-    t.join(300)
-    assert not t.is_alive()
-    assert "error" not in result, result.get("error")
-    tuned = result["tuned"]
+    killing = KillingClient(cluster)
+    tuned = biotrack.tune(problem, overrides={"simulation.duration": 10}, client=killing,
+                          out=tmp_path / "dask")
+    assert killing.killed, "no task was in flight to kill"
     for key in ["initial_cost", "final_cost", "evaluations", "gradient_evaluations", "feasible",
                 "parameters", "constraints"]:
         assert tuned[key] == expected[key], key

@@ -140,6 +140,9 @@ void ExpectSameEvaluation(const Evaluation& a, const Evaluation& b) {
   EXPECT_EQ(a.cost, b.cost);
   EXPECT_EQ(a.gradient, b.gradient);
   EXPECT_EQ(a.feasible, b.feasible);
+  EXPECT_EQ(a.smooth_feasible, b.smooth_feasible);
+  EXPECT_EQ(a.all_ok, b.all_ok);
+  EXPECT_EQ(a.max_violation, b.max_violation);
   ASSERT_EQ(a.constraints.size(), b.constraints.size());
   for (size_t k = 0; k < a.constraints.size(); ++k) {
     EXPECT_EQ(a.constraints[k].value, b.constraints[k].value) << a.constraints[k].name;
@@ -148,7 +151,9 @@ void ExpectSameEvaluation(const Evaluation& a, const Evaluation& b) {
   }
   ASSERT_EQ(a.scenarios.size(), b.scenarios.size());
   for (size_t s = 0; s < a.scenarios.size(); ++s) {
+    EXPECT_EQ(a.scenarios[s].status, b.scenarios[s].status);
     EXPECT_EQ(a.scenarios[s].sample_costs, b.scenarios[s].sample_costs);
+    EXPECT_EQ(a.scenarios[s].seed_costs, b.scenarios[s].seed_costs);
     EXPECT_EQ(a.scenarios[s].metrics.ise.e1, b.scenarios[s].metrics.ise.e1);
     EXPECT_EQ(a.scenarios[s].metrics.max_torque_demand, b.scenarios[s].metrics.max_torque_demand);
   }
@@ -167,7 +172,9 @@ TEST(TuningRobust, RunsMadeElsewhereGiveTheSameEvaluationAndForeignRecordsAreRef
   Evaluator worker(p, 2);
   ASSERT_EQ(worker.num_runs(), 5u);
   // Uneven ranges, handed back last first.
+  int batches = 0;
   auto split = [&](const RunBatch& b) {
+    ++batches;
     return std::vector<std::string>{worker.Runs(b.x, b.gradient, 3, 5),
                                     worker.Runs(b.x, b.gradient, 0, 3)};
   };
@@ -178,6 +185,7 @@ TEST(TuningRobust, RunsMadeElsewhereGiveTheSameEvaluationAndForeignRecordsAreRef
     ASSERT_TRUE(a.all_ok && b.all_ok);
     ExpectSameEvaluation(a, b);
   }
+  EXPECT_EQ(batches, 3);  // the base gains' terms (normalize) came through it too
   // What a dispatcher may not hand back, each named.
   auto refused = [&](RunDispatcher d) {
     Evaluator e(p, 1, std::move(d));

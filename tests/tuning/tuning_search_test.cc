@@ -156,11 +156,30 @@ TEST(TuningSearch, ResumeEndsWhereAnUninterruptedRunEnds) {
   EXPECT_EQ(part.stop, TuningStop::kInterrupted);
   EXPECT_EQ(part.evaluations, 23);
 
+  // A search an exception stops keeps its checkpoint: during the resume's replay (here at its
+  // first progress report, evaluation 1 of the 23 recorded) the file keeps all 23; after 3 new
+  // evaluations, all 26.
+  auto recorded = [&] {
+    return nlohmann::json::parse(ReadFile(killed.checkpoint_path)).at("evaluations").size();
+  };
+  struct Stop {};
+  for (const long stop_at : {1L, 26L}) {
+    TuneOptions stopped;
+    stopped.checkpoint_path = killed.checkpoint_path;
+    stopped.resume = true;
+    stopped.progress_interval = 0;  // a report at every evaluation
+    stopped.on_progress = [stop_at](const TuneProgress& pr) {
+      if (pr.evaluations >= stop_at) throw Stop{};
+    };
+    EXPECT_THROW(Tune(ev, stopped), Stop);
+    EXPECT_EQ(recorded(), static_cast<size_t>(stop_at == 1 ? 23 : 26)) << stop_at;
+  }
+
   TuneOptions resume;
   resume.checkpoint_path = killed.checkpoint_path;
   resume.resume = true;
   const TuneResult rest = Tune(ev, resume);
-  EXPECT_EQ(rest.cached_evaluations, 23);
+  EXPECT_EQ(rest.cached_evaluations, 26);
   EXPECT_EQ(rest.evaluations, full.evaluations);
   ASSERT_EQ(rest.x_best.size(), full.x_best.size());
   for (size_t j = 0; j < full.x_best.size(); ++j) EXPECT_EQ(rest.x_best[j], full.x_best[j]);

@@ -72,6 +72,7 @@ struct Worker {
 // their gradients and its three smooth maxima's states, in run order.
 
 constexpr char kRecordMagic[] = "biotrack runs 1";
+constexpr std::uint32_t kByteOrderMark = 0x01020304;  // reads 0x04030201 on the other order
 static_assert(std::is_trivially_copyable_v<Metrics>);
 
 class RecordWriter {
@@ -94,7 +95,7 @@ class RecordWriter {
     Pod(s.rho);
     Pod(s.peak);
     Pod(s.sum);
-    Pod(s.count);
+    Pod<std::int64_t>(s.count);
     Doubles(s.grad);
   }
   std::string& text() { return text_; }
@@ -135,7 +136,7 @@ class RecordReader {
     s.rho = Pod<double>();
     s.peak = Pod<double>();
     s.sum = Pod<double>();
-    s.count = Pod<long>();
+    s.count = static_cast<long>(Pod<std::int64_t>());
     s.grad = Doubles();
     return SmoothMax::FromState(std::move(s));
   }
@@ -157,6 +158,7 @@ std::string EncodeRuns(const RunBatch& b, size_t first, const std::vector<Scenar
   w.Text(kRecordMagic);
   w.Text(ToolVersion());
   w.Pod<std::uint32_t>(sizeof(Metrics));
+  w.Pod<std::uint32_t>(kByteOrderMark);
   w.Text(b.problem_hash);
   w.Pod<std::int32_t>(b.fresh_seeds);
   w.Pod<std::uint8_t>(b.gradient ? 1 : 0);
@@ -192,6 +194,8 @@ void DecodeRuns(const std::string& record, const RunBatch& b, std::vector<Scenar
   if (version != ToolVersion())
     refuse("of another build (" + version + "; this one is " + ToolVersion() + ")");
   if (r.Pod<std::uint32_t>() != sizeof(Metrics)) refuse("of another build (its layout differs)");
+  if (r.Pod<std::uint32_t>() != kByteOrderMark)
+    refuse("of a machine of another byte order (the records are binary)");
   const std::string hash = r.Text();
   if (hash != b.problem_hash)
     refuse("of another problem (problem hash " + hash + ", this one's is " + b.problem_hash +
@@ -225,10 +229,18 @@ void DecodeRuns(const std::string& record, const RunBatch& b, std::vector<Scenar
     s.duration = r.Pod<double>();
     s.end_time = r.Pod<double>();
     s.terms = r.Pod<std::array<double, kNumTerms>>();
-    for (std::vector<double>& d : s.d_terms) d = r.Doubles();
-    s.linear = r.Max();
-    s.angular = r.Max();
-    s.torque = r.Max();
+    // What Evaluate reads of a run: with a gradient, n entries of each term's (when it ran) and
+    // of each smooth maximum's.
+    const size_t n = b.gradient ? b.x.size() : 0;
+    for (std::vector<double>& d : s.d_terms) {
+      d = r.Doubles();
+      if (b.gradient && s.outcome.status == RunStatus::kOk && d.size() != n)
+        refuse("of a gradient of another size");
+    }
+    for (SmoothMax* m : {&s.linear, &s.angular, &s.torque}) {
+      *m = r.Max();
+      if (m->state().grad.size() != n) refuse("of a gradient of another size");
+    }
   }
   if (!r.done()) refuse("longer than its runs (not a whole record of this build)");
 }
@@ -411,8 +423,13 @@ struct Evaluator::Impl {
   // those that ran and are > 0 (one seed: its own), divide every run of the sample. Made at
   // the first evaluation (an evaluator that only makes Runs for another never needs them).
   void Normalize() {
-    normalized = true;
-    if (!problem->objective.normalize) return;
+    if (!problem->objective.normalize) {
+      normalized = true;
+      return;
+    }
+    // Into a copy, kept only once every run has come back (a run or a dispatcher that throws
+    // leaves the evaluator to try again at its next evaluation).
+    std::vector<std::array<double, kNumTerms>> next = norm;
     const std::vector<ScenarioRun> base = RunAll(BaseParameters(*problem), false);
     size_t u0 = 0;
     for (const Scenario& s : problem->scenarios)
@@ -430,8 +447,10 @@ struct Evaluator::Impl {
           }
           if (count > 0)
             for (size_t u = u0; u < u0 + static_cast<size_t>(s.noise_seeds); ++u)
-              norm[u][t] = sum / count;
+              next[u][t] = sum / count;
         }
+    norm = std::move(next);
+    normalized = true;
   }
 };
 
@@ -446,6 +465,7 @@ Evaluator::Evaluator(const TuningProblem& problem, int threads, RunDispatcher di
     m.num_runs += NumRuns(s);
   }
   nt = std::max(1, std::min(nt, static_cast<int>(m.num_runs)));
+  if (m.dispatch) nt = 1;  // the runs are made elsewhere: one worker, for Runs only
   // The closed forms per sample: its seeds share everything the closed forms read.
   for (const Scenario& s : problem_.scenarios)
     for (size_t k = 0; k < NumRuns(s); k += static_cast<size_t>(s.noise_seeds)) {
@@ -478,6 +498,10 @@ Evaluator::~Evaluator() = default;
 int Evaluator::threads() const { return static_cast<int>(impl_->workers.size()); }
 
 size_t Evaluator::num_runs() const { return impl_->num_runs; }
+
+void Evaluator::ScoreBaseGains() {
+  if (!impl_->normalized) impl_->Normalize();
+}
 
 std::string Evaluator::Runs(const std::vector<double>& x, bool gradient, size_t first,
                             size_t last) {

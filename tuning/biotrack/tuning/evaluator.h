@@ -133,17 +133,20 @@ class Evaluator {
  public:
   /// threads <= 0: min(scenarios, hardware threads).
   /// Keeps its own copy of `problem` (a temporary may be passed). With `dispatch`, every run is
-  /// made through it (threads then only sizes what Runs uses here).
+  /// made through it (and Runs here uses one thread).
   explicit Evaluator(const TuningProblem& problem, int threads = 0, RunDispatcher dispatch = {});
   ~Evaluator();
   Evaluator(const Evaluator&) = delete;
   Evaluator& operator=(const Evaluator&) = delete;
 
   /// InputError when a gradient is asked of a sampled-mode problem. With objective.normalize
-  /// the first call also scores the base gains (once).
+  /// the first call also scores the base gains (ScoreBaseGains), unless that was done.
   Evaluation Evaluate(const std::vector<double>& x, bool gradient);
   const TuningProblem& problem() const { return problem_; }
   int threads() const;
+  /// objective.normalize's runs at the base gains, now (once; nothing without normalize): what
+  /// would stop every evaluation is then found before the first. An exception leaves them to do.
+  void ScoreBaseGains();
   /// Runs in one evaluation: scenarios x samples x seeds.
   size_t num_runs() const;
   /// Runs [first, last) of the evaluation at x, made here (on threads()), as a record for

@@ -216,10 +216,11 @@ class Search {
 
   double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
-  // Writes the checkpoint now, unless nothing was evaluated; never throws (it runs while another
-  // exception leaves the search).
+  // Writes the checkpoint now, unless nothing new was evaluated (a resume's replay holds a
+  // prefix of the record the file has whole); never throws (it runs while another exception
+  // leaves the search).
   void SaveCheckpoint() noexcept {
-    if (o_.checkpoint_path.empty() || history_.empty()) return;
+    if (o_.checkpoint_path.empty() || fresh_ == 0) return;
     try {
       WriteFileAtomically(o_.checkpoint_path, CheckpointJson(p_, history_));
     } catch (...) {
@@ -228,7 +229,10 @@ class Search {
 
   void Report(bool force) {
     const double t = Elapsed();
-    if (!o_.checkpoint_path.empty() && (force || t - last_checkpoint_ >= o_.checkpoint_interval)) {
+    // Not during a resume's replay (nothing new yet): the file holds the whole record, of which
+    // the history is only a prefix until the first fresh evaluation.
+    if (!o_.checkpoint_path.empty() && fresh_ > 0 &&
+        (force || t - last_checkpoint_ >= o_.checkpoint_interval)) {
       WriteFileAtomically(o_.checkpoint_path, CheckpointJson(p_, history_));
       last_checkpoint_ = t;
     }
