@@ -40,6 +40,7 @@
 #include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/number.h"
+#include "biotrack/core/stop.h"
 #include "biotrack/core/threads.h"
 #include "biotrack/core/version.h"
 #include "biotrack/deploy/load.h"
@@ -335,6 +336,7 @@ void RunInterruptibly(std::atomic<bool>* stop, CallbackError* cb_error, Work&& w
       try {
         work();
       } catch (const CallbackAbort&) {
+      } catch (const Stopped&) {
       } catch (...) {
         run_error = std::current_exception();
       }
@@ -355,7 +357,9 @@ void RunInterruptibly(std::atomic<bool>* stop, CallbackError* cb_error, Work&& w
     }
     runner.join();
   }
-  if (run_error) std::rethrow_exception(run_error);
+  // Once Ctrl-C stopped it, whatever the work threw on the way out is of the stop: the
+  // KeyboardInterrupt in cb_error is what the caller raises.
+  if (run_error && !stop->load()) std::rethrow_exception(run_error);
 }
 
 // ---- simulate -----------------------------------------------------------------------------
@@ -583,11 +587,16 @@ py::dict VerifyPy(const py::object& config, double dv, double dw,
   if (seed) o.lyapunov.seed = *seed;
   const LoadedConfig c = LoadConfig(config, OverridesFrom(overrides, seed), base_dir);
   json j;
-  {
-    py::gil_scoped_release nogil;
+  // Ctrl-C stops it within a simulation's output row or a dynamic-loop output step
+  // (core/stop.h), where it would otherwise hold on to the end (25 s on a stiff loop).
+  std::atomic<bool> stop{false};
+  CallbackError cb_error;
+  RunInterruptibly(&stop, &cb_error, [&] {
+    const StopScope scope(&stop);
     o.Validate();
     j = analysis::ToJson(analysis::Verify(c.config, o));
-  }
+  });
+  cb_error.Rethrow();
   return FromJson(j);
 }
 

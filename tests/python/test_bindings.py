@@ -640,6 +640,29 @@ def test_a_huge_key_gives_a_short_message():
     assert len(str(e.value)) < 1000
 
 
+def test_ctrl_c_stops_a_long_verify_and_the_next_one_is_clean():
+    """Ctrl-C during verify raises KeyboardInterrupt within a run's output row, not when verify
+    ends: its Lyapunov check simulates the config's own loop over the whole duration, here the
+    1e6 s run of the test below (`biotrack verify` on it had not ended after 25 s on this machine),
+    so the bound is one it cannot meet by finishing."""
+    import os
+    import signal
+    import time
+    c = yaml.safe_load(open(source("configs/paper/circle_bb_bsmc.yaml")))
+    c["simulation"] = dict(c.get("simulation") or {}, duration=1e6, sample_time=10.0)
+    paper = source("configs/paper/circle_bb_bsmc.yaml")
+    before = biotrack.verify(paper, (0.5, 0.5))
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        biotrack.verify(c, (0.5, 0.5))
+    assert time.monotonic() - start < 19.0
+    # Nothing of the stopped verify stays behind (the stop request ends with its call): the same
+    # report, number for number (verify.json holds no times).
+    assert biotrack.verify(paper, (0.5, 0.5)) == before
+
+
 def test_ctrl_c_stops_a_long_simulate_and_the_next_run_is_clean():
     """Ctrl-C during simulate raises KeyboardInterrupt at the run's next output row, not when the
     run ends. The run (the paper circle over 1e6 s, continuous) took 31.9 s uninterrupted (as a command) on

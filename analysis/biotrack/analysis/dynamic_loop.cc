@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "biotrack/core/error.h"
+#include "biotrack/core/stop.h"
 #include "biotrack/sim/internal/ode_solver.h"
 
 namespace biotrack::analysis {
@@ -59,6 +60,7 @@ DynamicLoopRun RunDynamicLoop(const DynamicChannel& c, double delta, const Dynam
   int passed = 0;
   double t = 0.01;
   while (true) {
+    ThrowIfStopRequested();  // Python's Ctrl-C during verify (core/stop.h)
     const double t_out = std::min(t, o.horizon);
     const OdeSolver::Status st = solver.Advance(t_out, y);
     double ydot[2];

@@ -9,6 +9,7 @@
 #include "biotrack/control/laws.h"
 #include "biotrack/core/error.h"
 #include "biotrack/core/random.h"
+#include "biotrack/core/stop.h"
 #include "biotrack/sim/closed_loop.h"
 #include "biotrack/sim/internal/continuous_driver.h"
 #include "biotrack/sim/internal/ode_solver.h"
@@ -200,6 +201,7 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     MarkSaturation(torque_limit, &row);
     metrics.Add(row);
     if (opt.on_row) opt.on_row(row);
+    ThrowIfStopRequested();  // a StopScope of this thread (core/stop.h)
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
   };
@@ -332,6 +334,7 @@ void Simulator::Impl::RunSampled(const SimConfig& c, const RunOptions& opt, Simu
     metrics.Add(row);
     if (estimating) perceived.Add(row);
     if (opt.on_row) opt.on_row(row);
+    ThrowIfStopRequested();  // a StopScope of this thread (core/stop.h)
     if (opt.record_trajectory) res->trajectory.rows.push_back(row);
     res->end_time = t;
     if (StateDiverged(y, kPlantStates, sc.divergence_threshold)) {
