@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 
 #include "biotrack/core/error.h"
@@ -50,6 +51,32 @@ TEST(NoiseFitLog, Errors) {
   ExpectInputError(PoseCsv(200, true), NoiseModel::kPose, false, "column 'theta_meas'");
   ExpectInputError(PoseCsv(200), NoiseModel::kVelocity, false, "missing column 'tau_l'");
   ExpectInputError("", NoiseModel::kVelocity, false, "empty");
+}
+
+// PoseCsv with t as 1.766e9 s + the time since its start, in `per_second` units.
+std::string EpochPoseCsv(double per_second) {
+  std::string s = "t,v,omega,x_meas,y_meas,theta_meas\n";
+  char line[160];
+  for (int k = 0; k < 200; ++k) {
+    std::snprintf(line, sizeof line, "%.17g,1.0,0.1,%g,%g,%g\n", (1.766e9 + 0.02 * k) * per_second,
+                  0.03 * (k % 5), 0.01 * k, 0.001 * (k % 7));
+    s += line;
+  }
+  return s;
+}
+
+TEST(NoiseFitLog, TimesSince1970InSecondsAreReadAndFinerUnitsAreNamed) {
+  // Unix seconds: the step is the 0.02 s, to what 1.766e9 s can resolve (~2e-7 s).
+  EXPECT_NEAR(ParseNoiseLog(EpochPoseCsv(1), "pose.csv", NoiseModel::kPose).sample_time, 0.02,
+              1e-6);
+  // Milliseconds (1.766e12), microseconds (1.766e15), nanoseconds (1.766e18): each past the
+  // year 5000 as seconds, each named with its divisor.
+  ExpectInputError(EpochPoseCsv(1e3), NoiseModel::kPose, false,
+                   "milliseconds (divide the column by 1e3)");
+  ExpectInputError(EpochPoseCsv(1e6), NoiseModel::kPose, false,
+                   "microseconds (divide the column by 1e6)");
+  ExpectInputError(EpochPoseCsv(1e9), NoiseModel::kPose, false,
+                   "nanoseconds (divide the column by 1e9)");
 }
 
 }  // namespace

@@ -167,6 +167,18 @@ double UniformStep(const CsvTable& table, const std::vector<double>& t, const st
     std::snprintf(buf, sizeof buf, "%.6g", x);
     return std::string(buf);
   };
+  // Stamps in milliseconds, microseconds or nanoseconds since 1970 (ROS stamps, most loggers)
+  // read in seconds as dates past the year 5000: name the unit rather than let the fit blame
+  // the robot for a time scale a thousand or more times off.
+  const double t_max = std::max(std::abs(t.front()), std::abs(t.back()));
+  if (t_max > kLargestSecondsStamp) {
+    const char* unit = t_max > 1e17   ? "nanoseconds (divide the column by 1e9)"
+                       : t_max > 1e14 ? "microseconds (divide the column by 1e6)"
+                                      : "milliseconds (divide the column by 1e3)";
+    throw InputError(file + ": column 't' reaches " + text(t_max) +
+                     ", which as seconds is a date past the year 5000: times since 1970 in " +
+                     unit + "? t must be in seconds (Unix seconds, 1.7e9, are fine)");
+  }
   // A step is judged relative to the sample time, plus what the time values themselves can
   // resolve: a log stamped with Unix time (1.7e9 s) holds each stamp to ~2e-7 s, so its steps
   // of 0.01 s differ by a few 1e-7 s however uniform the clock was.

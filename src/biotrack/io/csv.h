@@ -35,7 +35,12 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
 /// NaN): the number format of every CSV biotrack writes.
 void AppendCsvNumber(std::string* out, double x);
 
-/// Checks that `t` is uniformly spaced (relative 1e-6) and returns the step.
+/// The largest time UniformStep takes for seconds: 1e11 s is the year 5138, while Unix time in
+/// milliseconds is 1.7e12 (and in seconds 1.7e9).
+inline constexpr double kLargestSecondsStamp = 1e11;
+
+/// Checks that `t` is in seconds (no value beyond kLargestSecondsStamp: the message names the
+/// likely unit) and uniformly spaced (relative 1e-6), and returns the step.
 double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file);
 
 }  // namespace biotrack
