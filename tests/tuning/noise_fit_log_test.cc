@@ -8,6 +8,7 @@
 
 #include "biotrack/core/error.h"
 #include "biotrack/tuning/noise_fit.h"
+#include "tuning/noise_log_generator.h"
 
 namespace biotrack {
 namespace {
@@ -77,6 +78,36 @@ TEST(NoiseFitLog, TimesSince1970InSecondsAreReadAndFinerUnitsAreNamed) {
                    "microseconds (divide the column by 1e6)");
   ExpectInputError(EpochPoseCsv(1e9), NoiseModel::kPose, false,
                    "nanoseconds (divide the column by 1e9)");
+}
+
+// A pose log of 2000 noisy rows (noise sd 0.01 m and rad) whose heading is wrapped to
+// (-pi, pi], so it jumps by 2 pi where it crosses pi.
+std::string WrappedPoseCsv(int spike_row, double spike) {
+  NoiseLog log = testing::GeneratePoseLog(testing::Diag({1e-6, 1e-6, 1e-6}),
+                                          testing::Diag({1e-4, 1e-4, 1e-4}), 2000, 7);
+  for (int k = 0; k < log.samples(); ++k)
+    log.measurements(k, 2) = std::remainder(log.measurements(k, 2), 2 * 3.141592653589793);
+  if (spike_row >= 0) log.measurements(spike_row, 0) += spike;
+  return testing::NoiseLogToCsv(log);
+}
+
+TEST(NoiseFitLog, AnIsolatedGlitchIsNamedByItsLineAndAWrappedHeadingIsNot) {
+  // The generated heading turns through more than pi over the 20 s (0.2 + 0.5 sin: >= 4 rad),
+  // so the wrap is in the log, and is not a glitch; 2000 Gaussian rows never reach 30 sd.
+  const std::string clean = WrappedPoseCsv(-1, 0);
+  EXPECT_EQ(ParseNoiseLog(clean, "pose.csv", NoiseModel::kPose).samples(), 2000);
+  // One x reading 1 m off (100 sd of its noise) at data row 900: line 902 with the header.
+  ExpectInputError(WrappedPoseCsv(900, 1.0), NoiseModel::kPose, false,
+                   "log.csv:902: column 'x_meas': ");
+  ExpectInputError(WrappedPoseCsv(900, 1.0), NoiseModel::kPose, false, "a glitch");
+  // 0.05 m (5 sd of the noise, about 4 of the second differences' sd): noise, not a glitch.
+  EXPECT_NO_THROW(ParseNoiseLog(WrappedPoseCsv(900, 0.05), "pose.csv", NoiseModel::kPose));
+}
+
+TEST(NoiseFitLog, ReadingsNoRobotGivesAreNamedWithTheUnits) {
+  // A velocity of 1e40 m/s (a log scaled by 1e40): beyond the deployed controller's 1e3 m/s.
+  ExpectInputError(EpochPoseCsv(1).replace(EpochPoseCsv(1).find(",1.0,"), 5, ",1e40,"),
+                   NoiseModel::kPose, false, "column 'v': 1e+40 is beyond the 1000.0 m/s");
 }
 
 }  // namespace

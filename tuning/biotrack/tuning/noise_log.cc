@@ -1,10 +1,15 @@
 // Reading and validating noise logs (the README).
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include "biotrack/config/config_io.h"
+#include "biotrack/control/laws.h"
 #include "biotrack/core/error.h"
+#include "biotrack/core/math.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/csv.h"
 #include "biotrack/tuning/noise_fit.h"
@@ -54,6 +59,76 @@ int MinimumNoiseLogSamples(NoiseModel model, bool full) {
   return std::max(100, 20 * fitted);
 }
 
+namespace {
+
+// The readings a robot can give: MeasurementRange's defaults, which the deployed controller
+// refuses beyond (a log scaled by 1e40 is a log in other units, not a robot to identify).
+double PlausibleReading(const std::string& column, const MeasurementRange& r, const char** unit) {
+  if (column == "v_meas" || column == "v") return *unit = "m/s", r.speed;
+  if (column == "omega_meas" || column == "omega") return *unit = "rad/s", r.turn_rate;
+  if (column == "theta_meas") return *unit = "rad", r.heading;
+  if (column == "x_meas" || column == "y_meas") return *unit = "m", r.position;
+  return *unit = "", kInf;
+}
+
+// An isolated spike: a reading beyond both its neighbours, on the same side, by more than
+// kSpikeScale robust standard deviations of the column's second differences
+// r_k = z_k - (z_(k-1) + z_(k+1)) / 2 (1.4826 x their median absolute deviation: a few spikes
+// do not move it). Gaussian noise never reaches 30 of them (P ~ 1e-197 a row); smooth motion
+// changes r by its acceleration times dt^2. A zero deviation (readings that repeat: a
+// quantised or noise-free column) leaves the check out. Theta is unwrapped first.
+constexpr double kSpikeScale = 30;
+
+std::string ThreeDigits(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+void RefuseSpikes(const CsvTable& table, const std::string& file, const std::string& column,
+                  std::vector<double> z) {
+  const size_t n = z.size();
+  if (n < 5) return;
+  if (column == "theta_meas")
+    for (size_t k = 1; k < n; ++k) z[k] = z[k - 1] + std::remainder(z[k] - z[k - 1], 2 * kPi);
+  std::vector<double> r(n - 2);
+  for (size_t k = 1; k + 1 < n; ++k) r[k - 1] = z[k] - 0.5 * (z[k - 1] + z[k + 1]);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double centre = median(r);
+  for (double& x : r) x = std::abs(x - centre);
+  const double scale = 1.4826 * median(r);
+  if (!(scale > 0)) return;
+  const double limit = kSpikeScale * scale;
+  std::vector<size_t> rows;
+  for (size_t k = 1; k + 1 < n; ++k) {
+    const double a = z[k] - z[k - 1], b = z[k] - z[k + 1];
+    if (std::abs(a) > limit && std::abs(b) > limit && (a > 0) == (b > 0)) rows.push_back(k);
+  }
+  if (rows.empty()) return;
+  const size_t k = rows[0];
+  std::string also;
+  for (size_t i = 1; i < rows.size() && i < 4; ++i)
+    also += (i > 1 ? ", " : "") + std::to_string(table.lines[rows[i]]);
+  if (rows.size() > 4) also += ", ...";
+  throw InputError(
+      file + ":" + std::to_string(table.lines[k]) + ": column '" + column +
+      "': " + FormatNumber(table.Column(column, file)[k]) +
+      " stands out from the readings before and "
+      "after it by " +
+      ThreeDigits(std::min(std::abs(z[k] - z[k - 1]), std::abs(z[k] - z[k + 1])) / scale) +
+      " times the column's noise (robust sd of its second differences " + ThreeDigits(scale) +
+      "): a glitch (a dropped or corrupted reading) that a Gaussian noise model cannot explain, "
+      "and that would skew every fitted number" +
+      (rows.size() > 1 ? " (" + std::to_string(rows.size()) + " such rows; also lines " + also + ")"
+                       : std::string()) +
+      "; remove or repair the row" + (rows.size() > 1 ? "s" : "") + " before fitting");
+}
+
+}  // namespace
+
 NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseModel model,
                        bool full) {
   const std::vector<std::string> cols = NoiseLogColumns(model);
@@ -93,6 +168,22 @@ NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseMo
             " is beyond 1e50 in magnitude (the likelihood's powers of it overflow); expected the "
             "log in SI units (m/s, rad/s, N m, m, rad): is it scaled?");
   }
+  const MeasurementRange range;
+  for (int j = 1; j < static_cast<int>(cols.size()); ++j) {
+    const std::string& name = cols[static_cast<size_t>(j)];
+    const char* unit = "";
+    const double plausible = PlausibleReading(name, range, &unit);
+    const std::vector<double>& c = table.Column(name, file);
+    for (int k = 0; k < n; ++k)
+      if (std::abs(c[static_cast<size_t>(k)]) > plausible)
+        throw InputError(file + ":" + std::to_string(table.lines[static_cast<size_t>(k)]) +
+                         ": column '" + name + "': " + FormatNumber(c[static_cast<size_t>(k)]) +
+                         " is beyond the " + FormatNumber(plausible) + " " + unit +
+                         " a robot's reading can be (the deployed controller refuses it too): is "
+                         "the log scaled, or in other units than SI?");
+  }
+  for (int j = 0; j < d; ++j)
+    RefuseSpikes(table, file, cols[3 + j], table.Column(cols[3 + j], file));
   if (model == NoiseModel::kPose) log.input_cov = ReadPoseInputCov(table, file);
   // A channel that never changes carries no noise to fit (and would make every variance 0).
   for (int j = 0; j < d; ++j) {
