@@ -44,8 +44,9 @@ void RegisterFitModel(CLI::App& root, std::vector<Command>* commands) {
   sub->add_option("--input-delay", args->input_delay,
                   "Pin the input delay in whole samples (0 = the documented pairing; 1 = rows "
                   "that pair each torque with the measurement read before it was applied); "
-                  "default: found from the data, the most likely of 0..3")
-      ->check(CLI::Range(0, kMaxInputDelay));
+                  "default: found from the data, the most likely of 0..3, widened up to 48 "
+                  "while the largest candidate wins")
+      ->check(CLI::Range(0, kLongestInputDelay));
   AddCommonOptions(sub, &args->common);
   sub->footer(
       "Example:\n"

@@ -460,7 +460,7 @@ def fit_model(log, config, *, overrides=None, input_delay=None, out=None, base_d
             known; its mass, inertia, friction, bias and noise.velocity are where the search
             starts.
         overrides: the command's ``--set`` on the config, a dict of dotted keys.
-        input_delay: pin the input delay in whole samples (0..3); None finds it from the data.
+        input_delay: pin the input delay in whole samples (0..48); None finds it from the data.
         out: a folder to write model.yaml and model_fit.csv into, as the command's ``--out``.
         base_dir: folder that relative paths in a dict config resolve against.
 

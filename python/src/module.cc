@@ -1065,7 +1065,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("fit_noise", &FitNoisePy, py::arg("log"), py::arg("model"), py::arg("config"),
         py::arg("overrides"), py::arg("method"), py::arg("full"), py::arg("false_switch_rate"),
         py::arg("base_dir"));
-  m.attr("MAX_INPUT_DELAY") = kMaxInputDelay;
+  m.attr("MAX_INPUT_DELAY") = kLongestInputDelay;
   m.def("fit_model", &FitModelPy, py::arg("log"), py::arg("config"), py::arg("overrides"),
         py::arg("input_delay"), py::arg("out"), py::arg("base_dir"));
   m.def("export", &ExportPy, py::arg("config"), py::arg("format"), py::arg("node"),

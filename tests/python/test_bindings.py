@@ -329,7 +329,7 @@ def test_fit_model_equals_model_yaml(tmp_path):
             == (tmp_path / "fit" / "model_fit.csv").read_bytes())
     pinned = biotrack.fit_model(log, config, input_delay=1)
     assert pinned["fit"]["input_delay"] == 1 and pinned["fit"]["input_delay_found"] is False
-    for bad in (-1, 4, 1.5, True):
+    for bad in (-1, 49, 1.5, True):
         with pytest.raises(biotrack.InputError, match="input.delay"):
             biotrack.fit_model(log, config, input_delay=bad)
 

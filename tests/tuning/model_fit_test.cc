@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -249,6 +251,42 @@ TEST(ModelFit, FindsTheInputDelayFromTheData) {
     EXPECT_EQ(p.skipped_rows, delay);
     EXPECT_TRUE(p.input_delay_log_likelihood.empty());
   }
+}
+
+// A delay beyond the first candidates (a 50 ms pipeline at 100 Hz: 5 samples; 13) makes delay 3
+// win at the edge, which used to be reported, with white innovations and confident wrong
+// values: the search widens (3 -> 6 -> 12 -> 24) and finds it, and the robot is identified there
+// within 4 standard errors. The last round's candidates are compared over the rows after its
+// largest; the ones below it are NaN. A log too short to widen further says the delay may be
+// longer.
+TEST(ModelFit, ADelayBeyondTheFirstCandidatesIsFoundByWideningTheSearch) {
+  const ModelTruth t = DefaultTruth();
+  const NoiseLog base = GenerateModelLog(t, 6048, 11);
+  for (const auto& [delay, widest, lowest] :
+       {std::array<int, 3>{5, 6, 3}, std::array<int, 3>{13, 24, 12}}) {
+    const NoiseLog log = Delayed(base, delay);
+    const ModelFitResult r = FitModel(log, OptionsFor(t));
+    ASSERT_TRUE(r.converged) << r.message;
+    EXPECT_EQ(r.input_delay, delay);
+    EXPECT_FALSE(r.input_delay_at_edge);
+    EXPECT_EQ(r.skipped_rows, widest);
+    ASSERT_EQ(r.input_delay_log_likelihood.size(), static_cast<size_t>(widest + 1));
+    for (int d = 0; d <= widest; ++d) {
+      if (d < lowest) {
+        EXPECT_TRUE(std::isnan(r.input_delay_log_likelihood[d])) << d;
+      } else if (d != delay) {
+        EXPECT_LT(r.input_delay_log_likelihood[d], r.log_likelihood) << d;
+      }
+    }
+    EXPECT_LT(std::abs(r.robot.mass - t.robot.mass), 4.0 * r.mass_stderr) << delay;
+    EXPECT_LT(std::abs(r.robot.inertia - t.robot.inertia), 4.0 * r.inertia_stderr) << delay;
+    EXPECT_EQ(ModelFitSummary(r).find("nan"), std::string::npos);  // only the compared ones
+  }
+  // 49 samples of delay: beyond the widest search, whose largest candidate (48) wins and says so.
+  const ModelFitResult far = FitModel(Delayed(base, 49), OptionsFor(t));
+  EXPECT_EQ(far.input_delay, kLongestInputDelay);
+  EXPECT_TRUE(far.input_delay_at_edge);
+  EXPECT_NE(ModelFitSummary(far).find("the delay may be longer"), std::string::npos);
 }
 
 // No differential torque: the heading channel cannot be identified, the forward one is. The

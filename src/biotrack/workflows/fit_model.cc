@@ -10,10 +10,10 @@ namespace biotrack::workflows {
 
 ModelFitResult RunModelFit(const std::string& log_path, const SimConfig& config, int input_delay,
                            const std::string& config_name) {
-  if (input_delay < -1 || input_delay > kMaxInputDelay)
+  if (input_delay < -1 || input_delay > kLongestInputDelay)
     throw InputError("input delay: expected a whole number of samples in 0.." +
-                     std::to_string(kMaxInputDelay) + " (or none: found from the data), found " +
-                     std::to_string(input_delay));
+                     std::to_string(kLongestInputDelay) +
+                     " (or none: found from the data), found " + std::to_string(input_delay));
   ModelFitOptions o;
   o.robot = LoggedRobot(config);
   o.source = log_path;

@@ -594,44 +594,57 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
     return r;
   }
   // The delay from the data: every candidate scores the same rows (those after the largest
-  // delay), and the most likely wins.
+  // delay), and the most likely wins. One that wins at the largest candidate may be beyond it
+  // (a longer pipeline): the search widens, 3, 6, 12, 24, 48, over the candidates from that
+  // edge on (each round scoring the rows after its own largest), until one wins inside.
   const auto start = std::chrono::steady_clock::now();
   std::vector<ModelFitResult> fits;
   std::vector<double> ll;
   std::string first_error;
-  for (int delay = 0; delay <= kMaxInputDelay; ++delay) {
-    try {
-      fits.push_back(FitModelAt(log, o, delay, kMaxInputDelay));
-      // Likelihoods compare only over the same channels: a candidate that loses a channel the
-      // documented pairing fits is not comparable (it is marked NaN below unless it wins).
-      ll.push_back(fits.back().log_likelihood);
-    } catch (const InputError& e) {
-      if (first_error.empty()) first_error = e.what();
-      fits.emplace_back();
-      ll.push_back(std::nan(""));
+  int lo = 0, hi = kMaxInputDelay, best = -1;
+  while (true) {
+    fits.assign(static_cast<size_t>(hi + 1), ModelFitResult{});
+    ll.assign(static_cast<size_t>(hi + 1), std::nan(""));
+    for (int delay = lo; delay <= hi; ++delay) {
+      try {
+        fits[delay] = FitModelAt(log, o, delay, hi);
+        // Likelihoods compare only over the same channels: a candidate that loses a channel the
+        // documented pairing fits is not comparable (it is marked NaN below unless it wins).
+        ll[delay] = fits[delay].log_likelihood;
+      } catch (const InputError& e) {
+        if (first_error.empty()) first_error = e.what();
+      }
     }
-  }
-  int best = -1;
-  for (int d = 0; d <= kMaxInputDelay; ++d) {
-    if (!std::isfinite(ll[d])) continue;
-    if (best < 0) {
-      best = d;
-      continue;
+    best = -1;
+    for (int d = lo; d <= hi; ++d) {
+      if (!std::isfinite(ll[d])) continue;
+      if (best < 0) {
+        best = d;
+        continue;
+      }
+      const bool more_channels =
+          fits[d].channel_identified[0] + fits[d].channel_identified[1] >
+          fits[best].channel_identified[0] + fits[best].channel_identified[1];
+      const bool same_channels = fits[d].channel_identified == fits[best].channel_identified;
+      if (more_channels || (same_channels && ll[d] > ll[best])) best = d;
     }
-    const bool more_channels = fits[d].channel_identified[0] + fits[d].channel_identified[1] >
-                               fits[best].channel_identified[0] + fits[best].channel_identified[1];
-    const bool same_channels = fits[d].channel_identified == fits[best].channel_identified;
-    if (more_channels || (same_channels && ll[d] > ll[best])) best = d;
+    const int next = std::min(2 * hi, kLongestInputDelay);
+    if (best != hi || hi >= kLongestInputDelay || log.samples() < kMinSamples + next) break;
+    lo = hi;
+    hi = next;
   }
   if (best < 0) throw InputError(first_error);
   ModelFitResult r = fits[best];
-  r.input_delay_log_likelihood.assign(kMaxInputDelay + 1, std::nan(""));
-  for (int d = 0; d <= kMaxInputDelay; ++d)
+  // The candidates of the last round; those below it (compared over fewer rows) are NaN.
+  r.input_delay_log_likelihood.assign(static_cast<size_t>(hi + 1), std::nan(""));
+  for (int d = lo; d <= hi; ++d)
     if (std::isfinite(ll[d]) && fits[d].channel_identified == r.channel_identified)
       r.input_delay_log_likelihood[d] = ll[d];
-  for (int d = 0; d <= kMaxInputDelay; ++d)
+  for (int d = lo; d <= hi; ++d)
     if (d != best && r.input_delay_log_likelihood[d] >= ll[best] - kDelayUndecidedLogLikelihood)
       r.input_delay_rivals.push_back(d);
+  if (best == hi && hi > 0)
+    r.input_delay_at_edge = true;  // the widest search still prefers its largest candidate
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -789,7 +802,8 @@ std::string ModelFitSummary(const ModelFitResult& r) {
   // The input delay, and the likelihood of the others.
   std::string alternatives;
   for (size_t d = 0; d < r.input_delay_log_likelihood.size(); ++d) {
-    std::snprintf(buf, sizeof buf, "%s%zu: %.1f", d ? ", " : "", d,
+    if (!std::isfinite(r.input_delay_log_likelihood[d])) continue;  // not compared
+    std::snprintf(buf, sizeof buf, "%s%zu: %.1f", alternatives.empty() ? "" : ", ", d,
                   r.input_delay_log_likelihood[d]);
     alternatives += buf;
   }
@@ -806,6 +820,11 @@ std::string ModelFitSummary(const ModelFitResult& r) {
          "'s (1: rows that pair each torque with the measurement read before it was applied, "
          "as a controller logging \"what I read, what I commanded\" writes them); the fit uses "
          "that\n";
+  if (r.input_delay_at_edge)
+    s += "  note: the likelihood still rises at the largest delay searched (" +
+         std::to_string(r.input_delay) +
+         " samples): the delay may be longer than the log lets the search go (a longer log, or "
+         "--input-delay, pins it)\n";
   for (int d : r.input_delay_rivals) {
     std::snprintf(buf, sizeof buf,
                   "  note: the log barely tells delay %d from %d (log-likelihoods %.1f and %.1f): "

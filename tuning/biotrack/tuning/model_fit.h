@@ -54,6 +54,10 @@ inline constexpr double kMaxRelativeStderr = 0.25;
 /// pair each torque with the measurement read before it was applied ("what I read, what I
 /// commanded").
 inline constexpr int kMaxInputDelay = 3;
+/// Where the first candidates' best is their largest, the search widens (6, 12, 24, 48, over
+/// the candidates from that edge on) up to this many samples (0.48 s at 100 Hz; a longer log
+/// row count permitting); a pinned delay may be up to this too.
+inline constexpr int kLongestInputDelay = 48;
 /// Candidate delays within this much log-likelihood of the best (a likelihood ratio below
 /// e^2 = 7.4) are not told apart by the log: fit-model says so (smooth torques barely change
 /// from one row to the next, so a one-row shift hardly changes the fit).
@@ -66,8 +70,9 @@ struct ModelFitOptions {
   /// Starting W and N (diagonal); non-positive entries mean "from the log's moments".
   std::array<double, 2> process_cov{0.0, 0.0}, meas_cov{0.0, 0.0};
   int max_iterations = 500;
-  /// Whole samples (see kMaxInputDelay); -1: found from the data, the most likely of
-  /// 0..kMaxInputDelay over the rows after the first kMaxInputDelay. A pinned delay D scores the
+  /// Whole samples, 0..kLongestInputDelay (see kMaxInputDelay); -1: found from the data, the most
+  /// likely of 0..kMaxInputDelay over the rows after the first kMaxInputDelay, the search
+  /// widening where its largest candidate wins. A pinned delay D scores the
   /// rows after the first D.
   int input_delay = -1;
   std::string source = "velocity log";  ///< names the log in messages
@@ -90,10 +95,14 @@ struct ModelFitResult {
   int input_delay = 0;   ///< the delay fitted
   bool input_delay_pinned = false;
   /// Per candidate delay 0..kMaxInputDelay, the log-likelihood over the same rows and channels
-  /// (NaN where the candidate identified other channels); empty when pinned.
+  /// (NaN where the candidate identified other channels, or was not in the search's last
+  /// round: those are compared over other rows); empty when pinned.
   std::vector<double> input_delay_log_likelihood;
   /// The candidates other than the best within kDelayUndecidedLogLikelihood of it.
   std::vector<int> input_delay_rivals;
+  /// The best is the largest candidate of the widest search (kLongestInputDelay, or as far as
+  /// the log's rows allow): the delay may be longer.
+  bool input_delay_at_edge = false;
   /// False for a channel the log does not identify (its torque never changes, ...): its
   /// parameters are left out of model.yaml's robot: and noise blocks.
   std::array<bool, 2> channel_identified{true, true};
