@@ -263,6 +263,18 @@ def fmt(x):
     return str(x)
 
 
+def is_number_text(text):
+    """Whether a cell reads as a number (with an optional unit or per cent), for alignment."""
+    t = text.strip().rstrip("%").strip()
+    if t in ("—", "inf", "-inf", "nan"):
+        return True
+    try:
+        float(t)
+        return True
+    except ValueError:
+        return False
+
+
 def flatten(prefix, obj, out):
     if isinstance(obj, dict):
         for k, v in obj.items():
@@ -286,6 +298,10 @@ class Report:
         self.tables = []  # (title, [(key, value)])
         self.grids = []  # (title, [column names], [[cells]])
         self.notes = []
+        # What the page leads with (what decides a verdict, what ran), before the rest:
+        # ("para", html text) | ("grid", title, [column names], [[cells]]) | ("list", title, [text])
+        self.lead = []
+        self.lists = []  # (title, [text]): notes as readable text, after the lead
 
     def save(self, fig, name, title, caption):
         path = os.path.join(self.out_dir, name)
@@ -369,8 +385,21 @@ def simulate_figures(rep, tr, summary, events=(), limits=None, prefix="", label=
     ax.plot(tr["x"][0], tr["y"][0], "o", color=ACT, markersize=8, label="robot start")
     ax.plot(tr["xd"][0], tr["yd"][0], "s", color=REF, markersize=7, label="reference start")
     ax.plot(tr["x"][-1], tr["y"][-1], "x", color=ACT, markersize=9, mew=2, label="robot at t = %.3g s" % t[-1])
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
+    # Equal scales, unless the path is a long lane: at equal scales a 40 m lane spans +-20 m
+    # across and hides a 0.5 m offset, so its axes follow the data (and say so).
+    xs = np.concatenate([tr["x"], tr["xd"]])
+    ys = np.concatenate([tr["y"], tr["yd"]])
+    span_x, span_y = float(np.ptp(xs[np.isfinite(xs)])), float(np.ptp(ys[np.isfinite(ys)]))
+    elongated = min(span_x, span_y) < max(span_x, span_y) / 8
+    if elongated:
+        pad = 0.1 * max(min(span_x, span_y), 0.05 * max(span_x, span_y), 0.1)
+        if span_y < span_x:
+            ax.set_ylim(float(np.nanmin(ys)) - pad, float(np.nanmax(ys)) + pad)
+        else:
+            ax.set_xlim(float(np.nanmin(xs)) - pad, float(np.nanmax(xs)) + pad)
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]" + (" (axes not to the same scale)" if elongated else ""))
     ax.set_ylabel("y [m]")
     fe = (summary or {}).get("metrics", {}).get("final_error", {})
     extra = ""
@@ -468,10 +497,10 @@ def simulate_figures(rep, tr, summary, events=(), limits=None, prefix="", label=
         for ax, (truth, hat, meas, unit) in zip(axes, rows):
             if meas in tr:
                 ax.plot(t, tr[meas] - tr[truth], color=MEAS, linewidth=0.8, label="measurement − truth")
-            label = "estimate − truth"
+            line = "estimate − truth"
             if truth in rmse:
-                label += " (RMSE %.3g %s)" % (rmse[truth], unit)
-            ax.plot(t, tr[hat] - tr[truth], color=EST, label=label)
+                line += " (RMSE %.3g %s)" % (rmse[truth], unit)
+            ax.plot(t, tr[hat] - tr[truth], color=EST, label=line)
             mark_events(ax, events, label=(ax is axes[0]))
             ax.axhline(0, color="black", linewidth=0.6)
             ax.set_ylabel("%s [%s]" % (truth, unit))
@@ -655,13 +684,87 @@ def note_text(n):
     return fmt(n)
 
 
+def share_text(x):
+    return "—" if not isinstance(x, (int, float)) else "%.3g %%" % (100.0 * x)
+
+
+def verify_lead(rep, verify):
+    """What decides the verdict, first: the verdict and its scope, the reasons, the dynamic
+    loops' margins as deployed (plant, torque limit, period) and the wheels' authority against
+    the bound, the bound's corners (wheel torque against its limit), the control period against
+    the config's, and tracking at the bound."""
+    verdict = str(verify.get("verdict", "?"))
+    scope = str(verify.get("scope", "dynamic"))
+    failed = verify.get("failed_checks") or []
+    color = "#2ca02c" if verdict == "pass" else "#d62728"
+    rep.lead.append(("para", "<p class='verdict'>Verdict: <b style='color:%s'>%s</b> "
+                     "(scope <code>%s</code>)%s</p>" % (
+                         color, html.escape(verdict.upper()), html.escape(scope),
+                         "; failed checks: " + html.escape(", ".join(map(str, failed))) if failed else "")))
+    reasons = [note_text(n) for n in (verify.get("reasons") or [])]
+    if reasons:
+        rep.lead.append(("list", "Why", reasons))
+    margins = verify.get("margins", {}) if isinstance(verify.get("margins"), dict) else {}
+    rows = []
+    for i, (ch, label) in enumerate((("velocity", "velocity loop [m/s²]"), ("angular", "angular loop [rad/s²]"))):
+        m = margins.get(ch) if isinstance(margins.get(ch), dict) else {}
+        bound = channel_bound(verify, i)
+        deployed = m.get("deployed")
+        ratio = deployed / bound if isinstance(deployed, (int, float)) and isinstance(bound, (int, float)) and bound > 0 else None
+        authority = m.get("torque_authority")
+        rows.append([label, fmt(deployed), fmt(m.get("deployed_analytic")),
+                     fmt(authority) if authority is not None else "no torque limit", fmt(bound), fmt(ratio),
+                     "—" if ratio is None else ("yes" if ratio > 1 else "NO")])
+    if any(r[1] != "—" for r in rows):
+        rep.lead.append(("grid", "Margins as deployed (what the verdict reads)",
+                         ["loop", "margin as deployed (numerical)", "closed form", "wheels' torque authority",
+                          "disturbance bound", "margin / bound", "above the bound"], rows))
+    corners = verify.get("corners") or []
+    tb = verify.get("tracking_at_bound") or {}
+    tracking = {c.get("corner"): c for c in tb.get("corners", []) if isinstance(c, dict)}
+    limited = any(isinstance((margins.get(ch) or {}).get("torque_authority"), (int, float))
+                  for ch in ("velocity", "angular"))
+    if corners or tracking:
+        rows = []
+        names = [c.get("corner") for c in corners if isinstance(c, dict)] or list(tracking)
+        by_name = {c.get("corner"): c for c in corners if isinstance(c, dict)}
+        for name in names:
+            c = by_name.get(name, {})
+            t = tracking.get(name, {})
+            rows.append([name, share_text(c.get("torque_share")) if limited else "no torque limit",
+                         "—" if "holds" not in c else ("holds" if c.get("holds") else "DOES NOT HOLD"),
+                         fmt(t.get("max_position_error")) if t else "—",
+                         fmt(tb.get("tolerance")) if t else "—",
+                         "—" if not t else ("holds" if t.get("holds") else "FAILS")])
+        rep.lead.append(("grid", "Corners of the bound (both channels at once)",
+                         ["corner", "wheel torque, share of its limit", "dynamic loops",
+                          "tracking: largest position error [m]", "tolerance [m]", "tracking"], rows))
+    cp = verify.get("control_period")
+    if isinstance(cp, dict):
+        detail = cp.get("dynamic_detail") or {}
+        dyn = cp.get("max_dynamic") or {}
+        rows = []
+        for ch in ("velocity", "angular"):
+            period = (detail.get(ch) or {}).get("period")
+            limit = dyn.get(ch)
+            ratio = limit / period if isinstance(limit, (int, float)) and isinstance(period, (int, float)) and period > 0 else None
+            rows.append(["%s loop stable" % ch, fmt(period), fmt(limit), fmt(ratio)])
+        if "max_tracking" in cp:
+            period = (detail.get("velocity") or {}).get("period")
+            limit = cp.get("max_tracking")
+            tol = (cp.get("tracking_detail") or {}).get("tolerance")
+            ratio = limit / period if isinstance(limit, (int, float)) and isinstance(period, (int, float)) and period > 0 else None
+            rows.append(["tracking within %s m" % fmt(tol), fmt(period), fmt(limit), fmt(ratio)])
+        rep.lead.append(("grid", "Control period", ["holds", "the config's period [s]", "up to [s]",
+                                                    "up to / the config's"], rows))
+
+
 def verify_figures(rep, verify):
-    # Every note and reason the verifier wrote, whatever analysis it comes from.
-    for key in ("notes", "reasons"):
-        items = verify.get(key) or []
-        if isinstance(items, list) and items:
-            rep.grids.append(("Verifier %s (verify.json)" % key, ["#", key[:-1]],
-                              [[i + 1, note_text(n)] for i, n in enumerate(items)]))
+    verify_lead(rep, verify)
+    # Every note the verifier wrote, whatever analysis it comes from, as text.
+    notes = [note_text(n) for n in (verify.get("notes") or []) if isinstance(verify.get("notes"), list)]
+    if notes:
+        rep.lists.append(("Notes of the verifier", notes))
     margins = verify.get("margins", {})
     tracking = verify.get("tracking_margin") or {}  # null where tune skipped its bisections
     channels = [("velocity", "velocity loop [m/s²]"), ("angular", "angular loop [rad/s²]")]
@@ -678,22 +781,26 @@ def verify_figures(rep, verify):
                 ratio = value / bound if isinstance(bound, (int, float)) and bound > 0 else None
                 rows.append([label, kind, fmt(float(value)), fmt(bound), fmt(ratio),
                              "yes" if ratio is None or ratio > 1 else "NO"])
-    rep.grids.append(("Margins against the disturbance bound", ["loop", "margin", "value", "bound",
-                                                               "value / bound", "above the bound"], rows))
+    rep.grids.append(("Nominal margins (the plant equal to robot:, no torque limit; the verdict reads "
+                      "those as deployed, above)", ["loop", "margin", "value", "bound",
+                                                    "value / bound", "above the bound"], rows))
     ub = verify.get("ultimate_bound", {})
     ncols = 2 if ub else 1
     fig, axes = plt.subplots(1, ncols, figsize=(6.5 * ncols, 5), squeeze=False)
     ax = axes[0][0]
-    kinds = [("analytic", "analytic margin k min(B, D)", "#1f77b4"),
-             ("numerical", "numerical margin (bisection)", "#ff7f0e"),
+    kinds = [("deployed", "as deployed (decides)", "#d62728"),
+             ("analytic", "nominal, analytic k min(B, D)", "#1f77b4"),
+             ("numerical", "nominal, numerical (bisection)", "#ff7f0e"),
              ("tracking", "tracking margin", "#2ca02c")]
-    width = 0.25
+    width = 0.2
+    shown = []
     for j, (kind, label, color) in enumerate(kinds):
         vals = []
         for ch, _ in channels:
             v = tracking.get(ch) if kind == "tracking" else margins.get(ch, {}).get(kind)
             vals.append(v if isinstance(v, (int, float)) else np.nan)
-        xs = np.arange(len(channels)) + (j - 1) * width
+        shown += [v for v in vals if np.isfinite(v) and v > 0]
+        xs = np.arange(len(channels)) + (j - 1.5) * width
         bars = ax.bar(xs, vals, width, label=label, color=color)
         for b, v in zip(bars, vals):
             if np.isfinite(v):
@@ -701,14 +808,22 @@ def verify_figures(rep, verify):
     for i in range(len(channels)):
         b = channel_bound(verify, i)
         if isinstance(b, (int, float)):
-            ax.hlines(b, i - 1.6 * width, i + 1.6 * width, colors=FAULT, linestyles="--", linewidth=2,
+            ax.hlines(b, i - 2.1 * width, i + 2.1 * width, colors="black", linestyles="--", linewidth=2,
                       label="disturbance bound" if i == 0 else None)
-            ax.text(i - 1.6 * width, b, "bound %.3g" % b, color=FAULT, va="bottom", ha="left", fontsize=9)
+            ax.text(i - 2.1 * width, b, "bound %.3g" % b, color="black", va="bottom", ha="left", fontsize=9)
     ax.set_xticks(np.arange(len(channels)))
     ax.set_xticklabels([c[1] for c in channels])
-    top = ax.get_ylim()[1]
-    ax.set_ylim(0, top * 1.45)  # room for the legend above the bars
-    ax.set_ylabel("largest constant disturbance")
+    bounds = [b for b in (channel_bound(verify, 0), channel_bound(verify, 1)) if isinstance(b, (int, float)) and b > 0]
+    if shown and bounds and max(shown) > 20 * min(bounds + shown):
+        # Margins far above the bound (or far apart) would leave it a line at the bottom.
+        ax.set_yscale("log")
+        low, high = min(bounds + shown), max(bounds + shown)
+        ax.set_ylim(low / 3, high * 30)  # room for the legend above the bars
+        ax.set_ylabel("largest constant disturbance (log scale)")
+    else:
+        top = ax.get_ylim()[1]
+        ax.set_ylim(0, top * 1.45)  # room for the legend above the bars
+        ax.set_ylabel("largest constant disturbance")
     ax.set_title("Margins against the disturbance bound (verdict: %s, scope %s)"
                  % (verify.get("verdict", "?"), verify.get("scope", "dynamic")))
     ax.legend(loc="upper center", fontsize=9, ncol=2)
@@ -737,15 +852,16 @@ def verify_figures(rep, verify):
                           [[k, fmt(ub[k].get("delta")), fmt(ub[k].get("predicted")), fmt(ub[k].get("measured")),
                             fmt(ub[k].get("closed_loop_final")), fmt(ub[k].get("settle_time"))] for k in names]))
     fig.tight_layout()
-    rep.save(fig, "margins.png", "Margins", "The dynamic loop's analytic and numerical margins and "
-             "the whole loop's tracking margin, against the disturbance bound (red dashed); the "
-             "predicted ultimate bound against the simulated settled and closed-loop final errors.")
+    rep.save(fig, "margins.png", "Margins", "The dynamic loops' margins as deployed (red: what the "
+             "verdict reads), their nominal analytic and numerical margins and the whole loop's "
+             "tracking margin, against the disturbance bound (black dashed); the predicted ultimate "
+             "bound against the simulated settled and closed-loop final errors.")
 
 
 UNITS = {"ise.e1": "m² s", "ise.e2": "m² s", "ise.e3": "rad² s", "iae.e1": "m s", "iae.e2": "m s",
          "iae.e3": "rad s", "final_error.e1": "m", "final_error.e2": "m", "final_error.e3": "rad",
          "final_error.e4": "m/s", "final_error.e5": "rad/s", "torque_total_variation": "N m",
-         "control_energy": "N² m² s", "rmse.v": "m/s", "rmse.omega": "rad/s", "rmse.x": "m", "rmse.y": "m",
+         "control_energy": "N² m² s", "max_torque_demand": "N m", "rmse.v": "m/s", "rmse.omega": "rad/s", "rmse.x": "m", "rmse.y": "m",
          "rmse.theta": "rad", "max |τ|": "N m", "max |v|": "m/s", "max |ω|": "rad/s"}
 
 
@@ -758,7 +874,7 @@ def unit_of(name):
     return ""
 
 
-def campaign_figures(rep, camp, summary=None):
+def campaign_figures(rep, camp, summary=None, limits=None):
     status = camp.get("status")
     n = len(status) if isinstance(status, list) else len(next(iter(camp.values())))
     derived = {}
@@ -793,6 +909,10 @@ def campaign_figures(rep, camp, summary=None):
                 worst = smetrics[c]["worst"]
             ax.axvline(np.median(v), color="black", linestyle="--", label="median %.3g" % np.median(v))
             ax.axvline(worst, color=FAULT, linestyle=":", linewidth=2, label="worst %.3g" % worst)
+            ax.legend(fontsize=8)
+        if c == "max |τ|":
+            for source, bound in (limits or {}).get("tau", []):
+                ax.axvline(bound, color="black", linewidth=2, label="%s %.3g" % (source, bound))
             ax.legend(fontsize=8)
         u = unit_of(c)
         ax.set_xlabel("%s%s" % (c, " [%s]" % u if u else ""), fontsize=10)
@@ -855,6 +975,7 @@ def write_html(rep, title):
              "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
              "table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;"
              "padding:3px 8px;text-align:left}td.num{text-align:right;font-family:monospace}"
+             "p.verdict{font-size:1.4em}li{margin:0.3em 0}"
              "figure{margin:1.5em 0}img{max-width:100%;border:1px solid #eee}"
              "figcaption{color:#555}</style></head><body>",
              "<h1>%s</h1>" % html.escape(title),
@@ -864,16 +985,39 @@ def write_html(rep, title):
     if rep.figures:
         parts.append("<p>Figures: " + ", ".join("<a href='#%s'>%s</a>" % (html.escape(f), html.escape(t))
                                                for f, t, _ in rep.figures) + "</p>")
-    for name, header, rows in rep.grids:
-        parts.append("<h2>%s</h2><table><tr>%s</tr>" % (html.escape(name), "".join(
-            "<th>%s</th>" % html.escape(str(h)) for h in header)))
+
+    def cell(c):
+        # Numbers right-aligned in a fixed-width font; words as text.
+        text = str(c)
+        return "<td class='%s'>%s</td>" % ("num" if is_number_text(text) else "text", html.escape(text))
+
+    def grid(name, header, rows):
+        parts.append("<h2>%s</h2><table>" % html.escape(name))
+        if any(str(h) for h in header):
+            parts.append("<tr>%s</tr>" % "".join("<th>%s</th>" % html.escape(str(h)) for h in header))
         for r in rows:
-            parts.append("<tr>%s</tr>" % "".join("<td class='num'>%s</td>" % html.escape(str(c)) for c in r))
+            parts.append("<tr>%s</tr>" % "".join(cell(c) for c in r))
         parts.append("</table>")
+
+    def bullets(name, items):
+        parts.append("<h2>%s</h2><ul>%s</ul>" % (html.escape(name), "".join(
+            "<li>%s</li>" % html.escape(str(i)) for i in items)))
+
+    for block in rep.lead:
+        if block[0] == "para":
+            parts.append(block[1])  # built from escaped text
+        elif block[0] == "grid":
+            grid(*block[1:])
+        else:
+            bullets(*block[1:])
+    for name, items in rep.lists:
+        bullets(name, items)
+    for name, header, rows in rep.grids:
+        grid(name, header, rows)
     for name, rows in rep.tables:
         parts.append("<h2>%s</h2><table>" % html.escape(name))
         for k, v in rows:
-            parts.append("<tr><th>%s</th><td class='num'>%s</td></tr>" % (html.escape(str(k)), html.escape(str(v))))
+            parts.append("<tr><th>%s</th>%s</tr>" % (html.escape(str(k)), cell(v)))
         parts.append("</table>")
     for f, t, caption in rep.figures:
         with open(os.path.join(rep.out_dir, f), "rb") as fh:
@@ -915,6 +1059,111 @@ def prepare_out(out_dir):
             os.remove(stale)
         except OSError:
             pass
+
+
+def inline(x):
+    """A config value on one line: {mass: 6.5, friction: [0.3, 0.1]} -> "mass 6.5, friction [0.3, 0.1]"."""
+    if isinstance(x, dict):
+        return ", ".join("%s %s" % (k, ("(%s)" % inline(v)) if isinstance(v, dict) else inline(v))
+                         for k, v in x.items()) or "—"
+    if isinstance(x, list):
+        return "[%s]" % ", ".join(inline(v) for v in x)
+    return fmt(x)
+
+
+def setup_lead(rep, config, title="What ran"):
+    """The run's set-up, near the top: which robot the controller models and which it drove,
+    the reference, the start, the disturbance, faults and noise, the simulation."""
+    if not config:
+        return
+    rows = []
+    robot = config.get("robot") if isinstance(config.get("robot"), dict) else {}
+    plant = config.get("plant") if isinstance(config.get("plant"), dict) else {}
+    rows.append(["robot (the controller's model)", inline(robot)])
+    rows.append(["plant (the robot driven)", inline(plant) if plant else "the controller's model (no plant: block)"])
+    for key, name in (("reference", "reference"), ("initial_state", "initial state"),
+                      ("disturbance", "disturbance")):
+        if key in config:
+            rows.append([name, inline(config[key])])
+    faults = config.get("faults") if isinstance(config.get("faults"), list) else []
+    rows.append(["faults", "; ".join("%s at %s s" % (fault_text(f), fmt(f.get("at"))) for f in faults
+                                     if isinstance(f, dict)) or "none"])
+    noise = config.get("noise") if isinstance(config.get("noise"), dict) else {}
+    for model, block in noise.items():
+        if isinstance(block, dict):
+            rows.append(["%s noise" % model, inline(block)])
+    est = config.get("estimation") if isinstance(config.get("estimation"), dict) else {}
+    if est:
+        rows.append(["estimation", inline(est)])
+    sim = config.get("simulation") if isinstance(config.get("simulation"), dict) else {}
+    if sim:
+        rows.append(["simulation", inline({k: sim[k] for k in ("mode", "duration", "sample_time") if k in sim})])
+    rep.lead.append(("grid", title, ["", ""], rows))
+
+
+def campaign_config(run_dir):
+    """(config dict, path) of a campaign folder, from its part manifests: the config file they
+    name (relative to the working folder they record), or ({}, None)."""
+    for m in sorted(glob.glob(os.path.join(run_dir, "part-*-of-*.json"))):
+        try:
+            with open(m) as fh:
+                manifest = json.load(fh)
+            path = manifest.get("config")
+            if not isinstance(path, str):
+                continue
+            if not os.path.isabs(path):
+                path = os.path.join(manifest.get("working_directory") or "", path)
+            import yaml  # python3-yaml; optional
+
+            with open(path) as fh:
+                c = yaml.safe_load(fh)
+            return (c if isinstance(c, dict) else {}), path
+        except Exception:  # a moved config: the page goes without what it says
+            continue
+    return {}, None
+
+
+def campaign_lead(rep, camp, summary, config, config_path):
+    """A campaign page's lead: the samples and their statuses, what was varied and how, and the
+    metrics over the samples (one row each, not every flattened number of summary.json)."""
+    status = camp.get("status")
+    n = len(status) if isinstance(status, list) else len(next(iter(camp.values())))
+    counts = (summary or {}).get("status_counts") if isinstance(summary, dict) else None
+    if not isinstance(counts, dict):
+        counts = {}
+        for x in status if isinstance(status, list) else []:
+            counts[x] = counts.get(x, 0) + 1
+    rep.lead.append(("para", "<p class='verdict'>%d samples: %s%s</p>" % (
+        n, html.escape(", ".join("%s %s" % (k, v) for k, v in counts.items()) or "—"),
+        (" (config <code>%s</code>)" % html.escape(config_path)) if config_path else "")))
+    vary = ((config or {}).get("campaign") or {}).get("vary") if isinstance((config or {}).get("campaign"), dict) else None
+    metric_prefixes = ("ise.", "iae.", "final_error.", "max_abs.", "max_step.", "rmse.", "torque_total_variation",
+                       "control_energy", "max_torque_demand", "saturation_fraction", "filter_switches", "status",
+                       "sample", "seed", "message", "end_time")
+    drawn = [c for c in camp if not c.startswith(metric_prefixes) and isinstance(camp[c], np.ndarray)]
+    if vary or drawn:
+        rows = []
+        keys = list(vary) if isinstance(vary, dict) else []
+        for c in drawn:
+            base = c.split("[")[0]
+            if base not in keys:
+                keys.append(base)
+        for k in keys:
+            cols = [c for c in drawn if c == k or c.startswith(k + "[")]
+            ranges = "; ".join("%s %s .. %s" % (c, fmt(float(np.nanmin(camp[c]))), fmt(float(np.nanmax(camp[c]))))
+                               for c in cols)
+            rows.append([k, inline(vary[k]) if isinstance(vary, dict) and k in vary else "—", ranges or "—"])
+        rep.lead.append(("grid", "What the campaign varied", ["parameter", "distribution", "drawn (min .. max)"], rows))
+    smetrics = (summary or {}).get("metrics") if isinstance(summary, dict) else None
+    if isinstance(smetrics, dict):
+        rows = []
+        for name, m in smetrics.items():
+            if isinstance(m, dict):
+                u = unit_of(name)
+                rows.append([name, u or "—"] + [fmt(m.get(k)) for k in ("mean", "p05", "p50", "p95", "worst")]
+                            + [fmt(m.get("worst_sample"))])
+        rep.grids.append(("Metrics over the samples (summary.json)",
+                          ["metric", "unit", "mean", "p05", "p50", "p95", "worst", "worst sample"], rows))
 
 
 def limits_of(config, tuning):
@@ -972,7 +1221,10 @@ def main():
             fail("%s: no data rows" % f("trajectory.csv"))
         with Section(f("summary.json") or f("trajectory.csv")):
             simulate_figures(rep, tr, summary, events, limits)
-    if summary and "metrics" in summary:
+    is_campaign = bool(f("campaign.csv") or glob.glob(os.path.join(run_dir, "part-*-of-*.csv")))
+    if not is_campaign:
+        setup_lead(rep, config)
+    if summary and "metrics" in summary and not (is_campaign and not f("trajectory.csv")):
         with Section(f("summary.json")):
             rows = [("status", summary.get("status", "?"))]
             if "message" in summary:
@@ -1047,12 +1299,12 @@ def main():
                     camp[k] = np.concatenate(vals)
                 else:
                     camp[k] = sum((list(v) if v is not None else [] for v in vals), [])
+        camp_summary = summary if summary and "metrics" in summary and not f("trajectory.csv") else None
+        camp_cfg, camp_cfg_path = campaign_config(run_dir)
         with Section(camp_path or parts[0]):
-            campaign_figures(rep, camp, summary if summary and "metrics" in summary and not f("trajectory.csv")
-                             else None)
-        if summary and not f("trajectory.csv"):
-            with Section(f("summary.json")):
-                rep.tables.append(("Campaign summary (summary.json)", flatten("", summary, [])[:200]))
+            campaign_lead(rep, camp, camp_summary, camp_cfg, camp_cfg_path)
+            setup_lead(rep, camp_cfg, "The config sampled (before the draws)")
+            campaign_figures(rep, camp, camp_summary, limits_of(camp_cfg, None))
     if f("model_fit.csv"):
         kinds.append("fit-model")
         fit = read_csv(f("model_fit.csv"))

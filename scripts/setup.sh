@@ -9,7 +9,7 @@ packages=(
   nlohmann-json3-dev libmuparser-dev libgtest-dev libgmock-dev libbenchmark-dev libboost-dev
   clang-14 libclang-rt-14-dev python3 python3-matplotlib python3-numpy parallel
   python3-dev pybind11-dev python3-pybind11 python3-scipy python3-pytest python3-yaml
-  python3-distributed
+  python3-distributed chromium
 )
 missing=()
 for p in "${packages[@]}"; do

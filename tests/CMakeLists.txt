@@ -52,6 +52,15 @@ endif()
 # (Debian's python3 with matplotlib).
 add_test(NAME ReportEvents COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/report_events_test.py
                                    ${CMAKE_SOURCE_DIR}/scripts/biotrack_report.py)
+# The pages lead with what decides (verify's margins as deployed, the plant a run drove, a
+# campaign's varied parameters), read from the HTML, and Debian's chromium renders them headless
+# (scripts/setup.sh installs it). Not in sanitizer builds: it tests the pages, not the binary.
+if(NOT BIOTRACK_SANITIZE)
+  add_test(NAME ReportPages
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/report_pages_test.py
+                   $<TARGET_FILE:biotrack> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_pages)
+  set_tests_properties(ReportPages PROPERTIES TIMEOUT 300)
+endif()
 
 # The C ABI of libbiotrack_runtime.so through Python's ctypes (Debian's python3, standard
 # library only), against sampled runs of the command. Not in sanitizer builds: an instrumented
