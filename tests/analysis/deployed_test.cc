@@ -167,6 +167,24 @@ TEST(DeployedLoop, SampledConfigBeyondThePeriodLimitFails) {
   EXPECT_TRUE(named);
 }
 
+TEST(DeployedLoop, WithFiltersInTheLoopTheMarginsSayTheyLeaveThemOut) {
+  // The paper's noisy line (ASIF + AESIF in the sampled loop) and the same config without the
+  // estimation block: only the first is named as leaving the filters out.
+  const SimConfig with = LoadSimConfig(testing::SourcePath("configs/paper/noisy_line_bb_bsmc.yaml"),
+                                       {ParseOverride("simulation.duration=4")});
+  SimConfig without = with;
+  without.estimation = EstimationConfig{};
+  VerifyOptions o = Fast(0.1, 0.1);
+  auto says = [](const VerifyReport& r) {
+    for (const std::string& w : r.warnings)
+      if (w.find("filters' lag, noise and switching are left out") != std::string::npos)
+        return true;
+    return false;
+  };
+  EXPECT_TRUE(says(Verify(with, o)));
+  EXPECT_FALSE(says(Verify(without, o)));
+}
+
 TEST(DeployedLoop, TrackingPeriodBisectionBracketsTheCriterion) {
   // Whatever the value, the bisection's ends must straddle the criterion: the sampled loop
   // (whole number of periods not shorter than the run) keeps 0.1 m at max_period and misses it
