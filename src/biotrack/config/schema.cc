@@ -287,11 +287,15 @@ const std::map<std::string, Doc>& Docs() {
         "stops a run",
         ""}},
       {"noise.velocity.process_cov",
-       {"(m/s)^2, (rad/s)^2", "process noise added to (v, omega) every sample", "W"}},
-      {"noise.velocity.meas_cov", {"(m/s)^2, (rad/s)^2", "measurement noise on (v, omega)", "N"}},
+       {"(m/s)^2, (rad/s)^2", "process noise added to (v, omega) every sample",
+        "W (the paper's R)"}},
+      {"noise.velocity.meas_cov",
+       {"(m/s)^2, (rad/s)^2", "measurement noise on (v, omega)", "N (the paper's Q)"}},
       {"noise.pose.process_cov",
-       {"m^2, m^2, rad^2", "process noise added to (x, y, theta) every sample", "W"}},
-      {"noise.pose.meas_cov", {"m^2, m^2, rad^2", "measurement noise on (x, y, theta)", "N"}},
+       {"m^2, m^2, rad^2", "process noise added to (x, y, theta) every sample",
+        "W (the paper's R)"}},
+      {"noise.pose.meas_cov",
+       {"m^2, m^2, rad^2", "measurement noise on (x, y, theta)", "N (the paper's Q)"}},
       {"faults",
        {"",
         "faults of the filters' models (they change what a filter assumes, never the plant) "
@@ -348,9 +352,11 @@ bool FromPattern(const std::string& key, Doc* d) {
       meaning = vel ? "velocity filter: KF, SIF, ASIF (or none: the measurement passes through)"
                     : "pose filter: EKF, UKF, ESIF, AESIF (or none)";
     else if (f == "process_cov")
-      meaning = "process covariance the filter assumes on " + state, symbol = "Q";
+      meaning = "process covariance the filter assumes on " + state,
+      symbol = "Q (the paper's R: it names the process noise R)";
     else if (f == "meas_cov")
-      meaning = "measurement covariance the filter assumes on " + state, symbol = "R";
+      meaning = "measurement covariance the filter assumes on " + state,
+      symbol = "R (the paper's Q: it names the measurement noise Q)";
     else if (f == "process_cov_scale")
       meaning =
           "multiplier of process_cov: the filter assumes Q = scale * process_cov (a "
