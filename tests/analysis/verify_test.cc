@@ -249,6 +249,28 @@ TEST(VerifyCommand, ClaimsWritesEveryClaim) {
     if (c["id"] == "C1") {
       EXPECT_EQ(c["status"], "confirmed");
     }
+    // Readings the paper does not assert are rejected, not refuted; V1' <= 0 gives stability,
+    // not "asymptotic" (partly).
+    if (c["id"] == "C3" || c["id"] == "C4") {
+      EXPECT_EQ(c["status"], "reading_rejected") << c["id"];
+    }
+    if (c["id"] == "C2") {
+      EXPECT_EQ(c["status"], "partly");
+    }
+    if (c["id"] == "C8") {
+      // Like for like (BB kinematics both) the ratio is about half the shipped pair's, whose
+      // CB kinematics add their own torque noise: 11.9 and 23.9 measured (verify --claims).
+      const double like = c["numbers"]["ratio"].get<double>();
+      const double shipped = c["numbers"]["ratio_cb_smc"].get<double>();
+      EXPECT_GT(like, 5.0);
+      EXPECT_GT(shipped, 1.5 * like);
+    }
+    if (c["id"] == "C11") {
+      // BSMC at delta = 3 settles at e4 = A delta / (k B - delta) = 8 * 3 / (4 - 3) = 24 m/s:
+      // beyond the 3 m/s it tracks, so it is not counted as surviving.
+      EXPECT_EQ(c["status"], "refuted");
+      EXPECT_NEAR(c["numbers"]["velocity_error"][3]["bsmc"].get<double>(), 24.0, 1e-3);
+    }
   }
 }
 

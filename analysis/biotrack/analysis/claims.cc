@@ -25,6 +25,8 @@ const char* ClaimVerdictName(ClaimVerdict v) {
       return "refuted";
     case ClaimVerdict::kPartly:
       return "partly";
+    case ClaimVerdict::kReadingRejected:
+      return "reading_rejected";
     case ClaimVerdict::kNotDecidable:
       return "not_decidable";
     case ClaimVerdict::kNeedsEstimation:
@@ -162,11 +164,14 @@ ClaimsReport RunClaims(const std::string& dir) {
                   "",
                   ClaimVerdict::kNotRun};
     const bool ok = !line.check.increases() && !circle.check.increases();
-    r.status = ok ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted;
+    // V1' <= 0 gives stability; "hence asymptotic stability" does not follow from it alone (it
+    // needs Barbalat's lemma and v_d != 0, which the paper does not invoke): partly.
+    r.status = ok ? ClaimVerdict::kPartly : ClaimVerdict::kRefuted;
     r.finding =
-        ok ? "V1 never increases under the assumptions of docs/theory.md 4.2; the errors converge "
-             "on the line and the circle (v_d != 0; the proof's 'V1 -> 0' step still "
-             "needs Barbalat and v_d != 0)"
+        ok ? "V1 never increases under the assumptions of docs/theory.md 4.2, and the errors "
+             "converge on the line and the circle; but V1' <= 0 alone gives stability, not the "
+             "asymptotic stability the paper concludes: that step needs Barbalat's lemma and "
+             "v_d != 0"
            : "V1 increases under the assumptions";
     r.evidence = "line: max V1' " + FormatShort(line.check.max_vdot) + ", " +
                  std::to_string(line.check.violations) + " violations of " +
@@ -188,8 +193,9 @@ ClaimsReport RunClaims(const std::string& dir) {
                    "",
                    "",
                    ClaimVerdict::kNotRun};
-    r3.status =
-        ramp.check.trajectory_violations > 0 ? ClaimVerdict::kRefuted : ClaimVerdict::kConfirmed;
+    // The paper does not say its proof covers the ramp: a reading of it, rejected or not.
+    r3.status = ramp.check.trajectory_violations > 0 ? ClaimVerdict::kReadingRejected
+                                                     : ClaimVerdict::kConfirmed;
     r3.finding = ramp.check.trajectory_violations > 0
                      ? "V1 rises along the trajectory while the ramp is active: the proof does "
                        "not cover the first seconds"
@@ -213,7 +219,8 @@ ClaimsReport RunClaims(const std::string& dir) {
                    "",
                    "",
                    ClaimVerdict::kNotRun};
-    r4.status = e2.check.increases() ? ClaimVerdict::kRefuted : ClaimVerdict::kConfirmed;
+    // (47) as printed is a typo reading (the proof needs e3), not a claim the paper makes.
+    r4.status = e2.check.increases() ? ClaimVerdict::kReadingRejected : ClaimVerdict::kConfirmed;
     r4.finding = e2.check.increases()
                      ? "with e2 on neuron 2, V1 is not monotone (the printed (47) is a typo)"
                      : "V1 stays monotone with e2 on neuron 2";
@@ -315,26 +322,39 @@ ClaimsReport RunClaims(const std::string& dir) {
       r.finding = "the noisy line configs were not found in " + dir + " (--paper-configs)";
     } else {
       const SimConfig b = LoadSimConfig(fb), s = LoadSimConfig(fs);
-      const SimulationResult rb = Simulate(b), rs = Simulate(s);
+      // Like for like: the BB+BSMC config with the SMC config's torque law (BB+SMC), so that
+      // only the torque law differs; the shipped pair also differs in the kinematic law.
+      SimConfig like = b;
+      like.controller.dynamic = s.controller.dynamic;
+      const SimulationResult rb = Simulate(b), rs = Simulate(s), rl = Simulate(like);
       const double t_from = 5.0;  // after the start-up transient: increments are noise-driven
-      const double sb =
-          std::hypot(StdOfIncrements(rb, kColTauL, t_from), StdOfIncrements(rb, kColTauR, t_from)) /
-          std::sqrt(2.0);
-      const double ss =
-          std::hypot(StdOfIncrements(rs, kColTauL, t_from), StdOfIncrements(rs, kColTauR, t_from)) /
-          std::sqrt(2.0);
-      r.status = sb < ss ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted;
-      r.finding = sb < ss ? "BSMC's torque increments are smaller than the SMC's under the same "
-                            "noise and filters"
-                          : "BSMC's torque is not smoother than the SMC's";
+      auto increments = [&](const SimulationResult& run) {
+        return std::hypot(StdOfIncrements(run, kColTauL, t_from),
+                          StdOfIncrements(run, kColTauR, t_from)) /
+               std::sqrt(2.0);
+      };
+      const double sb = increments(rb), ss = increments(rs), sl = increments(rl);
+      r.status = sb < sl ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted;
+      r.finding = sb < sl
+                      ? "BSMC's torque increments are smaller than the SMC's under the same "
+                        "noise, filters and kinematic law"
+                      : "BSMC's torque is not smoother than the SMC's with the same kinematic law";
       r.evidence =
-          "noisy_line_bb_bsmc vs noisy_line_cb_smc (sampled, seed " + std::to_string(b.seed) +
-          ", the filters this build provides for the configured estimation; BB vs CB "
-          "kinematics as in the configs), std of 10 ms torque "
-          "increments for t >= 5 s: BSMC " +
-          FormatShort(sb) + " N m, SMC " + FormatShort(ss) + " N m, ratio " + FormatShort(ss / sb) +
-          " (status " + RunStatusName(rb.status) + "/" + RunStatusName(rs.status) + ")";
-      r.numbers = {{"bsmc_increment_std", sb}, {"smc_increment_std", ss}, {"ratio", ss / sb}};
+          "noisy_line_bb_bsmc (sampled, seed " + std::to_string(b.seed) +
+          ", its filters), std of 10 ms torque increments for t >= 5 s: BB+BSMC " +
+          FormatShort(sb) +
+          " N m; like for like, the same config with the SMC law of "
+          "noisy_line_cb_smc (BB+SMC): " +
+          FormatShort(sl) + " N m, ratio " + FormatShort(sl / sb) +
+          "; the shipped pair noisy_line_cb_smc (CB+SMC, which changes the kinematic law too): " +
+          FormatShort(ss) + " N m, ratio " + FormatShort(ss / sb) + " (status " +
+          RunStatusName(rb.status) + "/" + RunStatusName(rl.status) + "/" +
+          RunStatusName(rs.status) + ")";
+      r.numbers = {{"bsmc_increment_std", sb},
+                   {"bb_smc_increment_std", sl},
+                   {"ratio", sl / sb},
+                   {"cb_smc_increment_std", ss},
+                   {"ratio_cb_smc", ss / sb}};
     }
     rep.claims.push_back(r);
   }
@@ -405,14 +425,24 @@ ClaimsReport RunClaims(const std::string& dir) {
                     ClaimVerdict::kNotRun};
     nlohmann::json rows = nlohmann::json::array();
     std::ostringstream ev;
-    ev << "settled |e4| under constant delta_v (BSMC / SMC):";
+    // A loop that settles with a velocity error beyond the speed it tracks (the paper circle's
+    // v_d = 3 m/s) does not track: it fails as a divergence does (BSMC at delta = 3 settles at
+    // e4 = 24 m/s).
+    const double v_d = 3.0;
+    ev << "settled |e4| under constant delta_v (BSMC / SMC; beyond v_d = " << FormatShort(v_d)
+       << " m/s counts as lost):";
     int bsmc_better = 0, smc_better = 0;
     for (const double d : {0.5, 1.0, 2.0, 3.0}) {
       const DynamicLoopRun a = RunDynamicLoop(bsmc, d), b = RunDynamicLoop(smc, d);
-      ev << " " << FormatShort(d) << ": " << (a.settled ? FormatShort(std::abs(a.e)) : "diverges")
-         << " / " << (b.settled ? FormatShort(std::abs(b.e)) : "diverges") << ";";
-      if (a.settled && (!b.settled || std::abs(a.e) < std::abs(b.e))) ++bsmc_better;
-      if (b.settled && (!a.settled || std::abs(b.e) < std::abs(a.e))) ++smc_better;
+      auto text = [&](const DynamicLoopRun& x) {
+        if (!x.settled) return std::string("diverges");
+        return FormatShort(std::abs(x.e)) + (std::abs(x.e) > v_d ? " (lost)" : "");
+      };
+      ev << " " << FormatShort(d) << ": " << text(a) << " / " << text(b) << ";";
+      const bool a_tracks = a.settled && std::abs(a.e) <= v_d;
+      const bool b_tracks = b.settled && std::abs(b.e) <= v_d;
+      if (a_tracks && (!b_tracks || std::abs(a.e) < std::abs(b.e))) ++bsmc_better;
+      if (b_tracks && (!a_tracks || std::abs(b.e) < std::abs(a.e))) ++smc_better;
       rows.push_back({{"delta", d},
                       {"bsmc", a.settled ? nlohmann::json(std::abs(a.e)) : nullptr},
                       {"smc", b.settled ? nlohmann::json(std::abs(b.e)) : nullptr}});
@@ -443,8 +473,13 @@ ClaimsReport RunClaims(const std::string& dir) {
                      ? ClaimVerdict::kPartly
                      : (bsmc_better > 0 ? ClaimVerdict::kConfirmed : ClaimVerdict::kRefuted);
     r11.finding =
-        "for small disturbances the SMC's velocity error is smaller (DC gain 2 vs 0.5); "
-        "the BSMC survives larger ones (margin 4 vs 2)";
+        r11.status == ClaimVerdict::kRefuted
+            ? "the SMC's settled velocity error is the smaller wherever either loop tracks (DC "
+              "gain 2 vs 0.5), and so is its position error on the circle; where the SMC diverges "
+              "the BSMC settles only at an error larger than the speed it tracks, which is not "
+              "tracking either"
+            : "for small disturbances the SMC's velocity error is smaller (DC gain 2 vs 0.5); the "
+              "BSMC tracks where the SMC does not at some disturbance (see the evidence)";
     r11.evidence = ev.str();
     r11.numbers = {{"velocity_error", rows}, {"position_error_circle", pos}};
     rep.claims.push_back(r11);

@@ -13,15 +13,18 @@ namespace biotrack::analysis {
 
 /// What the numbers say about a claim.
 enum class ClaimVerdict {
-  kConfirmed,        ///< the claim holds
-  kRefuted,          ///< the numbers contradict it
-  kPartly,           ///< it holds in part (the finding says where)
+  kConfirmed,  ///< the claim holds
+  kRefuted,    ///< the numbers contradict it
+  kPartly,     ///< it holds in part (the finding says where)
+  /// A reading the paper does not assert (a typo taken literally, an ambiguous sentence) fails
+  /// its test: not the paper's claim refuted, the reading rejected.
+  kReadingRejected,
   kNotDecidable,     ///< no number decides it
   kNeedsEstimation,  ///< it depends on the filters of docs/theory.md 5
   kNotRun,           ///< its configs are missing
 };
 /// The word claims.json and the summary write: "confirmed", "refuted", "partly",
-/// "not_decidable", "needs_estimation", "not_run".
+/// "reading_rejected", "not_decidable", "needs_estimation", "not_run".
 const char* ClaimVerdictName(ClaimVerdict v);
 
 struct ClaimResult {
