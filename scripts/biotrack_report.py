@@ -389,14 +389,16 @@ def simulate_figures(rep, tr, summary, events=(), limits=None, prefix="", label=
     # across and hides a 0.5 m offset, so its axes follow the data (and say so).
     xs = np.concatenate([tr["x"], tr["xd"]])
     ys = np.concatenate([tr["y"], tr["yd"]])
-    span_x, span_y = float(np.ptp(xs[np.isfinite(xs)])), float(np.ptp(ys[np.isfinite(ys)]))
-    elongated = min(span_x, span_y) < max(span_x, span_y) / 8
+    xs, ys = xs[np.isfinite(xs)], ys[np.isfinite(ys)]
+    span_x = float(np.ptp(xs)) if len(xs) else 0.0
+    span_y = float(np.ptp(ys)) if len(ys) else 0.0
+    elongated = len(xs) > 0 and len(ys) > 0 and min(span_x, span_y) < max(span_x, span_y) / 8
     if elongated:
         pad = 0.1 * max(min(span_x, span_y), 0.05 * max(span_x, span_y), 0.1)
         if span_y < span_x:
-            ax.set_ylim(float(np.nanmin(ys)) - pad, float(np.nanmax(ys)) + pad)
+            ax.set_ylim(float(np.min(ys)) - pad, float(np.max(ys)) + pad)
         else:
-            ax.set_xlim(float(np.nanmin(xs)) - pad, float(np.nanmax(xs)) + pad)
+            ax.set_xlim(float(np.min(xs)) - pad, float(np.max(xs)) + pad)
     else:
         ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]" + (" (axes not to the same scale)" if elongated else ""))
@@ -712,8 +714,9 @@ def verify_lead(rep, verify):
         deployed = m.get("deployed")
         ratio = deployed / bound if isinstance(deployed, (int, float)) and isinstance(bound, (int, float)) and bound > 0 else None
         authority = m.get("torque_authority")
-        rows.append([label, fmt(deployed), fmt(m.get("deployed_analytic")),
-                     fmt(authority) if authority is not None else "no torque limit", fmt(bound), fmt(ratio),
+        authority_text = (fmt(authority) if authority is not None
+                          else "no torque limit" if "torque_authority" in m else "—")
+        rows.append([label, fmt(deployed), fmt(m.get("deployed_analytic")), authority_text, fmt(bound), fmt(ratio),
                      "—" if ratio is None else ("yes" if ratio > 1 else "NO")])
     if any(r[1] != "—" for r in rows):
         rep.lead.append(("grid", "Margins as deployed (what the verdict reads)",
@@ -749,7 +752,7 @@ def verify_lead(rep, verify):
             limit = dyn.get(ch)
             ratio = limit / period if isinstance(limit, (int, float)) and isinstance(period, (int, float)) and period > 0 else None
             rows.append(["%s loop stable" % ch, fmt(period), fmt(limit), fmt(ratio)])
-        if "max_tracking" in cp:
+        if cp.get("max_tracking") is not None:
             period = (detail.get("velocity") or {}).get("period")
             limit = cp.get("max_tracking")
             tol = (cp.get("tracking_detail") or {}).get("tolerance")
@@ -793,13 +796,14 @@ def verify_figures(rep, verify):
              ("numerical", "nominal, numerical (bisection)", "#ff7f0e"),
              ("tracking", "tracking margin", "#2ca02c")]
     width = 0.2
-    shown = []
+    shown, zero_margin = [], False
     for j, (kind, label, color) in enumerate(kinds):
         vals = []
         for ch, _ in channels:
             v = tracking.get(ch) if kind == "tracking" else margins.get(ch, {}).get(kind)
             vals.append(v if isinstance(v, (int, float)) else np.nan)
         shown += [v for v in vals if np.isfinite(v) and v > 0]
+        zero_margin = zero_margin or any(v == 0 for v in vals)  # a bar a log scale cannot draw
         xs = np.arange(len(channels)) + (j - 1.5) * width
         bars = ax.bar(xs, vals, width, label=label, color=color)
         for b, v in zip(bars, vals):
@@ -814,7 +818,7 @@ def verify_figures(rep, verify):
     ax.set_xticks(np.arange(len(channels)))
     ax.set_xticklabels([c[1] for c in channels])
     bounds = [b for b in (channel_bound(verify, 0), channel_bound(verify, 1)) if isinstance(b, (int, float)) and b > 0]
-    if shown and bounds and max(shown) > 20 * min(bounds + shown):
+    if shown and bounds and not zero_margin and max(shown) > 20 * min(bounds + shown):
         # Margins far above the bound (or far apart) would leave it a line at the bottom.
         ax.set_yscale("log")
         low, high = min(bounds + shown), max(bounds + shown)
@@ -1102,8 +1106,9 @@ def setup_lead(rep, config, title="What ran"):
 
 
 def campaign_config(run_dir):
-    """(config dict, path) of a campaign folder, from its part manifests: the config file they
-    name (relative to the working folder they record), or ({}, None)."""
+    """(config dict, path, the run's arguments) of a campaign folder, from its part manifests:
+    the config file they name (relative to the working folder they record) as it reads now, and
+    the arguments (--set, --seed) the campaign ran it with; or ({}, None, [])."""
     for m in sorted(glob.glob(os.path.join(run_dir, "part-*-of-*.json"))):
         try:
             with open(m) as fh:
@@ -1117,10 +1122,11 @@ def campaign_config(run_dir):
 
             with open(path) as fh:
                 c = yaml.safe_load(fh)
-            return (c if isinstance(c, dict) else {}), path
+            args = manifest.get("arguments")
+            return (c if isinstance(c, dict) else {}), path, (args if isinstance(args, list) else [])
         except Exception:  # a moved config: the page goes without what it says
             continue
-    return {}, None
+    return {}, None, []
 
 
 def campaign_lead(rep, camp, summary, config, config_path):
@@ -1151,7 +1157,7 @@ def campaign_lead(rep, camp, summary, config, config_path):
         for k in keys:
             cols = [c for c in drawn if c == k or c.startswith(k + "[")]
             ranges = "; ".join("%s %s .. %s" % (c, fmt(float(np.nanmin(camp[c]))), fmt(float(np.nanmax(camp[c]))))
-                               for c in cols)
+                               for c in cols if np.isfinite(camp[c]).any())
             rows.append([k, inline(vary[k]) if isinstance(vary, dict) and k in vary else "—", ranges or "—"])
         rep.lead.append(("grid", "What the campaign varied", ["parameter", "distribution", "drawn (min .. max)"], rows))
     smetrics = (summary or {}).get("metrics") if isinstance(summary, dict) else None
@@ -1222,8 +1228,6 @@ def main():
         with Section(f("summary.json") or f("trajectory.csv")):
             simulate_figures(rep, tr, summary, events, limits)
     is_campaign = bool(f("campaign.csv") or glob.glob(os.path.join(run_dir, "part-*-of-*.csv")))
-    if not is_campaign:
-        setup_lead(rep, config)
     if summary and "metrics" in summary and not (is_campaign and not f("trajectory.csv")):
         with Section(f("summary.json")):
             rows = [("status", summary.get("status", "?"))]
@@ -1285,6 +1289,10 @@ def main():
                 rows.append(("lyapunov %s" % lyap.get("id", "?"), "max V̇ %s, %s violations" % (
                     fmt(lyap.get("max_vdot")), fmt(lyap.get("violations")))))
             rep.tables.append(("Verification (verify.json)", rows))
+    if not is_campaign:  # after a verdict, which leads where there is one
+        setup_lead(rep, config, "What ran" if not f("tuned.yaml") or f("config.resolved.yaml") else
+                   "The tuned config (tuned.yaml: the problem's base; its scenarios and samples "
+                   "ran others too)")
     camp_path = f("campaign.csv")
     parts = sorted(glob.glob(os.path.join(run_dir, "part-*-of-*.csv")))
     if camp_path or parts:
@@ -1300,10 +1308,11 @@ def main():
                 else:
                     camp[k] = sum((list(v) if v is not None else [] for v in vals), [])
         camp_summary = summary if summary and "metrics" in summary and not f("trajectory.csv") else None
-        camp_cfg, camp_cfg_path = campaign_config(run_dir)
+        camp_cfg, camp_cfg_path, camp_args = campaign_config(run_dir)
         with Section(camp_path or parts[0]):
             campaign_lead(rep, camp, camp_summary, camp_cfg, camp_cfg_path)
-            setup_lead(rep, camp_cfg, "The config sampled (before the draws)")
+            setup_lead(rep, camp_cfg, "The config sampled, before the draws (the file as it reads now%s)" % (
+                "; the campaign ran it with " + " ".join(map(str, camp_args)) if camp_args else ""))
             campaign_figures(rep, camp, camp_summary, limits_of(camp_cfg, None))
     if f("model_fit.csv"):
         kinds.append("fit-model")

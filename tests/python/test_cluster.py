@@ -158,12 +158,15 @@ class KillingClient:
             pids = self.client.run(os.getpid)
             deadline = time.time() + 5
             while time.time() < deadline and self.killed is None:
+                if all(f.done() for f in futures):
+                    break  # finished before it was seen in flight: the next evaluation tries
                 for worker, processing in self.client.processing().items():
                     in_flight = keys & set(processing)
                     if in_flight and not all(f.done() for f in futures):
                         os.kill(pids[worker], signal.SIGKILL)
                         self.killed = (self.gathers, len(in_flight))
                         break
+                time.sleep(0.01)
         return self.client.gather(futures)
 
 

@@ -115,6 +115,8 @@ def check_campaign(binary, source, work):
     for p, dist in (("plant.mass", "uniform [4, 6]"), ("plant.wheel_radius", "choice [0.45, 0.5, 0.55]")):
         expect(p in text and dist in text, "the varied %s (%s) is not named" % (p, dist))
     expect("metrics.ise.e1.p05" not in text, "the page lists summary.json flattened")
+    expect("the campaign ran it with --set simulation.duration=2" in text,
+           "the page does not say what the campaign changed in the config it names")
     return os.path.join(d, "report", "report.html"), "samples: ok"
 
 

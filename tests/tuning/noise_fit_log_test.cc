@@ -102,6 +102,13 @@ TEST(NoiseFitLog, AnIsolatedGlitchIsNamedByItsLineAndAWrappedHeadingIsNot) {
   ExpectInputError(WrappedPoseCsv(900, 1.0), NoiseModel::kPose, false, "a glitch");
   // 0.05 m (5 sd of the noise, about 4 of the second differences' sd): noise, not a glitch.
   EXPECT_NO_THROW(ParseNoiseLog(WrappedPoseCsv(900, 0.05), "pose.csv", NoiseModel::kPose));
+  // Reversals are motion, not glitches: x as a triangle wave of slope 0.01 m a row (a
+  // bang-bang drive) with noise of about 1e-4 m, each turn 80 sd of the second differences.
+  NoiseLog tri = testing::GeneratePoseLog(testing::Diag({1e-6, 1e-6, 1e-6}),
+                                          testing::Diag({1e-4, 1e-4, 1e-4}), 2000, 7);
+  for (int k = 0; k < tri.samples(); ++k)
+    tri.measurements(k, 0) = 0.01 * std::abs((k % 100) - 50) + 1e-4 * std::sin(1.7 * k);
+  EXPECT_NO_THROW(ParseNoiseLog(testing::NoiseLogToCsv(tri), "pose.csv", NoiseModel::kPose));
 }
 
 TEST(NoiseFitLog, ReadingsNoRobotGivesAreNamedWithTheUnits) {

@@ -144,11 +144,13 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
           "simulation sees it)");
   }
   if (config.estimation.enabled)
-    warn(std::string("the controller runs on its filters' estimates: the margins as deployed, ") +
-         (options.dv > 0 && options.dw > 0 ? "the corners " : "") +
-         "and the control periods are of the loop on the true state, so the filters' lag, noise "
-         "and switching are left out of them (tracking at the bound runs the loop with its "
-         "filters)");
+    warn(std::string("the controller runs on its filters' estimates: the margins as deployed") +
+         (options.dv > 0 && options.dw > 0 ? ", the corners" : "") +
+         " and the control periods are of the loop on the true state, so the filters' lag, noise "
+         "and switching are left out of them" +
+         (options.dv > 0 && options.dw > 0
+              ? " (tracking at the bound runs the loop with its filters)"
+              : ""));
   if (rep->sampled && cp.computed)
     warn("sampled config (control period " + FormatShort(h) +
          " s): the dynamic loops with the torque held over a period are stable up to " +

@@ -5,13 +5,14 @@
 // scope's flag is set. Without a scope the check is one thread-local read.
 
 #include <atomic>
-#include <stdexcept>
 
 namespace biotrack {
 
 /// Thrown by ThrowIfStopRequested: the work was stopped on request, its result is to be dropped.
-struct Stopped : std::runtime_error {
-  Stopped() : std::runtime_error("stopped on request") {}
+/// Not a std::exception, so that no `catch (const std::exception&)` on the way out takes it for
+/// a failed run and carries on with a result.
+struct Stopped {
+  const char* what() const noexcept { return "stopped on request"; }
 };
 
 /// Makes `flag` this thread's stop request until the scope ends (scopes nest).

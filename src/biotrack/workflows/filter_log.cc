@@ -212,8 +212,11 @@ FilterEstimates RunFilterOnLog(const SimConfig& config, const FilterLog& log) {
     try {
       h = UniformStep(rows, log.t, log.source);
     } catch (const InputError& e) {
-      throw InputError(std::string(e.what()) +
-                       " (a missed sample is a row with empty measurement cells)");
+      const std::string what = e.what();
+      // A step that is not uniform may be a missed sample; a unit error is not.
+      throw InputError(what.find("uniform sample time") == std::string::npos
+                           ? what
+                           : what + " (a missed sample is a row with empty measurement cells)");
     }
     if (std::abs(h - dt) > 1e-6 * dt)
       throw InputError(log.source + ": its period " + FormatNumber(h) +

@@ -12,7 +12,7 @@
 namespace biotrack::workflows {
 
 /// Fits the robot to the velocity log at `log_path` from `config`'s robot; `input_delay` -1
-/// finds it from the data, else pins it (0..kMaxInputDelay). `config_name` names the config in
+/// finds it from the data, else pins it (0..kLongestInputDelay). `config_name` names the config in
 /// messages.
 ModelFitResult RunModelFit(const std::string& log_path, const SimConfig& config, int input_delay,
                            const std::string& config_name);

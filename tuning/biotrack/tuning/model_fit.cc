@@ -584,10 +584,14 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
   BIOTRACK_CHECK(log.model == NoiseModel::kVelocity && log.measurements.cols() == 2 &&
                  log.inputs.cols() == 2 && log.inputs.rows() == log.measurements.rows());
   constexpr int kMinSamples = 20 * 2 * kChannelParams;  // 20 per fitted number, as fit-noise
-  if (log.samples() < kMinSamples + kMaxInputDelay)
+  const int skipped = std::max(kMaxInputDelay, o.input_delay);  // the rows a fit leaves out
+  if (log.samples() < kMinSamples + skipped)
     throw InputError(o.source + ": too few samples for fit-model: expected at least " +
-                     std::to_string(kMinSamples + kMaxInputDelay) + " data rows, found " +
-                     std::to_string(log.samples()));
+                     std::to_string(kMinSamples + skipped) + " data rows" +
+                     (o.input_delay > kMaxInputDelay
+                          ? " (at --input-delay " + std::to_string(o.input_delay) + ")"
+                          : std::string()) +
+                     ", found " + std::to_string(log.samples()));
   if (o.input_delay >= 0) {
     ModelFitResult r = FitModelAt(log, o, o.input_delay, o.input_delay);
     r.input_delay_pinned = true;
@@ -602,6 +606,9 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
   std::vector<double> ll;
   std::string first_error;
   int lo = 0, hi = kMaxInputDelay, best = -1;
+  std::vector<ModelFitResult> prev_fits;
+  std::vector<double> prev_ll;
+  int prev_best = -1, prev_lo = 0, prev_hi = 0;
   while (true) {
     fits.assign(static_cast<size_t>(hi + 1), ModelFitResult{});
     ll.assign(static_cast<size_t>(hi + 1), std::nan(""));
@@ -628,8 +635,29 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
       const bool same_channels = fits[d].channel_identified == fits[best].channel_identified;
       if (more_channels || (same_channels && ll[d] > ll[best])) best = d;
     }
+    if (best < 0 && !prev_fits.empty()) {
+      // Every candidate of a widened round failed: the previous round's result stands.
+      fits = std::move(prev_fits);
+      ll = std::move(prev_ll);
+      best = prev_best;
+      lo = prev_lo;
+      hi = prev_hi;
+      break;
+    }
+    // Widen only where the largest candidate wins clearly: one within
+    // kDelayUndecidedLogLikelihood of a smaller one is undecided, and said so below.
+    double runner_up = -std::numeric_limits<double>::infinity();
+    for (int d = lo; d < hi; ++d)
+      if (std::isfinite(ll[d])) runner_up = std::max(runner_up, ll[d]);
     const int next = std::min(2 * hi, kLongestInputDelay);
-    if (best != hi || hi >= kLongestInputDelay || log.samples() < kMinSamples + next) break;
+    if (best != hi || ll[hi] - runner_up <= kDelayUndecidedLogLikelihood ||
+        hi >= kLongestInputDelay || log.samples() < kMinSamples + next)
+      break;
+    prev_fits = fits;
+    prev_ll = ll;
+    prev_best = best;
+    prev_lo = lo;
+    prev_hi = hi;
     lo = hi;
     hi = next;
   }
@@ -643,8 +671,8 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
   for (int d = lo; d <= hi; ++d)
     if (d != best && r.input_delay_log_likelihood[d] >= ll[best] - kDelayUndecidedLogLikelihood)
       r.input_delay_rivals.push_back(d);
-  if (best == hi && hi > 0)
-    r.input_delay_at_edge = true;  // the widest search still prefers its largest candidate
+  // The widest search still prefers its largest candidate, clearly (else the rivals say it).
+  if (best == hi && hi >= kLongestInputDelay) r.input_delay_at_edge = true;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -740,7 +768,8 @@ std::string ModelFitToYaml(const ModelFitResult& r, const std::string& log_path)
     y << "  input_delay_log_likelihood: [";
     for (size_t d = 0; d < r.input_delay_log_likelihood.size(); ++d)
       y << (d ? ", " : "") << FormatNumber(r.input_delay_log_likelihood[d]);
-    y << "]  # per delay 0.." << r.input_delay_log_likelihood.size() - 1 << ", same rows\n";
+    y << "]  # per delay 0.." << r.input_delay_log_likelihood.size() - 1
+      << ", over the same rows; .nan: not compared (another round of the search)\n";
   }
   y << "  unidentified: [";
   for (size_t i = 0; i < r.unidentified.size(); ++i) {
@@ -807,12 +836,11 @@ std::string ModelFitSummary(const ModelFitResult& r) {
                   r.input_delay_log_likelihood[d]);
     alternatives += buf;
   }
-  std::snprintf(buf, sizeof buf, "  input delay %d sample%s (%s)\n", r.input_delay,
-                r.input_delay == 1 ? "" : "s",
-                r.input_delay_pinned
-                    ? "--input-delay"
-                    : ("found from the data; log-likelihood per delay " + alternatives).c_str());
-  s += buf;
+  s += "  input delay " + std::to_string(r.input_delay) + " sample" +
+       (r.input_delay == 1 ? "" : "s") + " (" +
+       (r.input_delay_pinned ? std::string("--input-delay")
+                             : "found from the data; log-likelihood per delay " + alternatives) +
+       ")\n";
   if (r.input_delay != 0)
     s += "  note: not the documented pairing (0: row k's torques held over [t_(k-1), t_k]): the "
          "torque held over [t_(k-1), t_k] is row k - " +

@@ -88,7 +88,7 @@ std::string ThreeDigits(double x) {
 void RefuseSpikes(const CsvTable& table, const std::string& file, const std::string& column,
                   std::vector<double> z) {
   const size_t n = z.size();
-  if (n < 5) return;
+  if (n < 7) return;
   if (column == "theta_meas")
     for (size_t k = 1; k < n; ++k) z[k] = z[k - 1] + std::remainder(z[k] - z[k - 1], 2 * kPi);
   std::vector<double> r(n - 2);
@@ -102,10 +102,17 @@ void RefuseSpikes(const CsvTable& table, const std::string& file, const std::str
   const double scale = 1.4826 * median(r);
   if (!(scale > 0)) return;
   const double limit = kSpikeScale * scale;
+  // A one-row glitch of size s leaves r_k = s and r_(k-1) = r_(k+1) = -s/2; a reversal of the
+  // motion (a torque or bang-bang switch at a speed peak) leaves r_k = a dt but r_(k+-1) ~ 0,
+  // and a jump leaves +-s/2 of opposite signs: only the first is refused.
   std::vector<size_t> rows;
-  for (size_t k = 1; k + 1 < n; ++k) {
-    const double a = z[k] - z[k - 1], b = z[k] - z[k + 1];
-    if (std::abs(a) > limit && std::abs(b) > limit && (a > 0) == (b > 0)) rows.push_back(k);
+  for (size_t k = 2; k + 2 < n; ++k) {
+    const double rk = z[k] - 0.5 * (z[k - 1] + z[k + 1]);
+    const double rp = z[k - 1] - 0.5 * (z[k - 2] + z[k]);
+    const double rn = z[k + 1] - 0.5 * (z[k] + z[k + 2]);
+    const double sign = rk > 0 ? 1.0 : -1.0;
+    if (std::abs(rk) > limit && -sign * rp > 0.5 * limit && -sign * rn > 0.5 * limit)
+      rows.push_back(k);
   }
   if (rows.empty()) return;
   const size_t k = rows[0];
@@ -180,7 +187,8 @@ NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseMo
                          ": column '" + name + "': " + FormatNumber(c[static_cast<size_t>(k)]) +
                          " is beyond the " + FormatNumber(plausible) + " " + unit +
                          " a robot's reading can be (the deployed controller refuses it too): is "
-                         "the log scaled, or in other units than SI?");
+                         "the log scaled, in other units than SI, or (a position) far from the "
+                         "origin, as a georeferenced one is (subtract a local origin)?");
   }
   for (int j = 0; j < d; ++j)
     RefuseSpikes(table, file, cols[3 + j], table.Column(cols[3 + j], file));
