@@ -239,7 +239,7 @@ TEST(VerifyCommand, ClaimsWritesEveryClaim) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir + "/claims.json");
   const nlohmann::json j = nlohmann::json::parse(in);
-  ASSERT_EQ(j["claims"].size(), 15u);
+  ASSERT_EQ(j["claims"].size(), 16u);
   for (const auto& c : j["claims"]) {
     if (c["id"] == "C10") {
       // The numerical margin of the paper's gains is k4 B4 = 4 (1 % bisection), not 16.
@@ -264,6 +264,17 @@ TEST(VerifyCommand, ClaimsWritesEveryClaim) {
       const double shipped = c["numbers"]["ratio_cb_smc"].get<double>();
       EXPECT_GT(like, 5.0);
       EXPECT_GT(shipped, 1.5 * like);
+    }
+    if (c["id"] == "C16") {
+      // Like for like (continuous, analytic), BB+BSMC asks more at t = 0 than CB+SMC on both
+      // paths, and BB+SMC the same as BB+BSMC (the kinematic law's feed-forward): refuted.
+      EXPECT_EQ(c["status"], "refuted");
+      for (const char* path : {"step_path", "circle"}) {
+        const auto& n = c["numbers"][path];
+        EXPECT_GT(n["BB+BSMC"]["at_start"].get<double>(), n["CB+SMC"]["at_start"].get<double>());
+        EXPECT_NEAR(n["BB+SMC"]["at_start"].get<double>(), n["BB+BSMC"]["at_start"].get<double>(),
+                    0.05 * n["BB+BSMC"]["at_start"].get<double>());
+      }
     }
     if (c["id"] == "C11") {
       // BSMC at delta = 3 settles at e4 = A delta / (k B - delta) = 8 * 3 / (4 - 3) = 24 m/s:

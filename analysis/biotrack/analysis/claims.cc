@@ -597,6 +597,71 @@ ClaimsReport RunClaims(const std::string& dir) {
          ClaimVerdict::kNotDecidable,
          "a proof property for all inputs; simulations can only show bounded runs (see the "
          "tracking margin of biotrack verify)");
+
+  // C16: the initial torque demand, like for like: every pair in continuous mode with analytic
+  // derivatives (the shipped step-path pair differs in mode and derivative, which decides its
+  // CB spike), on the step path as the paper's text states it (variant C) and the circle, with
+  // BB+SMC between them to tell the kinematic law's share from the torque law's.
+  {
+    ClaimResult r{"C16",
+                  "the bioinspired method reduces the initial torque demand",
+                  "the torque at t = 0 follows from the kinematic law's feed-forward (v_r', "
+                  "w_r'), which the ramp's and the neurons' derivatives raise; the torque law "
+                  "adds little there",
+                  "",
+                  "",
+                  ClaimVerdict::kNotRun};
+    struct Pair {
+      const char* name;
+      bool conventional;
+      bool smc;
+    };
+    const Pair pairs[] = {
+        {"CB+SMC", true, true}, {"BB+SMC", false, true}, {"BB+BSMC", false, false}};
+    std::ostringstream ev;
+    ev << "continuous, analytic derivatives; largest wheel torque at t = 0 / over the run [N m]:";
+    nlohmann::json numbers = nlohmann::json::object();
+    int lower = 0, higher = 0;
+    bool kinematic_share = true;
+    for (const auto& [path, path_name] : {std::pair<Path, const char*>{Path::kStepC, "step_path"},
+                                          std::pair<Path, const char*>{Path::kCircle, "circle"}}) {
+      double at0[3] = {0, 0, 0};
+      ev << " " << path_name << ":";
+      for (int i = 0; i < 3; ++i) {
+        SimConfig c = Scenario(path, pairs[i].conventional);
+        if (pairs[i].smc) c.controller.dynamic.law = DynamicLawType::kSmc;
+        const SimulationResult run = Simulate(c);
+        const OutputRow& first = run.trajectory.rows.front();
+        at0[i] = std::max(std::abs(first[kColTauL]), std::abs(first[kColTauR]));
+        const double peak = std::max(run.metrics.max_abs.tau_l, run.metrics.max_abs.tau_r);
+        ev << " " << pairs[i].name << " " << FormatShort(at0[i]) << " / " << FormatShort(peak)
+           << (i < 2 ? "," : ";");
+        numbers[path_name][pairs[i].name] = {
+            {"at_start", at0[i]}, {"peak", peak}, {"status", RunStatusName(run.status)}};
+      }
+      if (at0[2] < at0[0]) ++lower;
+      if (at0[2] > at0[0]) ++higher;
+      // The torque law's share: BB+SMC within 5 % of BB+BSMC at t = 0 means it is the kinematic
+      // law's demand.
+      kinematic_share = kinematic_share && std::abs(at0[1] - at0[2]) <= 0.05 * at0[2];
+    }
+    r.status = higher == 0 && lower > 0   ? ClaimVerdict::kConfirmed
+               : lower == 0 && higher > 0 ? ClaimVerdict::kRefuted
+                                          : ClaimVerdict::kPartly;
+    r.finding =
+        (r.status == ClaimVerdict::kRefuted
+             ? std::string("like for like, BB+BSMC asks more torque at t = 0 than CB+SMC on both "
+                           "paths")
+             : "the demand at t = 0 is lower with BB+BSMC on " + std::to_string(lower) +
+                   " of the 2 paths") +
+        (kinematic_share ? "; BB+SMC asks within 5 % of what BB+BSMC asks, so the demand comes "
+                           "from the kinematic law's feed-forward, not from the torque law"
+                         : "; BB+SMC differs from BB+BSMC by more than 5 %: the torque law shares "
+                           "in it");
+    r.evidence = ev.str();
+    r.numbers = numbers;
+    rep.claims.push_back(r);
+  }
   return rep;
 }
 
