@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -180,6 +183,35 @@ TEST(Simulator, BioinspiredCommandsAreBounded) {
       ASSERT_LE(row[kColS1], 2.0);
       ASSERT_GE(row[kColS1], -2.0);
     }
+  }
+}
+
+// Sign changes of the left torque's increments over t >= 10 s, and their count.
+std::pair<int, int> TorqueIncrementSignChanges(const SimulationResult& r) {
+  std::vector<double> d;
+  const auto& rows = r.trajectory.rows;
+  for (size_t k = 1; k < rows.size(); ++k)
+    if (rows[k - 1][kColT] >= 10.0 - 1e-9) d.push_back(rows[k][kColTauL] - rows[k - 1][kColTauL]);
+  int changes = 0;
+  for (size_t k = 1; k < d.size(); ++k) changes += (d[k] > 0) != (d[k - 1] > 0);
+  return {changes, static_cast<int>(d.size()) - 1};
+}
+
+TEST(Simulator, TheSmcChattersBelowTheClosedFormBoundaryLayer) {
+  // Fig. 4's chattering (claim issue 30): the held torque's switch sat(s / phi) has the discrete
+  // multiplier 1 - C h / phi, outside (-1, 1) for phi < C h / 2 = 2 * 0.01 / 2 = 0.01. The
+  // shipped chattering config (phi = 1e-3) flips at every sample over 10-20 s; on either side
+  // of the closed form, 5 % away, all or none.
+  const SimConfig chatter = Paper("step_path_cb_smc_chattering.yaml");
+  ASSERT_EQ(chatter.controller.dynamic.phi4, 1e-3);
+  const auto [changes, of] = TorqueIncrementSignChanges(Simulate(chatter));
+  EXPECT_EQ(changes, of);
+  EXPECT_GT(of, 990);
+  for (const double phi : {0.0095, 0.0105, 1.0}) {
+    SimConfig c = Paper("step_path_cb_smc.yaml");
+    c.controller.dynamic.phi4 = c.controller.dynamic.phi5 = phi;
+    const auto [n, m] = TorqueIncrementSignChanges(Simulate(c));
+    EXPECT_EQ(n, phi < 0.01 ? m : 0) << "phi = " << phi;
   }
 }
 
