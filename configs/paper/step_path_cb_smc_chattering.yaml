@@ -1,10 +1,10 @@
 # Paper scenario S1 with the conventional pair as configs/paper/step_path_cb_smc.yaml, but with a
-# boundary layer thin enough to chatter, as the paper's Fig. 4 shows: with the torque held over a
-# sample of h = 10 ms, the SMC's saturated switch sat(s / phi) with gain C has the discrete
-# multiplier 1 - C h / phi inside the layer, which leaves (-1, 1) for phi < C h / 2 = 0.01: below
-# that the torque flips at every sample (phi = 1e-3: the increment changes sign at 999 of 999
-# samples over 10-20 s; the shipped phi = 1 and anything above 0.0105: at none). The paper gives
-# no phi; its figure implies phi < C h / 2 for its sample time (or a plain sign function).
+# boundary layer thin enough to chatter, as a figure of chattering SMC torques needs: with the
+# torque held over a sample of h = 10 ms, the SMC's term C sat(e4 / phi) has the discrete
+# multiplier 1 - C h / phi on e4 inside the layer, which leaves (-1, 1) for phi < C h / 2 = 0.01:
+# below that the torque flips at every sample (phi = 1e-3: the increment changes sign at 999 of
+# 999 samples over 10-20 s; the paper's printed sat(e4), phi = 1, and anything above 0.0105: at
+# none).
 #   biotrack simulate configs/paper/step_path_cb_smc_chattering.yaml --out runs/chattering
 robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
 reference: {type: step_path, variant: A}

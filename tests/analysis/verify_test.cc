@@ -266,14 +266,19 @@ TEST(VerifyCommand, ClaimsWritesEveryClaim) {
       EXPECT_GT(shipped, 1.5 * like);
     }
     if (c["id"] == "C16") {
-      // Like for like (continuous, analytic), BB+BSMC asks more at t = 0 than CB+SMC on both
-      // paths, and BB+SMC the same as BB+BSMC (the kinematic law's feed-forward): refuted.
-      EXPECT_EQ(c["status"], "refuted");
+      // The torque law, like for like under CB (which starts with e4(0) = k1 e1 + v_d - 0): SMC
+      // adds C4 sat(e4) = 2 m/s^2 at once, BSMC nothing yet (its neuron starts at 0), so with
+      // the allocation's 1.25 N m per m/s^2 (m r / 2 = 5 * 0.5 / 2) CB+SMC asks 1.25 (2 + 2) =
+      // 5 plus the angular channel's 0.05 and CB+BSMC 1.25 * 2 = 2.5 on the step path. The
+      // method as a whole (BB+BSMC) asks more than CB+SMC on both paths: partly.
+      EXPECT_EQ(c["status"], "partly");
+      const auto& step = c["numbers"]["step_path"];
+      EXPECT_NEAR(step["CB+SMC"]["at_start"].get<double>(), 5.05, 1e-9);
+      EXPECT_NEAR(step["CB+BSMC"]["at_start"].get<double>(), 2.5, 1e-9);
       for (const char* path : {"step_path", "circle"}) {
         const auto& n = c["numbers"][path];
+        EXPECT_LT(n["CB+BSMC"]["at_start"].get<double>(), n["CB+SMC"]["at_start"].get<double>());
         EXPECT_GT(n["BB+BSMC"]["at_start"].get<double>(), n["CB+SMC"]["at_start"].get<double>());
-        EXPECT_NEAR(n["BB+SMC"]["at_start"].get<double>(), n["BB+BSMC"]["at_start"].get<double>(),
-                    0.05 * n["BB+BSMC"]["at_start"].get<double>());
       }
     }
     if (c["id"] == "C11") {

@@ -3,15 +3,14 @@
 
 #include <gtest/gtest.h>
 
-#include <utility>
-#include <vector>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "biotrack/config/config_io.h"
 #include "biotrack/sim/internal/ode_solver.h"
@@ -198,8 +197,8 @@ std::pair<int, int> TorqueIncrementSignChanges(const SimulationResult& r) {
 }
 
 TEST(Simulator, TheSmcChattersBelowTheClosedFormBoundaryLayer) {
-  // Fig. 4's chattering (claim issue 30): the held torque's switch sat(s / phi) has the discrete
-  // multiplier 1 - C h / phi, outside (-1, 1) for phi < C h / 2 = 2 * 0.01 / 2 = 0.01. The
+  // Fig. 4's chattering: the held torque's term C sat(e4 / phi) has the discrete multiplier
+  // 1 - C h / phi on e4, outside (-1, 1) for phi < C h / 2 = 2 * 0.01 / 2 = 0.01. The
   // shipped chattering config (phi = 1e-3) flips at every sample over 10-20 s; on either side
   // of the closed form, 5 % away, all or none.
   const SimConfig chatter = Paper("step_path_cb_smc_chattering.yaml");

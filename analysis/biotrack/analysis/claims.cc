@@ -188,7 +188,7 @@ ClaimsReport RunClaims(const std::string& dir) {
 
     const V1Run ramp = RunV1(Scenario(Path::kLine, false), 0.5, Neuron2Input::kE3, 30.0);
     ClaimResult r3{"C3",
-                   "the ramp v_d (1 - exp(-t/0.5)) keeps the analysis valid",
+                   "reading: the ramp v_d (1 - exp(-t/0.5)) keeps the analysis valid",
                    "V1 increases during the ramp",
                    "",
                    "",
@@ -214,7 +214,7 @@ ClaimsReport RunClaims(const std::string& dir) {
 
     const V1Run e2 = RunV1(Scenario(Path::kLine, false), 0.0, Neuron2Input::kE2, 30.0);
     ClaimResult r4{"C4",
-                   "(47) as printed: neuron 2 driven by e2",
+                   "reading: (47) as printed, neuron 2 driven by e2",
                    "the V1 cancellation breaks; slower convergence",
                    "",
                    "",
@@ -428,7 +428,9 @@ ClaimsReport RunClaims(const std::string& dir) {
     // A loop that settles with a velocity error beyond the speed it tracks (the paper circle's
     // v_d = 3 m/s) does not track: it fails as a divergence does (BSMC at delta = 3 settles at
     // e4 = 24 m/s).
-    const double v_d = 3.0;
+    const SimConfig circle_config = Scenario(Path::kCircle, false);
+    const double v_d =
+        circle_config.reference.radius * std::abs(circle_config.reference.angular_rate);  // 3
     ev << "settled |e4| under constant delta_v (BSMC / SMC; beyond v_d = " << FormatShort(v_d)
        << " m/s counts as lost):";
     int bsmc_better = 0, smc_better = 0;
@@ -600,64 +602,89 @@ ClaimsReport RunClaims(const std::string& dir) {
 
   // C16: the initial torque demand, like for like: every pair in continuous mode with analytic
   // derivatives (the shipped step-path pair differs in mode and derivative, which decides its
-  // CB spike), on the step path as the paper's text states it (variant C) and the circle, with
-  // BB+SMC between them to tell the kinematic law's share from the torque law's.
+  // CB spike), on the step path as the paper's text states it (variant C) and the circle. The
+  // claim is the torque law's ("the bioinspired sliding mode ... when velocity tracking error
+  // occurs"): BSMC against SMC under the same kinematic law, CB (which starts with a velocity
+  // error, v_r(0) = k1 e1 + v_d) and BB (whose ramp starts v_r at v(0): no velocity error, so
+  // the torque laws add nothing at t = 0). The method as a whole, BB+BSMC against CB+SMC, is
+  // reported beside it.
   {
     ClaimResult r{"C16",
-                  "the bioinspired method reduces the initial torque demand",
-                  "the torque at t = 0 follows from the kinematic law's feed-forward (v_r', "
-                  "w_r'), which the ramp's and the neurons' derivatives raise; the torque law "
-                  "adds little there",
+                  "the bioinspired sliding mode method reduces the initial torque demand when a "
+                  "velocity tracking error occurs",
+                  "BSMC's neuron bounds the velocity error's term where SMC's saturation adds "
+                  "C sat(e/phi) at once; the demand at t = 0 also carries the kinematic law's "
+                  "feed-forward v_r', w_r', which BB's ramp and neurons raise",
                   "",
                   "",
                   ClaimVerdict::kNotRun};
     struct Pair {
       const char* name;
       bool conventional;
-      bool smc;
+      DynamicLawType law;
     };
-    const Pair pairs[] = {
-        {"CB+SMC", true, true}, {"BB+SMC", false, true}, {"BB+BSMC", false, false}};
+    const Pair pairs[] = {{"CB+SMC", true, DynamicLawType::kSmc},
+                          {"CB+BSMC", true, DynamicLawType::kBioinspiredSmc},
+                          {"BB+SMC", false, DynamicLawType::kSmc},
+                          {"BB+BSMC", false, DynamicLawType::kBioinspiredSmc}};
+    constexpr double kWindow = 1.0;  // [s]: the start, where CB+SMC stays saturated
     std::ostringstream ev;
-    ev << "continuous, analytic derivatives; largest wheel torque at t = 0 / over the run [N m]:";
+    ev << "continuous, analytic derivatives; largest wheel torque at t = 0 / over the first "
+       << FormatShort(kWindow) << " s [N m]:";
     nlohmann::json numbers = nlohmann::json::object();
-    int lower = 0, higher = 0;
-    bool kinematic_share = true;
+    int law_lower = 0, law_higher = 0, method_higher = 0, method_lower = 0;
+    bool ran = true;
     for (const auto& [path, path_name] : {std::pair<Path, const char*>{Path::kStepC, "step_path"},
                                           std::pair<Path, const char*>{Path::kCircle, "circle"}}) {
-      double at0[3] = {0, 0, 0};
+      double at0[4] = {0, 0, 0, 0}, early[4] = {0, 0, 0, 0};
       ev << " " << path_name << ":";
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < 4; ++i) {
         SimConfig c = Scenario(path, pairs[i].conventional);
-        if (pairs[i].smc) c.controller.dynamic.law = DynamicLawType::kSmc;
+        c.controller.dynamic.law = pairs[i].law;
         const SimulationResult run = Simulate(c);
-        const OutputRow& first = run.trajectory.rows.front();
-        at0[i] = std::max(std::abs(first[kColTauL]), std::abs(first[kColTauR]));
-        const double peak = std::max(run.metrics.max_abs.tau_l, run.metrics.max_abs.tau_r);
-        ev << " " << pairs[i].name << " " << FormatShort(at0[i]) << " / " << FormatShort(peak)
-           << (i < 2 ? "," : ";");
-        numbers[path_name][pairs[i].name] = {
-            {"at_start", at0[i]}, {"peak", peak}, {"status", RunStatusName(run.status)}};
+        ran = ran && run.ok() && !run.trajectory.rows.empty();
+        for (const OutputRow& row : run.trajectory.rows) {
+          const double tau = std::max(std::abs(row[kColTauL]), std::abs(row[kColTauR]));
+          if (&row == &run.trajectory.rows.front()) at0[i] = tau;
+          if (row[kColT] <= kWindow + 1e-9) early[i] = std::max(early[i], tau);
+        }
+        ev << " " << pairs[i].name << " " << FormatShort(at0[i]) << " / " << FormatShort(early[i])
+           << (i < 3 ? "," : ";");
+        numbers[path_name][pairs[i].name] = {{"at_start", at0[i]},
+                                             {"first_second", early[i]},
+                                             {"status", RunStatusName(run.status)}};
       }
-      if (at0[2] < at0[0]) ++lower;
-      if (at0[2] > at0[0]) ++higher;
-      // The torque law's share: BB+SMC within 5 % of BB+BSMC at t = 0 means it is the kinematic
-      // law's demand.
-      kinematic_share = kinematic_share && std::abs(at0[1] - at0[2]) <= 0.05 * at0[2];
+      // The torque law under each kinematic law: BSMC (1, 3) against SMC (0, 2), at t = 0.
+      for (const auto& [smc, bsmc] : {std::pair<int, int>{0, 1}, std::pair<int, int>{2, 3}}) {
+        if (at0[bsmc] < at0[smc] * (1 - 1e-9)) ++law_lower;
+        if (at0[bsmc] > at0[smc] * (1 + 1e-9)) ++law_higher;
+      }
+      if (at0[3] > at0[0]) ++method_higher;
+      if (at0[3] < at0[0]) ++method_lower;
     }
-    r.status = higher == 0 && lower > 0   ? ClaimVerdict::kConfirmed
-               : lower == 0 && higher > 0 ? ClaimVerdict::kRefuted
-                                          : ClaimVerdict::kPartly;
-    r.finding =
-        (r.status == ClaimVerdict::kRefuted
-             ? std::string("like for like, BB+BSMC asks more torque at t = 0 than CB+SMC on both "
-                           "paths")
-             : "the demand at t = 0 is lower with BB+BSMC on " + std::to_string(lower) +
-                   " of the 2 paths") +
-        (kinematic_share ? "; BB+SMC asks within 5 % of what BB+BSMC asks, so the demand comes "
-                           "from the kinematic law's feed-forward, not from the torque law"
-                         : "; BB+SMC differs from BB+BSMC by more than 5 %: the torque law shares "
-                           "in it");
+    if (!ran) {
+      r.status = ClaimVerdict::kNotRun;
+      r.finding = "a run of the comparison failed (see the evidence)";
+    } else {
+      // Confirmed where the torque law lowers the demand and never raises it; the method as a
+      // whole asking more makes it partly.
+      r.status = law_higher > 0 || law_lower == 0 ? ClaimVerdict::kRefuted
+                 : method_higher > 0              ? ClaimVerdict::kPartly
+                                                  : ClaimVerdict::kConfirmed;
+      r.finding =
+          std::string(law_higher > 0 || law_lower == 0
+                          ? "with the same kinematic law, BSMC does not lower the demand at t = 0"
+                          : "with the same kinematic law, BSMC asks less at t = 0 than SMC where "
+                            "the run starts with a velocity error (CB) and no more where it does "
+                            "not (BB)") +
+          (method_higher > 0
+               ? "; but the paper's method as a whole, BB+BSMC, asks more than CB+SMC on " +
+                     std::to_string(method_higher) +
+                     " of the 2 paths: the bioinspired kinematic law's feed-forward (its ramp "
+                     "and neurons' derivatives) outweighs what the torque law saves"
+               : "; BB+BSMC asks less than CB+SMC on " + std::to_string(method_lower) +
+                     " of the 2 paths");
+    }
     r.evidence = ev.str();
     r.numbers = numbers;
     rep.claims.push_back(r);
