@@ -341,12 +341,22 @@ def mark_limit(ax, limit, text, color="#d62728"):
     ax.axhline(-limit, color=color, linestyle=":", linewidth=1.5)
 
 
-def annotate_jump(ax, t, y, name, unit):
-    """Marks the largest sample-to-sample change of y."""
+def annotate_jump(ax, t, y, name, unit, start_from=None, start_name=""):
+    """Marks the largest sample-to-sample change of y, counting the step at t = 0 from
+    `start_from` (the robot's own value there, which a command starts away from) as one."""
     if len(y) < 2:
         return
     d = np.abs(np.diff(y))
     k = int(np.argmax(d))
+    if start_from is not None and np.isfinite(start_from) and abs(y[0] - start_from) > d[k]:
+        jump = abs(y[0] - start_from)
+        ax.annotate("largest jump %s = %.3g %s\nat t = 0, from %s = %.3g" % (name, jump, unit, start_name,
+                                                                         start_from),
+                    xy=(t[0], y[0]), xytext=(25, -22 if y[0] > start_from else 22), textcoords="offset points",
+                    ha="left", va="top" if y[0] > start_from else "bottom",
+                    arrowprops=dict(arrowstyle="->", color="black", lw=1.0), fontsize=10,
+                    bbox=dict(boxstyle="round", fc="white", ec="#999999", alpha=0.9))
+        return
     if d[k] <= 0:
         return
     # The label sits beside the jump: to its right in the first half of the run, to its left in
@@ -371,6 +381,18 @@ def limit_lines(ax, limits, key, unit):
                        color="#d62728" if source.startswith("robot") else "#e377c2")
 
 
+def with_gaps_at_jumps(x, y):
+    """A path with NaN between two points farther apart than 20 median steps (the step path's
+    jump at 8 s), so that it is drawn with a gap there, not a line across."""
+    x, y = np.array(x, dtype=float), np.array(y, dtype=float)
+    steps = np.hypot(np.diff(x), np.diff(y))
+    finite = steps[np.isfinite(steps)]
+    if not len(finite):
+        return x, y
+    cut = np.flatnonzero(steps > 20 * max(float(np.median(finite)), 1e-12)) + 1
+    return np.insert(x, cut, np.nan), np.insert(y, cut, np.nan)
+
+
 def simulate_figures(rep, tr, summary, events=(), limits=None, prefix="", label=""):
     limits = limits or {}
     t = tr["t"]
@@ -378,7 +400,8 @@ def simulate_figures(rep, tr, summary, events=(), limits=None, prefix="", label=
 
     # Path against the reference.
     fig, ax = plt.subplots(figsize=(7.5, 6.5))
-    ax.plot(tr["xd"], tr["yd"], color=REF, linestyle="--", label="reference (x_d, y_d)")
+    xd, yd = with_gaps_at_jumps(tr["xd"], tr["yd"])
+    ax.plot(xd, yd, color=REF, linestyle="--", label="reference (x_d, y_d)")
     ax.plot(tr["x"], tr["y"], color=ACT, label="robot (x, y)")
     if "x_hat" in tr:
         ax.plot(tr["x_hat"], tr["y_hat"], color=EST, linestyle=":", label="estimate (x̂, ŷ)")
@@ -419,7 +442,8 @@ def simulate_figures(rep, tr, summary, events=(), limits=None, prefix="", label=
         ax.plot(t, tr[act], color=ACT, linestyle="--", label="%s (robot)" % name)
         if hat in tr:
             ax.plot(t, tr[hat], color=EST, linewidth=0.8, alpha=0.8, label="%s estimate" % name)
-        annotate_jump(ax, t, tr[cmd], "Δ%s_r" % name, unit)
+        annotate_jump(ax, t, tr[cmd], "Δ%s_r" % name, unit, start_from=float(tr[act][0]),
+                      start_name="the robot's %s(0)" % name)
         limit_lines(ax, limits, "v" if act == "v" else "omega", unit)
         mark_events(ax, events, label=True)
         ax.set_ylabel("%s [%s]" % (name, unit))

@@ -47,6 +47,31 @@ def main(script):
     if report.events_of({"faults": [{"at": "soon"}], "disturbance": {"type": "step", "at": []}}) != []:
         print("a malformed fault or step still gave a mark")
         return 1
+    # The step path's jump is a gap in the drawn reference, not a line across (one NaN between
+    # the last point before and the first after), and a smooth path gets none.
+    import numpy as np
+    t = np.arange(0, 10, 0.01)
+    xd = np.where(t < 8, 2 + t, 11 + t)
+    x, y = report.with_gaps_at_jumps(xd, np.where(t < 8, 2.0, 3.0))
+    if np.isnan(x).sum() != 1 or not (np.isnan(x[800]) and x[799] < 10.1 and x[801] > 18.9):
+        print("with_gaps_at_jumps: the jump at 8 s is not a gap")
+        return 1
+    if np.isnan(report.with_gaps_at_jumps(t, np.sin(t))[0]).any():
+        print("with_gaps_at_jumps: a smooth path got a gap")
+        return 1
+    # The largest jump of a command counts the step at t = 0 from the robot's own value: CB's
+    # w_r starts at 4 rad/s with the robot at rest, more than any jump inside the run.
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots()
+    w = np.where(t < 8, 4 * np.exp(-t), 2.0)
+    report.annotate_jump(ax, t, w, "Δω_r", "rad/s", start_from=0.0, start_name="ω(0)")
+    texts = [a.get_text() for a in ax.texts]
+    plt.close(fig)
+    if len(texts) != 1 or "4 rad/s" not in texts[0] or "at t = 0, from ω(0) = 0" not in texts[0]:
+        print("annotate_jump: the step at t = 0 is not the one named: %r" % texts)
+        return 1
     # A malformed verify.json is named by its key and what the report expected there, not by a
     # Python exception's text.
     import contextlib
