@@ -151,7 +151,8 @@ void AppendCsvNumber(std::string* out, double x) {
   out->append(buf, ptr);
 }
 
-double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file) {
+double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file,
+                   const std::string& step_hint) {
   if (t.size() < 2)
     throw InputError(file + ": expected at least two rows, found " + std::to_string(t.size()));
   const double h = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
@@ -189,7 +190,7 @@ double UniformStep(const CsvTable& table, const std::vector<double>& t, const st
       if (std::abs((t[i] - t[i - 1]) - ref) > 1e-6 * std::abs(ref) + resolution)
         throw InputError(file + ":" + std::to_string(table.lines[i]) +
                          ": column 't': expected a uniform sample time of " + text(typical) +
-                         " s, found a step of " + text(t[i] - t[i - 1]) + " s");
+                         " s, found a step of " + text(t[i] - t[i - 1]) + " s" + step_hint);
   return h;
 }
 

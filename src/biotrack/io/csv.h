@@ -40,7 +40,9 @@ void AppendCsvNumber(std::string* out, double x);
 inline constexpr double kLargestSecondsStamp = 1e11;
 
 /// Checks that `t` is in seconds (no value beyond kLargestSecondsStamp: the message names the
-/// likely unit) and uniformly spaced (relative 1e-6), and returns the step.
-double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file);
+/// likely unit) and uniformly spaced (relative 1e-6), and returns the step. `step_hint` is
+/// appended to the message of a step that is not uniform (what a gap means in this file).
+double UniformStep(const CsvTable& table, const std::vector<double>& t, const std::string& file,
+                   const std::string& step_hint = "");
 
 }  // namespace biotrack

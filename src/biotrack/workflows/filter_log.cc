@@ -208,16 +208,8 @@ FilterEstimates RunFilterOnLog(const SimConfig& config, const FilterLog& log) {
     rows.lines = log.lines;
     if (rows.lines.size() != log.t.size())
       for (int k = 0; k < n; ++k) rows.lines.push_back(k + 1);
-    double h = 0;
-    try {
-      h = UniformStep(rows, log.t, log.source);
-    } catch (const InputError& e) {
-      const std::string what = e.what();
-      // A step that is not uniform may be a missed sample; a unit error is not.
-      throw InputError(what.find("uniform sample time") == std::string::npos
-                           ? what
-                           : what + " (a missed sample is a row with empty measurement cells)");
-    }
+    const double h = UniformStep(rows, log.t, log.source,
+                                 " (a missed sample is a row with empty measurement cells)");
     if (std::abs(h - dt) > 1e-6 * dt)
       throw InputError(log.source + ": its period " + FormatNumber(h) +
                        " s is not simulation.sample_time = " + FormatNumber(dt) +
