@@ -280,5 +280,28 @@ TEST(DeployedLoop, ANumericalMarginFarBelowTheClosedFormIsNamedAsTheSearchsStop)
   EXPECT_TRUE(named);
 }
 
+// Huge gains (k4 = k5 = A = B = D = 1e6: closed form k min(B, D) = 1e12) are measured, not cut
+// at the search's first cap of 1e6 (where it used to stop at 2^19 = 5.2e5, with a note blaming
+// small gains). The criterion counts |e| > divergence_bound L as diverged, and the settled error
+// A delta / (k B - delta) reaches L at delta = k B L / (A + L) = 0.9901e12: the bracket holds
+// that point, 1 % below the closed form.
+TEST(DeployedLoop, HugeGainsAreMeasuredUpToTheirClosedForm) {
+  SimConfig c = Paper();
+  for (NeuronConfig* n : {&c.controller.dynamic.neuron4, &c.controller.dynamic.neuron5})
+    *n = {1e6, 1e6, 1e6};
+  c.controller.dynamic.k4 = c.controller.dynamic.k5 = 1e6;
+  const VerifyReport r = Verify(c, Fast(0.5, 0.5));
+  const double L = DynamicLoopOptions{}.divergence_bound;
+  const double cut = 1e12 * L / (1e6 + L);
+  for (const LoopMargin* m : {&r.velocity, &r.angular}) {
+    EXPECT_DOUBLE_EQ(m->analytic, 1e12);
+    EXPECT_FALSE(m->capped);
+    EXPECT_LE(m->numerical, cut);
+    EXPECT_GE(m->failed_at, cut);
+    EXPECT_LE(m->failed_at, 1.01 * m->numerical);  // the search's relative tolerance, 1 %
+  }
+  for (const std::string& n : r.notes) EXPECT_EQ(n.find("far below the closed form"), n.npos) << n;
+}
+
 }  // namespace
 }  // namespace biotrack::analysis

@@ -119,6 +119,28 @@ TEST(Simulator, AStiffLoopEndsOnItsStepBudgetNotMinutesLater) {
   EXPECT_NEAR(free_run.end_time, 0.05, 1e-12);
 }
 
+// The SMC with a boundary layer phi = 1e-7 (its default 1) switches at nearly every step once it
+// slides (from t = 0.5 s on the paper circle): steps of 2e-8 s at order 1. Its run ends on the
+// budget, whose message names the state with the largest error, and within one output interval:
+// a single interval used to run until CVODES's own 100 000 steps per call, with a message
+// naming neither the budget nor a state, and so did a run with the budget at .inf.
+TEST(Simulator, ASwitchingLoopEndsOnItsBudgetWithinAnIntervalAndNamesTheState) {
+  SimConfig c = Paper("circle_cb_smc.yaml");
+  c.controller.dynamic.phi4 = c.controller.dynamic.phi5 = 1e-7;
+  const SimulationResult r = Simulate(c, NoTrajectory());
+  EXPECT_EQ(r.status, RunStatus::kIntegratorFailed) << r.message;
+  EXPECT_NE(r.message.find("simulation.max_steps_per_second"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("the largest error in state omega"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("at order 1"), std::string::npos) << r.message;
+  EXPECT_EQ(r.solver.steps, 10001);  // the budget over the first second, 1e4, and one more
+  // .inf: one interval takes more than 100 000 steps (0.50 to 0.51 s), and the run goes on.
+  c.simulation.max_steps_per_second = std::numeric_limits<double>::infinity();
+  c.simulation.duration = 0.52;
+  const SimulationResult free_run = Simulate(c, NoTrajectory());
+  EXPECT_EQ(free_run.status, RunStatus::kOk) << free_run.message;
+  EXPECT_GT(free_run.solver.steps, 100000);
+}
+
 TEST(Simulator, CsvReferenceFollowsItsPoints) {
   // A CSV of timed points on the paper circle: the spline reference matches the circle to its
   // interpolation error (h = 0.05 s on a radius-3 circle: h^4/384 * 3 ~ 5e-8; 1e-6 margin), so

@@ -184,14 +184,15 @@ MarginResult DeployedNumericalMargin(const DeployedLoop& d, int channel, int sig
   // log2(upper_cap / start) doublings and log2(1 / relative_tolerance) halvings (~60 runs).
   const double guess = DeployedAnalyticMargin(d, channel, sign);
   double start = std::isfinite(guess) && guess > 0 ? 1.25 * guess : o.upper_start;
-  start = std::min(std::max(start, 1e-9), o.upper_cap);
+  const MarginSearch search = ScaledToClosedForm(o, guess);
+  start = std::min(std::max(start, 1e-9), search.upper_cap);
   return BisectMargin(
       [&](double delta) {
         std::array<double, 2> dl{0.0, 0.0};
         dl[static_cast<size_t>(channel)] = sign * delta;
         return RunDeployedLoop(d, dl, o.loop);
       },
-      start, o);
+      start, search);
 }
 
 double CornerTorqueShare(const DeployedLoop& d, const std::array<double, 2>& delta) {

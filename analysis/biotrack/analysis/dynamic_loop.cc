@@ -122,7 +122,7 @@ std::optional<double> PredictedSettledError(const DynamicChannel& c, double delt
 MarginResult NumericalMargin(const DynamicChannel& c, int sign, const MarginSearch& o) {
   BIOTRACK_CHECK(sign == 1 || sign == -1);
   return BisectMargin([&](double delta) { return RunDynamicLoop(c, sign * delta, o.loop); },
-                      o.upper_start, o);
+                      o.upper_start, ScaledToClosedForm(o, AnalyticMargin(c, sign)));
 }
 
 }  // namespace biotrack::analysis

@@ -32,6 +32,7 @@
 // (~1e6 s for the paper gains) is inside the horizon.
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -101,6 +102,15 @@ struct MarginSearch {
   double upper_cap = 1e6;            ///< give up growing the bracket beyond this
   DynamicLoopOptions loop;
 };
+
+/// The search for a loop whose closed-form margin is `closed_form`: its cap raised to 4 times
+/// that, so that huge gains (k B = 1e12) are measured rather than cut at upper_cap; a search
+/// whose cap is still reached (MarginResult::bounded false) found no failure below it.
+inline MarginSearch ScaledToClosedForm(MarginSearch o, double closed_form) {
+  if (std::isfinite(closed_form) && closed_form > 0)
+    o.upper_cap = std::max(o.upper_cap, 4.0 * closed_form);
+  return o;
+}
 
 struct MarginResult {
   double margin = 0;     ///< the largest delta found to settle (lower end of the final bracket)

@@ -34,7 +34,7 @@ namespace {
 // A numerical margin far below the closed form: where the bisection stopped (it counts a run not
 // settled within its horizon as failed), not a measured margin.
 bool SearchStoppedFarBelow(const LoopMargin& m) {
-  return m.analytic > 0 && std::isfinite(m.analytic) && !m.undecided &&
+  return m.analytic > 0 && std::isfinite(m.analytic) && !m.undecided && !m.capped &&
          m.numerical < 0.5 * m.analytic;
 }
 
@@ -77,6 +77,7 @@ LoopMargin ComputeMargin(const DynamicChannel& c, const MarginSearch& search) {
     m.numerical = std::min(m.numerical, r.margin);
     m.failed_at = std::min(m.failed_at, r.failed_at);
     m.undecided = m.undecided || r.undecided;
+    m.capped = m.capped || !r.bounded;
   }
   return m;
 }
@@ -292,6 +293,17 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
           "numerical figure is where the search stopped, not a measured margin");
       rep.notes.push_back(rep.warnings.back());
     }
+  // A search that found no failure up to its cap measured a lower bound, not the margin.
+  for (const auto& [name, m] : {std::pair{"velocity", &rep.velocity}, {"angular", &rep.angular}})
+    if (m->capped || m->deployed_capped) {
+      rep.warnings.push_back(
+          std::string("the ") + name + "-loop margin search found no failure up to its cap (" +
+          FormatShort(ScaledToClosedForm(options.margin_search, m->analytic).upper_cap) +
+          ", or 4 times the closed form): the numerical " +
+          (m->capped ? FormatShort(m->numerical) : FormatShort(m->deployed) + " as deployed") +
+          " is the largest delta tried, a lower bound on the margin, not the margin");
+      rep.notes.push_back(rep.warnings.back());
+    }
 
   // Ultimate bounds at +bound.
   auto ultimate = [&](const DynamicChannel& c, double bound) {
@@ -469,11 +481,10 @@ nlohmann::json ToJson(const VerifyReport& r) {
     j["conditions"].push_back(cj);
   }
   auto margin = [](const LoopMargin& m) {
-    return nlohmann::json{{"analytic", FiniteOrNull(m.analytic)},
-                          {"numerical", FiniteOrNull(m.numerical)},
-                          {"failed_at", FiniteOrNull(m.failed_at)},
-                          {"runs", m.runs},
-                          {"settling_beyond_horizon", m.undecided}};
+    return nlohmann::json{
+        {"analytic", FiniteOrNull(m.analytic)},   {"numerical", FiniteOrNull(m.numerical)},
+        {"failed_at", FiniteOrNull(m.failed_at)}, {"runs", m.runs},
+        {"settling_beyond_horizon", m.undecided}, {"search_capped", m.capped}};
   };
   j["margins"] = {{"velocity", margin(r.velocity)}, {"angular", margin(r.angular)}};
   if (r.tracking.computed)
@@ -551,8 +562,9 @@ std::string FormatSummary(const VerifyReport& r, bool with_verdict) {
   }
   o << "dynamic-loop margins (analytic / numerical):\n"
     << "  velocity " << FormatShort(r.velocity.analytic) << " / "
-    << FormatShort(r.velocity.numerical) << " m/s^2   angular " << FormatShort(r.angular.analytic)
-    << " / " << FormatShort(r.angular.numerical) << " rad/s^2\n";
+    << (r.velocity.capped ? ">= " : "") << FormatShort(r.velocity.numerical) << " m/s^2   angular "
+    << FormatShort(r.angular.analytic) << " / " << (r.angular.capped ? ">= " : "")
+    << FormatShort(r.angular.numerical) << " rad/s^2\n";
   DeployedSummary(r, o);
   if (r.tracking.computed)
     o << "tracking margin (position error <= " << FormatShort(r.tracking.tolerance) << " m"

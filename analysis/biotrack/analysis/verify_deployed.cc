@@ -40,6 +40,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
     if (!rep->plant_differs && !saturating) {  // the nominal loop: nothing to add
       m.deployed = m.numerical;
       m.deployed_failed_at = m.failed_at;
+      m.deployed_capped = m.capped;
       continue;
     }
     m.deployed = kInf;
@@ -49,6 +50,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
       m.deployed_runs += r.runs;
       m.deployed = std::min(m.deployed, r.margin);
       m.deployed_failed_at = std::min(m.deployed_failed_at, r.failed_at);
+      m.deployed_capped = m.deployed_capped || !r.bounded;
       if (r.undecided && !m.undecided) {
         m.undecided = true;
         rep->Fail(VerifyCheck::kMarginSearch,
@@ -73,6 +75,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
       if (h >= cp.dynamic[ch].linear) {
         m.deployed = 0.0;
         m.deployed_failed_at = 0.0;
+        m.deployed_capped = false;
       }
     }
 
@@ -221,6 +224,7 @@ void DeployedJson(const VerifyReport& r, nlohmann::json* j) {
     mj["deployed_analytic"] = FiniteOrNull(m.deployed_analytic);
     mj["deployed_failed_at"] = FiniteOrNull(m.deployed_failed_at);
     mj["deployed_runs"] = m.deployed_runs;
+    mj["deployed_search_capped"] = m.deployed_capped;
     mj["torque_authority"] = FiniteOrNull(m.torque_authority);
     mj["gain_ratio"] = m.gain_ratio;
   }
@@ -276,8 +280,9 @@ void DeployedSummary(const VerifyReport& r, std::ostream& o) {
   for (int ch = 0; ch < 2; ++ch) {
     const LoopMargin& m = ch == 0 ? r.velocity : r.angular;
     o << "  " << kChannel[ch] << " " << FormatShort(m.deployed_analytic) << " / "
-      << FormatShort(m.deployed) << " " << kUnit[ch] << "   authority "
-      << FormatShort(m.torque_authority) << "   rho " << FormatShort(m.gain_ratio) << "\n";
+      << (m.deployed_capped ? ">= " : "") << FormatShort(m.deployed) << " " << kUnit[ch]
+      << "   authority " << FormatShort(m.torque_authority) << "   rho "
+      << FormatShort(m.gain_ratio) << "\n";
   }
   if (!r.corners.empty()) {
     o << "corners of the bound (both channels at once, saturated dynamic loops):\n";

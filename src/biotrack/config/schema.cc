@@ -281,10 +281,12 @@ const std::map<std::string, Doc>& Docs() {
         "continuous mode (default 10000): a run that has taken more integrator steps than this per "
         "simulated "
         "second (over at least one second; 100 more for each restart at a breakpoint) ends with "
-        "status integrator_failed, as a loop stiff "
-        "far beyond a robot's time scales (a plant, gain or noise far out of range) would "
-        "otherwise run for minutes; the shipped continuous configs need at most 153; .inf never "
-        "stops a run",
+        "status integrator_failed (checked at every output time and within one), as a loop "
+        "stiff far beyond a robot's time scales (a plant, gain or noise far out of range) or "
+        "one whose right-hand side switches at nearly every step (a sliding-mode phi far below "
+        "1) would otherwise run for minutes; the message names the last step's length and the "
+        "state with the largest error; the shipped continuous configs need at most 153; .inf "
+        "never stops a run",
         ""}},
       {"noise.velocity.process_cov",
        {"(m/s)^2, (rad/s)^2", "process noise added to (v, omega) every sample",

@@ -23,6 +23,9 @@ namespace biotrack {
 
 inline constexpr int kLoopStates = 9;
 enum LoopState : int { kStX, kStY, kStTheta, kStV, kStOmega, kStS1, kStS2, kStS4, kStS5 };
+/// The loop states' names, in LoopState order (the columns of trajectory.csv).
+inline constexpr const char* kLoopStateNames[kLoopStates] = {"x",  "y",  "theta", "v", "omega",
+                                                             "s1", "s2", "s4",    "s5"};
 
 /// The divergence rule of every driver of the loop (plain and sensitivity runs; the first n
 /// states, the plant's five or the loop's nine): a state beyond `threshold` in absolute value, or
@@ -41,14 +44,19 @@ inline std::string DivergenceMessage(double t, double threshold) {
 }
 
 /// The message of a continuous run that the step budget stopped at time t after `steps` steps.
-inline std::string StepBudgetMessage(double t, long steps, double per_second) {
+/// `last_steps` is the stepper's DescribeLastSteps (may be empty).
+inline std::string StepBudgetMessage(double t, long steps, double per_second,
+                                     const std::string& last_steps) {
   std::ostringstream rate;
   rate << per_second;
   return "at t = " + std::to_string(t) + " s the integrator had taken " + std::to_string(steps) +
          " steps, more than " + rate.str() +
-         " per simulated second (simulation.max_steps_per_second): the loop is stiff far beyond "
-         "a robot's time scales (a plant, gain or noise far out of range?); raise the key to run "
-         "it anyway";
+         " per simulated second (simulation.max_steps_per_second)" +
+         (last_steps.empty() ? std::string() : "; " + last_steps) +
+         ": steps this short come from a loop stiff far beyond a robot's time scales (a plant, "
+         "gain or noise far out of range) or from a right-hand side that switches at nearly "
+         "every step (a sliding-mode boundary layer phi far below 1); the state named is where "
+         "to look; raise the key to run it anyway";
 }
 
 /// Everything the loop needs besides the gains; immutable during a run. `robot` is the

@@ -8,6 +8,7 @@
 #include <sundials/sundials_context.hpp>
 
 #include <cmath>
+#include <cstdio>
 
 #include "biotrack/core/error.h"
 #include "biotrack/sim/internal/fast_nvector.h"
@@ -111,6 +112,10 @@ void OdeSolver::SetStopTime(double t_stop) {
   Require(CVodeSetStopTime(impl_->cvode, t_stop), "CVodeSetStopTime");
 }
 
+void OdeSolver::SetMaxSteps(long n) {
+  Require(CVodeSetMaxNumSteps(impl_->cvode, n), "CVodeSetMaxNumSteps");
+}
+
 OdeSolver::Status OdeSolver::Advance(double t_out, double* y) {
   Impl& s = *impl_;
   sunrealtype t_reached = 0;
@@ -154,5 +159,47 @@ void OdeSolver::ResetCounters() {
 }
 
 const std::string& OdeSolver::last_error() const { return impl_->error; }
+
+std::string OdeSolver::DescribeLastSteps(const char* const* names) const {
+  return impl_->initialised ? biotrack::DescribeLastSteps(impl_->cvode, names) : std::string();
+}
+
+std::string DescribeLastSteps(void* cvode_mem, const char* const* names) {
+  sunrealtype h = 0;
+  int order = 0;
+  long steps = 0, rejected = 0;
+  N_Vector y = nullptr;
+  if (CVodeGetLastStep(cvode_mem, &h) < 0 || CVodeGetLastOrder(cvode_mem, &order) < 0 ||
+      CVodeGetNumSteps(cvode_mem, &steps) < 0 ||
+      CVodeGetNumErrTestFails(cvode_mem, &rejected) < 0 ||
+      CVodeGetCurrentState(cvode_mem, &y) < 0 || !y)
+    return "";
+  // The state whose local error estimate, weighted as CVODES weighs it, is the largest.
+  N_Vector w = N_VClone(y), e = N_VClone(y);
+  int limiting = -1;
+  if (w && e && CVodeGetErrWeights(cvode_mem, w) >= 0 &&
+      CVodeGetEstLocalErrors(cvode_mem, e) >= 0) {
+    const double* wd = N_VGetArrayPointer(w);
+    const double* ed = N_VGetArrayPointer(e);
+    double worst = -1;
+    for (sunindextype i = 0; i < N_VGetLength(y); ++i)
+      if (std::abs(ed[i] * wd[i]) > worst) {
+        worst = std::abs(ed[i] * wd[i]);
+        limiting = static_cast<int>(i);
+      }
+  }
+  if (w) N_VDestroy(w);
+  if (e) N_VDestroy(e);
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "the last step was %.3g s at order %d, %ld of %ld steps since the last restart "
+                "rejected by the error test",
+                h, order, rejected, rejected + steps);
+  std::string out = text;
+  if (limiting >= 0)
+    out += std::string(", the largest error in state ") +
+           (names ? std::string(names[limiting]) : std::to_string(limiting));
+  return out;
+}
 
 }  // namespace biotrack

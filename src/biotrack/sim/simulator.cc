@@ -225,6 +225,8 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     double Time() const { return solver.time(); }
     std::string Error() const { return solver.last_error(); }
     long Steps() const { return solver.total_steps(); }
+    std::string LastSteps() const { return solver.DescribeLastSteps(kLoopStateNames); }
+    void SetStepLimit(long n) { solver.SetMaxSteps(n); }
   } stepper{solver, y};
 
   const auto start = Clock::now();

@@ -1,6 +1,7 @@
 #include "biotrack/tuning/internal/sensitivity.h"
 
 #include "biotrack/sim/internal/fast_nvector.h"
+#include "biotrack/sim/internal/ode_solver.h"
 #include "biotrack/sim/internal/time_grid.h"
 
 #include <algorithm>
@@ -587,6 +588,10 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
       return m.error.empty() ? "CVode flag " + std::to_string(flag) : m.error;
     }
     long Steps() const { return steps_total + m.Steps() - steps0; }
+    std::string LastSteps() const { return DescribeLastSteps(m.cvode, kLoopStateNames); }
+    void SetStepLimit(long n) {
+      Impl::Require(CVodeSetMaxNumSteps(m.cvode, n), "CVodeSetMaxNumSteps");
+    }
   } stepper{m, y, ns, pbar, m.Steps(), m.RhsEvals()};
   DriveContinuousRun(sc, breaks, y, kLoopStates, stepper, record, &res.status, &res.message);
   stepper.Bank();

@@ -28,6 +28,8 @@ enum class StepOutcome { kOk, kStoppedByRhs, kFailed };
 ///   double Time() const;                where a failed Advance stopped
 ///   std::string Error() const;          why it failed
 ///   long Steps() const;                 integrator steps taken in this run so far
+///   std::string LastSteps() const;      what limited the last steps (DescribeLastSteps)
+///   void SetStepLimit(long n);          the next Advance takes at most n steps
 /// `y` (num_states values) is the loop state the stepper keeps current; `record(t)` is called at
 /// t = 0 and at every output time reached. On failure `*status` and `*message` say how it ended.
 template <class Stepper, class Record>
@@ -42,11 +44,27 @@ void DriveContinuousRun(const SimulationConfig& sc, const std::vector<double>& b
   stepper.SetStopTime(seg_end);
   record(0.0);
   const double eps = 1e-9 * sc.sample_time;
+  // The step budget: a loop this stiff, or one whose right-hand side switches at every step,
+  // would take minutes (a plant mass of 1e-9 kg: 1.2 M steps per simulated second, 13 s for 7 s
+  // of the paper circle). It is checked at every output time and also bounds each Advance, so
+  // that one output interval cannot run on (and .inf really never stops a run).
+  const double rate = MaxStepsPerSecond(sc);
+  auto budget = [&](double t, size_t restarts) {
+    return rate * std::max(t, 1.0) + kStepsPerRestart * static_cast<double>(restarts);
+  };
+  double reachable = 0;  // the step count the current Advance may reach
+  auto advance = [&](double target, double t_budget, size_t restarts) {
+    reachable = budget(t_budget, restarts);
+    const double left = reachable - static_cast<double>(stepper.Steps());
+    stepper.SetStepLimit(static_cast<long>(std::min(std::max(std::floor(left) + 1.0, 1.0), 1e15)));
+    return stepper.Advance(target);
+  };
   for (long k = 1; k <= n; ++k) {
     double tk = OutputTime(sc, k, n);
     StepOutcome st = StepOutcome::kOk;
     while (tk > seg_end + eps) {  // cross a breakpoint: stop there, restart with fresh history
-      if (seg_end > t_now) st = stepper.Advance(seg_end);
+      // Bounded as loosely as the check at tk after every crossing of this interval.
+      if (seg_end > t_now) st = advance(seg_end, tk, breaks.size());
       if (st != StepOutcome::kOk) break;
       t_now = seg_end;
       stepper.Restart(t_now);
@@ -55,12 +73,19 @@ void DriveContinuousRun(const SimulationConfig& sc, const std::vector<double>& b
       stepper.SetStopTime(seg_end);
     }
     if (std::abs(tk - seg_end) <= eps) tk = seg_end;
-    if (st == StepOutcome::kOk) st = stepper.Advance(tk);
+    if (st == StepOutcome::kOk) st = advance(tk, tk, next_break);
+    if (st == StepOutcome::kFailed && static_cast<double>(stepper.Steps()) > reachable) {
+      *status = RunStatus::kIntegratorFailed;
+      *message = StepBudgetMessage(stepper.Time(), stepper.Steps(), rate, stepper.LastSteps());
+      return;
+    }
     if (st != StepOutcome::kOk) {
       const bool blown = StateDiverged(y, num_states, sc.divergence_threshold);
       *status = blown || st == StepOutcome::kStoppedByRhs ? RunStatus::kDiverged
                                                           : RunStatus::kIntegratorFailed;
-      *message = "at t = " + std::to_string(stepper.Time()) + " s: " + stepper.Error();
+      const std::string last = stepper.LastSteps();
+      *message = "at t = " + std::to_string(stepper.Time()) + " s: " + stepper.Error() +
+                 (last.empty() ? std::string() : "; " + last);
       return;
     }
     t_now = tk;
@@ -70,14 +95,10 @@ void DriveContinuousRun(const SimulationConfig& sc, const std::vector<double>& b
       *message = DivergenceMessage(tk, sc.divergence_threshold);
       return;
     }
-    // The step budget: a loop this stiff would take minutes (a plant mass of 1e-9 kg: 1.2 M
-    // steps per simulated second, 13 s for 7 s of the paper circle).
     const long steps = stepper.Steps();
-    const double rate = MaxStepsPerSecond(sc);
-    if (static_cast<double>(steps) >
-        rate * std::max(tk, 1.0) + kStepsPerRestart * static_cast<double>(next_break)) {
+    if (static_cast<double>(steps) > budget(tk, next_break)) {
       *status = RunStatus::kIntegratorFailed;
-      *message = StepBudgetMessage(tk, steps, rate);
+      *message = StepBudgetMessage(tk, steps, rate, stepper.LastSteps());
       return;
     }
   }

@@ -10,6 +10,12 @@
 
 namespace biotrack {
 
+/// What limited a CVODES memory's last steps, in words, for a run stopped by its step budget:
+/// the last step's length and order, the share of steps the error test rejected, and the state
+/// (named by `names`, one per state, or its index) whose estimated local error was the largest
+/// against its tolerance. `cvode_mem` is a CVODES memory (void*: SUNDIALS stays out of headers).
+std::string DescribeLastSteps(void* cvode_mem, const char* const* names);
+
 class OdeSolver {
  public:
   /// Returns 0 on success, > 0 for a recoverable failure, < 0 to stop the integration.
@@ -31,6 +37,8 @@ class OdeSolver {
   void Start(double t0, const double* y0);
   /// The integrator does not step past t_stop.
   void SetStopTime(double t_stop);
+  /// Later Advance calls take at most n steps each (kFailed beyond; Options::max_steps until set).
+  void SetMaxSteps(long n);
   /// Integrates to t_out (dense output between steps) and writes y(t_out).
   Status Advance(double t_out, double* y);
   /// Current solver time.
@@ -41,6 +49,8 @@ class OdeSolver {
   long total_steps() const { return total_steps_ + steps(); }
   long total_rhs_evaluations() const { return total_rhs_ + rhs_evaluations(); }
   void ResetCounters();
+  /// DescribeLastSteps of this solver.
+  std::string DescribeLastSteps(const char* const* names) const;
   /// CVODE's message for the last failure.
   const std::string& last_error() const;
 
