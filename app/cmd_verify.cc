@@ -51,7 +51,7 @@ void RegisterVerify(CLI::App& root, std::vector<Command>* commands) {
       "ultimate bound, the Lyapunov decrease of V1, V2_paper and V2, and (scope loop, the "
       "default) whether the loop as configured keeps the position error within the tracking "
       "tolerance under each corner of the bound; write verify.json into --out. With --claims, "
-      "run the checks behind the paper's claims C1-C16 instead and write claims.json.");
+      "run the checks behind the paper's claims C1-C18 instead and write claims.json.");
   sub->add_option("config", args->config, "Simulation config (YAML) whose gains are verified");
   sub->add_option("--disturbance-bound", args->bound,
                   "Bound on the constant disturbance: dv,dw in m/s^2 and rad/s^2 (required "

@@ -4,8 +4,12 @@
     python3 scripts/paper_figures.py [--biotrack build/app/biotrack] [--out docs/figures]
                                      [--runs runs/paper-figures]
 
-  speed_jump.png    step path (docs/theory.md 6.1, Fig. 3-4): v_r and w_r of BB+BSMC against CB+SMC; CB's
-                    speed command jumps at t = 0 and at the path switch (t = 8 s), BB's does not.
+  speed_jump.png    step path (docs/theory.md 6.1, Fig. 3-4): v_r and w_r of BB+BSMC against CB+SMC on the
+                    path as the paper's text states it (variant C, the configs' own), and CB+SMC on its
+                    printed x = 11 + t (variant A, dashed): CB's speed command jumps at t = 0, and at
+                    the path switch (t = 8 s) only under A; BB's does not.
+  disturbance.png   circle under a disturbance (docs/theory.md 6.3, Fig. 7): position error of CB+SMC,
+                    BB+SMC and BB+BSMC (A = 8 and 2) under (0.5 sin t, 0.5 cos t) (claims C17-C18).
   torque_noise.png  noisy line (docs/theory.md 6.4, Fig. 8-9): wheel torque of CB+SMC against BB+BSMC
                     under the same measurement and process noise (claim C8).
   kf_vs_asif.png    noisy line with the 4 s pose-model and 12 s velocity-model faults (docs/theory.md 5.9,
@@ -57,25 +61,62 @@ def run(biotrack, config, out, sets=()):
 def speed_jump(biotrack, runs, out):
     bb, sbb = run(biotrack, "step_path_bb_bsmc.yaml", os.path.join(runs, "step_bb"))
     cb, scb = run(biotrack, "step_path_cb_smc.yaml", os.path.join(runs, "step_cb"))
+    cba, scba = run(biotrack, "step_path_cb_smc.yaml", os.path.join(runs, "step_cb_variant_a"),
+                    ["reference.variant=A"])
     fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
     for ax, col, name, unit in ((axes[0], "vr", "v_r", "m/s"), (axes[1], "wr", "ω_r", "rad/s")):
-        for tr, s, color, label in ((cb, scb, CB, "CB + SMC"), (bb, sbb, BB, "BB + BSMC")):
+        for tr, s, color, style, label in ((cba, scba, CB, "--", "CB + SMC, variant A"),
+                                           (cb, scb, CB, "-", "CB + SMC"),
+                                           (bb, sbb, BB, "-", "BB + BSMC")):
             jump = s["metrics"]["max_step"][col]
-            ax.plot(tr["t"], tr[col], color=color, label="%s (largest jump %.3g %s, max |%s| %.3g)" % (
-                label, jump, unit, name, s["metrics"]["max_abs"][col]))
+            ax.plot(tr["t"], tr[col], color=color, linestyle=style, linewidth=1.0 if style == "--" else 1.5,
+                    label="%s (largest jump %.3g %s, max |%s| %.3g)" % (
+                        label, jump, unit, name, s["metrics"]["max_abs"][col]))
         ax.axvline(8.0, color="#777777", linestyle=":", linewidth=1.2)
         ax.set_ylabel("%s [%s]" % (name, unit))
         ax.legend(loc="upper right")
     axes[0].text(7.85, axes[0].get_ylim()[1] * 0.6, "path switch\nat t = 8 s", fontsize=10, color="#555555",
                  ha="right")
-    axes[0].set_title("Step path: the kinematic law's speed command, CB against BB\n"
-                      "CB starts at v_r(0) = k1·e1 + v_d = 5 m/s and jumps at the switch; BB stays bounded by k1·B1 + v_d")
+    axes[0].set_title("Step path: the kinematic law's speed command, CB against BB (error (0, 1) at 8 s, variant C)\n"
+                      "CB starts at v_r(0) = k1·e1 + v_d = 5 m/s; its speed jumps at the switch only on the printed "
+                      "x = 11 + t (A); BB stays bounded by k1·B1 + v_d")
     axes[1].set_xlabel("t [s]")
     fig.tight_layout()
     path = os.path.join(out, "speed_jump.png")
     fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
-    return path, {"CB": scb["metrics"], "BB": sbb["metrics"]}
+    return path, {"CB": scb["metrics"], "CB variant A": scba["metrics"], "BB": sbb["metrics"]}
+
+
+def disturbance(biotrack, runs, out):
+    bsmc_sets = ["controller.dynamic.law=smc", "controller.dynamic.C4=2", "controller.dynamic.C5=2",
+                 "controller.dynamic.phi4=1", "controller.dynamic.phi5=1"]
+    cases = (("disturbance_circle_cb_smc.yaml", [], CB, "-", "CB + SMC"),
+             ("disturbance_circle_bb_bsmc.yaml", bsmc_sets, "#ff7f0e", "-", "BB + SMC"),
+             ("disturbance_circle_bb_bsmc.yaml", [], BB, "-", "BB + BSMC (A = 8)"),
+             ("disturbance_circle_bb_bsmc.yaml",
+              ["controller.dynamic.neuron4.A=2", "controller.dynamic.neuron5.A=2"], BB, "--", "BB + BSMC, A = 2"))
+    fig, ax = plt.subplots(1, 1, figsize=(10, 5))
+    stats = {}
+    for i, (config, sets, color, style, label) in enumerate(cases):
+        tr, _ = run(biotrack, config, os.path.join(runs, "disturbance_%d" % i), sets)
+        err = np.hypot(tr["e1"], tr["e2"])
+        steady = float(np.max(err[tr["t"] >= 15.0 - 1e-9]))
+        stats[label] = steady
+        ax.plot(tr["t"], err, color=color, linestyle=style, linewidth=1.4,
+                label="%s (largest over t ≥ 15 s: %.3g m)" % (label, steady))
+    ax.axvspan(15.0, 20.0, color="#dddddd", alpha=0.6, linewidth=0)
+    ax.text(15.1, ax.get_ylim()[1] * 0.92, "steady state\n(last quarter)", fontsize=9, color="#555555")
+    ax.set_title("Circle under the disturbance (0.5 sin t, 0.5 cos t) m/s², rad/s² (Fig. 7; the paper gives no form)\n"
+                 "BSMC's steady error is the largest, the opposite of the paper's claim; a smaller A lowers it (C17, C18)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("position error |(e1, e2)| [m]")
+    ax.legend(loc="upper center", fontsize=9)
+    fig.tight_layout()
+    path = os.path.join(out, "disturbance.png")
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path, stats
 
 
 def torque_noise(biotrack, runs, out):
@@ -149,7 +190,7 @@ def main():
     if not args.biotrack:
         sys.exit("paper_figures: no biotrack command found; build it or pass --biotrack")
     os.makedirs(args.out, exist_ok=True)
-    for fn in (speed_jump, torque_noise, kf_vs_asif):
+    for fn in (speed_jump, disturbance, torque_noise, kf_vs_asif):
         path, info = fn(args.biotrack, args.runs, args.out)
         if path:
             print("wrote %s" % path)

@@ -15,6 +15,7 @@ scenarios:
     # the jump; over 30 s it measures the disturbance.
     set:
       robot: {mass: 12.0, inertia: 0.4, half_track: 0.25, wheel_radius: 0.08, torque_limit: 6.0}
+      reference.variant: A  # the 9 m jump, as in paper.yaml
       simulation.duration: 30.0
       verification.tracking_tolerance: 1.0
 parameters:

@@ -8,9 +8,11 @@ scenarios:
   # leave it catching up into the last quarter of the run (measured 0.2-0.5 m for the tuned gains),
   # so this problem asks that it be within 1 m there; the other scenarios keep the default 0.1 m
   # (`biotrack verify` reads the tolerance from the config).
+  # It is the paper's printed x = 11 + t (variant A), the harder of the path's readings: the
+  # paper's text's (0, 1) error (variant C, the scenario config's own) has no jump in x.
   - name: step_path
     config: ../paper/step_path_bb_bsmc.yaml
-    set: {verification.tracking_tolerance: 1.0}
+    set: {reference.variant: A, verification.tracking_tolerance: 1.0}
   - {name: circle}
   - name: disturbed_line
     set:

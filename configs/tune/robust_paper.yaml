@@ -13,7 +13,11 @@ scenarios:
     config: ../paper/step_path_bb_bsmc.yaml
     # 1 m of tracking tolerance, as in paper.yaml: the 9 m jump at 8 s is still being caught up
     # in the last quarter of the run.
-    set: {disturbance: {type: constant, value: [0.0, 0.0]}, verification.tracking_tolerance: 1.0}
+    # Variant A, the 9 m jump, as in paper.yaml.
+    set:
+      reference.variant: A
+      disturbance: {type: constant, value: [0.0, 0.0]}
+      verification.tracking_tolerance: 1.0
   - name: circle
     set: {disturbance: {type: constant, value: [0.0, 0.0]}}
 parameters:

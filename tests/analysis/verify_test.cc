@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -239,7 +240,7 @@ TEST(VerifyCommand, ClaimsWritesEveryClaim) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir + "/claims.json");
   const nlohmann::json j = nlohmann::json::parse(in);
-  ASSERT_EQ(j["claims"].size(), 16u);
+  ASSERT_EQ(j["claims"].size(), 18u);
   for (const auto& c : j["claims"]) {
     if (c["id"] == "C10") {
       // The numerical margin of the paper's gains is k4 B4 = 4 (1 % bisection), not 16.
@@ -280,6 +281,35 @@ TEST(VerifyCommand, ClaimsWritesEveryClaim) {
         EXPECT_LT(n["CB+BSMC"]["at_start"].get<double>(), n["CB+SMC"]["at_start"].get<double>());
         EXPECT_GT(n["BB+BSMC"]["at_start"].get<double>(), n["CB+SMC"]["at_start"].get<double>());
       }
+    }
+    if (c["id"] == "C17" || c["id"] == "C18") {
+      // Fig. 7 over the disturbance forms, against the channels' closed forms at steady state
+      // (t >= 15 s). A constant delta: BSMC settles at e4 = A delta / (k B - delta) (k = 1,
+      // B = 4; within 2 %: near the margin, A = 8 at 1.5, it is still closing in at 15 s), SMC
+      // inside its layer at phi delta / C (C = 2, phi = 1; to 1e-6 relative: the kinematic loop's
+      // tail at 15 s leaves 1.4e-7). A sinusoid a sin t:
+      // SMC's linear layer e4' = -(C / phi) e4 - a sin t has the amplitude a / sqrt(1 + (C /
+      // phi)^2) (1e-4: the 10 ms grid's samples of the peak, and a transient of e^-30).
+      const auto& n = c["numbers"];
+      for (const double a : {0.5, 1.5}) {
+        const std::string constant = a == 0.5 ? "constant 0.5" : "constant 1.5";
+        const std::string sine = a == 0.5 ? "sinusoid 0.5" : "sinusoid 1.5";
+        auto e4 = [&](const std::string& form, const char* method) {
+          return n[form][method]["steady_max_abs_e4"].get<double>();
+        };
+        EXPECT_NEAR(e4(constant, "BB+BSMC"), 8 * a / (4 - a), 0.02 * 8 * a / (4 - a));
+        EXPECT_NEAR(e4(constant, "BB+BSMC A=2"), 2 * a / (4 - a), 0.02 * 2 * a / (4 - a));
+        EXPECT_NEAR(e4(constant, "BB+SMC"), a / 2, 1e-6 * a / 2);
+        EXPECT_NEAR(e4(sine, "BB+SMC"), a / std::sqrt(5.0), 1e-4);
+      }
+      // BB+BSMC is above both SMC pairs on every form (the opposite of Fig. 7); A = 2 lowers it.
+      for (const auto& [form, m] : n.items()) {
+        const double bsmc = m["BB+BSMC"]["steady_max_position_error"].get<double>();
+        EXPECT_GT(bsmc, m["CB+SMC"]["steady_max_position_error"].get<double>()) << form;
+        EXPECT_GT(bsmc, m["BB+SMC"]["steady_max_position_error"].get<double>()) << form;
+        EXPECT_LT(m["BB+BSMC A=2"]["steady_max_position_error"].get<double>(), bsmc) << form;
+      }
+      EXPECT_EQ(c["status"], c["id"] == "C17" ? "refuted" : "confirmed");
     }
     if (c["id"] == "C11") {
       // BSMC at delta = 3 settles at e4 = A delta / (k B - delta) = 8 * 3 / (4 - 3) = 24 m/s:

@@ -222,7 +222,8 @@ TEST(Simulator, TheSmcChattersBelowTheClosedFormBoundaryLayer) {
   // Fig. 4's chattering: the held torque's term C sat(e4 / phi) has the discrete multiplier
   // 1 - C h / phi on e4, outside (-1, 1) for phi < C h / 2 = 2 * 0.01 / 2 = 0.01. The
   // shipped chattering config (phi = 1e-3) flips at every sample over 10-20 s; on either side
-  // of the closed form, 5 % away, all or none.
+  // of the closed form, 5 % away, at every sample or only where a smooth torque turns (5 of 999
+  // on the step path: its extrema; 1 % of the samples bounds that).
   const SimConfig chatter = Paper("step_path_cb_smc_chattering.yaml");
   ASSERT_EQ(chatter.controller.dynamic.phi4, 1e-3);
   const auto [changes, of] = TorqueIncrementSignChanges(Simulate(chatter));
@@ -232,7 +233,11 @@ TEST(Simulator, TheSmcChattersBelowTheClosedFormBoundaryLayer) {
     SimConfig c = Paper("step_path_cb_smc.yaml");
     c.controller.dynamic.phi4 = c.controller.dynamic.phi5 = phi;
     const auto [n, m] = TorqueIncrementSignChanges(Simulate(c));
-    EXPECT_EQ(n, phi < 0.01 ? m : 0) << "phi = " << phi;
+    if (phi < 0.01) {
+      EXPECT_EQ(n, m) << "phi = " << phi;
+    } else {
+      EXPECT_LT(n, m / 100) << "phi = " << phi;
+    }
   }
 }
 
@@ -242,6 +247,9 @@ TEST(Simulator, ConventionalSpeedJumps) {
   const SimulationResult circle = Simulate(Paper("circle_cb_smc.yaml"));
   EXPECT_NEAR(circle.trajectory.rows.front()[kColVr], 9.0, 1e-12);
   SimConfig step = Paper("step_path_cb_smc.yaml");
+  ASSERT_EQ(step.reference.variant,
+            ReferenceConfig::StepVariant::kC);                // the paper's text: no jump in x
+  step.reference.variant = ReferenceConfig::StepVariant::kA;  // its printed x = 11 + t
   step.simulation.mode = SimulationConfig::Mode::kContinuous;
   step.simulation.reference_derivative = SimulationConfig::ReferenceDerivative::kAnalytic;
   const SimulationResult r = Simulate(step);

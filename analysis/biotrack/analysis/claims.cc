@@ -11,6 +11,7 @@
 #include "biotrack/analysis/lyapunov.h"
 #include "biotrack/analysis/verify.h"
 #include "biotrack/config/config_io.h"
+#include "biotrack/core/math.h"
 #include "biotrack/core/random.h"
 #include "biotrack/model/robot.h"
 #include "biotrack/sim/simulator.h"
@@ -688,6 +689,124 @@ ClaimsReport RunClaims(const std::string& dir) {
     r.evidence = ev.str();
     r.numbers = numbers;
     rep.claims.push_back(r);
+  }
+
+  // C17-C18: Fig. 7, the circle under a disturbance. The paper gives no disturbance form, so the
+  // claim is run over the forms docs/theory.md 6.3 names, acceleration level (the matched form
+  // of the dynamic loops' analysis): sinusoids (a sin t, a cos t) and constants (a, a) at
+  // a = 0.5 and 1.5, and a sinusoid at 3, between SMC's margin C = 2 and BSMC's k min(B, D) = 4.
+  // "Tracking error at steady state": the largest position error |(e1, e2)| over the last
+  // quarter (t >= 15 s of 20), as verify's tracking checks measure it.
+  {
+    struct Form {
+      const char* name;
+      DisturbanceParams d;
+    };
+    std::vector<Form> forms;
+    for (const double a : {0.5, 1.5, 3.0}) {
+      DisturbanceParams sine;
+      sine.type = DisturbanceParams::Type::kSinusoid;
+      sine.amplitude = {a, a};
+      sine.phase = {0.0, 0.5 * kPi};  // (a sin t, a cos t)
+      forms.push_back({a == 0.5 ? "sinusoid 0.5" : a == 1.5 ? "sinusoid 1.5" : "sinusoid 3", sine});
+      if (a == 3.0) continue;
+      DisturbanceParams constant;
+      constant.type = DisturbanceParams::Type::kConstant;
+      constant.value = {a, a};
+      forms.push_back({a == 0.5 ? "constant 0.5" : "constant 1.5", constant});
+    }
+    struct Method {
+      const char* name;
+      bool conventional;
+      DynamicLawType law;
+      double a;  // A4 = A5 (BSMC); 0 = the paper's 8
+    };
+    const Method methods[] = {{"CB+SMC", true, DynamicLawType::kSmc, 0},
+                              {"BB+SMC", false, DynamicLawType::kSmc, 0},
+                              {"BB+BSMC", false, DynamicLawType::kBioinspiredSmc, 0},
+                              {"BB+BSMC A=2", false, DynamicLawType::kBioinspiredSmc, 2.0}};
+    constexpr int kMethods = 4;
+    constexpr double kSteady = 15.0;  // [s]
+    nlohmann::json numbers = nlohmann::json::object();
+    std::ostringstream ev;
+    ev << "circle, continuous, acceleration-level disturbance; largest position error over t >= "
+       << FormatShort(kSteady) << " s [m], CB+SMC / BB+SMC / BB+BSMC / BB+BSMC with A = 2:";
+    int below_paper = 0, below_law = 0, smaller_a = 0, small_a_below_paper = 0, counted = 0;
+    bool ran = true;
+    for (const Form& f : forms) {
+      double err[kMethods];
+      ev << " " << f.name << ":";
+      for (int i = 0; i < kMethods; ++i) {
+        SimConfig c = Scenario(Path::kCircle, methods[i].conventional);
+        c.controller.dynamic.law = methods[i].law;
+        if (methods[i].a > 0)
+          c.controller.dynamic.neuron4.A = c.controller.dynamic.neuron5.A = methods[i].a;
+        c.disturbance = f.d;
+        const SimulationResult run = Simulate(c);
+        ran = ran && run.ok() && !run.trajectory.rows.empty();
+        err[i] = 0;
+        double e4 = 0;
+        for (const OutputRow& row : run.trajectory.rows)
+          if (row[kColT] >= kSteady - 1e-9) {
+            err[i] = std::max(err[i], std::hypot(row[kColE1], row[kColE2]));
+            e4 = std::max(e4, std::abs(row[kColE4]));
+          }
+        ev << " " << FormatShort(err[i]) << (i + 1 < kMethods ? " /" : ";");
+        numbers[f.name][methods[i].name] = {{"steady_max_position_error", err[i]},
+                                            {"steady_max_abs_e4", e4},
+                                            {"status", RunStatusName(run.status)}};
+      }
+      ++counted;
+      below_paper += err[2] < err[0];
+      below_law += err[2] < err[1];
+      smaller_a += err[3] < err[2];
+      small_a_below_paper += err[3] < err[0];
+    }
+    auto verdict = [&](int lower) {
+      return !ran               ? ClaimVerdict::kNotRun
+             : lower == counted ? ClaimVerdict::kConfirmed
+             : lower == 0       ? ClaimVerdict::kRefuted
+                                : ClaimVerdict::kPartly;
+    };
+    const std::string of = " of the " + std::to_string(counted) + " disturbance forms";
+    ClaimResult r{"C17",
+                  "under a disturbance the conventional SMC (55) yields a larger tracking error "
+                  "while the proposed method has a lower maximum tracking error at steady state "
+                  "(Fig. 7)",
+                  "the paper gives no disturbance form; a BSMC channel settles at "
+                  "e* = A delta / (k B - delta) (8 / 7 at delta = 0.5), SMC's at "
+                  "phi delta / C (1 / 4): the neuron's shunting lets the error grow with A",
+                  "",
+                  ev.str(),
+                  verdict(std::min(below_paper, below_law))};
+    // Against both the paper's pair (CB+SMC) and the same kinematic law (BB+SMC).
+    if (ran && below_paper != below_law && (below_paper == 0 || below_law == 0))
+      r.status = ClaimVerdict::kPartly;
+    r.finding = !ran ? "a run of the comparison failed (see the evidence)"
+                     : "BB+BSMC's steady maximum position error is below CB+SMC's on " +
+                           std::to_string(below_paper) + of +
+                           " and below BB+SMC's (the same "
+                           "kinematic law) on " +
+                           std::to_string(below_law) +
+                           (below_paper == 0 && below_law == 0
+                                ? ": the opposite of the paper's Fig. 7 on every form tried"
+                                : "");
+    r.numbers = numbers;
+    rep.claims.push_back(r);
+
+    ClaimResult r18{"C18",
+                    "adjusting A in the shunting model lowers the steady-state error further "
+                    "(Fig. 7)",
+                    "the settled error A delta / (k B - delta) is proportional to A",
+                    "",
+                    "BB+BSMC with A4 = A5 = 2 against the paper's 8, the same runs as C17",
+                    verdict(smaller_a)};
+    r18.finding = !ran ? "a run of the comparison failed (see C17's evidence)"
+                       : "A = 2 lowers BB+BSMC's steady maximum position error on " +
+                             std::to_string(smaller_a) + of + ", and below CB+SMC's on " +
+                             std::to_string(small_a_below_paper);
+    r18.numbers = numbers;
+    rep.claims.push_back(r18);
   }
   return rep;
 }

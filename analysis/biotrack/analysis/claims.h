@@ -1,5 +1,5 @@
 #pragma once
-// `biotrack verify --claims`: the numerical checks behind the paper's claims C1-C16 of
+// `biotrack verify --claims`: the numerical checks behind the paper's claims C1-C18 of
 // docs/theory.md 4.5. Each claim gets what the paper says, what the numbers show and the evidence
 // (the runs and their numbers); claims a number cannot decide, or that need the filters of
 // docs/theory.md 5, are marked so rather than guessed.

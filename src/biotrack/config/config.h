@@ -30,7 +30,7 @@ struct ReferenceConfig {
   double angular_rate = 1.0;                  // circle, figure_eight [rad/s]
   double phase = -kPi / 2;                    // circle, figure_eight [rad]
   std::array<double, 2> size{3.0, 2.0};       // figure_eight
-  StepVariant variant = StepVariant::kA;      // step_path
+  StepVariant variant = StepVariant::kC;      // step_path
   std::vector<std::array<double, 2>> points;  // waypoints
   double speed = 1.0;                         // waypoints [m/s]
   End end = End::kStop;                       // waypoints: after the last point

@@ -204,8 +204,9 @@ const std::map<std::string, Doc>& Docs() {
       {"reference.size", {"m", "figure eight: amplitudes [a_x, a_y]", ""}},
       {"reference.variant",
        {"",
-        "step path: what follows the 8 s lateral step (A: x = 11 + t; B, C: see "
-        "docs/theory.md 6.1)",
+        "step path: what follows the 8 s lateral step to y = 3 (C, the default: x = 2 + t, the "
+        "tracking error (0, 1) the paper's text states; A: x = 11 + t, its printed formula, a "
+        "(9, 1) jump; B: x = 11 + (t - 8), a (1, 1) jump; docs/theory.md 6.1)",
         ""}},
       {"reference.points", {"m", "waypoints: the points a smooth curve passes through", ""}},
       {"reference.speed", {"m/s", "waypoints: speed along the curve", "v_d"}},
