@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "biotrack/campaign/campaign_files.h"
+#include "biotrack/config/config_io.h"
 #include "biotrack/core/error.h"
 #include "biotrack/io/atomic_file.h"
 #include "biotrack/io/result_folder.h"
@@ -50,14 +51,18 @@ struct Column {
 };
 
 struct Table {
-  const char* key;  ///< table1_normal | table2_faulty
+  const char* key;  ///< table1_normal | table2_faulty | table2_faulty_increment_scale
   const char* title;
   const char* file_case;  ///< normal | faulty
   Column columns[2];
+  /// The faulty configs with their 4 s pose fault read as a scaling of the per-sample increment
+  /// (kind increment_scale) instead of the state (eq. 79 as printed, the configs' own).
+  bool pose_increment_reading = false;
 };
 
 // The paper's values (docs/theory.md 5.10) and what docs/theory.md 5.8-5.9 says about each row.
-const Table kTables[2] = {
+constexpr int kTableCount = 3;
+const Table kTables[kTableCount] = {
     {"table1_normal",
      "Table 1 (normal case)",
      "normal",
@@ -89,7 +94,22 @@ const Table kTables[2] = {
        {"~ measurement sigma 1.2e-2 (5.10)", "~ measurement sigma 1e-2 (5.10)",
         "~ measurement sigma 1.4e-4 (5.10)", "~ measurement sigma 1.4e-4 (5.10)",
         "fits no theta variance (5.8)"}}}},
+    {"table2_faulty_increment_scale",
+     "Table 2 with the 4 s pose fault read as a scaling of the increment (increment_scale)",
+     "faulty",
+     {{"kf_ukf",
+       "KF + UKF",
+       {1.1e-1, 1.6e-2, 1.1e-2, 6.0e-3, 2.1e-4},
+       {"F = 1.5 reading reproduces it (5.9, C13)", "", "", "", ""}},
+      {"asif_aesif",
+       "ASIF + AESIF",
+       {1.1e-2, 1.1e-2, 1.4e-4, 1.2e-4, 2.0e-4},
+       {"", "", "", "", ""}}},
+     true},
 };
+
+// What the paper's tables hold: Table 1's two columns are equal (5 cells) and Table 2 has 10.
+constexpr int kPaperCells = 15;
 
 struct RunOutcome {
   bool ok = false;
@@ -97,6 +117,7 @@ struct RunOutcome {
   std::string message;
   double rmse[5] = {0, 0, 0, 0, 0};
   long velocity_switches = 0, pose_switches = 0;
+  double max_torque = 0;  ///< [N m] largest wheel torque from the first fault on (Remark 6)
 };
 
 struct Stats {
@@ -134,6 +155,18 @@ int Run(const PaperTablesArgs& args) {
                          args.configs + "; run from the source tree or pass --configs)");
       paths.push_back(path);
       configs.push_back(LoadConfigWithOptions(path, args.common));
+      if (t.pose_increment_reading) {
+        int reread = 0;
+        for (FaultConfig& f : configs.back().faults)
+          if (f.model == FaultConfig::Model::kPose && f.kind == FaultConfig::Kind::kStateScale) {
+            f.kind = FaultConfig::Kind::kIncrementScale;
+            ++reread;
+          }
+        if (reread == 0)
+          throw InputError(path +
+                           ": no pose fault of kind state_scale to read as increment_scale (the "
+                           "paper's 4 s fault)");
+      }
     }
   const std::uint64_t base_seed = configs.front().seed;
   std::vector<std::uint64_t> seeds;
@@ -153,7 +186,16 @@ int Run(const PaperTablesArgs& args) {
       try {
         SimConfig c = configs[j / seeds.size()];
         c.seed = seeds[j % seeds.size()];
-        const SimulationResult r = sim.Run(c, NoTrajectory());
+        // Remark 6's torque surge "at the time point of 4 seconds": the largest wheel torque from
+        // the first fault on (the whole run's is the start's, the same for every filter).
+        double first_fault = kInf, surge = 0;
+        for (const FaultConfig& f : c.faults) first_fault = std::min(first_fault, f.at);
+        RunOptions options = NoTrajectory();
+        options.on_row = [&](const OutputRow& row) {
+          if (row[kColT] >= first_fault - 1e-9)
+            surge = std::max(surge, std::max(std::abs(row[kColTauL]), std::abs(row[kColTauR])));
+        };
+        const SimulationResult r = sim.Run(c, options);
         RunOutcome& o = outcomes[j];
         o.ok = r.ok();
         o.status = r.status;
@@ -162,6 +204,7 @@ int Run(const PaperTablesArgs& args) {
         std::copy(v, v + 5, o.rmse);
         o.velocity_switches = r.velocity_switches;
         o.pose_switches = r.pose_switches;
+        o.max_torque = surge;
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -180,7 +223,12 @@ int Run(const PaperTablesArgs& args) {
   out["spread"] = "sd is the sample standard deviation over the seeds; min and max their range";
   long failed_total = 0;
   size_t config_index = 0;
-  for (const Table& t : kTables) {
+  // Per table: cells within a factor 1.43 of the paper's (0.7 < ours / paper < 1.43, as claim
+  // C14 counts), within 2 sd of it, and the KF+UKF column's mean largest torque.
+  int within_factor[kTableCount] = {0, 0, 0}, within_2sd[kTableCount] = {0, 0, 0};
+  double kf_torque[kTableCount] = {0, 0, 0}, asif_torque[kTableCount] = {0, 0, 0};
+  for (int ti = 0; ti < kTableCount; ++ti) {
+    const Table& t = kTables[ti];
     const bool quiet = args.common.quiet();
     if (!quiet) {
       std::printf("\n%s: RMSE (eq. 78) over %d seeds, mean +- sd [min, max]\n", t.title,
@@ -194,7 +242,7 @@ int Run(const PaperTablesArgs& args) {
       json& jc = out[t.key][col.key];
       jc["config"] = paths[config_index];
       std::vector<double> values[5];
-      std::vector<double> vs, ps;
+      std::vector<double> vs, ps, torques;
       long failed = 0;
       for (size_t s = 0; s < seeds.size(); ++s) {
         const RunOutcome& o = outcomes[config_index * seeds.size() + s];
@@ -207,6 +255,7 @@ int Run(const PaperTablesArgs& args) {
         for (int i = 0; i < 5; ++i) values[i].push_back(o.rmse[i]);
         vs.push_back(static_cast<double>(o.velocity_switches));
         ps.push_back(static_cast<double>(o.pose_switches));
+        torques.push_back(o.max_torque);
       }
       failed_total += failed;
       jc["failed"] = failed;
@@ -218,7 +267,15 @@ int Run(const PaperTablesArgs& args) {
             {"min", st.min},         {"max", st.max},
             {"paper", col.paper[i]}, {"ratio_to_paper", st.mean / col.paper[i]},
             {"note", col.notes[i]},  {"values", values[i]}};
+        // Table 1's columns are one column of the paper's: count it once.
+        if (ti == 0 && ci == 1) continue;
+        const double q = st.mean / col.paper[i];
+        within_factor[ti] += q > 0.7 && q < 1.43;
+        within_2sd[ti] += std::abs(st.mean - col.paper[i]) <= 2 * st.sd;
       }
+      const Stats torque = Summarize(torques);
+      jc["max_torque"] = {{"mean", torque.mean}, {"sd", torque.sd}, {"max", torque.max}};
+      (ci == 0 ? kf_torque : asif_torque)[ti] = torque.mean;
       const Stats sv = Summarize(vs), sp = Summarize(ps);
       jc["switches_per_run"] = {{"velocity", {{"mean", sv.mean}, {"sd", sv.sd}}},
                                 {"pose", {{"mean", sp.mean}, {"sd", sp.sd}}}};
@@ -240,6 +297,56 @@ int Run(const PaperTablesArgs& args) {
       for (int i = 0; i < 5; ++i)
         if (*t.columns[ci].notes[i])
           std::printf("  %-12s %-6s %s\n", t.columns[ci].label, kStates[i], t.columns[ci].notes[i]);
+  }
+  // The two readings of the 4 s pose fault side by side: Table 1's 5 cells and one Table 2's 10.
+  {
+    json& jr = out["fault_readings"];
+    const char* names[2] = {"state_scale", "increment_scale"};
+    int score[2][2];
+    for (int k = 0; k < 2; ++k) {
+      const int ti = k + 1;
+      score[k][0] = within_factor[0] + within_factor[ti];
+      score[k][1] = within_2sd[0] + within_2sd[ti];
+      jr[names[k]] = {{"cells", kPaperCells},
+                      {"within_factor_1_43", score[k][0]},
+                      {"within_2_sd", score[k][1]},
+                      {"kf_ukf_mean_max_torque", kf_torque[ti]},
+                      {"asif_aesif_mean_max_torque", asif_torque[ti]}};
+    }
+    const int favoured = score[1][0] + score[1][1] > score[0][0] + score[0][1]   ? 1
+                         : score[1][0] + score[1][1] < score[0][0] + score[0][1] ? 0
+                                                                                 : -1;
+    const std::string verdict =
+        favoured < 0 ? "neither reading fits more cells"
+                     : std::string("the cells favour ") + names[favoured] + " (" +
+                           std::to_string(score[favoured][0]) + " within a factor 1.43 and " +
+                           std::to_string(score[favoured][1]) + " within 2 sd, of " +
+                           std::to_string(kPaperCells) + ", against " +
+                           std::to_string(score[1 - favoured][0]) + " and " +
+                           std::to_string(score[1 - favoured][1]) + ")";
+    // Remark 6: the KF's torque surge at the 4 s fault, "impossible for the robot to reach".
+    const int surge = kf_torque[1] > kf_torque[2] ? 0 : 1;
+    const std::string remark6 =
+        std::string("Remark 6's torque surge under KF+UKF is larger with ") + names[surge] +
+        " (mean largest wheel torque from the 4 s fault on " +
+        FormatShort(kf_torque[surge ? 2 : 1]) + " N m against " +
+        FormatShort(kf_torque[surge ? 1 : 2]) + "; ASIF+AESIF " + FormatShort(asif_torque[1]) +
+        " and " + FormatShort(asif_torque[2]) + ")";
+    jr["verdict"] = verdict;
+    jr["remark6"] = remark6;
+    jr["favoured"] = favoured < 0 ? json(nullptr) : json(names[favoured]);
+    if (!args.common.quiet()) {
+      std::printf("\nthe 4 s pose fault's two readings (Table 1's 5 cells and Table 2's 10):\n");
+      std::printf("  %-16s %-22s %-12s %-21s %s\n", "reading", "within a factor 1.43",
+                  "within 2 sd", "KF+UKF |tau| >= 4 s", "ASIF+AESIF |tau| >= 4 s");
+      for (int k = 0; k < 2; ++k)
+        std::printf("  %-16s %-22s %-12s %-21s %s\n", names[k],
+                    (std::to_string(score[k][0]) + " of " + std::to_string(kPaperCells)).c_str(),
+                    std::to_string(score[k][1]).c_str(),
+                    (FormatShort(kf_torque[k + 1]) + " N m").c_str(),
+                    (FormatShort(asif_torque[k + 1]) + " N m").c_str());
+      std::printf("  %s; %s\n", verdict.c_str(), remark6.c_str());
+    }
   }
   const std::string dir = args.common.OutDir("paper-tables");
   {

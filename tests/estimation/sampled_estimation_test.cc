@@ -139,6 +139,35 @@ TEST(PaperTablesCommand, WritesBothTablesForTheFourConfigs) {
         EXPECT_GT(e["mean"].get<double>(), 0.0) << table << col << state;
         EXPECT_TRUE(e.contains("paper")) << table << col << state;
       }
+  // The 4 s pose fault's two readings side by side. The literal one (x+ = 1.5 x + ...) moves the
+  // KF's prediction by 0.5 x, metres, at every faulty step; the increment one (x+ = x + 1.5 v dt
+  // cos theta) by 0.5 v dt, 5 mm: x's RMSE differs by about x / (v dt) = 4 m / 1 cm, over 100x.
+  const nlohmann::json& literal = j["table2_faulty"]["kf_ukf"]["rmse"]["x"];
+  const nlohmann::json& increment = j["table2_faulty_increment_scale"]["kf_ukf"]["rmse"]["x"];
+  EXPECT_GT(literal["mean"].get<double>(), 100 * increment["mean"].get<double>());
+  // The counts are the tables' own: Table 1's column once and one Table 2 per reading, a cell
+  // within a factor 1.43 where 0.7 < ours / paper < 1.43, within 2 sd where |ours - paper| <=
+  // 2 sd.
+  const nlohmann::json& readings = j["fault_readings"];
+  for (const auto& [reading, table] :
+       {std::pair<const char*, const char*>{"state_scale", "table2_faulty"},
+        {"increment_scale", "table2_faulty_increment_scale"}}) {
+    int factor = 0, two_sd = 0;
+    for (const auto& [t, cols] :
+         {std::pair<std::string, std::vector<const char*>>{"table1_normal", {"kf_ukf"}},
+          {table, {"kf_ukf", "asif_aesif"}}})
+      for (const char* col : cols)
+        for (const char* state : {"v", "omega", "x", "y", "theta"}) {
+          const nlohmann::json& e = j[t][col]["rmse"][state];
+          const double mean = e["mean"].get<double>(), paper = e["paper"].get<double>();
+          factor += mean / paper > 0.7 && mean / paper < 1.43;
+          two_sd += std::abs(mean - paper) <= 2 * e["sd"].get<double>();
+        }
+    EXPECT_EQ(readings[reading]["cells"].get<int>(), 15) << reading;
+    EXPECT_EQ(readings[reading]["within_factor_1_43"].get<int>(), factor) << reading;
+    EXPECT_EQ(readings[reading]["within_2_sd"].get<int>(), two_sd) << reading;
+  }
+  EXPECT_NE(r.output.find("the 4 s pose fault's two readings"), std::string::npos) << r.output;
 }
 
 }  // namespace
