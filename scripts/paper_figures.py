@@ -8,6 +8,9 @@
                     path as the paper's text states it (variant C, the configs' own), and CB+SMC on its
                     printed x = 11 + t (variant A, dashed): CB's speed command jumps at t = 0, and at
                     the path switch (t = 8 s) only under A; BB's does not.
+  paths_torques.png step path and circle (Fig. 3-6): the path each method drives over the reference, and
+                    the left-wheel torque, CB+SMC against BB+BSMC on one axis each (continuous, analytic
+                    derivatives both: like for like, claim C16's setting).
   disturbance.png   circle under a disturbance (docs/theory.md 6.3, Fig. 7): position error of CB+SMC,
                     BB+SMC and BB+BSMC (A = 8 and 2) under (0.5 sin t, 0.5 cos t) (claims C17-C18).
   torque_noise.png  noisy line (docs/theory.md 6.4, Fig. 8-9): wheel torque of CB+SMC against BB+BSMC
@@ -86,6 +89,47 @@ def speed_jump(biotrack, runs, out):
     fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
     return path, {"CB": scb["metrics"], "CB variant A": scba["metrics"], "BB": sbb["metrics"]}
+
+
+def paths_torques(biotrack, runs, out):
+    # Like for like: the shipped CB step-path config is sampled with backward differences (its
+    # 8 s spike), so both pairs run continuous with analytic derivatives here.
+    like = ["simulation.mode=continuous", "simulation.reference_derivative=analytic"]
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9))
+    stats = {}
+    for row, (name, bb_cfg, cb_cfg) in enumerate((("step path", "step_path_bb_bsmc.yaml", "step_path_cb_smc.yaml"),
+                                                   ("circle", "circle_bb_bsmc.yaml", "circle_cb_smc.yaml"))):
+        bb, sbb = run(biotrack, bb_cfg, os.path.join(runs, "paths_bb_%d" % row))
+        cb, scb = run(biotrack, cb_cfg, os.path.join(runs, "paths_cb_%d" % row), like)
+        ax = axes[row][0]
+        ref_x, ref_y = np.array(bb["xd"], dtype=float), np.array(bb["yd"], dtype=float)
+        if row == 0:  # the reference jumps at 8 s: no line across the jump
+            jump = np.argmax(bb["t"] >= 8.0 - 1e-9)
+            ref_x[jump] = ref_y[jump] = np.nan
+        ax.plot(ref_x, ref_y, color="black", linestyle=":", linewidth=1.8, label="reference", zorder=3)
+        for tr, s, color, label in ((cb, scb, CB, "CB + SMC"), (bb, sbb, BB, "BB + BSMC")):
+            ax.plot(tr["x"], tr["y"], color=color, linewidth=1.4, label=label)
+        if row == 1:
+            ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title("%s: the path driven" % name.capitalize())
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.legend(loc="best", fontsize=9)
+        ax = axes[row][1]
+        for tr, s, color, label in ((cb, scb, CB, "CB + SMC"), (bb, sbb, BB, "BB + BSMC")):
+            peak = max(s["metrics"]["max_abs"]["tau_l"], s["metrics"]["max_abs"]["tau_r"])
+            ax.plot(tr["t"], tr["tau_l"], color=color, linewidth=1.2,
+                    label="%s (τ_L(0) = %.3g, largest |τ| %.3g N m)" % (label, tr["tau_l"][0], peak))
+            stats["%s %s" % (name, label)] = {"tau_l_0": float(tr["tau_l"][0]), "max_abs_tau": peak}
+        ax.set_title("%s: left-wheel torque (continuous, analytic derivatives both)" % name.capitalize())
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("τ_L [N m]")
+        ax.legend(loc="upper right", fontsize=9)
+    fig.tight_layout()
+    path = os.path.join(out, "paths_torques.png")
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path, stats
 
 
 def disturbance(biotrack, runs, out):
@@ -190,7 +234,7 @@ def main():
     if not args.biotrack:
         sys.exit("paper_figures: no biotrack command found; build it or pass --biotrack")
     os.makedirs(args.out, exist_ok=True)
-    for fn in (speed_jump, disturbance, torque_noise, kf_vs_asif):
+    for fn in (speed_jump, paths_torques, disturbance, torque_noise, kf_vs_asif):
         path, info = fn(args.biotrack, args.runs, args.out)
         if path:
             print("wrote %s" % path)
