@@ -48,11 +48,12 @@ void BM_FitPoseMle(benchmark::State& s) { Fit(s, PoseLog(), NoiseFitMethod::kMle
 void BM_FitPoseMleFull(benchmark::State& s) { Fit(s, PoseLog(), NoiseFitMethod::kMle, true); }
 void BM_FitPoseAls(benchmark::State& s) { Fit(s, PoseLog(), NoiseFitMethod::kAls, false); }
 
-BENCHMARK(BM_FitVelocityMle)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FitVelocityMleFull)->Unit(benchmark::kMillisecond);
+// The MLE fits take their gradients on two threads (SplitJetGradient): timed in wall time.
+BENCHMARK(BM_FitVelocityMle)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FitVelocityMleFull)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FitVelocityAls)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FitPoseMle)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FitPoseMleFull)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitPoseMle)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FitPoseMleFull)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FitPoseAls)->Unit(benchmark::kMillisecond);
 
 }  // namespace

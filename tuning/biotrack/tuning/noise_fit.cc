@@ -21,6 +21,7 @@
 #include "biotrack/core/error.h"
 #include "biotrack/estimation/process_model.h"
 #include "biotrack/tuning/internal/noise_filter.h"
+#include "biotrack/tuning/internal/split_jet.h"
 
 namespace biotrack {
 
@@ -195,7 +196,7 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   P::Pack(w0, f.scale_w, th);
   P::Pack(n0, f.scale_n, th + P::kPerCov);
 
-  ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<F, kP>(new F(f)));
+  ceres::GradientProblem problem(new noise_internal::SplitJetGradient<F, kP>(f));
   ceres::GradientProblemSolver::Options so;
   so.line_search_direction_type = ceres::BFGS;
   so.max_num_iterations = o.max_iterations;
@@ -240,7 +241,7 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   // of the standard errors themselves; rounding adds about 1e-16 n / 1e-5, negligible.
   F total = f;
   total.weight = 1.0;
-  const ceres::AutoDiffFirstOrderFunction<F, kP> grad_fn(new F(total));
+  const noise_internal::SplitJetGradient<F, kP> grad_fn(total);
   constexpr double kStep = 1e-5;
   Eigen::Matrix<double, kP, kP> h;
   double g0[kP], cost;
