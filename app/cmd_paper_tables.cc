@@ -274,7 +274,11 @@ int Run(const PaperTablesArgs& args) {
         within_2sd[ti] += std::abs(st.mean - col.paper[i]) <= 2 * st.sd;
       }
       const Stats torque = Summarize(torques);
-      jc["max_torque"] = {{"mean", torque.mean}, {"sd", torque.sd}, {"max", torque.max}};
+      // From the first fault on: a table without faults (Table 1) has none to report.
+      const bool faulted = !configs[config_index].faults.empty();
+      jc["max_torque_from_first_fault"] =
+          faulted ? json{{"mean", torque.mean}, {"sd", torque.sd}, {"max", torque.max}}
+                  : json(nullptr);
       (ci == 0 ? kf_torque : asif_torque)[ti] = torque.mean;
       const Stats sv = Summarize(vs), sp = Summarize(ps);
       jc["switches_per_run"] = {{"velocity", {{"mean", sv.mean}, {"sd", sv.sd}}},
@@ -309,29 +313,38 @@ int Run(const PaperTablesArgs& args) {
       score[k][1] = within_2sd[0] + within_2sd[ti];
       jr[names[k]] = {{"cells", kPaperCells},
                       {"within_factor_1_43", score[k][0]},
-                      {"within_2_sd", score[k][1]},
+                      {"within_2_sd", args.seeds > 1 ? json(score[k][1]) : json(nullptr)},
                       {"kf_ukf_mean_max_torque", kf_torque[ti]},
                       {"asif_aesif_mean_max_torque", asif_torque[ti]}};
     }
-    const int favoured = score[1][0] + score[1][1] > score[0][0] + score[0][1]   ? 1
-                         : score[1][0] + score[1][1] < score[0][0] + score[0][1] ? 0
-                                                                                 : -1;
+    // A reading is favoured where it fits at least as many cells by both counts and more by one;
+    // with one seed there is no sd, and the factor alone decides.
+    const bool have_sd = args.seeds > 1;
+    auto beats = [&](int a, int b) {
+      const bool sd_ok = !have_sd || score[a][1] >= score[b][1];
+      return score[a][0] >= score[b][0] && sd_ok &&
+             (score[a][0] > score[b][0] || (have_sd && score[a][1] > score[b][1]));
+    };
+    const int favoured = beats(1, 0) ? 1 : beats(0, 1) ? 0 : -1;
     const std::string verdict =
-        favoured < 0 ? "neither reading fits more cells"
-                     : std::string("the cells favour ") + names[favoured] + " (" +
-                           std::to_string(score[favoured][0]) + " within a factor 1.43 and " +
-                           std::to_string(score[favoured][1]) + " within 2 sd, of " +
-                           std::to_string(kPaperCells) + ", against " +
-                           std::to_string(score[1 - favoured][0]) + " and " +
-                           std::to_string(score[1 - favoured][1]) + ")";
+        favoured < 0
+            ? "neither reading fits more cells by both counts"
+            : std::string("the cells favour ") + names[favoured] + " (" +
+                  std::to_string(score[favoured][0]) + " within a factor 1.43" +
+                  (have_sd ? " and " + std::to_string(score[favoured][1]) + " within 2 sd"
+                           : std::string()) +
+                  ", of " + std::to_string(kPaperCells) + ", against " +
+                  std::to_string(score[1 - favoured][0]) +
+                  (have_sd ? " and " + std::to_string(score[1 - favoured][1]) : std::string()) +
+                  ")";
     // Remark 6: the KF's torque surge at the 4 s fault, "impossible for the robot to reach".
-    const int surge = kf_torque[1] > kf_torque[2] ? 0 : 1;
     const std::string remark6 =
-        std::string("Remark 6's torque surge under KF+UKF is larger with ") + names[surge] +
-        " (mean largest wheel torque from the 4 s fault on " +
-        FormatShort(kf_torque[surge ? 2 : 1]) + " N m against " +
-        FormatShort(kf_torque[surge ? 1 : 2]) + "; ASIF+AESIF " + FormatShort(asif_torque[1]) +
-        " and " + FormatShort(asif_torque[2]) + ")";
+        std::string(
+            "Remark 6's torque surge: KF+UKF's mean largest wheel torque from the 4 s "
+            "fault on is ") +
+        FormatShort(kf_torque[1]) + " N m under " + names[0] + " and " + FormatShort(kf_torque[2]) +
+        " under " + names[1] + " (ASIF+AESIF " + FormatShort(asif_torque[1]) + " and " +
+        FormatShort(asif_torque[2]) + ")";
     jr["verdict"] = verdict;
     jr["remark6"] = remark6;
     jr["favoured"] = favoured < 0 ? json(nullptr) : json(names[favoured]);
@@ -342,7 +355,7 @@ int Run(const PaperTablesArgs& args) {
       for (int k = 0; k < 2; ++k)
         std::printf("  %-16s %-22s %-12s %-21s %s\n", names[k],
                     (std::to_string(score[k][0]) + " of " + std::to_string(kPaperCells)).c_str(),
-                    std::to_string(score[k][1]).c_str(),
+                    args.seeds > 1 ? std::to_string(score[k][1]).c_str() : "- (1 seed)",
                     (FormatShort(kf_torque[k + 1]) + " N m").c_str(),
                     (FormatShort(asif_torque[k + 1]) + " N m").c_str());
       std::printf("  %s; %s\n", verdict.c_str(), remark6.c_str());

@@ -3,8 +3,8 @@
 # torque held over a sample of h = 10 ms, the SMC's term C sat(e4 / phi) has the discrete
 # multiplier 1 - C h / phi on e4 inside the layer, which leaves (-1, 1) for phi < C h / 2 = 0.01:
 # below that the torque flips at every sample (phi = 1e-3: the increment changes sign at 999 of
-# 999 samples over 10-20 s; the paper's printed sat(e4), phi = 1, and anything above 0.0105: at
-# 5, where the smooth torque turns).
+# 999 samples over 10-20 s, phi = 0.0095 at all; phi = 0.0105 and the paper's printed sat(e4),
+# phi = 1, at 5, where the smooth torque turns; between C h / 2 and C h it rings and decays).
 #   biotrack simulate configs/paper/step_path_cb_smc_chattering.yaml --out runs/chattering
 robot: {mass: 5.0, inertia: 0.1, half_track: 1.0, wheel_radius: 0.5, torque_limit: .inf}
 reference: {type: step_path, variant: C}

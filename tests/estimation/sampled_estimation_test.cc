@@ -122,7 +122,8 @@ TEST(SampledEstimation, FaultChangesOnlyTheFiltersModel) {
 
 TEST(PaperTablesCommand, WritesBothTablesForTheFourConfigs) {
   const std::string out = biotrack::testing::TempDir("paper-tables");
-  const auto r = biotrack::testing::RunBiotrack("paper-tables --seeds 2 --threads 1 --configs " +
+  // 20 seeds, as the README's tables (0.15 s for the 120 runs).
+  const auto r = biotrack::testing::RunBiotrack("paper-tables --seeds 20 --threads 1 --configs " +
                                                 biotrack::testing::SourcePath("configs/paper") +
                                                 " --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -131,7 +132,7 @@ TEST(PaperTablesCommand, WritesBothTablesForTheFourConfigs) {
   std::ifstream f(out + "/tables.json");
   ASSERT_TRUE(f.good());
   const nlohmann::json j = nlohmann::json::parse(f);
-  EXPECT_EQ(j["seeds"].size(), 2u);
+  EXPECT_EQ(j["seeds"].size(), 20u);
   for (const char* table : {"table1_normal", "table2_faulty"})
     for (const char* col : {"kf_ukf", "asif_aesif"})
       for (const char* state : {"v", "omega", "x", "y", "theta"}) {
@@ -167,6 +168,14 @@ TEST(PaperTablesCommand, WritesBothTablesForTheFourConfigs) {
     EXPECT_EQ(readings[reading]["within_factor_1_43"].get<int>(), factor) << reading;
     EXPECT_EQ(readings[reading]["within_2_sd"].get<int>(), two_sd) << reading;
   }
+  // The README's counts (the runs are seeded: exact).
+  EXPECT_EQ(readings["state_scale"]["within_factor_1_43"].get<int>(), 8);
+  EXPECT_EQ(readings["state_scale"]["within_2_sd"].get<int>(), 5);
+  EXPECT_EQ(readings["increment_scale"]["within_factor_1_43"].get<int>(), 10);
+  EXPECT_EQ(readings["increment_scale"]["within_2_sd"].get<int>(), 6);
+  EXPECT_EQ(readings["favoured"], "increment_scale");
+  // Table 1 has no fault: no torque from a first fault.
+  EXPECT_TRUE(j["table1_normal"]["kf_ukf"]["max_torque_from_first_fault"].is_null());
   EXPECT_NE(r.output.find("the 4 s pose fault's two readings"), std::string::npos) << r.output;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -139,6 +140,23 @@ TEST(Simulator, ASwitchingLoopEndsOnItsBudgetWithinAnIntervalAndNamesTheState) {
   const SimulationResult free_run = Simulate(c, NoTrajectory());
   EXPECT_EQ(free_run.status, RunStatus::kOk) << free_run.message;
   EXPECT_GT(free_run.solver.steps, 100000);
+}
+
+// The key's help says the shipped continuous configs need at most 178 steps per simulated second
+// (the Fig. 7 BB config, at rtol 3e-11 under its sinusoid; bisected with the command, `--set
+// simulation.max_steps_per_second=N`: it fails at 176).
+TEST(Simulator, EveryShippedContinuousPaperConfigRunsWithinTheDocumentedRate) {
+  int continuous = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(testing::SourcePath("configs/paper"))) {
+    if (entry.path().extension() != ".yaml") continue;
+    SimConfig c = LoadSimConfig(entry.path().string());
+    if (c.simulation.mode != SimulationConfig::Mode::kContinuous) continue;
+    ++continuous;
+    c.simulation.max_steps_per_second = 178;
+    EXPECT_EQ(Simulate(c, NoTrajectory()).status, RunStatus::kOk) << entry.path();
+  }
+  EXPECT_GE(continuous, 5);  // the circle pair, BB on the step path, the Fig. 7 pair
 }
 
 TEST(Simulator, CsvReferenceFollowsItsPoints) {

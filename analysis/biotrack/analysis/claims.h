@@ -28,7 +28,7 @@ enum class ClaimVerdict {
 const char* ClaimVerdictName(ClaimVerdict v);
 
 struct ClaimResult {
-  std::string id;        ///< C1..C16
+  std::string id;        ///< C1..C18
   std::string claim;     ///< the paper's claim
   std::string expected;  ///< the analysis of docs/theory.md 4 (what it predicts)
   std::string finding;   ///< what the numbers show

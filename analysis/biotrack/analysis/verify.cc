@@ -74,10 +74,13 @@ LoopMargin ComputeMargin(const DynamicChannel& c, const MarginSearch& search) {
   for (const int sign : {1, -1}) {
     const MarginResult r = NumericalMargin(c, sign, search);
     m.runs += r.runs;
+    // Capped: the sign that gives the margin found no failure (a smaller measured margin of the
+    // other sign is a margin, not a lower bound).
+    if (r.margin < m.numerical) m.capped = !r.bounded;
+    if (r.margin == m.numerical) m.capped = m.capped || !r.bounded;
     m.numerical = std::min(m.numerical, r.margin);
     m.failed_at = std::min(m.failed_at, r.failed_at);
     m.undecided = m.undecided || r.undecided;
-    m.capped = m.capped || !r.bounded;
   }
   return m;
 }
@@ -297,11 +300,13 @@ VerifyReport Verify(const SimConfig& config, const VerifyOptions& options) {
   for (const auto& [name, m] : {std::pair{"velocity", &rep.velocity}, {"angular", &rep.angular}})
     if (m->capped || m->deployed_capped) {
       rep.warnings.push_back(
-          std::string("the ") + name + "-loop margin search found no failure up to its cap (" +
-          FormatShort(ScaledToClosedForm(options.margin_search, m->analytic).upper_cap) +
-          ", or 4 times the closed form): the numerical " +
+          std::string("the ") + name + "-loop margin search found no failure up to the largest " +
+          "delta it tried, " +
           (m->capped ? FormatShort(m->numerical) : FormatShort(m->deployed) + " as deployed") +
-          " is the largest delta tried, a lower bound on the margin, not the margin");
+          " (its bracket stops doubling past the larger of " +
+          FormatShort(options.margin_search.upper_cap) +
+          " and 4 times the closed form): that figure is a lower bound on the margin, not the "
+          "margin");
       rep.notes.push_back(rep.warnings.back());
     }
 

@@ -286,7 +286,7 @@ const std::map<std::string, Doc>& Docs() {
         "stiff far beyond a robot's time scales (a plant, gain or noise far out of range) or "
         "one whose right-hand side switches at nearly every step (a sliding-mode phi far below "
         "1) would otherwise run for minutes; the message names the last step's length and the "
-        "state with the largest error; the shipped continuous configs need at most 153; .inf "
+        "state with the largest error; the shipped continuous configs need at most 178; .inf "
         "never stops a run",
         ""}},
       {"noise.velocity.process_cov",

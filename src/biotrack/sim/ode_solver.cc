@@ -7,6 +7,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <sundials/sundials_context.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -160,11 +161,12 @@ void OdeSolver::ResetCounters() {
 
 const std::string& OdeSolver::last_error() const { return impl_->error; }
 
-std::string OdeSolver::DescribeLastSteps(const char* const* names) const {
-  return impl_->initialised ? biotrack::DescribeLastSteps(impl_->cvode, names) : std::string();
+std::string OdeSolver::DescribeLastSteps(const char* const* names, int num_names) const {
+  return impl_->initialised ? biotrack::DescribeLastSteps(impl_->cvode, names, num_names)
+                            : std::string();
 }
 
-std::string DescribeLastSteps(void* cvode_mem, const char* const* names) {
+std::string DescribeLastSteps(void* cvode_mem, const char* const* names, int num_names) {
   sunrealtype h = 0;
   int order = 0;
   long steps = 0, rejected = 0;
@@ -182,7 +184,10 @@ std::string DescribeLastSteps(void* cvode_mem, const char* const* names) {
     const double* wd = N_VGetArrayPointer(w);
     const double* ed = N_VGetArrayPointer(e);
     double worst = -1;
-    for (sunindextype i = 0; i < N_VGetLength(y); ++i)
+    // The first num_names entries only: a sensitivity run's vector holds its sensitivities
+    // after the states (with weights of 0). No step since the restart: no estimate to read.
+    const sunindextype n = std::min<sunindextype>(N_VGetLength(y), num_names);
+    for (sunindextype i = 0; i < n && steps > 0; ++i)
       if (std::abs(ed[i] * wd[i]) > worst) {
         worst = std::abs(ed[i] * wd[i]);
         limiting = static_cast<int>(i);
@@ -196,9 +201,7 @@ std::string DescribeLastSteps(void* cvode_mem, const char* const* names) {
                 "rejected by the error test",
                 h, order, rejected, rejected + steps);
   std::string out = text;
-  if (limiting >= 0)
-    out += std::string(", the largest error in state ") +
-           (names ? std::string(names[limiting]) : std::to_string(limiting));
+  if (limiting >= 0) out += std::string(", the largest error in state ") + names[limiting];
   return out;
 }
 

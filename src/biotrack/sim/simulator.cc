@@ -225,7 +225,7 @@ void Simulator::Impl::RunContinuous(const SimConfig& c, const RunOptions& opt,
     double Time() const { return solver.time(); }
     std::string Error() const { return solver.last_error(); }
     long Steps() const { return solver.total_steps(); }
-    std::string LastSteps() const { return solver.DescribeLastSteps(kLoopStateNames); }
+    std::string LastSteps() const { return solver.DescribeLastSteps(kLoopStateNames, kLoopStates); }
     void SetStepLimit(long n) { solver.SetMaxSteps(n); }
   } stepper{solver, y};
 

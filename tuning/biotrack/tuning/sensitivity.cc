@@ -588,7 +588,9 @@ SensitivityResult SensitivitySimulator::Run(const SimConfig& c,
       return m.error.empty() ? "CVode flag " + std::to_string(flag) : m.error;
     }
     long Steps() const { return steps_total + m.Steps() - steps0; }
-    std::string LastSteps() const { return DescribeLastSteps(m.cvode, kLoopStateNames); }
+    std::string LastSteps() const {
+      return DescribeLastSteps(m.cvode, kLoopStateNames, kLoopStates);
+    }
     void SetStepLimit(long n) {
       Impl::Require(CVodeSetMaxNumSteps(m.cvode, n), "CVodeSetMaxNumSteps");
     }

@@ -12,9 +12,10 @@ namespace biotrack {
 
 /// What limited a CVODES memory's last steps, in words, for a run stopped by its step budget:
 /// the last step's length and order, the share of steps the error test rejected, and the state
-/// (named by `names`, one per state, or its index) whose estimated local error was the largest
-/// against its tolerance. `cvode_mem` is a CVODES memory (void*: SUNDIALS stays out of headers).
-std::string DescribeLastSteps(void* cvode_mem, const char* const* names);
+/// among the first `num_names` (named by `names`) whose estimated local error was the largest
+/// against its tolerance, when a step was taken since the last restart. `cvode_mem` is a CVODES
+/// memory (void*: SUNDIALS stays out of headers).
+std::string DescribeLastSteps(void* cvode_mem, const char* const* names, int num_names);
 
 class OdeSolver {
  public:
@@ -50,7 +51,7 @@ class OdeSolver {
   long total_rhs_evaluations() const { return total_rhs_ + rhs_evaluations(); }
   void ResetCounters();
   /// DescribeLastSteps of this solver.
-  std::string DescribeLastSteps(const char* const* names) const;
+  std::string DescribeLastSteps(const char* const* names, int num_names) const;
   /// CVODE's message for the last failure.
   const std::string& last_error() const;
 
