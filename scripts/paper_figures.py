@@ -49,6 +49,15 @@ FAULTS = ("faults=[{at: 4.0, model: pose, kind: state_scale, factors: [1.5, 1.5,
           "{at: 12.0, model: velocity, kind: state_scale, factors: [1.5, 1.5]}]")
 
 
+def save(fig, out, name):
+    """Writes the figure as out/name and closes it; returns the path."""
+    fig.tight_layout()
+    path = os.path.join(out, name)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
 def run(biotrack, config, out, sets=()):
     cmd = [biotrack, "simulate", os.path.join(ROOT, "configs", "paper", config), "--out", out, "-q"]
     for s in sets:
@@ -84,11 +93,7 @@ def speed_jump(biotrack, runs, out):
                       "CB starts at v_r(0) = k1·e1 + v_d = 5 m/s; its speed jumps at the switch only on the printed "
                       "x = 11 + t (A); BB stays bounded by k1·B1 + v_d")
     axes[1].set_xlabel("t [s]")
-    fig.tight_layout()
-    path = os.path.join(out, "speed_jump.png")
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path, {"CB": scb["metrics"], "CB variant A": scba["metrics"], "BB": sbb["metrics"]}
+    return save(fig, out, "speed_jump.png"), {"CB": scb["metrics"], "CB variant A": scba["metrics"], "BB": sbb["metrics"]}
 
 
 def paths_torques(biotrack, runs, out):
@@ -125,11 +130,7 @@ def paths_torques(biotrack, runs, out):
         ax.set_xlabel("t [s]")
         ax.set_ylabel("τ_L [N m]")
         ax.legend(loc="upper right", fontsize=9)
-    fig.tight_layout()
-    path = os.path.join(out, "paths_torques.png")
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path, stats
+    return save(fig, out, "paths_torques.png"), stats
 
 
 def disturbance(biotrack, runs, out):
@@ -156,11 +157,7 @@ def disturbance(biotrack, runs, out):
     ax.set_xlabel("t [s]")
     ax.set_ylabel("position error |(e1, e2)| [m]")
     ax.legend(loc="upper center", fontsize=9)
-    fig.tight_layout()
-    path = os.path.join(out, "disturbance.png")
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path, stats
+    return save(fig, out, "disturbance.png"), stats
 
 
 def torque_noise(biotrack, runs, out):
@@ -187,11 +184,7 @@ def torque_noise(biotrack, runs, out):
     axes[1].set_xlabel("t [s]")
     axes[1].set_ylabel("τ_L [N m]")
     axes[1].legend(loc="upper right")
-    fig.tight_layout()
-    path = os.path.join(out, "torque_noise.png")
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path, stats
+    return save(fig, out, "torque_noise.png"), stats
 
 
 def kf_vs_asif(biotrack, runs, out):
@@ -216,11 +209,7 @@ def kf_vs_asif(biotrack, runs, out):
     axes[0].text(12.1, axes[0].get_ylim()[1] * 0.8, "velocity fault", fontsize=9)
     axes[0].set_title("Estimation under model faults (4 s pose, 12 s velocity): estimate − truth")
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    path = os.path.join(out, "kf_vs_asif.png")
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path, {"KF": skf["rmse"], "ASIF": sasif["rmse"]}
+    return save(fig, out, "kf_vs_asif.png"), {"KF": skf["rmse"], "ASIF": sasif["rmse"]}
 
 
 def main():

@@ -98,7 +98,8 @@ TEST_P(SensitivityTest, MetricsAndGradientsMatchThePlainSimulator) {
       const double fd = (fp[i] - fm[i]) / (2 * h);
       // Scale: the metric's own size over the parameter's (a relative sensitivity of 1). The
       // plain run's own error is ~1e-11 of f after the step path's jump at 8 s (the torque
-      // spike; measured: the differences drift as 1/h below h = 1e-4), 5e-7 of f/p once divided
+      // spike; measured under variant A's larger jump, a bound for the shipped C's: the
+      // differences drift as 1/h below h = 1e-4), 5e-7 of f/p once divided
       // by 2h. Tolerance: 1e-5 relative plus 5e-6 of the scale, about 10x that budget.
       const double scale = std::abs(pv[i]) / p0;
       EXPECT_NEAR(g[i], fd, 5e-6 * scale + 1e-5 * std::abs(fd))
