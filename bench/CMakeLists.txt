@@ -18,10 +18,9 @@ add_executable(paper_circle_odeint ${CMAKE_CURRENT_SOURCE_DIR}/handwritten/paper
 target_compile_options(paper_circle_odeint PRIVATE ${BIOTRACK_WARNINGS} -Wno-maybe-uninitialized)
 # The same right-hand side on SUNDIALS's ARKODE ERK and CVODES Adams, as a user writes them
 # (issue 29's first lever, measured in bench/throughput.md); ARKODE is in Debian's libsundials-dev.
-find_library(BIOTRACK_ARKODE_LIBRARY sundials_arkode)
-if(BIOTRACK_ARKODE_LIBRARY)
+if(TARGET SUNDIALS::arkode)
   add_executable(paper_circle_sundials ${CMAKE_CURRENT_SOURCE_DIR}/handwritten/paper_circle_sundials.cc)
   target_compile_options(paper_circle_sundials PRIVATE ${BIOTRACK_WARNINGS})
-  target_link_libraries(paper_circle_sundials PRIVATE ${BIOTRACK_ARKODE_LIBRARY} SUNDIALS::cvodes
+  target_link_libraries(paper_circle_sundials PRIVATE SUNDIALS::arkode SUNDIALS::cvodes
                         SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint)
 endif()

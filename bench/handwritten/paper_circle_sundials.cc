@@ -6,6 +6,7 @@
 //
 //   paper_circle_sundials --method erk|adams [--rtol R] [--atol A] [--outputs N] [--repeat N]
 //
+// Written for the SUNDIALS 6 of Debian 12 (SUNContext_Create's first argument, ERKStep's API).
 // prints one JSON line like paper_circle_odeint's: the final state, the first integration's wall
 // time (`seconds`), the least over --repeat (`seconds_min`), the steps and right-hand sides.
 // --outputs N stops at N equally spaced output times (the simulator's grid: 2000), else 1.
@@ -81,7 +82,11 @@ int main(int argc, char** argv) {
       ERKStepSStolerances(mem, rtol, atol);
       ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5);
       ERKStepSetMaxNumSteps(mem, 10000000);
-      for (long k = 1; k <= outputs; ++k) ERKStepEvolve(mem, 20.0 * k / outputs, y, &t, ARK_NORMAL);
+      for (long k = 1; k <= outputs; ++k)
+        if (ERKStepEvolve(mem, 20.0 * k / outputs, y, &t, ARK_NORMAL) < 0) {
+          std::fprintf(stderr, "ERKStepEvolve failed at t = %g\n", t);
+          return 1;
+        }
       ERKStepGetNumSteps(mem, &steps);
       ERKStepFree(&mem);
     } else {
@@ -91,7 +96,11 @@ int main(int argc, char** argv) {
       SUNNonlinearSolver nls = SUNNonlinSol_FixedPoint(y, 0, ctx);
       CVodeSetNonlinearSolver(mem, nls);
       CVodeSetMaxNumSteps(mem, 10000000);
-      for (long k = 1; k <= outputs; ++k) CVode(mem, 20.0 * k / outputs, y, &t, CV_NORMAL);
+      for (long k = 1; k <= outputs; ++k)
+        if (CVode(mem, 20.0 * k / outputs, y, &t, CV_NORMAL) < 0) {
+          std::fprintf(stderr, "CVode failed at t = %g\n", t);
+          return 1;
+        }
       CVodeGetNumSteps(mem, &steps);
       CVodeFree(&mem);
       SUNNonlinSolFree(nls);

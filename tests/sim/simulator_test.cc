@@ -142,21 +142,26 @@ TEST(Simulator, ASwitchingLoopEndsOnItsBudgetWithinAnIntervalAndNamesTheState) {
   EXPECT_GT(free_run.solver.steps, 100000);
 }
 
-// The key's help says the shipped continuous configs need at most 178 steps per simulated second
+// The key's help says the shipped continuous configs (every simulation config under configs/ but
+// the tuning problems) need at most 178 steps per simulated second
 // (the Fig. 7 BB config, at rtol 3e-11 under its sinusoid; bisected with the command, `--set
 // simulation.max_steps_per_second=N`: it fails at 176).
-TEST(Simulator, EveryShippedContinuousPaperConfigRunsWithinTheDocumentedRate) {
+TEST(Simulator, EveryShippedContinuousConfigRunsWithinTheDocumentedRate) {
   int continuous = 0;
-  for (const auto& entry :
-       std::filesystem::directory_iterator(testing::SourcePath("configs/paper"))) {
-    if (entry.path().extension() != ".yaml") continue;
-    SimConfig c = LoadSimConfig(entry.path().string());
+  std::vector<std::filesystem::path> files;
+  for (const char* dir : {"configs/paper", "configs/plant", "configs/model", "configs/estimation",
+                          "configs/warehouse", "configs/campaign"})
+    for (const auto& entry : std::filesystem::directory_iterator(testing::SourcePath(dir)))
+      files.push_back(entry.path());
+  for (const auto& path : files) {
+    if (path.extension() != ".yaml") continue;
+    SimConfig c = LoadSimConfig(path.string());
     if (c.simulation.mode != SimulationConfig::Mode::kContinuous) continue;
     ++continuous;
     c.simulation.max_steps_per_second = 178;
-    EXPECT_EQ(Simulate(c, NoTrajectory()).status, RunStatus::kOk) << entry.path();
+    EXPECT_EQ(Simulate(c, NoTrajectory()).status, RunStatus::kOk) << path;
   }
-  EXPECT_GE(continuous, 5);  // the circle pair, BB on the step path, the Fig. 7 pair
+  EXPECT_GE(continuous, 8);  // configs/paper's 5, the heavier plant, model/'s configs
 }
 
 TEST(Simulator, CsvReferenceFollowsItsPoints) {

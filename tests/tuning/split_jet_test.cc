@@ -1,6 +1,6 @@
 // SplitJetGradient (tuning/internal/split_jet.h), the noise fits' gradient in two halves on two
 // threads: its cost and gradient are Ceres' AutoDiffFirstOrderFunction's, bit for bit, and the
-// gradient matches the closed form.
+// gradient matches central differences.
 
 #include "biotrack/tuning/internal/split_jet.h"
 
@@ -8,6 +8,7 @@
 
 #include <ceres/autodiff_first_order_function.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace biotrack::noise_internal {

@@ -124,8 +124,9 @@ struct LoopMargin {
   /// The search stopped at a run whose settling time is beyond the horizon its step budget
   /// reaches (MarginResult::undecided): `numerical` is the largest delta seen to settle.
   bool undecided = false;
-  /// No delta up to the search's cap diverged (MarginResult::bounded false): `numerical` is a
-  /// lower bound, and failed_at +inf. deployed_capped the same for `deployed`.
+  /// The sign that gives `numerical` found no failure up to the search's cap
+  /// (MarginResult::bounded false): `numerical` is a lower bound. deployed_capped the same for
+  /// `deployed`.
   bool capped = false, deployed_capped = false;
   /// As deployed (analysis/deployed.h): plant mismatch, torque limit and, sampled, the period.
   double deployed = 0;            ///< numerical, min over both signs; 0 beyond the max period

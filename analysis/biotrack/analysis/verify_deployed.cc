@@ -49,7 +49,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
       const MarginResult r = DeployedNumericalMargin(d, ch, sign, options.margin_search);
       m.deployed_runs += r.runs;
       if (r.margin < m.deployed) m.deployed_capped = !r.bounded;  // as ComputeMargin's capped
-      if (r.margin == m.deployed) m.deployed_capped = m.deployed_capped || !r.bounded;
+      if (r.margin == m.deployed) m.deployed_capped = m.deployed_capped && !r.bounded;
       m.deployed = std::min(m.deployed, r.margin);
       m.deployed_failed_at = std::min(m.deployed_failed_at, r.failed_at);
       if (r.undecided && !m.undecided) {

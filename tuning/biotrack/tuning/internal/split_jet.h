@@ -6,6 +6,7 @@
 #include <ceres/jet.h>
 
 #include <exception>
+#include <system_error>
 #include <thread>
 
 namespace biotrack::noise_internal {
@@ -15,9 +16,10 @@ namespace biotrack::noise_internal {
 /// on two threads where the machine has two cores. Jet arithmetic is per direction (the value
 /// part the same double operations in both halves, each derivative the same operations as in
 /// one Jet<double, kP> pass), so the cost and gradient are ceres::AutoDiffFirstOrderFunction's
-/// bit for bit (tests/tuning/split_jet_test.cc). On an hour's pose log the fit takes 0.41 of the
-/// single pass's wall time and 0.71 of its CPU (two half jets do less work than one whole).
-/// Without a gradient: one double pass.
+/// bit for bit (tests/tuning/split_jet_test.cc; this holds without floating-point contraction,
+/// as this project builds: no -march, so no FMA). On an hour's pose log the whole fit-noise
+/// command takes 0.41 of the single pass's wall time and 0.71 of its CPU (two half jets do less
+/// work than one whole). Without a gradient: one double pass.
 template <typename F, int kP>
 class SplitJetGradient final : public ceres::FirstOrderFunction {
  public:
@@ -28,22 +30,35 @@ class SplitJetGradient final : public ceres::FirstOrderFunction {
     constexpr int kFirst = kP / 2, kSecond = kP - kFirst;
     double cost_first = 0, cost_second = 0;
     bool ok_first = false, ok_second = false;
-    if (std::thread::hardware_concurrency() < 2) {
+    static const bool two_cores = std::thread::hardware_concurrency() >= 2;
+    std::exception_ptr failure;
+    bool threaded = false;
+    if (two_cores) {
+      try {
+        std::thread other([&] {
+          try {
+            ok_first = Half<0, kFirst>(x, &cost_first, gradient);
+          } catch (...) {
+            failure = std::current_exception();
+          }
+        });
+        threaded = true;
+        try {
+          ok_second = Half<kFirst, kSecond>(x, &cost_second, gradient + kFirst);
+        } catch (...) {
+          other.join();  // never destroy a joinable thread
+          throw;
+        }
+        other.join();
+      } catch (const std::system_error&) {
+        if (threaded) throw;  // from a half, not from starting the thread
+      }
+    }
+    if (!threaded) {  // one core, or no thread could be started: the halves in turn
       ok_first = Half<0, kFirst>(x, &cost_first, gradient);
       ok_second = Half<kFirst, kSecond>(x, &cost_second, gradient + kFirst);
-    } else {
-      std::exception_ptr failure;
-      std::thread other([&] {
-        try {
-          ok_first = Half<0, kFirst>(x, &cost_first, gradient);
-        } catch (...) {
-          failure = std::current_exception();
-        }
-      });
-      ok_second = Half<kFirst, kSecond>(x, &cost_second, gradient + kFirst);
-      other.join();
-      if (failure) std::rethrow_exception(failure);
     }
+    if (failure) std::rethrow_exception(failure);
     *cost = cost_first;
     return ok_first && ok_second;
   }
