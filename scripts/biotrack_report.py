@@ -710,6 +710,11 @@ def note_text(n):
     return fmt(n)
 
 
+def quotient(a, b):
+    """a / b where both are numbers and b > 0, else None (a cell shown as —)."""
+    return a / b if isinstance(a, (int, float)) and isinstance(b, (int, float)) and b > 0 else None
+
+
 def share_text(x):
     return "—" if not isinstance(x, (int, float)) else "%.3g %%" % (100.0 * x)
 
@@ -736,7 +741,7 @@ def verify_lead(rep, verify):
         m = margins.get(ch) if isinstance(margins.get(ch), dict) else {}
         bound = channel_bound(verify, i)
         deployed = m.get("deployed")
-        ratio = deployed / bound if isinstance(deployed, (int, float)) and isinstance(bound, (int, float)) and bound > 0 else None
+        ratio = quotient(deployed, bound)
         authority = m.get("torque_authority")
         authority_text = (fmt(authority) if authority is not None
                           else "no torque limit" if "torque_authority" in m else "—")
@@ -774,13 +779,13 @@ def verify_lead(rep, verify):
         for ch in ("velocity", "angular"):
             period = (detail.get(ch) or {}).get("period")
             limit = dyn.get(ch)
-            ratio = limit / period if isinstance(limit, (int, float)) and isinstance(period, (int, float)) and period > 0 else None
+            ratio = quotient(limit, period)
             rows.append(["%s loop stable" % ch, fmt(period), fmt(limit), fmt(ratio)])
         if cp.get("max_tracking") is not None:
             period = (detail.get("velocity") or {}).get("period")
             limit = cp.get("max_tracking")
             tol = (cp.get("tracking_detail") or {}).get("tolerance")
-            ratio = limit / period if isinstance(limit, (int, float)) and isinstance(period, (int, float)) and period > 0 else None
+            ratio = quotient(limit, period)
             rows.append(["tracking within %s m" % fmt(tol), fmt(period), fmt(limit), fmt(ratio)])
         rep.lead.append(("grid", "Control period", ["holds", "the config's period [s]", "up to [s]",
                                                     "up to / the config's"], rows))

@@ -123,6 +123,17 @@ struct MarginResult {
   bool undecided = false;
 };
 
+/// Folds one sign's search into the margin over both signs (`*margin` and `*failed_at` start at
+/// +inf): the smaller margin and failure, and whether the sign that gives the margin found no
+/// failure up to its cap (then the margin is a lower bound; at a tie, a sign that measured it
+/// makes it a margin).
+inline void FoldSign(const MarginResult& r, double* margin, double* failed_at, bool* capped) {
+  if (r.margin < *margin) *capped = !r.bounded;
+  if (r.margin == *margin) *capped = *capped && !r.bounded;
+  *margin = std::min(*margin, r.margin);
+  *failed_at = std::min(*failed_at, r.failed_at);
+}
+
 /// The search both numerical margins share (this file's and the deployed loop's): double from
 /// `start` while a run settles (giving up, unbounded, past upper_cap), then halve the bracket
 /// to relative_tolerance (at most 60 halvings). A run that used up its step budget decides

@@ -74,12 +74,7 @@ LoopMargin ComputeMargin(const DynamicChannel& c, const MarginSearch& search) {
   for (const int sign : {1, -1}) {
     const MarginResult r = NumericalMargin(c, sign, search);
     m.runs += r.runs;
-    // Capped: the sign that gives the margin found no failure (a smaller measured margin of the
-    // other sign is a margin, not a lower bound).
-    if (r.margin < m.numerical) m.capped = !r.bounded;
-    if (r.margin == m.numerical) m.capped = m.capped && !r.bounded;  // one sign measured it
-    m.numerical = std::min(m.numerical, r.margin);
-    m.failed_at = std::min(m.failed_at, r.failed_at);
+    FoldSign(r, &m.numerical, &m.failed_at, &m.capped);
     m.undecided = m.undecided || r.undecided;
   }
   return m;

@@ -48,10 +48,7 @@ void AnalyseDeployedLoop(const SimConfig& config, const VerifyOptions& options, 
     for (const int sign : {1, -1}) {
       const MarginResult r = DeployedNumericalMargin(d, ch, sign, options.margin_search);
       m.deployed_runs += r.runs;
-      if (r.margin < m.deployed) m.deployed_capped = !r.bounded;  // as ComputeMargin's capped
-      if (r.margin == m.deployed) m.deployed_capped = m.deployed_capped && !r.bounded;
-      m.deployed = std::min(m.deployed, r.margin);
-      m.deployed_failed_at = std::min(m.deployed_failed_at, r.failed_at);
+      FoldSign(r, &m.deployed, &m.deployed_failed_at, &m.deployed_capped);
       if (r.undecided && !m.undecided) {
         m.undecided = true;
         rep->Fail(VerifyCheck::kMarginSearch,

@@ -602,19 +602,22 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
   // (a longer pipeline): the search widens, 3, 6, 12, 24, 48, over the candidates from that
   // edge on (each round scoring the rows after its own largest), until one wins inside.
   const auto start = std::chrono::steady_clock::now();
-  std::vector<ModelFitResult> fits;
-  std::vector<double> ll;
+  // One round of the search: the candidates lo..hi, each scored over the rows after hi.
+  struct Round {
+    int lo = 0, hi = 0, best = -1;
+    std::vector<ModelFitResult> fits;
+    std::vector<double> ll;
+  };
   std::string first_error;
-  int lo = 0, hi = kMaxInputDelay, best = -1;
-  std::vector<ModelFitResult> prev_fits;
-  std::vector<double> prev_ll;
-  int prev_best = -1, prev_lo = 0, prev_hi = 0;
+  Round round{0, kMaxInputDelay, -1, {}, {}}, previous;
   while (true) {
-    fits.assign(static_cast<size_t>(hi + 1), ModelFitResult{});
-    ll.assign(static_cast<size_t>(hi + 1), std::nan(""));
-    for (int delay = lo; delay <= hi; ++delay) {
+    std::vector<ModelFitResult>& fits = round.fits;
+    std::vector<double>& ll = round.ll;
+    fits.assign(static_cast<size_t>(round.hi + 1), ModelFitResult{});
+    ll.assign(static_cast<size_t>(round.hi + 1), std::nan(""));
+    for (int delay = round.lo; delay <= round.hi; ++delay) {
       try {
-        fits[delay] = FitModelAt(log, o, delay, hi);
+        fits[delay] = FitModelAt(log, o, delay, round.hi);
         // Likelihoods compare only over the same channels: a candidate that loses a channel the
         // documented pairing fits is not comparable (it is marked NaN below unless it wins).
         ll[delay] = fits[delay].log_likelihood;
@@ -622,8 +625,8 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
         if (first_error.empty()) first_error = e.what();
       }
     }
-    best = -1;
-    for (int d = lo; d <= hi; ++d) {
+    int& best = round.best;
+    for (int d = round.lo; d <= round.hi; ++d) {
       if (!std::isfinite(ll[d])) continue;
       if (best < 0) {
         best = d;
@@ -635,32 +638,26 @@ ModelFitResult FitModel(const NoiseLog& log, const ModelFitOptions& o) {
       const bool same_channels = fits[d].channel_identified == fits[best].channel_identified;
       if (more_channels || (same_channels && ll[d] > ll[best])) best = d;
     }
-    if (best < 0 && !prev_fits.empty()) {
+    if (best < 0 && !previous.fits.empty()) {
       // Every candidate of a widened round failed: the previous round's result stands.
-      fits = std::move(prev_fits);
-      ll = std::move(prev_ll);
-      best = prev_best;
-      lo = prev_lo;
-      hi = prev_hi;
+      round = std::move(previous);
       break;
     }
     // Widen only where the largest candidate wins clearly: one within
     // kDelayUndecidedLogLikelihood of a smaller one is undecided, and said so below.
     double runner_up = -std::numeric_limits<double>::infinity();
-    for (int d = lo; d < hi; ++d)
+    for (int d = round.lo; d < round.hi; ++d)
       if (std::isfinite(ll[d])) runner_up = std::max(runner_up, ll[d]);
-    const int next = std::min(2 * hi, kLongestInputDelay);
-    if (best != hi || ll[hi] - runner_up <= kDelayUndecidedLogLikelihood ||
-        hi >= kLongestInputDelay || log.samples() < kMinSamples + next)
+    const int next = std::min(2 * round.hi, kLongestInputDelay);
+    if (best != round.hi || ll[round.hi] - runner_up <= kDelayUndecidedLogLikelihood ||
+        round.hi >= kLongestInputDelay || log.samples() < kMinSamples + next)
       break;
-    prev_fits = fits;
-    prev_ll = ll;
-    prev_best = best;
-    prev_lo = lo;
-    prev_hi = hi;
-    lo = hi;
-    hi = next;
+    previous = round;
+    round = Round{round.hi, next, -1, {}, {}};
   }
+  const int best = round.best, lo = round.lo, hi = round.hi;
+  const std::vector<ModelFitResult>& fits = round.fits;
+  const std::vector<double>& ll = round.ll;
   if (best < 0) throw InputError(first_error);
   ModelFitResult r = fits[best];
   // The candidates of the last round; those below it (compared over fewer rows) are NaN.

@@ -100,8 +100,8 @@ struct ModelFitResult {
   std::vector<double> input_delay_log_likelihood;
   /// The candidates other than the best within kDelayUndecidedLogLikelihood of it.
   std::vector<int> input_delay_rivals;
-  /// The best is the largest candidate of the widest search (kLongestInputDelay, or as far as
-  /// the log's rows allow): the delay may be longer.
+  /// The best is the largest candidate of the widest search, kLongestInputDelay: the delay may
+  /// be longer.
   bool input_delay_at_edge = false;
   /// False for a channel the log does not identify (its torque never changes, ...): its
   /// parameters are left out of model.yaml's robot: and noise blocks.

@@ -98,18 +98,17 @@ void RefuseSpikes(const CsvTable& table, const std::string& file, const std::str
     return v[v.size() / 2];
   };
   const double centre = median(r);
-  for (double& x : r) x = std::abs(x - centre);
-  const double scale = 1.4826 * median(r);
+  std::vector<double> deviation(r.size());
+  for (size_t i = 0; i < r.size(); ++i) deviation[i] = std::abs(r[i] - centre);
+  const double scale = 1.4826 * median(deviation);
   if (!(scale > 0)) return;
   const double limit = kSpikeScale * scale;
   // A one-row glitch of size s leaves r_k = s and r_(k-1) = r_(k+1) = -s/2; a reversal of the
   // motion (a torque or bang-bang switch at a speed peak) leaves r_k = a dt but r_(k+-1) ~ 0,
   // and a jump leaves +-s/2 of opposite signs: only the first is refused.
   std::vector<size_t> rows;
-  for (size_t k = 2; k + 2 < n; ++k) {
-    const double rk = z[k] - 0.5 * (z[k - 1] + z[k + 1]);
-    const double rp = z[k - 1] - 0.5 * (z[k - 2] + z[k]);
-    const double rn = z[k + 1] - 0.5 * (z[k] + z[k + 2]);
+  for (size_t k = 2; k + 2 < n; ++k) {  // r[k - 1] is row k's second difference
+    const double rk = r[k - 1], rp = r[k - 2], rn = r[k];
     const double sign = rk > 0 ? 1.0 : -1.0;
     if (std::abs(rk) > limit && -sign * rp > 0.5 * limit && -sign * rn > 0.5 * limit)
       rows.push_back(k);
