@@ -44,9 +44,21 @@ std::string ReadFile(const std::string& path) {
     throw InputError(path + ": no such file (or not a regular file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot be read");
+  // One read of the whole file where its size is known (a regular file), then whatever follows
+  // (a file still growing).
+  std::string text;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec) {
+    text.resize(static_cast<size_t>(size));
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<size_t>(in.gcount()));
+    if (in.bad()) throw InputError(path + ": cannot be read");
+    in.clear();
+  }
   std::stringstream buf;
   buf << in.rdbuf();
-  return buf.str();
+  text += buf.str();
+  return text;
 }
 
 }  // namespace biotrack

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <limits>
-#include <sstream>
+#include <string_view>
 #include <unordered_map>
 
 #include "biotrack/core/error.h"
+#include "biotrack/io/atomic_file.h"
 
 namespace biotrack {
 
@@ -31,17 +31,19 @@ namespace {
 // The most columns a CSV header may have (a noise log has 6, a reference 3).
 constexpr size_t kMaxCsvColumns = 10000;
 
-std::vector<std::string> SplitLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::stringstream ss(line);
-  while (std::getline(ss, cell, ',')) {
+// The cells of a line, each trimmed of blanks: one more than the line has commas (as
+// std::getline on ',' reads them, a trailing comma giving an empty last cell). Views into line.
+void SplitLine(std::string_view line, std::vector<std::string_view>* cells) {
+  cells->clear();
+  for (;;) {
+    const size_t comma = line.find(',');
+    std::string_view cell = line.substr(0, comma);
     const auto b = cell.find_first_not_of(" \t\r");
     const auto e = cell.find_last_not_of(" \t\r");
-    cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+    cells->push_back(b == std::string_view::npos ? std::string_view() : cell.substr(b, e - b + 1));
+    if (comma == std::string_view::npos) break;
+    line.remove_prefix(comma + 1);
   }
-  if (!line.empty() && line.back() == ',') cells.push_back("");
-  return cells;
 }
 }  // namespace
 
@@ -61,29 +63,36 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
   }
   CsvTable t;
   // A UTF-8 byte order mark (spreadsheet exports write one) is not part of the first column.
-  std::stringstream in(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);
-  std::string line;
+  std::string_view rest(text);
+  if (rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);
+  // Per column of the header: whether it is required or may have gaps.
+  std::vector<char> col_required, col_gappy;
+  std::vector<std::string_view> cells;
   int lineno = 0;
   bool have_header = false;
-  while (std::getline(in, line)) {
+  while (!rest.empty()) {
+    // One line as std::getline reads it (a last line without '\n' included), without its '\r'.
+    const size_t nl = rest.find('\n');
+    std::string_view line = rest.substr(0, nl);
+    rest.remove_prefix(nl == std::string_view::npos ? rest.size() : nl + 1);
     ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
     if (line[0] == '#') continue;
-    std::vector<std::string> cells = SplitLine(line);
+    SplitLine(line, &cells);
     if (!have_header) {
       if (cells.size() > kMaxCsvColumns)
         throw InputError(file + ":" + std::to_string(lineno) + ": the header has " +
                          std::to_string(cells.size()) + " columns; the limit is " +
                          std::to_string(kMaxCsvColumns) + " (biotrack's files have a few dozen)");
-      t.header = cells;
+      t.header.assign(cells.begin(), cells.end());
       t.columns.assign(cells.size(), {});
       std::unordered_map<std::string, size_t> first;  // name -> its first column
-      for (size_t j = 0; j < cells.size(); ++j) {
-        if (cells[j].empty()) continue;
-        const auto [it, fresh] = first.emplace(cells[j], j);
+      for (size_t j = 0; j < t.header.size(); ++j) {
+        if (t.header[j].empty()) continue;
+        const auto [it, fresh] = first.emplace(t.header[j], j);
         if (!fresh)
-          throw InputError(file + ":" + std::to_string(lineno) + ": column '" + cells[j] +
+          throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
                            "' appears twice in the header (columns " +
                            std::to_string(it->second + 1) + " and " + std::to_string(j + 1) +
                            "); expected each name once");
@@ -96,6 +105,16 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
           throw InputError(file + ":" + std::to_string(lineno) + ": missing column '" + r +
                            "'; the header has: " + have);
         }
+      col_required.assign(t.header.size(), 0);
+      col_gappy.assign(t.header.size(), 0);
+      for (size_t j = 0; j < t.header.size(); ++j) {
+        for (const auto& r : required) col_required[j] = col_required[j] || r == t.header[j];
+        for (const auto& r : may_be_missing) col_gappy[j] = col_gappy[j] || r == t.header[j];
+      }
+      // Room for the rows: at most one a line.
+      const size_t rows_guess = static_cast<size_t>(std::count(rest.begin(), rest.end(), '\n')) + 1;
+      for (auto& c : t.columns) c.reserve(rows_guess);
+      t.lines.reserve(rows_guess);
       have_header = true;
       continue;
     }
@@ -105,23 +124,20 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
                        std::to_string(cells.size()));
     for (size_t j = 0; j < cells.size(); ++j) {
       double x = NAN;
-      const std::string& c = cells[j];
+      const std::string_view c = cells[j];
       const char* b = c.data();
       const char* e = c.data() + c.size();
       if (b != e && *b == '+') ++b;
       auto [ptr, ec] = std::from_chars(b, e, x);
       const bool ok = !c.empty() && ec == std::errc() && ptr == e && std::isfinite(x);
-      bool is_required = false, is_gappy = false;
-      for (const auto& r : required) is_required = is_required || r == t.header[j];
-      for (const auto& r : may_be_missing) is_gappy = is_gappy || r == t.header[j];
-      if (!ok && is_required)
+      if (!ok && col_required[j])
         throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
-                         "': expected a finite number, found '" + c + "'");
-      if (!ok && is_gappy && !c.empty() && c != "nan" && c != "NaN" && c != "NAN")
+                         "': expected a finite number, found '" + std::string(c) + "'");
+      if (!ok && col_gappy[j] && !c.empty() && c != "nan" && c != "NaN" && c != "NAN")
         throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
                          "': expected a finite number, or an empty cell or nan for a row "
                          "without a reading, found '" +
-                         c + "'");
+                         std::string(c) + "'");
       t.columns[j].push_back(ok ? x : NAN);
     }
     t.lines.push_back(lineno);
@@ -138,11 +154,7 @@ CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& requir
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > (1u << 30))
     throw InputError(path + ": " + std::to_string(size) + " bytes is too large (limit 1 GiB)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot be read");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  return ParseCsv(buf.str(), path, required, may_be_missing);
+  return ParseCsv(ReadFile(path), path, required, may_be_missing);
 }
 
 void AppendCsvNumber(std::string* out, double x) {
