@@ -10,7 +10,9 @@
 #   2. campaign: a 400-sample one-thread campaign (configs/campaign/circle_spread.yaml), whole
 #      command, per sample, against 400 repetitions of the hand-written loop in one process;
 #   3. gradients: `evaluate --params-file` over 40 points of configs/tune/paper.yaml with
-#      --gradient against without (whole commands).
+#      --gradient against without (whole commands);
+#   4. noise fits of an hour's log (360 001 rows at 10 ms, simulated first): `fit-noise` with the
+#      pose and the velocity model, whole commands (the goal: within 1 s each).
 # Commands alternate A B A B so that load from other jobs hits both alike; medians are printed,
 # with the load average before and after (a loaded machine widens every ratio).
 #   bash bench/throughput.sh [BUILD_DIR] [ROUNDS]
@@ -55,6 +57,15 @@ if [ -f bench/evaluate_points.py ]; then
         --threads 1 --gradient > "$TMP/grad.jsonl"; } 2>> "$TMP/eval-grad-times"
   done
 fi
+"$BIN" simulate configs/paper/noisy_line_bb_bsmc.yaml --set simulation.duration=3600 \
+  --out "$TMP/hour" -q
+for r in $(seq 1 3); do
+  { time "$BIN" fit-noise "$TMP/hour/pose_log.csv" --model pose -q --out "$TMP/fit-pose"; } \
+    2>> "$TMP/fit-pose-times"
+  { time "$BIN" fit-noise "$TMP/hour/velocity_log.csv" --model velocity \
+      --config "$TMP/hour/config.resolved.yaml" -q --out "$TMP/fit-velocity"; } \
+    2>> "$TMP/fit-velocity-times"
+done
 echo "load average after:  $(cut -d' ' -f1-3 /proc/loadavg)"
 
 /usr/bin/python3 - "$TMP" "$ROUNDS" <<'PY'
@@ -97,4 +108,8 @@ if p:
     print("3. evaluate --params-file, 40 points of configs/tune/paper.yaml (3 rounds, median)")
     print("   without --gradient %.3f s, with %.3f s: ratio %.2fx" % (
         statistics.median(p), statistics.median(g), statistics.median(g) / statistics.median(p)))
+fp, fv = times("fit-pose-times"), times("fit-velocity-times")
+print("4. fit-noise on an hour's log (360 001 rows), whole command (3 rounds, median)")
+print("   pose model %.2f s, velocity model %.2f s (goal: within 1 s each)" % (
+    statistics.median(fp), statistics.median(fv)))
 PY

@@ -187,6 +187,56 @@ TEST(NoiseFitAgreement, MleIsALocalMaximum) {
       }
 }
 
+// Newton (the default) and BFGS (the fallback) reach the same optimum: every variance within
+// 1e-2 of its standard error of the other's (each stops within about 1e-3 standard errors of the
+// optimum: Newton at a step of 1e-4, BFGS where its gradient test moves the estimate by about
+// 1e-3), Newton's log L at least BFGS's less 1e-6 nats (its stopping rule is the tighter), and
+// the standard errors within 1e-3 (Newton's information is taken within 0.1 standard errors of
+// the optimum, which changes it by about 0.1 / sqrt(n) relative). The 45 000-row pose log takes
+// Newton's first-rows phase (logs of 20 000 rows or more), the others only the whole-log one.
+TEST(NoiseFitAgreement, NewtonAndBfgsReachTheSameOptimum) {
+  const RobotParams robot;
+  struct Case {
+    const char* name;
+    NoiseLog log;
+    bool full;
+  };
+  const Case cases[] = {
+      {"velocity", GenerateVelocityLog(robot, Diag({2e-4, 5e-5}), Diag({1e-4, 4e-4}), 4000, 31),
+       false},
+      {"velocity full",
+       GenerateVelocityLog(robot, Diag({2e-4, 5e-5}), Diag({1e-4, 4e-4}), 4000, 32), true},
+      {"pose", GeneratePoseLog(Diag({2e-8, 1e-8, 4e-9}), Diag({1e-7, 2e-7, 4e-8}), 4000, 33),
+       false},
+      {"pose 45000 rows",
+       GeneratePoseLog(Diag({2e-8, 1e-8, 4e-9}), Diag({1e-7, 2e-7, 4e-8}), 45000, 34), false},
+  };
+  for (const Case& c : cases) {
+    NoiseFitOptions newton;
+    newton.full = c.full;
+    NoiseFitOptions bfgs = newton;
+    bfgs.solver = NoiseFitSolver::kBfgs;
+    const NoiseFitResult a = FitNoise(c.log, newton), b = FitNoise(c.log, bfgs);
+    ASSERT_TRUE(a.converged && b.converged) << c.name << ": " << a.message << " / " << b.message;
+    EXPECT_EQ(a.message.rfind("Newton: ", 0), 0u) << c.name << ": " << a.message;
+    EXPECT_GE(a.log_likelihood, b.log_likelihood - 1e-6) << c.name;
+    const int d = c.log.dim();
+    for (int which = 0; which < 2; ++which)
+      for (int i = 0; i < d; ++i)
+        for (int j = 0; j <= i; ++j) {
+          if (i != j && !c.full) continue;
+          const auto& ma = which ? a.meas_cov : a.process_cov;
+          const auto& mb = which ? b.meas_cov : b.process_cov;
+          const auto& sa = which ? a.meas_cov_stderr : a.process_cov_stderr;
+          const auto& sb = which ? b.meas_cov_stderr : b.process_cov_stderr;
+          EXPECT_LE(std::abs(ma(i, j) - mb(i, j)), 1e-2 * sb(i, j))
+              << c.name << (which ? " N" : " W") << i << j;
+          EXPECT_NEAR(sa(i, j), sb(i, j), 1e-3 * sb(i, j))
+              << c.name << (which ? " N" : " W") << i << j;
+        }
+  }
+}
+
 // The robot enters through Gamma: fitting with the wrong robot leaves the input's effect in the
 // innovations and inflates W (here by far more than its standard error).
 TEST(NoiseFitAgreement, VelocityModelUsesTheRobot) {

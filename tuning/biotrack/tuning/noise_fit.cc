@@ -179,6 +179,168 @@ Mat<double, D> Fixed(const Eigen::MatrixXd& m) {
   return m;
 }
 
+// Observed information: the Hessian of -log L at th by forward differences of the exact gradient
+// (g0 = the gradient at th), symmetrized. With dimensionless parameters the step 1e-5 leaves a
+// relative truncation error of order 1e-5 (the third derivatives are of the size of the second),
+// far below the sampling error of the standard errors themselves; rounding adds about
+// 1e-16 n / 1e-5, negligible. kP gradient passes; false when one cannot be evaluated.
+template <int kP, typename G>
+bool ObservedInformation(const G& grad, const double* th, const double* g0,
+                         Eigen::Matrix<double, kP, kP>* h) {
+  constexpr double kStep = 1e-5;
+  for (int j = 0; j < kP; ++j) {
+    double tp[kP], gp[kP], cost;
+    std::copy(th, th + kP, tp);
+    tp[j] += kStep;
+    if (!grad.Evaluate(tp, &cost, gp)) return false;
+    for (int i = 0; i < kP; ++i) (*h)(i, j) = (gp[i] - g0[i]) / kStep;
+  }
+  *h = (0.5 * (*h + h->transpose())).eval();
+  return true;
+}
+
+template <int kP>
+struct NewtonOutcome {
+  bool converged = false;
+  int steps = 0;
+  Eigen::Matrix<double, kP, 1> theta, gradient;  ///< the last point and -log L's gradient there
+  Eigen::Matrix<double, kP, kP> information;     ///< the whole log's, at theta
+  bool have_information = false;
+  std::string message;
+};
+
+// The log's first rows, for the matrix of the first Newton steps.
+FilterData Prefix(const FilterData& data, int rows) {
+  FilterData p = data;
+  p.n = rows;
+  const int dim = data.pose ? 3 : 2;
+  p.z.resize(static_cast<size_t>(rows) * dim);
+  p.u.resize(static_cast<size_t>(rows) * 2);
+  if (!p.u_cov.empty()) p.u_cov.resize(static_cast<size_t>(rows) * 3);
+  return p;
+}
+
+// The MLE by Newton steps theta -= M^-1 g on -log L (total: weight 1), each step one gradient
+// pass of the whole log, in two phases:
+//  1. M = the observed information of the log's first rows (a quarter of the log, at most
+//     20 000) at theta, scaled to the whole log's rows: kP + 1 passes of those rows, 0.4 of a
+//     whole pass for an hour's log, recomputed after a step of a standard error or more (the
+//     information per row is about the same along a log). The steps converge quickly while far
+//     off (the ALS start can be 100 standard errors off), then linearly at the rate of the rows'
+//     difference, about a tenth; the phase ends when a step is below kNear standard errors.
+//  2. M = the whole log's observed information (kP passes, which the standard errors need
+//     anyway), and Newton steps on it until a step is below kTolerance standard errors.
+// A step that does not lower the cost is halved. A log under 20 000 rows skips the first phase.
+// On an hour's pose log: 4 + 1 steps, about 14 passes of the whole log where BFGS took 32.
+template <typename F, int kP>
+NewtonOutcome<kP> NewtonMle(const FilterData& data, const F& total,
+                            const noise_internal::SplitJetGradient<F, kP>& grad,
+                            const double* th0) {
+  const int prefix_rows = std::min(20000, data.n / 4);
+  constexpr double kNear = 0.1, kTolerance = 1e-4;
+  constexpr int kMaxSteps = 60;
+  using Vec = Eigen::Matrix<double, kP, 1>;
+  using MatP = Eigen::Matrix<double, kP, kP>;
+  NewtonOutcome<kP> out;
+  Vec theta = Eigen::Map<const Vec>(th0), g;
+  double cost;
+  if (!grad.Evaluate(theta.data(), &cost, g.data())) {
+    out.message = "Newton: the likelihood could not be evaluated at the start";
+    return out;
+  }
+  const bool use_prefix = prefix_rows >= 5000;
+  const FilterData prefix = use_prefix ? Prefix(data, prefix_rows) : FilterData{};
+  F fp = total;
+  fp.data = &prefix;
+  const noise_internal::SplitJetGradient<F, kP> grad_prefix(fp);
+  int phase = use_prefix ? 1 : 2;
+  double last_step = INFINITY;
+  MatP m;
+  bool prefix_current = false;  // m is the first rows' information near theta
+  for (;;) {
+    if (phase == 1 && !prefix_current) {
+      Vec gp;
+      double cp;
+      if (!grad_prefix.Evaluate(theta.data(), &cp, gp.data()) ||
+          !ObservedInformation<kP>(grad_prefix, theta.data(), gp.data(), &m)) {
+        out.message = "Newton: the likelihood of the first rows could not be evaluated";
+        return out;
+      }
+      m *= static_cast<double>(data.n - 1) / (prefix_rows - 1);
+      prefix_current = true;
+    } else if (phase == 2) {
+      // Kept after a step below kNear standard errors: over that step the information changes
+      // by about kNear times its relative standard error, 0.1 / sqrt(n) (the third derivatives
+      // are of the size of the second in these parameters), far below what the tests and the
+      // standard errors can tell.
+      if (!out.have_information &&
+          !ObservedInformation<kP>(grad, theta.data(), g.data(), &out.information)) {
+        out.message = "Newton: the likelihood could not be evaluated near the optimum";
+        return out;
+      }
+      out.have_information = true;
+      m = out.information;
+    }
+    const Eigen::LLT<MatP> llt(m);
+    if (llt.info() != Eigen::Success) {
+      if (phase == 2 && std::isfinite(last_step) && last_step < kNear) {
+        break;  // converged by the first rows' test; the standard errors name the failure
+      }
+      out.message = std::string("Newton: the ") + (phase == 1 ? "first rows'" : "whole log's") +
+                    " observed information is not positive definite";
+      return out;
+    }
+    const Vec step = -llt.solve(g);
+    last_step = std::sqrt(std::max(0.0, -g.dot(step)));  // in standard errors
+    if (phase == 2 && last_step < kTolerance) break;
+    if (phase == 1 && last_step < kNear) {
+      phase = 2;
+      continue;
+    }
+    if (out.steps == kMaxSteps) {
+      out.message = "Newton: no convergence in " + std::to_string(kMaxSteps) + " steps";
+      return out;
+    }
+    // Accept a step that lowers the cost by a part of its prediction, allowing the rounding
+    // of a sum over n rows (1e-12 of the cost: below the decrease of a step of kTolerance
+    // standard errors, 5e-9 nats, only for costs beyond 5000 nats, where the sum's own
+    // rounding is of that size).
+    double taken = 0.0;  // the accepted fraction of the step
+    for (double alpha = 1.0; alpha > 1e-9 && taken == 0.0; alpha *= 0.5) {
+      const Vec trial = theta + alpha * step;
+      Vec gt;
+      double ct;
+      if (grad.Evaluate(trial.data(), &ct, gt.data()) &&
+          ct <= cost + 1e-4 * alpha * g.dot(step) + 1e-12 * std::abs(cost)) {
+        theta = trial;
+        g = gt;
+        cost = ct;
+        taken = alpha;
+      }
+    }
+    if (taken == 0.0) {
+      out.message = "Newton: no step lowers the cost";
+      return out;
+    }
+    // The first rows' information is recomputed after a step of a standard error or more (it
+    // only sets the rate), the whole log's after one of kNear or more (its test decides).
+    if (taken * last_step >= 1.0) prefix_current = false;
+    if (taken * last_step >= kNear) out.have_information = false;
+    ++out.steps;
+  }
+  out.converged = true;
+  out.theta = theta;
+  out.gradient = g;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2g", last_step);
+  out.message = "Newton: " + std::to_string(out.steps) + " steps" +
+                (use_prefix ? " (the first on the first " + std::to_string(prefix_rows) +
+                                  " rows' observed information)"
+                            : std::string()) +
+                "; last step " + buf + " standard errors";
+  return out;
+}
+
 template <int D, bool kFull>
 void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::MatrixXd& n0,
             const NoiseFitOptions& o, NoiseFitResult* r) {
@@ -196,31 +358,52 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   P::Pack(w0, f.scale_w, th);
   P::Pack(n0, f.scale_n, th + P::kPerCov);
 
-  ceres::GradientProblem problem(new noise_internal::SplitJetGradient<F, kP>(f));
-  ceres::GradientProblemSolver::Options so;
-  so.line_search_direction_type = ceres::BFGS;
-  so.max_num_iterations = o.max_iterations;
-  // The cost is -log L / n. A relative change of 1e-11 is about 1e-10 |log L| nats in total,
-  // which moves the parameters by a tiny fraction of a standard error.
-  so.function_tolerance = 1e-11;
-  so.gradient_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
-  so.logging_type = ceres::SILENT;
-  ceres::GradientProblemSolver::Summary summary;
-  // Ceres' own warnings (a residual that is not finite at a trial point, ...) would flood the
-  // terminal, -q or not; the fit reports its outcome in its result.
-  FLAGS_minloglevel = std::max(FLAGS_minloglevel, 3);
-  ceres::Solve(so, problem, th, &summary);
-  r->iterations = static_cast<int>(summary.iterations.size());
-  r->message = summary.BriefReport();
-  // A line search that stops for lack of progress at the optimum is not a failure: accept it
-  // when the gradient of -log L / n is below 1e-3 / sqrt(n), which moves the estimate by about
-  // 1e-3 of a standard error (the per-sample curvature is of order 1 in these parameters).
-  const double g_max =
-      summary.iterations.empty() ? INFINITY : summary.iterations.back().gradient_max_norm;
-  r->converged = summary.termination_type == ceres::CONVERGENCE ||
-                 (summary.termination_type != ceres::USER_FAILURE &&
-                  g_max * std::sqrt(static_cast<double>(data.n)) < 1e-3);
+  F total = f;
+  total.weight = 1.0;
+  const noise_internal::SplitJetGradient<F, kP> grad_fn(total);
+  Eigen::Matrix<double, kP, kP> h;  // the observed information at th, once known
+  double g0[kP];                    // the gradient of -log L at th
+  bool have_h = false, have_g = false;
+  if (o.solver == NoiseFitSolver::kNewton) {
+    const NewtonOutcome<kP> nw = NewtonMle<F, kP>(data, total, grad_fn, th);
+    r->iterations = nw.steps;
+    r->message = nw.message;
+    r->converged = nw.converged;
+    if (nw.converged) {
+      std::copy(nw.theta.data(), nw.theta.data() + kP, th);
+      std::copy(nw.gradient.data(), nw.gradient.data() + kP, g0);
+      h = nw.information;
+      have_g = true;
+      have_h = nw.have_information;
+    }
+  }
+  if (!r->converged) {  // BFGS: chosen, or Newton's steps failed (from the same start)
+    ceres::GradientProblem problem(new noise_internal::SplitJetGradient<F, kP>(f));
+    ceres::GradientProblemSolver::Options so;
+    so.line_search_direction_type = ceres::BFGS;
+    so.max_num_iterations = o.max_iterations;
+    // The cost is -log L / n. A relative change of 1e-11 is about 1e-10 |log L| nats in total,
+    // which moves the parameters by a tiny fraction of a standard error.
+    so.function_tolerance = 1e-11;
+    so.gradient_tolerance = 1e-10;
+    so.parameter_tolerance = 1e-10;
+    so.logging_type = ceres::SILENT;
+    ceres::GradientProblemSolver::Summary summary;
+    // Ceres' own warnings (a residual that is not finite at a trial point, ...) would flood the
+    // terminal, -q or not; the fit reports its outcome in its result.
+    FLAGS_minloglevel = std::max(FLAGS_minloglevel, 3);
+    ceres::Solve(so, problem, th, &summary);
+    r->iterations += static_cast<int>(summary.iterations.size());
+    r->message = (r->message.empty() ? "" : r->message + "; then ") + summary.BriefReport();
+    // A line search that stops for lack of progress at the optimum is not a failure: accept it
+    // when the gradient of -log L / n is below 1e-3 / sqrt(n), which moves the estimate by about
+    // 1e-3 of a standard error (the per-sample curvature is of order 1 in these parameters).
+    const double g_max =
+        summary.iterations.empty() ? INFINITY : summary.iterations.back().gradient_max_norm;
+    r->converged = summary.termination_type == ceres::CONVERGENCE ||
+                   (summary.termination_type != ceres::USER_FAILURE &&
+                    g_max * std::sqrt(static_cast<double>(data.n)) < 1e-3);
+  }
 
   Mat<double, D> w, nm;
   P::Unpack(th, f.scale_w, &w);
@@ -235,29 +418,15 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
     return;
   }
 
-  // Observed information: the Hessian of -log L by forward differences of the exact gradient.
-  // With dimensionless parameters the step 1e-5 leaves a relative truncation error of order
-  // 1e-5 (the third derivatives are of the size of the second), far below the sampling error
-  // of the standard errors themselves; rounding adds about 1e-16 n / 1e-5, negligible.
-  F total = f;
-  total.weight = 1.0;
-  const noise_internal::SplitJetGradient<F, kP> grad_fn(total);
-  constexpr double kStep = 1e-5;
-  Eigen::Matrix<double, kP, kP> h;
-  double g0[kP], cost;
-  bool ok = grad_fn.Evaluate(th, &cost, g0);
-  for (int j = 0; j < kP && ok; ++j) {
-    double tp[kP], gp[kP];
-    std::copy(th, th + kP, tp);
-    tp[j] += kStep;
-    ok = grad_fn.Evaluate(tp, &cost, gp);
-    for (int i = 0; i < kP; ++i) h(i, j) = (gp[i] - g0[i]) / kStep;
-  }
+  // Observed information: the Hessian of -log L by forward differences of the exact gradient
+  // (ObservedInformation), the Newton path's own at its last point.
+  double cost;
+  bool ok = have_h || ((have_g || grad_fn.Evaluate(th, &cost, g0)) &&
+                       ObservedInformation<kP>(grad_fn, th, g0, &h));
   if (!ok) {
     r->message += "; no standard errors: the likelihood could not be evaluated near the optimum";
     return;
   }
-  h = (0.5 * (h + h.transpose())).eval();
   const Eigen::LLT<Eigen::Matrix<double, kP, kP>> llt(h);
   if (llt.info() != Eigen::Success) {
     r->message += "; no standard errors: the observed information is not positive definite";

@@ -15,10 +15,11 @@
 //    x_0 = z_0, P_0 = N (the exact posterior after z_0 under a flat prior), so the likelihood is
 //    that of z_1..z_{n-1} given z_0:  -log L = 1/2 sum_k (log det S_k + e_k' S_k^-1 e_k + d log
 //    2pi). Variances on a log scale (diagonal) or a Cholesky factor with a log diagonal (full);
-//    solved with Ceres (automatic differentiation through the whole recursion, BFGS line search).
-//    Standard errors: inverse observed information (the Hessian of -log L at the optimum, by
-//    central differences of the exact gradient), mapped to the covariance scale by the delta
-//    method.
+//    the gradient by forward-mode automatic differentiation (Ceres jets) through the whole
+//    recursion, and Newton steps on the observed information (NoiseFitSolver; Ceres' BFGS as the
+//    fallback). Standard errors: inverse observed information (the Hessian of -log L at the
+//    optimum, by forward differences of the exact gradient), mapped to the covariance scale by
+//    the delta method.
 //  - als: autocovariance least squares (Odelson, Rajamani, Rawlings, Automatica 42:303-308,
 //    2006) on the innovations of a constant-gain suboptimal filter, solved with Ceres with
 //    non-negative variances; standard errors by batch means of the per-sample contributions.
@@ -91,8 +92,16 @@ NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseMo
 /// Fewest rows a fit of `model` accepts (20 per fitted number, at least 100).
 int MinimumNoiseLogSamples(NoiseModel model, bool full);
 
+/// How the MLE is searched. kNewton (the default): Newton steps on the observed information,
+/// from the first rows' information to the whole log's at the end (a few likelihood passes);
+/// it falls back to kBfgs when its steps stop making progress. kBfgs: Ceres' BFGS line search
+/// (each iteration a pass, about four times as many in all), kept as that fallback and as the
+/// reference the tests compare the Newton path with.
+enum class NoiseFitSolver { kNewton, kBfgs };
+
 struct NoiseFitOptions {
   NoiseFitMethod method = NoiseFitMethod::kMle;
+  NoiseFitSolver solver = NoiseFitSolver::kNewton;
   bool full = false;                ///< full covariances (Cholesky factor) instead of diagonal
   double false_switch_rate = 0.01;  ///< target fraction of falsely switched samples, in (0, 0.5)
   RobotParams robot;  ///< for Gamma, and the friction and bias (velocity model): the robot logged

@@ -21,6 +21,14 @@
 
 #include "biotrack/core/math.h"
 
+// GCC leaves the Jet arithmetic's Eigen assignment loops out of line in these long functions (a
+// call per Jet product: a sixth of an hour's pose fit); flatten inlines every call into them.
+#if defined(__GNUC__)
+#define BIOTRACK_NOISE_FLATTEN __attribute__((flatten))
+#else
+#define BIOTRACK_NOISE_FLATTEN
+#endif
+
 namespace biotrack::noise_internal {
 
 /// The log in the form the recursion reads: row-major arrays.
@@ -48,7 +56,7 @@ using Vec = Eigen::Matrix<T, D, 1>;
 /// Lower Cholesky factor of a small SPD matrix and the reciprocals of its diagonal; false when
 /// not positive definite.
 template <typename T, int D>
-bool SmallCholesky(const Mat<T, D>& s, Mat<T, D>* l, Vec<T, D>* inv_diag) {
+BIOTRACK_NOISE_FLATTEN bool SmallCholesky(const Mat<T, D>& s, Mat<T, D>* l, Vec<T, D>* inv_diag) {
   l->setZero();
   for (int j = 0; j < D; ++j) {
     T d = s(j, j);
@@ -68,7 +76,8 @@ bool SmallCholesky(const Mat<T, D>& s, Mat<T, D>* l, Vec<T, D>* inv_diag) {
 
 /// Solves L y = b in place for every column of b (L lower triangular, inv_diag = 1 / L_ii).
 template <typename T, int D, int C>
-void ForwardSolve(const Mat<T, D>& l, const Vec<T, D>& inv_diag, Eigen::Matrix<T, D, C>* b) {
+BIOTRACK_NOISE_FLATTEN void ForwardSolve(const Mat<T, D>& l, const Vec<T, D>& inv_diag,
+                                         Eigen::Matrix<T, D, C>* b) {
   for (int c = 0; c < b->cols(); ++c)
     for (int i = 0; i < D; ++i) {
       T x = (*b)(i, c);
@@ -80,7 +89,8 @@ void ForwardSolve(const Mat<T, D>& l, const Vec<T, D>& inv_diag, Eigen::Matrix<T
 /// Runs the filter; calls visit(k, e, S, P-) after each innovation (doubles or Jets). Returns
 /// -log L, or NaN when a covariance stops being positive definite.
 template <typename T, int D, typename Visitor>
-T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm, Visitor&& visit) {
+BIOTRACK_NOISE_FLATTEN T RunFilter(const FilterData& data, const Mat<T, D>& w, const Mat<T, D>& nm,
+                                   Visitor&& visit) {
   constexpr double kLog2Pi = 1.8378770664093454836;
   Vec<T, D> x;
   for (int i = 0; i < D; ++i) x[i] = T(data.z[i]);

@@ -12,14 +12,17 @@
 namespace biotrack::noise_internal {
 
 /// The gradient of f (a functor `bool f(const T* x, T* cost)` for T = double and Jets) by
-/// forward-mode jets with its kP directions split in two halves, each a Jet<double, kP/2> pass,
-/// on two threads where the machine has two cores. Jet arithmetic is per direction (the value
-/// part the same double operations in both halves, each derivative the same operations as in
-/// one Jet<double, kP> pass), so the cost and gradient are ceres::AutoDiffFirstOrderFunction's
-/// bit for bit (tests/tuning/split_jet_test.cc; this holds without floating-point contraction,
-/// as this project builds: no -march, so no FMA). On an hour's pose log the whole fit-noise
-/// command takes 0.41 of the single pass's wall time and 0.71 of its CPU (two half jets do less
-/// work than one whole). Without a gradient: one double pass.
+/// forward-mode jets with its kP directions split in two halves, each a Jet pass of half the
+/// directions padded to an even width (Jet<double, 4> for 3: Eigen's two-double packets; the
+/// whole fit of an hour's pose log took 0.67 of its unpadded time; the extra direction is zero
+/// and changes no bit), on two threads where the machine has two cores. Jet arithmetic is per
+/// direction (the value part the same double operations in both halves, each derivative the same
+/// operations as in one Jet<double, kP> pass), so the cost and gradient are
+/// ceres::AutoDiffFirstOrderFunction's bit for bit (tests/tuning/split_jet_test.cc; this holds
+/// without floating-point contraction, as this project builds: no -march, so no FMA). With the BFGS
+/// path on an hour's pose log the split took the whole fit-noise command to 0.41 of the single
+/// pass's wall time and 0.71 of its CPU (two half jets do less work than one whole). Without a
+/// gradient: one double pass.
 template <typename F, int kP>
 class SplitJetGradient final : public ceres::FirstOrderFunction {
  public:
@@ -64,10 +67,11 @@ class SplitJetGradient final : public ceres::FirstOrderFunction {
   }
 
  private:
-  // Directions [kOffset, kOffset + kN) of the gradient into g[0, kN).
+  // Directions [kOffset, kOffset + kN) of the gradient into g[0, kN), on a jet of kN directions
+  // rounded up to even (the last one then stays zero).
   template <int kOffset, int kN>
   bool Half(const double* x, double* cost, double* g) const {
-    using J = ceres::Jet<double, kN>;
+    using J = ceres::Jet<double, (kN + 1) / 2 * 2>;
     J xj[kP];
     for (int i = 0; i < kP; ++i) {
       xj[i] = J(x[i]);
