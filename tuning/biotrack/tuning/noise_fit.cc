@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <memory>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <ceres/autodiff_first_order_function.h>
 #include <ceres/gradient_problem.h>
@@ -179,6 +181,56 @@ Mat<double, D> Fixed(const Eigen::MatrixXd& m) {
   return m;
 }
 
+// Steady-state gain of the per-channel random walk with W_ii, N_ii (docs/theory.md 5.3's K_ss).
+double SteadyGain(double w, double n) {
+  const double pm = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
+  return pm / (pm + n);
+}
+
+// One filter pass with W = w, N = nm: returns -log L and puts in *stat the switch statistic of
+// each sample (docs/theory.md 5.3: s_k = max_i delta_tv,i K_ss,i / sd_i), for SwitchThreshold.
+// The visitor leaves the recursion's arithmetic alone, so -log L is NoVisit's to the bit.
+template <int D>
+double SwitchPass(const FilterData& data, const Mat<double, D>& w, const Mat<double, D>& nm,
+                  std::vector<double>* stat) {
+  double k_ss[D], sd[D];
+  for (int i = 0; i < D; ++i) {
+    k_ss[i] = SteadyGain(w(i, i), nm(i, i));
+    sd[i] = std::sqrt(nm(i, i) / (1.0 - k_ss[i]));  // steady innovation sd, as the filters use
+  }
+  stat->clear();
+  stat->reserve(data.n);
+  return RunFilter<double, D>(data, w, nm, [&](int, const auto& e, const auto& s, const auto& pm) {
+    // delta_tv = S (S - N)^-1 |e| with S - N = P- (H = I).
+    const Eigen::Matrix<double, D, 1> delta = s * pm.inverse() * e.cwiseAbs();
+    double m = 0.0;
+    for (int i = 0; i < D; ++i) m = std::max(m, delta[i] * k_ss[i] / sd[i]);
+    stat->push_back(m);
+  });
+}
+
+// The switch threshold from SwitchPass's statistic at r's covariances.
+template <int D>
+void SwitchThreshold(std::vector<double> stat, NoiseFitResult* r) {
+  const Mat<double, D> w = r->process_cov, nm = r->meas_cov;
+  if (stat.empty()) return;
+  const size_t count = stat.size();
+  // The switch fires when s_k > c: with c the order statistic of index count - 1 - m, at most
+  // m = floor(rate count) samples switch.
+  const size_t m = static_cast<size_t>(std::floor(r->false_switch_rate * count));
+  const size_t idx = count - 1 - std::min(m, count - 1);
+  std::nth_element(stat.begin(), stat.begin() + static_cast<long>(idx), stat.end());
+  r->switch_c = stat[idx];
+  size_t above = 0;
+  for (double s : stat) above += s > r->switch_c;
+  r->observed_switch_rate = static_cast<double>(above) / count;
+  r->fixed_boundary.resize(D);
+  for (int i = 0; i < D; ++i) {
+    const double k_ss = SteadyGain(w(i, i), nm(i, i));
+    r->fixed_boundary[i] = r->switch_c * std::sqrt(nm(i, i) / (1.0 - k_ss)) / k_ss;
+  }
+}
+
 // Observed information: the Hessian of -log L at th by forward differences of the exact gradient
 // (g0 = the gradient at th), symmetrized. With dimensionless parameters the step 1e-5 leaves a
 // relative truncation error of order 1e-5 (the third derivatives are of the size of the second),
@@ -343,7 +395,7 @@ NewtonOutcome<kP> NewtonMle(const FilterData& data, const F& total,
 
 template <int D, bool kFull>
 void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::MatrixXd& n0,
-            const NoiseFitOptions& o, NoiseFitResult* r) {
+            const NoiseFitOptions& o, NoiseFitResult* r, std::vector<double>* switch_stat) {
   using P = Param<D, kFull>;
   using F = NegLogLikelihood<D, kFull>;
   constexpr int kP = P::kCount;
@@ -410,7 +462,7 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   P::Unpack(th + P::kPerCov, f.scale_n, &nm);
   r->process_cov = w;
   r->meas_cov = nm;
-  r->log_likelihood = -RunFilter<double, D>(data, w, nm, NoVisit{});
+  r->log_likelihood = -SwitchPass<D>(data, w, nm, switch_stat);
   r->process_cov_stderr = Eigen::MatrixXd::Constant(D, D, std::nan(""));
   r->meas_cov_stderr = Eigen::MatrixXd::Constant(D, D, std::nan(""));
   if (!std::isfinite(r->log_likelihood)) {
@@ -450,44 +502,6 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
       r->process_cov_stderr(i, j) = std::sqrt(jw.dot(cov_th * jw));
       r->meas_cov_stderr(i, j) = std::sqrt(jn.dot(cov_th * jn));
     }
-}
-
-// Steady-state gain of the per-channel random walk with W_ii, N_ii (docs/theory.md 5.3's K_ss).
-double SteadyGain(double w, double n) {
-  const double pm = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
-  return pm / (pm + n);
-}
-
-template <int D>
-void SwitchThreshold(const FilterData& data, NoiseFitResult* r) {
-  const Mat<double, D> w = r->process_cov, nm = r->meas_cov;
-  double k_ss[D], sd[D];
-  for (int i = 0; i < D; ++i) {
-    k_ss[i] = SteadyGain(w(i, i), nm(i, i));
-    sd[i] = std::sqrt(nm(i, i) / (1.0 - k_ss[i]));  // steady innovation sd, as the filters use
-  }
-  std::vector<double> stat;
-  stat.reserve(data.n);
-  RunFilter<double, D>(data, w, nm, [&](int, const auto& e, const auto& s, const auto& pm) {
-    // delta_tv = S (S - N)^-1 |e| with S - N = P- (H = I).
-    const Eigen::Matrix<double, D, 1> delta = s * pm.inverse() * e.cwiseAbs();
-    double m = 0.0;
-    for (int i = 0; i < D; ++i) m = std::max(m, delta[i] * k_ss[i] / sd[i]);
-    stat.push_back(m);
-  });
-  if (stat.empty()) return;
-  std::sort(stat.begin(), stat.end());
-  const size_t count = stat.size();
-  // The switch fires when s_k > c: with c the order statistic of index count - 1 - m, at most
-  // m = floor(rate count) samples switch.
-  const size_t m = static_cast<size_t>(std::floor(r->false_switch_rate * count));
-  const size_t idx = count - 1 - std::min(m, count - 1);
-  r->switch_c = stat[idx];
-  size_t above = 0;
-  for (double s : stat) above += s > r->switch_c;
-  r->observed_switch_rate = static_cast<double>(above) / count;
-  r->fixed_boundary.resize(D);
-  for (int i = 0; i < D; ++i) r->fixed_boundary[i] = r->switch_c * sd[i] / k_ss[i];
 }
 
 template <int D>
@@ -541,6 +555,7 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
         "--method mle, which fits the model with them");
   Eigen::MatrixXd w0, n0;
   MomentGuess(data, d, &w0, &n0);
+  std::vector<double> switch_stat;  // SwitchPass's, at the estimate
   if (options.method == NoiseFitMethod::kMle) {
     // Start from the ALS estimate (linear, milliseconds): it lies within a few standard errors
     // of the optimum, so BFGS needs few iterations. The moment guess stays when ALS fails.
@@ -552,24 +567,26 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
       n0 = als.meas_cov;
     }
     if (d == 2)
-      options.full ? FitMle<2, true>(data, w0, n0, options, &r)
-                   : FitMle<2, false>(data, w0, n0, options, &r);
+      options.full ? FitMle<2, true>(data, w0, n0, options, &r, &switch_stat)
+                   : FitMle<2, false>(data, w0, n0, options, &r, &switch_stat);
     else
-      options.full ? FitMle<3, true>(data, w0, n0, options, &r)
-                   : FitMle<3, false>(data, w0, n0, options, &r);
+      options.full ? FitMle<3, true>(data, w0, n0, options, &r, &switch_stat)
+                   : FitMle<3, false>(data, w0, n0, options, &r, &switch_stat);
   } else {
     noise_internal::FitAls(data, d, options.full, w0, n0, &r);
     const bool pd = Eigen::LLT<Eigen::MatrixXd>(r.process_cov).info() == Eigen::Success &&
                     Eigen::LLT<Eigen::MatrixXd>(r.meas_cov).info() == Eigen::Success;
-    r.log_likelihood = pd ? (d == 2 ? LogLikelihoodD<2>(data, r.process_cov, r.meas_cov)
-                                    : LogLikelihoodD<3>(data, r.process_cov, r.meas_cov))
+    r.log_likelihood = pd ? -(d == 2 ? SwitchPass<2>(data, r.process_cov, r.meas_cov, &switch_stat)
+                                     : SwitchPass<3>(data, r.process_cov, r.meas_cov, &switch_stat))
                           : std::nan("");
     if (!pd) {
       r.converged = false;
       r.message += "; the estimate is not positive definite";
     }
   }
-  if (r.converged) d == 2 ? SwitchThreshold<2>(data, &r) : SwitchThreshold<3>(data, &r);
+  if (r.converged)
+    d == 2 ? SwitchThreshold<2>(std::move(switch_stat), &r)
+           : SwitchThreshold<3>(std::move(switch_stat), &r);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
