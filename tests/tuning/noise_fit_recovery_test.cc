@@ -187,13 +187,15 @@ TEST(NoiseFitAgreement, MleIsALocalMaximum) {
       }
 }
 
-// Newton (the default) and BFGS (the fallback) reach the same optimum: every variance within
-// 1e-2 of its standard error of the other's (each stops within about 1e-3 standard errors of the
-// optimum: Newton at a step of 1e-4, BFGS where its gradient test moves the estimate by about
-// 1e-3), Newton's log L at least BFGS's less 1e-6 nats (its stopping rule is the tighter), and
-// the standard errors within 1e-3 (Newton's information is taken within 0.1 standard errors of
-// the optimum, which changes it by about 0.1 / sqrt(n) relative). The 45 000-row pose log takes
-// Newton's first-rows phase (logs of 20 000 rows or more), the others only the whole-log one.
+// Newton (the default) and BFGS (the fallback) reach the same optimum. Newton stops at a step
+// of 1e-4 standard errors; BFGS's gradient test lets it stop short by up to about 1e-2 (measured:
+// 5e-3 on the 45 000-row log, 7e-3 on an hour's velocity log, where Newton's log L is the higher
+// by 1.7e-5 and 4e-5 nats), so every variance within 2e-2 of its standard error of BFGS's, and
+// Newton's log L at least BFGS's less 1e-6 nats (rounding of the sum). The standard errors
+// within 2e-3: Newton's information is taken within 0.1 standard errors of the optimum, which
+// changes it by about 0.1 / sqrt(n), 1.6e-3 at 4000 rows (measured: at most 4.2e-4). Newton
+// must converge by itself (no "; then" BFGS report), through the first rows' phase on the
+// 45 000-row pose log (logs of 20 000 rows or more) and the whole log's alone on the others.
 TEST(NoiseFitAgreement, NewtonAndBfgsReachTheSameOptimum) {
   const RobotParams robot;
   struct Case {
@@ -219,8 +221,12 @@ TEST(NoiseFitAgreement, NewtonAndBfgsReachTheSameOptimum) {
     const NoiseFitResult a = FitNoise(c.log, newton), b = FitNoise(c.log, bfgs);
     ASSERT_TRUE(a.converged && b.converged) << c.name << ": " << a.message << " / " << b.message;
     EXPECT_EQ(a.message.rfind("Newton: ", 0), 0u) << c.name << ": " << a.message;
+    EXPECT_EQ(a.message.find("; then "), std::string::npos) << c.name << ": " << a.message;
+    const bool prefix_phase = a.message.find("rows' observed information") != std::string::npos;
+    EXPECT_EQ(prefix_phase, c.log.samples() >= 20000) << c.name << ": " << a.message;
     EXPECT_GE(a.log_likelihood, b.log_likelihood - 1e-6) << c.name;
     const int d = c.log.dim();
+    double moved = 0.0, se_changed = 0.0;  // the largest, relative to BFGS's standard errors
     for (int which = 0; which < 2; ++which)
       for (int i = 0; i < d; ++i)
         for (int j = 0; j <= i; ++j) {
@@ -229,12 +235,23 @@ TEST(NoiseFitAgreement, NewtonAndBfgsReachTheSameOptimum) {
           const auto& mb = which ? b.meas_cov : b.process_cov;
           const auto& sa = which ? a.meas_cov_stderr : a.process_cov_stderr;
           const auto& sb = which ? b.meas_cov_stderr : b.process_cov_stderr;
-          EXPECT_LE(std::abs(ma(i, j) - mb(i, j)), 1e-2 * sb(i, j))
-              << c.name << (which ? " N" : " W") << i << j;
-          EXPECT_NEAR(sa(i, j), sb(i, j), 1e-3 * sb(i, j))
-              << c.name << (which ? " N" : " W") << i << j;
+          moved = std::max(moved, std::abs(ma(i, j) - mb(i, j)) / sb(i, j));
+          se_changed = std::max(se_changed, std::abs(sa(i, j) - sb(i, j)) / sb(i, j));
         }
+    std::printf(
+        "%s: Newton %d steps, BFGS %d iterations; moved %.2e se, se changed %.2e, "
+        "log L %+.2e\n",
+        c.name, a.iterations, b.iterations, moved, se_changed, a.log_likelihood - b.log_likelihood);
+    EXPECT_LE(moved, 2e-2) << c.name;
+    EXPECT_LE(se_changed, 2e-3) << c.name;
   }
+  // A Newton search cut short hands over to BFGS, which goes on from Newton's last point and
+  // says so: one step allowed where these logs take two.
+  NoiseFitOptions one_step;
+  one_step.max_iterations = 1;
+  const NoiseFitResult cut = FitNoise(cases[2].log, one_step);
+  EXPECT_EQ(cut.message.rfind("Newton: no convergence in 1 steps; then ", 0), 0u) << cut.message;
+  EXPECT_GE(cut.iterations, 2) << cut.message;  // Newton's step and BFGS's iteration
 }
 
 // The robot enters through Gamma: fitting with the wrong robot leaves the input's effect in the

@@ -111,8 +111,13 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
         for (const auto& r : required) col_required[j] = col_required[j] || r == t.header[j];
         for (const auto& r : may_be_missing) col_gappy[j] = col_gappy[j] || r == t.header[j];
       }
-      // Room for the rows: at most one a line.
-      const size_t rows_guess = static_cast<size_t>(std::count(rest.begin(), rest.end(), '\n')) + 1;
+      // Room for the rows: at most one a line, and a row of k cells takes at least k bytes (its
+      // commas and its newline); at most 64 MiB ahead of the rows themselves (a file of blank
+      // lines, or a wide header over short rows, is refused before it would fill them).
+      const size_t cols = t.header.size();
+      const size_t rows_guess =
+          std::min({static_cast<size_t>(std::count(rest.begin(), rest.end(), '\n')) + 1,
+                    rest.size() / cols + 1, (size_t{64} << 20) / (sizeof(double) * cols)});
       for (auto& c : t.columns) c.reserve(rows_guess);
       t.lines.reserve(rows_guess);
       have_header = true;

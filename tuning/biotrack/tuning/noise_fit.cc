@@ -255,8 +255,10 @@ template <int kP>
 struct NewtonOutcome {
   bool converged = false;
   int steps = 0;
-  Eigen::Matrix<double, kP, 1> theta, gradient;  ///< the last point and -log L's gradient there
-  Eigen::Matrix<double, kP, kP> information;     ///< the whole log's, at theta
+  /// The last accepted point (the start, or better) and -log L's gradient there; a fallback
+  /// goes on from theta.
+  Eigen::Matrix<double, kP, 1> theta, gradient;
+  Eigen::Matrix<double, kP, kP> information;  ///< the whole log's, at theta
   bool have_information = false;
   std::string message;
 };
@@ -276,27 +278,34 @@ FilterData Prefix(const FilterData& data, int rows) {
 // pass of the whole log, in two phases:
 //  1. M = the observed information of the log's first rows (a quarter of the log, at most
 //     20 000) at theta, scaled to the whole log's rows: kP + 1 passes of those rows, 0.4 of a
-//     whole pass for an hour's log, recomputed after a step of a standard error or more (the
-//     information per row is about the same along a log). The steps converge quickly while far
-//     off (the ALS start can be 100 standard errors off), then linearly at the rate of the rows'
-//     difference, about a tenth; the phase ends when a step is below kNear standard errors.
+//     whole pass for an hour's log, recomputed after a step of a standard error or more or one
+//     that had to be shortened (the information per row is about the same along a log). The
+//     steps converge quickly while far off (the ALS start can be 100 standard errors off), then
+//     linearly at the rate of the rows' difference, about a tenth; the phase ends when a step
+//     is below kNear standard errors, or when the first rows' information is not positive
+//     definite (a log whose first rows do not excite the model).
 //  2. M = the whole log's observed information (kP passes, which the standard errors need
-//     anyway), and Newton steps on it until a step is below kTolerance standard errors.
-// A step that does not lower the cost is halved. A log under 20 000 rows skips the first phase.
-// On an hour's pose log: 4 + 1 steps, about 14 passes of the whole log where BFGS took 32.
+//     anyway), recomputed after a step of kNear or more or a shortened one, and Newton steps on
+//     it until a step is below kTolerance standard errors.
+// A step that does not lower the cost (but for rounding) is halved. A log under 20 000 rows
+// skips the first phase. At most max_steps steps; on failure (no convergence, a matrix that is
+// not positive definite in the second phase, a likelihood that cannot be evaluated) the outcome
+// says why and keeps the best point reached. On an hour's pose log: 4 + 1 steps, about 14
+// passes of the whole log where BFGS took 32.
 template <typename F, int kP>
 NewtonOutcome<kP> NewtonMle(const FilterData& data, const F& total,
-                            const noise_internal::SplitJetGradient<F, kP>& grad,
-                            const double* th0) {
+                            const noise_internal::SplitJetGradient<F, kP>& grad, const double* th0,
+                            int max_steps) {
   const int prefix_rows = std::min(20000, data.n / 4);
   constexpr double kNear = 0.1, kTolerance = 1e-4;
-  constexpr int kMaxSteps = 60;
   using Vec = Eigen::Matrix<double, kP, 1>;
   using MatP = Eigen::Matrix<double, kP, kP>;
   NewtonOutcome<kP> out;
   Vec theta = Eigen::Map<const Vec>(th0), g;
+  out.theta = theta;
   double cost;
-  if (!grad.Evaluate(theta.data(), &cost, g.data())) {
+  auto finite = [](const Vec& v) { return v.allFinite(); };
+  if (!grad.Evaluate(theta.data(), &cost, g.data()) || !finite(g)) {
     out.message = "Newton: the likelihood could not be evaluated at the start";
     return out;
   }
@@ -314,19 +323,20 @@ NewtonOutcome<kP> NewtonMle(const FilterData& data, const F& total,
       Vec gp;
       double cp;
       if (!grad_prefix.Evaluate(theta.data(), &cp, gp.data()) ||
-          !ObservedInformation<kP>(grad_prefix, theta.data(), gp.data(), &m)) {
-        out.message = "Newton: the likelihood of the first rows could not be evaluated";
-        return out;
+          !ObservedInformation<kP>(grad_prefix, theta.data(), gp.data(), &m) || !m.allFinite()) {
+        phase = 2;  // the whole log's information instead
+        continue;
       }
       m *= static_cast<double>(data.n - 1) / (prefix_rows - 1);
       prefix_current = true;
     } else if (phase == 2) {
-      // Kept after a step below kNear standard errors: over that step the information changes
-      // by about kNear times its relative standard error, 0.1 / sqrt(n) (the third derivatives
-      // are of the size of the second in these parameters), far below what the tests and the
-      // standard errors can tell.
+      // Kept after a full step below kNear standard errors: over that step the information
+      // changes by about kNear times its relative standard error, 0.1 / sqrt(n) (the third
+      // derivatives are of the size of the second in these parameters), far below what the
+      // tests and the standard errors can tell.
       if (!out.have_information &&
-          !ObservedInformation<kP>(grad, theta.data(), g.data(), &out.information)) {
+          (!ObservedInformation<kP>(grad, theta.data(), g.data(), &out.information) ||
+           !out.information.allFinite())) {
         out.message = "Newton: the likelihood could not be evaluated near the optimum";
         return out;
       }
@@ -335,34 +345,39 @@ NewtonOutcome<kP> NewtonMle(const FilterData& data, const F& total,
     }
     const Eigen::LLT<MatP> llt(m);
     if (llt.info() != Eigen::Success) {
-      if (phase == 2 && std::isfinite(last_step) && last_step < kNear) {
-        break;  // converged by the first rows' test; the standard errors name the failure
+      if (phase == 1) {  // the first rows do not determine the model: the whole log's
+        phase = 2;
+        continue;
       }
-      out.message = std::string("Newton: the ") + (phase == 1 ? "first rows'" : "whole log's") +
-                    " observed information is not positive definite";
+      out.message = "Newton: the whole log's observed information is not positive definite";
       return out;
     }
     const Vec step = -llt.solve(g);
-    last_step = std::sqrt(std::max(0.0, -g.dot(step)));  // in standard errors
+    last_step = std::sqrt(-g.dot(step));  // in standard errors
+    if (!std::isfinite(last_step)) {
+      out.message = "Newton: the step is not finite";
+      return out;
+    }
     if (phase == 2 && last_step < kTolerance) break;
     if (phase == 1 && last_step < kNear) {
       phase = 2;
       continue;
     }
-    if (out.steps == kMaxSteps) {
-      out.message = "Newton: no convergence in " + std::to_string(kMaxSteps) + " steps";
+    if (out.steps >= max_steps) {
+      out.message = "Newton: no convergence in " + std::to_string(max_steps) + " steps";
       return out;
     }
-    // Accept a step that lowers the cost by a part of its prediction, allowing the rounding
-    // of a sum over n rows (1e-12 of the cost: below the decrease of a step of kTolerance
-    // standard errors, 5e-9 nats, only for costs beyond 5000 nats, where the sum's own
-    // rounding is of that size).
+    // Accept a step that lowers the cost by a part of its prediction, allowing 1e-12 of the
+    // cost for the rounding of a sum over n rows. On an hour's log (|cost| 7.6e6 nats) that is
+    // 7.6e-6 nats, the predicted decrease of a step of 4e-3 standard errors: steps that short
+    // are taken on the quadratic model's word, which near the optimum is exact to rounding, and
+    // the convergence test reads the gradient, not the cost.
     double taken = 0.0;  // the accepted fraction of the step
     for (double alpha = 1.0; alpha > 1e-9 && taken == 0.0; alpha *= 0.5) {
       const Vec trial = theta + alpha * step;
       Vec gt;
       double ct;
-      if (grad.Evaluate(trial.data(), &ct, gt.data()) &&
+      if (grad.Evaluate(trial.data(), &ct, gt.data()) && finite(gt) &&
           ct <= cost + 1e-4 * alpha * g.dot(step) + 1e-12 * std::abs(cost)) {
         theta = trial;
         g = gt;
@@ -374,11 +389,14 @@ NewtonOutcome<kP> NewtonMle(const FilterData& data, const F& total,
       out.message = "Newton: no step lowers the cost";
       return out;
     }
-    // The first rows' information is recomputed after a step of a standard error or more (it
-    // only sets the rate), the whole log's after one of kNear or more (its test decides).
-    if (taken * last_step >= 1.0) prefix_current = false;
-    if (taken * last_step >= kNear) out.have_information = false;
+    out.theta = theta;
     ++out.steps;
+    // The first rows' information is recomputed after a step of a standard error or more (it
+    // only sets the rate), the whole log's after one of kNear or more (its test decides), and
+    // either after a shortened step (the matrix that proposed it was off).
+    const bool shortened = taken < 1.0;
+    if (shortened || last_step >= 1.0) prefix_current = false;
+    if (shortened || last_step >= kNear) out.have_information = false;
   }
   out.converged = true;
   out.theta = theta;
@@ -417,19 +435,20 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   double g0[kP];                    // the gradient of -log L at th
   bool have_h = false, have_g = false;
   if (o.solver == NoiseFitSolver::kNewton) {
-    const NewtonOutcome<kP> nw = NewtonMle<F, kP>(data, total, grad_fn, th);
+    const NewtonOutcome<kP> nw =
+        NewtonMle<F, kP>(data, total, grad_fn, th, std::min(o.max_iterations, 100));
     r->iterations = nw.steps;
     r->message = nw.message;
     r->converged = nw.converged;
+    std::copy(nw.theta.data(), nw.theta.data() + kP, th);  // the start, or better
     if (nw.converged) {
-      std::copy(nw.theta.data(), nw.theta.data() + kP, th);
       std::copy(nw.gradient.data(), nw.gradient.data() + kP, g0);
       h = nw.information;
       have_g = true;
       have_h = nw.have_information;
     }
   }
-  if (!r->converged) {  // BFGS: chosen, or Newton's steps failed (from the same start)
+  if (!r->converged) {  // BFGS: chosen, or on from where Newton's steps stopped
     ceres::GradientProblem problem(new noise_internal::SplitJetGradient<F, kP>(f));
     ceres::GradientProblemSolver::Options so;
     so.line_search_direction_type = ceres::BFGS;

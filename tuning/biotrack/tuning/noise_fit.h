@@ -93,10 +93,11 @@ NoiseLog ParseNoiseLog(const std::string& text, const std::string& file, NoiseMo
 int MinimumNoiseLogSamples(NoiseModel model, bool full);
 
 /// How the MLE is searched. kNewton (the default): Newton steps on the observed information,
-/// from the first rows' information to the whole log's at the end (a few likelihood passes);
-/// it falls back to kBfgs when its steps stop making progress. kBfgs: Ceres' BFGS line search
-/// (each iteration a pass, about four times as many in all), kept as that fallback and as the
-/// reference the tests compare the Newton path with.
+/// from the first rows' information to the whole log's at the end (at most
+/// min(max_iterations, 100) steps); it falls back to kBfgs, from where its steps stopped, when
+/// they fail. kBfgs: Ceres' BFGS line search (each iteration a pass: 32 passes in all against
+/// Newton's 14 on an hour's pose log), kept as that fallback and as the reference the tests
+/// compare the Newton path with.
 enum class NoiseFitSolver { kNewton, kBfgs };
 
 struct NoiseFitOptions {
@@ -120,7 +121,7 @@ struct NoiseFitResult {
   Eigen::MatrixXd process_cov_stderr, meas_cov_stderr;  ///< entrywise standard errors
   double log_likelihood = 0.0;  ///< of the KF/EKF innovations at the estimate
   bool converged = false;
-  int iterations = 0;
+  int iterations = 0;   ///< Newton steps, plus BFGS's iterations after a fallback
   std::string message;  ///< the solver's report, or why the standard errors are missing
   // ASIF/AESIF switch threshold for the target false-switch rate.
   double false_switch_rate = 0.0;      ///< the target

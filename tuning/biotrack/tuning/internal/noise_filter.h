@@ -22,7 +22,7 @@
 #include "biotrack/core/math.h"
 
 // GCC leaves the Jet arithmetic's Eigen assignment loops out of line in these long functions (a
-// call per Jet product: a sixth of an hour's pose fit); flatten inlines every call into them.
+// call per Jet product: 22 % of an hour's pose fit); flatten inlines every call into them.
 #if defined(__GNUC__)
 #define BIOTRACK_NOISE_FLATTEN __attribute__((flatten))
 #else
