@@ -49,6 +49,11 @@ void ExpectBitForBit() {
   ASSERT_TRUE(whole.Evaluate(x, &cost_whole, g_whole));
   EXPECT_EQ(cost_split, cost_whole);  // bit for bit: the same operations on the value part
   for (int i = 0; i < kN; ++i) EXPECT_EQ(g_split[i], g_whole[i]) << "direction " << i;
+  // And in one pass of all directions on the calling thread (the observed information's columns).
+  double cost_one = 0, g_one[kN];
+  ASSERT_TRUE(split.EvaluateOnThisThread(x, &cost_one, g_one));
+  EXPECT_EQ(cost_one, cost_whole);
+  for (int i = 0; i < kN; ++i) EXPECT_EQ(g_one[i], g_whole[i]) << "direction " << i;
   // Without a gradient both take the double pass (whose value may differ from a jet's in the
   // last bit: a jet divides by multiplying with the inverse), the same one.
   double plain_split = 0, plain_whole = 0;

@@ -235,18 +235,26 @@ void SwitchThreshold(std::vector<double> stat, NoiseFitResult* r) {
 // (g0 = the gradient at th), symmetrized. With dimensionless parameters the step 1e-5 leaves a
 // relative truncation error of order 1e-5 (the third derivatives are of the size of the second),
 // far below the sampling error of the standard errors themselves; rounding adds about
-// 1e-16 n / 1e-5, negligible. kP gradient passes; false when one cannot be evaluated.
-template <int kP, typename G>
-bool ObservedInformation(const G& grad, const double* th, const double* g0,
-                         Eigen::Matrix<double, kP, kP>* h) {
+// 1e-16 n / 1e-5, negligible. kP gradient passes, the columns shared between two threads, each
+// column's gradient in one pass on its thread (the same bits as the split pass; a whole jet does
+// less work than the two halves together); false when one cannot be evaluated.
+template <int kP, typename F>
+bool ObservedInformation(const noise_internal::SplitJetGradient<F, kP>& grad, const double* th,
+                         const double* g0, Eigen::Matrix<double, kP, kP>* h) {
   constexpr double kStep = 1e-5;
-  for (int j = 0; j < kP; ++j) {
-    double tp[kP], gp[kP], cost;
-    std::copy(th, th + kP, tp);
-    tp[j] += kStep;
-    if (!grad.Evaluate(tp, &cost, gp)) return false;
-    for (int i = 0; i < kP; ++i) (*h)(i, j) = (gp[i] - g0[i]) / kStep;
-  }
+  bool ok[kP] = {};
+  auto columns = [&](int first) {
+    for (int j = first; j < kP; j += 2) {
+      double tp[kP], gp[kP] = {}, cost = 0.0;
+      std::copy(th, th + kP, tp);
+      tp[j] += kStep;
+      ok[j] = grad.EvaluateOnThisThread(tp, &cost, gp);
+      for (int i = 0; i < kP; ++i) (*h)(i, j) = (gp[i] - g0[i]) / kStep;
+    }
+  };
+  noise_internal::OnTwoThreads([&] { columns(0); }, [&] { columns(1); });
+  for (int j = 0; j < kP; ++j)
+    if (!ok[j]) return false;
   *h = (0.5 * (*h + h->transpose())).eval();
   return true;
 }

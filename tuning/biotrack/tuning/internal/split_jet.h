@@ -11,6 +11,43 @@
 
 namespace biotrack::noise_internal {
 
+/// Runs a() on a second thread and b() on this one where the machine has two cores; a() then b()
+/// on one core or when no thread can be started. After both have ended, rethrows what either
+/// threw (a()'s first).
+template <typename A, typename B>
+void OnTwoThreads(A&& a, B&& b) {
+  static const bool two_cores = std::thread::hardware_concurrency() >= 2;
+  std::exception_ptr failure;
+  bool threaded = false;
+  if (two_cores) {
+    try {
+      std::thread other([&] {
+        try {
+          a();
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      });
+      threaded = true;
+      try {
+        b();
+      } catch (...) {
+        other.join();  // never destroy a joinable thread
+        if (failure) std::rethrow_exception(failure);
+        throw;
+      }
+      other.join();
+    } catch (const std::system_error&) {
+      if (threaded) throw;  // from b(), not from starting the thread
+    }
+  }
+  if (!threaded) {  // one core, or no thread could be started: in turn
+    a();
+    b();
+  }
+  if (failure) std::rethrow_exception(failure);
+}
+
 /// The gradient of f (a functor `bool f(const T* x, T* cost)` for T = double and Jets) by
 /// forward-mode jets with its kP directions split in two halves, each a Jet pass of half the
 /// directions padded to an even width (Jet<double, 4> for 3: Eigen's two-double packets; the
@@ -33,37 +70,15 @@ class SplitJetGradient final : public ceres::FirstOrderFunction {
     constexpr int kFirst = kP / 2, kSecond = kP - kFirst;
     double cost_first = 0, cost_second = 0;
     bool ok_first = false, ok_second = false;
-    static const bool two_cores = std::thread::hardware_concurrency() >= 2;
-    std::exception_ptr failure;
-    bool threaded = false;
-    if (two_cores) {
-      try {
-        std::thread other([&] {
-          try {
-            ok_first = Half<0, kFirst>(x, &cost_first, gradient);
-          } catch (...) {
-            failure = std::current_exception();
-          }
-        });
-        threaded = true;
-        try {
-          ok_second = Half<kFirst, kSecond>(x, &cost_second, gradient + kFirst);
-        } catch (...) {
-          other.join();  // never destroy a joinable thread
-          throw;
-        }
-        other.join();
-      } catch (const std::system_error&) {
-        if (threaded) throw;  // from a half, not from starting the thread
-      }
-    }
-    if (!threaded) {  // one core, or no thread could be started: the halves in turn
-      ok_first = Half<0, kFirst>(x, &cost_first, gradient);
-      ok_second = Half<kFirst, kSecond>(x, &cost_second, gradient + kFirst);
-    }
-    if (failure) std::rethrow_exception(failure);
+    OnTwoThreads([&] { ok_first = Half<0, kFirst>(x, &cost_first, gradient); },
+                 [&] { ok_second = Half<kFirst, kSecond>(x, &cost_second, gradient + kFirst); });
     *cost = cost_first;
     return ok_first && ok_second;
+  }
+  /// The same cost and gradient (to the bit) in one pass of all kP directions on this thread,
+  /// for callers that keep both cores busy with passes of their own.
+  bool EvaluateOnThisThread(const double* x, double* cost, double* gradient) const {
+    return Half<0, kP>(x, cost, gradient);
   }
 
  private:
