@@ -74,5 +74,46 @@ TEST(CsvReader, ErrorsNameTheLineAndTheColumn) {
   EXPECT_EQ(ErrorOf("t,note\n0,abc\n", {"t"}), "");
 }
 
+// A file of 4 MB or more is read in two halves on two threads: the rows, their values and
+// line numbers, and the first error, are those of reading it in turn.
+TEST(CsvReader, ALargeFileReadsAsInTurn) {
+  std::string text = "t,a\n";
+  std::vector<int> expected_lines;
+  int line = 1;
+  const int rows = 300000;  // about 5 MB
+  for (int k = 0; k < rows; ++k) {
+    if (k % 1000 == 7) {  // a comment and a blank line now and then, on both halves
+      text += "# note\n\n";
+      line += 2;
+    }
+    text += std::to_string(k) + "," + std::to_string(0.5 * k) + "\r\n";
+    expected_lines.push_back(++line);
+  }
+  ASSERT_GE(text.size(), size_t{4} << 20);
+  const CsvTable t = ParseCsv(text, "f.csv", {"t", "a"});
+  ASSERT_EQ(t.rows(), static_cast<size_t>(rows));
+  EXPECT_EQ(t.lines, expected_lines);
+  const std::vector<double>& tc = t.Column("t", "f.csv");
+  const std::vector<double>& ac = t.Column("a", "f.csv");
+  for (int k = 0; k < rows; k += 997) {
+    EXPECT_EQ(tc[static_cast<size_t>(k)], k);
+    EXPECT_EQ(ac[static_cast<size_t>(k)], 0.5 * k);
+  }
+  EXPECT_EQ(tc.back(), rows - 1);
+  // One bad cell in the second half, then one in each half: the first in the file is named.
+  auto bad_at = [&](std::string s, int row) {
+    const std::string good = std::to_string(row) + "," + std::to_string(0.5 * row) + "\r\n";
+    const size_t at = s.find("\n" + good);
+    s.replace(at + 1, good.size(), std::to_string(row) + ",x\r\n");
+    return s;
+  };
+  const std::string tail_bad = bad_at(text, 250000);
+  EXPECT_EQ(ErrorOf(tail_bad, {"t", "a"}), "f.csv:" + std::to_string(expected_lines[250000]) +
+                                               ": column 'a': expected a finite number, found 'x'");
+  EXPECT_EQ(ErrorOf(bad_at(tail_bad, 1000), {"t", "a"}),
+            "f.csv:" + std::to_string(expected_lines[1000]) +
+                ": column 'a': expected a finite number, found 'x'");
+}
+
 }  // namespace
 }  // namespace biotrack

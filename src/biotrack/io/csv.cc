@@ -4,9 +4,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <string_view>
+#include <system_error>
+#include <thread>
 #include <unordered_map>
 
 #include "biotrack/core/error.h"
@@ -47,85 +50,44 @@ void SplitLine(std::string_view line, std::vector<std::string_view>* cells) {
 }
 }  // namespace
 
-CsvTable ParseCsv(const std::string& text, const std::string& file,
-                  const std::vector<std::string>& required,
-                  const std::vector<std::string>& may_be_missing) {
-  if (text.find('\0') != std::string::npos)
-    throw InputError(file + ": binary data (a NUL byte); expected a CSV text file");
-  {
-    int line = 1;
-    for (unsigned char c : text) {
-      if (c == '\n') ++line;
-      if (c < 0x20 && c != '\n' && c != '\r' && c != '\t')
-        throw InputError(file + ":" + std::to_string(line) + ": binary data (control byte " +
-                         std::to_string(static_cast<int>(c)) + "); expected a CSV text file");
-    }
-  }
-  CsvTable t;
-  // A UTF-8 byte order mark (spreadsheet exports write one) is not part of the first column.
-  std::string_view rest(text);
-  if (rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);
-  // Per column of the header: whether it is required or may have gaps.
-  std::vector<char> col_required, col_gappy;
+namespace {
+
+// One line as std::getline reads it (a last line without '\n' included), without its '\r';
+// advances rest past it.
+std::string_view NextLine(std::string_view* rest) {
+  const size_t nl = rest->find('\n');
+  std::string_view line = rest->substr(0, nl);
+  rest->remove_prefix(nl == std::string_view::npos ? rest->size() : nl + 1);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+bool Skipped(std::string_view line) {  // blank, or a comment
+  return line.find_first_not_of(" \t") == std::string_view::npos || line[0] == '#';
+}
+
+// What the data rows are read against.
+struct CsvLayout {
+  const std::string* file;
+  const std::vector<std::string>* header;
+  std::vector<char> required, gappy;  ///< per column
+};
+
+// The data rows in `text`, whose first line is the file's line `lineno` + 1, appended to columns
+// and lines; an InputError names the first bad row.
+void ParseRows(std::string_view text, int lineno, const CsvLayout& layout,
+               std::vector<std::vector<double>>* columns, std::vector<int>* lines) {
+  const std::string& file = *layout.file;
+  const std::vector<std::string>& header = *layout.header;
   std::vector<std::string_view> cells;
-  int lineno = 0;
-  bool have_header = false;
-  while (!rest.empty()) {
-    // One line as std::getline reads it (a last line without '\n' included), without its '\r'.
-    const size_t nl = rest.find('\n');
-    std::string_view line = rest.substr(0, nl);
-    rest.remove_prefix(nl == std::string_view::npos ? rest.size() : nl + 1);
+  while (!text.empty()) {
+    const std::string_view line = NextLine(&text);
     ++lineno;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-    if (line[0] == '#') continue;
+    if (Skipped(line)) continue;
     SplitLine(line, &cells);
-    if (!have_header) {
-      if (cells.size() > kMaxCsvColumns)
-        throw InputError(file + ":" + std::to_string(lineno) + ": the header has " +
-                         std::to_string(cells.size()) + " columns; the limit is " +
-                         std::to_string(kMaxCsvColumns) + " (biotrack's files have a few dozen)");
-      t.header.assign(cells.begin(), cells.end());
-      t.columns.assign(cells.size(), {});
-      std::unordered_map<std::string, size_t> first;  // name -> its first column
-      for (size_t j = 0; j < t.header.size(); ++j) {
-        if (t.header[j].empty()) continue;
-        const auto [it, fresh] = first.emplace(t.header[j], j);
-        if (!fresh)
-          throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
-                           "' appears twice in the header (columns " +
-                           std::to_string(it->second + 1) + " and " + std::to_string(j + 1) +
-                           "); expected each name once");
-      }
-      for (const auto& r : required)
-        if (t.Find(r) < 0) {
-          std::string have;
-          for (const auto& h : t.header) have += (have.empty() ? "" : ",") + h;
-          if (have.size() > 200) have = have.substr(0, 197) + "...";
-          throw InputError(file + ":" + std::to_string(lineno) + ": missing column '" + r +
-                           "'; the header has: " + have);
-        }
-      col_required.assign(t.header.size(), 0);
-      col_gappy.assign(t.header.size(), 0);
-      for (size_t j = 0; j < t.header.size(); ++j) {
-        for (const auto& r : required) col_required[j] = col_required[j] || r == t.header[j];
-        for (const auto& r : may_be_missing) col_gappy[j] = col_gappy[j] || r == t.header[j];
-      }
-      // Room for the rows: at most one a line, and a row of k cells takes at least k bytes (its
-      // commas and its newline); at most 64 MiB ahead of the rows themselves (a file of blank
-      // lines, or a wide header over short rows, is refused before it would fill them).
-      const size_t cols = t.header.size();
-      const size_t rows_guess =
-          std::min({static_cast<size_t>(std::count(rest.begin(), rest.end(), '\n')) + 1,
-                    rest.size() / cols + 1, (size_t{64} << 20) / (sizeof(double) * cols)});
-      for (auto& c : t.columns) c.reserve(rows_guess);
-      t.lines.reserve(rows_guess);
-      have_header = true;
-      continue;
-    }
-    if (cells.size() != t.header.size())
+    if (cells.size() != header.size())
       throw InputError(file + ":" + std::to_string(lineno) + ": expected " +
-                       std::to_string(t.header.size()) + " cells (as in the header), found " +
+                       std::to_string(header.size()) + " cells (as in the header), found " +
                        std::to_string(cells.size()));
     for (size_t j = 0; j < cells.size(); ++j) {
       double x = NAN;
@@ -135,19 +97,150 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
       if (b != e && *b == '+') ++b;
       auto [ptr, ec] = std::from_chars(b, e, x);
       const bool ok = !c.empty() && ec == std::errc() && ptr == e && std::isfinite(x);
-      if (!ok && col_required[j])
-        throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
+      if (!ok && layout.required[j])
+        throw InputError(file + ":" + std::to_string(lineno) + ": column '" + header[j] +
                          "': expected a finite number, found '" + std::string(c) + "'");
-      if (!ok && col_gappy[j] && !c.empty() && c != "nan" && c != "NaN" && c != "NAN")
-        throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
+      if (!ok && layout.gappy[j] && !c.empty() && c != "nan" && c != "NaN" && c != "NAN")
+        throw InputError(file + ":" + std::to_string(lineno) + ": column '" + header[j] +
                          "': expected a finite number, or an empty cell or nan for a row "
                          "without a reading, found '" +
                          std::string(c) + "'");
-      t.columns[j].push_back(ok ? x : NAN);
+      (*columns)[j].push_back(ok ? x : NAN);
     }
-    t.lines.push_back(lineno);
+    lines->push_back(lineno);
   }
-  if (!have_header) throw InputError(file + ": empty; expected a header row and data rows");
+}
+
+// Room for the rows of `text`: at most one a line, and a row of k cells takes at least k bytes
+// (its commas and its newline); at most 64 MiB ahead of the rows themselves (a file of blank
+// lines, or a wide header over short rows, is refused before it would fill them).
+void Reserve(std::string_view text, size_t newlines, std::vector<std::vector<double>>* columns,
+             std::vector<int>* lines) {
+  const size_t cols = columns->size();
+  const size_t rows = std::min(
+      {newlines + 1, text.size() / cols + 1, (size_t{64} << 20) / (sizeof(double) * cols)});
+  for (auto& c : *columns) c.reserve(rows);
+  lines->reserve(rows);
+}
+
+// The byte of `text` that is a control character a CSV text does not hold (all but '\t', '\n',
+// '\r'), or npos. Blocks of 4 KiB are tested without an early exit, so the loop vectorizes.
+size_t FirstControlByte(std::string_view text) {
+  constexpr size_t kBlock = 4096;
+  auto bad = [](unsigned char c) { return c < 0x20 && c != '\n' && c != '\r' && c != '\t'; };
+  for (size_t start = 0; start < text.size(); start += kBlock) {
+    const size_t end = std::min(text.size(), start + kBlock);
+    bool any = false;
+    for (size_t i = start; i < end; ++i) any |= bad(static_cast<unsigned char>(text[i]));
+    if (!any) continue;
+    for (size_t i = start; i < end; ++i)
+      if (bad(static_cast<unsigned char>(text[i]))) return i;
+  }
+  return std::string_view::npos;
+}
+
+}  // namespace
+
+CsvTable ParseCsv(const std::string& text, const std::string& file,
+                  const std::vector<std::string>& required,
+                  const std::vector<std::string>& may_be_missing) {
+  if (text.find('\0') != std::string::npos)
+    throw InputError(file + ": binary data (a NUL byte); expected a CSV text file");
+  if (const size_t at = FirstControlByte(text); at != std::string_view::npos) {
+    const auto line = std::count(text.begin(), text.begin() + static_cast<long>(at), '\n') + 1;
+    throw InputError(file + ":" + std::to_string(line) + ": binary data (control byte " +
+                     std::to_string(static_cast<int>(static_cast<unsigned char>(text[at]))) +
+                     "); expected a CSV text file");
+  }
+  CsvTable t;
+  // A UTF-8 byte order mark (spreadsheet exports write one) is not part of the first column.
+  std::string_view rest(text);
+  if (rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);
+  int lineno = 0;
+  std::vector<std::string_view> cells;
+  for (;;) {  // the header: the first line that is neither blank nor a comment
+    if (rest.empty()) throw InputError(file + ": empty; expected a header row and data rows");
+    const std::string_view line = NextLine(&rest);
+    ++lineno;
+    if (Skipped(line)) continue;
+    SplitLine(line, &cells);
+    break;
+  }
+  if (cells.size() > kMaxCsvColumns)
+    throw InputError(file + ":" + std::to_string(lineno) + ": the header has " +
+                     std::to_string(cells.size()) + " columns; the limit is " +
+                     std::to_string(kMaxCsvColumns) + " (biotrack's files have a few dozen)");
+  t.header.assign(cells.begin(), cells.end());
+  t.columns.assign(cells.size(), {});
+  std::unordered_map<std::string, size_t> first;  // name -> its first column
+  for (size_t j = 0; j < t.header.size(); ++j) {
+    if (t.header[j].empty()) continue;
+    const auto [it, fresh] = first.emplace(t.header[j], j);
+    if (!fresh)
+      throw InputError(file + ":" + std::to_string(lineno) + ": column '" + t.header[j] +
+                       "' appears twice in the header (columns " + std::to_string(it->second + 1) +
+                       " and " + std::to_string(j + 1) + "); expected each name once");
+  }
+  for (const auto& r : required)
+    if (t.Find(r) < 0) {
+      std::string have;
+      for (const auto& h : t.header) have += (have.empty() ? "" : ",") + h;
+      if (have.size() > 200) have = have.substr(0, 197) + "...";
+      throw InputError(file + ":" + std::to_string(lineno) + ": missing column '" + r +
+                       "'; the header has: " + have);
+    }
+  CsvLayout layout{&file, &t.header, std::vector<char>(t.header.size(), 0),
+                   std::vector<char>(t.header.size(), 0)};
+  for (size_t j = 0; j < t.header.size(); ++j) {
+    for (const auto& r : required) layout.required[j] = layout.required[j] || r == t.header[j];
+    for (const auto& r : may_be_missing) layout.gappy[j] = layout.gappy[j] || r == t.header[j];
+  }
+  // A file of 4 MB or more is read in two halves, split at a line end, the second on another
+  // thread (an hour's 55 MB pose log read to its last row: 0.213 s -> 0.179 s as a whole
+  // command). Each half stops at its first bad row, and the first half's error comes first in
+  // the file, so the message is the one reading in turn gives.
+  constexpr size_t kSplitBytes = size_t{4} << 20;
+  const size_t cut = rest.size() >= kSplitBytes ? rest.find('\n', rest.size() / 2) : rest.npos;
+  if (cut == std::string_view::npos || cut + 1 >= rest.size()) {
+    Reserve(rest, static_cast<size_t>(std::count(rest.begin(), rest.end(), '\n')), &t.columns,
+            &t.lines);
+    ParseRows(rest, lineno, layout, &t.columns, &t.lines);
+    return t;
+  }
+  const std::string_view head = rest.substr(0, cut + 1), tail = rest.substr(cut + 1);
+  const size_t head_lines = static_cast<size_t>(std::count(head.begin(), head.end(), '\n'));
+  std::vector<std::vector<double>> tail_columns(t.header.size());
+  std::vector<int> tail_lines;
+  std::exception_ptr tail_failure;
+  auto read_tail = [&] {
+    try {
+      Reserve(tail, static_cast<size_t>(std::count(tail.begin(), tail.end(), '\n')), &tail_columns,
+              &tail_lines);
+      ParseRows(tail, lineno + static_cast<int>(head_lines), layout, &tail_columns, &tail_lines);
+    } catch (...) {
+      tail_failure = std::current_exception();
+    }
+  };
+  std::thread other;
+  try {
+    other = std::thread(read_tail);
+  } catch (const std::system_error&) {  // no second thread: the halves in turn
+  }
+  try {
+    Reserve(head, head_lines, &t.columns, &t.lines);
+    ParseRows(head, lineno, layout, &t.columns, &t.lines);
+  } catch (...) {
+    if (other.joinable()) other.join();
+    throw;  // the first half's error comes first in the file
+  }
+  if (other.joinable())
+    other.join();
+  else
+    read_tail();
+  if (tail_failure) std::rethrow_exception(tail_failure);
+  for (size_t j = 0; j < t.columns.size(); ++j)
+    t.columns[j].insert(t.columns[j].end(), tail_columns[j].begin(), tail_columns[j].end());
+  t.lines.insert(t.lines.end(), tail_lines.begin(), tail_lines.end());
   return t;
 }
 
