@@ -74,7 +74,7 @@ TEST(CsvReader, ErrorsNameTheLineAndTheColumn) {
   EXPECT_EQ(ErrorOf("t,note\n0,abc\n", {"t"}), "");
 }
 
-// A file of 4 MB or more is read in two halves on two threads: the rows, their values and
+// Rows of kCsvSplitBytes or more are read in two halves on two threads: the rows, their values and
 // line numbers, and the first error, are those of reading it in turn.
 TEST(CsvReader, ALargeFileReadsAsInTurn) {
   std::string text = "t,a\n";
@@ -89,7 +89,7 @@ TEST(CsvReader, ALargeFileReadsAsInTurn) {
     text += std::to_string(k) + "," + std::to_string(0.5 * k) + "\r\n";
     expected_lines.push_back(++line);
   }
-  ASSERT_GE(text.size(), size_t{4} << 20);
+  ASSERT_GE(text.size(), kCsvSplitBytes + 100000);  // the two-halves path, by a margin
   const CsvTable t = ParseCsv(text, "f.csv", {"t", "a"});
   ASSERT_EQ(t.rows(), static_cast<size_t>(rows));
   EXPECT_EQ(t.lines, expected_lines);

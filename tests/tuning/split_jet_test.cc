@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+#include <string>
+
 #include <ceres/autodiff_first_order_function.h>
 
 #include <algorithm>
@@ -80,6 +83,25 @@ TEST(SplitJetGradient, EqualsCeresAutodiffBitForBit) {
   ExpectBitForBit<6>();
   ExpectBitForBit<12>();
   ExpectBitForBit<5>();
+}
+
+// OnTwoThreads runs both and rethrows, once both have ended, what either threw: a()'s first.
+TEST(OnTwoThreads, RunsBothAndRethrowsTheFirstsFailure) {
+  bool ran_a = false, ran_b = false;
+  OnTwoThreads([&] { ran_a = true; }, [&] { ran_b = true; });
+  EXPECT_TRUE(ran_a && ran_b);
+  auto what = [](auto a, auto b) {
+    try {
+      OnTwoThreads(a, b);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("nothing");
+  };
+  EXPECT_EQ(what([] { throw std::runtime_error("a"); }, [] {}), "a");
+  EXPECT_EQ(what([] {}, [] { throw std::runtime_error("b"); }), "b");
+  EXPECT_EQ(what([] { throw std::runtime_error("a"); }, [] { throw std::runtime_error("b"); }),
+            "a");
 }
 
 }  // namespace

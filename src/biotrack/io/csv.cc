@@ -1,6 +1,7 @@
 #include "biotrack/io/csv.h"
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -75,12 +76,16 @@ struct CsvLayout {
 
 // The data rows in `text`, whose first line is the file's line `lineno` + 1, appended to columns
 // and lines; an InputError names the first bad row.
+// `stop`, when given, is checked at every line: set, the reading ends where it is (the other half
+// has already failed, and its error is the one the file gives).
 void ParseRows(std::string_view text, int lineno, const CsvLayout& layout,
-               std::vector<std::vector<double>>* columns, std::vector<int>* lines) {
+               std::vector<std::vector<double>>* columns, std::vector<int>* lines,
+               const std::atomic<bool>* stop = nullptr) {
   const std::string& file = *layout.file;
   const std::vector<std::string>& header = *layout.header;
   std::vector<std::string_view> cells;
   while (!text.empty()) {
+    if (stop && stop->load(std::memory_order_relaxed)) return;
     const std::string_view line = NextLine(&text);
     ++lineno;
     if (Skipped(line)) continue;
@@ -111,14 +116,14 @@ void ParseRows(std::string_view text, int lineno, const CsvLayout& layout,
   }
 }
 
-// Room for the rows of `text`: at most one a line, and a row of k cells takes at least k bytes
-// (its commas and its newline); at most 64 MiB ahead of the rows themselves (a file of blank
-// lines, or a wide header over short rows, is refused before it would fill them).
-void Reserve(std::string_view text, size_t newlines, std::vector<std::vector<double>>* columns,
-             std::vector<int>* lines) {
+// Room for `rows` rows (at most one a line of `text`, and a row of k cells takes at least k
+// bytes: its commas and its newline), at most `budget` bytes of columns ahead of the rows
+// themselves (a file of blank lines, or a wide header over short rows, is refused by its line
+// before it would fill them).
+void Reserve(std::string_view text, size_t rows, size_t budget,
+             std::vector<std::vector<double>>* columns, std::vector<int>* lines) {
   const size_t cols = columns->size();
-  const size_t rows = std::min(
-      {newlines + 1, text.size() / cols + 1, (size_t{64} << 20) / (sizeof(double) * cols)});
+  rows = std::min({rows, text.size() / cols + 1, budget / (sizeof(double) * cols)});
   for (auto& c : *columns) c.reserve(rows);
   lines->reserve(rows);
 }
@@ -195,28 +200,33 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
     for (const auto& r : required) layout.required[j] = layout.required[j] || r == t.header[j];
     for (const auto& r : may_be_missing) layout.gappy[j] = layout.gappy[j] || r == t.header[j];
   }
-  // A file of 4 MB or more is read in two halves, split at a line end, the second on another
-  // thread (an hour's 55 MB pose log read to its last row: 0.213 s -> 0.179 s as a whole
-  // command). Each half stops at its first bad row, and the first half's error comes first in
-  // the file, so the message is the one reading in turn gives.
-  constexpr size_t kSplitBytes = size_t{4} << 20;
-  const size_t cut = rest.size() >= kSplitBytes ? rest.find('\n', rest.size() / 2) : rest.npos;
+  // Rows after the header of kCsvSplitBytes or more are read in two halves, split at a line
+  // end, the second on another thread (an hour's 55 MB pose log read to its last row: 0.213 s ->
+  // 0.179 s as a whole command). Each half stops at its first bad row, and the first half's
+  // error comes first in the file, so the message is the one reading in turn gives; once the
+  // first half has failed the second stops. 64 MiB of columns at most are reserved ahead.
+  constexpr size_t kBudget = size_t{64} << 20;
+  const size_t newlines = static_cast<size_t>(std::count(rest.begin(), rest.end(), '\n'));
+  const size_t cut = rest.size() >= kCsvSplitBytes ? rest.find('\n', rest.size() / 2) : rest.npos;
   if (cut == std::string_view::npos || cut + 1 >= rest.size()) {
-    Reserve(rest, static_cast<size_t>(std::count(rest.begin(), rest.end(), '\n')), &t.columns,
-            &t.lines);
+    Reserve(rest, newlines + 1, kBudget, &t.columns, &t.lines);
     ParseRows(rest, lineno, layout, &t.columns, &t.lines);
     return t;
   }
   const std::string_view head = rest.substr(0, cut + 1), tail = rest.substr(cut + 1);
   const size_t head_lines = static_cast<size_t>(std::count(head.begin(), head.end(), '\n'));
+  // The first half's columns have room for the whole file's rows (the second's are appended),
+  // within half the budget; the second half's within the other half.
+  Reserve(rest, newlines + 1, kBudget / 2, &t.columns, &t.lines);
   std::vector<std::vector<double>> tail_columns(t.header.size());
   std::vector<int> tail_lines;
   std::exception_ptr tail_failure;
+  std::atomic<bool> head_failed{false};
   auto read_tail = [&] {
     try {
-      Reserve(tail, static_cast<size_t>(std::count(tail.begin(), tail.end(), '\n')), &tail_columns,
-              &tail_lines);
-      ParseRows(tail, lineno + static_cast<int>(head_lines), layout, &tail_columns, &tail_lines);
+      Reserve(tail, newlines - head_lines + 1, kBudget / 2, &tail_columns, &tail_lines);
+      ParseRows(tail, lineno + static_cast<int>(head_lines), layout, &tail_columns, &tail_lines,
+                &head_failed);
     } catch (...) {
       tail_failure = std::current_exception();
     }
@@ -227,9 +237,9 @@ CsvTable ParseCsv(const std::string& text, const std::string& file,
   } catch (const std::system_error&) {  // no second thread: the halves in turn
   }
   try {
-    Reserve(head, head_lines, &t.columns, &t.lines);
     ParseRows(head, lineno, layout, &t.columns, &t.lines);
   } catch (...) {
+    head_failed = true;
     if (other.joinable()) other.join();
     throw;  // the first half's error comes first in the file
   }

@@ -2,6 +2,7 @@
 // A strict reader for numeric CSV files with a header row (reference paths, noise logs).
 // Errors are InputErrors naming the file, the line and the column.
 
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
@@ -18,6 +19,10 @@ struct CsvTable {
   /// The column named `name`; InputError naming the file and the missing column otherwise.
   const std::vector<double>& Column(const std::string& name, const std::string& file) const;
 };
+
+/// ParseCsv reads the rows after the header in two halves on two threads when they are this
+/// many bytes or more (the result and every message are those of reading in turn).
+inline constexpr size_t kCsvSplitBytes = size_t{4} << 20;
 
 /// Reads a CSV whose header contains every name in `required` (extra columns are kept).
 /// Every cell of a required column must be a finite number.

@@ -12,8 +12,8 @@
 namespace biotrack::noise_internal {
 
 /// Runs a() on a second thread and b() on this one where the machine has two cores; a() then b()
-/// on one core or when no thread can be started. After both have ended, rethrows what either
-/// threw (a()'s first).
+/// on one core or when no thread can be started (then b() does not run if a() throws). Rethrows
+/// what either threw, a()'s first, once both have ended.
 template <typename A, typename B>
 void OnTwoThreads(A&& a, B&& b) {
   static const bool two_cores = std::thread::hardware_concurrency() >= 2;
@@ -58,8 +58,11 @@ void OnTwoThreads(A&& a, B&& b) {
 /// ceres::AutoDiffFirstOrderFunction's bit for bit (tests/tuning/split_jet_test.cc; this holds
 /// without floating-point contraction, as this project builds: no -march, so no FMA). With the BFGS
 /// path on an hour's pose log the split took the whole fit-noise command to 0.41 of the single
-/// pass's wall time and 0.71 of its CPU (two half jets do less work than one whole). Without a
-/// gradient: one double pass.
+/// pass's wall time and 0.71 of its CPU, when the halves were unpadded Jet<double, 3>s. Padded
+/// and inlined (noise_filter.h), a whole jet now does less work than the two halves with their
+/// two value parts: the split wins wall time for one gradient while a core is free, and
+/// EvaluateOnThisThread serves callers that keep both cores busy with gradients of their own
+/// (the observed information's columns). Without a gradient: one double pass.
 template <typename F, int kP>
 class SplitJetGradient final : public ceres::FirstOrderFunction {
  public:
@@ -78,6 +81,7 @@ class SplitJetGradient final : public ceres::FirstOrderFunction {
   /// The same cost and gradient (to the bit) in one pass of all kP directions on this thread,
   /// for callers that keep both cores busy with passes of their own.
   bool EvaluateOnThisThread(const double* x, double* cost, double* gradient) const {
+    if (!gradient) return f_(x, cost);
     return Half<0, kP>(x, cost, gradient);
   }
 
