@@ -49,9 +49,6 @@ void SplitLine(std::string_view line, std::vector<std::string_view>* cells) {
     line.remove_prefix(comma + 1);
   }
 }
-}  // namespace
-
-namespace {
 
 // One line as std::getline reads it (a last line without '\n' included), without its '\r';
 // advances rest past it.

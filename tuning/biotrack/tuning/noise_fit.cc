@@ -181,10 +181,15 @@ Mat<double, D> Fixed(const Eigen::MatrixXd& m) {
   return m;
 }
 
-// Steady-state gain of the per-channel random walk with W_ii, N_ii (docs/theory.md 5.3's K_ss).
-double SteadyGain(double w, double n) {
+// Steady-state gain of the per-channel random walk with W_ii, N_ii (docs/theory.md 5.3's K_ss),
+// and the steady innovation sd sqrt(N_ii / (1 - K_ss)), as the filters use them.
+struct SteadyChannel {
+  double gain, sd;
+};
+SteadyChannel Steady(double w, double n) {
   const double pm = 0.5 * (w + std::sqrt(w * w + 4.0 * w * n));
-  return pm / (pm + n);
+  const double gain = pm / (pm + n);
+  return {gain, std::sqrt(n / (1.0 - gain))};
 }
 
 // One filter pass with W = w, N = nm: returns -log L and puts in *stat the switch statistic of
@@ -193,18 +198,15 @@ double SteadyGain(double w, double n) {
 template <int D>
 double SwitchPass(const FilterData& data, const Mat<double, D>& w, const Mat<double, D>& nm,
                   std::vector<double>* stat) {
-  double k_ss[D], sd[D];
-  for (int i = 0; i < D; ++i) {
-    k_ss[i] = SteadyGain(w(i, i), nm(i, i));
-    sd[i] = std::sqrt(nm(i, i) / (1.0 - k_ss[i]));  // steady innovation sd, as the filters use
-  }
+  SteadyChannel ch[D];
+  for (int i = 0; i < D; ++i) ch[i] = Steady(w(i, i), nm(i, i));
   stat->clear();
   stat->reserve(data.n);
   return RunFilter<double, D>(data, w, nm, [&](int, const auto& e, const auto& s, const auto& pm) {
     // delta_tv = S (S - N)^-1 |e| with S - N = P- (H = I).
     const Eigen::Matrix<double, D, 1> delta = s * pm.inverse() * e.cwiseAbs();
     double m = 0.0;
-    for (int i = 0; i < D; ++i) m = std::max(m, delta[i] * k_ss[i] / sd[i]);
+    for (int i = 0; i < D; ++i) m = std::max(m, delta[i] * ch[i].gain / ch[i].sd);
     stat->push_back(m);
   });
 }
@@ -226,8 +228,8 @@ void SwitchThreshold(std::vector<double> stat, NoiseFitResult* r) {
   r->observed_switch_rate = static_cast<double>(above) / count;
   r->fixed_boundary.resize(D);
   for (int i = 0; i < D; ++i) {
-    const double k_ss = SteadyGain(w(i, i), nm(i, i));
-    r->fixed_boundary[i] = r->switch_c * std::sqrt(nm(i, i) / (1.0 - k_ss)) / k_ss;
+    const SteadyChannel ch = Steady(w(i, i), nm(i, i));
+    r->fixed_boundary[i] = r->switch_c * ch.sd / ch.gain;
   }
 }
 
@@ -263,10 +265,10 @@ template <int kP>
 struct NewtonOutcome {
   bool converged = false;
   int steps = 0;
-  /// The last accepted point (the start, or better) and -log L's gradient there; a fallback
-  /// goes on from theta.
-  Eigen::Matrix<double, kP, 1> theta, gradient;
-  Eigen::Matrix<double, kP, kP> information;  ///< the whole log's, at theta
+  /// The last accepted point (the start, or better); a fallback goes on from it.
+  Eigen::Matrix<double, kP, 1> theta;
+  /// The whole log's, at theta once converged (the search ends on its test).
+  Eigen::Matrix<double, kP, kP> information;
   bool have_information = false;
   std::string message;
 };
@@ -408,7 +410,6 @@ NewtonOutcome<kP> NewtonMle(const FilterData& data, const F& total,
   }
   out.converged = true;
   out.theta = theta;
-  out.gradient = g;
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.2g", last_step);
   out.message = "Newton: " + std::to_string(out.steps) + " steps" +
@@ -440,8 +441,7 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
   total.weight = 1.0;
   const noise_internal::SplitJetGradient<F, kP> grad_fn(total);
   Eigen::Matrix<double, kP, kP> h;  // the observed information at th, once known
-  double g0[kP];                    // the gradient of -log L at th
-  bool have_h = false, have_g = false;
+  bool have_h = false;
   if (o.solver == NoiseFitSolver::kNewton) {
     const NewtonOutcome<kP> nw =
         NewtonMle<F, kP>(data, total, grad_fn, th, std::min(o.max_iterations, 100));
@@ -449,12 +449,8 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
     r->message = nw.message;
     r->converged = nw.converged;
     std::copy(nw.theta.data(), nw.theta.data() + kP, th);  // the start, or better
-    if (nw.converged) {
-      std::copy(nw.gradient.data(), nw.gradient.data() + kP, g0);
-      h = nw.information;
-      have_g = true;
-      have_h = nw.have_information;
-    }
+    h = nw.information;
+    have_h = nw.converged;
   }
   if (!r->converged) {  // BFGS: chosen, or on from where Newton's steps stopped
     ceres::GradientProblem problem(new noise_internal::SplitJetGradient<F, kP>(f));
@@ -499,9 +495,9 @@ void FitMle(const FilterData& data, const Eigen::MatrixXd& w0, const Eigen::Matr
 
   // Observed information: the Hessian of -log L by forward differences of the exact gradient
   // (ObservedInformation), the Newton path's own at its last point.
-  double cost;
-  bool ok = have_h || ((have_g || grad_fn.Evaluate(th, &cost, g0)) &&
-                       ObservedInformation<kP>(grad_fn, th, g0, &h));
+  double cost, g0[kP];
+  const bool ok =
+      have_h || (grad_fn.Evaluate(th, &cost, g0) && ObservedInformation<kP>(grad_fn, th, g0, &h));
   if (!ok) {
     r->message += "; no standard errors: the likelihood could not be evaluated near the optimum";
     return;
@@ -584,8 +580,9 @@ NoiseFitResult FitNoise(const NoiseLog& log, const NoiseFitOptions& options) {
   MomentGuess(data, d, &w0, &n0);
   std::vector<double> switch_stat;  // SwitchPass's, at the estimate
   if (options.method == NoiseFitMethod::kMle) {
-    // Start from the ALS estimate (linear, milliseconds): it lies within a few standard errors
-    // of the optimum, so BFGS needs few iterations. The moment guess stays when ALS fails.
+    // Start from the ALS estimate (linear, milliseconds): it lies within about a hundred
+    // standard errors of the optimum on an hour's log, a few on short ones, far nearer than the
+    // moment guess, which stays when ALS fails.
     NoiseFitResult als;
     noise_internal::FitAls(data, d, options.full, w0, n0, &als);
     if (als.converged && Eigen::LLT<Eigen::MatrixXd>(als.process_cov).info() == Eigen::Success &&

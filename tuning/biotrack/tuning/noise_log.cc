@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "biotrack/config/config_io.h"
@@ -100,7 +101,7 @@ void RefuseSpikes(const CsvTable& table, const std::string& file, const std::str
   const double centre = median(r);
   std::vector<double> deviation(r.size());
   for (size_t i = 0; i < r.size(); ++i) deviation[i] = std::abs(r[i] - centre);
-  const double scale = 1.4826 * median(deviation);
+  const double scale = 1.4826 * median(std::move(deviation));
   if (!(scale > 0)) return;
   const double limit = kSpikeScale * scale;
   // A one-row glitch of size s leaves r_k = s and r_(k-1) = r_(k+1) = -s/2; a reversal of the
